@@ -1,0 +1,50 @@
+"""``benchmark check PATH...``: validate scene files and folders, list every problem."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import SceneError
+from ..loader import load_scene
+from ..scenesets import iter_scene_files
+
+
+def add_parser(sub, name: str) -> None:
+    p = sub.add_parser(name, help="validate scene files or folders",
+                       description="Validate scene files (.yaml) and MovingAI scenario files "
+                                   "(.scen), or every such file under a folder, and print every "
+                                   "problem found as 'FILE: FIELD: PROBLEM'. Exit code 2 if any "
+                                   "file has a problem.")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="scene files or folders")
+    p.add_argument("-q", "--quiet", action="store_true", help="print problems only")
+
+
+def check_file(path: Path) -> list[str]:
+    """Problems of one file, one line each (empty when the file is valid)."""
+    try:
+        if path.suffix == ".scen":
+            from ..movingai import scenes_from_scen
+
+            scenes_from_scen(path)
+        else:
+            load_scene(path)
+    except SceneError as e:
+        return [str(p) for p in e.problems]
+    return []
+
+
+def run(args) -> int:
+    files = list(iter_scene_files(args.paths))
+    bad = 0
+    for f in files:
+        problems = check_file(f)
+        if problems:
+            bad += 1
+            for line in problems:
+                print(line, file=sys.stderr)
+        elif not args.quiet:
+            print(f"{f}: ok")
+    if not args.quiet:
+        print(f"checked {len(files)} file(s): {len(files) - bad} ok, {bad} with problems")
+    return 2 if bad else 0

@@ -1,0 +1,72 @@
+"""``benchmark``: the command-line entry point (one module per subcommand).
+
+Bad input (a malformed scene, an unknown name, an unusable option value) is printed
+as one line per problem on stderr and exits with code 2; no traceback reaches the
+user.  OMPL's log lines and nanobind's exit-time "leaked instance" notices are
+suppressed unless ``--verbose``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from baselines.registry import UnknownPlannerError
+
+from .. import __version__
+from ..errors import PotplanError, SceneError
+from . import check, plan, show
+
+COMMANDS = {"check": check, "show": show, "plan": plan}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="benchmark",
+        description="potplan: benchmark mobile-robot path planners (Gupta & Jaiswal's "
+                    "potential field + A*, OMPL's RRT family, bug, HIMM) on scene sets.",
+    )
+    parser.add_argument("--version", action="version", version=f"potplan {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="show OMPL's log and tracebacks (default: off)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, module in COMMANDS.items():
+        module.add_parser(sub, name)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; returns the exit code (0 ok, 1 no result, 2 bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from ..ompl_setup import set_ompl_verbosity
+
+    set_ompl_verbosity(args.verbose)
+    try:
+        return int(COMMANDS[args.command].run(args) or 0)
+    except SceneError as e:
+        for p in e.problems:
+            print(p, file=sys.stderr)
+        return 2
+    except (PotplanError, UnknownPlannerError) as e:
+        print(f"benchmark {args.command}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+def entry() -> None:
+    """Console-script entry: run, flush, and leave without interpreter teardown.
+
+    Leaving through ``os._exit`` skips nanobind's shutdown report of OMPL objects
+    still referenced at exit ("leaked instance" lines), which is noise to users.
+    """
+    code = main()
+    verbose = "-v" in sys.argv[1:] or "--verbose" in sys.argv[1:]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if verbose:
+        sys.exit(code)
+    os._exit(code)

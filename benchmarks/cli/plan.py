@@ -1,0 +1,79 @@
+"""``benchmark plan SCENE --planner NAME``: plan once, certify the path, draw it."""
+
+from __future__ import annotations
+
+import time
+
+from ompl import util as ou
+
+from baselines import registry
+
+from ..draw import draw_path, draw_scene, new_figure, save_figure
+from ..ompl_setup import make_setup, path_states
+from ._common import load_one, output_path, positive_float
+
+
+def add_parser(sub, name: str) -> None:
+    p = sub.add_parser(name, help="plan once on a scene and draw the path",
+                       description="Plan once on a scene through OMPL's SimpleSetup, print the "
+                                   "status, planning time, path length and whether every path "
+                                   "segment passes the exact swept collision check, and draw "
+                                   "the path. Moving obstacles are frozen at t=0. Exit code 0 "
+                                   "when a certified solution was found, 1 otherwise, 2 on bad "
+                                   "input.")
+    p.add_argument("scene", help="scene file, or FILE.scen#LINE")
+    p.add_argument("-p", "--planner", default="rrtconnect",
+                   help="registered planner name (default rrtconnect; see the README)")
+    p.add_argument("-t", "--time-limit", type=positive_float, default=1.0,
+                   help="planning time limit in seconds (default 1)")
+    p.add_argument("-s", "--seed", type=int, default=1,
+                   help="seed of OMPL's random number generator (default 1)")
+    p.add_argument("--motion", choices=("resolution", "exact"), default="resolution",
+                   help="motion checking: OMPL's sampling at a resolution finer than the "
+                        "thinnest obstacle, or the exact swept check (default resolution)")
+    p.add_argument("-o", "--output", default=None, help="PNG to write (default: no drawing)")
+
+
+def run(args) -> int:
+    ou.RNG.setSeed(args.seed)  # before OMPL creates any generator
+    spec = registry.get(args.planner)
+    out = output_path(args.output) if args.output else None
+    scene = load_one(args.scene)
+    ss = make_setup(scene, motion=args.motion)
+    si = ss.getSpaceInformation()
+    ss.setPlanner(spec.make(si, scene))
+    t0 = time.perf_counter()
+    status = ss.solve(args.time_limit)
+    elapsed = time.perf_counter() - t0
+    exact = ss.haveExactSolutionPath()
+    states: list = []
+    if ss.haveSolutionPath():
+        if spec.simplify and exact:
+            ss.simplifySolution()
+        states = path_states(ss.getSolutionPath(), scene.dim)
+    certified = exact and len(states) >= 2 and ss.world.path_valid(states)
+    print(f"scene      {scene.name}  ({scene.path})")
+    print(f"planner    {spec.name}  seed {args.seed}  time limit {args.time_limit:g} s  "
+          f"motion check {args.motion}")
+    print(f"status     {status}")
+    print(f"time       {elapsed:.4f} s")
+    if states:
+        length = ss.getSolutionPath().length()
+        print(f"length     {length:.4f} m  ({len(states)} states)")
+        if scene.reference_length:
+            print(f"reference  {scene.reference_length:.4f} m  (ratio {length / scene.reference_length:.4f})")
+    else:
+        print("length     - (no path)")
+    if exact:
+        verdict = "yes: every segment passes the exact swept check" if certified \
+            else "NO: a segment collides under the exact swept check"
+        print(f"certified  {verdict}")
+    if out is not None:
+        fig, ax = new_figure(scene)
+        draw_scene(ax, scene)
+        if states:
+            draw_path(ax, states, label=f"{spec.name} ({status})")
+            ax.legend(loc="upper right", fontsize=7)
+        save_figure(fig, out)
+        print(f"wrote      {out}")
+    return 0 if certified else 1

@@ -1,0 +1,359 @@
+"""The collision world (python-fcl): exact checks of the robot's shape against a scene.
+
+Every obstacle becomes one or more convex fcl objects in a single broad-phase manager:
+non-convex polygons are split into convex pieces (constrained Delaunay, then merged),
+2D shapes are extruded to prisms over ``z in [-1, 1]``, 3D boxes are ``fcl.Box``,
+convex point sets are ``fcl.Convex`` hulls, and grid layers become merged rectangles.
+The robot (the "inflated robot": its polygon placed at the state) is a set of convex
+fcl objects as well, so a state is valid when no robot piece overlaps any obstacle.
+
+``segment_valid(q0, q1)`` is exact for a translating robot: the area swept by a convex
+piece moving along a segment is the convex hull of the piece at both ends, which is
+checked against the obstacles directly (no sampling).  With times ``t0, t1`` it is
+exact against moving obstacles too, by sweeping along the relative motion within each
+linear piece of the obstacle's trajectory.
+"""
+
+from __future__ import annotations
+
+import math
+
+import fcl
+import numpy as np
+
+from potplan.geometry import convex_hull_2d, convex_hull_3d, convex_pieces, minimum_width_2d
+
+from .scene import BoxShape, Grid, Scene, shape_polygon
+
+Z_HALF = 1.0  # half-height of the prisms that stand in for 2D shapes
+
+
+def _faces_flat(faces) -> np.ndarray:
+    out = []
+    for f in faces:
+        out.append(len(f))
+        out.extend(int(i) for i in f)
+    return np.asarray(out, dtype=np.int32)
+
+
+def prism(vertices2d) -> fcl.Convex:
+    """A convex 2D polygon (counter-clockwise) extruded to ``z in [-1, 1]``."""
+    v = np.asarray(vertices2d, dtype=float)
+    n = len(v)
+    pts = np.vstack([np.c_[v, np.full(n, -Z_HALF)], np.c_[v, np.full(n, Z_HALF)]])
+    faces = [list(range(n - 1, -1, -1)), list(range(n, 2 * n))]
+    faces += [[i, (i + 1) % n, n + (i + 1) % n, n + i] for i in range(n)]
+    return fcl.Convex(pts, len(faces), _faces_flat(faces))
+
+
+def convex3d(points) -> fcl.Convex:
+    """The convex hull of a 3D point set as an ``fcl.Convex``."""
+    v, f = convex_hull_3d(points)
+    return fcl.Convex(v, len(f), _faces_flat(f))
+
+
+def grid_rectangles(grid: Grid) -> list[tuple[float, float, float, float]]:
+    """Blocked cells merged into few rectangles ``(x0, y0, x1, y1)``.
+
+    Runs of blocked cells in each row are merged, then identical runs of consecutive
+    rows are stacked; the union of the rectangles is exactly the blocked cells.
+    """
+    blocked = grid.blocked()
+    h, w = blocked.shape
+    s = grid.cell_size
+    ox, oy = grid.origin
+    open_runs: dict[tuple[int, int], int] = {}  # (c0, c1) -> first row
+    rects = []
+
+    def close(c0, c1, r0, r1):  # rows r0..r1-1 (top-down), cols c0..c1-1
+        rects.append((ox + c0 * s, oy + (h - r1) * s, ox + c1 * s, oy + (h - r0) * s))
+
+    for r in range(h + 1):
+        runs = set()
+        if r < h:
+            row = blocked[r]
+            c = 0
+            while c < w:
+                if row[c]:
+                    c0 = c
+                    while c < w and row[c]:
+                        c += 1
+                    runs.add((c0, c))
+                else:
+                    c += 1
+        for run in list(open_runs):
+            if run not in runs:
+                close(run[0], run[1], open_runs.pop(run), r)
+        for run in runs:
+            open_runs.setdefault(run, r)
+    return rects
+
+
+class CollisionWorld:
+    """Exact collision queries of the scene's robot against its obstacles.
+
+    Parameters
+    ----------
+    scene : Scene
+
+    Attributes
+    ----------
+    state_checks, segment_checks : int
+        Number of ``is_valid`` / ``segment_valid`` queries answered so far.
+
+    Examples
+    --------
+    >>> from benchmarks.scene import Scene, Workspace, Robot, PolygonShape, RectangleShape
+    >>> sq = PolygonShape(((-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)))
+    >>> wall = RectangleShape((0.45, 0.0), (0.55, 0.8))
+    >>> s = Scene("doc", Workspace((0, 0), (1, 1)), Robot(sq), (0.2, 0.2), (0.8, 0.2),
+    ...           obstacles=(wall,))
+    >>> w = CollisionWorld(s)
+    >>> w.is_valid((0.2, 0.2)), w.is_valid((0.4, 0.2)), w.segment_valid((0.2, 0.2), (0.8, 0.2))
+    (True, False, False)
+    """
+
+    def __init__(self, scene: Scene):
+        self.scene = scene
+        self.dim = scene.dim
+        self.lo = np.asarray(scene.workspace.min, dtype=float)
+        self.hi = np.asarray(scene.workspace.max, dtype=float)
+        self.state_checks = 0
+        self.segment_checks = 0
+        self._labels: list[str] = []
+        self._static: list[fcl.CollisionObject] = []
+        self._piece_widths: list[float] = []
+        for i, shape in enumerate(scene.obstacles):
+            for geom, width in self._shape_geometries(shape):
+                self._add_static(geom, f"obstacles[{i}]", width)
+        if scene.grid is not None:
+            for x0, y0, x1, y1 in grid_rectangles(scene.grid):
+                rect = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+                self._add_static(prism(rect), "the grid layer", scene.grid.cell_size)
+        self._manager = fcl.DynamicAABBTreeCollisionManager()
+        self._manager.registerObjects(self._static)
+        self._manager.setup()
+
+        # robot pieces, as vertex arrays around the reference point and as fcl objects
+        if self.dim == 2:
+            self.robot_pieces = convex_pieces(scene.robot.points())
+            geoms = [prism(p) for p in self.robot_pieces]
+            self.robot_width = max(minimum_width_2d(p) for p in self.robot_pieces)
+        else:
+            self.robot_pieces = [convex_hull_3d(scene.robot.points())[0]]
+            geoms = [convex3d(self.robot_pieces[0])]
+            self.robot_width = float(np.ptp(self.robot_pieces[0], axis=0).min())
+        self._robot = [fcl.CollisionObject(g, fcl.Transform()) for g in geoms]
+
+        # moving obstacles: convex pieces in their own frame
+        self._moving: list[list[tuple[np.ndarray, fcl.CollisionObject]]] = []
+        for mo in scene.moving_obstacles:
+            pieces = []
+            if self.dim == 2:
+                for p in convex_pieces(shape_polygon(mo.shape)):
+                    pieces.append((p, fcl.CollisionObject(prism(p), fcl.Transform())))
+                    self._piece_widths.append(minimum_width_2d(p))
+            else:
+                pts = convex_hull_3d(mo.shape.points())[0]
+                pieces.append((pts, fcl.CollisionObject(convex3d(pts), fcl.Transform())))
+                self._piece_widths.append(float(np.ptp(pts, axis=0).min()))
+            self._moving.append(pieces)
+
+    # -- construction helpers --------------------------------------------------------
+    def _shape_geometries(self, shape):
+        if shape.dim == 2:
+            for p in convex_pieces(shape_polygon(shape)):
+                yield prism(p), minimum_width_2d(p)
+        elif isinstance(shape, BoxShape):
+            lo, hi = np.asarray(shape.min), np.asarray(shape.max)
+            yield ("box", lo, hi), float((hi - lo).min())
+        else:
+            pts = shape.points()
+            yield convex3d(pts), float(np.ptp(pts, axis=0).min())
+
+    def _add_static(self, geom, label: str, width: float) -> None:
+        if isinstance(geom, tuple):  # an axis-aligned box
+            _, lo, hi = geom
+            size = hi - lo
+            obj = fcl.CollisionObject(fcl.Box(*size), fcl.Transform((lo + hi) / 2))
+        else:
+            obj = fcl.CollisionObject(geom, fcl.Transform())
+        self._static.append(obj)
+        self._labels.append(label)
+        self._piece_widths.append(width)
+
+    def _place(self, obj: fcl.CollisionObject, q) -> None:
+        t = np.zeros(3)
+        t[: self.dim] = q
+        obj.setTranslation(t)
+
+    def _hits_static(self, obj: fcl.CollisionObject) -> bool:
+        if not self._static:
+            return False
+        data = fcl.CollisionData(request=fcl.CollisionRequest())
+        self._manager.collide(obj, data, fcl.defaultCollisionCallback)
+        return bool(data.result.is_collision)
+
+    # -- queries -----------------------------------------------------------------------
+    def in_bounds(self, q) -> bool:
+        q = np.asarray(q, dtype=float)
+        return bool(np.all(q >= self.lo) and np.all(q <= self.hi))
+
+    def moving_offsets(self, t: float) -> list[np.ndarray]:
+        """Translation of every moving obstacle at time ``t``."""
+        return [mo.trajectory.position(t) for mo in self.scene.moving_obstacles]
+
+    def is_valid(self, q, t: float = 0.0) -> bool:
+        """True when the reference point is in bounds and the robot at ``q`` is free.
+
+        Moving obstacles are taken at time ``t``.
+        """
+        self.state_checks += 1
+        if not self.in_bounds(q):
+            return False
+        for obj in self._robot:
+            self._place(obj, q)
+            if self._hits_static(obj):
+                return False
+        if self._moving:
+            for offset, pieces in zip(self.moving_offsets(t), self._moving):
+                for _, mobj in pieces:
+                    self._place(mobj, offset)
+                    for obj in self._robot:
+                        if fcl.collide(obj, mobj, fcl.CollisionRequest(), fcl.CollisionResult()):
+                            return False
+        return True
+
+    def valid_many(self, states, t: float = 0.0) -> np.ndarray:
+        """``is_valid`` for each row of ``states`` (shape (n, dim))."""
+        states = np.asarray(states, dtype=float).reshape(-1, self.dim)
+        return np.fromiter((self.is_valid(q, t) for q in states), dtype=bool, count=len(states))
+
+    def first_collision(self, q, t: float = 0.0) -> str | None:
+        """Label of an obstacle the robot at ``q`` overlaps (for messages), else None."""
+        for obj in self._robot:
+            self._place(obj, q)
+            for label, sobj in zip(self._labels, self._static):
+                if fcl.collide(obj, sobj, fcl.CollisionRequest(), fcl.CollisionResult()):
+                    return label
+            for k, (offset, pieces) in enumerate(zip(self.moving_offsets(t), self._moving)):
+                for _, mobj in pieces:
+                    self._place(mobj, offset)
+                    if fcl.collide(obj, mobj, fcl.CollisionRequest(), fcl.CollisionResult()):
+                        return f"moving_obstacles[{k}] at t={t:g}"
+        return None
+
+    def _swept(self, piece: np.ndarray, a, b) -> fcl.CollisionObject:
+        pts = np.vstack([piece + a, piece + b])
+        if self.dim == 2:
+            hull = convex_hull_2d(pts)
+            if len(hull) < 3:  # a degenerate piece cannot happen; keep fcl safe anyway
+                hull = convex_hull_2d(np.vstack([pts, pts + 1e-12]))
+            return fcl.CollisionObject(prism(hull), fcl.Transform())
+        return fcl.CollisionObject(convex3d(pts), fcl.Transform())
+
+    def segment_valid(self, q0, q1, t0: float | None = None, t1: float | None = None) -> bool:
+        """Exact check of the robot translating from ``q0`` to ``q1``.
+
+        Without times, only static obstacles are checked.  With ``t0 < t1`` the robot
+        moves at constant velocity over that interval and moving obstacles are checked
+        exactly as well.
+        """
+        self.segment_checks += 1
+        q0 = np.asarray(q0, dtype=float)
+        q1 = np.asarray(q1, dtype=float)
+        if not (self.in_bounds(q0) and self.in_bounds(q1)):
+            return False  # the workspace is a box, so both ends in bounds => all in
+        for piece in self.robot_pieces:
+            if self._hits_static(self._swept(piece, q0, q1)):
+                return False
+        if t0 is None or not self._moving:
+            return True
+        if t1 is None or t1 < t0:
+            raise ValueError("segment_valid needs t0 <= t1")
+        return self._moving_segment_valid(q0, q1, float(t0), float(t1))
+
+    def _moving_segment_valid(self, q0, q1, t0: float, t1: float) -> bool:
+        for mo, pieces in zip(self.scene.moving_obstacles, self._moving):
+            for ta, tb in _linear_pieces(mo.trajectory, t0, t1):
+                def robot_at(t):
+                    return q0 if t1 == t0 else q0 + (q1 - q0) * (t - t0) / (t1 - t0)
+                # relative motion robot - obstacle is linear on [ta, tb]
+                ra = robot_at(ta) - mo.trajectory.position(ta)
+                rb = robot_at(tb) - mo.trajectory.position(tb)
+                for _, mobj in pieces:
+                    self._place(mobj, np.zeros(self.dim))
+                    for piece in self.robot_pieces:
+                        swept = self._swept(piece, ra, rb)
+                        if fcl.collide(swept, mobj, fcl.CollisionRequest(),
+                                       fcl.CollisionResult()):
+                            return False
+        return True
+
+    def path_valid(self, states, times=None) -> bool:
+        """Every segment of a polyline valid (with per-vertex times for moving obstacles)."""
+        states = np.asarray(states, dtype=float).reshape(-1, self.dim)
+        if len(states) == 1:
+            return self.is_valid(states[0], 0.0 if times is None else times[0])
+        for k in range(len(states) - 1):
+            if times is None:
+                ok = self.segment_valid(states[k], states[k + 1])
+            else:
+                ok = self.segment_valid(states[k], states[k + 1], times[k], times[k + 1])
+            if not ok:
+                return False
+        return True
+
+    def clearance(self, q, t: float = 0.0) -> float:
+        """Distance from the robot at ``q`` to the nearest obstacle (0 when touching).
+
+        ``inf`` when the scene has no obstacles.
+        """
+        best = math.inf
+        for obj in self._robot:
+            self._place(obj, q)
+            if self._static:
+                data = fcl.DistanceData(request=fcl.DistanceRequest())
+                self._manager.distance(obj, data, fcl.defaultDistanceCallback)
+                best = min(best, data.result.min_distance)
+            for offset, pieces in zip(self.moving_offsets(t), self._moving):
+                for _, mobj in pieces:
+                    self._place(mobj, offset)
+                    res = fcl.DistanceResult()
+                    best = min(best, fcl.distance(obj, mobj, fcl.DistanceRequest(), res))
+        return max(best, 0.0)
+
+    def thinnest_feature(self) -> float:
+        """A lower bound on the thickness of every C-space obstacle.
+
+        ``O (+) (-R)`` is at least as thick in every direction as any convex piece of
+        ``O`` plus any convex piece of ``R``; sampling a segment more finely than this
+        cannot step over a C-space obstacle.
+        """
+        obstacle = min(self._piece_widths) if self._piece_widths else math.inf
+        return obstacle + self.robot_width
+
+
+def _linear_pieces(traj, t0: float, t1: float) -> list[tuple[float, float]]:
+    """Split ``[t0, t1]`` where the trajectory's velocity may change."""
+    times = [w[0] for w in traj.waypoints]
+    if len(times) < 2:
+        return [(t0, t1)]
+    start, end = times[0], times[-1]
+    period = end - start
+    cuts = {t0, t1}
+    if traj.mode == "hold":
+        cuts.update(t for t in times if t0 < t < t1)
+    else:
+        span = period if traj.mode == "loop" else 2 * period
+        rel = [t - start for t in times]
+        if traj.mode == "pingpong":
+            rel = rel + [2 * period - r for r in rel]
+        k0 = math.floor((t0 - start) / span) if t0 > start else 0
+        k = k0
+        while start + k * span <= t1:
+            cuts.update(start + k * span + r for r in rel if t0 < start + k * span + r < t1)
+            k += 1
+        cuts.update(t for t in times if t0 < t < t1)
+    ordered = sorted(cuts)
+    return [(a, b) for a, b in zip(ordered, ordered[1:])] or [(t0, t1)]

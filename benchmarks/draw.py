@@ -1,0 +1,103 @@
+"""Matplotlib drawings of scenes and paths (used by ``benchmark show`` and ``plan``)."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+from potplan.geometry import convex_hull_2d, grow_polygon  # noqa: E402
+
+from .collision import grid_rectangles  # noqa: E402
+from .scene import Scene, shape_points  # noqa: E402
+
+OBSTACLE = "#555555"
+CSPACE = "#1f77b4"
+MOVING = "#ff7f0e"
+
+
+def _rings(geom):
+    geoms = getattr(geom, "geoms", [geom])
+    for g in geoms:
+        if g.geom_type == "Polygon" and not g.is_empty:
+            yield np.asarray(g.exterior.coords)
+
+
+def cspace_outlines(scene: Scene):
+    """Outlines of the C-space obstacles of the scene's static 2D obstacles."""
+    robot = scene.robot.points()
+    for shape in scene.obstacles:
+        yield from _rings(grow_polygon(shape_points(shape), robot))
+    if scene.grid is not None:
+        for x0, y0, x1, y1 in grid_rectangles(scene.grid):
+            rect = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+            yield from _rings(grow_polygon(rect, robot))
+
+
+def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None:
+    """Obstacles (filled), C-space obstacles (dashed), robot at start and goal, moving
+    obstacles at time ``t`` with their trajectories.  3D scenes are drawn from above."""
+    lo, hi = scene.workspace.min, scene.workspace.max
+    ax.add_patch(Rectangle(lo[:2], hi[0] - lo[0], hi[1] - lo[1], fill=False, lw=1.2,
+                           ec="black"))
+    if scene.grid is not None:
+        for x0, y0, x1, y1 in grid_rectangles(scene.grid):
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=OBSTACLE, ec="none"))
+    for shape in scene.obstacles:
+        pts = shape_points(shape)
+        if scene.dim == 3:
+            pts = convex_hull_2d(pts[:, :2])
+            zlo, zhi = shape_points(shape)[:, 2].min(), shape_points(shape)[:, 2].max()
+            ax.add_patch(MplPolygon(pts, closed=True, fc=OBSTACLE, ec="black", alpha=0.45))
+            c = pts.mean(axis=0)
+            ax.text(c[0], c[1], f"z {zlo:g}-{zhi:g}", fontsize=6, ha="center", va="center")
+        else:
+            ax.add_patch(MplPolygon(pts, closed=True, fc=OBSTACLE, ec="black", lw=0.5))
+    if cspace and scene.dim == 2:
+        for ring in cspace_outlines(scene):
+            ax.plot(ring[:, 0], ring[:, 1], ls="--", lw=0.7, color=CSPACE)
+    for mo in scene.moving_obstacles:
+        pts = mo.points_at(t)[:, :2]
+        if scene.dim == 3:
+            pts = convex_hull_2d(pts)
+        ax.add_patch(MplPolygon(pts, closed=True, fc=MOVING, ec="black", alpha=0.6, lw=0.5))
+        way = np.array([w[1] for w in mo.trajectory.waypoints])[:, :2]
+        ref = shape_points(mo.shape)[:, :2].mean(axis=0)
+        ax.plot(way[:, 0] + ref[0], way[:, 1] + ref[1], ":", color=MOVING, lw=1.2)
+        ax.annotate("", xy=way[-1] + ref, xytext=way[-2] + ref if len(way) > 1 else way[-1] + ref,
+                    arrowprops={"arrowstyle": "->", "color": MOVING})
+    robot = scene.robot.points()[:, :2]
+    if scene.dim == 3:
+        robot = convex_hull_2d(robot)
+    for q, color, label in ((scene.start, "tab:green", "start"), (scene.goal, "tab:red", "goal")):
+        ax.add_patch(MplPolygon(robot + np.asarray(q[:2]), closed=True, fc=color, ec="black",
+                                alpha=0.8, lw=0.5))
+        ax.plot(q[0], q[1], "o" if label == "start" else "*", color="black", ms=3)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_aspect("equal")
+    ax.set_title(scene.name + (" (top view)" if scene.dim == 3 else ""), fontsize=9)
+
+
+def draw_path(ax, states, color: str = "tab:purple", label: str | None = None) -> None:
+    pts = np.asarray(states, dtype=float)
+    if len(pts):
+        ax.plot(pts[:, 0], pts[:, 1], "-", color=color, lw=1.5, label=label)
+        ax.plot(pts[:, 0], pts[:, 1], ".", color=color, ms=3)
+
+
+def save_figure(fig, path) -> None:
+    fig.savefig(path, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+
+
+def new_figure(scene: Scene):
+    ext = np.asarray(scene.workspace.max[:2]) - np.asarray(scene.workspace.min[:2])
+    w = 6.0
+    h = max(2.0, min(12.0, w * ext[1] / ext[0]))
+    fig, ax = plt.subplots(figsize=(w, h))
+    return fig, ax

@@ -1,0 +1,592 @@
+"""Load and validate scene files (YAML), reporting every problem with its field path.
+
+``load_scene(path)`` returns a :class:`~benchmarks.scene.Scene` or raises
+:class:`~benchmarks.errors.SceneError` whose ``problems`` list every problem found,
+each printable as one line: ``scenes/x.yaml: obstacles[3].polygon: self-intersecting``.
+Only safe YAML loading is used.  Files larger than :attr:`LoadLimits.max_file_bytes`
+are refused before they are read, and grid layers larger than
+:attr:`LoadLimits.max_grid_cells` before their rows are allocated.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+from shapely.geometry import LinearRing
+from shapely.geometry import Polygon as ShapelyPolygon
+
+from .errors import Problem, SceneError
+from .scene import (
+    BLOCKED_CHARS,
+    FREE_CHARS,
+    TRAJECTORY_MODES,
+    BoxShape,
+    CircleShape,
+    ConvexShape,
+    Grid,
+    MovingObstacle,
+    PolygonShape,
+    RectangleShape,
+    Robot,
+    Scene,
+    Sensor,
+    Trajectory,
+    Workspace,
+    scene_to_dict,
+)
+
+SCENE_FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class LoadLimits:
+    """Resource limits applied while loading.
+
+    max_file_bytes : a scene or .map/.scen file larger than this is refused unread
+        (default 8 MiB).
+    max_grid_cells : a grid layer with more cells than this is refused before its
+        rows are read (default 16 million cells: about 256 MB for the planner's
+        16-byte-per-cell working arrays).
+    """
+
+    max_file_bytes: int = 8 * 1024 * 1024
+    max_grid_cells: int = 16_000_000
+
+
+DEFAULT_LIMITS = LoadLimits()
+
+_TOP_KEYS = {
+    "name": True,
+    "version": False,
+    "description": False,
+    "tags": False,
+    "workspace": True,
+    "robot": True,
+    "start": True,
+    "goal": True,
+    "obstacles": False,
+    "grid": False,
+    "moving_obstacles": False,
+    "sensor": False,
+    "reference_length": False,
+}
+_SHAPES_2D = ("polygon", "rectangle", "circle")
+_SHAPES_3D = ("box", "convex")
+_AXES = "xyz"
+
+
+class _Reader:
+    """Collects problems for one file while walking its data."""
+
+    def __init__(self, path: str):
+        self.path = path
+        self.problems: list[Problem] = []
+
+    def fail(self, field: str, message: str) -> None:
+        self.problems.append(Problem(self.path, field, message))
+
+    # -- structure -------------------------------------------------------------
+    def mapping(self, value, field: str, keys: dict[str, bool]) -> dict | None:
+        """Check a mapping: no unknown key (with did-you-mean), no missing required key."""
+        if not isinstance(value, dict):
+            self.fail(field, f"expected a mapping, got {_type_name(value)}")
+            return None
+        ok = True
+        for k in value:
+            if not isinstance(k, str) or k not in keys:
+                close = difflib.get_close_matches(str(k), list(keys), n=1)
+                hint = f" (did you mean '{close[0]}'?)" if close else ""
+                self.fail(_join(field, str(k)), f"unknown key{hint}")
+                ok = False
+        for k, required in keys.items():
+            if required and k not in value:
+                self.fail(_join(field, k), "missing required field")
+                ok = False
+        return value if ok else None
+
+    def one_of(self, value, field: str, choices: tuple[str, ...]) -> tuple[str, object] | None:
+        """A mapping with exactly one key out of ``choices`` (a tagged shape)."""
+        if not isinstance(value, dict):
+            self.fail(field, f"expected a mapping with one of {', '.join(choices)}")
+            return None
+        if len(value) != 1:
+            self.fail(field, f"expected exactly one of {', '.join(choices)}, got {len(value)} keys")
+            return None
+        (key, inner), = value.items()
+        if key not in choices:
+            close = difflib.get_close_matches(str(key), list(choices), n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            self.fail(_join(field, str(key)), f"unknown shape{hint}")
+            return None
+        return key, inner
+
+    # -- scalars -----------------------------------------------------------------
+    def number(self, value, field: str, *, positive=False, nonneg=False) -> float | None:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(field, f"expected a number, got {_type_name(value)}")
+            return None
+        v = float(value)
+        if math.isnan(v) or math.isinf(v):
+            self.fail(field, f"must be finite, got {value}")
+            return None
+        if positive and v <= 0:
+            self.fail(field, f"must be > 0, got {value}")
+            return None
+        if nonneg and v < 0:
+            self.fail(field, f"must be >= 0, got {value}")
+            return None
+        return v
+
+    def integer(self, value, field: str, *, minimum: int | None = None) -> int | None:
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(field, f"expected an integer, got {_type_name(value)}")
+            return None
+        if minimum is not None and value < minimum:
+            self.fail(field, f"must be >= {minimum}, got {value}")
+            return None
+        return value
+
+    def string(self, value, field: str) -> str | None:
+        if not isinstance(value, str):
+            self.fail(field, f"expected a string, got {_type_name(value)}")
+            return None
+        return value
+
+    def vector(self, value, field: str, dim: int | None) -> tuple[float, ...] | None:
+        if not isinstance(value, list):
+            self.fail(field, f"expected a list of coordinates, got {_type_name(value)}")
+            return None
+        if dim is not None and len(value) != dim:
+            self.fail(field, f"has {len(value)} coordinates, the scene is {dim}D")
+            return None
+        if dim is None and len(value) not in (2, 3):
+            self.fail(field, f"expected 2 or 3 coordinates, got {len(value)}")
+            return None
+        out = [self.number(v, f"{field}[{i}]") for i, v in enumerate(value)]
+        return None if any(v is None for v in out) else tuple(out)
+
+    def points(self, value, field: str, dim: int, minimum: int) -> list | None:
+        if not isinstance(value, list):
+            self.fail(field, f"expected a list of points, got {_type_name(value)}")
+            return None
+        if len(value) < minimum:
+            self.fail(field, f"needs at least {minimum} vertices, got {len(value)}")
+            return None
+        pts = [self.vector(p, f"{field}[{i}]", dim) for i, p in enumerate(value)]
+        return None if any(p is None for p in pts) else pts
+
+
+def _join(field: str, key: str) -> str:
+    return f"{field}.{key}" if field else key
+
+
+def _type_name(value) -> str:
+    if value is None:
+        return "nothing (null)"
+    return {bool: "a boolean", str: "a string", list: "a list", dict: "a mapping",
+            int: "an integer", float: "a number"}.get(type(value), type(value).__name__)
+
+
+# -- shapes --------------------------------------------------------------------
+def _simple_polygon(r: _Reader, pts: list, field: str) -> bool:
+    """Polygon rules: no duplicate consecutive vertex, nonzero area, not self-intersecting."""
+    n = len(pts)
+    for i in range(n):
+        if pts[i] == pts[(i + 1) % n]:
+            j = (i + 1) % n
+            what = "the last vertex repeats the first (polygons close implicitly)" if j == 0 \
+                else f"vertices {i} and {j} are equal (duplicate consecutive vertex)"
+            r.fail(field, what)
+            return False
+    poly = ShapelyPolygon(pts)
+    if abs(poly.area) <= 1e-12 or not np.isfinite(poly.area):
+        r.fail(field, "zero area")
+        return False
+    if not LinearRing(pts).is_simple:
+        r.fail(field, "self-intersecting")
+        return False
+    return True
+
+
+def _shape(r: _Reader, value, field: str, dim: int):
+    tagged = r.one_of(value, field, _SHAPES_2D + _SHAPES_3D)
+    if tagged is None:
+        return None
+    kind, inner = tagged
+    f = _join(field, kind)
+    if (kind in _SHAPES_2D) != (dim == 2):
+        r.fail(f, f"a {3 if dim == 2 else 2}D shape in a {dim}D scene")
+        return None
+    if kind == "polygon":
+        pts = r.points(inner, f, 2, 3)
+        if pts is None or not _simple_polygon(r, pts, f):
+            return None
+        return PolygonShape(tuple(pts))
+    if kind in ("rectangle", "box"):
+        m = r.mapping(inner, f, {"min": True, "max": True})
+        if m is None:
+            return None
+        lo, hi = r.vector(m["min"], f + ".min", dim), r.vector(m["max"], f + ".max", dim)
+        if lo is None or hi is None:
+            return None
+        for k in range(dim):
+            if hi[k] <= lo[k]:
+                r.fail(f, f"zero area: max.{_AXES[k]} <= min.{_AXES[k]}")
+                return None
+        return RectangleShape(lo, hi) if kind == "rectangle" else BoxShape(lo, hi)
+    if kind == "circle":
+        m = r.mapping(inner, f, {"center": True, "radius": True, "tolerance": False})
+        if m is None:
+            return None
+        c = r.vector(m["center"], f + ".center", 2)
+        rad = r.number(m["radius"], f + ".radius", positive=True)
+        tol = r.number(m.get("tolerance", 0.01), f + ".tolerance", positive=True)
+        if c is None or rad is None or tol is None:
+            return None
+        return CircleShape(c, rad, tol)
+    # convex 3D point set
+    pts = r.points(inner, f, 3, 4)
+    if pts is None:
+        return None
+    from potplan.geometry import convex_hull_3d
+
+    try:
+        convex_hull_3d(np.asarray(pts))
+    except ValueError:
+        r.fail(f, "zero volume (the points are coplanar)")
+        return None
+    return ConvexShape(tuple(pts))
+
+
+def _robot(r: _Reader, value, dim: int) -> Robot | None:
+    choices = ("polygon",) if dim == 2 else ("box", "convex")
+    tagged = r.one_of(value, "robot", ("polygon", "box", "convex"))
+    if tagged is None:
+        return None
+    kind, inner = tagged
+    f = f"robot.{kind}"
+    if kind not in choices:
+        r.fail(f, f"a {'3' if dim == 2 else '2'}D robot in a {dim}D scene")
+        return None
+    if kind == "polygon":
+        pts = r.points(inner, f, 2, 3)
+        if pts is None or not _simple_polygon(r, pts, f):
+            return None
+        return Robot(PolygonShape(tuple(pts)))
+    if kind == "box":
+        size = r.vector(inner, f, 3)
+        if size is None:
+            return None
+        if min(size) <= 0:
+            r.fail(f, "every box size must be > 0")
+            return None
+        half = tuple(s / 2 for s in size)
+        return Robot(BoxShape(tuple(-h for h in half), half))
+    shape = _shape(r, {"convex": inner}, "robot", dim)
+    return None if shape is None else Robot(shape)
+
+
+def _workspace(r: _Reader, value) -> Workspace | None:
+    m = r.mapping(value, "workspace", {"min": True, "max": True})
+    if m is None:
+        return None
+    lo = r.vector(m["min"], "workspace.min", None)
+    hi = r.vector(m["max"], "workspace.max", None)
+    if lo is None or hi is None:
+        return None
+    if len(lo) != len(hi):
+        r.fail("workspace", f"min has {len(lo)} coordinates and max has {len(hi)} (2D/3D mismatch)")
+        return None
+    for k in range(len(lo)):
+        if hi[k] <= lo[k]:
+            r.fail("workspace", f"empty: max.{_AXES[k]} <= min.{_AXES[k]}")
+            return None
+    return Workspace(lo, hi)
+
+
+def _grid(r: _Reader, value, base: Path, limits: LoadLimits) -> Grid | None:
+    m = r.mapping(value, "grid", {"origin": True, "cell_size": True, "rows": False, "map": False})
+    if m is None:
+        return None
+    origin = r.vector(m["origin"], "grid.origin", 2)
+    size = r.number(m["cell_size"], "grid.cell_size", positive=True)
+    if ("rows" in m) == ("map" in m):
+        r.fail("grid", "needs exactly one of 'rows' or 'map'")
+        return None
+    source = None
+    if "map" in m:
+        source = r.string(m["map"], "grid.map")
+        if source is None:
+            return None
+        from .movingai import read_map
+
+        try:
+            rows = read_map(base / source, limits)
+        except SceneError as e:
+            # report at the scene's field, naming the referenced file
+            r.fail("grid.map", e.problems[0].message if e.path == str(base / source)
+                   else str(e.problems[0]))
+            return None
+    else:
+        rows = m["rows"]
+        if not isinstance(rows, list) or not rows:
+            r.fail("grid.rows", "expected a non-empty list of strings")
+            return None
+        if not all(isinstance(row, str) for row in rows):
+            r.fail("grid.rows", "every row must be a string")
+            return None
+        width = len(rows[0])
+        if len(rows) * width > limits.max_grid_cells:
+            r.fail("grid.rows", f"{width}x{len(rows)} cells exceed the limit of "
+                   f"{limits.max_grid_cells:,} cells")
+            return None
+        for i, row in enumerate(rows):
+            if len(row) != width:
+                r.fail(f"grid.rows[{i}]", f"has {len(row)} cells, row 0 has {width} "
+                       "(rows of unequal length)")
+                return None
+            bad = set(row) - BLOCKED_CHARS - FREE_CHARS
+            if bad:
+                r.fail(f"grid.rows[{i}]", f"unknown cell character {sorted(bad)[0]!r} "
+                       f"(free: {''.join(sorted(FREE_CHARS))}, blocked: "
+                       f"{''.join(sorted(BLOCKED_CHARS))})")
+                return None
+    if origin is None or size is None:
+        return None
+    return Grid(origin, size, tuple(rows), source)
+
+
+def _trajectory(r: _Reader, value, field: str, dim: int) -> Trajectory | None:
+    m = r.mapping(value, field, {"waypoints": True, "mode": False})
+    if m is None:
+        return None
+    mode = r.string(m.get("mode", "hold"), field + ".mode")
+    if mode is not None and mode not in TRAJECTORY_MODES:
+        close = difflib.get_close_matches(mode, TRAJECTORY_MODES, n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        r.fail(field + ".mode", f"must be one of {', '.join(TRAJECTORY_MODES)}{hint}")
+        mode = None
+    wps = m["waypoints"]
+    f = field + ".waypoints"
+    if not isinstance(wps, list) or not wps:
+        r.fail(f, "expected a non-empty list of [t, x, y" + (", z]" if dim == 3 else "]"))
+        return None
+    out = []
+    for i, w in enumerate(wps):
+        if not isinstance(w, list) or len(w) != dim + 1:
+            r.fail(f"{f}[{i}]", f"expected [t, {', '.join(_AXES[:dim])}] "
+                   f"({dim + 1} numbers) for a {dim}D scene")
+            return None
+        vals = [r.number(v, f"{f}[{i}][{k}]") for k, v in enumerate(w)]
+        if any(v is None for v in vals):
+            return None
+        out.append((vals[0], tuple(vals[1:])))
+    for i in range(1, len(out)):
+        if out[i][0] <= out[i - 1][0]:
+            r.fail(f"{f}[{i}]", f"time {out[i][0]} is not after {out[i - 1][0]} "
+                   "(times must increase)")
+            return None
+    if mode == "loop" and out[0][1] != out[-1][1]:
+        r.fail(f, "a loop must end where it starts (last position != first)")
+        return None
+    if mode is None:
+        return None
+    return Trajectory(tuple(out), mode)
+
+
+def _sensor(r: _Reader, value) -> Sensor | None:
+    m = r.mapping(value, "sensor", {"beams": False, "max_range": False,
+                                    "beam_width_deg": False, "noise_sigma": False})
+    if m is None:
+        return None
+    d = Sensor()
+    beams = r.integer(m.get("beams", d.beams), "sensor.beams", minimum=1)
+    rng = r.number(m.get("max_range", d.max_range), "sensor.max_range", positive=True)
+    width = r.number(m.get("beam_width_deg", d.beam_width_deg), "sensor.beam_width_deg",
+                     positive=True)
+    sigma = r.number(m.get("noise_sigma", d.noise_sigma), "sensor.noise_sigma", nonneg=True)
+    if None in (beams, rng, width, sigma):
+        return None
+    return Sensor(beams, rng, width, sigma)
+
+
+def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
+                limits: LoadLimits = DEFAULT_LIMITS, check_collisions: bool = True) -> Scene:
+    """Validate plain data (as from YAML) and build a :class:`Scene`.
+
+    Parameters
+    ----------
+    data : object
+        The parsed YAML document.
+    path : str
+        File name used in error messages.
+    base : Path, optional
+        Folder that relative references (``grid.map``) resolve against.
+    limits : LoadLimits
+    check_collisions : bool
+        Also check that the robot at start and goal overlaps no obstacle (needs the
+        collision world; off only for the round-trip of a scene being built).
+
+    Raises
+    ------
+    SceneError
+        Listing every problem found.
+    """
+    r = _Reader(path)
+    base = base if base is not None else Path(path).parent
+    if not isinstance(data, dict):
+        r.fail("", f"expected a mapping at the top level, got {_type_name(data)}")
+        raise SceneError(r.problems)
+    m = r.mapping(data, "", _TOP_KEYS)
+    if m is None:
+        raise SceneError(r.problems)
+
+    name = r.string(m["name"], "name")
+    version = r.integer(m.get("version", SCENE_FORMAT_VERSION), "version", minimum=1)
+    if version is not None and version > SCENE_FORMAT_VERSION:
+        r.fail("version", f"format version {version} is newer than this suite reads "
+               f"({SCENE_FORMAT_VERSION})")
+    description = r.string(m.get("description", ""), "description")
+    tags = m.get("tags", [])
+    if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
+        r.fail("tags", "expected a list of strings")
+        tags = []
+    ws = _workspace(r, m["workspace"])
+    if ws is None:
+        raise SceneError(r.problems)
+    dim = ws.dim
+    robot = _robot(r, m["robot"], dim)
+    start = r.vector(m["start"], "start", dim)
+    goal = r.vector(m["goal"], "goal", dim)
+    for label, q in (("start", start), ("goal", goal)):
+        if q is not None and not ws.contains(q):
+            r.fail(label, f"{list(q)} is outside the workspace {list(ws.min)}..{list(ws.max)}")
+
+    obstacles = []
+    raw_obs = m.get("obstacles", [])
+    if not isinstance(raw_obs, list):
+        r.fail("obstacles", f"expected a list, got {_type_name(raw_obs)}")
+        raw_obs = []
+    for i, o in enumerate(raw_obs):
+        shape = _shape(r, o, f"obstacles[{i}]", dim)
+        if shape is not None:
+            obstacles.append(shape)
+
+    grid = None
+    if "grid" in m:
+        if dim != 2:
+            r.fail("grid", "grid layers are 2D; this scene is 3D")
+        else:
+            grid = _grid(r, m["grid"], base, limits)
+
+    moving = []
+    raw_mov = m.get("moving_obstacles", [])
+    if not isinstance(raw_mov, list):
+        r.fail("moving_obstacles", f"expected a list, got {_type_name(raw_mov)}")
+        raw_mov = []
+    for i, mo in enumerate(raw_mov):
+        f = f"moving_obstacles[{i}]"
+        mm = r.mapping(mo, f, {"shape": True, "trajectory": True})
+        if mm is None:
+            continue
+        shape = _shape(r, mm["shape"], f + ".shape", dim)
+        traj = _trajectory(r, mm["trajectory"], f + ".trajectory", dim)
+        if shape is not None and traj is not None:
+            moving.append(MovingObstacle(shape, traj))
+
+    sensor = _sensor(r, m["sensor"]) if "sensor" in m else None
+    ref = None
+    if m.get("reference_length") is not None:
+        ref = r.number(m["reference_length"], "reference_length", nonneg=True)
+
+    if r.problems:
+        raise SceneError(r.problems)
+    scene = Scene(
+        name=name, version=version, description=description, tags=tuple(tags),
+        workspace=ws, robot=robot, start=start, goal=goal, obstacles=tuple(obstacles),
+        grid=grid, moving_obstacles=tuple(moving), sensor=sensor, reference_length=ref,
+        path=path,
+    )
+    if check_collisions:
+        _check_endpoints(r, scene)
+        if r.problems:
+            raise SceneError(r.problems)
+    return scene
+
+
+def _check_endpoints(r: _Reader, scene: Scene) -> None:
+    """Start and goal must be free for the robot's full shape (at t=0 for moving ones)."""
+    from .collision import CollisionWorld
+
+    world = CollisionWorld(scene)
+    for label in ("start", "goal"):
+        q = getattr(scene, label)
+        hit = world.first_collision(q, t=0.0)
+        if hit is not None:
+            r.fail(label, f"the robot at {list(q)} collides with {hit}")
+
+
+def read_text_limited(path: Path, limits: LoadLimits, what: str = "file") -> str:
+    """Read a text file, refusing one over the size limit before reading it."""
+    p = str(path)
+    try:
+        size = os.stat(path).st_size
+    except FileNotFoundError:
+        raise SceneError(Problem(p, "", f"{what} not found")) from None
+    except OSError as e:
+        raise SceneError(Problem(p, "", f"cannot read: {e.strerror}")) from None
+    if size > limits.max_file_bytes:
+        raise SceneError(Problem(p, "", f"{size:,} bytes is over the limit of "
+                                        f"{limits.max_file_bytes:,} bytes"))
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise SceneError(Problem(p, "", "not a UTF-8 text file")) from None
+    except OSError as e:
+        raise SceneError(Problem(p, "", f"cannot read: {e.strerror}")) from None
+
+
+def load_scene(path, limits: LoadLimits = DEFAULT_LIMITS) -> Scene:
+    """Load and validate one YAML scene file.
+
+    Raises
+    ------
+    SceneError
+        With one problem per malformed field (file, field path, message).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "x.yaml"
+    >>> _ = f.write_text("name: x\\nworkspace: {min: [0, 0], max: [1, 1]}\\n"
+    ...                  "robot: {polygon: [[0, 0], [0.1, 0], [0, 0.1]]}\\n"
+    ...                  "start: [0.1, 0.1]\\ngoal: [0.9, 0.9]\\n")
+    >>> load_scene(f).dim
+    2
+    """
+    p = Path(path)
+    text = read_text_limited(p, limits, "scene file")
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        raise SceneError(Problem(str(p), "", f"not valid YAML{where}: {problem}")) from None
+    return parse_scene(data, str(p), base=p.parent, limits=limits)
+
+
+def dump_scene(scene: Scene) -> str:
+    """The scene as YAML text; ``parse_scene(yaml.safe_load(dump_scene(s)))`` equals ``s``."""
+    return yaml.safe_dump(scene_to_dict(scene), sort_keys=False, default_flow_style=None,
+                          width=100)
+
+
+def save_scene(scene: Scene, path) -> None:
+    Path(path).write_text(dump_scene(scene), encoding="utf-8")

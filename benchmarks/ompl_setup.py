@@ -1,0 +1,124 @@
+"""Build OMPL problems from scenes: ``make_setup(scene) -> og.SimpleSetup``.
+
+The state space is ``RealVectorStateSpace(2 or 3)`` bounded by the workspace; the
+validity checker is the scene's :class:`~benchmarks.collision.CollisionWorld`; the
+motion-check resolution is set so that the discrete motion check samples a segment
+more finely than the thinnest C-space obstacle of the scene (so no obstacle can be
+stepped over), or, with ``motion="exact"``, a motion validator that sweeps the robot
+exactly (``CollisionWorld.segment_valid``) replaces sampling.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from .collision import CollisionWorld
+from .scene import Scene
+
+#: Fraction of the thinnest C-space obstacle used as the motion-sampling step.
+STEP_SAFETY = 0.5
+
+
+def set_ompl_verbosity(verbose: bool) -> None:
+    """OMPL prints info and debug lines by default; keep only errors unless verbose."""
+    ou.setLogLevel(ou.LOG_DEBUG if verbose else ou.LOG_NONE)
+
+
+class SceneSetup(og.SimpleSetup):
+    """An ``og.SimpleSetup`` that also holds the scene and its collision world.
+
+    Holding them here keeps the Python validity checker and motion validator alive
+    as long as OMPL may call them.
+    """
+
+    scene: Scene
+    world: CollisionWorld
+    motion_step: float
+
+
+class ExactMotionValidator(ob.MotionValidator):
+    """OMPL motion validator answering with the exact swept check of the robot."""
+
+    def __init__(self, si, world: CollisionWorld):
+        super().__init__(si)
+        self._world = world
+        self._dim = world.dim
+
+    def checkMotion(self, s1, s2, *last_valid):  # noqa: N802 (OMPL's name)
+        d = self._dim
+        return self._world.segment_valid([s1[i] for i in range(d)], [s2[i] for i in range(d)])
+
+
+def state_to_tuple(state, dim: int) -> tuple[float, ...]:
+    return tuple(float(state[i]) for i in range(dim))
+
+
+def motion_step(world: CollisionWorld) -> float:
+    """The sampling step used for motion checks (world units)."""
+    return STEP_SAFETY * world.thinnest_feature()
+
+
+def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "resolution",
+               world: CollisionWorld | None = None) -> SceneSetup:
+    """An OMPL SimpleSetup for the scene, start and goal set, ready for a planner.
+
+    Parameters
+    ----------
+    scene : Scene
+    t : float
+        Time at which moving obstacles are frozen for the validity checker.
+    motion : {"resolution", "exact"}
+        ``"resolution"``: OMPL's discrete motion validator at a resolution finer than
+        the thinnest C-space obstacle.  ``"exact"``: the swept-volume check.
+    world : CollisionWorld, optional
+        Reuse an existing collision world.
+
+    Examples
+    --------
+    >>> from benchmarks.scene import Scene, Workspace, Robot, PolygonShape
+    >>> sq = PolygonShape(((-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)))
+    >>> ss = make_setup(Scene("doc", Workspace((0, 0), (1, 1)), Robot(sq), (0.2, 0.2), (0.8, 0.8)))
+    >>> ss.getSpaceInformation().getStateDimension()
+    2
+    """
+    if motion not in ("resolution", "exact"):
+        raise ValueError(f"motion must be 'resolution' or 'exact', got {motion!r}")
+    dim = scene.dim
+    space = ob.RealVectorStateSpace(dim)
+    bounds = ob.RealVectorBounds(dim)
+    for k in range(dim):
+        bounds.setLow(k, float(scene.workspace.min[k]))
+        bounds.setHigh(k, float(scene.workspace.max[k]))
+    space.setBounds(bounds)
+    ss = SceneSetup(space)
+    world = world if world is not None else CollisionWorld(scene)
+    ss.scene, ss.world = scene, world
+
+    def is_valid(state) -> bool:
+        return world.is_valid(state_to_tuple(state, dim), t)
+
+    ss.setStateValidityChecker(is_valid)
+    si = ss.getSpaceInformation()
+    step = motion_step(world)
+    extent = si.getMaximumExtent()
+    if math.isfinite(step) and step > 0:
+        si.setStateValidityCheckingResolution(min(0.01, step / extent))
+    ss.motion_step = min(step, 0.01 * extent)
+    if motion == "exact":
+        ss.motion_validator = ExactMotionValidator(si, world)
+        si.setMotionValidator(ss.motion_validator)
+    start, goal = si.allocState(), si.allocState()
+    for k in range(dim):
+        start[k] = float(scene.start[k])
+        goal[k] = float(scene.goal[k])
+    ss.setStartAndGoalStates(start, goal)
+    return ss
+
+
+def path_states(path, dim: int) -> list[tuple[float, ...]]:
+    """The states of an ``og.PathGeometric`` as tuples."""
+    return [state_to_tuple(path.getState(i), dim) for i in range(path.getStateCount())]

@@ -1,0 +1,366 @@
+"""The scene model: workspace, robot, start/goal, static and moving obstacles.
+
+A :class:`Scene` is an immutable value (frozen dataclasses holding tuples), so two
+scenes compare equal exactly when every field does; the file a scene came from is
+carried along but excluded from comparison.  Loading and validation live in
+:mod:`benchmarks.loader`; this module only describes the data and turns it back into
+plain YAML-ready dictionaries (:func:`scene_to_dict`).
+
+Coordinates are metres in a right-handed frame; 2D scenes use (x, y), 3D scenes
+(x, y, z).  The workspace bounds apply to the robot's reference point (they are the
+bounds of the OMPL state space); obstacles may extend past them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from shapely.geometry import Polygon as ShapelyPolygon
+
+from potplan.geometry import convex_hull_2d, convex_hull_3d
+
+Vec = tuple[float, ...]
+
+#: Characters of a grid layer (MovingAI convention) that block the robot.
+BLOCKED_CHARS = frozenset("@OTW")
+#: Characters of a grid layer that are free.
+FREE_CHARS = frozenset(".GS")
+
+
+@dataclass(frozen=True)
+class PolygonShape:
+    """A simple 2D polygon (convex or not, no holes), vertices in order."""
+
+    vertices: tuple[Vec, ...]
+    dim = 2
+    kind = "polygon"
+
+    def outline(self) -> np.ndarray:
+        return np.asarray(self.vertices, dtype=float)
+
+    def to_dict(self) -> dict:
+        return {"polygon": [list(v) for v in self.vertices]}
+
+
+@dataclass(frozen=True)
+class RectangleShape:
+    """An axis-aligned 2D rectangle ``[min, max]``."""
+
+    min: Vec
+    max: Vec
+    dim = 2
+    kind = "rectangle"
+
+    def outline(self) -> np.ndarray:
+        (x0, y0), (x1, y1) = self.min, self.max
+        return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+
+    def to_dict(self) -> dict:
+        return {"rectangle": {"min": list(self.min), "max": list(self.max)}}
+
+
+@dataclass(frozen=True)
+class CircleShape:
+    """A 2D disc, represented for collision as a circumscribed regular polygon.
+
+    ``tolerance`` is the largest distance between the polygon's boundary and the
+    circle: the polygon contains the disc (it is conservative) and is at most
+    ``tolerance`` larger anywhere.
+    """
+
+    center: Vec
+    radius: float
+    tolerance: float = 0.01
+    dim = 2
+    kind = "circle"
+
+    def segments(self) -> int:
+        # circumscribed n-gon: apothem r, circumradius r / cos(pi/n) <= r + tol
+        n = math.ceil(math.pi / math.acos(self.radius / (self.radius + self.tolerance)))
+        return max(n, 8)
+
+    def outline(self) -> np.ndarray:
+        n = self.segments()
+        big = self.radius / math.cos(math.pi / n)
+        ang = 2 * math.pi * np.arange(n) / n
+        return np.c_[self.center[0] + big * np.cos(ang), self.center[1] + big * np.sin(ang)]
+
+    def to_dict(self) -> dict:
+        return {
+            "circle": {
+                "center": list(self.center),
+                "radius": self.radius,
+                "tolerance": self.tolerance,
+            }
+        }
+
+
+@dataclass(frozen=True)
+class BoxShape:
+    """An axis-aligned 3D box ``[min, max]``."""
+
+    min: Vec
+    max: Vec
+    dim = 3
+    kind = "box"
+
+    def points(self) -> np.ndarray:
+        lo, hi = self.min, self.max
+        return np.array(
+            [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])],
+            dtype=float,
+        )
+
+    def to_dict(self) -> dict:
+        return {"box": {"min": list(self.min), "max": list(self.max)}}
+
+
+@dataclass(frozen=True)
+class ConvexShape:
+    """The convex hull of a 3D point set."""
+
+    point_set: tuple[Vec, ...]
+    dim = 3
+    kind = "convex"
+
+    def points(self) -> np.ndarray:
+        return convex_hull_3d(np.asarray(self.point_set, dtype=float))[0]
+
+    def to_dict(self) -> dict:
+        return {"convex": [list(p) for p in self.point_set]}
+
+
+Shape = PolygonShape | RectangleShape | CircleShape | BoxShape | ConvexShape
+
+
+def shape_polygon(shape: Shape) -> ShapelyPolygon:
+    """The 2D shape as a shapely polygon (circles as their circumscribed polygon)."""
+    return ShapelyPolygon(shape.outline())
+
+
+def shape_points(shape: Shape) -> np.ndarray:
+    """Vertices of the shape: the 2D outline, or the 3D convex point set."""
+    return shape.outline() if shape.dim == 2 else shape.points()
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Axis-aligned bounds of the robot's reference point."""
+
+    min: Vec
+    max: Vec
+
+    @property
+    def dim(self) -> int:
+        return len(self.min)
+
+    @property
+    def extent(self) -> np.ndarray:
+        return np.asarray(self.max) - np.asarray(self.min)
+
+    def contains(self, q) -> bool:
+        q = np.asarray(q, dtype=float)
+        return bool(np.all(q >= np.asarray(self.min)) and np.all(q <= np.asarray(self.max)))
+
+
+@dataclass(frozen=True)
+class Robot:
+    """The robot's shape around its reference point (the origin of these coordinates).
+
+    2D: a simple polygon.  3D: a box of the given size centred on the reference point,
+    or a convex point set.
+    """
+
+    shape: PolygonShape | BoxShape | ConvexShape
+
+    @property
+    def dim(self) -> int:
+        return self.shape.dim
+
+    def points(self) -> np.ndarray:
+        return shape_points(self.shape)
+
+    def to_dict(self) -> dict:
+        if isinstance(self.shape, BoxShape):
+            size = np.asarray(self.shape.max) - np.asarray(self.shape.min)
+            return {"box": [float(s) for s in size]}
+        return self.shape.to_dict()
+
+    def min_width(self) -> float:
+        from potplan.geometry import minimum_width_2d
+
+        if self.dim == 2:
+            return minimum_width_2d(convex_hull_2d(self.points()))
+        pts = self.points()
+        return float(np.ptp(pts, axis=0).min())
+
+
+@dataclass(frozen=True)
+class Grid:
+    """An occupancy-grid layer: ``rows[0]`` is the top row (MovingAI convention).
+
+    Cell (col, row) covers ``[ox + col*s, ox + (col+1)*s] x [oy + (H-1-row)*s,
+    oy + (H-row)*s]`` where ``(ox, oy)`` is ``origin`` (the lower-left corner), ``s``
+    the cell size and ``H`` the number of rows.  ``source`` is the referenced
+    MovingAI .map file as written in the scene, if any.
+    """
+
+    origin: Vec
+    cell_size: float
+    rows: tuple[str, ...]
+    source: str | None = field(default=None, compare=False)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return len(self.rows), len(self.rows[0]) if self.rows else 0
+
+    def blocked(self) -> np.ndarray:
+        """Boolean array (rows, cols), True where the cell blocks; row 0 on top."""
+        blocked = np.array([[c in BLOCKED_CHARS for c in r] for r in self.rows], dtype=bool)
+        return blocked.reshape(len(self.rows), -1)
+
+    def cell_center(self, col: int, row: int) -> Vec:
+        h = len(self.rows)
+        s = self.cell_size
+        return (self.origin[0] + (col + 0.5) * s, self.origin[1] + (h - row - 0.5) * s)
+
+    def to_dict(self) -> dict:
+        d: dict = {"origin": list(self.origin), "cell_size": self.cell_size}
+        if self.source:
+            d["map"] = self.source
+        else:
+            d["rows"] = list(self.rows)
+        return d
+
+
+TRAJECTORY_MODES = ("hold", "loop", "pingpong")
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Piecewise-linear motion of an obstacle's reference point.
+
+    ``waypoints`` are ``(t, position)`` with strictly increasing ``t``.  Before the
+    first time the obstacle rests at the first position.  After the last time it:
+    ``hold`` rests at the last position; ``loop`` restarts from the first waypoint
+    (the last position must equal the first, so the motion is continuous);
+    ``pingpong`` runs the waypoints backwards, then forwards again.
+    """
+
+    waypoints: tuple[tuple[float, Vec], ...]
+    mode: str = "hold"
+
+    def position(self, t: float) -> np.ndarray:
+        """Offset of the obstacle at time ``t`` (defined for every real ``t``)."""
+        times = np.array([w[0] for w in self.waypoints])
+        pos = np.array([w[1] for w in self.waypoints], dtype=float)
+        if len(times) == 1:
+            return pos[0].copy()
+        t0, t1 = times[0], times[-1]
+        period = t1 - t0
+        if t > t1 and self.mode == "loop":
+            t = t0 + math.fmod(t - t0, period)
+        elif t > t1 and self.mode == "pingpong":
+            phase = math.fmod(t - t0, 2 * period)
+            t = t0 + (phase if phase <= period else 2 * period - phase)
+        if t <= t0:
+            return pos[0].copy()
+        if t >= t1:
+            return pos[-1].copy()
+        return np.array([np.interp(t, times, pos[:, k]) for k in range(pos.shape[1])])
+
+    def to_dict(self) -> dict:
+        return {
+            "waypoints": [[w[0], *w[1]] for w in self.waypoints],
+            "mode": self.mode,
+        }
+
+
+@dataclass(frozen=True)
+class MovingObstacle:
+    """A shape (in its own frame) translated along a trajectory."""
+
+    shape: Shape
+    trajectory: Trajectory
+
+    def points_at(self, t: float) -> np.ndarray:
+        return shape_points(self.shape) + self.trajectory.position(t)
+
+    def to_dict(self) -> dict:
+        return {"shape": self.shape.to_dict(), "trajectory": self.trajectory.to_dict()}
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """An ultrasonic-like range sensor for reactive planners.
+
+    ``beams`` evenly spaced beams, each a cone of ``beam_width_deg`` reporting the
+    nearest obstacle within ``max_range``; Gaussian range noise of ``noise_sigma``.
+    """
+
+    beams: int = 16
+    max_range: float = 2.0
+    beam_width_deg: float = 15.0
+    noise_sigma: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "beams": self.beams,
+            "max_range": self.max_range,
+            "beam_width_deg": self.beam_width_deg,
+            "noise_sigma": self.noise_sigma,
+        }
+
+
+@dataclass(frozen=True)
+class Scene:
+    """One planning problem.  See ``scenes/README.md`` for the file format."""
+
+    name: str
+    workspace: Workspace
+    robot: Robot
+    start: Vec
+    goal: Vec
+    version: int = 1
+    description: str = ""
+    tags: tuple[str, ...] = ()
+    obstacles: tuple[Shape, ...] = ()
+    grid: Grid | None = None
+    moving_obstacles: tuple[MovingObstacle, ...] = ()
+    sensor: Sensor | None = None
+    reference_length: float | None = None
+    path: str | None = field(default=None, compare=False)
+
+    @property
+    def dim(self) -> int:
+        return self.workspace.dim
+
+    @property
+    def is_dynamic(self) -> bool:
+        return bool(self.moving_obstacles)
+
+
+def scene_to_dict(scene: Scene) -> dict:
+    """The scene as plain YAML-ready data; :func:`benchmarks.loader.parse_scene` inverts it."""
+    d: dict = {
+        "name": scene.name,
+        "version": scene.version,
+        "description": scene.description,
+        "tags": list(scene.tags),
+        "workspace": {"min": list(scene.workspace.min), "max": list(scene.workspace.max)},
+        "robot": scene.robot.to_dict(),
+        "start": list(scene.start),
+        "goal": list(scene.goal),
+        "obstacles": [o.to_dict() for o in scene.obstacles],
+    }
+    if scene.grid is not None:
+        d["grid"] = scene.grid.to_dict()
+    if scene.moving_obstacles:
+        d["moving_obstacles"] = [m.to_dict() for m in scene.moving_obstacles]
+    if scene.sensor is not None:
+        d["sensor"] = scene.sensor.to_dict()
+    if scene.reference_length is not None:
+        d["reference_length"] = scene.reference_length
+    return d

@@ -1,0 +1,133 @@
+"""Find scene files and scene sets.
+
+The scenes folder is, in order: ``$POTPLAN_SCENES``; ``./scenes`` in the current
+directory; the ``scenes/`` folder of the source tree this package was installed from.
+A scene set is a sub-folder; its scenes are its ``*.yaml`` files plus one scene per
+line of each ``*.scen`` MovingAI scenario file (limited to the buckets named in the
+set's ``buckets.txt`` if present).  A scene argument on the command line is a file, a
+folder, a set name, or ``FILE.scen#LINE`` for one MovingAI scenario.
+"""
+
+from __future__ import annotations
+
+import difflib
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import Problem, SceneError, UnknownNameError
+from .loader import load_scene
+from .scene import Scene
+
+
+def scenes_root() -> Path:
+    env = os.environ.get("POTPLAN_SCENES")
+    if env:
+        return Path(env)
+    cwd = Path.cwd() / "scenes"
+    if (cwd / "README.md").exists():
+        return cwd
+    return Path(__file__).resolve().parent.parent / "scenes"
+
+
+@dataclass(frozen=True)
+class SceneSource:
+    """Where one scene comes from: a YAML file, or one line of a .scen file."""
+
+    path: Path
+    line: int | None = None
+    set_name: str = ""
+
+    @property
+    def id(self) -> str:
+        return f"{self.path}#{self.line}" if self.line is not None else str(self.path)
+
+    def load(self) -> Scene:
+        if self.line is None:
+            return load_scene(self.path)
+        from .movingai import scenes_from_scen
+
+        for s in scenes_from_scen(self.path):
+            if s.path.endswith(f"#{self.line}"):
+                return s
+        raise SceneError(Problem(str(self.path), f"line {self.line}", "no scenario on that line"))
+
+
+def set_names(root: Path | None = None) -> list[str]:
+    root = root or scenes_root()
+    if not root.is_dir():
+        return []
+    return sorted(p.name for p in root.iterdir()
+                  if p.is_dir() and (any(p.glob("*.yaml")) or any(p.glob("*.scen"))))
+
+
+def set_description(name: str, root: Path | None = None) -> str:
+    """The first line of the set's README.md (what the set tests)."""
+    readme = (root or scenes_root()) / name / "README.md"
+    if readme.exists():
+        for line in readme.read_text(encoding="utf-8").splitlines():
+            line = line.strip().lstrip("#").strip()
+            if line:
+                return line
+    return ""
+
+
+def _buckets(folder: Path) -> set[int] | None:
+    f = folder / "buckets.txt"
+    if not f.exists():
+        return None
+    return {int(tok) for tok in f.read_text().split() if tok.strip().isdigit()}
+
+
+def sources_in_folder(folder: Path, set_name: str = "") -> list[SceneSource]:
+    out = [SceneSource(p, None, set_name) for p in sorted(folder.glob("*.yaml"))]
+    buckets = _buckets(folder)
+    for scen in sorted(folder.glob("*.scen")):
+        from .movingai import read_scen
+
+        for sc in read_scen(scen):
+            if buckets is None or sc.bucket in buckets:
+                out.append(SceneSource(scen, sc.line, set_name))
+    return out
+
+
+def resolve(arg: str, root: Path | None = None) -> list[SceneSource]:
+    """Scene sources named by one command-line argument.
+
+    Raises
+    ------
+    UnknownNameError
+        If the argument is no file, folder or set (with a did-you-mean).
+    """
+    root = root or scenes_root()
+    path_part, _, line = arg.partition("#")
+    p = Path(path_part)
+    if line:
+        if not p.is_file():
+            raise UnknownNameError(f"{path_part}: no such scenario file")
+        if not line.isdigit():
+            raise UnknownNameError(f"{arg}: the part after '#' must be a line number")
+        return [SceneSource(p, int(line), p.parent.name)]
+    if p.is_file():
+        return [SceneSource(p, None, p.parent.name)]
+    if p.is_dir():
+        return sources_in_folder(p, p.name)
+    if (root / arg).is_dir():
+        return sources_in_folder(root / arg, arg)
+    known = set_names(root)
+    close = difflib.get_close_matches(arg, known, n=1)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    raise UnknownNameError(f"{arg}: no such scene file, folder or set{hint}; "
+                           f"sets: {', '.join(known) or 'none found in ' + str(root)}")
+
+
+def iter_scene_files(paths: list[str]) -> Iterator[Path]:
+    """Every file ``benchmark check`` should validate under the given paths."""
+    for arg in paths:
+        p = Path(arg)
+        if p.is_dir():
+            yield from sorted(p.rglob("*.yaml"))
+            yield from sorted(p.rglob("*.scen"))
+        else:
+            yield p

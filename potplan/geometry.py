@@ -1,0 +1,310 @@
+"""Geometry for the paper's obstacle modification: convex hulls, Minkowski sums, pieces.
+
+Gupta & Jaiswal (2013) grow every obstacle by the robot's shape (paper 6.2.2.2) and
+then take the convex hull of each grown obstacle (paper 6.2.2.3).  This module holds
+those two steps for 2D and 3D point sets, written with numpy only so that the planner
+does not depend on a computational-geometry library for its core steps, plus the
+convex decomposition of a simple polygon that the exact (non-hull) option and the
+collision world both need.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+__all__ = [
+    "convex_hull_2d",
+    "convex_hull_3d",
+    "convex_pieces",
+    "is_convex",
+    "minimum_width_2d",
+    "minkowski_sum_convex",
+    "reflect",
+]
+
+
+def convex_hull_2d(points) -> np.ndarray:
+    """Convex hull of 2D points, counter-clockwise, no repeated or collinear vertices.
+
+    Andrew's monotone chain.  The hull is the set C of the paper's Fig. 2 (all convex
+    combinations of the points, paper 6.2.2.3); its vertices are a subset of the points.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 2)
+
+    Returns
+    -------
+    ndarray, shape (m, 2)
+        Hull vertices in counter-clockwise order starting from the lowest-x point.
+        Fewer than 3 rows when the points are collinear or coincide.
+
+    Examples
+    --------
+    >>> convex_hull_2d([[0, 0], [2, 0], [1, 1], [2, 2], [0, 2]]).tolist()
+    [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]
+    """
+    pts = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)
+    if len(pts) <= 2:
+        return pts
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in pts[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def convex_hull_3d(points, eps: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    """Convex hull of 3D points as vertices and outward-facing triangles.
+
+    Incremental hull (each point removes the faces it sees and is joined to the
+    horizon), adequate for the small point sets of obstacles and robots.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+        At least four points that are not coplanar.
+    eps : float
+        Relative tolerance for "a point sees a face".
+
+    Returns
+    -------
+    vertices : ndarray, shape (m, 3)
+        The hull's vertices (a subset of the points).
+    faces : ndarray of int, shape (k, 3)
+        Triangles indexing ``vertices``, counter-clockwise seen from outside.
+
+    Raises
+    ------
+    ValueError
+        If the points are coplanar (the hull has no volume).
+
+    Examples
+    --------
+    >>> cube = [[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)]
+    >>> v, f = convex_hull_3d(cube + [[0.5, 0.5, 0.5]])
+    >>> len(v), len(f)
+    (8, 12)
+    """
+    pts = np.unique(np.asarray(points, dtype=float).reshape(-1, 3), axis=0)
+    if len(pts) < 4:
+        raise ValueError("a 3D hull needs at least 4 points that are not coplanar")
+    scale = max(float(np.ptp(pts, axis=0).max()), 1.0)
+    tol = eps * scale
+    # initial tetrahedron from extreme, non-degenerate points
+    i0 = int(np.argmin(pts[:, 0]))
+    i1 = int(np.argmax(np.linalg.norm(pts - pts[i0], axis=1)))
+    d01 = pts[i1] - pts[i0]
+    if np.linalg.norm(d01) <= tol:
+        raise ValueError("the points coincide")
+    i2 = int(np.argmax(np.linalg.norm(np.cross(pts - pts[i0], d01), axis=1)))
+    n012 = np.cross(d01, pts[i2] - pts[i0])
+    if np.linalg.norm(n012) <= tol * scale:
+        raise ValueError("the points are collinear")
+    vols = (pts - pts[i0]) @ n012
+    i3 = int(np.argmax(np.abs(vols)))
+    if abs(vols[i3]) <= tol * scale * scale:
+        raise ValueError("the points are coplanar")
+    faces = [(i0, i1, i2), (i0, i2, i3), (i0, i3, i1), (i1, i3, i2)]
+    if vols[i3] > 0:  # orient outward: i3 must be behind (i0, i1, i2)
+        faces = [(a, c, b) for a, b, c in faces]
+
+    def plane(f):
+        a, b, c = pts[list(f)]
+        n = np.cross(b - a, c - a)
+        return n / np.linalg.norm(n), a
+
+    for k in range(len(pts)):
+        if k in (i0, i1, i2, i3):
+            continue
+        p = pts[k]
+        visible = []
+        for f in faces:
+            n, a = plane(f)
+            if (p - a) @ n > tol:
+                visible.append(f)
+        if not visible:
+            continue
+        edges: dict[tuple[int, int], int] = {}
+        for a, b, c in visible:
+            for e in ((a, b), (b, c), (c, a)):
+                edges[e] = edges.get(e, 0) + 1
+        horizon = [e for e in edges if (e[1], e[0]) not in edges]
+        vis = set(visible)
+        faces = [f for f in faces if f not in vis] + [(a, b, k) for a, b in horizon]
+    used = sorted({i for f in faces for i in f})
+    remap = {old: new for new, old in enumerate(used)}
+    return pts[used], np.array([[remap[i] for i in f] for f in faces], dtype=np.int64)
+
+
+def reflect(points) -> np.ndarray:
+    """The robot reflected through its reference point, ``-R`` (paper 6.2.2.2).
+
+    Examples
+    --------
+    >>> reflect([[1, 0], [0, 2]]).tolist()
+    [[-1.0, -0.0], [-0.0, -2.0]]
+    """
+    return -np.asarray(points, dtype=float)
+
+
+def minkowski_sum_convex(a, b) -> np.ndarray:
+    """Minkowski sum of two convex point sets, as the hull of all pairwise sums.
+
+    The grown obstacle of paper 6.2.2.2 is ``O (+) (-R)``: every position of the
+    robot's reference point at which the robot overlaps the obstacle.  For convex
+    ``O`` and ``R`` it is the convex hull of ``{o - r}``.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (n, d) and (m, d), d in {2, 3}
+
+    Returns
+    -------
+    ndarray
+        2D: hull vertices counter-clockwise.  3D: hull vertices (faces via
+        :func:`convex_hull_3d`).
+
+    Examples
+    --------
+    >>> sq = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    >>> minkowski_sum_convex(sq, reflect([[0, 0], [1, 0], [0, 1]])).shape
+    (5, 2)
+    """
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    sums = (a[:, None, :] + b[None, :, :]).reshape(-1, a.shape[1])
+    if a.shape[1] == 2:
+        return convex_hull_2d(sums)
+    return convex_hull_3d(sums)[0]
+
+
+def is_convex(vertices, tol: float = 1e-12) -> bool:
+    """True when the simple polygon's vertices turn one way only.
+
+    Examples
+    --------
+    >>> is_convex([[0, 0], [1, 0], [1, 1], [0, 1]]), is_convex([[0, 0], [2, 0], [1, 0.5], [1, 2]])
+    (True, False)
+    """
+    v = np.asarray(vertices, dtype=float)
+    d1 = np.roll(v, -1, axis=0) - v
+    d2 = np.roll(v, -2, axis=0) - np.roll(v, -1, axis=0)
+    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    return bool(np.all(cross >= -tol) or np.all(cross <= tol))
+
+
+def convex_pieces(polygon) -> list[np.ndarray]:
+    """Split a simple polygon into convex pieces that cover it exactly.
+
+    Constrained Delaunay triangulation, then Hertel-Mehlhorn merging: two pieces that
+    share an edge are merged while the union stays convex.  A convex polygon is
+    returned as itself.
+
+    Parameters
+    ----------
+    polygon : shapely Polygon or array_like, shape (n, 2)
+
+    Returns
+    -------
+    list of ndarray
+        Counter-clockwise vertex arrays of convex pieces whose union is the polygon.
+
+    Examples
+    --------
+    >>> u = [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]]
+    >>> pieces = convex_pieces(u)
+    >>> 3 <= len(pieces) <= 4, round(sum(Polygon(p).area for p in pieces), 9)
+    (True, 7.0)
+    """
+    poly = polygon if isinstance(polygon, Polygon) else Polygon(np.asarray(polygon, float))
+    ext = np.asarray(poly.exterior.coords)[:-1]
+    if is_convex(ext):
+        return [convex_hull_2d(ext)]
+    tris = [Polygon(t) for t in shapely.constrained_delaunay_triangles(poly).geoms]
+    pieces = [t for t in tris if t.area > 0]
+    merged = True
+    while merged:
+        merged = False
+        for i in range(len(pieces)):
+            for j in range(i + 1, len(pieces)):
+                if pieces[i].intersection(pieces[j]).length <= 0:
+                    continue
+                union = pieces[i].union(pieces[j])
+                if union.geom_type != "Polygon":
+                    continue
+                hull = union.convex_hull
+                if abs(hull.area - union.area) <= 1e-9 * max(hull.area, 1e-12):
+                    pieces[i] = hull
+                    del pieces[j]
+                    merged = True
+                    break
+            if merged:
+                break
+    return [convex_hull_2d(np.asarray(p.exterior.coords)[:-1]) for p in pieces]
+
+
+def minimum_width_2d(vertices) -> float:
+    """Minimum width of a convex polygon (rotating calipers over its hull edges).
+
+    The smallest distance between two parallel lines enclosing the polygon: the
+    thinnest the shape is in any direction.
+
+    Examples
+    --------
+    >>> minimum_width_2d([[0, 0], [4, 0], [4, 1], [0, 1]])
+    1.0
+    """
+    h = convex_hull_2d(vertices)
+    if len(h) < 3:
+        return 0.0
+    best = np.inf
+    for i in range(len(h)):
+        a, b = h[i], h[(i + 1) % len(h)]
+        e = b - a
+        n = np.array([-e[1], e[0]]) / np.linalg.norm(e)
+        best = min(best, float(np.max(np.abs((h - a) @ n))))
+    return best
+
+
+def grow_polygon(obstacle, robot, exact: bool = True):
+    """The C-space obstacle ``O (+) (-R)`` of a 2D obstacle for a 2D robot (6.2.2.2).
+
+    Parameters
+    ----------
+    obstacle, robot : array_like, shape (n, 2)
+        Simple polygons; the robot's vertices are relative to its reference point.
+    exact : bool
+        True: the exact Minkowski sum, the union over pairs of convex pieces.  False:
+        the paper's convex hull of the grown obstacle (6.2.2.3).
+
+    Returns
+    -------
+    shapely Polygon (or MultiPolygon for a non-convex robot's rare disjoint pieces)
+
+    Examples
+    --------
+    >>> round(grow_polygon([[0, 0], [1, 0], [1, 1], [0, 1]],
+    ...                    [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]).area, 9)
+    4.0
+    """
+    obs = np.asarray(obstacle, dtype=float)
+    rob_pieces = convex_pieces(np.asarray(robot, dtype=float))
+    if not exact:
+        rob = np.vstack(rob_pieces)
+        return Polygon(minkowski_sum_convex(convex_hull_2d(obs), reflect(rob)))
+    parts = [Polygon(minkowski_sum_convex(o, reflect(r)))
+             for o in convex_pieces(obs) for r in rob_pieces]
+    return shapely.union_all(parts)
