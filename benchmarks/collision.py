@@ -27,6 +27,19 @@ from .scene import BoxShape, Grid, Scene, shape_polygon
 
 Z_HALF = 1.0  # half-height of the prisms that stand in for 2D shapes
 
+# fcl's default libccd GJK reports false contacts for long thin convex pairs (the swept
+# hull of a robot piece along a long segment, seen in tests/test_collision.py); fcl's
+# own GJK implementation answers those correctly.
+_SOLVER = fcl.GJKSolverType.GST_INDEP
+
+
+def _request() -> fcl.CollisionRequest:
+    return fcl.CollisionRequest(gjk_solver_type=_SOLVER)
+
+
+def _collide(a: fcl.CollisionObject, b: fcl.CollisionObject) -> bool:
+    return bool(fcl.collide(a, b, _request(), fcl.CollisionResult()))
+
 
 def _faces_flat(faces) -> np.ndarray:
     out = []
@@ -190,7 +203,7 @@ class CollisionWorld:
     def _hits_static(self, obj: fcl.CollisionObject) -> bool:
         if not self._static:
             return False
-        data = fcl.CollisionData(request=fcl.CollisionRequest())
+        data = fcl.CollisionData(request=_request())
         self._manager.collide(obj, data, fcl.defaultCollisionCallback)
         return bool(data.result.is_collision)
 
@@ -220,7 +233,7 @@ class CollisionWorld:
                 for _, mobj in pieces:
                     self._place(mobj, offset)
                     for obj in self._robot:
-                        if fcl.collide(obj, mobj, fcl.CollisionRequest(), fcl.CollisionResult()):
+                        if _collide(obj, mobj):
                             return False
         return True
 
@@ -234,12 +247,12 @@ class CollisionWorld:
         for obj in self._robot:
             self._place(obj, q)
             for label, sobj in zip(self._labels, self._static):
-                if fcl.collide(obj, sobj, fcl.CollisionRequest(), fcl.CollisionResult()):
+                if _collide(obj, sobj):
                     return label
             for k, (offset, pieces) in enumerate(zip(self.moving_offsets(t), self._moving)):
                 for _, mobj in pieces:
                     self._place(mobj, offset)
-                    if fcl.collide(obj, mobj, fcl.CollisionRequest(), fcl.CollisionResult()):
+                    if _collide(obj, mobj):
                         return f"moving_obstacles[{k}] at t={t:g}"
         return None
 
@@ -285,8 +298,7 @@ class CollisionWorld:
                     self._place(mobj, np.zeros(self.dim))
                     for piece in self.robot_pieces:
                         swept = self._swept(piece, ra, rb)
-                        if fcl.collide(swept, mobj, fcl.CollisionRequest(),
-                                       fcl.CollisionResult()):
+                        if _collide(swept, mobj):
                             return False
         return True
 
@@ -313,14 +325,14 @@ class CollisionWorld:
         for obj in self._robot:
             self._place(obj, q)
             if self._static:
-                data = fcl.DistanceData(request=fcl.DistanceRequest())
+                data = fcl.DistanceData(request=fcl.DistanceRequest(gjk_solver_type=_SOLVER))
                 self._manager.distance(obj, data, fcl.defaultDistanceCallback)
                 best = min(best, data.result.min_distance)
             for offset, pieces in zip(self.moving_offsets(t), self._moving):
                 for _, mobj in pieces:
                     self._place(mobj, offset)
                     res = fcl.DistanceResult()
-                    best = min(best, fcl.distance(obj, mobj, fcl.DistanceRequest(), res))
+                    best = min(best, fcl.distance(obj, mobj, fcl.DistanceRequest(gjk_solver_type=_SOLVER), res))
         return max(best, 0.0)
 
     def thinnest_feature(self) -> float:

@@ -50,11 +50,10 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
     for shape in scene.obstacles:
         pts = shape_points(shape)
         if scene.dim == 3:
-            pts = convex_hull_2d(pts[:, :2])
-            zlo, zhi = shape_points(shape)[:, 2].min(), shape_points(shape)[:, 2].max()
-            ax.add_patch(MplPolygon(pts, closed=True, fc=OBSTACLE, ec="black", alpha=0.45))
-            c = pts.mean(axis=0)
-            ax.text(c[0], c[1], f"z {zlo:g}-{zhi:g}", fontsize=6, ha="center", va="center")
+            # seen from above: darker the higher the obstacle reaches
+            top = (pts[:, 2].max() - lo[2]) / max(hi[2] - lo[2], 1e-9)
+            ax.add_patch(MplPolygon(convex_hull_2d(pts[:, :2]), closed=True, fc=OBSTACLE,
+                                    ec="black", lw=0.5, alpha=0.25 + 0.5 * min(top, 1.0)))
         else:
             ax.add_patch(MplPolygon(pts, closed=True, fc=OBSTACLE, ec="black", lw=0.5))
     if cspace and scene.dim == 2:

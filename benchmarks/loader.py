@@ -206,12 +206,21 @@ def _simple_polygon(r: _Reader, pts: list, field: str) -> bool:
             return False
     poly = ShapelyPolygon(pts)
     if abs(poly.area) <= 1e-12 or not np.isfinite(poly.area):
-        r.fail(field, "zero area")
+        # a collinear outline also fails is_simple; call it what it is
+        r.fail(field, "zero area" if LinearRing(pts).length > 0 and _collinear(pts)
+               else "self-intersecting")
         return False
     if not LinearRing(pts).is_simple:
         r.fail(field, "self-intersecting")
         return False
     return True
+
+
+def _collinear(pts) -> bool:
+    p = np.asarray(pts, dtype=float)
+    d = p[1:] - p[0]
+    return bool(np.all(np.abs(d[:, 0] * d[-1, 1] - d[:, 1] * d[-1, 0]) <= 1e-12 *
+                       max(1.0, float(np.abs(d).max()) ** 2)))
 
 
 def _shape(r: _Reader, value, field: str, dim: int):

@@ -1,0 +1,415 @@
+"""Generate the shipped scene sets (deterministic: every random choice comes from SEED).
+
+Run from the repository root::
+
+    python scenes/generate.py            # rewrite scenes/<set>/*.yaml
+    python scenes/generate.py --check    # exit 1 if the committed files differ
+
+The MovingAI set is not generated: its .map/.scen files are copied data (see
+scenes/movingai/README.md).  Random scenes (cluttered) are redrawn, from the same
+generator, until the start and goal are connected in C-space on a 0.05 m grid, so
+every shipped 2D scene is solvable for the robot's reference point.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from benchmarks.loader import dump_scene, parse_scene
+from benchmarks.scene import (
+    BoxShape,
+    CircleShape,
+    ConvexShape,
+    MovingObstacle,
+    PolygonShape,
+    RectangleShape,
+    Robot,
+    Scene,
+    Sensor,
+    Trajectory,
+    Workspace,
+    scene_to_dict,
+    shape_points,
+)
+from potplan.geometry import convex_hull_2d, grow_polygon
+
+SEED = 20130501  # IJCA 70(5), May 2013
+ROOT = Path(__file__).resolve().parent
+WS = Workspace((0.0, 0.0), (10.0, 10.0))
+SQUARE = Robot(PolygonShape(((-0.2, -0.2), (0.2, -0.2), (0.2, 0.2), (-0.2, 0.2))))
+TRIANGLE = Robot(PolygonShape(((-0.25, -0.2), (0.3, 0.0), (-0.25, 0.2))))
+L_ROBOT = Robot(PolygonShape(((-0.25, -0.25), (0.25, -0.25), (0.25, -0.05), (-0.05, -0.05),
+                              (-0.05, 0.25), (-0.25, 0.25))))
+SENSOR = Sensor(beams=16, max_range=2.0, beam_width_deg=15.0, noise_sigma=0.0)
+
+
+def rect(x0, y0, x1, y1) -> RectangleShape:
+    return RectangleShape((float(x0), float(y0)), (float(x1), float(y1)))
+
+
+def poly(pts) -> PolygonShape:
+    return PolygonShape(tuple((round(float(x), 4), round(float(y), 4)) for x, y in pts))
+
+
+def scene(set_name, name, description, obstacles=(), *, robot=SQUARE, start=(0.8, 5.0),
+          goal=(9.2, 5.0), ws=WS, sensor=SENSOR, moving=(), tags=()) -> Scene:
+    return Scene(name=f"{set_name}-{name}", description=description,
+                 tags=(set_name,) + tuple(tags), workspace=ws, robot=robot,
+                 start=tuple(map(float, start)), goal=tuple(map(float, goal)),
+                 obstacles=tuple(obstacles), moving_obstacles=tuple(moving), sensor=sensor)
+
+
+# -- solvability check used by the random generators ------------------------------------
+def connected_2d(s: Scene, step: float = 0.05) -> bool:
+    """Start and goal connected for the reference point on a grid of free C-space."""
+    grown = [grow_polygon(shape_points(o), s.robot.points()) for o in s.obstacles]
+    cobs = shapely.union_all(grown) if grown else shapely.Polygon()
+    xs = np.arange(s.workspace.min[0], s.workspace.max[0] + 1e-9, step)
+    ys = np.arange(s.workspace.min[1], s.workspace.max[1] + 1e-9, step)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    free = ~shapely.intersects_xy(cobs, gx, gy)
+
+    def cell(q):
+        return (int(round((q[0] - xs[0]) / step)), int(round((q[1] - ys[0]) / step)))
+
+    a, b = cell(s.start), cell(s.goal)
+    if not (free[a] and free[b]):
+        return False
+    seen = np.zeros_like(free)
+    seen[a] = True
+    todo = deque([a])
+    while todo:
+        i, j = todo.popleft()
+        if (i, j) == b:
+            return True
+        for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            n = (i + di, j + dj)
+            if 0 <= n[0] < free.shape[0] and 0 <= n[1] < free.shape[1] and free[n] \
+                    and not seen[n]:
+                seen[n] = True
+                todo.append(n)
+    return False
+
+
+# -- basic --------------------------------------------------------------------------------
+def basic(rng) -> list[Scene]:
+    del rng
+    return [
+        scene("basic", "open", "open field, no obstacles"),
+        scene("basic", "wall", "one wall across the straight line, gaps above and below",
+              [rect(4.8, 2.0, 5.2, 8.0)]),
+        scene("basic", "boxes", "three boxes between start and goal",
+              [rect(3.0, 4.0, 4.0, 6.5), rect(5.5, 2.5, 6.5, 4.5), rect(6.0, 5.5, 7.0, 7.5)]),
+        scene("basic", "discs", "discs (polygons at 1 cm tolerance) near the straight line",
+              [CircleShape((3.5, 5.2), 0.9), CircleShape((6.5, 4.6), 1.1)]),
+        scene("basic", "diagonal", "corner to corner past two boxes",
+              [rect(2.5, 2.5, 4.0, 4.0), rect(6.0, 6.0, 7.5, 7.5)],
+              start=(0.8, 0.8), goal=(9.2, 9.2)),
+        scene("basic", "triangle-robot", "a triangular robot around a wall and a box",
+              [rect(4.8, 0.0, 5.2, 7.0), rect(7.0, 3.0, 8.0, 6.0)], robot=TRIANGLE),
+        scene("basic", "l-robot", "a non-convex (L-shaped) robot past a wall",
+              [rect(4.7, 3.0, 5.3, 10.0)], robot=L_ROBOT),
+    ]
+
+
+# -- cluttered ----------------------------------------------------------------------------
+def random_polygon(rng, center, radius) -> PolygonShape:
+    """Convex (half) or star-shaped non-convex (half) polygon around ``center``."""
+    n = int(rng.integers(5, 10))
+    ang = np.sort(rng.uniform(0, 2 * math.pi, n))
+    if rng.random() < 0.5:
+        r = np.full(n, radius)
+        pts = np.c_[center[0] + r * np.cos(ang), center[1] + r * np.sin(ang)]
+        pts = convex_hull_2d(pts)
+    else:
+        r = radius * rng.uniform(0.35, 1.0, n)
+        pts = np.c_[center[0] + r * np.cos(ang), center[1] + r * np.sin(ang)]
+    return poly(pts)
+
+
+def cluttered(rng) -> list[Scene]:
+    out = []
+    for density, count in (("sparse", 10), ("medium", 20), ("dense", 32)):
+        for k in range(2):
+            while True:
+                obstacles = []
+                while len(obstacles) < count:
+                    c = rng.uniform(0.5, 9.5, 2)
+                    if min(np.hypot(*(c - (0.8, 0.8))), np.hypot(*(c - (9.2, 9.2)))) < 1.3:
+                        continue
+                    p = random_polygon(rng, c, float(rng.uniform(0.35, 0.8)))
+                    if shapely.Polygon(p.vertices).is_valid:
+                        obstacles.append(p)
+                s = scene("cluttered", f"{density}-{k + 1}",
+                          f"{count} random polygons (convex and star-shaped), {density}",
+                          obstacles, start=(0.8, 0.8), goal=(9.2, 9.2), tags=(density,))
+                if connected_2d(s):
+                    out.append(s)
+                    break
+    return out
+
+
+# -- maze ---------------------------------------------------------------------------------
+def maze_walls(rng, n: int, size: float = 10.0, t: float = 0.15) -> list[RectangleShape]:
+    """A perfect maze (randomised depth-first search) on an n x n grid of cells."""
+    c = size / n
+    right = np.ones((n, n), bool)  # wall to the right of cell (i, j)
+    up = np.ones((n, n), bool)
+    seen = np.zeros((n, n), bool)
+    stack = [(0, 0)]
+    seen[0, 0] = True
+    while stack:
+        i, j = stack[-1]
+        nbrs = [(i + di, j + dj) for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                if 0 <= i + di < n and 0 <= j + dj < n and not seen[i + di, j + dj]]
+        if not nbrs:
+            stack.pop()
+            continue
+        a, b = nbrs[int(rng.integers(len(nbrs)))]
+        if a != i:
+            right[min(i, a), j] = False
+        else:
+            up[i, min(j, b)] = False
+        seen[a, b] = True
+        stack.append((a, b))
+    walls = []
+    for i in range(n):
+        for j in range(n):
+            if right[i, j] and i < n - 1:
+                x = (i + 1) * c
+                walls.append(rect(x - t / 2, j * c - t / 2, x + t / 2, (j + 1) * c + t / 2))
+            if up[i, j] and j < n - 1:
+                y = (j + 1) * c
+                walls.append(rect(i * c - t / 2, y - t / 2, (i + 1) * c + t / 2, y + t / 2))
+    return [RectangleShape(tuple(max(0.0, min(10.0, v)) for v in w.min),
+                           tuple(max(0.0, min(10.0, v)) for v in w.max)) for w in walls]
+
+
+def maze(rng) -> list[Scene]:
+    out = []
+    for n in (4, 5, 6, 7, 8):
+        c = 10.0 / n
+        out.append(scene("maze", f"{n}x{n}", f"perfect maze of {n}x{n} cells ({c:.2f} m), "
+                         "walls 0.15 m", maze_walls(rng, n),
+                         start=(c / 2, c / 2), goal=(10 - c / 2, 10 - c / 2)))
+    return out
+
+
+# -- narrow -------------------------------------------------------------------------------
+def narrow(rng) -> list[Scene]:
+    del rng
+    out = []
+    width = 0.4  # the square robot's width
+    for factor in (3.0, 2.0, 1.5, 1.2, 1.05):
+        gap = width * factor
+        y0, y1 = 5.0 - gap / 2, 5.0 + gap / 2
+        walls = [rect(4.0, 0.0, 6.0, y0), rect(4.0, y1, 6.0, 10.0)]
+        out.append(scene("narrow", f"gap-{factor:.2f}",
+                         f"a 2 m long passage {gap:.3f} m wide ({factor:.2f}x the robot's "
+                         "width), offset from the straight line", walls,
+                         start=(1.0, 2.0), goal=(9.0, 8.0), tags=(f"factor-{factor:.2f}",)))
+    return out
+
+
+# -- bugtrap ------------------------------------------------------------------------------
+def u_shape(x0, y0, x1, y1, t, opening: str) -> PolygonShape:
+    """A U of wall thickness t in box [x0,x1]x[y0,y1], open toward ``opening``."""
+    if opening == "left":
+        pts = [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y1 - t), (x1 - t, y1 - t),
+               (x1 - t, y0 + t), (x0, y0 + t)]
+    elif opening == "right":
+        pts = [(x1, y0), (x0, y0), (x0, y1), (x1, y1), (x1, y1 - t), (x0 + t, y1 - t),
+               (x0 + t, y0 + t), (x1, y0 + t)]
+    elif opening == "down":
+        pts = [(x0, y0), (x0 + t, y0), (x0 + t, y1 - t), (x1 - t, y1 - t), (x1 - t, y0),
+               (x1, y0), (x1, y1), (x0, y1)]
+    else:
+        raise ValueError(opening)
+    return poly(pts)
+
+
+def bugtrap(rng) -> list[Scene]:
+    del rng
+    trap = "concave trap; the convex hull of the grown obstacle closes it"
+    return [
+        scene("bugtrap", "u-facing", "U open toward the start: the straight line leads into "
+              "it; " + trap, [u_shape(4.0, 3.0, 7.0, 7.0, 0.4, "left")]),
+        scene("bugtrap", "u-around-start", "start inside a U that opens away from the goal",
+              [u_shape(1.5, 3.5, 4.0, 6.5, 0.3, "left")], start=(3.0, 5.0)),
+        scene("bugtrap", "u-around-goal", "goal inside a U that opens away from the start",
+              [u_shape(6.0, 3.5, 8.5, 6.5, 0.3, "right")], goal=(7.0, 5.0)),
+        scene("bugtrap", "deep-u", "a deep U (6 m) open toward the start",
+              [u_shape(2.5, 2.0, 8.5, 8.0, 0.3, "left")]),
+        scene("bugtrap", "cup-down", "a cup open downward over the start",
+              [u_shape(3.0, 3.5, 7.0, 7.5, 0.3, "down")], start=(5.0, 5.5), goal=(5.0, 9.0)),
+    ]
+
+
+# -- thick --------------------------------------------------------------------------------
+THICK_SENSOR = Sensor(beams=16, max_range=1.0, beam_width_deg=15.0, noise_sigma=0.0)
+
+
+def thick(rng) -> list[Scene]:
+    del rng
+    d = "obstacles thicker than the 1 m sensor range across the straight line (paper 3.1)"
+    mk = dict(sensor=THICK_SENSOR)
+    return [
+        scene("thick", "block", "one 4 m block; " + d, [rect(3.0, 3.0, 7.0, 7.0)], **mk),
+        scene("thick", "wide-block", "a 3 m thick, 7 m tall block; " + d,
+              [rect(3.5, 1.5, 6.5, 8.5)], **mk),
+        scene("thick", "two-blocks", "two 2.5 m blocks in a row; " + d,
+              [rect(2.0, 3.5, 4.5, 6.5), rect(5.5, 3.0, 8.0, 7.0)], **mk),
+        scene("thick", "polygon", "a thick irregular polygon; " + d,
+              [poly([(3.0, 2.0), (7.0, 1.5), (7.5, 6.0), (5.0, 8.5), (2.5, 6.5)])], **mk),
+        scene("thick", "disc", "a disc of 2.5 m radius; " + d,
+              [CircleShape((5.0, 5.0), 2.5, 0.01)], **mk),
+    ]
+
+
+# -- dynamic ------------------------------------------------------------------------------
+def dynamic(rng) -> list[Scene]:
+    def crosser(x, y0, y1, period, size=0.6, phase=0.0, mode="pingpong"):
+        h = size / 2
+        shape = rect(x - h, -h, x + h, h)
+        t0 = phase
+        return MovingObstacle(shape, Trajectory(((t0, (0.0, y0)), (t0 + period, (0.0, y1))),
+                                                mode))
+
+    def disc_loop(cx, cy, r, period):
+        shape = CircleShape((0.0, 0.0), 0.35, 0.01)
+        k = 8
+        pts = [(period * i / k, (round(cx + r * math.cos(2 * math.pi * i / k), 4),
+                                 round(cy + r * math.sin(2 * math.pi * i / k), 4)))
+               for i in range(k + 1)]
+        pts[-1] = (pts[-1][0], pts[0][1])
+        return MovingObstacle(shape, Trajectory(tuple(pts), "loop"))
+
+    phase = [round(float(p), 2) for p in rng.uniform(0, 2, 6)]
+    return [
+        scene("dynamic", "one-crosser", "one box crossing the straight line (pingpong)",
+              moving=[crosser(5.0, 1.0, 9.0, 8.0)]),
+        scene("dynamic", "two-crossers", "two boxes crossing the straight line out of phase",
+              moving=[crosser(3.5, 9.0, 1.0, 6.0, phase=phase[0]),
+                      crosser(6.5, 1.0, 9.0, 5.0, phase=phase[1])]),
+        scene("dynamic", "wall-and-crosser", "a box crossing the gap of a static wall",
+              [rect(4.8, 0.0, 5.2, 4.0), rect(4.8, 6.0, 5.2, 10.0)],
+              moving=[crosser(6.0, 3.0, 7.0, 4.0)]),
+        scene("dynamic", "circling", "two discs circling across the straight line",
+              moving=[disc_loop(3.5, 5.0, 1.5, 10.0), disc_loop(6.5, 5.0, 1.5, 8.0)]),
+        scene("dynamic", "traffic", "four boxes crossing at different speeds",
+              moving=[crosser(2.5 + 1.6 * i, 0.5 if i % 2 else 9.5, 9.5 if i % 2 else 0.5,
+                              4.0 + i, 0.5, phase=phase[2 + i]) for i in range(4)]),
+    ]
+
+
+# -- 3d -----------------------------------------------------------------------------------
+WS3 = Workspace((0.0, 0.0, 0.0), (10.0, 10.0, 5.0))
+ROBOT3 = Robot(BoxShape((-0.2, -0.2, -0.2), (0.2, 0.2, 0.2)))
+
+
+def box(x0, y0, z0, x1, y1, z1) -> BoxShape:
+    return BoxShape((float(x0), float(y0), float(z0)), (float(x1), float(y1), float(z1)))
+
+
+def three_d(rng) -> list[Scene]:
+    def s3(name, desc, obstacles, start=(0.8, 5.0, 2.5), goal=(9.2, 5.0, 2.5)):
+        return scene("3d", name, desc, obstacles, robot=ROBOT3, start=start, goal=goal,
+                     ws=WS3, sensor=None)
+
+    pillars = []
+    for i in range(4):
+        for j in range(4):
+            x, y = 2.0 + 2.0 * i, 2.0 + 2.0 * j
+            pillars.append(box(x - 0.3, y - 0.3, 0.0, x + 0.3, y + 0.3, 5.0))
+    floating = []
+    while len(floating) < 12:
+        c = rng.uniform([1.5, 0.5, 0.5], [8.5, 9.5, 4.5])
+        h = rng.uniform(0.3, 0.9, 3)
+        floating.append(box(*np.round(c - h, 3), *np.round(c + h, 3)))
+    blobs = []
+    for _ in range(8):
+        c = rng.uniform([2.0, 2.0, 1.0], [8.0, 8.0, 4.0])
+        pts = c + rng.normal(0, 0.5, (8, 3))
+        blobs.append(ConvexShape(tuple(tuple(round(float(v), 4) for v in p) for p in pts)))
+    return [
+        s3("open", "an empty volume", []),
+        s3("wall-window", "a wall with a window near the ceiling",
+           [box(4.8, 0.0, 0.0, 5.2, 10.0, 3.5), box(4.8, 0.0, 4.3, 5.2, 10.0, 5.0)]),
+        s3("pillars", "a 4x4 forest of floor-to-ceiling pillars", pillars,
+           start=(0.8, 0.8, 2.5), goal=(9.2, 9.2, 2.5)),
+        s3("floating", "12 random floating boxes", floating),
+        s3("blobs", "8 random convex point sets", blobs),
+    ]
+
+
+SETS = {
+    "basic": basic,
+    "cluttered": cluttered,
+    "maze": maze,
+    "narrow": narrow,
+    "bugtrap": bugtrap,
+    "thick": thick,
+    "dynamic": dynamic,
+    "3d": three_d,
+}
+
+
+def generate() -> dict[str, dict[str, str]]:
+    """``{set: {file name: YAML text}}`` for every generated set."""
+    out = {}
+    for k, (set_name, make) in enumerate(SETS.items()):
+        rng = np.random.default_rng([SEED, k])
+        files = {}
+        for s in make(rng):
+            text = "# generated by scenes/generate.py; edit the generator, not this file\n"
+            text += dump_scene(s)
+            # validate exactly as a user's file would be
+            import yaml
+
+            parse_scene(yaml.safe_load(text), f"{set_name}/{s.name}.yaml")
+            assert scene_to_dict(s)["name"] == s.name
+            files[s.name.removeprefix(set_name + "-") + ".yaml"] = text
+        out[set_name] = files
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true",
+                    help="compare with the committed files instead of writing")
+    args = ap.parse_args(argv)
+    sets = generate()
+    differ = []
+    for set_name, files in sets.items():
+        folder = ROOT / set_name
+        folder.mkdir(exist_ok=True)
+        for fname, text in files.items():
+            f = folder / fname
+            if args.check:
+                if not f.exists() or f.read_text(encoding="utf-8") != text:
+                    differ.append(str(f))
+            else:
+                f.write_text(text, encoding="utf-8")
+        stale = {p.name for p in folder.glob("*.yaml")} - set(files)
+        for name in sorted(stale):
+            if args.check:
+                differ.append(str(folder / name) + " (not generated)")
+            else:
+                (folder / name).unlink()
+    if args.check:
+        for d in differ:
+            print(f"differs: {d}")
+        return 1 if differ else 0
+    print(f"wrote {sum(len(f) for f in sets.values())} scenes in {len(sets)} sets")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

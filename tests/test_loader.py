@@ -1,0 +1,213 @@
+"""Scene loading: every malformed file gets one line naming the file, field and problem."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from benchmarks.errors import SceneError
+from benchmarks.loader import LoadLimits, dump_scene, load_scene, parse_scene
+from tests.conftest import BASE_2D
+
+
+def write(tmp_path: Path, data, name="x.yaml") -> Path:
+    f = tmp_path / name
+    f.write_text(data if isinstance(data, str) else yaml.safe_dump(data), encoding="utf-8")
+    return f
+
+
+def problems_of(path, **kw) -> list[str]:
+    with pytest.raises(SceneError) as e:
+        load_scene(path, **kw)
+    return [str(p) for p in e.value.problems]
+
+
+def mutate(fn):
+    d = copy.deepcopy(BASE_2D)
+    fn(d)
+    return d
+
+
+CASES = [
+    # (id, mutation, expected field, expected message fragment)
+    ("unknown key", lambda d: d.update(obstacels=[]), "obstacels", "did you mean 'obstacles'"),
+    ("unknown nested key", lambda d: d["workspace"].update(mx=[1, 1]), "workspace.mx",
+     "unknown key"),
+    ("missing required", lambda d: d.pop("goal"), "goal", "missing required field"),
+    ("wrong type", lambda d: d.update(start="here"), "start", "expected a list"),
+    ("wrong element type", lambda d: d.update(start=[1, "a"]), "start[1]", "expected a number"),
+    ("bool is not a number", lambda d: d.update(start=[1, True]), "start[1]",
+     "expected a number"),
+    ("nan", lambda d: d.update(start=[1, float("nan")]), "start[1]", "must be finite"),
+    ("inf", lambda d: d["obstacles"][0]["rectangle"].update(max=[float("inf"), 6]),
+     "obstacles[0].rectangle.max[0]", "must be finite"),
+    ("2D/3D mismatch point", lambda d: d.update(goal=[9, 9, 1]), "goal",
+     "has 3 coordinates, the scene is 2D"),
+    ("2D/3D mismatch shape", lambda d: d["obstacles"].append({"box": {"min": [0, 0, 0],
+                                                                      "max": [1, 1, 1]}}),
+     "obstacles[2].box", "3D shape in a 2D scene"),
+    ("2D/3D mismatch workspace", lambda d: d["workspace"].update(max=[10, 10, 10]),
+     "workspace", "2D/3D mismatch"),
+    ("fewer than 3 vertices", lambda d: d["obstacles"][1].update(polygon=[[0, 0], [1, 1]]),
+     "obstacles[1].polygon", "at least 3 vertices"),
+    ("zero area", lambda d: d["obstacles"][1].update(polygon=[[0, 0], [1, 1], [2, 2]]),
+     "obstacles[1].polygon", "zero area"),
+    ("zero area rectangle", lambda d: d["obstacles"][0]["rectangle"].update(max=[4, 6]),
+     "obstacles[0].rectangle", "zero area"),
+    ("self-intersection", lambda d: d["obstacles"][1].update(
+        polygon=[[6, 1], [8, 3], [8, 1], [6, 3]]), "obstacles[1].polygon", "self-intersecting"),
+    ("duplicate consecutive", lambda d: d["obstacles"][1].update(
+        polygon=[[1, 6], [3, 6], [3, 6], [2, 8]]), "obstacles[1].polygon",
+     "duplicate consecutive vertex"),
+    ("repeated closing vertex", lambda d: d["obstacles"][1].update(
+        polygon=[[1, 6], [3, 6], [2, 8], [1, 6]]), "obstacles[1].polygon", "repeats the first"),
+    ("empty workspace", lambda d: d["workspace"].update(max=[10, 0]), "workspace",
+     "empty: max.y <= min.y"),
+    ("start outside", lambda d: d.update(start=[-1, 1]), "start", "outside the workspace"),
+    ("goal outside", lambda d: d.update(goal=[9, 11]), "goal", "outside the workspace"),
+    ("start in collision with the inflated robot", lambda d: d.update(start=[3.85, 5]),
+     "start", "collides with obstacles[0]"),
+    ("goal in collision", lambda d: d.update(goal=[2, 7]), "goal", "collides with obstacles[1]"),
+    ("start hit by a moving obstacle at t=0", lambda d: d.update(moving_obstacles=[
+        {"shape": {"circle": {"center": [0, 0], "radius": 0.3}},
+         "trajectory": {"waypoints": [[0, 1.2, 1], [5, 1.2, 3]]}}]),
+     "start", "moving_obstacles[0] at t=0"),
+    ("trajectory times not increasing", lambda d: d.update(moving_obstacles=[
+        {"shape": {"circle": {"center": [0, 0], "radius": 0.3}},
+         "trajectory": {"waypoints": [[0, 5, 1], [2, 5, 3], [2, 5, 4]]}}]),
+     "moving_obstacles[0].trajectory.waypoints[2]", "times must increase"),
+    ("unknown trajectory mode", lambda d: d.update(moving_obstacles=[
+        {"shape": {"circle": {"center": [0, 0], "radius": 0.3}},
+         "trajectory": {"waypoints": [[0, 5, 1]], "mode": "lop"}}]),
+     "moving_obstacles[0].trajectory.mode", "did you mean 'loop'"),
+    ("loop not closed", lambda d: d.update(moving_obstacles=[
+        {"shape": {"circle": {"center": [0, 0], "radius": 0.3}},
+         "trajectory": {"waypoints": [[0, 5, 1], [2, 5, 3]], "mode": "loop"}}]),
+     "moving_obstacles[0].trajectory.waypoints", "loop must end where it starts"),
+    ("grid rows unequal", lambda d: d.update(grid={"origin": [0, 0], "cell_size": 1,
+                                                   "rows": ["....", "..."]}),
+     "grid.rows[1]", "rows of unequal length"),
+    ("grid unknown char", lambda d: d.update(grid={"origin": [0, 0], "cell_size": 1,
+                                                   "rows": ["..x."]}),
+     "grid.rows[0]", "unknown cell character 'x'"),
+    ("referenced map missing", lambda d: d.update(grid={"origin": [0, 0], "cell_size": 1,
+                                                        "map": "nowhere.map"}),
+     "grid.map", "not found"),
+    ("unknown shape", lambda d: d["obstacles"].append({"polgon": [[0, 0], [1, 0], [0, 1]]}),
+     "obstacles[2].polgon", "did you mean 'polygon'"),
+    ("negative radius", lambda d: d["obstacles"].append(
+        {"circle": {"center": [8, 2], "radius": -1}}), "obstacles[2].circle.radius", "> 0"),
+    ("sensor beams not integer", lambda d: d.update(sensor={"beams": 2.5}), "sensor.beams",
+     "expected an integer"),
+    ("3D robot in a 2D scene", lambda d: d.update(robot={"box": [1, 1, 1]}), "robot.box",
+     "3D robot in a 2D scene"),
+]
+
+
+@pytest.mark.parametrize("mutation,field,fragment", [c[1:] for c in CASES],
+                         ids=[c[0] for c in CASES])
+def test_malformed_scene_reports_file_field_and_problem(tmp_path, mutation, field, fragment):
+    f = write(tmp_path, mutate(mutation))
+    lines = problems_of(f)
+    assert any(line.startswith(f"{f}: {field}: ") and fragment in line for line in lines), lines
+    assert all("\n" not in line for line in lines)
+
+
+def test_not_yaml(tmp_path):
+    f = write(tmp_path, "name: [unclosed\nworkspace: {")
+    (line,) = problems_of(f)
+    assert line.startswith(f"{f}: not valid YAML (line")
+
+
+def test_not_a_mapping(tmp_path):
+    f = write(tmp_path, "- 1\n- 2\n")
+    assert problems_of(f) == [f"{f}: expected a mapping at the top level, got a list"]
+
+
+def test_empty_file_is_not_a_mapping(tmp_path):
+    f = write(tmp_path, "")
+    assert "expected a mapping at the top level" in problems_of(f)[0]
+
+
+def test_unsafe_yaml_tags_are_refused(tmp_path):
+    f = write(tmp_path, "name: !!python/object/apply:os.system ['echo hi']\n")
+    assert "not valid YAML" in problems_of(f)[0]
+
+
+def test_file_over_size_limit_is_refused_unread(tmp_path):
+    f = write(tmp_path, "name: x\n" + "#" * 2000)
+    (line,) = problems_of(f, limits=LoadLimits(max_file_bytes=1000))
+    assert line.startswith(f"{f}: ") and "over the limit of 1,000 bytes" in line
+
+
+def test_grid_over_memory_limit_is_refused(tmp_path):
+    d = mutate(lambda d: d.update(grid={"origin": [0, 0], "cell_size": 0.1,
+                                        "rows": ["." * 100] * 100}))
+    f = write(tmp_path, d)
+    lines = problems_of(f, limits=LoadLimits(max_grid_cells=5000))
+    assert any("grid.rows: 100x100 cells exceed the limit of 5,000 cells" in x for x in lines)
+
+
+def test_referenced_map_over_limit_is_refused_from_its_header(tmp_path):
+    (tmp_path / "big.map").write_text("type octile\nheight 100000\nwidth 100000\nmap\n")
+    d = mutate(lambda d: d.update(grid={"origin": [0, 0], "cell_size": 1, "map": "big.map"}))
+    f = write(tmp_path, d)
+    lines = problems_of(f)
+    assert any(x.startswith(f"{f}: grid.map: ") and "exceed the limit" in x for x in lines)
+
+
+def test_missing_file():
+    (line,) = problems_of(Path("/nonexistent/scene.yaml"))
+    assert line == "/nonexistent/scene.yaml: scene file not found"
+
+
+def test_every_problem_is_listed(tmp_path):
+    d = mutate(lambda d: (d.update(start=[1, float("nan")], goal="x"),
+                          d["obstacles"][1].update(polygon=[[0, 0]])))
+    lines = problems_of(write(tmp_path, d))
+    assert len(lines) == 3
+    assert [x.split(": ")[1] for x in lines] == ["start[1]", "goal", "obstacles[1].polygon"]
+
+
+def test_valid_grid_and_moving_obstacles_load(tmp_path):
+    d = mutate(lambda d: d.update(
+        grid={"origin": [0, 0], "cell_size": 0.5, "rows": ["@...", "...."]},
+        moving_obstacles=[{"shape": {"rectangle": {"min": [-0.2, -0.2], "max": [0.2, 0.2]}},
+                           "trajectory": {"waypoints": [[0, 7, 2], [4, 7, 8]],
+                                          "mode": "pingpong"}}],
+        sensor={"beams": 8, "max_range": 1.5}))
+    s = load_scene(write(tmp_path, d))
+    assert s.grid.shape == (2, 4) and s.grid.blocked()[0, 0]
+    traj = s.moving_obstacles[0].trajectory
+    assert list(traj.position(2.0)) == [7.0, 5.0]
+    assert list(traj.position(6.0)) == [7.0, 5.0]  # on the way back
+    assert list(traj.position(8.0)) == [7.0, 2.0]
+    assert s.sensor.beams == 8 and s.sensor.max_range == 1.5
+
+
+def test_round_trip_equal(tmp_path):
+    d = mutate(lambda d: d.update(
+        moving_obstacles=[{"shape": {"circle": {"center": [0, 0], "radius": 0.3}},
+                           "trajectory": {"waypoints": [[0, 5, 1], [3, 5, 2], [6, 5, 1]],
+                                          "mode": "loop"}}],
+        grid={"origin": [0, 0], "cell_size": 0.5, "rows": ["....", "...@"]},
+        tags=["a", "b"], description="round trip", sensor={"beams": 4}))
+    a = load_scene(write(tmp_path, d, "a.yaml"))
+    b = load_scene(write(tmp_path, dump_scene(a), "b.yaml"))
+    assert a == b
+    assert parse_scene(yaml.safe_load(dump_scene(b)), "c") == a
+
+
+def test_3d_scene_loads(tmp_path):
+    d = {"name": "v", "workspace": {"min": [0, 0, 0], "max": [4, 4, 4]},
+         "robot": {"box": [0.2, 0.2, 0.2]}, "start": [0.5, 0.5, 0.5], "goal": [3.5, 3.5, 3.5],
+         "obstacles": [{"box": {"min": [1, 1, 0], "max": [2, 2, 4]}},
+                       {"convex": [[3, 0, 0], [4, 0, 0], [3, 1, 0], [3, 0, 1]]}]}
+    s = load_scene(write(tmp_path, d))
+    assert s.dim == 3 and len(s.obstacles) == 2
+    d["obstacles"].append({"convex": [[0, 0, 2], [1, 0, 2], [0, 1, 2], [1, 1, 2]]})
+    lines = problems_of(write(tmp_path, d))
+    assert any("obstacles[2].convex: zero volume" in x for x in lines)
