@@ -325,14 +325,15 @@ class CollisionWorld:
         for obj in self._robot:
             self._place(obj, q)
             if self._static:
-                data = fcl.DistanceData(request=fcl.DistanceRequest(gjk_solver_type=_SOLVER))
+                req = fcl.DistanceRequest(gjk_solver_type=_SOLVER)
+                data = fcl.DistanceData(request=req)
                 self._manager.distance(obj, data, fcl.defaultDistanceCallback)
                 best = min(best, data.result.min_distance)
             for offset, pieces in zip(self.moving_offsets(t), self._moving):
                 for _, mobj in pieces:
                     self._place(mobj, offset)
-                    res = fcl.DistanceResult()
-                    best = min(best, fcl.distance(obj, mobj, fcl.DistanceRequest(gjk_solver_type=_SOLVER), res))
+                    req = fcl.DistanceRequest(gjk_solver_type=_SOLVER)
+                    best = min(best, fcl.distance(obj, mobj, req, fcl.DistanceResult()))
         return max(best, 0.0)
 
     def thinnest_feature(self) -> float:

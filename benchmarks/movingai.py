@@ -120,7 +120,8 @@ def scenes_from_scen(scen_path, buckets=None, limits: LoadLimits = DEFAULT_LIMIT
     scen_path = Path(scen_path)
     map_path = map_for(scen_path)
     if not map_path.exists():
-        raise SceneError(Problem(str(scen_path), "map", f"referenced map {map_path.name} not found"))
+        raise SceneError(Problem(str(scen_path), "map",
+                                 f"referenced map {map_path.name} not found"))
     rows = read_map(map_path, limits)
     height, width = len(rows), len(rows[0])
     grid = Grid((0.0, 0.0), 1.0, rows, map_path.name)

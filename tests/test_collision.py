@@ -7,7 +7,6 @@ import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from shapely.geometry import Polygon
 
 from benchmarks.collision import CollisionWorld, grid_rectangles
 from benchmarks.loader import parse_scene

@@ -61,7 +61,8 @@ def run(args) -> int:
         length = ss.getSolutionPath().length()
         print(f"length     {length:.4f} m  ({len(states)} states)")
         if scene.reference_length:
-            print(f"reference  {scene.reference_length:.4f} m  (ratio {length / scene.reference_length:.4f})")
+            ratio = length / scene.reference_length
+            print(f"reference  {scene.reference_length:.4f} m  (ratio {ratio:.4f})")
     else:
         print("length     - (no path)")
     if exact:

@@ -1,0 +1,112 @@
+"""The ``benchmark`` command as a user runs it (subprocesses, real output)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import REPO, SCENES
+
+
+def bench(*args, cwd=REPO):
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=120)
+
+
+def assert_clean(out):
+    for noise in ("Traceback", "leaked", "nanobind", "Info:", "Debug:"):
+        assert noise not in out.stdout + out.stderr, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("cmd", [[], ["check"], ["show"], ["plan"]])
+def test_help(cmd):
+    out = bench(*cmd, "--help")
+    assert out.returncode == 0 and "usage: benchmark" in out.stdout
+
+
+def test_check_shipped_scenes():
+    out = bench("check", "scenes", "--quiet")
+    assert out.returncode == 0, out.stderr
+    out = bench("check", "scenes/basic")
+    assert out.returncode == 0 and "checked 7 file(s): 7 ok, 0 with problems" in out.stdout
+
+
+def test_check_lists_every_problem_of_every_file(tmp_path):
+    (tmp_path / "a.yaml").write_text("name: a\nworkspace: {min: [0, 0], max: [1, 1]}\n"
+                                     "robot: {polygon: [[0, 0], [0.1, 0]]}\n"
+                                     "start: [0.5, 0.5]\ngoal: [2, 0.5]\n")
+    (tmp_path / "b.yaml").write_text("[1, 2")
+    out = bench("check", str(tmp_path))
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert lines == [
+        f"{tmp_path / 'a.yaml'}: robot.polygon: needs at least 3 vertices, got 2",
+        f"{tmp_path / 'a.yaml'}: goal: [2.0, 0.5] is outside the workspace [0.0, 0.0]..[1.0, 1.0]",
+        f"{tmp_path / 'b.yaml'}: not valid YAML (line 1, column 6): expected ',' or ']', "
+        "but got '<stream end>'",
+    ], lines
+    assert_clean(out)
+
+
+def test_show_writes_png(tmp_path):
+    png = tmp_path / "s.png"
+    out = bench("show", "scenes/dynamic/circling.yaml", "-o", str(png))
+    assert out.returncode == 0, out.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert_clean(out)
+
+
+def test_plan_prints_status_time_length_certified_and_draws(tmp_path):
+    png = tmp_path / "p.png"
+    out = bench("plan", "scenes/basic/wall.yaml", "--planner", "rrtconnect", "--time-limit",
+                "1", "-o", str(png))
+    assert out.returncode == 0, out.stderr
+    for key in ("status     Exact solution", "time       ", "length     ",
+                "certified  yes"):
+        assert key in out.stdout, out.stdout
+    assert png.stat().st_size > 1000
+    assert_clean(out)
+
+
+def test_plan_movingai_scenario_prints_reference():
+    out = bench("plan", "scenes/movingai/arena.map.scen#20", "--planner", "rrtconnect+simplify")
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "reference" in out.stdout and "certified  yes" in out.stdout
+
+
+def test_verbose_shows_ompl_log():
+    out = bench("--verbose", "plan", "scenes/basic/open.yaml")
+    assert "RRTConnect" in out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["plan", "scenes/basic/wall.yaml", "--planner", "rrtconect"],
+     "unknown planner 'rrtconect' (did you mean 'rrtconnect'?)"),
+    (["plan", "scenes/basic/nope.yaml"], "no such scene file, folder or set"),
+    (["plan", "basik"], "(did you mean 'basic'?)"),
+    (["plan", "basic"], "names 7 scenes; give one scene file"),
+    (["show", "scenes/basic/wall.yaml", "-o", "/nonexistent/dir/x.png"], "does not exist"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, fragment):
+    out = bench(*args)
+    assert out.returncode == 2
+    assert fragment in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert_clean(out)
+
+
+def test_malformed_scene_in_plan(tmp_path):
+    f = tmp_path / "x.yaml"
+    f.write_text("name: x\nworkspace: {min: [0, 0], max: [1, 1]}\nrobot: {polygon: "
+                 "[[0, 0], [0.1, 0], [0, 0.1]]}\nstart: [0.2, 0.2]\ngoal: [0.8, .nan]\n")
+    out = bench("plan", str(f))
+    assert out.returncode == 2
+    assert out.stderr.strip() == f"{f}: goal[1]: must be finite, got nan"
+
+
+def test_bad_option_value():
+    out = bench("plan", "scenes/basic/wall.yaml", "--time-limit", "-3")
+    assert out.returncode == 2 and "must be a positive number" in out.stderr

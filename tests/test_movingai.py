@@ -1,0 +1,67 @@
+"""MovingAI .map/.scen import (copied data in scenes/movingai)."""
+
+from __future__ import annotations
+
+import pytest
+
+from benchmarks.collision import CollisionWorld
+from benchmarks.errors import SceneError
+from benchmarks.movingai import read_map, read_scen, scenes_from_scen
+from benchmarks.scenesets import resolve
+from tests.conftest import SCENES
+
+MAI = SCENES / "movingai"
+
+
+def test_maps_and_scenarios_parse():
+    rows = read_map(MAI / "arena.map")
+    assert len(rows) == 49 and all(len(r) == 49 for r in rows)
+    assert len(read_scen(MAI / "arena.map.scen")) == 160
+    rm = read_scen(MAI / "rmtst01.map.scen")
+    assert len(rm) == 470
+    assert sum(not s.reachable for s in rm) == 2
+
+
+def test_scenes_carry_reference_length_and_cell_centres():
+    scenes = scenes_from_scen(MAI / "arena.map.scen")
+    first = scenes[0]  # "0 ... 1 11 1 12 1": start (1, 11), goal (1, 12), length 1
+    assert first.reference_length == 1.0
+    assert first.start == (1.5, 49 - 11 - 0.5) and first.goal == (1.5, 49 - 12 - 0.5)
+    assert first.workspace.max == (49.0, 49.0)
+    w = CollisionWorld(first)
+    assert w.is_valid(first.start) and w.is_valid(first.goal)
+    # map cell (0, 0) is 'T' (blocked): its centre is the world point (0.5, 48.5)
+    assert not w.is_valid((0.5, 48.5))
+
+
+def test_every_scenario_start_and_goal_is_free_for_the_robot():
+    for scen in ("arena.map.scen", "rmtst01.map.scen"):
+        scenes = scenes_from_scen(MAI / scen)
+        w = CollisionWorld(scenes[0])
+        assert all(w.is_valid(s.start) and w.is_valid(s.goal) for s in scenes)
+
+
+def test_unreachable_scenarios_are_tagged():
+    scenes = scenes_from_scen(MAI / "rmtst01.map.scen", buckets=[0])
+    unreachable = [s for s in scenes if "unreachable" in s.tags]
+    assert len(unreachable) == 2 and all(s.reference_length == 0 for s in unreachable)
+
+
+def test_set_uses_buckets_file():
+    sources = resolve("movingai")
+    assert len(sources) == 40  # buckets 0 and 15 of both files
+    assert resolve(f"{MAI / 'arena.map.scen'}#5")[0].load().name == "arena-b0-l5"
+
+
+def test_malformed_map_rows(tmp_path):
+    (tmp_path / "m.map").write_text("type octile\nheight 2\nwidth 3\nmap\n...\n..\n")
+    with pytest.raises(SceneError) as e:
+        read_map(tmp_path / "m.map")
+    assert str(e.value) == f"{tmp_path / 'm.map'}: line 6: has 2 cells, the header says width 3"
+
+
+def test_scen_without_its_map(tmp_path):
+    (tmp_path / "lost.map.scen").write_text("version 1\n0\tlost.map\t3\t2\t0\t0\t1\t1\t1.4\n")
+    with pytest.raises(SceneError) as e:
+        scenes_from_scen(tmp_path / "lost.map.scen")
+    assert "referenced map lost.map not found" in str(e.value)

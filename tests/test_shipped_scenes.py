@@ -1,0 +1,42 @@
+"""The shipped scene sets: valid, round-trip, generated deterministically, documented."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from benchmarks.loader import dump_scene, load_scene, parse_scene
+from benchmarks.scenesets import resolve, set_description, set_names
+from tests.conftest import REPO, SCENES
+
+SETS = ["basic", "cluttered", "maze", "narrow", "bugtrap", "thick", "dynamic", "3d", "movingai"]
+YAML_FILES = sorted(SCENES.rglob("*.yaml"))
+
+
+def test_every_set_exists_with_enough_scenes_and_a_readme_line():
+    assert set(SETS) <= set(set_names(SCENES))
+    for name in SETS:
+        assert len(resolve(name, SCENES)) >= 5, name
+        assert set_description(name, SCENES), name
+
+
+@pytest.mark.parametrize("path", YAML_FILES, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_shipped_scene_loads_and_round_trips(path):
+    a = load_scene(path)
+    assert parse_scene(yaml.safe_load(dump_scene(a)), "dump", base=path.parent) == a
+
+
+def test_generator_reproduces_committed_files():
+    out = subprocess.run([sys.executable, str(SCENES / "generate.py"), "--check"],
+                         cwd=REPO, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_set_contents_match_their_descriptions():
+    thick = [load_scene(p) for p in sorted((SCENES / "thick").glob("*.yaml"))]
+    assert all(s.sensor.max_range == 1.0 for s in thick)
+    assert all(s.is_dynamic for s in (src.load() for src in resolve("dynamic", SCENES)))
+    assert all(s.dim == 3 for s in (src.load() for src in resolve("3d", SCENES)))
