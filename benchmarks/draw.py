@@ -20,22 +20,23 @@ CSPACE = "#1f77b4"
 MOVING = "#ff7f0e"
 
 
-def _rings(geom):
-    geoms = getattr(geom, "geoms", [geom])
-    for g in geoms:
-        if g.geom_type == "Polygon" and not g.is_empty:
-            yield np.asarray(g.exterior.coords)
-
-
 def cspace_outlines(scene: Scene):
-    """Outlines of the C-space obstacles of the scene's static 2D obstacles."""
+    """Outlines of the union of the C-space obstacles of the static 2D obstacles."""
+    import shapely
+
     robot = scene.robot.points()
-    for shape in scene.obstacles:
-        yield from _rings(grow_polygon(shape_points(shape), robot))
+    grown = [grow_polygon(shape_points(shape), robot) for shape in scene.obstacles]
     if scene.grid is not None:
         for x0, y0, x1, y1 in grid_rectangles(scene.grid):
-            rect = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
-            yield from _rings(grow_polygon(rect, robot))
+            grown.append(grow_polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], robot))
+    if not grown:
+        return
+    union = shapely.union_all(grown)
+    for g in getattr(union, "geoms", [union]):
+        if g.geom_type == "Polygon" and not g.is_empty:
+            yield np.asarray(g.exterior.coords)
+            for hole in g.interiors:
+                yield np.asarray(hole.coords)
 
 
 def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None:

@@ -2,10 +2,14 @@
 
 The state space is ``RealVectorStateSpace(2 or 3)`` bounded by the workspace; the
 validity checker is the scene's :class:`~benchmarks.collision.CollisionWorld`; the
-motion-check resolution is set so that the discrete motion check samples a segment
-more finely than the thinnest C-space obstacle of the scene (so no obstacle can be
-stepped over), or, with ``motion="exact"``, a motion validator that sweeps the robot
-exactly (``CollisionWorld.segment_valid``) replaces sampling.
+state-validity-checking resolution is set so that sampling a segment steps more finely
+than the thinnest C-space obstacle of the scene (so no obstacle can be stepped over).
+
+Motion checking is exact by default (``motion="exact"``): a motion validator sweeps the
+robot along the segment (``CollisionWorld.segment_valid``).  Sampling at any resolution
+can still clip the corner of a C-space obstacle, which the harness's certification then
+rejects (seen with RRT-Connect on ``basic/diagonal``), so the sampled check is available
+as ``motion="resolution"`` for studying exactly that, not as the default.
 """
 
 from __future__ import annotations
@@ -62,7 +66,7 @@ def motion_step(world: CollisionWorld) -> float:
     return STEP_SAFETY * world.thinnest_feature()
 
 
-def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "resolution",
+def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
                world: CollisionWorld | None = None) -> SceneSetup:
     """An OMPL SimpleSetup for the scene, start and goal set, ready for a planner.
 
@@ -71,9 +75,10 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "resolution",
     scene : Scene
     t : float
         Time at which moving obstacles are frozen for the validity checker.
-    motion : {"resolution", "exact"}
-        ``"resolution"``: OMPL's discrete motion validator at a resolution finer than
-        the thinnest C-space obstacle.  ``"exact"``: the swept-volume check.
+    motion : {"exact", "resolution"}
+        ``"exact"`` (default): the swept-volume check.  ``"resolution"``: OMPL's
+        discrete motion validator at a resolution finer than the thinnest C-space
+        obstacle (can clip corners).
     world : CollisionWorld, optional
         Reuse an existing collision world.
 

@@ -8,6 +8,10 @@ import os
 from pathlib import Path
 
 import pytest
+from ompl import util as ou
+
+# one OMPL seed for the whole run, set before OMPL creates any generator
+ou.RNG.setSeed(20130501)
 
 REPO = Path(__file__).resolve().parent.parent
 SCENES = REPO / "scenes"

@@ -54,6 +54,28 @@ def test_many_queries_in_one_process():
         assert ss.getSolutionPath().getStateCount() >= 2
 
 
+def test_sampled_motion_checking_can_clip_corners_that_exact_checking_rejects():
+    # why make_setup defaults to the exact validator: a segment whose samples are all
+    # valid at the configured resolution, but that clips an obstacle's corner
+    scene = resolve(str(SCENES / "basic" / "boxes.yaml"))[0].load()
+    ss = make_setup(scene, motion="resolution")
+    si = ss.getSpaceInformation()
+    exact_si = make_setup(scene).getSpaceInformation()
+    a, b = si.allocState(), si.allocState()
+    # box [3, 4] x [4, 6.5] grown by the 0.2 m robot has a corner at (2.8, 3.8); diagonal
+    # segments x + y = 6.6 + eps cut that corner over a chord of about 1.4 * eps
+    clipped = 0
+    for eps in (0.002, 0.004, 0.006):
+        for half in (0.7, 0.9, 1.1, 1.3):
+            p0 = (2.8 + eps / 2 - half, 3.8 + eps / 2 + half)
+            p1 = (2.8 + eps / 2 + half, 3.8 + eps / 2 - half)
+            a[0], a[1], b[0], b[1] = *p0, *p1
+            assert not ss.world.segment_valid(p0, p1)
+            assert not exact_si.checkMotion(a, b)
+            clipped += si.checkMotion(a, b)
+    assert clipped > 0  # sampling missed at least one of these corner cuts
+
+
 def test_bad_motion_mode():
     with pytest.raises(ValueError, match="motion must be"):
         make_setup(BASIC[0].load(), motion="sampled")

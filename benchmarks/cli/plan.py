@@ -28,9 +28,10 @@ def add_parser(sub, name: str) -> None:
                    help="planning time limit in seconds (default 1)")
     p.add_argument("-s", "--seed", type=int, default=1,
                    help="seed of OMPL's random number generator (default 1)")
-    p.add_argument("--motion", choices=("resolution", "exact"), default="resolution",
-                   help="motion checking: OMPL's sampling at a resolution finer than the "
-                        "thinnest obstacle, or the exact swept check (default resolution)")
+    p.add_argument("--motion", choices=("exact", "resolution"), default="exact",
+                   help="motion checking: the exact swept check, or OMPL's sampling at a "
+                        "resolution finer than the thinnest obstacle, which can clip corners "
+                        "(default exact)")
     p.add_argument("-o", "--output", default=None, help="PNG to write (default: no drawing)")
 
 
