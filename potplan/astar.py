@@ -1,0 +1,336 @@
+"""A* over the potentials (paper 6.2.2.5), and the paper's descent rule.
+
+A* keeps an open list (generated, not yet expanded: a binary heap on ``f = g + h``) and a
+closed list (expanded), as the paper describes; ``g`` is the Euclidean length of the
+moves so far (1, sqrt(2), sqrt(5), ... cells) and ``h`` comes from the potentials:
+
+    h(n) = max(potential(n) * shortest_move, euclidean(n, goal))
+
+Every move is at least ``shortest_move`` long and the potential counts the fewest moves
+to the goal, so the first term never overestimates; the second is the straight-line
+distance.  Both are consistent and so is their maximum.  Two neighbour sets have a
+tighter bound from the same potentials: with 4 (6 in 3D) directions every move is one
+cell, so the potential *is* the remaining length; with 8 directions a path of ``p``
+moves covering a Manhattan displacement ``m`` is at least ``p + (sqrt(2) - 1) *
+max(0, m - p)`` long (see :func:`_heuristic`).  A* with a closed list and a consistent
+heuristic returns a shortest path for the neighbour set (ties go to larger ``g``).
+
+The paper also states its motion rule as forces (6.2.2.5): the robot moves to a
+neighbour of lower potential, pulled by the goal (F_G), pushed by obstacles (F_O, never
+entered), by cells it already visited (F_P) and by worse surroundings (F_S, neighbours of
+infinite or higher potential).  :func:`descent` is that rule as a planner mode.
+
+The search kernel is compiled and resumable (it stops after a budget of expansions so
+the caller can poll a termination condition) and keeps its arrays between queries,
+resetting only the cells a query touched.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .potentials import INFINITE, move_allowed
+
+START_DIR = 48  # parent code of the start cell; real directions are 0..47
+CLOSED = 64  # added to a parent code when the cell is expanded
+UNSEEN = -2
+
+RUNNING, FOUND, EXHAUSTED, GROW = 0, 1, 2, 3
+
+
+@numba.njit(cache=True)
+def _push(hf, hg, hi, size, f, g, i):
+    k = size
+    hf[k] = f
+    hg[k] = g
+    hi[k] = i
+    while k > 0:
+        p = (k - 1) >> 1
+        if hf[p] < hf[k] or (hf[p] == hf[k] and hg[p] >= hg[k]):
+            break
+        hf[p], hf[k] = hf[k], hf[p]
+        hg[p], hg[k] = hg[k], hg[p]
+        hi[p], hi[k] = hi[k], hi[p]
+        k = p
+    return size + 1
+
+
+@numba.njit(cache=True)
+def _pop(hf, hg, hi, size):
+    f, g, i = hf[0], hg[0], hi[0]
+    size -= 1
+    hf[0], hg[0], hi[0] = hf[size], hg[size], hi[size]
+    k = 0
+    while True:
+        a = 2 * k + 1
+        if a >= size:
+            break
+        b = a + 1
+        m = a
+        if b < size and (hf[b] < hf[a] or (hf[b] == hf[a] and hg[b] > hg[a])):
+            m = b
+        if hf[k] < hf[m] or (hf[k] == hf[m] and hg[k] >= hg[m]):
+            break
+        hf[m], hf[k] = hf[k], hf[m]
+        hg[m], hg[k] = hg[k], hg[m]
+        hi[m], hi[k] = hi[k], hi[m]
+        k = m
+    return f, g, i, size
+
+
+H_GENERAL, H_UNIT, H_OCTILE = 0, 1, 2
+
+
+@numba.njit(cache=True)
+def _heuristic(pot, n, goal_xyz, strides, pshape, cmin, kind):
+    if kind == H_UNIT:  # 4 or 6 directions: every move is 1 cell, the wave is exact
+        return float(pot[n])
+    d2 = 0.0
+    manhattan = 0.0
+    for k in range(strides.shape[0]):
+        x = (n // strides[k]) % pshape[k]
+        d = abs(x - goal_xyz[k])
+        d2 += d * d
+        manhattan += d
+    p = float(pot[n])
+    if kind == H_OCTILE:
+        # fewest moves p, displacement |dx| + |dy| = manhattan: a path of S straight and
+        # D diagonal moves has S + D >= p and S + 2D >= manhattan, so its length
+        # S + sqrt(2) D is at least p + (sqrt(2) - 1) max(0, manhattan - p)
+        extra = manhattan - p
+        return p + 0.41421356237309503 * extra if extra > 0 else p
+    return max(p * cmin, math.sqrt(d2))
+
+
+@numba.njit(cache=True)
+def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz, strides,
+                 pshape, offsets, lengths, tstart, tcells, blocked, use_blocked, cmin,
+                 hkind, budget):
+    """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded)."""
+    ndirs = offsets.shape[0]
+    done = 0
+    cap = hf.shape[0]
+    while hsize > 0 and done < budget:
+        if hsize + ndirs > cap:
+            return GROW, hsize, nseen, done
+        f, gc, c, hsize = _pop(hf, hg, hi, hsize)
+        if parent[c] >= CLOSED or gc > g[c]:
+            continue  # stale open-list entry
+        parent[c] += CLOSED
+        done += 1
+        if c == goal:
+            return FOUND, hsize, nseen, done
+        for d in range(ndirs):
+            n = c + offsets[d]
+            pn = pot[n]
+            if pn < 0 or pn >= INFINITE or parent[n] >= CLOSED:
+                continue
+            if use_blocked and (blocked[c] >> np.uint64(d)) & np.uint64(1):
+                continue
+            if not move_allowed(pot, c, d, tstart, tcells):
+                continue
+            ng = gc + lengths[d]
+            if ng < g[n]:
+                if parent[n] == UNSEEN:
+                    if nseen < seen.shape[0]:
+                        seen[nseen] = n
+                    nseen += 1
+                g[n] = ng
+                parent[n] = d
+                hsize = _push(hf, hg, hi, hsize,
+                              ng + _heuristic(pot, n, goal_xyz, strides, pshape, cmin, hkind),
+                              ng, n)
+    return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done
+
+
+def _heuristic_kind(vectors) -> int:
+    """Which heuristic formula is admissible and consistent for a neighbour set."""
+    vecs = {tuple(v) for v in vectors}
+    dim = len(next(iter(vecs)))
+    unit = {tuple(int(i == k) * s for i in range(dim)) for k in range(dim) for s in (1, -1)}
+    if vecs == unit:
+        return H_UNIT
+    if dim == 2 and vecs == {(x, y) for x in (-1, 0, 1) for y in (-1, 0, 1)} - {(0, 0)}:
+        return H_OCTILE
+    return H_GENERAL
+
+
+class AStarSearch:
+    """Reusable A* over one padded grid (arrays kept between queries).
+
+    Parameters
+    ----------
+    shape : tuple
+        Padded grid shape.
+    offsets, lengths, tstart, tcells : ndarray
+        The neighbour set (flat offsets, move lengths in cells, CSR of touched cells).
+
+    Attributes
+    ----------
+    expanded : int
+        Cells expanded by the last search.
+    """
+
+    def __init__(self, shape, offsets, lengths, tstart, tcells, reverse, offsets_vectors=None):
+        n = int(np.prod(shape))
+        if len(offsets) > START_DIR:
+            raise ValueError(f"at most {START_DIR} directions are supported")
+        self.shape = tuple(shape)
+        self.pshape = np.asarray(shape, dtype=np.int64)
+        self.strides = np.array([int(np.prod(shape[k + 1:])) for k in range(len(shape))],
+                                dtype=np.int64)
+        self.offsets = offsets
+        self.lengths = np.asarray(lengths, dtype=np.float64)
+        self.tstart, self.tcells = tstart, tcells
+        self.reverse = np.asarray(reverse, dtype=np.int64)
+        self.cmin = float(self.lengths.min())
+        self.hkind = _heuristic_kind(offsets_vectors) if offsets_vectors is not None \
+            else H_GENERAL
+        self.g = np.full(n, np.inf)
+        self.parent = np.full(n, UNSEEN, dtype=np.int8)
+        self.seen = np.empty(max(1024, n // 16), dtype=np.int64)
+        self._heap(4096)
+        self.blocked = np.zeros(1, dtype=np.uint64)
+        self.use_blocked = False
+        self.expanded = 0
+
+    def _heap(self, cap: int) -> None:
+        self.hf = np.empty(cap)
+        self.hg = np.empty(cap)
+        self.hi = np.empty(cap, dtype=np.int64)
+
+    def block_edge(self, a: int, d: int) -> None:
+        """Forbid the move ``a -> a + offsets[d]`` and its reverse (path repair)."""
+        if not self.use_blocked:
+            self.blocked = np.zeros(self.g.size, dtype=np.uint64)
+            self.use_blocked = True
+        b = a + int(self.offsets[d])
+        self.blocked[a] |= np.uint64(1) << np.uint64(d)
+        self.blocked[b] |= np.uint64(1) << np.uint64(int(self.reverse[d]))
+
+    def clear_blocks(self) -> None:
+        self.blocked = np.zeros(1, dtype=np.uint64)
+        self.use_blocked = False
+
+    def _reset(self, start: int, nseen: int) -> None:
+        if nseen > self.seen.size:
+            self.g.fill(np.inf)
+            self.parent.fill(UNSEEN)
+        else:
+            idx = self.seen[:nseen]
+            self.g[idx] = np.inf
+            self.parent[idx] = UNSEEN
+        self.g[start] = np.inf
+        self.parent[start] = UNSEEN
+
+    def search(self, pot: np.ndarray, start: int, goal: int, should_stop=None,
+               budget: int = 1 << 17):
+        """Shortest path of flat cells from ``start`` to ``goal``.
+
+        Returns
+        -------
+        list of (cell, direction) or None
+            The path as flat cells with the direction index that reached each cell
+            (-1 for the start); None if no path exists.
+
+        Raises
+        ------
+        TimeoutError
+            When ``should_stop()`` became true before the search ended.
+        """
+        goal_xyz = np.array([(goal // s) % p for s, p in zip(self.strides, self.pshape)],
+                            dtype=np.float64)
+        self.g[start] = 0.0
+        self.parent[start] = START_DIR
+        hsize = _push(self.hf, self.hg, self.hi, 0, 0.0, 0.0, start)
+        nseen = 0
+        self.expanded = 0
+        try:
+            while True:
+                status, hsize, nseen, done = astar_kernel(
+                    pot, self.g, self.parent, self.seen, nseen, self.hf, self.hg, self.hi,
+                    hsize, goal, goal_xyz, self.strides, self.pshape, self.offsets,
+                    self.lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
+                    self.cmin, self.hkind, budget)
+                self.expanded += done
+                if status == FOUND:
+                    return self._path(start, goal)
+                if status == EXHAUSTED:
+                    return None
+                if status == GROW:
+                    cap = 2 * self.hf.size
+                    hf, hg, hi = self.hf, self.hg, self.hi
+                    self._heap(cap)
+                    self.hf[:hsize], self.hg[:hsize], self.hi[:hsize] = \
+                        hf[:hsize], hg[:hsize], hi[:hsize]
+                    continue
+                if should_stop is not None and should_stop():
+                    raise TimeoutError("A* stopped by the termination condition")
+        finally:
+            self._reset(start, nseen)
+
+    def _path(self, start: int, goal: int):
+        out = []
+        c = goal
+        while True:
+            code = int(self.parent[c])
+            if code >= CLOSED:
+                code -= CLOSED
+            if code == START_DIR:
+                out.append((c, -1))
+                break
+            out.append((c, code))
+            c -= int(self.offsets[code])
+        out.reverse()
+        return out
+
+
+def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tcells,
+            w_visited: float = 0.5, w_surround: float = 0.25, max_steps: int | None = None,
+            blocked=None):
+    """The paper's motion rule: step to the best neighbour of lower potential.
+
+    Each candidate neighbour ``n`` is scored ``potential(n) + w_visited * visits(n) +
+    w_surround * worse(n)``, where ``visits`` counts earlier visits (F_P) and ``worse``
+    is the fraction of ``n``'s neighbours with infinite potential or a potential above
+    the current cell's (F_S); obstacles (F_O) are never entered and the goal's pull
+    (F_G) is the potential itself.  Returns the path as (cell, direction) pairs, or None
+    when the robot is stuck (no admissible neighbour) or exceeds ``max_steps`` (a loop).
+    """
+    if max_steps is None:
+        max_steps = 4 * int(pot[start]) + 16
+    visits: dict[int, int] = {start: 1}
+    path = [(start, -1)]
+    c = start
+    ndirs = len(offsets)
+    for _ in range(max_steps):
+        if c == goal:
+            return path
+        best, best_d = math.inf, -1
+        pc = int(pot[c])
+        for d in range(ndirs):
+            n = c + int(offsets[d])
+            pn = int(pot[n])
+            if pn < 0 or pn >= INFINITE:
+                continue
+            if blocked is not None and (int(blocked[c]) >> d) & 1:
+                continue
+            if not move_allowed(pot, c, d, tstart, tcells):
+                continue
+            worse = 0
+            for e in range(ndirs):
+                pe = int(pot[n + int(offsets[e])])
+                if pe < 0 or pe >= INFINITE or pe > pc:
+                    worse += 1
+            score = pn + w_visited * visits.get(n, 0) + w_surround * worse / ndirs
+            if score < best or (score == best and lengths[d] < lengths[best_d]):
+                best, best_d = score, d
+        if best_d < 0:
+            return None
+        c += int(offsets[best_d])
+        visits[c] = visits.get(c, 0) + 1
+        path.append((c, best_d))
+    return path if c == goal else None

@@ -1,0 +1,475 @@
+"""The paper's planner as a pipeline of named steps (Gupta & Jaiswal 2013, Section 6.2).
+
+1. Inputs (6.2.1.1): obstacles as point sets, the robot polygon, the workspace
+   rectangle (box in 3D), the angle resolution -> :class:`PlanningGeometry`.
+2. Modify obstacles (6.2.2.2): Minkowski sum with the reflected robot
+   -> :func:`modify_obstacles`.
+3. Convex hull of each modified obstacle (6.2.2.3) -> :func:`obstacle_regions` with
+   ``hull="convex"`` (the paper's choice) or ``hull="exact"`` (the union of convex
+   pieces; the hull closes concave traps).
+4. Scan-line fill (6.2.2.4): obstacle cells get potential -1 -> :func:`fill_obstacles`.
+5. Potentials (6.2.2.1, 6.2.2.4): goal 0, increasing outward -> :class:`PotentialField`.
+6. Failure when the potential at start or goal is infinite or negative ("Procedure Find
+   Path") -> :func:`find_path` returns a :class:`FindPathResult` with the reason.
+7. A* over the potentials (6.2.2.5), or the paper's descent rule (``mode="descent"``).
+
+Deviations from the paper, each needed for a path that is guaranteed collision-free:
+
+- The grid tests cell *centres*, so a move between two free centres can still clip a
+  grown obstacle that covers no centre.  Every segment of the result is checked with an
+  exact test (:class:`GeometryChecker`, or the OMPL motion validator); a failing move is
+  forbidden and A* runs again (repair), so the planner never returns a colliding path,
+  and says so when no certified path exists.
+- The start and goal are states, not cells: the path runs from the start to the centre
+  of its cell (or, when that centre is inside a grown obstacle, to the nearest
+  neighbouring centre reachable by a certified segment), and likewise at the goal.  The
+  paper's failure test is applied to those cells.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .astar import AStarSearch, descent
+from .geometry import convex_hull_2d, convex_hull_3d, convex_pieces, minkowski_sum_convex, reflect
+from .grid import GridSpec, neighbourhood
+from .potentials import INFINITE, OBSTACLE, UNREACHED, Wavefront, new_potential_array
+from .scanline import fill_convex_3d, fill_polygon
+
+HULLS = ("convex", "exact")
+MODES = ("astar", "descent")
+
+
+@dataclass(frozen=True)
+class PlanningGeometry:
+    """The paper's first three inputs (6.2.1.1).
+
+    obstacles : tuple of (n, d) arrays
+        2D: simple polygons (convex or not).  3D: convex point sets.
+    robot : (m, d) array
+        The robot's vertices around its reference point (2D polygon; 3D convex set).
+    lo, hi : workspace bounds of the reference point.
+    """
+
+    obstacles: tuple
+    robot: np.ndarray
+    lo: tuple
+    hi: tuple
+
+    def __post_init__(self):
+        dim = len(self.lo)
+        if dim not in (2, 3) or len(self.hi) != dim:
+            raise ValueError("workspace bounds must both be 2D or both 3D")
+        if np.asarray(self.robot).shape[1] != dim:
+            raise ValueError(f"robot points must be {dim}D")
+        for i, o in enumerate(self.obstacles):
+            if np.asarray(o).ndim != 2 or np.asarray(o).shape[1] != dim:
+                raise ValueError(f"obstacle {i} must be an (n, {dim}) point array")
+
+    @property
+    def dim(self) -> int:
+        return len(self.lo)
+
+
+# -- steps 2 and 3 ----------------------------------------------------------------------
+def modify_obstacles(geometry: PlanningGeometry) -> list[list[np.ndarray]]:
+    """Grow every obstacle by the robot's shape (paper 6.2.2.2).
+
+    Returns, per obstacle, the convex pieces of ``O (+) (-R)``: the Minkowski sums of
+    each convex piece of the obstacle with each convex piece of the reflected robot.
+    Their union is exactly the set of reference-point positions where the robot
+    overlaps the obstacle.
+    """
+    if geometry.dim == 2:
+        robot_pieces = [reflect(p) for p in convex_pieces(np.asarray(geometry.robot, float))]
+        out = []
+        for obs in geometry.obstacles:
+            out.append([minkowski_sum_convex(o, r) for o in convex_pieces(np.asarray(obs, float))
+                        for r in robot_pieces])
+        return out
+    robot = reflect(convex_hull_3d(geometry.robot)[0])
+    return [[minkowski_sum_convex(convex_hull_3d(obs)[0], robot)] for obs in geometry.obstacles]
+
+
+def obstacle_regions(grown: list[list[np.ndarray]], hull: str = "convex") -> list[np.ndarray]:
+    """The regions to fill: the convex hull of each grown obstacle (paper 6.2.2.3), or
+    with ``hull="exact"`` the grown obstacle's convex pieces themselves."""
+    if hull not in HULLS:
+        raise ValueError(f"hull must be one of {HULLS}, got {hull!r}")
+    if hull == "exact":
+        return [p for pieces in grown for p in pieces]
+    out = []
+    for pieces in grown:
+        pts = np.vstack(pieces)
+        out.append(convex_hull_2d(pts) if pts.shape[1] == 2 else convex_hull_3d(pts)[0])
+    return out
+
+
+# -- step 4 -----------------------------------------------------------------------------
+def fill_obstacles(spec: GridSpec, regions: list[np.ndarray]) -> np.ndarray:
+    """Scan-line fill of every region (paper 6.2.2.4) into a fresh padded potential array:
+    obstacle cells -1, other inside cells "infinity", padding "infinity" (6.2.2.1)."""
+    pot = new_potential_array(spec.padded_shape, spec.pad)
+    for region in regions:
+        if spec.dim == 2:
+            fill_polygon(pot, region, spec.lo, spec.resolution, spec.pad)
+        else:
+            fill_convex_3d(pot, region, spec.lo, spec.resolution, spec.pad)
+    return pot
+
+
+# -- exact segment checks ------------------------------------------------------------------
+class GeometryChecker:
+    """Exact state and segment tests against convex C-space pieces (Cyrus-Beck clipping).
+
+    A segment collides when it enters a piece's interior by more than ``tol``; touching
+    a boundary is free.  Segments must also stay in the workspace box.
+    """
+
+    def __init__(self, pieces: list[np.ndarray], lo, hi, tol: float = 1e-9):
+        self.lo = np.asarray(lo, dtype=float)
+        self.hi = np.asarray(hi, dtype=float)
+        self.tol = tol
+        normals, offsets, owner = [], [], []
+        for k, p in enumerate(pieces):
+            n, d = _halfspaces(p)
+            normals.append(n)
+            offsets.append(d)
+            owner.append(np.full(len(d), k))
+        self.count = len(pieces)
+        dim = len(self.lo)
+        self.normals = np.vstack(normals) if normals else np.zeros((0, dim))
+        self.offsets = np.concatenate(offsets) if offsets else np.zeros(0)
+        self.owner = np.concatenate(owner) if owner else np.zeros(0, dtype=int)
+        self.segment_checks = 0
+
+    def in_bounds(self, q) -> bool:
+        q = np.asarray(q, dtype=float)
+        return bool(np.all(q >= self.lo - 1e-12) and np.all(q <= self.hi + 1e-12))
+
+    def state_free(self, q) -> bool:
+        return self.segment_free(q, q)
+
+    def segment_free(self, a, b) -> bool:
+        self.segment_checks += 1
+        a = np.asarray(a, dtype=float)
+        b = np.asarray(b, dtype=float)
+        if not (self.in_bounds(a) and self.in_bounds(b)):
+            return False
+        if self.count == 0:
+            return True
+        # n.(a + t(b-a)) <= d - tol for the interior: num + t*den <= 0
+        num = self.normals @ a - self.offsets + self.tol
+        den = self.normals @ (b - a)
+        t_enter = np.zeros(self.count)
+        t_exit = np.ones(self.count)
+        par = np.abs(den) < 1e-15
+        outside_par = par & (num > 0)
+        dead = np.zeros(self.count, dtype=bool)
+        np.logical_or.at(dead, self.owner[outside_par], True)
+        t = np.where(par, 0.0, -num / np.where(par, 1.0, den))
+        entering = (~par) & (den < 0)
+        exiting = (~par) & (den > 0)
+        np.maximum.at(t_enter, self.owner[entering], t[entering])
+        np.minimum.at(t_exit, self.owner[exiting], t[exiting])
+        hit = (~dead) & (t_enter < t_exit)
+        return not bool(hit.any())
+
+
+def _halfspaces(piece: np.ndarray):
+    """Outward normals ``n`` and offsets ``d`` with ``piece = {x : n.x <= d}``."""
+    if piece.shape[1] == 2:
+        h = convex_hull_2d(piece)  # counter-clockwise
+        e = np.roll(h, -1, axis=0) - h
+        n = np.c_[e[:, 1], -e[:, 0]]
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        return n, np.einsum("ij,ij->i", n, h)
+    v, f = convex_hull_3d(piece)
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    return n, np.einsum("ij,ij->i", n, v[f[:, 0]])
+
+
+# -- step 5: the potential field --------------------------------------------------------------
+class PotentialField:
+    """Obstacle grid plus the wavefront potentials for the current goal cell.
+
+    Keeps the obstacle mask (1 byte a cell) and one potential array (4 bytes) for the
+    last goal, so further queries to that goal reuse the potentials.
+    """
+
+    def __init__(self, spec: GridSpec, directions: int, template: np.ndarray):
+        self.spec = spec
+        self.nb = neighbourhood(directions, spec.dim)
+        if spec.pad < self.nb.radius:
+            raise ValueError("grid padding is smaller than the neighbourhood radius")
+        self.offsets = spec.offsets_flat(self.nb)
+        self.tstart, self.tcells = spec.touched_flat(self.nb)
+        self.lengths = np.asarray(self.nb.lengths)
+        self.blocked_mask = (template == OBSTACLE).reshape(-1)
+        self.outside_mask = None
+        self.padded_shape = spec.padded_shape
+        self.goal_cell: int | None = None
+        self.pot: np.ndarray | None = None
+        self.wave_expanded = 0
+        self.wave_time_s = 0.0
+        reverse = [self.nb.offsets.index(tuple(-x for x in v)) for v in self.nb.offsets]
+        self.search = AStarSearch(self.padded_shape, self.offsets, self.lengths, self.tstart,
+                                  self.tcells, reverse, self.nb.offsets)
+
+    @classmethod
+    def from_occupancy(cls, occupied: np.ndarray, directions: int = 8,
+                       lo=None, resolution: float = 1.0) -> PotentialField:
+        """A field over a boolean occupancy array indexed ``[x, y(, z)]`` (True blocked)."""
+        occupied = np.asarray(occupied, dtype=bool)
+        dim = occupied.ndim
+        nb = neighbourhood(directions, dim)
+        lo = tuple(0.0 for _ in range(dim)) if lo is None else tuple(lo)
+        spec = GridSpec(lo, float(resolution), occupied.shape, nb.radius)
+        template = new_potential_array(spec.padded_shape, spec.pad)
+        inner = tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)
+        template[inner][occupied] = OBSTACLE
+        return cls(spec, directions, template)
+
+    def fresh_potentials(self) -> np.ndarray:
+        pot = new_potential_array(self.padded_shape, self.spec.pad).reshape(-1)
+        pot[self.blocked_mask] = OBSTACLE
+        return pot
+
+    def potentials(self, goal: int, should_stop=None) -> np.ndarray:
+        """Flat potentials with ``goal`` at 0 (computed once per goal cell).
+
+        Raises
+        ------
+        TimeoutError
+            If ``should_stop()`` becomes true first.
+        """
+        if self.goal_cell == goal and self.pot is not None:
+            return self.pot
+        t0 = time.perf_counter()
+        self.pot = None
+        pot = self.fresh_potentials()
+        if pot[goal] != UNREACHED:
+            raise ValueError("the goal cell is not a free cell inside the workspace")
+        wave = Wavefront(pot, goal, self.offsets, self.tstart, self.tcells)
+        if not wave.run(should_stop):
+            raise TimeoutError("wavefront stopped by the termination condition")
+        self.pot, self.goal_cell = pot, goal
+        self.wave_expanded = wave.expanded
+        self.wave_time_s = time.perf_counter() - t0
+        return pot
+
+    def potential_grid(self) -> np.ndarray | None:
+        """Potentials of the inside cells, indexed [x, y(, z)] (None before a query)."""
+        if self.pot is None:
+            return None
+        p = self.spec.pad
+        arr = self.pot.reshape(self.padded_shape)
+        return arr[tuple(slice(p, s - p) for s in self.padded_shape)]
+
+    def bytes_per_cell(self) -> float:
+        """Memory held per inside cell by the field and its A* (measured from arrays)."""
+        s = self.search
+        held = self.blocked_mask.nbytes + s.g.nbytes + s.parent.nbytes + s.seen.nbytes
+        held += s.hf.nbytes + s.hg.nbytes + s.hi.nbytes + s.blocked.nbytes
+        if self.pot is not None:
+            held += self.pot.nbytes
+        return held / self.spec.cells
+
+
+# -- steps 6 and 7: Procedure Find Path --------------------------------------------------------
+@dataclass
+class FindPathResult:
+    """Outcome of one query.
+
+    status : "exact" (certified path), "invalid_start", "invalid_goal", "no_path",
+        "uncertified" (no path passed the exact checks), or "timeout".
+    reason : a sentence saying why, for every status but "exact".
+    path : world points from the start to the goal (empty unless "exact").
+    """
+
+    status: str
+    reason: str = ""
+    path: list = field(default_factory=list)
+    cells: int = 0
+    expanded: int = 0
+    wave_expanded: int = 0
+    repairs: int = 0
+    start_potential: int | None = None
+
+    @property
+    def solved(self) -> bool:
+        return self.status == "exact"
+
+
+def _candidates(field_: PotentialField, q) -> list[int]:
+    """Flat cells to join a state to: its own cell, then its neighbours by distance."""
+    spec = field_.spec
+    own = spec.cell_of(q)
+    cells = []
+    for off in np.array(np.meshgrid(*[[-1, 0, 1]] * spec.dim, indexing="ij")).reshape(
+            spec.dim, -1).T:
+        c = tuple(int(own[k] + off[k]) for k in range(spec.dim))
+        if all(0 <= c[k] < spec.shape[k] for k in range(spec.dim)):
+            cells.append(c)
+    cells.sort(key=lambda c: (c != own, math.dist(spec.center_of(c), q)))
+    return [spec.flat(c) for c in cells]
+
+
+def _join(field_: PotentialField, q, checker, usable) -> int | None:
+    """The cell a state joins the grid at: certified segment, usable potential."""
+    for c in _candidates(field_, q):
+        if usable(c) and checker.segment_free(q, field_.spec.center_of(field_.spec.unflat(c))):
+            return c
+    return None
+
+
+def compress(points: list) -> list:
+    """Drop intermediate points of straight runs (same direction), keeping the ends."""
+    if len(points) <= 2:
+        return list(points)
+    out = [points[0]]
+    for i in range(1, len(points) - 1):
+        a, b, c = np.asarray(out[-1]), np.asarray(points[i]), np.asarray(points[i + 1])
+        u, v = b - a, c - b
+        cross = np.linalg.norm(np.cross(u, v)) if len(u) == 3 else abs(u[0] * v[1] - u[1] * v[0])
+        if cross > 1e-12 * max(1.0, np.linalg.norm(u) * np.linalg.norm(v)) or u @ v < 0:
+            out.append(points[i])
+    out.append(points[-1])
+    return out
+
+
+def shortcut(points: list, checker) -> list:
+    """Any-angle smoothing: from each kept point jump to the farthest point reachable by
+    a certified straight segment."""
+    if len(points) <= 2:
+        return list(points)
+    out = [points[0]]
+    i = 0
+    while i < len(points) - 1:
+        j = len(points) - 1
+        while j > i + 1 and not checker.segment_free(points[i], points[j]):
+            j -= 1
+        out.append(points[j])
+        i = j
+    return out
+
+
+def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "astar",
+              smooth: bool = False, max_repairs: int = 200, should_stop=None,
+              descent_weights=(0.5, 0.25)) -> FindPathResult:
+    """The paper's "Procedure Find Path" on a filled grid, with certified output.
+
+    Parameters
+    ----------
+    field_ : PotentialField
+    start, goal : sequence of float (world coordinates)
+    checker : object with ``state_free(q)`` and ``segment_free(a, b)``
+    mode : "astar" (shortest path for the neighbour set) or "descent" (the paper's
+        motion rule)
+    smooth : shortcut the grid path with certified straight segments
+    max_repairs : how many failing moves may be forbidden before giving up
+    should_stop : callable polled between slices of work (OMPL's ptc)
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    start = tuple(float(x) for x in start)
+    goal = tuple(float(x) for x in goal)
+    if not checker.state_free(start):
+        return FindPathResult("invalid_start", "the start state is in collision or outside "
+                                               "the workspace")
+    if not checker.state_free(goal):
+        return FindPathResult("invalid_goal", "the goal state is in collision or outside "
+                                              "the workspace")
+    spec = field_.spec
+    blocked = field_.blocked_mask
+    goal_cell = _join(field_, goal, checker, lambda c: not blocked[c])
+    if goal_cell is None:
+        return FindPathResult("invalid_goal", "potential at the goal is negative: its cell "
+                                              "and every neighbouring cell reachable from it "
+                                              "lie in grown obstacles at this resolution")
+    try:
+        pot = field_.potentials(goal_cell, should_stop)
+    except TimeoutError as e:
+        return FindPathResult("timeout", str(e))
+    start_cell = _join(field_, start, checker, lambda c: 0 <= pot[c] < INFINITE)
+    if start_cell is None:
+        own = spec.flat(spec.cell_of(start))
+        value = int(pot[own])
+        why = ("negative (inside a grown obstacle at this resolution)" if value < 0
+               else "infinite (the goal cannot be reached from the start)")
+        return FindPathResult("no_path", f"potential at the start is {why}",
+                              wave_expanded=field_.wave_expanded, start_potential=value)
+    result = FindPathResult("no_path", start_potential=int(pot[start_cell]),
+                            wave_expanded=field_.wave_expanded)
+    search = field_.search
+    search.clear_blocks()
+    try:
+        for _ in range(max_repairs + 1):
+            if mode == "astar":
+                cells = search.search(pot, start_cell, goal_cell, should_stop)
+            else:
+                cells = descent(pot, start_cell, goal_cell, field_.offsets, field_.lengths,
+                                field_.tstart, field_.tcells, *descent_weights,
+                                blocked=search.blocked if search.use_blocked else None)
+            result.expanded += search.expanded if mode == "astar" else len(cells or ())
+            if cells is None:
+                result.reason = ("no path between the start and goal cells" if mode == "astar"
+                                 else "the descent rule got stuck or looped")
+                if result.repairs:
+                    result.status = "uncertified"
+                    result.reason += f" after forbidding {result.repairs} moves that failed " \
+                                     "the exact check"
+                return result
+            bad = _first_bad_move(cells, spec, checker)
+            if bad is None:
+                points = [start] + [spec.center_of(spec.unflat(c)) for c, _ in cells] + [goal]
+                points = _dedupe(points)
+                points = shortcut(points, checker) if smooth else compress(points)
+                result.status, result.path, result.cells = "exact", points, len(cells)
+                return result
+            search.block_edge(*bad)
+            result.repairs += 1
+            if should_stop is not None and should_stop():
+                return FindPathResult("timeout", "stopped during path repair")
+    except TimeoutError as e:
+        return FindPathResult("timeout", str(e), wave_expanded=field_.wave_expanded)
+    result.status = "uncertified"
+    result.reason = f"gave up after forbidding {max_repairs} moves that failed the exact check"
+    return result
+
+
+def _first_bad_move(cells, spec: GridSpec, checker):
+    """(cell, direction) of the first move whose segment fails the exact check.
+
+    Straight runs (consecutive moves in one direction) are checked as one segment; only
+    a failing run is checked move by move.
+    """
+    i = 0
+    n = len(cells)
+    while i < n - 1:
+        j = i + 1
+        while j + 1 < n and cells[j + 1][1] == cells[i + 1][1]:
+            j += 1
+        a = spec.center_of(spec.unflat(cells[i][0]))
+        b = spec.center_of(spec.unflat(cells[j][0]))
+        if not checker.segment_free(a, b):
+            for k in range(i, j):
+                if not checker.segment_free(spec.center_of(spec.unflat(cells[k][0])),
+                                            spec.center_of(spec.unflat(cells[k + 1][0]))):
+                    return cells[k][0], cells[k + 1][1]
+            return cells[i][0], cells[i + 1][1]  # the run fails only as a whole: be safe
+        i = j
+    return None
+
+
+def _dedupe(points: list) -> list:
+    out = [points[0]]
+    for p in points[1:]:
+        if p != out[-1]:
+            out.append(p)
+    return out

@@ -1,0 +1,133 @@
+"""Wavefront potentials from the goal (paper 6.2.2.1 and 6.2.2.4).
+
+The paper's assumptions, in order: every point inside the area starts at "infinity"
+(a finite but very large value); points outside the area are infinity; points inside an
+obstacle are -1; the goal is 0; every other point gets a potential "in increasing order
+from the goal to the start".  The potential of a cell here is the number of moves of
+the chosen neighbour set from the goal (a breadth-first wavefront), so the robot always
+finds a neighbour of lower potential on its way to the goal.
+
+Two sentinels keep the two kinds of infinity apart, because only in-bounds cells may be
+reached: :data:`OUTSIDE` (the padding around the workspace) and :data:`UNREACHED` (an
+in-bounds cell no wave has reached).  Both count as infinite potential (:func:`is_infinite`).
+
+The wave is computed by a compiled kernel that can stop after a budget of cells and
+resume, so the OMPL planner can poll its termination condition between slices.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+OBSTACLE = np.int32(-1)
+OUTSIDE = np.int32(2**31 - 1)
+UNREACHED = np.int32(2**31 - 2)
+#: smallest value that means "infinite potential"
+INFINITE = UNREACHED
+
+
+def is_infinite(value) -> bool:
+    return int(value) >= int(INFINITE)
+
+
+def new_potential_array(padded_shape, pad: int) -> np.ndarray:
+    """All cells inside the workspace at UNREACHED, the padding at OUTSIDE (6.2.2.1)."""
+    pot = np.full(padded_shape, OUTSIDE, dtype=np.int32)
+    inner = tuple(slice(pad, s - pad) for s in padded_shape)
+    pot[inner] = UNREACHED
+    return pot
+
+
+@numba.njit(cache=True)
+def move_allowed(pot, c, d, tstart, tcells):
+    """No corner cutting: every cell the move's segment touches must be in free space."""
+    for t in range(tstart[d], tstart[d + 1]):
+        v = pot[c + tcells[t]]
+        if v == -1 or v == 2147483647:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def wavefront_kernel(pot, queue, head, tail, offsets, tstart, tcells, budget):
+    """Breadth-first wave over the flat potential array; returns (head, tail).
+
+    ``queue[head:tail]`` holds cells whose neighbours are still to be assigned.  Stops
+    after ``budget`` cells were expanded (resume with the returned head and tail).
+    """
+    ndirs = offsets.shape[0]
+    done = 0
+    while head < tail and done < budget:
+        c = queue[head]
+        head += 1
+        done += 1
+        p = pot[c] + 1
+        for d in range(ndirs):
+            n = c + offsets[d]
+            if pot[n] != 2147483646:  # not UNREACHED: obstacle, outside, or assigned
+                continue
+            if not move_allowed(pot, c, d, tstart, tcells):
+                continue
+            pot[n] = p
+            queue[tail] = n
+            tail += 1
+    return head, tail
+
+
+class Wavefront:
+    """A resumable wavefront from one goal cell over a flat potential array.
+
+    Parameters
+    ----------
+    pot : ndarray of int32, flat
+        Obstacles at -1, padding at OUTSIDE, every other cell at UNREACHED.  Written in
+        place.
+    goal : int
+        Flat index of the goal cell (must be UNREACHED, i.e. free and in bounds).
+    offsets, tstart, tcells : ndarray of int64
+        Flat neighbour offsets and the CSR list of cells each move must keep free.
+
+    Examples
+    --------
+    >>> from potplan.grid import GridSpec, neighbourhood
+    >>> g = GridSpec((0.0, 0.0), 1.0, (5, 1), pad=1)
+    >>> nb = neighbourhood(4)
+    >>> pot = new_potential_array(g.padded_shape, 1).reshape(-1)
+    >>> w = Wavefront(pot, g.flat((0, 0)), g.offsets_flat(nb), *g.touched_flat(nb))
+    >>> w.run()
+    True
+    >>> pot.reshape(g.padded_shape)[1:-1, 1].tolist()
+    [0, 1, 2, 3, 4]
+    """
+
+    def __init__(self, pot: np.ndarray, goal: int, offsets, tstart, tcells):
+        self.pot = pot
+        self.offsets, self.tstart, self.tcells = offsets, tstart, tcells
+        self.queue = np.empty(pot.size, dtype=np.int32)
+        self.queue[0] = goal
+        pot[goal] = 0
+        self.head, self.tail = 0, 1
+
+    @property
+    def done(self) -> bool:
+        return self.head >= self.tail
+
+    def step(self, budget: int = 1 << 18) -> bool:
+        """Expand up to ``budget`` cells; True when the wave is complete."""
+        self.head, self.tail = wavefront_kernel(self.pot, self.queue, self.head, self.tail,
+                                                self.offsets, self.tstart, self.tcells, budget)
+        if self.done:
+            self.queue = None  # release the queue's memory as soon as the wave is done
+        return self.done
+
+    def run(self, should_stop=None, budget: int = 1 << 18) -> bool:
+        """Run to completion, calling ``should_stop()`` between slices; False if stopped."""
+        while not self.step(budget):
+            if should_stop is not None and should_stop():
+                return False
+        return True
+
+    @property
+    def expanded(self) -> int:
+        return self.head

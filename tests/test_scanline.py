@@ -1,0 +1,109 @@
+"""Scan-line fill (paper 6.2.2.4) against shapely's closed point-in-polygon."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Polygon
+
+from potplan.scanline import OBSTACLE, fill_convex_3d, fill_polygon
+
+N = 24  # cells per side; resolution 1, so cell centres are at k + 0.5
+
+
+def filled(polygon, pad=1):
+    pot = np.zeros((N + 2 * pad, N + 2 * pad), dtype=np.int32)
+    fill_polygon(pot, polygon, (0.0, 0.0), 1.0, pad)
+    return pot[pad:-pad, pad:-pad] == OBSTACLE, pot
+
+
+def reference(polygon):
+    xs = np.arange(N) + 0.5
+    gx, gy = np.meshgrid(xs, xs, indexing="ij")
+    poly = Polygon(polygon)
+    inside = shapely.intersects_xy(poly, gx, gy)  # closed: boundary counts
+    near = shapely.distance(poly.boundary, shapely.points(gx, gy))
+    return inside, near
+
+
+def random_polygon(rng, snap):
+    n = int(rng.integers(3, 14))
+    c = rng.uniform(6, 18, 2)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+    r = rng.uniform(1.0, 7.0, n)
+    pts = c + np.c_[r * np.cos(ang), r * np.sin(ang)]
+    if snap:  # vertices on scan lines and cell-centre columns, horizontal edges likely
+        pts = np.round(pts * 2) / 2
+    return pts
+
+
+@settings(max_examples=1500, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.booleans())
+def test_scanline_matches_closed_point_in_polygon(seed, snap):
+    rng = np.random.default_rng(seed)
+    pts = random_polygon(rng, snap)
+    poly = Polygon(pts)
+    if not poly.is_valid or poly.area < 1e-6:
+        return
+    got, pot = filled(pts)
+    want, near = reference(pts)
+    exact_boundary = near == 0
+    decided = (near > 1e-7) | exact_boundary
+    assert np.array_equal(got[decided], want[decided])
+    assert got[exact_boundary].all()  # boundary centres are filled
+    # the padding (outside the workspace) is never written
+    assert (pot[0, :] == 0).all() and (pot[-1, :] == 0).all()
+
+
+@pytest.mark.parametrize("polygon", [
+    [(2.5, 2.5), (10.5, 2.5), (10.5, 8.5), (2.5, 8.5)],          # edges on centre lines
+    [(5.5, 1.5), (9.5, 5.5), (5.5, 9.5), (1.5, 5.5)],            # extrema on scan lines
+    [(1.5, 1.5), (8.5, 1.5), (8.5, 4.5), (4.5, 4.5), (4.5, 8.5), (1.5, 8.5)],  # L, runs
+    [(2.5, 2.5), (6.5, 6.5), (10.5, 2.5), (10.5, 10.5), (2.5, 10.5)],  # concave extremum
+    [(3.0, 2.5), (7.0, 2.5), (7.0, 5.5), (5.0, 3.5), (3.0, 5.5)],       # horizontal bottom
+])
+def test_vertex_rule_cases(polygon):
+    got, _ = filled(polygon)
+    want, _ = reference(polygon)
+    assert np.array_equal(got, want)
+
+
+def test_fill_is_clipped_to_the_workspace():
+    got, pot = filled([(-5, -5), (5.2, -5), (5.2, 30), (-5, 30)])
+    assert got[:5, :].all() and not got[5:, :].any()
+    assert (pot[0, :] == 0).all()
+
+
+def test_3d_layers_match_point_in_box():
+    n, pad = 12, 1
+    pot = np.zeros((n + 2,) * 3, dtype=np.int32)
+    box = np.array([[x, y, z] for x in (2.0, 7.5) for y in (3.2, 9.0) for z in (1.5, 6.5)])
+    fill_convex_3d(pot, box, (0.0, 0.0, 0.0), 1.0, pad)
+    c = np.arange(n) + 0.5
+    gx, gy, gz = np.meshgrid(c, c, c, indexing="ij")
+    want = (gx >= 2) & (gx <= 7.5) & (gy >= 3.2) & (gy <= 9) & (gz >= 1.5) & (gz <= 6.5)
+    assert np.array_equal(pot[pad:-pad, pad:-pad, pad:-pad] == OBSTACLE, want)
+
+
+def test_3d_convex_point_set_layers():
+    n, pad = 16, 1
+    rng = np.random.default_rng(4)
+    pts = rng.uniform(3, 13, (12, 3))
+    pot = np.zeros((n + 2,) * 3, dtype=np.int32)
+    fill_convex_3d(pot, pts, (0.0, 0.0, 0.0), 1.0, pad)
+    from potplan.geometry import convex_hull_3d
+
+    v, f = convex_hull_3d(pts)
+    normals = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    c = np.arange(n) + 0.5
+    g = np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3)
+    side = np.einsum("fk,nfk->nf", normals, g[:, None, :] - v[f[:, 0]][None])
+    scale = np.linalg.norm(normals, axis=1)
+    inside = (side <= 1e-9 * scale).all(axis=1)
+    margin = np.abs(side / scale).min(axis=1)
+    got = (pot[pad:-pad, pad:-pad, pad:-pad] == OBSTACLE).reshape(-1)
+    decided = margin > 1e-7
+    assert np.array_equal(got[decided], inside[decided])
