@@ -123,4 +123,4 @@ def _load_builtin() -> None:
     global _loaded
     if not _loaded:
         _loaded = True
-        from . import ompl_family  # noqa: F401  (registers on import)
+        from . import ompl_family, potplan_entry  # noqa: F401  (register on import)

@@ -124,6 +124,23 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
     return ss
 
 
+_STATUS_NAMES = {
+    getattr(ob.PlannerStatus, n).value: n.lower()
+    for n in ("UNKNOWN", "INVALID_START", "INVALID_GOAL", "UNRECOGNIZED_GOAL_TYPE", "TIMEOUT",
+              "APPROXIMATE_SOLUTION", "EXACT_SOLUTION", "CRASH", "ABORT", "INFEASIBLE")
+}
+
+
+def status_name(status) -> str:
+    """``exact_solution``, ``timeout``, ``infeasible``, ... for an ``ob.PlannerStatus``.
+
+    (OMPL's own ``asString`` calls ABORT and INFEASIBLE "Unknown status".)
+    """
+    code = status.getStatus() if hasattr(status, "getStatus") else status
+    value = getattr(code, "value", code)
+    return _STATUS_NAMES.get(value, f"status {value}")
+
+
 def path_states(path, dim: int) -> list[tuple[float, ...]]:
     """The states of an ``og.PathGeometric`` as tuples."""
     return [state_to_tuple(path.getState(i), dim) for i in range(path.getStateCount())]

@@ -341,6 +341,28 @@ class Scene:
     def is_dynamic(self) -> bool:
         return bool(self.moving_obstacles)
 
+    def planning_geometry(self, t: float = 0.0, *, moving: bool = True):
+        """The paper's planner inputs (:class:`potplan.PlanningGeometry`) for this scene.
+
+        Grid layers become their merged blocked rectangles; moving obstacles are taken
+        at time ``t`` (left out with ``moving=False``).
+        """
+        from potplan.pipeline import PlanningGeometry
+
+        from .collision import grid_rectangles
+
+        obstacles = [shape_points(o) for o in self.obstacles]
+        hint = None
+        if self.grid is not None:
+            for x0, y0, x1, y1 in grid_rectangles(self.grid):
+                obstacles.append(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
+            if tuple(self.grid.origin) == tuple(self.workspace.min):
+                hint = self.grid.cell_size
+        if moving:
+            obstacles += [m.points_at(t) for m in self.moving_obstacles]
+        return PlanningGeometry(tuple(obstacles), self.robot.points(),
+                                tuple(self.workspace.min), tuple(self.workspace.max), hint)
+
 
 def scene_to_dict(scene: Scene) -> dict:
     """The scene as plain YAML-ready data; :func:`benchmarks.loader.parse_scene` inverts it."""

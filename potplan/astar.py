@@ -4,16 +4,16 @@ A* keeps an open list (generated, not yet expanded: a binary heap on ``f = g + h
 closed list (expanded), as the paper describes; ``g`` is the Euclidean length of the
 moves so far (1, sqrt(2), sqrt(5), ... cells) and ``h`` comes from the potentials:
 
-    h(n) = max(potential(n) * shortest_move, euclidean(n, goal))
+    h(n) = max(LP(potential(n), L1(n, goal)), euclidean(n, goal))
 
-Every move is at least ``shortest_move`` long and the potential counts the fewest moves
-to the goal, so the first term never overestimates; the second is the straight-line
-distance.  Both are consistent and so is their maximum.  Two neighbour sets have a
-tighter bound from the same potentials: with 4 (6 in 3D) directions every move is one
-cell, so the potential *is* the remaining length; with 8 directions a path of ``p``
-moves covering a Manhattan displacement ``m`` is at least ``p + (sqrt(2) - 1) *
-max(0, m - p)`` long (see :func:`_heuristic`).  A* with a closed list and a consistent
-heuristic returns a shortest path for the neighbour set (ties go to larger ``g``).
+The potential counts the fewest moves from ``n`` to the goal, so any path from ``n``
+has at least that many moves and covers at least the L1 displacement; ``LP`` is the
+least length such a path can have given the lengths and L1 lengths of the move types
+(:func:`lp_bound`; with 4 or 6 directions it is the potential itself, with 8 directions
+``p + (sqrt(2) - 1) * max(0, m - p)``).  Appending one move to a path from the next cell
+gives a feasible path from ``n``, so the bound is consistent, and so is the maximum with
+the straight-line distance.  A* with a closed list and a consistent heuristic returns a
+shortest path for the neighbour set (ties go to larger ``g``).
 
 The paper also states its motion rule as forces (6.2.2.5): the robot moves to a
 neighbour of lower potential, pulled by the goal (F_G), pushed by obstacles (F_O, never
@@ -81,13 +81,33 @@ def _pop(hf, hg, hi, size):
     return f, g, i, size
 
 
-H_GENERAL, H_UNIT, H_OCTILE = 0, 1, 2
+@numba.njit(cache=True)
+def lp_bound(p, m, cost, cover):
+    """Least length of ``p`` or more moves covering an L1 displacement ``m``.
+
+    The optimum of: minimise sum(cost_i n_i) subject to sum(n_i) >= p,
+    sum(cover_i n_i) >= m, n >= 0, where move type i has length cost_i and L1 length
+    cover_i.  A vertex of this LP uses one type, or two types with both constraints
+    tight; all are tried.
+    """
+    best = np.inf
+    t = cost.shape[0]
+    for i in range(t):
+        n = max(p, m / cover[i])
+        best = min(best, n * cost[i])
+        for j in range(t):
+            if cover[j] <= cover[i]:
+                continue
+            # n_i + n_j = p, cover_i n_i + cover_j n_j = m
+            nj = (m - cover[i] * p) / (cover[j] - cover[i])
+            ni = p - nj
+            if ni >= 0 and nj >= 0:
+                best = min(best, ni * cost[i] + nj * cost[j])
+    return best
 
 
 @numba.njit(cache=True)
-def _heuristic(pot, n, goal_xyz, strides, pshape, cmin, kind):
-    if kind == H_UNIT:  # 4 or 6 directions: every move is 1 cell, the wave is exact
-        return float(pot[n])
+def _heuristic(pot, n, goal_xyz, strides, pshape, cost, cover):
     d2 = 0.0
     manhattan = 0.0
     for k in range(strides.shape[0]):
@@ -95,20 +115,13 @@ def _heuristic(pot, n, goal_xyz, strides, pshape, cmin, kind):
         d = abs(x - goal_xyz[k])
         d2 += d * d
         manhattan += d
-    p = float(pot[n])
-    if kind == H_OCTILE:
-        # fewest moves p, displacement |dx| + |dy| = manhattan: a path of S straight and
-        # D diagonal moves has S + D >= p and S + 2D >= manhattan, so its length
-        # S + sqrt(2) D is at least p + (sqrt(2) - 1) max(0, manhattan - p)
-        extra = manhattan - p
-        return p + 0.41421356237309503 * extra if extra > 0 else p
-    return max(p * cmin, math.sqrt(d2))
+    return max(lp_bound(float(pot[n]), manhattan, cost, cover), math.sqrt(d2))
 
 
 @numba.njit(cache=True)
 def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz, strides,
-                 pshape, offsets, lengths, tstart, tcells, blocked, use_blocked, cmin,
-                 hkind, budget):
+                 pshape, offsets, lengths, tstart, tcells, blocked, use_blocked, mcost,
+                 mcover, budget):
     """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded)."""
     ndirs = offsets.shape[0]
     done = 0
@@ -141,21 +154,24 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                 g[n] = ng
                 parent[n] = d
                 hsize = _push(hf, hg, hi, hsize,
-                              ng + _heuristic(pot, n, goal_xyz, strides, pshape, cmin, hkind),
+                              ng + _heuristic(pot, n, goal_xyz, strides, pshape, mcost, mcover),
                               ng, n)
     return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done
 
 
-def _heuristic_kind(vectors) -> int:
-    """Which heuristic formula is admissible and consistent for a neighbour set."""
-    vecs = {tuple(v) for v in vectors}
-    dim = len(next(iter(vecs)))
-    unit = {tuple(int(i == k) * s for i in range(dim)) for k in range(dim) for s in (1, -1)}
-    if vecs == unit:
-        return H_UNIT
-    if dim == 2 and vecs == {(x, y) for x in (-1, 0, 1) for y in (-1, 0, 1)} - {(0, 0)}:
-        return H_OCTILE
-    return H_GENERAL
+def move_types(vectors, lengths) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct (length, L1 length) move types of a neighbour set, for :func:`lp_bound`.
+
+    Without the vectors, every move is taken to cover one cell (a weaker bound).
+    """
+    if vectors is None:
+        return np.array([float(np.min(lengths))]), np.array([1.0])
+    best: dict[float, float] = {}
+    for v, c in zip(vectors, lengths):
+        a = float(sum(abs(x) for x in v))
+        best[a] = min(best.get(a, np.inf), float(c))
+    covers = sorted(best)
+    return np.array([best[a] for a in covers]), np.array(covers)
 
 
 class AStarSearch:
@@ -186,9 +202,7 @@ class AStarSearch:
         self.lengths = np.asarray(lengths, dtype=np.float64)
         self.tstart, self.tcells = tstart, tcells
         self.reverse = np.asarray(reverse, dtype=np.int64)
-        self.cmin = float(self.lengths.min())
-        self.hkind = _heuristic_kind(offsets_vectors) if offsets_vectors is not None \
-            else H_GENERAL
+        self.mcost, self.mcover = move_types(offsets_vectors, self.lengths)
         self.g = np.full(n, np.inf)
         self.parent = np.full(n, UNSEEN, dtype=np.int8)
         self.seen = np.empty(max(1024, n // 16), dtype=np.int64)
@@ -254,7 +268,7 @@ class AStarSearch:
                     pot, self.g, self.parent, self.seen, nseen, self.hf, self.hg, self.hi,
                     hsize, goal, goal_xyz, self.strides, self.pshape, self.offsets,
                     self.lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
-                    self.cmin, self.hkind, budget)
+                    self.mcost, self.mcover, budget)
                 self.expanded += done
                 if status == FOUND:
                     return self._path(start, goal)

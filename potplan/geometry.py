@@ -121,29 +121,28 @@ def convex_hull_3d(points, eps: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
     if vols[i3] > 0:  # orient outward: i3 must be behind (i0, i1, i2)
         faces = [(a, c, b) for a, b, c in faces]
 
-    def plane(f):
-        a, b, c = pts[list(f)]
+    def planes(fs):
+        f = np.asarray(fs, dtype=np.int64).reshape(-1, 3)
+        a, b, c = pts[f[:, 0]], pts[f[:, 1]], pts[f[:, 2]]
         n = np.cross(b - a, c - a)
-        return n / np.linalg.norm(n), a
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        return n, np.einsum("ij,ij->i", n, a)
 
+    normals, offsets = planes(faces)
     for k in range(len(pts)):
         if k in (i0, i1, i2, i3):
             continue
-        p = pts[k]
-        visible = []
-        for f in faces:
-            n, a = plane(f)
-            if (p - a) @ n > tol:
-                visible.append(f)
-        if not visible:
+        seen = normals @ pts[k] - offsets > tol
+        if not seen.any():
             continue
-        edges: dict[tuple[int, int], int] = {}
-        for a, b, c in visible:
-            for e in ((a, b), (b, c), (c, a)):
-                edges[e] = edges.get(e, 0) + 1
+        visible = [f for f, v in zip(faces, seen) if v]
+        edges = {e for a, b, c in visible for e in ((a, b), (b, c), (c, a))}
         horizon = [e for e in edges if (e[1], e[0]) not in edges]
-        vis = set(visible)
-        faces = [f for f in faces if f not in vis] + [(a, b, k) for a, b in horizon]
+        new = [(a, b, k) for a, b in horizon]
+        faces = [f for f, v in zip(faces, seen) if not v] + new
+        nn, no = planes(new)
+        normals = np.vstack([normals[~seen], nn])
+        offsets = np.concatenate([offsets[~seen], no])
     used = sorted({i for f in faces for i in f})
     remap = {old: new for new, old in enumerate(used)}
     return pts[used], np.array([[remap[i] for i in f] for f in faces], dtype=np.int64)

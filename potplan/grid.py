@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -99,7 +99,7 @@ class Neighbourhood:
         return len(self.offsets)
 
 
-@lru_cache(maxsize=None)
+@cache
 def neighbourhood(directions: int, dim: int = 2) -> Neighbourhood:
     """The neighbour set with ``directions`` moves in ``dim`` dimensions.
 

@@ -53,12 +53,15 @@ class PlanningGeometry:
     robot : (m, d) array
         The robot's vertices around its reference point (2D polygon; 3D convex set).
     lo, hi : workspace bounds of the reference point.
+    cell_hint : preferred cell side (the cell size of an occupancy-grid layer aligned
+        with ``lo``), used when the planner's resolution is left automatic.
     """
 
     obstacles: tuple
     robot: np.ndarray
     lo: tuple
     hi: tuple
+    cell_hint: float | None = None
 
     def __post_init__(self):
         dim = len(self.lo)
@@ -75,7 +78,7 @@ class PlanningGeometry:
         return len(self.lo)
 
 
-# -- steps 2 and 3 ----------------------------------------------------------------------
+# -- steps 2 and 3 --
 def modify_obstacles(geometry: PlanningGeometry) -> list[list[np.ndarray]]:
     """Grow every obstacle by the robot's shape (paper 6.2.2.2).
 
@@ -109,12 +112,17 @@ def obstacle_regions(grown: list[list[np.ndarray]], hull: str = "convex") -> lis
     return out
 
 
-# -- step 4 -----------------------------------------------------------------------------
-def fill_obstacles(spec: GridSpec, regions: list[np.ndarray]) -> np.ndarray:
+# -- step 4 --
+def fill_obstacles(spec: GridSpec, regions: list[np.ndarray], should_stop=None) -> np.ndarray:
     """Scan-line fill of every region (paper 6.2.2.4) into a fresh padded potential array:
-    obstacle cells -1, other inside cells "infinity", padding "infinity" (6.2.2.1)."""
+    obstacle cells -1, other inside cells "infinity", padding "infinity" (6.2.2.1).
+
+    Raises TimeoutError when ``should_stop()`` becomes true between two regions.
+    """
     pot = new_potential_array(spec.padded_shape, spec.pad)
     for region in regions:
+        if should_stop is not None and should_stop():
+            raise TimeoutError("stopped while filling obstacles")
         if spec.dim == 2:
             fill_polygon(pot, region, spec.lo, spec.resolution, spec.pad)
         else:
@@ -122,7 +130,7 @@ def fill_obstacles(spec: GridSpec, regions: list[np.ndarray]) -> np.ndarray:
     return pot
 
 
-# -- exact segment checks ------------------------------------------------------------------
+# -- exact segment checks --
 class GeometryChecker:
     """Exact state and segment tests against convex C-space pieces (Cyrus-Beck clipping).
 
@@ -194,7 +202,7 @@ def _halfspaces(piece: np.ndarray):
     return n, np.einsum("ij,ij->i", n, v[f[:, 0]])
 
 
-# -- step 5: the potential field --------------------------------------------------------------
+# -- step 5: the potential field --
 class PotentialField:
     """Obstacle grid plus the wavefront potentials for the current goal cell.
 
@@ -281,7 +289,7 @@ class PotentialField:
         return held / self.spec.cells
 
 
-# -- steps 6 and 7: Procedure Find Path --------------------------------------------------------
+# -- steps 6 and 7: Procedure Find Path --
 @dataclass
 class FindPathResult:
     """Outcome of one query.

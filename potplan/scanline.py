@@ -122,31 +122,88 @@ def fill_polygon(pot: np.ndarray, polygon, lo, resolution: float, pad: int) -> N
 
 def cross_section(vertices: np.ndarray, faces: np.ndarray, z: float) -> np.ndarray:
     """Convex cross-section of a convex polyhedron with the plane ``z`` (2D points)."""
-    pts = []
-    edges = {tuple(sorted((int(f[i]), int(f[(i + 1) % 3])))) for f in faces for i in range(3)}
-    for a, b in edges:
-        za, zb = vertices[a, 2], vertices[b, 2]
+    edges = _edges(faces)
+    buf = np.empty((2 * len(edges), 2))
+    m = _section_points(vertices, edges, z, buf)
+    if m < 3:
+        return np.empty((0, 2))
+    return convex_hull_2d(buf[:m])
+
+
+def _edges(faces: np.ndarray) -> np.ndarray:
+    e = {tuple(sorted((int(f[i]), int(f[(i + 1) % 3])))) for f in faces for i in range(3)}
+    return np.array(sorted(e), dtype=np.int64)
+
+
+@numba.njit(cache=True)
+def _section_points(v, edges, z, buf):
+    m = 0
+    for e in range(edges.shape[0]):
+        a, b = edges[e, 0], edges[e, 1]
+        za, zb = v[a, 2], v[b, 2]
         if za == z:
-            pts.append(vertices[a, :2])
+            buf[m, 0], buf[m, 1] = v[a, 0], v[a, 1]
+            m += 1
         if zb == z:
-            pts.append(vertices[b, :2])
+            buf[m, 0], buf[m, 1] = v[b, 0], v[b, 1]
+            m += 1
         if min(za, zb) < z < max(za, zb):
             t = (z - za) / (zb - za)
-            pts.append(vertices[a, :2] + t * (vertices[b, :2] - vertices[a, :2]))
-    if len(pts) < 3:
-        return np.empty((0, 2))
-    return convex_hull_2d(np.asarray(pts))
+            buf[m, 0] = v[a, 0] + t * (v[b, 0] - v[a, 0])
+            buf[m, 1] = v[a, 1] + t * (v[b, 1] - v[a, 1])
+            m += 1
+    return m
+
+
+@numba.njit(cache=True)
+def _hull_inplace(pts, m, out):
+    """Andrew's monotone chain on pts[:m] (counter-clockwise into out); returns size."""
+    # insertion sort by (x, y): sections have few points
+    for i in range(1, m):
+        x, y = pts[i, 0], pts[i, 1]
+        j = i - 1
+        while j >= 0 and (pts[j, 0] > x or (pts[j, 0] == x and pts[j, 1] > y)):
+            pts[j + 1, 0], pts[j + 1, 1] = pts[j, 0], pts[j, 1]
+            j -= 1
+        pts[j + 1, 0], pts[j + 1, 1] = x, y
+    k = 0
+    for i in range(m):  # lower hull
+        while k >= 2 and ((out[k - 1, 0] - out[k - 2, 0]) * (pts[i, 1] - out[k - 2, 1]) -
+                          (out[k - 1, 1] - out[k - 2, 1]) * (pts[i, 0] - out[k - 2, 0])) <= 0:
+            k -= 1
+        out[k, 0], out[k, 1] = pts[i, 0], pts[i, 1]
+        k += 1
+    lower = k + 1
+    for i in range(m - 2, -1, -1):  # upper hull
+        while k >= lower and ((out[k - 1, 0] - out[k - 2, 0]) * (pts[i, 1] - out[k - 2, 1]) -
+                              (out[k - 1, 1] - out[k - 2, 1]) * (pts[i, 0] - out[k - 2, 0])) <= 0:
+            k -= 1
+        out[k, 0], out[k, 1] = pts[i, 0], pts[i, 1]
+        k += 1
+    return k - 1
+
+
+@numba.njit(cache=True)
+def fill_convex_layers(pot, v, edges, k0, k1, pad, nx, ny, value):
+    """Cut the convex polyhedron ``v`` (cell coordinates) at every layer k0..k1 and
+    scan-line fill each convex cross-section into ``pot[x, y, z]``."""
+    buf = np.empty((2 * edges.shape[0] + 1, 2))
+    hull = np.empty((2 * edges.shape[0] + 2, 2))
+    for k in range(k0, k1 + 1):
+        m = _section_points(v, edges, float(k), buf)
+        if m < 3:
+            continue
+        h = _hull_inplace(buf, m, hull)
+        if h >= 3:
+            fill_polygon_cells(pot[:, :, pad + k], hull[:h].copy(), pad, nx, ny, value)
 
 
 def fill_convex_3d(pot: np.ndarray, points, lo, resolution: float, pad: int) -> None:
     """Fill a convex 3D point set's hull layer by layer (one scan-line fill per layer)."""
     v, f = convex_hull_3d(points)
-    cv = to_cell_coords(v, lo, resolution)
+    cv = np.ascontiguousarray(to_cell_coords(v, lo, resolution))
     nx, ny, nz = (s - 2 * pad for s in pot.shape)
     k0 = max(0, math.ceil(cv[:, 2].min() - _EPS))
     k1 = min(nz - 1, math.floor(cv[:, 2].max() + _EPS))
-    for k in range(k0, k1 + 1):
-        section = cross_section(cv, f, float(k))
-        if len(section) >= 3:
-            layer = pot[:, :, pad + k]
-            fill_polygon_cells(layer, np.ascontiguousarray(section), pad, nx, ny, OBSTACLE)
+    if k1 >= k0:
+        fill_convex_layers(pot, cv, _edges(f), k0, k1, pad, nx, ny, OBSTACLE)

@@ -12,6 +12,7 @@ from ompl import util as ou
 
 # one OMPL seed for the whole run, set before OMPL creates any generator
 ou.RNG.setSeed(20130501)
+ou.setLogLevel(ou.LOG_WARN)
 
 REPO = Path(__file__).resolve().parent.parent
 SCENES = REPO / "scenes"

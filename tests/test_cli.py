@@ -65,7 +65,7 @@ def test_plan_prints_status_time_length_certified_and_draws(tmp_path):
     out = bench("plan", "scenes/basic/wall.yaml", "--planner", "rrtconnect", "--time-limit",
                 "1", "-o", str(png))
     assert out.returncode == 0, out.stderr
-    for key in ("status     Exact solution", "time       ", "length     ",
+    for key in ("status     exact_solution", "time       ", "length     ",
                 "certified  yes"):
         assert key in out.stdout, out.stdout
     assert png.stat().st_size > 1000

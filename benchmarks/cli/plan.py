@@ -9,7 +9,7 @@ from ompl import util as ou
 from baselines import registry
 
 from ..draw import draw_path, draw_scene, new_figure, save_figure
-from ..ompl_setup import make_setup, path_states
+from ..ompl_setup import make_setup, path_states, status_name
 from ._common import load_one, output_path, positive_float
 
 
@@ -42,7 +42,9 @@ def run(args) -> int:
     scene = load_one(args.scene)
     ss = make_setup(scene, motion=args.motion)
     si = ss.getSpaceInformation()
-    ss.setPlanner(spec.make(si, scene))
+    planner = spec.make(si, scene)
+    ss.setPlanner(planner)
+    ss.setup()  # query-independent set-up (and loading compiled kernels) is not timed
     t0 = time.perf_counter()
     status = ss.solve(args.time_limit)
     elapsed = time.perf_counter() - t0
@@ -56,7 +58,7 @@ def run(args) -> int:
     print(f"scene      {scene.name}  ({scene.path})")
     print(f"planner    {spec.name}  seed {args.seed}  time limit {args.time_limit:g} s  "
           f"motion check {args.motion}")
-    print(f"status     {status}")
+    print(f"status     {status_name(status)}")
     print(f"time       {elapsed:.4f} s")
     if states:
         length = ss.getSolutionPath().length()
@@ -66,6 +68,9 @@ def run(args) -> int:
             print(f"reference  {scene.reference_length:.4f} m  (ratio {ratio:.4f})")
     else:
         print("length     - (no path)")
+    result = getattr(planner, "last_result", None)
+    if result is not None and getattr(result, "reason", ""):
+        print(f"reason     {result.reason}")
     if exact:
         verdict = "yes: every segment passes the exact swept check" if certified \
             else "NO: a segment collides under the exact swept check"
@@ -74,7 +79,7 @@ def run(args) -> int:
         fig, ax = new_figure(scene)
         draw_scene(ax, scene)
         if states:
-            draw_path(ax, states, label=f"{spec.name} ({status})")
+            draw_path(ax, states, label=f"{spec.name} ({status_name(status)})")
             ax.legend(loc="upper right", fontsize=7)
         save_figure(fig, out)
         print(f"wrote      {out}")

@@ -1,0 +1,384 @@
+"""``PotentialAStar``: the paper's planner as an OMPL planner (``ob.Planner`` subclass).
+
+Gupta & Jaiswal, "Path Planning with Real Time Obstacle Avoidance", IJCA 70(5), 2013,
+Section 6.2 and "Procedure Find Path"; the steps are in :mod:`potplan.pipeline`.
+
+Two ways to get the obstacle grid:
+
+- **geometry** (a :class:`~potplan.pipeline.PlanningGeometry`: obstacles as point sets,
+  the robot polygon, the workspace): the paper's pipeline, Minkowski sum, convex hull
+  (or exact pieces), scan-line fill; paths are certified by exact segment tests against
+  the grown obstacles;
+- **only the SpaceInformation**: each cell centre is classified by ``si.isValid`` and
+  paths are certified with ``si.checkMotion``, so the planner works in any R^2/R^3 OMPL
+  problem.
+
+Planner data: call ``planner.fill_planner_data(ob.PlannerData(si))`` from Python (see
+:meth:`PotentialAStar.fill_planner_data` for why it is not ``getPlannerData``).
+
+OMPL contract (``base/Planner.h``): ``setup()`` only warms the compiled kernels; the grid
+is built by the first ``solve()`` (so its cost is part of that query's time) and kept.
+``solve(ptc)`` polls ``ptc`` between slices of the wavefront, of A* and of the path
+repair, and returns TIMEOUT when it fires.  A second ``solve()`` to the same goal cell
+reuses the potential field (only A* runs); another goal recomputes the potentials on the
+same grid.  ``clear()`` drops the grid and the potentials.  Failure statuses follow the
+paper's failure cases: INVALID_START / INVALID_GOAL for states in collision or out of
+bounds (and a goal whose potential is negative at this resolution), INFEASIBLE when the
+start's potential is infinite or negative (no path on the grid), ABORT when no path
+passed the exact checks; the reason is in ``last_result.reason``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from .grid import GridSpec, directions_for_angle, neighbourhood
+from .pipeline import (
+    HULLS,
+    MODES,
+    FindPathResult,
+    GeometryChecker,
+    PlanningGeometry,
+    PotentialField,
+    fill_obstacles,
+    find_path,
+    modify_obstacles,
+    obstacle_regions,
+)
+from .potentials import OBSTACLE, new_potential_array
+
+
+@dataclass(frozen=True)
+class PotentialAStarConfig:
+    """Parameters of :class:`PotentialAStar` (all recorded with every benchmark result).
+
+    resolution : cell side in world units; None picks it: the cell size of the scene's
+        occupancy grid if it has one, else 1/200 (2D) or 1/100 (3D) of the longest
+        workspace side.
+    directions : neighbour set, 4, 8, 16, 32 or 48 in 2D, 6 (the paper's matrix), 18 or
+        26 in 3D.  Ignored when ``angle_resolution_deg`` is given.
+    angle_resolution_deg : the paper's input (iv); 90 -> 4, 45 -> 8, 22.5 -> 16 (2D).
+    hull : "convex" (paper 6.2.2.3) or "exact" (true Minkowski sum; keeps concave gaps).
+    mode : "astar" (shortest path for the neighbour set) or "descent" (the paper's
+        lower-potential motion rule with F_P and F_S repulsion).
+    smooth : shortcut the grid path with certified straight segments (any-angle).
+    max_repairs : moves that may be forbidden after failing the exact check.
+    max_cells : refuse grids with more cells (memory: about 15 bytes a cell).
+    descent_visited_weight, descent_surround_weight : F_P and F_S weights of ``descent``.
+    subgoal_spacing : distance between sub-goals of the local map (potplan.local); None:
+        one fifth of the square root of the workspace area.
+    """
+
+    resolution: float | None = None
+    directions: int = 8
+    angle_resolution_deg: float | None = None
+    hull: str = "convex"
+    mode: str = "astar"
+    smooth: bool = False
+    max_repairs: int = 200
+    max_cells: int = 16_000_000
+    descent_visited_weight: float = 0.5
+    descent_surround_weight: float = 0.25
+    subgoal_spacing: float | None = None
+
+    def __post_init__(self):
+        if self.resolution is not None and not (self.resolution > 0 and
+                                                math.isfinite(self.resolution)):
+            raise ValueError(f"resolution must be a positive number, got {self.resolution}")
+        if self.hull not in HULLS:
+            raise ValueError(f"hull must be one of {HULLS}, got {self.hull!r}")
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
+        if self.angle_resolution_deg is not None:
+            directions_for_angle(self.angle_resolution_deg)
+        if self.directions not in (4, 6, 8, 16, 18, 26, 32, 48):
+            raise ValueError(f"directions must be 4, 8, 16, 32, 48 (2D) or 6, 18, 26 (3D), "
+                             f"got {self.directions}")
+        if self.max_repairs < 0 or self.max_cells < 1:
+            raise ValueError("max_repairs must be >= 0 and max_cells >= 1")
+        if self.subgoal_spacing is not None and not self.subgoal_spacing > 0:
+            raise ValueError("subgoal_spacing must be > 0")
+
+    def directions_for(self, dim: int) -> int:
+        if self.angle_resolution_deg is not None:
+            return directions_for_angle(self.angle_resolution_deg, dim)
+        if dim == 3 and self.directions in (4, 8, 16, 32, 48):
+            return {4: 6, 8: 26, 16: 26, 32: 26, 48: 26}[self.directions]
+        if dim == 2 and self.directions in (6, 18, 26):
+            raise ValueError(f"{self.directions} directions are a 3D neighbour set")
+        return self.directions
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+class SpaceInformationChecker:
+    """State and motion tests through OMPL's own validity checker and motion validator."""
+
+    def __init__(self, si):
+        self.si = si
+        self.dim = si.getStateDimension()
+        self._a, self._b = si.allocState(), si.allocState()
+        self.segment_checks = 0
+
+    def _set(self, st, q):
+        for k in range(self.dim):
+            st[k] = float(q[k])
+
+    def state_free(self, q) -> bool:
+        self._set(self._a, q)
+        return bool(self.si.satisfiesBounds(self._a) and self.si.isValid(self._a))
+
+    def segment_free(self, a, b) -> bool:
+        self.segment_checks += 1
+        self._set(self._a, a)
+        self._set(self._b, b)
+        if not (self.si.satisfiesBounds(self._a) and self.si.satisfiesBounds(self._b)):
+            return False
+        if not (self.si.isValid(self._a) and self.si.isValid(self._b)):
+            return False
+        return bool(self.si.checkMotion(self._a, self._b))
+
+
+def bounds_of(si) -> tuple[tuple, tuple]:
+    b = si.getStateSpace().getBounds()
+    dim = si.getStateDimension()
+    return tuple(b.low[k] for k in range(dim)), tuple(b.high[k] for k in range(dim))
+
+
+_WARM = False
+
+
+def warm_up() -> None:
+    """Load (or compile) the numba kernels once per process, outside any timing."""
+    global _WARM
+    if _WARM:
+        return
+    occ = np.zeros((6, 5), dtype=bool)
+    occ[2, 1:4] = True
+    for d in (4, 8):
+        f = PotentialField.from_occupancy(occ, d)
+        goal = f.spec.flat((5, 4))
+        pot = f.potentials(goal)
+        f.search.search(pot, f.spec.flat((0, 0)), goal)
+    f3 = PotentialField.from_occupancy(np.zeros((3, 3, 3), dtype=bool), 26)
+    g3 = f3.spec.flat((2, 2, 2))
+    f3.search.search(f3.potentials(g3), f3.spec.flat((0, 0, 0)), g3)
+    pot = np.zeros((8, 8), dtype=np.int32)
+    fill_obstacles(GridSpec((0.0, 0.0), 1.0, (6, 6), 1), [np.array([[1.0, 1], [4, 1], [2, 4]])])
+    del pot
+    _WARM = True
+
+
+class PotentialAStar(ob.Planner):
+    """Potential field + A* planner of Gupta & Jaiswal (IJCA 70(5), 2013, Section 6.2).
+
+    Parameters
+    ----------
+    si : ob.SpaceInformation
+        An R^2 or R^3 real vector state space.
+    config : PotentialAStarConfig, optional
+    geometry : PlanningGeometry, optional
+        The paper's inputs; without it the grid is built from ``si``'s validity checker.
+    name : str
+
+    Attributes
+    ----------
+    last_result : FindPathResult or None
+        Status, reason and counters (cells, expanded, repairs) of the last solve.
+    timings : dict
+        Seconds spent building the grid, on the wavefront and on the search.
+
+    Examples
+    --------
+    >>> from ompl import base as ob, geometric as og
+    >>> space = ob.RealVectorStateSpace(2)
+    >>> space.setBounds(0.0, 10.0)
+    >>> ss = og.SimpleSetup(space)
+    >>> ss.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    >>> si = ss.getSpaceInformation()
+    >>> start, goal = si.allocState(), si.allocState()
+    >>> start[0], start[1], goal[0], goal[1] = 1.0, 1.0, 9.0, 1.0
+    >>> ss.setStartAndGoalStates(start, goal)
+    >>> ss.setPlanner(PotentialAStar(si, PotentialAStarConfig(resolution=0.1)))
+    >>> print(ss.solve(5.0))
+    Exact solution
+    """
+
+    def __init__(self, si, config: PotentialAStarConfig | None = None,
+                 geometry: PlanningGeometry | None = None, name: str = "PotentialAStar"):
+        super().__init__(si, name)
+        self.config = config if config is not None else PotentialAStarConfig()
+        self.geometry = geometry
+        self._field: PotentialField | None = None
+        self._checker = None
+        self.last_result: FindPathResult | None = None
+        self.timings: dict[str, float] = {}
+        self._path_states: list = []
+
+    # -- OMPL interface ---------------------------------------------------------------
+    def setup(self):
+        super().setup()
+        warm_up()
+
+    def clear(self):
+        super().clear()
+        self._field = None
+        self._checker = None
+        self._path_states = []
+
+    def solve(self, ptc):
+        warm_up()
+        si = self.getSpaceInformation()
+        dim = si.getStateDimension()
+        pis = self.getPlannerInputStates()
+        pis.restart()  # every solve() answers the problem definition's current query
+        s = pis.nextStart()
+        if s is None:
+            return self._fail("invalid_start", "no valid start state was given")
+        g = pis.nextGoal(ptc)
+        if g is None:
+            return self._fail("invalid_goal", "no valid goal state was given")
+        start = tuple(float(s[k]) for k in range(dim))
+        goal = tuple(float(g[k]) for k in range(dim))
+        grid_s = 0.0
+        if self._field is None:
+            t0 = time.perf_counter()
+            try:
+                self._build(si, lambda: bool(ptc()))
+            except TimeoutError as e:
+                return self._fail("timeout", str(e))
+            except (MemoryError, ValueError) as e:
+                return self._fail("abort", str(e))
+            grid_s = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        wave_before = self._field.wave_time_s
+        cfg = self.config
+        result = find_path(self._field, start, goal, self._checker, mode=cfg.mode,
+                           smooth=cfg.smooth, max_repairs=cfg.max_repairs,
+                           should_stop=lambda: bool(ptc()),
+                           descent_weights=(cfg.descent_visited_weight,
+                                            cfg.descent_surround_weight))
+        t2 = time.perf_counter()
+        wave = self._field.wave_time_s if self._field.wave_time_s != wave_before else 0.0
+        self.timings = {"grid_s": grid_s, "wave_s": wave, "search_s": t2 - t1 - wave}
+        self.last_result = result
+        if not result.solved:
+            return self._status(result.status)
+        path = og.PathGeometric(si)
+        st = si.allocState()
+        for q in result.path:
+            for k in range(dim):
+                st[k] = q[k]
+            path.append(st)
+        self._path_states = list(result.path)
+        self.getProblemDefinition().addSolutionPath(path)
+        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
+
+    def fill_planner_data(self, data) -> None:
+        """Add the last path to an ``ob.PlannerData`` as a chain of vertices and edges.
+
+        This is ``getPlannerData`` under another name: the ompl 2.0.1 wheel aborts the
+        process ("Critical nanobind error") when C++ (``SimpleSetup.getPlannerData``,
+        ``ot.Benchmark``) calls a Python override of ``getPlannerData``, so the planner
+        does not override it and OMPL's base version (no vertices) answers C++ callers.
+        """
+        si = self.getSpaceInformation()
+        dim = si.getStateDimension()
+        prev = None
+        for i, q in enumerate(self._path_states):
+            st = si.allocState()
+            for k in range(dim):
+                st[k] = q[k]
+            v = ob.PlannerDataVertex(st)
+            if i == 0:
+                data.addStartVertex(v)
+            elif i == len(self._path_states) - 1:
+                data.addGoalVertex(v)
+            else:
+                data.addVertex(v)
+            idx = data.vertexIndex(v)
+            if prev is not None:
+                data.addEdge(prev, idx)
+            prev = idx
+
+    # -- internals ------------------------------------------------------------------------
+    def _fail(self, status: str, reason: str):
+        self.last_result = FindPathResult(status, reason)
+        return self._status(status)
+
+    @staticmethod
+    def _status(status: str):
+        code = {
+            "invalid_start": ob.PlannerStatus.INVALID_START,
+            "invalid_goal": ob.PlannerStatus.INVALID_GOAL,
+            "no_path": ob.PlannerStatus.INFEASIBLE,
+            "uncertified": ob.PlannerStatus.ABORT,
+            "abort": ob.PlannerStatus.ABORT,
+            "timeout": ob.PlannerStatus.TIMEOUT,
+        }[status]
+        return ob.PlannerStatus(code)
+
+    def resolution_for(self, lo, hi) -> float:
+        if self.config.resolution is not None:
+            return self.config.resolution
+        hint = getattr(self.geometry, "cell_hint", None)
+        if hint:
+            return float(hint)
+        longest = float(np.max(np.asarray(hi) - np.asarray(lo)))
+        return longest / (200.0 if len(lo) == 2 else 100.0)
+
+    def _build(self, si, should_stop=None) -> None:
+        """Build the obstacle grid (steps 2-4), from geometry or from si's checker."""
+        dim = si.getStateDimension()
+        if dim not in (2, 3):
+            raise ValueError(f"PotentialAStar plans in R^2 or R^3, not R^{dim}")
+        directions = self.config.directions_for(dim)
+        nb = neighbourhood(directions, dim)
+        geo = self.geometry
+        lo, hi = (geo.lo, geo.hi) if geo is not None else bounds_of(si)
+        spec = GridSpec.covering(lo, hi, self.resolution_for(lo, hi), nb.radius)
+        if spec.cells > self.config.max_cells:
+            raise ValueError(f"a {'x'.join(map(str, spec.shape))} grid has {spec.cells:,} "
+                             f"cells, over max_cells={self.config.max_cells:,}; raise the "
+                             "resolution")
+        if geo is not None:
+            grown = modify_obstacles(geo)
+            template = fill_obstacles(spec, obstacle_regions(grown, self.config.hull),
+                                      should_stop)
+            self._checker = GeometryChecker([p for ps in grown for p in ps], lo, hi)
+        else:
+            template = self._template_from_checker(si, spec, should_stop)
+            self._checker = SpaceInformationChecker(si)
+        self._field = PotentialField(spec, directions, template)
+
+    @staticmethod
+    def _template_from_checker(si, spec: GridSpec, should_stop=None) -> np.ndarray:
+        """Cells whose centre ``si`` calls invalid get potential -1."""
+        template = new_potential_array(spec.padded_shape, spec.pad)
+        st = si.allocState()
+        axes = [spec.centers(k) for k in range(spec.dim)]
+        inner = template[tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)]
+        for n, idx in enumerate(np.ndindex(*spec.shape)):
+            if n % 4096 == 0 and should_stop is not None and should_stop():
+                raise TimeoutError("stopped while classifying cells")
+            for k in range(spec.dim):
+                st[k] = float(axes[k][idx[k]])
+            if not si.isValid(st):
+                inner[idx] = OBSTACLE
+        return template
+
+    # -- conveniences for users and reports -------------------------------------------------
+    @property
+    def field(self) -> PotentialField | None:
+        """The grid and (after a solve) the potentials of the last goal."""
+        return self._field
+
+    def config_dict(self) -> dict:
+        return self.config.to_dict()

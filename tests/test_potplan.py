@@ -1,0 +1,395 @@
+"""The paper's planner: each step against its definition (Section 6.2), and the OMPL planner."""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+import pytest
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import tools as ot
+
+from benchmarks.collision import CollisionWorld
+from benchmarks.loader import parse_scene
+from benchmarks.ompl_setup import make_setup, path_states, status_name
+from benchmarks.scenesets import resolve
+from potplan import PotentialAStar, PotentialAStarConfig, PotentialField, find_path
+from potplan.grid import GridSpec, directions_for_angle, neighbourhood
+from potplan.pipeline import (
+    GeometryChecker,
+    PlanningGeometry,
+    fill_obstacles,
+    modify_obstacles,
+    obstacle_regions,
+)
+from potplan.potentials import OBSTACLE, OUTSIDE, UNREACHED
+from tests.conftest import BASE_2D, SCENES
+
+# -- neighbour sets (6.2.1.1 (iv), 6.2.2.4) --
+
+
+def test_angle_resolution_gives_the_neighbour_set():
+    assert [directions_for_angle(a) for a in (90, 45, 22.5)] == [4, 8, 16]
+    assert neighbourhood(16).size == 16
+    assert (1, 2) in neighbourhood(16).offsets
+    assert math.isclose(max(neighbourhood(16).lengths), math.sqrt(5))
+    # the paper's 3D matrix, in its order
+    assert neighbourhood(6, 3).offsets == ((0, 0, 1), (0, 1, 0), (1, 0, 0), (0, 0, -1),
+                                           (0, -1, 0), (-1, 0, 0))
+    assert neighbourhood(18, 3).size == 18 and neighbourhood(26, 3).size == 26
+
+
+def test_moves_keep_every_touched_cell_free():
+    nb = neighbourhood(16)
+    assert nb.touched[nb.offsets.index((1, 1))] == ((0, 1), (1, 0))
+    assert set(nb.touched[nb.offsets.index((1, 2))]) == {(0, 1), (1, 1)}
+    assert nb.touched[nb.offsets.index((1, 0))] == ()
+    n3 = neighbourhood(26, 3)
+    assert len(n3.touched[n3.offsets.index((1, 1, 1))]) == 6
+
+
+def test_no_corner_cutting_in_the_wave():
+    occ = np.zeros((3, 3), dtype=bool)
+    occ[1, 0] = occ[0, 1] = True  # (0,0) and (1,1) are diagonal, both orthogonals blocked
+    f = PotentialField.from_occupancy(occ, 8)
+    pot = f.potentials(f.spec.flat((1, 1)))
+    assert pot[f.spec.flat((0, 0))] == UNREACHED
+
+
+# -- steps 2-4 --
+
+SQUARE = np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]])
+U = np.array([[3, 3], [7, 3], [7, 7], [3, 7], [3, 6.2], [6.2, 6.2], [6.2, 3.8], [3, 3.8]])
+
+
+def test_modified_obstacles_are_the_minkowski_sum():
+    geo = PlanningGeometry((U,), SQUARE, (0, 0), (10, 10))
+    (pieces,) = modify_obstacles(geo)
+    import shapely
+
+    grown = shapely.union_all([shapely.Polygon(p) for p in pieces])
+    # for an axis-aligned polygon and a square robot the sum is the mitred offset
+    want = shapely.Polygon(U).buffer(0.2, join_style="mitre")
+    assert grown.symmetric_difference(want).area < 1e-9
+
+
+def test_convex_hull_closes_the_trap_and_exact_keeps_it_open():
+    geo = PlanningGeometry((U,), SQUARE, (0, 0), (10, 10))
+    spec = GridSpec.covering((0, 0), (10, 10), 0.1, 1)
+    inside_trap = spec.flat(spec.cell_of((5.0, 5.0)))
+    hull = fill_obstacles(spec, obstacle_regions(modify_obstacles(geo), "convex")).reshape(-1)
+    exact = fill_obstacles(spec, obstacle_regions(modify_obstacles(geo), "exact")).reshape(-1)
+    assert hull[inside_trap] == OBSTACLE and exact[inside_trap] == UNREACHED
+    assert (hull == OBSTACLE).sum() > (exact == OBSTACLE).sum()
+
+
+# -- step 5: potentials --
+
+
+@pytest.mark.parametrize("directions", [4, 8, 16])
+def test_potentials_follow_the_paper(directions):
+    rng = np.random.default_rng(directions)
+    occ = rng.random((30, 20)) < 0.25
+    occ[0, 0] = occ[29, 19] = False
+    f = PotentialField.from_occupancy(occ, directions)
+    goal = f.spec.flat((29, 19))
+    pot = f.potentials(goal)
+    grid = pot.reshape(f.spec.padded_shape)
+    assert pot[goal] == 0
+    r = f.nb.radius
+    assert (grid[r:-r, r:-r][occ] == OBSTACLE).all()
+    assert (grid[:r] == OUTSIDE).all() and (grid[:, -r:] == OUTSIDE).all()
+    # every reached cell but the goal has a neighbour exactly one lower (wavefront)
+    for c in np.flatnonzero((pot > 0) & (pot < UNREACHED)):
+        lower = [pot[c + o] for d, o in enumerate(f.offsets)
+                 if pot[c + o] == pot[c] - 1 and _allowed(pot, c, d, f)]
+        assert lower, c
+
+
+def _allowed(pot, c, d, f):
+    return all(pot[c + t] not in (OBSTACLE, OUTSIDE) for t in
+               f.tcells[f.tstart[d]:f.tstart[d + 1]])
+
+
+# -- step 7: A* returns the shortest path for the neighbour set --
+
+
+def dijkstra(occ, start, goal, directions):
+    """Reference: Dijkstra over the same moves, no corner cutting."""
+    nb = neighbourhood(directions, occ.ndim)
+    shape = occ.shape
+
+    def free(c):
+        return all(0 <= c[k] < shape[k] for k in range(len(c))) and not occ[c]
+
+    dist = {start: 0.0}
+    todo = [(0.0, start)]
+    while todo:
+        d, c = heapq.heappop(todo)
+        if c == goal:
+            return d
+        if d > dist[c]:
+            continue
+        for v, length, touched in zip(nb.offsets, nb.lengths, nb.touched):
+            n = tuple(a + b for a, b in zip(c, v))
+            if not free(n) or not all(free(tuple(a + b for a, b in zip(c, t))) for t in touched):
+                continue
+            if d + length < dist.get(n, math.inf):
+                dist[n] = d + length
+                heapq.heappush(todo, (d + length, n))
+    return None
+
+
+@pytest.mark.parametrize("directions,shape", [(4, (25, 18)), (8, (25, 18)), (16, (25, 18)),
+                                              (6, (9, 8, 7)), (18, (9, 8, 7)),
+                                              (26, (9, 8, 7))])
+def test_astar_is_optimal_for_its_neighbour_set(directions, shape):
+    rng = np.random.default_rng(len(shape) * 100 + directions)
+    for _ in range(12):
+        occ = rng.random(shape) < 0.3
+        start = tuple(int(rng.integers(s)) for s in shape)
+        goal = tuple(int(rng.integers(s)) for s in shape)
+        occ[start] = occ[goal] = False
+        f = PotentialField.from_occupancy(occ, directions)
+        pot = f.potentials(f.spec.flat(goal))
+        path = f.search.search(pot, f.spec.flat(start), f.spec.flat(goal))
+        want = dijkstra(occ, start, goal, directions)
+        if want is None:
+            assert path is None
+            continue
+        got = sum(f.lengths[d] for _, d in path[1:])
+        assert got == pytest.approx(want, rel=1e-12)
+
+
+# -- Procedure Find Path: failures, repair, modes --
+
+WORLD_SCENE = {**BASE_2D, "obstacles": [{"rectangle": {"min": [4, 0], "max": [6, 8]}}]}
+
+
+def _planner_setup(scene_dict, config=None, geometry=True):
+    config = config if config is not None else PotentialAStarConfig()
+    scene = parse_scene(scene_dict, "t")
+    ss = make_setup(scene)
+    p = PotentialAStar(ss.getSpaceInformation(), config,
+                       geometry=scene.planning_geometry() if geometry else None)
+    ss.setPlanner(p)
+    return scene, ss, p
+
+
+def _set_query(ss, start, goal):
+    si = ss.getSpaceInformation()
+    a, b = si.allocState(), si.allocState()
+    for k in range(len(start)):
+        a[k], b[k] = start[k], goal[k]
+    ss.setStartAndGoalStates(a, b)
+
+
+def test_path_is_certified_and_exact_at_both_ends():
+    scene, ss, p = _planner_setup(WORLD_SCENE)
+    assert status_name(ss.solve(5.0)) == "exact_solution"
+    states = path_states(ss.getSolutionPath(), 2)
+    assert states[0] == scene.start and states[-1] == scene.goal
+    assert CollisionWorld(scene).path_valid(states)
+
+
+def test_invalid_start_and_unreachable_goal():
+    scene, ss, p = _planner_setup(WORLD_SCENE)
+    _set_query(ss, (5.0, 4.0), (9.0, 9.0))  # inside the wall
+    assert status_name(ss.solve(5.0)) == "invalid_start"
+    # the goal is boxed in by two walls and the workspace boundary
+    walled = {**BASE_2D, "goal": [8.5, 8.5],
+              "obstacles": [{"rectangle": {"min": [6, 6], "max": [10, 6.5]}},
+                            {"rectangle": {"min": [6, 6], "max": [6.5, 10]}}]}
+    scene, ss, p = _planner_setup(walled)
+    assert status_name(ss.solve(5.0)) == "infeasible"
+    assert "infinite" in p.last_result.reason
+
+
+def test_terminated_ptc_returns_at_once():
+    scene, ss, p = _planner_setup(WORLD_SCENE)
+    ss.setup()
+    pdef = ss.getProblemDefinition()
+    p.setProblemDefinition(pdef)
+    status = p.solve(ob.plannerAlwaysTerminatingCondition())
+    assert status_name(status) in ("timeout", "exact_solution")
+    assert not pdef.hasSolution() or status_name(status) == "exact_solution"
+
+
+def test_repair_forbids_moves_that_clip_a_grown_obstacle():
+    # a thin diagonal wall whose grown outline lies between cell centres in places: some
+    # grid moves cross it; the planner must notice and route around, certified
+    wall = [[3.02, 2.0], [3.12, 2.0], [7.12, 8.0], [7.02, 8.0]]
+    d = {**BASE_2D, "robot": {"polygon": [[-0.01, -0.01], [0.01, -0.01], [0.01, 0.01],
+                                          [-0.01, 0.01]]},
+         "start": [6.0, 3.0], "goal": [3.0, 7.0], "obstacles": [{"polygon": wall}]}
+    scene, ss, p = _planner_setup(d, PotentialAStarConfig(resolution=0.25))
+    assert status_name(ss.solve(5.0)) == "exact_solution"
+    assert p.last_result.repairs > 0
+    assert CollisionWorld(scene).path_valid(path_states(ss.getSolutionPath(), 2))
+
+
+def test_descent_mode_reaches_the_goal_certified():
+    scene, ss, p = _planner_setup(WORLD_SCENE, PotentialAStarConfig(mode="descent"))
+    assert status_name(ss.solve(5.0)) == "exact_solution"
+    states = path_states(ss.getSolutionPath(), 2)
+    assert CollisionWorld(scene).path_valid(states)
+    # the descent path is never shorter than A*'s
+    _, ss2, _ = _planner_setup(WORLD_SCENE)
+    ss2.solve(5.0)
+    assert ss.getSolutionPath().length() >= ss2.getSolutionPath().length() - 1e-9
+
+
+def test_smoothing_shortens_and_stays_certified():
+    scene, ss, p = _planner_setup(WORLD_SCENE, PotentialAStarConfig(smooth=True))
+    ss.solve(5.0)
+    smooth = ss.getSolutionPath().length()
+    _, ss2, _ = _planner_setup(WORLD_SCENE)
+    ss2.solve(5.0)
+    assert smooth < ss2.getSolutionPath().length()
+    assert CollisionWorld(scene).path_valid(path_states(ss.getSolutionPath(), 2))
+
+
+# -- the OMPL planner in plain OMPL code --
+
+
+def plain_problem():
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: not (4 < s[0] < 6 and s[1] < 8))
+    si = ss.getSpaceInformation()
+    _set_query(ss, (1.0, 1.0), (9.0, 1.0))
+    return ss, si
+
+
+def test_plans_from_a_lambda_checker_without_geometry():
+    ss, si = plain_problem()
+    p = PotentialAStar(si, PotentialAStarConfig(resolution=0.1))
+    ss.setPlanner(p)
+    assert status_name(ss.solve(5.0)) == "exact_solution"
+    states = path_states(ss.getSolutionPath(), 2)
+    assert states[0] == (1.0, 1.0) and states[-1] == (9.0, 1.0)
+    for x, y in states:
+        assert not (4 < x < 6 and y < 8)
+    assert max(y for _, y in states) >= 8.0
+
+
+def test_multi_query_reuses_the_potentials_and_clear_drops_them():
+    ss, si = plain_problem()
+    p = PotentialAStar(si, PotentialAStarConfig(resolution=0.1))
+    ss.setPlanner(p)
+    ss.solve(5.0)
+    first = p.field
+    _set_query(ss, (2.0, 5.0), (9.0, 1.0))  # same goal
+    assert status_name(ss.solve(5.0)) == "exact_solution"
+    assert p.field is first and p.timings["grid_s"] == 0.0 and p.timings["wave_s"] == 0.0
+    assert path_states(ss.getSolutionPath(), 2)[0] == (2.0, 5.0)
+    p.clear()
+    assert p.field is None
+    _set_query(ss, (1.0, 1.0), (9.0, 1.0))
+    assert status_name(ss.solve(5.0)) == "exact_solution"
+
+
+def test_planner_data_exports_the_path():
+    ss, si = plain_problem()
+    p = PotentialAStar(si, PotentialAStarConfig(resolution=0.1))
+    ss.setPlanner(p)
+    ss.solve(5.0)
+    data = ob.PlannerData(si)
+    p.fill_planner_data(data)
+    assert data.numVertices() == ss.getSolutionPath().getStateCount()
+    assert data.numStartVertices() == 1 and data.numGoalVertices() == 1
+    assert data.numEdges() == data.numVertices() - 1
+    ss.getPlannerData(ob.PlannerData(si))  # C++ callers get OMPL's base answer, no crash
+
+
+def test_works_in_ompl_benchmark_next_to_rrtconnect(tmp_path):
+    ss, si = plain_problem()
+    b = ot.Benchmark(ss, "potplan")
+    b.addPlanner(PotentialAStar(si, PotentialAStarConfig(resolution=0.1)))
+    b.addPlanner(og.RRTConnect(si))
+    req = ot.Request()
+    req.maxTime, req.runCount, req.displayProgress = 2.0, 3, False
+    b.benchmark(req)
+    log = tmp_path / "b.log"
+    b.saveResultsToFile(str(log))
+    text = log.read_text()
+    assert "PotentialAStar" in text and "RRTConnect" in text
+
+
+def test_hundreds_of_queries_in_one_process():
+    ss, si = plain_problem()
+    p = PotentialAStar(si, PotentialAStarConfig(resolution=0.25))
+    ss.setPlanner(p)
+    rng = np.random.default_rng(0)
+    solved = 0
+    for _ in range(300):
+        a = (float(rng.uniform(0, 4)), float(rng.uniform(0, 10)))
+        _set_query(ss, a, (9.0, 1.0))
+        solved += status_name(ss.solve(1.0)) == "exact_solution"
+    assert solved == 300
+
+
+def test_config_is_validated():
+    with pytest.raises(ValueError, match="hull"):
+        PotentialAStarConfig(hull="round")
+    with pytest.raises(ValueError, match="directions"):
+        PotentialAStarConfig(directions=7)
+    with pytest.raises(ValueError, match="resolution"):
+        PotentialAStarConfig(resolution=-1)
+
+
+# -- shipped scenes: certified or honest failure --
+
+SHIPPED_2D = [s for name in ("basic", "cluttered", "maze", "narrow", "bugtrap", "thick")
+              for s in resolve(name, SCENES)]
+
+
+@pytest.mark.parametrize("source", SHIPPED_2D, ids=lambda s: f"{s.set_name}/{s.path.stem}")
+def test_shipped_scene_paths_are_certified_by_the_collision_world(source):
+    scene = source.load()
+    ss = make_setup(scene)
+    p = PotentialAStar(ss.getSpaceInformation(), PotentialAStarConfig(hull="exact"),
+                       geometry=scene.planning_geometry())
+    ss.setPlanner(p)
+    status = status_name(ss.solve(10.0))
+    if status == "exact_solution":
+        assert ss.world.path_valid(path_states(ss.getSolutionPath(), 2))
+    else:  # only the passage narrower than a cell may fail, and it says why
+        assert scene.name == "narrow-gap-1.05" and p.last_result.reason
+
+
+def test_3d_scene():
+    scene = resolve(str(SCENES / "3d" / "pillars.yaml"))[0].load()
+    ss = make_setup(scene)
+    ss.setPlanner(PotentialAStar(ss.getSpaceInformation(), geometry=scene.planning_geometry()))
+    assert status_name(ss.solve(20.0)) == "exact_solution"
+    assert ss.world.path_valid(path_states(ss.getSolutionPath(), 3))
+
+
+def test_geometry_checker_segments():
+    c = GeometryChecker([np.array([[4.0, 0.0], [6.0, 0.0], [6.0, 8.0], [4.0, 8.0]])],
+                        (0, 0), (10, 10))
+    assert not c.segment_free((1, 1), (9, 1))
+    assert c.segment_free((1, 9), (9, 9))
+    assert c.segment_free((4.0, 9.0), (4.0, 8.0))  # touching the corner is free
+    assert not c.segment_free((1, 1), (11, 1))  # leaves the workspace
+
+
+def test_find_path_directly():
+    occ = np.zeros((20, 20), dtype=bool)
+    occ[10, :15] = True
+    f = PotentialField.from_occupancy(occ, 8)
+
+    class Free:
+        def state_free(self, q):
+            return 0 <= q[0] <= 20 and 0 <= q[1] <= 20
+
+        def segment_free(self, a, b):
+            return True
+
+    r = find_path(f, (0.5, 0.5), (19.5, 0.5), Free())
+    assert r.solved and r.path[0] == (0.5, 0.5) and r.path[-1] == (19.5, 0.5)
+    assert max(y for _, y in r.path) >= 15.5
