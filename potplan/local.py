@@ -1,0 +1,313 @@
+"""The local map for moving obstacles (paper 6.2.3): sub-goals and windowed replanning.
+
+The paper: the robot first computes the potentials of the global map and the path to
+the goal, "but divides the whole path into smaller number (which depends on the area in
+which path is to be planned) of parts and thereby converts the whole path into a series
+of sub-goals".  On the way, the potentials are recomputed "considering the current node
+as initial node and the next sub goal as the new goal node", so a node newly occupied
+by a moving obstacle is dropped and the path to that sub-goal is redefined; "if a sub
+goal is now unreachable due to movement of obstacles, then a new sub-goal is defined
+between the previous and the next sub-goal in such a way that there is no obstacle at
+that point"; and "if a change occurs in the global map then again A* is applied to find
+the most optimal path between two sub-goals".
+
+:class:`LocalMap` does exactly that, as an API an execution loop calls every control
+cycle: ``step(position, sensed_obstacles, t) -> Motion``.  The local potentials are
+computed on a window grid spanning the current position and the current sub-goal (plus
+a margin), with the static obstacles and the obstacles as currently sensed, all grown
+by the robot's shape.  The local path is kept while the sensed obstacles leave it free
+and recomputed when they block it.  Each call's compute time is measured.
+
+Sub-goal count: ``ceil(path length / spacing)``, the spacing defaulting to a fifth of
+the square root of the workspace area (the paper ties the count to the area but gives no
+formula; this is our choice, a parameter).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .grid import GridSpec, neighbourhood
+from .pipeline import (
+    GeometryChecker,
+    PlanningGeometry,
+    PotentialField,
+    fill_obstacles,
+    find_path,
+    modify_obstacles,
+    obstacle_regions,
+)
+from .planner import PotentialAStarConfig
+
+__all__ = ["LocalMap", "Motion", "split_into_subgoals"]
+
+
+@dataclass
+class Motion:
+    """What the robot should do this control cycle.
+
+    waypoint : the point to head for now (the next vertex of the local path); equal to
+        the position when the robot must wait.
+    status : "move", "wait" (no free path or sub-goal right now), "arrived", or
+        "failed" (no global path at all).
+    replanned : the local path was recomputed this cycle.
+    compute_s : wall time spent in this call.
+    """
+
+    waypoint: tuple
+    status: str
+    subgoal: tuple | None = None
+    subgoal_index: int = 0
+    replanned: bool = False
+    compute_s: float = 0.0
+    local_path: list = field(default_factory=list)
+    reason: str = ""
+
+
+def path_length(points) -> float:
+    p = np.asarray(points, dtype=float)
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
+
+
+def point_along(points, s: float) -> tuple:
+    """The point at arc length ``s`` along a polyline."""
+    p = np.asarray(points, dtype=float)
+    for a, b in zip(p, p[1:]):
+        seg = float(np.linalg.norm(b - a))
+        if s <= seg:
+            return tuple(a + (b - a) * (s / seg if seg > 0 else 0.0))
+        s -= seg
+    return tuple(p[-1])
+
+
+def split_into_subgoals(points, spacing: float) -> list[tuple]:
+    """Sub-goals evenly spaced (at most ``spacing`` apart) along the global path; the
+    last one is the goal (paper 6.2.3)."""
+    total = path_length(points)
+    count = max(1, math.ceil(total / spacing - 1e-9))
+    inner = [point_along(points, total * k / count) for k in range(1, count)]
+    return inner + [tuple(float(x) for x in points[-1])]
+
+
+class LocalMap:
+    """Sub-goal local map of Gupta & Jaiswal (2013, Section 6.2.3).
+
+    Parameters
+    ----------
+    geometry : PlanningGeometry
+        The static (global) map: obstacles, robot, workspace.
+    config : PotentialAStarConfig
+        Resolution, directions, hull and mode used for the global and the local plans;
+        ``subgoal_spacing`` sets the sub-goal spacing.
+    window_margin : float
+        Extra room around the current position and sub-goal in the local window.
+    arrive_tol : float
+        Distance at which a sub-goal counts as reached.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> robot = np.array([[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]])
+    >>> lm = LocalMap(PlanningGeometry((), robot, (0.0, 0.0), (10.0, 10.0)))
+    >>> lm.plan_global((1.0, 1.0), (9.0, 1.0))
+    True
+    >>> m = lm.step((1.0, 1.0), [], 0.0)
+    >>> m.status, len(lm.subgoals) >= 2
+    ('move', True)
+    """
+
+    def __init__(self, geometry: PlanningGeometry, config: PotentialAStarConfig | None = None,
+                 window_margin: float = 1.0, arrive_tol: float | None = None):
+        self.geometry = geometry
+        self.config = config if config is not None else PotentialAStarConfig()
+        self.dim = geometry.dim
+        self.directions = self.config.directions_for(self.dim)
+        lo, hi = np.asarray(geometry.lo, float), np.asarray(geometry.hi, float)
+        longest = float(np.max(hi - lo))
+        self.resolution = self.config.resolution or geometry.cell_hint or \
+            longest / (200.0 if self.dim == 2 else 100.0)
+        self.window_margin = window_margin
+        self.arrive_tol = arrive_tol if arrive_tol is not None else 1.01 * self.resolution
+        self.spacing = self.config.subgoal_spacing or math.sqrt(float(np.prod(hi - lo))) / 5
+        grown = modify_obstacles(geometry)
+        self._static_regions = obstacle_regions(grown, self.config.hull)
+        self._static_pieces = [p for ps in grown for p in ps]
+        self._static_boxes = [(r.min(axis=0), r.max(axis=0)) for r in self._static_regions]
+        self.global_path: list = []
+        self.subgoals: list[tuple] = []
+        self.index = 0
+        self.local_path: list = []
+        self.replans = 0
+        self.cycles = 0
+        self.compute_s: list[float] = []
+
+    # -- global plan, then sub-goals -------------------------------------------------------
+    def plan_global(self, start, goal) -> bool:
+        """A* over the static map; split the path into sub-goals.  False if no path."""
+        geo = self.geometry
+        nb = neighbourhood(self.directions, self.dim)
+        spec = GridSpec.covering(geo.lo, geo.hi, self.resolution, nb.radius)
+        field_ = PotentialField(spec, self.directions, fill_obstacles(spec, self._static_regions))
+        checker = GeometryChecker(self._static_pieces, geo.lo, geo.hi)
+        result = find_path(field_, start, goal, checker, mode=self.config.mode,
+                           max_repairs=self.config.max_repairs)
+        self.start, self.goal = tuple(start), tuple(goal)
+        if not result.solved:
+            self.global_path, self.subgoals = [], []
+            self.global_reason = result.reason
+            return False
+        self.global_path = result.path
+        self.subgoals = split_into_subgoals(result.path, self.spacing)
+        self.index = 0
+        self.local_path = []
+        return True
+
+    # -- one control cycle -------------------------------------------------------------------
+    def step(self, position, sensed_obstacles, t: float = 0.0) -> Motion:
+        """Next motion from ``position`` given the obstacles as sensed now (point sets).
+
+        ``t`` is recorded for the caller's bookkeeping; the local map plans on the
+        current snapshot, as the paper does (it does not predict obstacle motion).
+        """
+        t0 = time.perf_counter()
+        self.cycles += 1
+        position = tuple(float(x) for x in position)
+        motion = self._step(position, [np.asarray(o, float) for o in sensed_obstacles])
+        motion.compute_s = time.perf_counter() - t0
+        self.compute_s.append(motion.compute_s)
+        del t
+        return motion
+
+    def _step(self, position, sensed) -> Motion:
+        if not self.subgoals:
+            if not self.global_path and not getattr(self, "goal", None):
+                return Motion(position, "failed", reason="plan_global was not called")
+            return Motion(position, "failed", reason=getattr(self, "global_reason", "no path"))
+        if math.dist(position, self.goal) <= 1e-9:
+            return Motion(position, "arrived", self.goal, len(self.subgoals) - 1)
+        while self.index < len(self.subgoals) - 1 and \
+                math.dist(position, self.subgoals[self.index]) <= self.arrive_tol:
+            self.index += 1
+            self.local_path = []
+        checker = self._checker(sensed)
+        replanned = False
+        if not self._local_path_free(position, checker):
+            subgoal_index = self._free_subgoal(checker)
+            if subgoal_index is None:
+                return Motion(position, "wait", self.subgoals[self.index], self.index,
+                              reason="every candidate sub-goal is occupied")
+            path = self._plan_window(position, self.subgoals[subgoal_index], sensed, checker)
+            self.replans += 1
+            replanned = True
+            if path is None:
+                self.local_path = []
+                return Motion(position, "wait", self.subgoals[subgoal_index], subgoal_index,
+                              replanned=True, reason="no free local path to the sub-goal now")
+            self.local_path = path[1:] or [path[-1]]  # waypoints ahead (drop the position)
+        waypoint = self._next_waypoint(position)
+        return Motion(waypoint, "move", self.subgoals[self.index], self.index,
+                      replanned=replanned, local_path=list(self.local_path))
+
+    def _checker(self, sensed) -> GeometryChecker:
+        geo = self.geometry
+        pieces = list(self._static_pieces)
+        if sensed:
+            moved = PlanningGeometry(tuple(sensed), geo.robot, geo.lo, geo.hi)
+            pieces += [p for ps in modify_obstacles(moved) for p in ps]
+        return GeometryChecker(pieces, geo.lo, geo.hi)
+
+    def _local_path_free(self, position, checker) -> bool:
+        """The kept local path (waypoints ahead of the robot) is still free."""
+        if not self.local_path:
+            return False
+        pts = [position] + list(self.local_path)
+        return all(checker.segment_free(a, b) for a, b in zip(pts, pts[1:]))
+
+    def _free_subgoal(self, checker) -> int | None:
+        """The current sub-goal, or a free substitute between the previous and next."""
+        i = self.index
+        target = self.subgoals[i]
+        if checker.state_free(target):
+            return i
+        prev = self.subgoals[i - 1] if i > 0 else self.start
+        nxt = self.subgoals[i + 1] if i + 1 < len(self.subgoals) else None
+        if nxt is None:
+            return None  # the goal itself is occupied: wait for it to clear
+        # candidates along the global path between prev and next, nearest to target first
+        s_prev, s_next = self._arc(prev), self._arc(nxt)
+        cands = [point_along(self.global_path, s) for s in
+                 np.linspace(s_prev, s_next, 41)[1:-1]]
+        cands.sort(key=lambda q: math.dist(q, target))
+        for q in cands:
+            if checker.state_free(q):
+                self.subgoals[i] = q
+                return i
+        return None
+
+    def _arc(self, q) -> float:
+        """Arc length along the global path of its point nearest to ``q``."""
+        p = np.asarray(self.global_path, dtype=float)
+        best, best_s, acc = math.inf, 0.0, 0.0
+        for a, b in zip(p, p[1:]):
+            d = b - a
+            seg = float(np.linalg.norm(d))
+            u = 0.0 if seg == 0 else float(np.clip((np.asarray(q) - a) @ d / seg**2, 0, 1))
+            dist = float(np.linalg.norm(a + u * d - q))
+            if dist < best:
+                best, best_s = dist, acc + u * seg
+            acc += seg
+        return best_s
+
+    def _plan_window(self, position, subgoal, sensed, checker):
+        """Potentials and A* on a window from the position to the sub-goal (6.2.3)."""
+        geo = self.geometry
+        lo = np.maximum(np.minimum(position, subgoal) - self.window_margin, geo.lo)
+        hi = np.minimum(np.maximum(position, subgoal) + self.window_margin, geo.hi)
+        # align the window with the global grid so cells coincide
+        h = self.resolution
+        lo = np.asarray(geo.lo) + np.floor((lo - np.asarray(geo.lo)) / h) * h
+        nb = neighbourhood(self.directions, self.dim)
+        spec = GridSpec.covering(tuple(lo), tuple(hi), h, nb.radius)
+        regions = [r for r, (a, b) in zip(self._static_regions, self._static_boxes)
+                   if np.all(b >= lo) and np.all(a <= hi)]
+        if sensed:
+            moved = PlanningGeometry(tuple(sensed), geo.robot, geo.lo, geo.hi)
+            regions += obstacle_regions(modify_obstacles(moved), self.config.hull)
+        field_ = PotentialField(spec, self.directions, fill_obstacles(spec, regions))
+        window_checker = _Windowed(checker, lo, np.asarray(spec.lo) + np.asarray(spec.shape) * h)
+        result = find_path(field_, position, subgoal, window_checker, mode=self.config.mode,
+                           max_repairs=self.config.max_repairs)
+        return result.path if result.solved else None
+
+    def _next_waypoint(self, position):
+        """The first local-path vertex ahead of the robot (dropping those reached)."""
+        while len(self.local_path) > 1 and math.dist(position, self.local_path[0]) <= 1e-9:
+            self.local_path.pop(0)
+        return tuple(self.local_path[0]) if self.local_path else position
+
+    def timing(self) -> dict:
+        """Compute time per control cycle: mean, p95 and max in seconds."""
+        c = np.asarray(self.compute_s) if self.compute_s else np.zeros(1)
+        return {"mean_s": float(c.mean()), "p95_s": float(np.percentile(c, 95)),
+                "max_s": float(c.max()), "cycles": self.cycles, "replans": self.replans}
+
+
+class _Windowed:
+    """A checker restricted to the local window's box."""
+
+    def __init__(self, inner: GeometryChecker, lo, hi):
+        self.inner, self.lo, self.hi = inner, np.asarray(lo), np.asarray(hi)
+
+    def _inside(self, q) -> bool:
+        q = np.asarray(q)
+        return bool(np.all(q >= self.lo - 1e-12) and np.all(q <= self.hi + 1e-12))
+
+    def state_free(self, q) -> bool:
+        return self._inside(q) and self.inner.state_free(q)
+
+    def segment_free(self, a, b) -> bool:
+        return self._inside(a) and self._inside(b) and self.inner.segment_free(a, b)
