@@ -1,0 +1,179 @@
+"""Time potplan's wavefront + A* against other grid planners, side by side in one run.
+
+    pip install '.[perf]'            # pyastar2d and scikit-image, for the comparison
+    python benchmarks/perf/potplan_grid.py [--size 1024] [--repeat 7]
+
+On an N x N grid with 15% random obstacles (seeded; corners kept free) and a
+corner-to-corner query it times, as medians of ``--repeat`` runs:
+
+- potplan single query: wavefront potentials from the goal + A* (8 directions, no corner
+  cutting), the paper's full computation;
+- potplan ten queries to one goal: one wavefront, ten A* searches from random starts;
+- pyastar2d (C++ A*, 8-connected), single query and ten queries;
+- scikit-image ``MCP_Geometric`` (Cython Dijkstra, fully connected), single query;
+- a pure-Python 4-neighbour BFS, for scale;
+
+then prints ratios against pyastar2d, potplan's memory per cell, and the scaling series
+of a single query from 256^2 to 2048^2 (time per cell should stay flat if time grows
+linearly with the cell count).  Compilation is excluded (kernels are warmed first).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections import deque
+
+import numpy as np
+
+from potplan import PotentialField
+from potplan.planner import warm_up
+
+
+def make_grid(n: int, seed: int = 0, density: float = 0.15) -> np.ndarray:
+    occ = np.random.default_rng(seed).random((n, n)) < density
+    occ[:2, :2] = occ[-2:, -2:] = False
+    return occ
+
+
+def median_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def potplan_query(field: PotentialField, start, goal):
+    field.pot = None  # force the wavefront: the paper recomputes potentials per goal
+    pot = field.potentials(field.spec.flat(goal))
+    return field.search.search(pot, field.spec.flat(start), field.spec.flat(goal))
+
+
+def potplan_multi(field: PotentialField, starts, goal):
+    field.pot = None
+    pot = field.potentials(field.spec.flat(goal))
+    g = field.spec.flat(goal)
+    return [field.search.search(pot, field.spec.flat(s), g) for s in starts]
+
+
+def potplan_length(field, path) -> float:
+    return float(sum(field.lengths[d] for _, d in path[1:])) if path else float("nan")
+
+
+def python_bfs(occ: np.ndarray, goal) -> np.ndarray:
+    n, m = occ.shape
+    dist = np.full(occ.shape, -1, dtype=np.int64)
+    dist[goal] = 0
+    q = deque([goal])
+    free = ~occ
+    while q:
+        x, y = q.popleft()
+        d = dist[x, y] + 1
+        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            if 0 <= nx < n and 0 <= ny < m and free[nx, ny] and dist[nx, ny] < 0:
+                dist[nx, ny] = d
+                q.append((nx, ny))
+    return dist
+
+
+def polyline_length(path) -> float:
+    p = np.asarray(path, dtype=float)
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--size", type=int, default=1024)
+    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-scaling", action="store_true")
+    args = ap.parse_args(argv)
+    try:
+        import pyastar2d
+        from skimage.graph import MCP_Geometric
+    except ImportError as e:
+        raise SystemExit(f"needs the perf extra: pip install '.[perf]' ({e})") from None
+
+    warm_up()
+    n, rep = args.size, args.repeat
+    occ = make_grid(n, args.seed)
+    start, goal = (0, 0), (n - 1, n - 1)
+    rng = np.random.default_rng(args.seed + 1)
+    starts = []
+    while len(starts) < 10:
+        s = (int(rng.integers(n)), int(rng.integers(n)))
+        if not occ[s]:
+            starts.append(s)
+
+    t0 = time.perf_counter()
+    field = PotentialField.from_occupancy(occ, 8)
+    build_s = time.perf_counter() - t0
+    weights = np.where(occ, np.inf, 1.0).astype(np.float32)
+    costs = np.where(occ, -1.0, 1.0)  # MCP: negative = impassable
+
+    rows = []
+    t_pp = median_time(lambda: potplan_query(field, start, goal), rep)
+    pp_len = potplan_length(field, potplan_query(field, start, goal))
+    rows.append(("potplan wavefront + A* (8 dir)", t_pp, pp_len))
+    t_pp10 = median_time(lambda: potplan_multi(field, starts, goal), rep)
+    rows.append(("potplan 10 queries, one goal", t_pp10, float("nan")))
+    t_ast = median_time(lambda: pyastar2d.astar_path(weights, start, goal, allow_diagonal=True),
+                        rep)
+    ast_path = pyastar2d.astar_path(weights, start, goal, allow_diagonal=True)
+    rows.append(("pyastar2d A* (C++, 8-connected)", t_ast, polyline_length(ast_path)))
+    t_ast10 = median_time(lambda: [pyastar2d.astar_path(weights, s, goal, allow_diagonal=True)
+                                   for s in starts], rep)
+    rows.append(("pyastar2d 10 queries", t_ast10, float("nan")))
+
+    def mcp():
+        m = MCP_Geometric(costs, fully_connected=True)
+        m.find_costs([start], [goal])
+        return m.traceback(goal)
+
+    t_mcp = median_time(mcp, max(1, rep // 2))
+    rows.append(("skimage MCP_Geometric (Dijkstra)", t_mcp, polyline_length(mcp())))
+    f4 = PotentialField.from_occupancy(occ, 4)
+
+    def bfs4():
+        f4.pot = None
+        f4.potentials(f4.spec.flat(goal))
+
+    rows.append(("potplan 4-dir wavefront only (numba BFS)", median_time(bfs4, rep),
+                 float("nan")))
+    rows.append(("pure-Python 4-dir BFS", median_time(lambda: python_bfs(occ, goal), 1),
+                 float("nan")))
+
+    print(f"grid {n}x{n}, 15% obstacles (seed {args.seed}), corner to corner; "
+          f"medians of {rep} runs")
+    print(f"{'planner':44s} {'time ms':>10s} {'vs pyastar2d':>13s} {'length':>10s}")
+    for name, t, length in rows:
+        ref = t_ast10 if "10 queries" in name else t_ast
+        print(f"{name:44s} {t * 1e3:10.2f} {t / ref:12.2f}x {length:10.3f}")
+    print()
+    print(f"potplan single query / pyastar2d:           {t_pp / t_ast:6.2f}x   (target <= 1.0)")
+    print(f"potplan 10 queries / pyastar2d 10 queries:  {t_pp10 / t_ast10:6.2f}x   "
+          "(target <= 0.2)")
+    print(f"MCP_Geometric / potplan single query:       {t_mcp / t_pp:6.1f}x   (target >= 20)")
+    print(f"potplan memory: {field.bytes_per_cell():.1f} bytes per cell held after a query, "
+          "plus a 4-byte-per-cell queue while the wave runs (target <= 16)")
+    print(f"potplan grid construction (mask + A* arrays, not timed above): "
+          f"{build_s * 1e3:.1f} ms")
+    print("note: potplan forbids corner cutting (MovingAI rule); pyastar2d's 8-connected "
+          "moves may cut corners, so its paths can be shorter")
+    if args.no_scaling:
+        return 0
+    print()
+    print(f"{'cells':>12s} {'single query ms':>16s} {'ns per cell':>12s}")
+    for m in (256, 512, 1024, 2048):
+        o = make_grid(m, args.seed)
+        f = PotentialField.from_occupancy(o, 8)
+        t = median_time(lambda f=f, m=m: potplan_query(f, (0, 0), (m - 1, m - 1)), max(3, rep // 2))
+        print(f"{m * m:12,d} {t * 1e3:16.2f} {t / (m * m) * 1e9:12.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
