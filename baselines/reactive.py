@@ -1,0 +1,257 @@
+"""The shared machinery of the sensor-based (reactive) baselines behind ``ob.Planner``.
+
+A reactive planner here is a *controller* driving a simulated robot: each control step
+the robot reads its range sensor (:mod:`baselines.sensor`), the controller proposes
+headings in order of preference, and the robot moves one step along the first heading
+whose motion OMPL's motion validator accepts (the exact swept check in the benchmark),
+so the driven trajectory is collision-free by construction.  ``solve`` returns that
+trajectory as a ``PathGeometric`` only when the robot reached the goal; a controller
+that is stuck, loops or runs out of steps ends the run with ABORT and the reason in
+``last_reason``, and the trajectory driven so far stays in ``trajectory``.
+
+OMPL contract: ``solve(ptc)`` checks ``ptc`` before every control step (TIMEOUT when it
+fires); every ``solve`` is a fresh run from the current start (nothing is cached, so
+``clear`` has nothing to drop); randomness comes only from ``config.seed``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from .sensor import PolygonCaster, RangeSensor, Reading, SensorConfig, ValidityCaster
+
+
+class ControllerFailure(Exception):
+    """A controller's honest verdict that it cannot reach the goal (with the reason)."""
+
+
+@dataclass(frozen=True)
+class DriveConfig:
+    """Parameters shared by every reactive baseline.
+
+    step : distance moved per control step (m).
+    goal_tolerance : within this distance the robot drives straight onto the goal if
+        that segment is free.
+    max_steps : control steps before giving up ("out of steps").
+    seed : seed of the planner's own generator (sensor noise, random choices).
+    sensor : range sensor; None uses the scene's sensor block, else SensorConfig().
+    """
+
+    step: float = 0.05
+    goal_tolerance: float = 0.15
+    max_steps: int = 20000
+    seed: int = 0
+    sensor: SensorConfig | None = None
+
+    def __post_init__(self):
+        if not self.step > 0 or not self.goal_tolerance > 0 or self.max_steps < 1:
+            raise ValueError("step and goal_tolerance must be > 0 and max_steps >= 1")
+
+
+@dataclass
+class Act:
+    """A controller's proposal: headings (radians) in order of preference, step length."""
+
+    headings: list[float]
+    step: float
+
+
+def angle_to(a, b) -> float:
+    return math.atan2(b[1] - a[1], b[0] - a[0])
+
+
+def wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+class Controller:
+    """Interface of a reactive controller (one instance per run)."""
+
+    def __init__(self, start, goal, config, rng: np.random.Generator, robot_radius: float,
+                 sensor: SensorConfig):
+        self.start, self.goal = tuple(start), tuple(goal)
+        self.config = config
+        self.rng = rng
+        self.robot_radius = robot_radius
+        self.sensor = sensor
+        self.counters: dict[str, int] = {}
+
+    def act(self, q, heading: float, reading: Reading) -> Act:
+        raise NotImplementedError
+
+    def blocked(self, q, heading: float, reading: Reading) -> Act | None:
+        """Called when no proposed heading was free; return another proposal or None."""
+        return None
+
+
+@dataclass
+class Run:
+    trajectory: list = field(default_factory=list)
+    reason: str = ""
+    steps: int = 0
+
+
+class ReactivePlanner(ob.Planner):
+    """Drive a :class:`Controller` with a simulated range sensor (see module docstring).
+
+    Parameters
+    ----------
+    si : ob.SpaceInformation (R^2)
+    config : the controller's frozen config (a :class:`DriveConfig` subclass)
+    obstacles : (static polygons, callable t -> moving polygons or None), or None to
+        cast with si's validity checker
+    robot_radius : circumradius of the robot around its reference point
+    sensor : the scene's sensor (used when ``config.sensor`` is None)
+    """
+
+    controller_class: type[Controller] = Controller
+
+    def __init__(self, si, config, obstacles=None, robot_radius: float = 0.2,
+                 sensor: SensorConfig | None = None, name: str | None = None):
+        super().__init__(si, name or type(self).__name__)
+        self.config = config
+        self.robot_radius = robot_radius
+        self.sensor_config = config.sensor or sensor or SensorConfig()
+        self._obstacles = obstacles
+        self.trajectory: list = []
+        self.last_reason = ""
+        self.counters: dict[str, int] = {}
+
+    def clear(self):
+        super().clear()
+        self.trajectory = []
+
+    def make_controller(self, start, goal, rng) -> Controller:
+        return self.controller_class(start, goal, self.config, rng, self.robot_radius,
+                                     self.sensor_config)
+
+    def _caster(self, si):
+        if self._obstacles is not None:
+            return PolygonCaster(*self._obstacles)
+        return ValidityCaster(si, self.config.step / 2, self.robot_radius)
+
+    def solve(self, ptc):
+        si = self.getSpaceInformation()
+        if si.getStateDimension() != 2:
+            self.last_reason = "reactive baselines drive a planar robot (R^2 only)"
+            return ob.PlannerStatus(ob.PlannerStatus.ABORT)
+        pis = self.getPlannerInputStates()
+        pis.restart()
+        s = pis.nextStart()
+        if s is None:
+            self.last_reason = "no valid start state"
+            return ob.PlannerStatus(ob.PlannerStatus.INVALID_START)
+        g = pis.nextGoal(ptc)
+        if g is None:
+            self.last_reason = "no valid goal state"
+            return ob.PlannerStatus(ob.PlannerStatus.INVALID_GOAL)
+        start, goal = (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
+        rng = np.random.default_rng(self.config.seed)
+        sensor = RangeSensor(self.sensor_config, self._caster(si), rng)
+        ctrl = self.make_controller(start, goal, rng)
+        a, b = si.allocState(), si.allocState()
+
+        def free(p, r) -> bool:
+            a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
+            return bool(si.satisfiesBounds(b) and si.checkMotion(a, b))
+
+        run = Run([start])
+        q, heading = start, angle_to(start, goal)
+        status = None
+        for run.steps in range(1, self.config.max_steps + 1):
+            if ptc():
+                run.reason = "stopped by the termination condition"
+                status = ob.PlannerStatus.TIMEOUT
+                break
+            if math.dist(q, goal) <= self.config.goal_tolerance and free(q, goal):
+                run.trajectory.append(goal)
+                status = ob.PlannerStatus.EXACT_SOLUTION
+                break
+            reading = sensor.read(q, heading)
+            try:
+                act = ctrl.act(q, heading, reading)
+                moved = self._move(act, q, free)
+                if moved is None:
+                    alt = ctrl.blocked(q, heading, reading)
+                    moved = self._move(alt, q, free) if alt is not None else None
+                if moved is None:
+                    raise ControllerFailure("stuck: no collision-free step in any proposed "
+                                            "direction")
+            except ControllerFailure as e:
+                run.reason = str(e)
+                status = ob.PlannerStatus.ABORT
+                break
+            q, heading = moved
+            run.trajectory.append(q)
+        if status is None:
+            run.reason = f"out of steps ({self.config.max_steps}) before reaching the goal"
+            status = ob.PlannerStatus.ABORT
+        self.trajectory = run.trajectory
+        self.last_reason = run.reason
+        self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **ctrl.counters}
+        if status == ob.PlannerStatus.EXACT_SOLUTION:
+            path = og.PathGeometric(si)
+            st = si.allocState()
+            for x, y in run.trajectory:
+                st[0], st[1] = x, y
+                path.append(st)
+            self.getProblemDefinition().addSolutionPath(path)
+        return ob.PlannerStatus(status)
+
+    @staticmethod
+    def _move(act: Act | None, q, free):
+        if act is None:
+            return None
+        for h in act.headings:
+            n = (q[0] + act.step * math.cos(h), q[1] + act.step * math.sin(h))
+            if free(q, n):
+                return n, h
+        return None
+
+
+class ProgressMonitor:
+    """Detects a robot that stops approaching the goal (trap, local minimum, cycling).
+
+    Fails when the best distance to the goal has not improved by ``min_gain`` within
+    ``window`` steps.
+    """
+
+    def __init__(self, goal, window: int, min_gain: float):
+        self.goal = goal
+        self.window = window
+        self.min_gain = min_gain
+        self.best = math.inf
+        self.since = 0
+
+    def update(self, q) -> bool:
+        """True while progressing; False once the window passed without progress."""
+        d = math.dist(q, self.goal)
+        if d < self.best - self.min_gain:
+            self.best = d
+            self.since = 0
+        else:
+            self.since += 1
+        return self.since < self.window
+
+
+def scene_inputs(scene):
+    """(obstacles, robot_radius, sensor) from a scene, without importing benchmarks."""
+    if scene is None:
+        return None, 0.2, None
+    robot = np.asarray(scene.robot.points(), dtype=float)
+    radius = float(np.linalg.norm(robot[:, :2], axis=1).max())
+    static = scene.planning_geometry(moving=False).obstacles
+    moving = None
+    if scene.moving_obstacles:
+        def moving(t: float):
+            return [m.points_at(t) for m in scene.moving_obstacles]
+    sensor = None
+    if scene.sensor is not None:
+        s = scene.sensor
+        sensor = SensorConfig(s.beams, s.max_range, s.beam_width_deg, s.noise_sigma)
+    return (static, moving), radius, sensor
