@@ -18,7 +18,8 @@ the forces cancel away from the goal; this implementation detects them and repor
 failure: a resultant force below ``min_force`` (a minimum), or no progress toward the
 goal for ``stall_window`` steps (an oscillation or slow circling around a minimum).  It
 never reports reaching a local minimum as success.  Gains are not fixed by Khatib's
-paper; the defaults here suit a 10 m workspace with a 2 m sensor.
+paper; the defaults here suit a 10 m workspace with a 2 m sensor (an influence distance
+``rho0`` of 0.5 m keeps goals 0.8 m from a wall reachable).
 """
 
 from __future__ import annotations
@@ -28,7 +29,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .reactive import Act, Controller, ControllerFailure, DriveConfig, ProgressMonitor, ReactivePlanner
+from .reactive import (
+    Act,
+    Controller,
+    ControllerFailure,
+    DriveConfig,
+    ProgressMonitor,
+    ReactivePlanner,
+)
 
 
 @dataclass(frozen=True)
@@ -43,8 +51,8 @@ class ApfConfig(DriveConfig):
 
     k_att: float = 1.0
     d_star: float = 2.0
-    eta: float = 0.3
-    rho0: float = 1.0
+    eta: float = 0.1
+    rho0: float = 0.5
     min_force: float = 1e-3
     stall_window: int = 300
 

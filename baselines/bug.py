@@ -37,7 +37,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .reactive import Act, Controller, ControllerFailure, DriveConfig, ReactivePlanner, angle_to, wrap
+from .reactive import (
+    Act,
+    Controller,
+    ControllerFailure,
+    DriveConfig,
+    ReactivePlanner,
+    angle_to,
+    wrap,
+)
 
 
 @dataclass(frozen=True)

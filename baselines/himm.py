@@ -23,9 +23,12 @@ side; sectors under the threshold form valleys; the valley nearest the target se
 chosen, steering at ``(k_n + k_f) / 2`` with ``k_f`` at most ``s_max = 18`` sectors from
 the near border ``k_n`` (straight at the target when it lies well inside a wide valley);
 the speed is reduced as ``V' = V_max (1 - min(h_c, h_m) / h_m)``, ``h_c`` the smoothed
-density ahead.  Parameter values are Borenstein & Koren's (cell 10 cm, window 33, alpha
-5 degrees, l 5, s_max 18, I+ 3, I- 1, CV max 15); the threshold and ``h_m`` were tuned
-by hand in the VFH paper, and the defaults here were tuned on the ``basic`` scenes.
+density ahead.  Our additions: cells farther away than the goal do not count, so a
+wall behind the goal does not block the way to it; the heading turns at most
+``max_turn_deg`` per step (a turn-rate limit).  Parameter values are Borenstein &
+Koren's (cell 10 cm, window 33, alpha 5 degrees, l 5, s_max 18, I+ 3, I- 1, CV max 15);
+the threshold and ``h_m`` were tuned by hand in the VFH paper, and the defaults here
+were tuned on the ``basic`` and ``cluttered`` scenes.
 
 VFF (option): repulsive forces ``F_cr C / d^2`` from every window cell toward the robot
 plus an attractive force ``F_ct`` toward the target; the robot steers along the sum.
@@ -72,6 +75,8 @@ class HimmConfig(DriveConfig):
     min_speed_fraction : lowest step as a fraction of ``step``.
     f_cr, f_ct : VFF repulsive and attractive force constants.
     trap_window : steps without progress toward the goal before declaring a trap.
+    max_turn_deg : largest heading change per step (the robot's turn-rate limit; B&K's
+        robot turns at a bounded rate, which damps VFH's steering).
     """
 
     steering: str = "vfh"
@@ -80,15 +85,18 @@ class HimmConfig(DriveConfig):
     alpha_deg: float = 5.0
     smoothing: int = 5
     s_max: int = 18
-    threshold: float = 3000.0
-    h_m: float = 12000.0
+    threshold: float = 1200.0
+    h_m: float = 6000.0
     min_speed_fraction: float = 0.3
     f_cr: float = 1.0
-    f_ct: float = 60.0
+    f_ct: float = 600.0
     trap_window: int = 400
+    max_turn_deg: float = 30.0
 
     def __post_init__(self):
         super().__post_init__()
+        if not 0 < self.max_turn_deg <= 180:
+            raise ValueError("max_turn_deg must be in (0, 180]")
         if self.steering not in ("vfh", "vff"):
             raise ValueError(f"steering must be vfh or vff, got {self.steering!r}")
         if self.window < 3 or self.window % 2 == 0:
@@ -166,10 +174,17 @@ class HistogramGrid:
         return cv, centers
 
 
-def polar_histogram(cv, centers, q, alpha_deg: float, d_max: float) -> np.ndarray:
-    """VFH primary polar histogram: h_k = sum of c^2 (a - b d) over the sector's cells."""
+def polar_histogram(cv, centers, q, alpha_deg: float, d_max: float,
+                    beyond: float = math.inf) -> np.ndarray:
+    """VFH primary polar histogram: h_k = sum of c^2 (a - b d) over the sector's cells.
+
+    Cells farther than ``beyond`` (the goal's distance plus the robot's radius) are left
+    out, so an obstacle behind the goal does not hide it (our addition to VFH).
+    """
     n = int(round(360 / alpha_deg))
     occ = cv > 0
+    if math.isfinite(beyond):
+        occ &= np.linalg.norm(centers - np.asarray(q)[:2], axis=-1) <= beyond
     h = np.zeros(n)
     if not occ.any():
         return h
@@ -235,6 +250,12 @@ def select_direction(hs: np.ndarray, target_sector: int, threshold: float, s_max
     return _mid(k_n, k_f, n)
 
 
+def turn_limited(heading: float, wanted: float, max_turn: float) -> float:
+    """``wanted`` clamped to within ``max_turn`` of the current heading."""
+    d = (wanted - heading + math.pi) % (2 * math.pi) - math.pi
+    return heading + max(-max_turn, min(max_turn, d))
+
+
 def _mid(a: int, b: int, n: int) -> float:
     d = (b - a) % n
     if d > n / 2:
@@ -269,7 +290,9 @@ class HimmController(Controller):
 
     def vfh(self, q, cv, centers, target, heading) -> Act:
         cfg = self.config
-        h = smooth(polar_histogram(cv, centers, q, cfg.alpha_deg, self.d_max), cfg.smoothing)
+        beyond = math.dist(q, self.goal) + self.robot_radius + cfg.cell_size
+        h = smooth(polar_histogram(cv, centers, q, cfg.alpha_deg, self.d_max, beyond),
+                   cfg.smoothing)
         n = len(h)
         alpha = math.radians(cfg.alpha_deg)
         k_t = int((target % (2 * math.pi)) // alpha) % n
@@ -280,7 +303,8 @@ class HimmController(Controller):
             headings = alternatives
         else:
             theta = target if k == float(k_t) else (k + 0.5) * alpha
-            headings = [theta] + alternatives
+            headings = [turn_limited(heading, theta, math.radians(cfg.max_turn_deg)), theta]
+            headings += alternatives
         k_c = int((heading % (2 * math.pi)) // alpha) % n
         slow = 1 - min(h[k_c], cfg.h_m) / cfg.h_m
         step = cfg.step * max(cfg.min_speed_fraction, slow)

@@ -50,15 +50,21 @@ def _factory(cls, uses_range: bool, uses_bias: bool):
     return make
 
 
+# (name, class, uses range, uses goal bias, repeatable under one seed, description).
+# RRT* and BIT* are anytime: they refine until the time limit, so their path depends on
+# how many iterations fit in it; OMPL's PRM grows its roadmap while a second thread looks
+# for a solution.  Under one seed these three repeat only up to timing.
 _FAMILY = [
-    ("rrt", og.RRT, True, True, "RRT (LaValle 1998), OMPL"),
-    ("rrtconnect", og.RRTConnect, True, False, "RRT-Connect (Kuffner & LaValle 2000), OMPL"),
-    ("rrtstar", og.RRTstar, True, True, "RRT* (Karaman & Frazzoli 2011), OMPL, anytime"),
-    ("prm", og.PRM, False, False, "PRM (Kavraki et al. 1996), OMPL, multi-query"),
-    ("bitstar", og.BITstar, False, False, "BIT* (Gammell et al. 2015), OMPL, anytime"),
+    ("rrt", og.RRT, True, True, True, "RRT (LaValle 1998), OMPL"),
+    ("rrtconnect", og.RRTConnect, True, False, True,
+     "RRT-Connect (Kuffner & LaValle 2000), OMPL"),
+    ("rrtstar", og.RRTstar, True, True, False,
+     "RRT* (Karaman & Frazzoli 2011), OMPL, anytime"),
+    ("prm", og.PRM, False, False, False, "PRM (Kavraki et al. 1996), OMPL, multi-query"),
+    ("bitstar", og.BITstar, False, False, False, "BIT* (Gammell et al. 2015), OMPL, anytime"),
 ]
 
-for _name, _cls, _r, _b, _desc in _FAMILY:
-    register(_name, _factory(_cls, _r, _b), OmplPlannerConfig(), _desc)
+for _name, _cls, _r, _b, _det, _desc in _FAMILY:
+    register(_name, _factory(_cls, _r, _b), OmplPlannerConfig(), _desc, deterministic=_det)
     register(f"{_name}+simplify", _factory(_cls, _r, _b), OmplPlannerConfig(),
-             _desc + ", then OMPL's path simplifier", simplify=True)
+             _desc + ", then OMPL's path simplifier", simplify=True, deterministic=_det)

@@ -240,12 +240,19 @@ class ProgressMonitor:
 
 
 def scene_inputs(scene):
-    """(obstacles, robot_radius, sensor) from a scene, without importing benchmarks."""
+    """(obstacles, robot_radius, sensor) from a scene, without importing benchmarks.
+
+    The sensor sees the obstacles and the workspace's boundary (the arena's walls: the
+    robot cannot leave the workspace, so the boundary is an obstacle to it).
+    """
     if scene is None:
         return None, 0.2, None
     robot = np.asarray(scene.robot.points(), dtype=float)
     radius = float(np.linalg.norm(robot[:, :2], axis=1).max())
-    static = scene.planning_geometry(moving=False).obstacles
+    geo = scene.planning_geometry(moving=False)
+    (x0, y0), (x1, y1) = geo.lo[:2], geo.hi[:2]
+    arena = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
+    static = tuple(geo.obstacles) + (arena,)
     moving = None
     if scene.moving_obstacles:
         def moving(t: float):

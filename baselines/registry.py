@@ -41,7 +41,11 @@ class PlannerSpec:
     simplify : run OMPL's path simplifier on the solution (a separate name, so raw and
         simplified results are both reported).
     deterministic : the same seed gives the same path (all registered planners are
-        deterministic given OMPL's seed; kept for users' planners).
+        deterministic given OMPL's seed or their config's seed; kept for users' planners).
+    dims : state dimensions the planner handles (the harness skips other scenes).
+    limitation : empty for planners expected to solve every ``basic`` scene; otherwise
+        the documented reason some basic scenes defeat the algorithm (the contract tests
+        then require an honest, explained failure there instead of a solution).
     """
 
     name: str
@@ -50,6 +54,8 @@ class PlannerSpec:
     description: str = ""
     simplify: bool = False
     deterministic: bool = True
+    dims: tuple[int, ...] = (2, 3)
+    limitation: str = ""
 
     def config_dict(self) -> dict:
         return dataclasses.asdict(self.config) if self.config is not None else {}
@@ -64,6 +70,7 @@ _REGISTRY: dict[str, PlannerSpec] = {}
 
 def register(name: str, factory: Callable[..., Any], config: Any = None, description: str = "",
              *, simplify: bool = False, deterministic: bool = True,
+             dims: tuple[int, ...] = (2, 3), limitation: str = "",
              replace: bool = False) -> PlannerSpec:
     """Register a planner under ``name``; returns its spec.
 
@@ -77,7 +84,8 @@ def register(name: str, factory: Callable[..., Any], config: Any = None, descrip
     if config is not None and not (dataclasses.is_dataclass(config)
                                    and type(config).__dataclass_params__.frozen):
         raise ValueError(f"config of {name!r} must be a frozen dataclass instance")
-    spec = PlannerSpec(name, factory, config, description, simplify, deterministic)
+    spec = PlannerSpec(name, factory, config, description, simplify, deterministic, dims,
+                       limitation)
     _REGISTRY[name] = spec
     return spec
 
@@ -123,4 +131,4 @@ def _load_builtin() -> None:
     global _loaded
     if not _loaded:
         _loaded = True
-        from . import ompl_family, potplan_entry  # noqa: F401  (register on import)
+        from . import ompl_family, potplan_entry, reactive_entry  # noqa: F401  (register)

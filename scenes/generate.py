@@ -14,6 +14,7 @@ every shipped 2D scene is solvable for the robot's reference point.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from collections import deque
@@ -48,6 +49,9 @@ TRIANGLE = Robot(PolygonShape(((-0.25, -0.2), (0.3, 0.0), (-0.25, 0.2))))
 L_ROBOT = Robot(PolygonShape(((-0.25, -0.25), (0.25, -0.25), (0.25, -0.05), (-0.05, -0.05),
                               (-0.05, 0.25), (-0.25, 0.25))))
 SENSOR = Sensor(beams=16, max_range=2.0, beam_width_deg=15.0, noise_sigma=0.0)
+# basic scenes carry a longer-range (4 m) sonar ring, so that every obstacle in them is
+# thinner than the sensor range and even the paper's sensor-limited bug can solve them
+BASIC_SENSOR = Sensor(beams=16, max_range=4.0, beam_width_deg=15.0, noise_sigma=0.0)
 
 
 def rect(x0, y0, x1, y1) -> RectangleShape:
@@ -101,7 +105,7 @@ def connected_2d(s: Scene, step: float = 0.05) -> bool:
 # -- basic --------------------------------------------------------------------------------
 def basic(rng) -> list[Scene]:
     del rng
-    return [
+    scenes = [
         scene("basic", "open", "open field, no obstacles"),
         scene("basic", "wall", "one wall across the straight line, gaps above and below",
               [rect(4.8, 2.0, 5.2, 8.0)]),
@@ -117,6 +121,7 @@ def basic(rng) -> list[Scene]:
         scene("basic", "l-robot", "a non-convex (L-shaped) robot past a wall",
               [rect(4.7, 3.0, 5.3, 10.0)], robot=L_ROBOT),
     ]
+    return [dataclasses.replace(s, sensor=BASIC_SENSOR) for s in scenes]
 
 
 # -- cluttered ----------------------------------------------------------------------------

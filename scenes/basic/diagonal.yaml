@@ -21,4 +21,4 @@ obstacles:
 - rectangle:
     min: [6.0, 6.0]
     max: [7.5, 7.5]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0}

@@ -20,4 +20,4 @@ obstacles:
 - rectangle:
     min: [4.7, 3.0]
     max: [5.3, 10.0]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0}

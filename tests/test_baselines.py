@@ -1,0 +1,238 @@
+"""The baselines on their own: sensor, bug family, HIMM/VFH, APF (paper 3.1, 6.1)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from ompl import base as ob
+from ompl import geometric as og
+
+from baselines.apf import ApfConfig, ApfPlanner
+from baselines.bug import BugConfig, BugPlanner
+from baselines.himm import (
+    CV_MAX,
+    HimmConfig,
+    HimmPlanner,
+    HistogramGrid,
+    polar_histogram,
+    select_direction,
+    smooth,
+)
+from baselines.reactive import scene_inputs
+from baselines.sensor import PolygonCaster, RangeSensor, SensorConfig, ValidityCaster
+from benchmarks.loader import load_scene, parse_scene
+from benchmarks.ompl_setup import make_setup, status_name
+from tests.conftest import BASE_2D, SCENES
+
+# -- the range sensor --
+
+POLYS = [np.array([[3.0, 3.0], [5.0, 3.0], [4.0, 6.0]]),
+         np.array([[6.0, 1.0], [8.0, 1.0], [8.0, 2.0], [6.0, 2.0]])]
+
+
+def test_ray_casting_matches_shapely():
+    caster = PolygonCaster(POLYS)
+    rng = np.random.default_rng(0)
+    union = shapely.union_all([shapely.Polygon(p) for p in POLYS])
+    for _ in range(200):
+        o = rng.uniform(0, 10, 2)
+        if union.contains(shapely.Point(o)):
+            continue
+        angles = rng.uniform(0, 2 * np.pi, 8)
+        got = caster.cast(o, angles, 5.0)
+        for a, d in zip(angles, got):
+            ray = shapely.LineString([o, o + 5.0 * np.array([np.cos(a), np.sin(a)])])
+            inter = ray.intersection(union.boundary)
+            want = 5.0 if inter.is_empty else min(5.0, shapely.Point(o).distance(inter))
+            assert d == pytest.approx(want, abs=1e-9)
+
+
+def test_moving_obstacles_are_seen_where_they_are_at_time_t():
+    caster = PolygonCaster([], lambda t: [np.array([[2.0, -1], [3, -1], [3, 1], [2, 1]]) +
+                                          [t, 0.0]])
+    assert caster.cast((0.0, 0.0), np.array([0.0]), 5.0, t=0.0)[0] == pytest.approx(2.0)
+    assert caster.cast((0.0, 0.0), np.array([0.0]), 5.0, t=1.5)[0] == pytest.approx(3.5)
+
+
+def test_noise_comes_from_the_seed_only():
+    cfg = SensorConfig(beams=8, max_range=5.0, noise_sigma=0.05)
+    a = RangeSensor(cfg, PolygonCaster(POLYS), np.random.default_rng(7)).read((1.0, 1.0))
+    b = RangeSensor(cfg, PolygonCaster(POLYS), np.random.default_rng(7)).read((1.0, 1.0))
+    c = RangeSensor(cfg, PolygonCaster(POLYS), np.random.default_rng(8)).read((1.0, 1.0))
+    assert np.array_equal(a.ranges, b.ranges) and not np.array_equal(a.ranges, c.ranges)
+    assert (a.ranges >= 0).all() and (a.ranges <= 5.0).all()
+
+
+def test_beam_width_reports_the_nearest_echo_in_the_cone():
+    wall = [np.array([[2.0, 0.3], [3.0, 0.3], [3.0, 5.0], [2.0, 5.0]])]  # off the axis
+    narrow = RangeSensor(SensorConfig(beams=1, beam_width_deg=1.0), PolygonCaster(wall),
+                         np.random.default_rng(0)).read((0.0, 0.0))
+    wide = RangeSensor(SensorConfig(beams=1, beam_width_deg=30.0), PolygonCaster(wall),
+                       np.random.default_rng(0)).read((0.0, 0.0))
+    assert narrow.ranges[0] == 2.0 and wide.ranges[0] < 2.1
+
+
+def test_validity_caster_estimates_distance_within_a_step():
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: s[0] < 4.0)
+    caster = ValidityCaster(ss.getSpaceInformation(), 0.01, robot_radius=0.0)
+    d = caster.cast((1.0, 5.0), np.array([0.0, math.pi / 2]), 5.0)
+    assert d[0] == pytest.approx(3.0, abs=0.011) and d[1] == 5.0
+
+
+# -- running a reactive planner on a scene --
+
+
+def drive(planner_cls, config, scene, time_limit=30.0):
+    ss = make_setup(scene)
+    obstacles, radius, sensor = scene_inputs(scene)
+    p = planner_cls(ss.getSpaceInformation(), config, obstacles, radius, sensor)
+    ss.setPlanner(p)
+    status = status_name(ss.solve(time_limit))
+    assert len(p.trajectory) >= 1
+    assert ss.world.path_valid(p.trajectory)  # what it drove never collides
+    if status == "exact_solution":
+        assert p.trajectory[0] == scene.start and p.trajectory[-1] == scene.goal
+    else:
+        assert p.last_reason
+    return status, p
+
+
+def scene(path):
+    return load_scene(SCENES / path)
+
+
+CONVEX = "thick/block.yaml"
+CONCAVE = "bugtrap/u-facing.yaml"
+
+
+@pytest.mark.parametrize("variant", ["bug2", "bug1"])
+@pytest.mark.parametrize("path", [CONVEX, CONCAVE, "basic/discs.yaml"])
+def test_bug1_and_bug2_reach_the_goal_around_convex_and_concave_obstacles(variant, path):
+    status, p = drive(BugPlanner, BugConfig(variant=variant), scene(path))
+    assert status == "exact_solution", p.last_reason
+    assert p.counters["hits"] >= 1
+
+
+def test_bug1_circumnavigates_before_leaving():
+    _, p1 = drive(BugPlanner, BugConfig(variant="bug1"), scene(CONVEX))
+    _, p2 = drive(BugPlanner, BugConfig(variant="bug2"), scene(CONVEX))
+    assert p1.counters["steps"] > 1.8 * p2.counters["steps"]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_sensor_limited_variant_fails_on_thick_obstacles_where_bug2_succeeds(seed):
+    thick = scene("thick/block.yaml")  # 4 m block, 1 m sensor
+    status, p = drive(BugPlanner, BugConfig(variant="sensor", seed=seed), thick)
+    assert status == "abort"
+    assert "thicker than the 1 m sensor range" in p.last_reason
+    assert p.counters["steps"] < 5000  # detected after one loop, not run forever
+    status2, _ = drive(BugPlanner, BugConfig(variant="bug2", seed=seed), thick)
+    assert status2 == "exact_solution"
+
+
+def test_sensor_limited_variant_turns_at_random_from_the_seed():
+    firsts = set()
+    for seed in range(8):
+        _, p = drive(BugPlanner, BugConfig(variant="sensor", seed=seed), scene("basic/wall.yaml"))
+        firsts.add(p.trajectory[min(120, len(p.trajectory) - 1)][1] > 5.0)
+    assert firsts == {True, False}
+
+
+# the goal is boxed in by two walls and the workspace boundary
+ENCLOSED = {**BASE_2D, "start": [1.0, 1.0], "goal": [8.5, 8.5], "sensor": {"max_range": 2.0},
+            "obstacles": [{"rectangle": {"min": [6, 6], "max": [10, 6.5]}},
+                          {"rectangle": {"min": [6, 6], "max": [6.5, 10]}}]}
+
+
+@pytest.mark.parametrize("variant", ["bug2", "bug1", "sensor"])
+def test_unreachable_goal_is_a_detected_failure(variant):
+    status, p = drive(BugPlanner, BugConfig(variant=variant), parse_scene(ENCLOSED, "enclosed"))
+    assert status == "abort"
+    assert "unreachable" in p.last_reason or "leave point" in p.last_reason
+
+
+# -- HIMM --
+
+
+def test_himm_update_rule_on_hand_built_readings():
+    g = HistogramGrid((0.0, 0.0), (2.0, 1.0), 0.1)
+    g.cv[5:9, 5] = 4  # cells along the axis between the sensor and the echo
+    g.update((0.05, 0.55), 0.0, 1.2, max_range=2.0)  # echo at x = 1.25
+    hit = g.index((1.25, 0.55))
+    assert g.cv[hit] == 3  # I+ = 3, no occupied neighbours for the GRO to add
+    assert (g.cv[5:9, 5] == 3).all()  # I- = 1 on the axis
+    assert g.cv[0, 5] == 0  # never below 0
+    g.cv[hit[0] + 1, hit[1]] = 10  # an occupied neighbour: the GRO grows the cell faster
+    g.update((0.05, 0.55), 0.0, 1.2, max_range=2.0)
+    assert g.cv[hit] == min(CV_MAX, round(3 + 3 + 0.5 * 10))
+    for _ in range(10):
+        g.update((0.05, 0.55), 0.0, 1.2, max_range=2.0)
+    assert g.cv[hit] == CV_MAX  # capped at 15
+    g.update((0.05, 0.55), 0.0, 2.0, max_range=2.0)  # no echo: the axis is decremented
+    assert g.cv[hit] == CV_MAX - 1
+
+
+def test_polar_histogram_on_a_known_grid():
+    g = HistogramGrid((0.0, 0.0), (3.3, 3.3), 0.1)
+    g.cv[25, 16] = 15  # one cell due east of the robot at (1.65, 1.65)
+    cv, centers = g.window((1.65, 1.65), 33)
+    d_max = math.sqrt(2) * 16 * 0.1
+    h = polar_histogram(cv, centers, (1.65, 1.65), 5.0, d_max)
+    assert len(h) == 72 and np.flatnonzero(h).tolist() == [0]
+    dist = math.dist(g.center(25, 16), (1.65, 1.65))
+    assert h[0] == pytest.approx(15**2 * (d_max - dist))
+    hs = smooth(h, 5)
+    assert hs[0] == pytest.approx(6 * h[0] / 11) and hs[5] == pytest.approx(h[0] / 11)
+    assert hs[6] == 0 and hs[-5] == pytest.approx(h[0] / 11)
+
+
+def test_valley_selection():
+    h = np.zeros(72)
+    h[0:10] = 100.0  # blocked toward the target (sector 3)
+    k = select_direction(h, 3, threshold=50.0, s_max=18)
+    assert k == pytest.approx((10 + 28) / 2) or k == pytest.approx((71 - 18 + 71) / 2 % 72)
+    assert select_direction(np.zeros(72), 40, 50.0, 18) == 40.0
+    assert select_direction(np.full(72, 100.0), 40, 50.0, 18) is None
+
+
+@pytest.mark.parametrize("path", ["basic/wall.yaml", "basic/boxes.yaml", "basic/discs.yaml",
+                                  "cluttered/sparse-1.yaml", "cluttered/sparse-2.yaml"])
+def test_himm_vfh_reaches_the_goal(path):
+    status, p = drive(HimmPlanner, HimmConfig(), scene(path))
+    assert status == "exact_solution", p.last_reason
+    assert p.counters["grid_updates"] > 0
+
+
+def test_himm_detects_a_trap():
+    status, p = drive(HimmPlanner, HimmConfig(), scene("bugtrap/u-facing.yaml"))
+    assert status == "abort" and "trapped" in p.last_reason
+
+
+# -- APF --
+
+
+def test_apf_reaches_the_goal_in_open_space():
+    status, _ = drive(ApfPlanner, ApfConfig(), scene("cluttered/sparse-1.yaml"))
+    assert status == "exact_solution"
+
+
+def test_apf_reports_a_local_minimum_as_failure_not_success():
+    status, p = drive(ApfPlanner, ApfConfig(), scene("basic/wall.yaml"))
+    assert status == "abort" and "local minimum" in p.last_reason
+    # it stopped in front of the wall, far from the goal
+    assert math.dist(p.trajectory[-1], (9.2, 5.0)) > 3.0
+
+
+def test_configs_are_validated():
+    with pytest.raises(ValueError):
+        BugConfig(variant="bug3")
+    with pytest.raises(ValueError):
+        HimmConfig(window=32)
+    with pytest.raises(ValueError):
+        ApfConfig(eta=0)

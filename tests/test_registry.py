@@ -1,0 +1,158 @@
+"""The planner contract, checked for every registered planner (like gymnasium's env checks).
+
+Every planner: solves the basic set (or, where its registry entry documents a known
+limitation of the algorithm, fails there honestly with a reason); every EXACT_SOLUTION
+path is certified by the collision world; the same seed gives the same path; an
+already-terminated condition returns at once; an invalid start gives INVALID_START;
+``benchmark plan SCENE --planner NAME`` works.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import re
+import subprocess
+import sys
+import time
+
+import pytest
+from ompl import base as ob
+
+from baselines import registry
+from benchmarks.loader import parse_scene
+from benchmarks.ompl_setup import make_setup, path_states, status_name
+from benchmarks.scenesets import resolve
+from tests.conftest import BASE_2D, REPO, SCENES
+
+SPECS = registry.specs()
+BASIC = [s.load() for s in resolve("basic", SCENES)]
+OWN_SEEDED = [s for s in SPECS if s.config is not None and hasattr(s.config, "seed")]
+
+
+def run(spec, scene, time_limit=2.0, config=None):
+    ss = make_setup(scene)
+    planner = spec.make(ss.getSpaceInformation(), scene, config)
+    ss.setPlanner(planner)
+    # anytime planners (RRT*, BIT*) would refine until the limit: stop at the first solution
+    ptc = ob.plannerOrTerminationCondition(
+        ob.timedPlannerTerminationCondition(time_limit),
+        ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
+    status = status_name(ss.solve(ptc))
+    states = path_states(ss.getSolutionPath(), scene.dim) if ss.haveExactSolutionPath() else []
+    if status == "exact_solution" and spec.simplify:
+        ss.simplifySolution()
+        states = path_states(ss.getSolutionPath(), scene.dim)
+    return status, states, ss, planner
+
+
+def reason_of(planner) -> str:
+    result = getattr(planner, "last_result", None)
+    return getattr(result, "reason", "") or getattr(planner, "last_reason", "")
+
+
+def test_registry_names_every_planner_the_issue_lists():
+    names = set(registry.names())
+    for n in ("potplan", "rrt", "rrtconnect", "rrtstar", "prm", "bitstar", "rrtconnect+simplify",
+              "bug1", "bug2", "bug-sensor", "himm", "himm-vff", "apf"):
+        assert n in names
+
+
+def test_unknown_name_suggests_the_closest():
+    with pytest.raises(registry.UnknownPlannerError, match="did you mean 'rrtconnect'"):
+        registry.get("rrtconect")
+
+
+def test_adding_a_planner_is_one_call():
+    from ompl import geometric as og
+
+    spec = registry.register("test-rrt", lambda si, scene, config: og.RRT(si), None, "a test")
+    try:
+        assert "test-rrt" in registry.names()
+        status, states, ss, _ = run(spec, BASIC[0], 5.0)
+        assert status == "exact_solution"
+    finally:
+        registry.unregister("test-rrt")
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=lambda s: s.name)
+def test_solves_the_basic_set_with_certified_paths(spec):
+    failures = []
+    for scene in BASIC:
+        # anytime planners refine until the limit; half a second finds a first path here
+        status, states, ss, planner = run(spec, scene, 2.0 if spec.deterministic else 0.5)
+        if status == "exact_solution":
+            assert states[0] == scene.start and states[-1] == scene.goal, scene.name
+            assert ss.world.path_valid(states), f"{spec.name} on {scene.name}: collides"
+        else:
+            assert reason_of(planner) or status == "timeout", (spec.name, scene.name)
+            failures.append(scene.name)
+    if spec.limitation:
+        assert len(failures) < len(BASIC)  # a documented limitation, not a broken planner
+    else:
+        assert failures == [], f"{spec.name} failed {failures}"
+
+
+@pytest.mark.parametrize("spec", OWN_SEEDED + [s for s in SPECS if s.name.startswith("potplan")],
+                         ids=lambda s: s.name)
+def test_same_seed_same_path(spec):
+    scene = BASIC[2]  # boxes
+    cfg = dataclasses.replace(spec.config, seed=5) if hasattr(spec.config, "seed") else None
+    a = run(spec, scene, 10.0, cfg)[1]
+    b = run(spec, scene, 10.0, cfg)[1]
+    assert a == b
+
+
+@pytest.mark.parametrize("name", [s.name for s in SPECS if s.deterministic and
+                                  s.config is not None and not hasattr(s.config, "seed")
+                                  and not s.name.startswith("potplan")])
+def test_ompl_planners_repeat_under_the_same_seed(name):
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    cmd = [sys.executable, "-m", "benchmarks", "plan", "scenes/basic/boxes.yaml", "--planner",
+           name, "--seed", "11", "--time-limit", "0.5"]
+    outs = [subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+            for _ in range(2)]
+    lengths = [re.search(r"length\s+([\d.]+)", o.stdout).group(1) for o in outs]
+    assert lengths[0] == lengths[1], outs[0].stdout
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=lambda s: s.name)
+def test_terminated_condition_returns_at_once(spec):
+    scene = BASIC[1]
+    ss = make_setup(scene)
+    planner = spec.make(ss.getSpaceInformation(), scene)
+    ss.setPlanner(planner)
+    ss.setup()
+    t0 = time.perf_counter()
+    status = status_name(planner.solve(ob.plannerAlwaysTerminatingCondition()))
+    assert time.perf_counter() - t0 < 2.0
+    assert status in ("timeout", "exact_solution", "approximate_solution")
+    if status == "exact_solution":
+        assert ss.world.path_valid(path_states(ss.getProblemDefinition().getSolutionPath(), 2))
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=lambda s: s.name)
+def test_invalid_start(spec):
+    scene = parse_scene({**BASE_2D, "obstacles": [{"rectangle": {"min": [4, 4], "max": [6, 6]}}]},
+                        "t")
+    ss = make_setup(scene)
+    si = ss.getSpaceInformation()
+    a, b = si.allocState(), si.allocState()
+    a[0], a[1], b[0], b[1] = 5.0, 5.0, 9.0, 9.0
+    ss.setStartAndGoalStates(a, b)
+    ss.setPlanner(spec.make(si, scene))
+    status = status_name(ss.solve(1.0))
+    # OMPL's BIT*, used unchanged, skips the invalid start and runs out of time instead
+    expected = "timeout" if spec.name.startswith("bitstar") else "invalid_start"
+    assert status == expected
+    assert not ss.haveExactSolutionPath()
+
+
+@pytest.mark.parametrize("name", registry.names())
+def test_benchmark_plan_works_for_each(name, tmp_path):
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    out = subprocess.run([sys.executable, "-m", "benchmarks", "plan", "scenes/basic/open.yaml",
+                          "--planner", name, "--time-limit", "2", "-o", str(tmp_path / "p.png")],
+                         cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "certified  yes" in out.stdout and (tmp_path / "p.png").exists()
