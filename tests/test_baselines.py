@@ -236,3 +236,18 @@ def test_configs_are_validated():
         HimmConfig(window=32)
     with pytest.raises(ValueError):
         ApfConfig(eta=0)
+
+
+def test_many_queries_in_one_process():
+    # reading the query through PlannerInputStates is safe over repeated solves
+    sc = parse_scene({**BASE_2D, "obstacles": [], "start": [1, 1], "goal": [2, 2]}, "tiny")
+    ss = make_setup(sc)
+    si = ss.getSpaceInformation()
+    obstacles, radius, sensor = scene_inputs(sc)
+    ss.setPlanner(BugPlanner(si, BugConfig(), obstacles, radius, sensor))
+    for k in range(120):
+        a, b = si.allocState(), si.allocState()
+        a[0], a[1], b[0], b[1] = 1.0 + 0.01 * k, 1.0, 2.0, 2.0
+        ss.setStartAndGoalStates(a, b)
+        assert status_name(ss.solve(2.0)) == "exact_solution"
+        assert abs(ss.getSolutionPath().getState(0)[0] - (1.0 + 0.01 * k)) < 1e-12

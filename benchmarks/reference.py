@@ -1,0 +1,149 @@
+"""Reference (optimal) path lengths, to score every planner's path against.
+
+- 2D polygon scenes: the exact shortest path of the robot's reference point among the
+  C-space obstacles (the union of the Minkowski sums of the obstacles with the reflected
+  robot), inside the workspace box.  The shortest path in a polygonal domain runs along
+  straight segments between the start, the goal and vertices of the free space's
+  boundary, so it is the shortest path in the visibility graph of those points
+  (Lozano-Perez & Wesley 1979).  Kind ``"exact"``.
+- MovingAI scenarios: the scenario's optimal octile length.  Kind ``"scenario"``.
+- 3D scenes: potplan's 26-direction grid path at a fine resolution, shortcut with
+  certified segments; an upper bound, kind ``"approximate"``.
+
+``math.inf`` means the goal cannot be reached.  Results are cached per scene content.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+
+from potplan.geometry import grow_polygon
+
+from .collision import grid_rectangles
+from .scene import Scene, shape_points
+
+
+@dataclass(frozen=True)
+class Reference:
+    length: float
+    kind: str  # "exact", "scenario", "approximate"
+    path: tuple = ()
+
+
+_CACHE: dict[int, Reference] = {}
+
+
+def cspace_union(scene: Scene):
+    """Union of the exact C-space obstacles of the static 2D obstacles and grid cells."""
+    robot = scene.robot.points()
+    grown = [grow_polygon(shape_points(o), robot) for o in scene.obstacles]
+    if scene.grid is not None:
+        for x0, y0, x1, y1 in grid_rectangles(scene.grid):
+            grown.append(grow_polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], robot))
+    return shapely.union_all(grown) if grown else shapely.Polygon()
+
+
+def visibility_shortest_path(blocked, box, start, goal, eps: float = 1e-9):
+    """Shortest path from start to goal avoiding the interior of ``blocked`` within ``box``.
+
+    Returns (length, points); ``(inf, ())`` when unreachable.
+
+    Examples
+    --------
+    >>> wall = shapely.box(4, 0, 6, 8)
+    >>> length, pts = visibility_shortest_path(wall, shapely.box(0, 0, 10, 10), (1, 1), (9, 1))
+    >>> round(length, 6) == round(2 * math.hypot(3, 7) + 2, 6), pts[1]
+    (True, (4.0, 8.0))
+    """
+    free = box.difference(blocked)
+    closure = free.buffer(eps)  # segments may run along the free space's boundary
+    shapely.prepare(closure)
+    nodes = [tuple(map(float, start)), tuple(map(float, goal))]
+    for poly in getattr(free, "geoms", [free]):
+        if poly.is_empty:
+            continue
+        for ring in [poly.exterior, *poly.interiors]:
+            nodes.extend(tuple(map(float, c)) for c in np.asarray(ring.coords)[:-1])
+    nodes = list(dict.fromkeys(nodes))
+    pts = np.asarray(nodes)
+    n = len(pts)
+    # all pairs at once: a pair sees each other if the segment avoids the interior
+    ii, jj = np.triu_indices(n, k=1)
+    segs = shapely.linestrings(np.stack([pts[ii], pts[jj]], axis=1))
+    ok = shapely.covers(closure, segs)
+    adj: list[list[tuple[int, float]]] = [[] for _ in range(n)]
+    for a, b in zip(ii[ok], jj[ok]):
+        d = float(np.linalg.norm(pts[a] - pts[b]))
+        adj[a].append((b, d))
+        adj[b].append((a, d))
+    dist = [math.inf] * n
+    prev = [-1] * n
+    dist[0] = 0.0
+    todo = [(0.0, 0)]
+    while todo:
+        d, u = heapq.heappop(todo)
+        if d > dist[u]:
+            continue
+        if u == 1:
+            break
+        for v, w in adj[u]:
+            if d + w < dist[v]:
+                dist[v], prev[v] = d + w, u
+                heapq.heappush(todo, (d + w, v))
+    if not math.isfinite(dist[1]):
+        return math.inf, ()
+    path = [1]
+    while path[-1] != 0:
+        path.append(prev[path[-1]])
+    return dist[1], tuple(nodes[k] for k in reversed(path))
+
+
+def reference(scene: Scene) -> Reference:
+    """The reference length of a scene (see the module docstring), cached."""
+    from .loader import dump_scene
+
+    key = hash((dump_scene(scene), scene.reference_length))
+    if key in _CACHE:
+        return _CACHE[key]
+    if scene.reference_length is not None:
+        ref = Reference(scene.reference_length if scene.reference_length > 0 or
+                        scene.start == scene.goal else math.inf, "scenario")
+    elif scene.dim == 2:
+        lo, hi = scene.workspace.min, scene.workspace.max
+        length, path = visibility_shortest_path(cspace_union(scene), shapely.box(*lo, *hi),
+                                                scene.start, scene.goal)
+        ref = Reference(length, "exact", path)
+    else:
+        ref = _approximate_3d(scene)
+    _CACHE[key] = ref
+    return ref
+
+
+def _approximate_3d(scene: Scene) -> Reference:
+    from potplan import PotentialField, find_path
+    from potplan.grid import GridSpec, neighbourhood
+    from potplan.pipeline import (
+        GeometryChecker,
+        fill_obstacles,
+        modify_obstacles,
+        obstacle_regions,
+    )
+
+    geo = scene.planning_geometry(moving=False)
+    nb = neighbourhood(26, 3)
+    res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 200
+    spec = GridSpec.covering(geo.lo, geo.hi, res, nb.radius)
+    grown = modify_obstacles(geo)
+    field_ = PotentialField(spec, 26, fill_obstacles(spec, obstacle_regions(grown, "exact")))
+    checker = GeometryChecker([p for ps in grown for p in ps], geo.lo, geo.hi)
+    result = find_path(field_, scene.start, scene.goal, checker, smooth=True)
+    if not result.solved:
+        return Reference(math.inf, "approximate")
+    pts = np.asarray(result.path)
+    return Reference(float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()), "approximate",
+                     tuple(map(tuple, result.path)))
