@@ -1,0 +1,95 @@
+"""Path metrics for scoring runs (units in the names).
+
+Length, number of segments, certification (every segment passes the collision world's
+exact swept check), clearance (fcl distance, sampled along the path), OMPL's smoothness
+(``PathGeometric::smoothness``: the sum over interior vertices of the squared turning
+angle divided by the mean adjacent segment length) and the total turning angle.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .collision import CollisionWorld
+
+
+@dataclass(frozen=True)
+class PathMetrics:
+    length_m: float
+    segments: int
+    certified: bool
+    clearance_min_m: float
+    clearance_mean_m: float
+    smoothness: float
+    turning_rad: float
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def path_length(states) -> float:
+    p = np.asarray(states, dtype=float)
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
+
+
+def smoothness(states) -> float:
+    """OMPL's smoothness of a polyline (0 for a straight path; larger is jerkier)."""
+    p = np.asarray(states, dtype=float)
+    total = 0.0
+    for i in range(2, len(p)):
+        a = float(np.linalg.norm(p[i - 1] - p[i - 2]))
+        b = float(np.linalg.norm(p[i] - p[i - 1]))
+        c = float(np.linalg.norm(p[i] - p[i - 2]))
+        if a > 1e-12 and b > 1e-12:
+            cos_v = (a * a + b * b - c * c) / (2.0 * a * b)
+            if -1.0 <= cos_v <= 1.0:
+                angle = math.pi - math.acos(cos_v)
+                k = 2.0 * angle / (a + b)
+                total += k * k
+    return total
+
+
+def turning_angle(states) -> float:
+    """Sum of the absolute heading changes between consecutive segments (radians)."""
+    p = np.asarray(states, dtype=float)
+    d = np.diff(p, axis=0)
+    d = d[np.linalg.norm(d, axis=1) > 1e-12]
+    total = 0.0
+    for u, v in zip(d, d[1:]):
+        cos_v = float(u @ v / (np.linalg.norm(u) * np.linalg.norm(v)))
+        total += math.acos(max(-1.0, min(1.0, cos_v)))
+    return total
+
+
+def clearance_along(world: CollisionWorld, states, step: float) -> tuple[float, float]:
+    """(min, mean) clearance at points every ``step`` along the path (vertices included)."""
+    p = np.asarray(states, dtype=float)
+    samples = [p[0]]
+    for a, b in zip(p, p[1:]):
+        n = max(1, int(math.ceil(np.linalg.norm(b - a) / step)))
+        samples.extend(a + (b - a) * (k / n) for k in range(1, n + 1))
+    values = np.array([world.clearance(q) for q in samples])
+    finite = values[np.isfinite(values)]
+    if len(finite) == 0:
+        return math.inf, math.inf
+    return float(finite.min()), float(finite.mean())
+
+
+def path_metrics(world: CollisionWorld, states, clearance_step: float | None = None) -> PathMetrics:
+    """All path metrics of one path in its scene's collision world."""
+    states = [tuple(map(float, s)) for s in states]
+    if clearance_step is None:
+        clearance_step = max(float(np.max(world.hi - world.lo)) / 200, 1e-3)
+    cmin, cmean = clearance_along(world, states, clearance_step)
+    return PathMetrics(
+        length_m=path_length(states),
+        segments=max(0, len(states) - 1),
+        certified=len(states) >= 2 and world.path_valid(states),
+        clearance_min_m=cmin,
+        clearance_mean_m=cmean,
+        smoothness=smoothness(states),
+        turning_rad=turning_angle(states),
+    )
