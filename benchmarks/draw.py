@@ -10,7 +10,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from potplan.geometry import convex_hull_2d, grow_polygon  # noqa: E402
+from potplan.geometry import convex_hull_2d  # noqa: E402
 
 from .collision import grid_rectangles  # noqa: E402
 from .scene import Scene, shape_points  # noqa: E402
@@ -22,16 +22,9 @@ MOVING = "#ff7f0e"
 
 def cspace_outlines(scene: Scene):
     """Outlines of the union of the C-space obstacles of the static 2D obstacles."""
-    import shapely
+    from .reference import cspace_union
 
-    robot = scene.robot.points()
-    grown = [grow_polygon(shape_points(shape), robot) for shape in scene.obstacles]
-    if scene.grid is not None:
-        for x0, y0, x1, y1 in grid_rectangles(scene.grid):
-            grown.append(grow_polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], robot))
-    if not grown:
-        return
-    union = shapely.union_all(grown)
+    union = cspace_union(scene)
     for g in getattr(union, "geoms", [union]):
         if g.geom_type == "Polygon" and not g.is_empty:
             yield np.asarray(g.exterior.coords)
