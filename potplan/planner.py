@@ -268,6 +268,9 @@ class PotentialAStar(ob.Planner):
         t2 = time.perf_counter()
         wave = self._field.wave_time_s if self._field.wave_time_s != wave_before else 0.0
         self.timings = {"grid_s": grid_s, "wave_s": wave, "search_s": t2 - t1 - wave}
+        if not result.solved and cfg.hull == "convex" and "negative" in result.reason:
+            result.reason += ("; with hull='convex' the convex hull of a grown obstacle can "
+                              "cover a concave pocket (paper 6.2.2.3), hull='exact' keeps it open")
         self.last_result = result
         if not result.solved:
             return self._status(result.status)
