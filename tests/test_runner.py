@@ -1,0 +1,127 @@
+"""The isolated runner: every fault is recorded with its status and the sweep goes on."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import pytest
+from ompl import base as ob
+
+from baselines import registry
+from benchmarks.runner import ResultStore, RunSpec, run_many, run_seed
+from tests.conftest import SCENES
+
+BASIC_WALL = str(SCENES / "basic" / "wall.yaml")
+
+
+class Raising(ob.Planner):
+    def __init__(self, si):
+        super().__init__(si, "Raising")
+
+    def solve(self, ptc):
+        raise RuntimeError("planner bug")
+
+
+class Sleeping(ob.Planner):
+    def __init__(self, si):
+        super().__init__(si, "Sleeping")
+
+    def solve(self, ptc):
+        time.sleep(60)  # ignores ptc
+
+
+class Hungry(ob.Planner):
+    def __init__(self, si):
+        super().__init__(si, "Hungry")
+
+    def solve(self, ptc):
+        blocks = []
+        while True:
+            blocks.append(bytearray(64 * 1024 * 1024))
+
+
+class Aborting(ob.Planner):
+    def __init__(self, si):
+        super().__init__(si, "Aborting")
+
+    def solve(self, ptc):
+        os.abort()
+
+
+FAULTY = {"t-raise": Raising, "t-sleep": Sleeping, "t-hungry": Hungry, "t-abort": Aborting}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def faulty_planners():
+    for name, cls in FAULTY.items():
+        registry.register(name, lambda si, scene, config, cls=cls: cls(si), None, name)
+    yield
+    for name in FAULTY:
+        registry.unregister(name)
+
+
+def spec(planner, index=0, time_limit=1.0, memory=2048, scene=BASIC_WALL):
+    return RunSpec(scene, planner, index, run_seed(1, scene, planner, index), time_limit,
+                   memory, "basic")
+
+
+def address_space_mb() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE") // (1024 * 1024)
+
+
+def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
+    room = address_space_mb() + 600  # the child starts with the parent's mappings
+    specs = [spec("t-raise"), spec("t-sleep", time_limit=0.5),
+             spec("t-hungry", time_limit=20.0, memory=room), spec("t-abort"),
+             spec("rrtconnect")]
+    store = ResultStore(tmp_path / "results.jsonl")
+    t0 = time.monotonic()
+    records = run_many(specs, jobs=2, grace_s=1.0, on_record=store.append)
+    assert time.monotonic() - t0 < 30
+    by = {r.planner: r for r in records}
+    assert by["t-raise"].status == "error" and "planner bug" in by["t-raise"].message
+    assert by["t-sleep"].status == "timeout" and "killed" in by["t-sleep"].message
+    assert by["t-hungry"].status in ("memory", "crash"), by["t-hungry"]
+    assert by["t-hungry"].status == "memory" or "signal" in by["t-hungry"].message
+    assert by["t-abort"].status == "crash" and "SIGABRT" in by["t-abort"].message
+    ok = by["rrtconnect"]
+    assert ok.status == "solved" and ok.certified and ok.length_ratio >= 1.0
+    assert ok.reference_kind == "exact" and ok.motion_checks > 0 and ok.path[0] == [0.8, 5.0]
+    assert len(store.records()) == 5
+
+
+def test_same_seed_reproduces_the_path():
+    a, b = run_many([spec("rrtconnect", 3), spec("rrtconnect", 3)], jobs=2)
+    assert a.path == b.path and a.length_m == b.length_m
+    c = run_many([spec("rrtconnect", 4)])[0]
+    assert c.seed != a.seed
+
+
+def test_reactive_and_potplan_records():
+    recs = {r.planner: r for r in run_many([spec("bug2"), spec("potplan")], jobs=2)}
+    assert recs["bug2"].status == "solved" and recs["bug2"].counters["hits"] >= 1
+    assert recs["bug2"].config["seed"] == recs["bug2"].seed
+    assert recs["potplan"].status == "solved" and recs["potplan"].counters["expanded"] > 0
+    assert recs["potplan"].config["hull"] == "convex"
+
+
+def test_invalid_scene_and_wrong_dimension(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\n")
+    r1, r2 = run_many([spec("rrtconnect", scene=str(bad)),
+                       spec("bug2", scene=str(SCENES / "3d" / "open.yaml"))])
+    assert r1.status == "invalid" and "missing required field" in r1.message
+    assert r2.status == "invalid" and "3D" in r2.message
+
+
+def test_store_survives_a_cut_line(tmp_path):
+    store = ResultStore(tmp_path / "r.jsonl")
+    rec = run_many([spec("rrtconnect", 7)])[0]
+    store.append(rec)
+    with open(store.path, "a") as f:
+        f.write('{"run_id": "half')  # a harness killed mid-write
+    store.append(rec)
+    assert [r.run_id for r in store.records()] == [rec.run_id, rec.run_id]
+    assert store.done_ids() == {rec.run_id}
