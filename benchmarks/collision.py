@@ -286,6 +286,21 @@ class CollisionWorld:
             raise ValueError("segment_valid needs t0 <= t1")
         return self._moving_segment_valid(q0, q1, float(t0), float(t1))
 
+    def segment_valid_at(self, q0, q1, t: float) -> bool:
+        """Exact check of the robot sweeping ``q0 -> q1`` with moving obstacles frozen at
+        time ``t`` (what a replanner sees in a snapshot)."""
+        if not self.segment_valid(q0, q1):
+            return False
+        q0 = np.asarray(q0, dtype=float)
+        q1 = np.asarray(q1, dtype=float)
+        for offset, pieces in zip(self.moving_offsets(t), self._moving):
+            for _, mobj in pieces:
+                self._place(mobj, np.zeros(self.dim))
+                for piece in self.robot_pieces:
+                    if _collide(self._swept(piece, q0 - offset, q1 - offset), mobj):
+                        return False
+        return True
+
     def _moving_segment_valid(self, q0, q1, t0: float, t1: float) -> bool:
         for mo, pieces in zip(self.scene.moving_obstacles, self._moving):
             for ta, tb in _linear_pieces(mo.trajectory, t0, t1):

@@ -93,6 +93,14 @@ class RunRecord:
     motion_checks: int = 0
     time_limit_s: float = math.nan
     memory_limit_mb: int = 0
+    dynamic: bool = False
+    collisions: int = 0
+    sim_time_s: float = math.nan
+    replans: int = 0
+    cycle_mean_s: float = math.nan
+    cycle_p95_s: float = math.nan
+    cycle_max_s: float = math.nan
+    over_period_fraction: float = math.nan
     message: str = ""
     config: dict = field(default_factory=dict)
     counters: dict = field(default_factory=dict)
@@ -144,6 +152,8 @@ def execute(spec: RunSpec) -> RunRecord:
     if scene.dim not in planner_spec.dims:
         rec.status, rec.message = "invalid", f"{spec.planner} does not plan in {scene.dim}D"
         return rec
+    if scene.is_dynamic:
+        return _execute_dynamic(spec, scene, planner_spec, config, rec)
     ss = make_setup(scene)
     planner = planner_spec.make(ss.getSpaceInformation(), scene, config)
     ss.setPlanner(planner)
@@ -186,6 +196,37 @@ def execute(spec: RunSpec) -> RunRecord:
         if trajectory:
             rec.path = [list(s) for s in trajectory]
         rec.status = "timeout" if rec.ompl_status == "timeout" else "failed"
+    rec.peak_memory_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return rec
+
+
+def _execute_dynamic(spec, scene, planner_spec, config, rec: RunRecord) -> RunRecord:
+    from .dynamic import DynamicConfig, run_dynamic
+    from .metrics import path_length, smoothness, turning_angle
+    from .reference import reference
+
+    cfg = DynamicConfig()
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = run_dynamic(scene, planner_spec, config, spec.seed, spec.time_limit_s, cfg)
+    rec.time_s = time.perf_counter() - t0
+    rec.cpu_s = time.process_time() - c0
+    rec.dynamic = True
+    rec.collisions, rec.replans, rec.sim_time_s = res.collisions, res.replans, res.sim_time_s
+    for k, v in res.cycle_stats(cfg.control_period_s).items():
+        setattr(rec, k, v)
+    rec.path = [list(q) for q in res.trajectory]
+    rec.length_m = path_length(res.trajectory)
+    rec.segments = max(0, len(res.trajectory) - 1)
+    rec.smoothness, rec.turning_rad = smoothness(res.trajectory), turning_angle(res.trajectory)
+    rec.solved = res.reached
+    rec.certified = res.reached and res.collisions == 0
+    ref = reference(scene)
+    rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
+    if rec.certified and math.isfinite(ref.length) and ref.length > 0:
+        rec.length_ratio = rec.length_m / ref.length
+    rec.status = "solved" if rec.certified else (
+        "timeout" if "wall-time limit" in res.message else "failed")
+    rec.message = res.message
     rec.peak_memory_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return rec
 

@@ -284,8 +284,11 @@ class LocalMap:
         return result.path if result.solved else None
 
     def _next_waypoint(self, position):
-        """The first local-path vertex ahead of the robot (dropping those reached)."""
-        while len(self.local_path) > 1 and math.dist(position, self.local_path[0]) <= 1e-9:
+        """The first local-path vertex ahead of the robot (dropping those it reached or
+        passed: a robot on the segment after a vertex has passed that vertex)."""
+        while len(self.local_path) > 1 and (
+                math.dist(position, self.local_path[0]) <= 1e-9 or
+                _on_segment(position, self.local_path[0], self.local_path[1])):
             self.local_path.pop(0)
         return tuple(self.local_path[0]) if self.local_path else position
 
@@ -294,6 +297,16 @@ class LocalMap:
         c = np.asarray(self.compute_s) if self.compute_s else np.zeros(1)
         return {"mean_s": float(c.mean()), "p95_s": float(np.percentile(c, 95)),
                 "max_s": float(c.max()), "cycles": self.cycles, "replans": self.replans}
+
+
+def _on_segment(q, a, b, tol: float = 1e-9) -> bool:
+    q, a, b = (np.asarray(v, dtype=float) for v in (q, a, b))
+    d = b - a
+    n = float(d @ d)
+    if n == 0:
+        return False
+    u = float((q - a) @ d) / n
+    return 0.0 < u <= 1.0 and float(np.linalg.norm(a + u * d - q)) <= tol
 
 
 class _Windowed:

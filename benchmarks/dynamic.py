@@ -1,0 +1,274 @@
+"""The execution loop for scenes with moving obstacles (the paper's "real time obstacle
+avoidance").
+
+A fixed control period, a robot speed limit, obstacles moved along their trajectories;
+each planner sees only what its sensing allows:
+
+- **potplan** runs its sub-goal local map (:class:`potplan.local.LocalMap`, paper 6.2.3),
+  given the current obstacle snapshot each cycle;
+- **reactive baselines** (bug, HIMM, APF) run their controllers on range-sensor readings
+  taken at the current time (moving obstacles included);
+- **any other OMPL planner** (the RRT family) plans through the OMPL API with obstacles
+  frozen at the current time, follows its path, and replans from the current position
+  when the path ahead is blocked in the current snapshot.
+
+Every motion step is checked with the exact swept test against the static obstacles and
+against the moving obstacles' own motion over the step; each failing step counts as a
+collision.  A run succeeds when the robot reaches the goal without a collision.  Compute
+time is measured per control cycle and compared with the control period.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .collision import CollisionWorld
+from .scene import Scene
+
+
+@dataclass(frozen=True)
+class DynamicConfig:
+    """control_period_s : control cycle.  speed_mps : the robot's speed limit.
+    max_sim_time_s : simulated time before giving up.  replan_budget_s : planning time
+    given to an OMPL planner per (re)plan.  lookahead_m : how far ahead the path is
+    checked against the current snapshot."""
+
+    control_period_s: float = 0.1
+    speed_mps: float = 1.0
+    max_sim_time_s: float = 60.0
+    replan_budget_s: float = 0.2
+    lookahead_m: float = 2.0
+
+
+@dataclass
+class DynamicResult:
+    reached: bool = False
+    collisions: int = 0
+    sim_time_s: float = 0.0
+    replans: int = 0
+    cycles: list = field(default_factory=list)  # compute time per control cycle (s)
+    trajectory: list = field(default_factory=list)
+    message: str = ""
+
+    def cycle_stats(self, period: float) -> dict:
+        c = np.asarray(self.cycles) if self.cycles else np.zeros(1)
+        return {"cycle_mean_s": float(c.mean()), "cycle_p95_s": float(np.percentile(c, 95)),
+                "cycle_max_s": float(c.max()),
+                "over_period_fraction": float((c > period).mean())}
+
+
+def _advance(q, target, dist):
+    q, target = np.asarray(q, float), np.asarray(target, float)
+    d = float(np.linalg.norm(target - q))
+    if d <= dist:
+        return tuple(target), dist - d
+    return tuple(q + (target - q) * (dist / d)), 0.0
+
+
+class _Follower:
+    """Moves along a polyline at a speed; returns the positions reached."""
+
+    def __init__(self, path):
+        self.path = [tuple(p) for p in path]
+
+    def move(self, q, dist):
+        q = tuple(q)
+        while self.path and dist > 0:
+            if math.dist(q, self.path[0]) <= 1e-12:
+                self.path.pop(0)
+                continue
+            q, dist = _advance(q, self.path[0], dist)
+        return q
+
+    def ahead(self, q, length):
+        pts, acc = [tuple(q)], 0.0
+        for p in self.path:
+            acc += math.dist(pts[-1], p)
+            pts.append(p)
+            if acc >= length:
+                break
+        return pts
+
+
+def run_dynamic(scene: Scene, planner_spec, config_obj, seed: int, wall_limit_s: float,
+                cfg: DynamicConfig | None = None) -> DynamicResult:
+    """Drive one planner through a dynamic scene; see the module docstring."""
+    cfg = cfg or DynamicConfig()
+    world = CollisionWorld(scene)
+    res = DynamicResult(trajectory=[tuple(scene.start)])
+    kind = _kind(planner_spec)
+    step = _STEPPERS[kind](scene, planner_spec, config_obj, seed, world, cfg, res)
+    q = tuple(scene.start)
+    t = 0.0
+    wall0 = time.perf_counter()
+    dt = cfg.control_period_s
+    while t < cfg.max_sim_time_s:
+        if time.perf_counter() - wall0 > wall_limit_s:
+            res.message = f"wall-time limit {wall_limit_s:g} s reached at t = {t:.1f} s"
+            break
+        c0 = time.perf_counter()
+        try:
+            new_q = step(q, t)
+        except _Failed as e:
+            res.cycles.append(time.perf_counter() - c0)
+            res.message = str(e)
+            break
+        res.cycles.append(time.perf_counter() - c0)
+        if not world.segment_valid(q, new_q, t, t + dt):
+            res.collisions += 1
+        q = new_q
+        t += dt
+        res.trajectory.append(q)
+        if math.dist(q, scene.goal) <= 1e-9:
+            res.reached = True
+            break
+    else:
+        res.message = f"did not reach the goal within {cfg.max_sim_time_s:g} s of simulated time"
+    res.sim_time_s = t
+    if res.reached and res.collisions:
+        res.message = f"reached the goal after {res.collisions} colliding steps"
+    return res
+
+
+class _Failed(Exception):
+    pass
+
+
+def _kind(spec) -> str:
+    """How a registered planner runs in the loop, from its config type."""
+    from baselines.reactive import DriveConfig
+    from potplan import PotentialAStarConfig
+
+    if isinstance(spec.config, PotentialAStarConfig):
+        return "potplan"
+    if isinstance(spec.config, DriveConfig):
+        return "reactive"
+    return "ompl"
+
+
+def _potplan_stepper(scene, spec, config, seed, world, cfg, res):
+    from potplan.local import LocalMap
+
+    lm = LocalMap(scene.planning_geometry(moving=False), config)
+    if not lm.plan_global(scene.start, scene.goal):
+        raise_msg = getattr(lm, "global_reason", "no global path")
+
+        def fail(q, t):
+            raise _Failed(f"no global path: {raise_msg}")
+
+        return fail
+    dist = cfg.speed_mps * cfg.control_period_s
+
+    def step(q, t):
+        sensed = [m.points_at(t) for m in scene.moving_obstacles]
+        m = lm.step(q, sensed, t)
+        res.replans = lm.replans
+        if m.status == "failed":
+            raise _Failed(m.reason)
+        if m.status != "move":
+            return q
+        # follow the local path ahead (several vertices per cycle if they are close)
+        f = _Follower([m.waypoint] + list(lm.local_path[1:]))
+        return f.move(q, dist)
+
+    return step
+
+
+def _reactive_stepper(scene, spec, config, seed, world, cfg, res):
+    from baselines.reactive import ControllerFailure, angle_to, scene_inputs
+    from baselines.sensor import PolygonCaster, RangeSensor
+
+    obstacles, radius, sensor_cfg = scene_inputs(scene)
+    config = dataclasses.replace(config, seed=seed)
+    rng = np.random.default_rng(seed)
+    from .ompl_setup import make_setup
+
+    ss = make_setup(scene)
+    planner = spec.make(ss.getSpaceInformation(), scene, config)
+    sensor = RangeSensor(planner.sensor_config, PolygonCaster(*obstacles), rng)
+    ctrl = planner.make_controller(tuple(scene.start), tuple(scene.goal), rng)
+    sub = max(1, round(cfg.speed_mps * cfg.control_period_s / config.step))
+    state = {"heading": angle_to(scene.start, scene.goal)}
+
+    def step(q, t):
+        for _ in range(sub):
+            if math.dist(q, scene.goal) <= config.goal_tolerance and \
+                    world.segment_valid_at(q, scene.goal, t):
+                return tuple(scene.goal)
+            reading = sensor.read(q, state["heading"], t)
+            try:
+                act = ctrl.act(q, state["heading"], reading)
+                moved = _try(act, q, world, t)
+                if moved is None:
+                    alt = ctrl.blocked(q, state["heading"], reading)
+                    moved = _try(alt, q, world, t) if alt is not None else None
+            except ControllerFailure as e:
+                raise _Failed(str(e)) from None
+            if moved is None:
+                return q  # nothing free now: wait for the obstacles to move
+            q, state["heading"] = moved
+        return q
+
+    return step
+
+
+def _try(act, q, world, t):
+    if act is None:
+        return None
+    for h in act.headings:
+        n = (q[0] + act.step * math.cos(h), q[1] + act.step * math.sin(h))
+        if world.segment_valid_at(q, n, t):
+            return n, h
+    return None
+
+
+def _ompl_stepper(scene, spec, config, seed, world, cfg, res):
+    from ompl import base as ob
+
+    from .ompl_setup import make_setup, path_states
+
+    dist = cfg.speed_mps * cfg.control_period_s
+    follower = _Follower([])
+
+    def plan(q, t) -> bool:
+        snap = dataclasses.replace(scene, start=tuple(q))
+        ss = make_setup(snap, t)
+        ss.setPlanner(spec.make(ss.getSpaceInformation(), snap, config))
+        if not ss.getSpaceInformation().isValid(_state(ss, q)):
+            return False
+        ss.solve(ob.timedPlannerTerminationCondition(cfg.replan_budget_s))
+        if not ss.haveExactSolutionPath():
+            return False
+        if spec.simplify:
+            ss.simplifySolution()
+        follower.path = path_states(ss.getSolutionPath(), scene.dim)[1:]
+        return True
+
+    def step(q, t):
+        ahead = follower.ahead(q, cfg.lookahead_m)
+        blocked = not follower.path or not all(
+            world.segment_valid_at(a, b, t) for a, b in zip(ahead, ahead[1:]))
+        if blocked:
+            res.replans += 1
+            if not plan(q, t):
+                follower.path = []
+                return q  # wait in place and try again next cycle
+        return follower.move(q, dist)
+
+    return step
+
+
+def _state(ss, q):
+    si = ss.getSpaceInformation()
+    s = si.allocState()
+    for k, v in enumerate(q):
+        s[k] = float(v)
+    return s
+
+
+_STEPPERS = {"potplan": _potplan_stepper, "reactive": _reactive_stepper, "ompl": _ompl_stepper}
