@@ -42,6 +42,8 @@ from .scene import (
 )
 
 SCENE_FORMAT_VERSION = 1
+# the C implementation of PyYAML's safe loader when available (same rules, faster)
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(frozen=True)
@@ -582,7 +584,7 @@ def load_scene(path, limits: LoadLimits = DEFAULT_LIMITS) -> Scene:
     p = Path(path)
     text = read_text_limited(p, limits, "scene file")
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_SAFE_LOADER)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""

@@ -105,9 +105,7 @@ def visibility_shortest_path(blocked, box, start, goal, eps: float = 1e-9):
 
 def reference(scene: Scene) -> Reference:
     """The reference length of a scene (see the module docstring), cached."""
-    from .loader import dump_scene
-
-    key = hash((dump_scene(scene), scene.reference_length))
+    key = hash(scene)  # scenes are frozen values: equal scenes share one reference
     if key in _CACHE:
         return _CACHE[key]
     if scene.reference_length is not None:

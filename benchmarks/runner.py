@@ -117,6 +117,30 @@ class RunRecord:
         return cls(**{k: v for k, v in d.items() if k in names})
 
 
+_SCENES: dict = {}
+
+
+def remember_scene(scene_id: str, scene) -> None:
+    """Keep a loaded scene in the parent, so forked workers need not parse it again."""
+    _SCENES[scene_id] = scene
+
+
+def preload() -> None:
+    """Import and warm everything a run needs, in the parent, before any fork.
+
+    Children then inherit loaded modules and compiled kernels instead of paying for them
+    on every run.  Nothing here creates an OMPL object, so OMPL's random number generator
+    is still unstarted and each child's ``ou.RNG.setSeed`` takes effect.
+    """
+    from baselines import registry
+    from potplan.planner import warm_up
+
+    from . import dynamic, metrics, ompl_setup, reference, scenesets  # noqa: F401
+
+    registry.names()
+    warm_up()
+
+
 def _base(spec: RunSpec, status: str, message: str = "") -> RunRecord:
     return RunRecord(spec.run_id, spec.scene, spec.set_name, spec.planner, spec.index,
                      spec.seed, status, message=message, time_limit_s=spec.time_limit_s,
@@ -139,10 +163,12 @@ def execute(spec: RunSpec) -> RunRecord:
     from .scenesets import SceneSource
 
     path_part, _, line = spec.scene.partition("#")
-    try:
-        scene = SceneSource(Path(path_part), int(line) if line else None).load()
-    except SceneError as e:
-        return _base(spec, "invalid", "; ".join(str(p) for p in e.problems))
+    scene = _SCENES.get(spec.scene)
+    if scene is None:
+        try:
+            scene = SceneSource(Path(path_part), int(line) if line else None).load()
+        except SceneError as e:
+            return _base(spec, "invalid", "; ".join(str(p) for p in e.problems))
     planner_spec = registry.get(spec.planner)
     config = planner_spec.config
     if config is not None and hasattr(config, "seed"):
@@ -295,6 +321,7 @@ def _finish(child: _Child, killed: bool) -> RunRecord:
 def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list[RunRecord]:
     """Run specs in up to ``jobs`` concurrent isolated children; calls ``on_record(rec)``
     as each finishes (in finishing order) and returns all records."""
+    preload()
     pending = list(specs)
     running: dict[int, _Child] = {}
     out: list[RunRecord] = []

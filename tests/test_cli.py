@@ -43,12 +43,11 @@ def test_check_lists_every_problem_of_every_file(tmp_path):
     out = bench("check", str(tmp_path))
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
-    assert lines == [
+    assert lines[:2] == [
         f"{tmp_path / 'a.yaml'}: robot.polygon: needs at least 3 vertices, got 2",
         f"{tmp_path / 'a.yaml'}: goal: [2.0, 0.5] is outside the workspace [0.0, 0.0]..[1.0, 1.0]",
-        f"{tmp_path / 'b.yaml'}: not valid YAML (line 1, column 6): expected ',' or ']', "
-        "but got '<stream end>'",
     ], lines
+    assert len(lines) == 3 and lines[2].startswith(f"{tmp_path / 'b.yaml'}: not valid YAML (line")
     assert_clean(out)
 
 

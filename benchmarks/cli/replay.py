@@ -1,0 +1,49 @@
+"""``benchmark replay RUN_ID``: re-run one stored run alone and compare its path."""
+
+from __future__ import annotations
+
+import math
+
+from baselines import registry
+
+from ..errors import UsageError
+from ..runner import ResultStore, RunSpec, run_many
+
+
+def add_parser(sub, name: str) -> None:
+    p = sub.add_parser(name, help="re-run one stored run and compare its path",
+                       description="Re-run one run of a stored sweep in its own worker with "
+                                   "the same seed and limits, and compare the new path with "
+                                   "the stored one (same length to 1e-9 for planners that "
+                                   "repeat under a seed). Exit 0 if reproduced, 1 if not.")
+    p.add_argument("run_id", help="a run id from DIR/runs.jsonl (or DIR/runs.csv)")
+    p.add_argument("--out", default="results", metavar="DIR",
+                   help="results folder of the sweep (default ./results)")
+
+
+def run(args) -> int:
+    store = ResultStore(f"{args.out}/runs.jsonl")
+    old = next((r for r in store.records() if r.run_id == args.run_id), None)
+    if old is None:
+        ids = [r.run_id for r in store.records()]
+        import difflib
+
+        close = difflib.get_close_matches(args.run_id, ids, n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        raise UsageError(f"no run '{args.run_id}' in {store.path}{hint}")
+    spec = RunSpec(old.scene, old.planner, old.index, old.seed, old.time_limit_s,
+                   old.memory_limit_mb, old.set_name)
+    new = run_many([spec])[0]
+    same_status = new.status == old.status
+    both = math.isfinite(old.length_m) and math.isfinite(new.length_m)
+    same_length = both and abs(new.length_m - old.length_m) <= 1e-9
+    print(f"run        {old.run_id}  ({old.planner} on {old.scene}, seed {old.seed})")
+    print(f"stored     {old.status}  length {old.length_m:.9f}  time {old.time_s:.4f} s")
+    print(f"replayed   {new.status}  length {new.length_m:.9f}  time {new.time_s:.4f} s")
+    deterministic = registry.get(old.planner).deterministic
+    if same_status and (same_length or not both):
+        print("reproduced: same status and path length")
+        return 0
+    note = "" if deterministic else f" ({old.planner} repeats only up to timing)"
+    print(f"NOT reproduced{note}")
+    return 1

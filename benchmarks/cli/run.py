@@ -1,0 +1,215 @@
+"""``benchmark run``: every planner on scene sets, isolated, certified, scored, stored."""
+
+from __future__ import annotations
+
+import math
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from baselines import registry
+
+from ..errors import SceneError, UsageError
+from ..export import provenance, write_meta, write_ompl_logs, write_tables
+from ..runner import ResultStore, RunSpec, remember_scene, run_many, run_seed
+from ..scenesets import resolve
+from ._common import positive_float
+
+DEFAULT_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic")
+DEFAULT_TIME_LIMIT = 0.5
+DEFAULT_RUNS = 1
+
+
+def add_parser(sub, name: str) -> None:
+    p = sub.add_parser(
+        name, help="run planners on scene sets and store the results",
+        description="Run every selected planner on every selected scene, each run in its own "
+                    "process under a hard time and memory limit, certify every path with the "
+                    "exact swept collision check, score it, and append the record to "
+                    "DIR/runs.jsonl as soon as it ends. Running the same command again (or "
+                    "with --resume) runs only what is missing. At the end: per-run tables "
+                    "(CSV, parquet), OMPL-format logs per scene, and a summary.")
+    p.add_argument("scenes", nargs="*", metavar="SCENES_OR_SETS",
+                   help=f"scene files, folders or set names (default: {' '.join(DEFAULT_SETS)})")
+    p.add_argument("--planners", default="all",
+                   help="comma-separated registered names, or 'all' (default all)")
+    p.add_argument("--runs", type=int, default=DEFAULT_RUNS,
+                   help=f"runs per planner and scene, each with its own seed (default "
+                        f"{DEFAULT_RUNS})")
+    p.add_argument("--time-limit", type=positive_float, default=DEFAULT_TIME_LIMIT,
+                   help=f"planning time limit per run in seconds; dynamic scenes get "
+                        f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT})")
+    p.add_argument("--dynamic-time-limit", type=positive_float, default=20.0,
+                   help="wall-time limit of one dynamic-scene execution (default 20)")
+    p.add_argument("--memory-limit", type=int, default=4096, metavar="MB",
+                   help="address-space limit per run in MB (default 4096)")
+    p.add_argument("--seed", type=int, default=1, help="sweep seed (default 1)")
+    p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
+                   help="concurrent worker processes (default: 2, or the CPU count if lower)")
+    p.add_argument("--out", default="results", metavar="DIR",
+                   help="results folder (default ./results)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue a sweep in DIR (the default when DIR holds the same sweep)")
+    p.add_argument("--fresh", action="store_true",
+                   help="discard DIR's earlier results of this sweep and start over")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+
+
+def planner_names(arg: str) -> list[str]:
+    if arg == "all":
+        return registry.names()
+    names = [n.strip() for n in arg.split(",") if n.strip()]
+    for n in names:
+        registry.get(n)  # raises UnknownPlannerError with a suggestion
+    return names
+
+
+def collect_scenes(args_scenes) -> tuple[list, list[str]]:
+    """Scene sources that load, and one problem line per file that does not."""
+    sources, problems, seen = [], [], set()
+    for arg in args_scenes or DEFAULT_SETS:
+        for src in resolve(arg):
+            if src.id in seen:
+                continue
+            seen.add(src.id)
+            try:
+                scene = src.load()
+            except SceneError as e:
+                problems.extend(str(p) for p in e.problems)
+                continue
+            sources.append((src, scene))
+    return sources, problems
+
+
+def build_specs(sources, planners, args) -> list[RunSpec]:
+    specs = []
+    for src, scene in sources:
+        for name in planners:
+            spec = registry.get(name)
+            if scene.dim not in spec.dims:
+                continue  # e.g. planar reactive planners on 3D scenes: not applicable
+            limit = args.dynamic_time_limit if scene.is_dynamic else args.time_limit
+            for i in range(args.runs):
+                specs.append(RunSpec(src.id, name, i, run_seed(args.seed, src.id, name, i),
+                                     limit, args.memory_limit, src.set_name))
+    return specs
+
+
+class Progress:
+    """A bar with ETA on a terminal, plain lines otherwise, nothing with --quiet."""
+
+    def __init__(self, total: int, quiet: bool):
+        self.total, self.done, self.quiet = total, 0, quiet
+        self.tty = sys.stdout.isatty()
+        self.t0 = time.monotonic()
+
+    def __call__(self, rec) -> None:
+        self.done += 1
+        if self.quiet:
+            return
+        elapsed = time.monotonic() - self.t0
+        eta = elapsed / self.done * (self.total - self.done)
+        if self.tty:
+            w = 30
+            filled = int(w * self.done / max(1, self.total))
+            sys.stdout.write(f"\r[{'#' * filled}{'.' * (w - filled)}] {self.done}/{self.total} "
+                             f"ETA {eta:5.0f} s  {rec.planner[:14]:14s} {rec.status:8s}")
+            if self.done == self.total:
+                sys.stdout.write("\n")
+            sys.stdout.flush()
+        else:
+            name = Path(rec.scene.split("#")[0]).stem + (
+                "#" + rec.scene.split("#")[1] if "#" in rec.scene else "")
+            print(f"[{self.done}/{self.total}] {rec.set_name}/{name} {rec.planner} #{rec.index} "
+                  f"{rec.status} {rec.time_s:.3f} s", flush=True)
+
+
+def summary(records) -> list[tuple]:
+    groups: dict[tuple[str, str], list] = {}
+    for r in records:
+        groups.setdefault((r.set_name, r.planner), []).append(r)
+    rows = []
+    for (set_name, planner), rs in sorted(groups.items()):
+        ok = [r for r in rs if r.status == "solved"]
+        times = [r.time_s for r in rs if math.isfinite(r.time_s)]
+        ratios = [r.length_ratio for r in ok if math.isfinite(r.length_ratio)]
+        rows.append((set_name, planner, len(rs), len(ok) / len(rs),
+                     statistics.median(times) if times else math.nan,
+                     statistics.median(ratios) if ratios else math.nan, len(ratios)))
+    return rows
+
+
+def print_summary(records) -> None:
+    print(f"{'set':10s} {'planner':20s} {'runs':>5s} {'success':>8s} {'median s':>9s} "
+          f"{'len ratio':>10s} {'(n)':>5s}")
+    for set_name, planner, n, rate, t, ratio, nr in summary(records):
+        tr = f"{t:9.3f}" if math.isfinite(t) else f"{'-':>9s}"
+        rr = f"{ratio:10.3f}" if math.isfinite(ratio) else f"{'-':>10s}"
+        print(f"{set_name:10s} {planner:20s} {n:5d} {rate:8.0%} {tr} {rr} {nr:5d}")
+
+
+def prepare_out(path: str) -> Path:
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"--out {path}: cannot create the folder ({e.strerror})") from None
+    if not os.access(out, os.W_OK):
+        raise UsageError(f"--out {path}: not writable")
+    return out
+
+
+def run(args) -> int:
+    if args.runs < 1 or args.jobs < 1 or args.memory_limit < 64:
+        raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
+    planners = planner_names(args.planners)
+    out = prepare_out(args.out)
+    sources, problems = collect_scenes(args.scenes)
+    for line in problems:
+        print(line, file=sys.stderr)
+    (out / "problems.txt").write_text("".join(p + "\n" for p in problems), encoding="utf-8")
+    specs = build_specs(sources, planners, args)
+    store = ResultStore(out / "runs.jsonl")
+    if args.fresh and store.path.exists():
+        store.path.unlink()
+    sweep = {"seed": args.seed, "runs": args.runs, "time_limit_s": args.time_limit,
+             "dynamic_time_limit_s": args.dynamic_time_limit,
+             "memory_limit_mb": args.memory_limit, "planners": planners,
+             "scenes": [s.id for s, _ in sources]}
+    meta = provenance(sys.argv[1:], **sweep)
+    done = store.done_ids()
+    todo = [s for s in specs if s.run_id not in done]
+    if done and not args.quiet:
+        print(f"resuming: {len(specs) - len(todo)} of {len(specs)} runs already in {store.path}")
+    # references are computed once here, before forking, so every worker inherits them
+    from ..reference import reference
+
+    for src, scene in sources:
+        reference(scene)
+        remember_scene(src.id, scene)
+    progress = Progress(len(todo), args.quiet)
+
+    def on_record(rec):
+        store.append(rec)
+        progress(rec)
+
+    interrupted = False
+    try:
+        run_many(todo, jobs=args.jobs, on_record=on_record)
+    except KeyboardInterrupt:
+        interrupted = True
+    wanted = {s.run_id for s in specs}
+    records = [r for r in store.records() if r.run_id in wanted]
+    write_meta(out, meta)
+    write_tables(records, out, meta)
+    write_ompl_logs(records, out, meta)
+    if not args.quiet:
+        print_summary(records)
+        print(f"{len(records)} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
+              f"runs.parquet, ompl/*.log, meta.json)")
+    if interrupted:
+        print("interrupted: run the same command again to finish the sweep", file=sys.stderr)
+        return 130
+    return 0

@@ -1,0 +1,132 @@
+"""``benchmark run`` / ``replay`` / ``list`` as a user runs them."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from tests.conftest import REPO, SCENES
+
+SMALL = ["scenes/basic/wall.yaml", "scenes/basic/open.yaml"]
+PLANNERS = "rrtconnect,potplan,bug2"
+
+
+def bench(*args, cwd=REPO, **kw):
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=600, **kw)
+
+
+def records(out: Path) -> list[dict]:
+    return [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines() if x.strip()]
+
+
+def test_run_stores_every_form_and_prints_a_summary(tmp_path):
+    out = tmp_path / "r"
+    res = bench("run", *SMALL, "--planners", PLANNERS, "--runs", "2", "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    recs = records(out)
+    assert len(recs) == 2 * 3 * 2
+    assert all(r["status"] == "solved" and r["certified"] for r in recs)
+    assert len({r["seed"] for r in recs}) == len(recs)  # every run its own seed
+    df = pd.read_parquet(out / "runs.parquet")
+    assert len(df) == 12 and {"length_ratio", "git_commit", "config", "time_s"} <= set(df)
+    assert len(pd.read_csv(out / "runs.csv")) == 12
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["seed"] == 1 and meta["versions"]["ompl"].startswith("2.")
+    assert "[12/12]" in res.stdout  # plain progress lines when not a terminal
+    assert "basic      bug2" in res.stdout and "100%" in res.stdout
+    assert "Traceback" not in res.stderr and "leaked" not in res.stderr
+
+
+def test_ompl_logs_parse_into_a_planner_arena_database(tmp_path):
+    out = tmp_path / "r"
+    assert bench("run", SMALL[0], "--planners", PLANNERS, "--out", str(out)).returncode == 0
+    logs = sorted(str(p) for p in (out / "ompl").glob("*.log"))
+    db = tmp_path / "arena.db"
+    stats = Path(sys.executable).parent / "ompl_benchmark_statistics"
+    res = subprocess.run([str(stats), *logs, "-d", str(db)], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr
+    with sqlite3.connect(db) as conn:
+        n = conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+        cols = [c[1] for c in conn.execute("PRAGMA table_info(runs)")]
+    assert n == 3 and "certified" in cols and "length_ratio" in cols
+
+
+def test_resume_after_kill_equals_an_uninterrupted_sweep(tmp_path):
+    args = [*SMALL, "scenes/thick/block.yaml", "--planners", PLANNERS, "--runs", "2"]
+    full = tmp_path / "full"
+    assert bench("run", *args, "--out", str(full)).returncode == 0
+    cut = tmp_path / "cut"
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    proc = subprocess.Popen([sys.executable, "-m", "benchmarks", "run", *args, "--out", str(cut),
+                             "--jobs", "1"], cwd=REPO, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if (cut / "runs.jsonl").exists() and len(records(cut)) >= 4:
+            break
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # the harness and its worker, mid-sweep
+    proc.wait()
+    partial = len(records(cut))
+    assert 4 <= partial < 18
+    res = bench("run", *args, "--out", str(cut))
+    assert res.returncode == 0 and f"resuming: {partial} of 18" in res.stdout
+    a = {r["run_id"]: r for r in records(full)}
+    b = {r["run_id"]: r for r in records(cut)}
+    assert set(a) == set(b) and len(records(cut)) == 18
+    for k in a:  # deterministic planners: the same results
+        assert a[k]["status"] == b[k]["status"]
+        assert abs(a[k]["length_m"] - b[k]["length_m"]) <= 1e-9
+
+
+def test_replay_reproduces_a_run(tmp_path):
+    out = tmp_path / "r"
+    res = bench("run", SMALL[0], "--planners", "rrtconnect,bug2", "--out", str(out))
+    assert res.returncode == 0
+    rid = records(out)[0]["run_id"]
+    res = bench("replay", rid, "--out", str(out))
+    assert res.returncode == 0 and "reproduced" in res.stdout, res.stdout + res.stderr
+    bad = bench("replay", rid[:-2], "--out", str(out))
+    assert bad.returncode == 2 and "did you mean" in bad.stderr
+
+
+def test_bad_scene_is_reported_and_the_others_still_run(tmp_path):
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: b\nworkspace: {min: [0, 0], max: [1, 1]}\n")
+    out = tmp_path / "r"
+    res = bench("run", SMALL[0], str(broken), "--planners", "rrtconnect", "--out", str(out))
+    assert res.returncode == 0
+    assert f"{broken}: robot: missing required field" in res.stderr
+    assert len(records(out)) == 1
+    assert "missing required field" in (out / "problems.txt").read_text()
+
+
+def test_unknown_names_and_unwritable_output(tmp_path):
+    r1 = bench("run", SMALL[0], "--planners", "rrtconect", "--out", str(tmp_path / "a"))
+    assert r1.returncode == 2 and "did you mean 'rrtconnect'" in r1.stderr
+    r2 = bench("run", "basik", "--out", str(tmp_path / "b"))
+    assert r2.returncode == 2 and "did you mean 'basic'" in r2.stderr
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")  # even root cannot create a folder inside a file
+    r3 = bench("run", SMALL[0], "--planners", "rrtconnect", "--out", str(blocker / "x"))
+    assert r3.returncode == 2 and "--out" in r3.stderr and "cannot create" in r3.stderr
+    for r in (r1, r2, r3):
+        assert "Traceback" not in r.stderr
+
+
+def test_list():
+    res = bench("list")
+    assert res.returncode == 0
+    assert "potplan" in res.stdout and "bug-sensor" in res.stdout
+    assert "thick" in res.stdout and "sensor range" in res.stdout
