@@ -41,8 +41,12 @@ def run_seed(master_seed: int, scene_id: str, planner: str, index: int) -> int:
     return int.from_bytes(h[:4], "little") & 0x7FFFFFFF
 
 
-def run_id(scene_id: str, planner: str, index: int) -> str:
-    h = hashlib.sha256(f"{scene_id}|{planner}|{index}".encode()).hexdigest()[:12]
+def run_id(scene_id: str, planner: str, index: int, seed: int = 0, time_limit_s: float = 0.0,
+           memory_limit_mb: int = 0) -> str:
+    """A stable id: the same run of the same sweep (seed and limits) has the same id, so a
+    resumed sweep skips it, and a sweep with other settings never mistakes it for its own."""
+    key = f"{scene_id}|{planner}|{index}|{seed}|{time_limit_s!r}|{memory_limit_mb}"
+    h = hashlib.sha256(key.encode()).hexdigest()[:12]
     return f"{Path(scene_id.split('#')[0]).stem}-{planner}-{index}-{h}"
 
 
@@ -60,7 +64,8 @@ class RunSpec:
 
     @property
     def run_id(self) -> str:
-        return run_id(self.scene, self.planner, self.index)
+        return run_id(self.scene, self.planner, self.index, self.seed, self.time_limit_s,
+                      self.memory_limit_mb)
 
 
 @dataclass
@@ -200,9 +205,6 @@ def execute(spec: RunSpec) -> RunRecord:
     result = getattr(planner, "last_result", None)
     rec.message = getattr(result, "reason", "") or getattr(planner, "last_reason", "")
     rec.counters = dict(getattr(planner, "counters", {}) or {})
-    if result is not None:
-        rec.counters.update({"expanded": result.expanded, "repairs": result.repairs,
-                             "wave_expanded": result.wave_expanded})
     if ss.haveExactSolutionPath():
         states = path_states(ss.getSolutionPath(), scene.dim)
         m = path_metrics(world, states)

@@ -379,6 +379,18 @@ class PotentialAStar(ob.Planner):
 
     # -- conveniences for users and reports -------------------------------------------------
     @property
+    def counters(self) -> dict:
+        """Work done by the last solve: grid cells, wave and A* expansions, repairs, and
+        the exact segment checks the planner made itself."""
+        r = self.last_result
+        out = {"cells": self._field.spec.cells if self._field is not None else 0}
+        if r is not None:
+            out.update(expanded=r.expanded, wave_expanded=r.wave_expanded, repairs=r.repairs)
+        if self._checker is not None:
+            out["own_segment_checks"] = self._checker.segment_checks
+        return out
+
+    @property
     def field(self) -> PotentialField | None:
         """The grid and (after a solve) the potentials of the last goal."""
         return self._field

@@ -125,6 +125,39 @@ def test_unknown_names_and_unwritable_output(tmp_path):
         assert "Traceback" not in r.stderr
 
 
+def test_progress_bar_with_eta_on_a_terminal(tmp_path):
+    import pty
+
+    out = tmp_path / "r"
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "benchmarks", "run", SMALL[0], "--planners",
+                             "rrtconnect,bug2", "--out", str(out)], cwd=REPO, env=env,
+                            stdout=slave, stderr=slave, stdin=subprocess.DEVNULL)
+    os.close(slave)
+    chunks = []
+    while True:
+        try:
+            data = os.read(master, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        chunks.append(data)
+    proc.wait(timeout=120)
+    os.close(master)
+    text = b"".join(chunks).decode(errors="replace")
+    assert proc.returncode == 0
+    assert "\r[" in text and "ETA" in text and "2/2" in text
+    assert "[1/2] basic/" not in text  # no plain lines on a terminal
+
+
+def test_quiet_prints_nothing(tmp_path):
+    res = bench("run", SMALL[0], "--planners", "rrtconnect", "--out", str(tmp_path / "r"),
+                "--quiet")
+    assert res.returncode == 0 and res.stdout == ""
+
+
 def test_list():
     res = bench("list")
     assert res.returncode == 0
