@@ -8,7 +8,8 @@ J. Borenstein and Y. Koren, "Real-time obstacle avoidance for fast mobile robots
 IEEE Trans. Systems, Man, and Cybernetics 19(5), 1989 (VFF).
 
 HIMM (paper 6.1.3): a Cartesian histogram grid of certainty values (CV) 0..15, updated
-at every control step while the robot moves.  For each sensor reading only the one cell
+at every control step while the robot moves (the readings of one scan are applied
+together: the decrements of all beams, then the increments).  For each sensor reading only the one cell
 on the beam's acoustic axis at the measured range is incremented (I+ = 3), and the cells
 on the axis between the sensor and that cell are decremented (I- = 1); the incremented
 cell then goes through the growth-rate operator (GRO), a 3x3 mask with 1 at the centre
@@ -154,6 +155,33 @@ class HistogramGrid:
             self.cv[hit] = min(CV_MAX, self.cv[hit] + I_PLUS)
             self.grow(*hit)
 
+    def update_scan(self, q, angles, ranges, max_range: float) -> None:
+        """All readings of one scan (HIMM): first I- along every beam's axis before its
+        echo (once per cell and beam, never below 0), then I+ and the GRO at each echo."""
+        angles = np.asarray(angles, dtype=float)
+        ranges = np.asarray(ranges, dtype=float)
+        self.updates += len(angles)
+        h, w = self.shape
+        m = max(1, int(math.ceil(max_range / (self.cell / 2))))
+        d = ranges[:, None] * np.linspace(0.0, 1.0, m + 1)[None, :]  # (beams, samples)
+        u = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        pts = np.asarray(q, dtype=float)[:2] + d[:, :, None] * u[:, None, :]
+        ij = np.floor((pts - self.lo) / self.cell).astype(np.int64)
+        ok = (ij[..., 0] >= 0) & (ij[..., 0] < h) & (ij[..., 1] >= 0) & (ij[..., 1] < w)
+        flat = ij[..., 0] * w + ij[..., 1]
+        beam = np.broadcast_to(np.arange(len(angles))[:, None], flat.shape)
+        echo = (ranges < max_range) & ok[:, -1]
+        hit = np.where(echo, flat[:, -1], -1)
+        axis = ok & (flat != hit[:, None])  # the echo cell itself is not decremented
+        keys = np.unique(beam[axis] * (h * w) + flat[axis])  # each cell once per beam
+        cells, counts = np.unique(keys % (h * w), return_counts=True)
+        cv = self.cv.reshape(-1)
+        cv[cells] = np.maximum(cv[cells] - I_MINUS * counts, 0)
+        for cell in hit[echo]:
+            i, j = divmod(int(cell), w)
+            self.cv[i, j] = min(CV_MAX, self.cv[i, j] + I_PLUS)
+            self.grow(i, j)
+
     def grow(self, i: int, j: int) -> None:
         """Growth-rate operator on cell (i, j): CV = min(15, sum of mask * 3x3 CVs)."""
         i0, i1 = max(0, i - 1), min(self.shape[0], i + 2)
@@ -276,8 +304,7 @@ class HimmController(Controller):
 
     def act(self, q, heading, reading) -> Act:
         cfg = self.config
-        for ang, r in zip(reading.angles, reading.ranges):
-            self.grid.update(q, float(ang), float(r), reading.max_range)
+        self.grid.update_scan(q, reading.angles, reading.ranges, reading.max_range)
         self.counters["grid_updates"] = self.grid.updates
         if not self.monitor.update(q):
             raise ControllerFailure(f"trapped: no progress toward the goal in "
