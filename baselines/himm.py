@@ -9,13 +9,13 @@ IEEE Trans. Systems, Man, and Cybernetics 19(5), 1989 (VFF).
 
 HIMM (paper 6.1.3): a Cartesian histogram grid of certainty values (CV) 0..15, updated
 at every control step while the robot moves (the readings of one scan are applied
-together: the decrements of all beams, then the increments).  For each sensor reading only the one cell
-on the beam's acoustic axis at the measured range is incremented (I+ = 3), and the cells
-on the axis between the sensor and that cell are decremented (I- = 1); the incremented
-cell then goes through the growth-rate operator (GRO), a 3x3 mask with 1 at the centre
-and 0.5 around it: its CV becomes ``min(15, sum(mask * CV))``, so cells next to other
-occupied cells grow faster.  A reading with no echo decrements the whole axis up to
-the maximum range (our choice for the empty beam).
+together: the decrements of all beams, then the increments). For each sensor reading
+only the one cell on the beam's acoustic axis at the measured range is incremented (I+ =
+3), and the cells on the axis between the sensor and that cell are decremented (I- = 1);
+the incremented cell then goes through the growth-rate operator (GRO), a 3x3 mask with 1
+at the centre and 0.5 around it: its CV becomes ``min(15, sum(mask * CV))``, so cells
+next to other occupied cells grow faster. A reading with no echo decrements the whole
+axis up to the maximum range (our choice for the empty beam).
 
 VFH: the cells of an active window (33 x 33 cells) around the robot contribute
 ``m = c^2 (a - b d)`` (``a - b d_max = 0``) to the polar sector (alpha = 5 degrees, 72
@@ -228,10 +228,9 @@ def polar_histogram(cv, centers, q, alpha_deg: float, d_max: float,
 
 def smooth(h: np.ndarray, l: int) -> np.ndarray:  # noqa: E741 (the paper's name)
     """h'_k = sum_{i=-l..l} (l + 1 - |i|) h_{k+i} / (2l + 1), circular."""
-    out = np.zeros_like(h)
-    for i in range(-l, l + 1):
-        out += (l + 1 - abs(i)) * np.roll(h, -i)
-    return out / (2 * l + 1)
+    w = (l + 1 - np.abs(np.arange(-l, l + 1))).astype(float)
+    ext = np.concatenate([h[-l:], h, h[:l]]) if l else h
+    return np.convolve(ext, w, mode="valid") / (2 * l + 1)
 
 
 def select_direction(hs: np.ndarray, target_sector: int, threshold: float, s_max: int):
