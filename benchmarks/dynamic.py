@@ -156,10 +156,10 @@ def _potplan_stepper(scene, spec, config, seed, world, cfg, res):
 
     lm = LocalMap(scene.planning_geometry(moving=False), config)
     if not lm.plan_global(scene.start, scene.goal):
-        raise_msg = getattr(lm, "global_reason", "no global path")
+        reason = getattr(lm, "global_reason", "")
 
         def fail(q, t):
-            raise _Failed(f"no global path: {raise_msg}")
+            raise _Failed(f"no global path: {reason}")
 
         return fail
     dist = cfg.speed_mps * cfg.control_period_s

@@ -170,9 +170,7 @@ def warm_up() -> None:
     f3 = PotentialField.from_occupancy(np.zeros((3, 3, 3), dtype=bool), 26)
     g3 = f3.spec.flat((2, 2, 2))
     f3.search.search(f3.potentials(g3), f3.spec.flat((0, 0, 0)), g3)
-    pot = np.zeros((8, 8), dtype=np.int32)
     fill_obstacles(GridSpec((0.0, 0.0), 1.0, (6, 6), 1), [np.array([[1.0, 1], [4, 1], [2, 4]])])
-    del pot
     _WARM = True
 
 
