@@ -16,12 +16,12 @@ from baselines.registry import UnknownPlannerError
 
 from .. import __version__
 from ..errors import PotplanError, SceneError
-from . import check, plan, replay, show
+from . import check, plan, replay, report, show
 from . import list as list_cmd
 from . import run as run_cmd
 
-COMMANDS = {"run": run_cmd, "list": list_cmd, "replay": replay, "check": check, "show": show,
-            "plan": plan}
+COMMANDS = {"run": run_cmd, "report": report, "list": list_cmd, "replay": replay,
+            "check": check, "show": show, "plan": plan}
 
 
 def build_parser() -> argparse.ArgumentParser:

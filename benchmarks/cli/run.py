@@ -205,10 +205,13 @@ def run(args) -> int:
     write_meta(out, meta)
     write_tables(records, out, meta)
     write_ompl_logs(records, out, meta)
+    from ..report import write_report
+
+    html_path, _ = write_report(out)
     if not args.quiet:
         print_summary(records)
         print(f"{len(records)} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
-              f"runs.parquet, ompl/*.log, meta.json)")
+              f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
     if interrupted:
         print("interrupted: run the same command again to finish the sweep", file=sys.stderr)
         return 130

@@ -1,0 +1,30 @@
+"""``benchmark report DIR [-o FILE]``: regenerate the report from stored results."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import UsageError
+from ..report import write_report
+
+
+def add_parser(sub, name: str) -> None:
+    p = sub.add_parser(name, help="write the comparison report of a results folder",
+                       description="Write a self-contained HTML report (images embedded) and "
+                                   "a Markdown summary from DIR/runs.jsonl and DIR/meta.json, "
+                                   "without re-running anything.")
+    p.add_argument("folder", metavar="DIR", nargs="?", default="results",
+                   help="results folder (default ./results)")
+    p.add_argument("-o", "--output", default=None,
+                   help="HTML file to write (default DIR/report.html; the .md goes beside)")
+    p.add_argument("--no-thumbnails", action="store_true",
+                   help="leave out the per-scene drawings (faster for huge sweeps)")
+
+
+def run(args) -> int:
+    folder = Path(args.folder)
+    if not (folder / "runs.jsonl").exists():
+        raise UsageError(f"{folder}: no runs.jsonl (run `benchmark run --out {folder}` first)")
+    html, md = write_report(folder, args.output, thumbnails=not args.no_thumbnails)
+    print(f"wrote {html} and {md}")
+    return 0

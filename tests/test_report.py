@@ -1,0 +1,108 @@
+"""The generated report: self-contained, escaped, honest about n, verdicts from data."""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+import sys
+from html.parser import HTMLParser
+
+from benchmarks.report import judge_claims, table_rows, write_report
+from benchmarks.runner import ResultStore, RunRecord
+from tests.conftest import REPO, SCENES
+
+
+class Collector(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.srcs, self.tags = [], []
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        for k, v in attrs:
+            if k in ("src", "href"):
+                self.srcs.append(v)
+
+
+def rec(planner, set_name, status="solved", time_s=0.01, ratio=1.05, message="", **kw):
+    return RunRecord(f"{planner}-{set_name}-{kw.get('index', 0)}-{time_s}-{status}",
+                     str(SCENES / "basic" / "wall.yaml"), set_name, planner, kw.get("index", 0),
+                     1, status, solved=status == "solved", certified=status == "solved",
+                     time_s=time_s, length_ratio=ratio if status == "solved" else math.nan,
+                     message=message)
+
+
+def test_claims_follow_the_data():
+    good = [rec("potplan", "thick", index=i) for i in range(6)]
+    stuck = [rec("bug-sensor", "thick", "failed", message="back at the hit point: thicker than "
+                 "the 1 m sensor range", index=i) for i in range(6)]
+    verdict = {c.section: c.verdict for c in judge_claims(good + stuck)}
+    assert verdict["3.1, 6.3.1"] == "supported"
+    flipped = [rec("potplan", "thick", "failed", index=i) for i in range(6)] + \
+        [rec("bug-sensor", "thick", index=i) for i in range(6)]
+    assert {c.section: c.verdict for c in judge_claims(flipped)}["3.1, 6.3.1"] == "not supported"
+    slow = [rec("himm", "basic", time_s=0.5 + 0.01 * i, index=i) for i in range(8)]
+    fast = [rec("potplan", "basic", time_s=0.01 + 0.001 * i, index=i) for i in range(8)]
+    v = {c.section: c.verdict for c in judge_claims(slow + fast)}
+    assert v["6.3.3"] == "supported" and v["3.2, 6.3.2"] == "not tested"
+    assert {c.section: c.verdict for c in judge_claims([])}["6.3.5"] == "not tested"
+
+
+def test_tables_say_over_how_many_runs():
+    rows = table_rows([rec("a", "s", index=0), rec("a", "s", "failed", index=1),
+                       rec("b", "s", index=0)])
+    assert [r.planner for r in rows] == ["b", "a"]  # sorted by success, then time
+    a = rows[1]
+    assert a.runs == 2 and a.solved == 1 and a.n_ratio == 1 and a.n_time == 2
+
+
+def test_report_is_self_contained_and_escaped(tmp_path):
+    evil = tmp_path / "evil.yaml"
+    text = (SCENES / "basic" / "wall.yaml").read_text()
+    evil.write_text(text.replace("name: basic-wall", "name: <script>alert(1)</script>"))
+    out = tmp_path / "r"
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    res = subprocess.run([sys.executable, "-m", "benchmarks", "run", str(evil), "--planners",
+                          "rrtconnect,potplan,bug-sensor", "--out", str(out)], cwd=REPO, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    html = (out / "report.html").read_text()
+    assert "<script>alert(1)</script>" not in html and "&lt;script&gt;" in html
+    assert "<script" not in html.lower()
+    p = Collector()
+    p.feed(html)
+    assert p.srcs and all(s.startswith("data:image/png;base64,") for s in p.srcs)
+    assert not re.search(r"(src|href)=['\"]https?://", html)
+    for needle in ("Provenance", "The paper's claims", "git commit", "Pairwise comparisons",
+                   "Wilson 95%", "over all runs"):
+        assert needle in html, needle
+    md = (out / "report.md").read_text()
+    assert "## The paper's claims" in md and "| potplan |" in md
+
+
+def test_report_command_regenerates_without_running(tmp_path):
+    out = tmp_path / "r"
+    ResultStore(out / "runs.jsonl").path.parent.mkdir(parents=True)
+    store = ResultStore(out / "runs.jsonl")
+    for r in [rec("potplan", "basic", index=i) for i in range(3)]:
+        store.append(r)
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    res = subprocess.run([sys.executable, "-m", "benchmarks", "report", str(out), "-o",
+                          str(tmp_path / "x.html")], cwd=REPO, env=env, capture_output=True,
+                         text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "x.html").exists() and (tmp_path / "x.md").exists()
+    missing = subprocess.run([sys.executable, "-m", "benchmarks", "report", str(tmp_path / "no")],
+                             cwd=REPO, env=env, capture_output=True, text=True, timeout=60)
+    assert missing.returncode == 2 and "no runs.jsonl" in missing.stderr
+
+
+def test_write_report_in_process(tmp_path):
+    store = ResultStore(tmp_path / "runs.jsonl")
+    for r in [rec("potplan", "basic", index=0), rec("rrt", "basic", "timeout", index=0)]:
+        store.append(r)
+    html, md = write_report(tmp_path, thumbnails=False)
+    text = html.read_text()
+    assert "timeout" in text and ">-<" in text  # missing data shown as such
