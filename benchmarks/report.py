@@ -314,8 +314,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     cis = [wilson(sum(r.status == "solved" for r in by[p]), len(by[p])) for p in order]
     y = np.arange(len(order)) + 1
     axes[2].barh(y, rates, color="#4c72b0")
-    axes[2].errorbar(rates, y, xerr=[[r - c[0] for r, c in zip(rates, cis)],
-                                     [c[1] - r for r, c in zip(rates, cis)]],
+    axes[2].errorbar(rates, y, xerr=[[max(0.0, r - c[0]) for r, c in zip(rates, cis)],
+                                     [max(0.0, c[1] - r) for r, c in zip(rates, cis)]],
                      fmt="none", ecolor="black", capsize=2)
     axes[2].set_yticks(y)
     axes[2].set_yticklabels([])
