@@ -123,23 +123,22 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
         by[r.planner].append(r)
     names = sorted(by)
     out = []
-    metrics = {
-        "time": (lambda rs: [r.time_s for r in rs if math.isfinite(r.time_s)], "faster", -1),
+    metrics = {  # metric -> (values of a planner's runs, word for the smaller one)
+        "time": (lambda rs: [r.time_s for r in rs if math.isfinite(r.time_s)], "faster"),
         "length ratio": (lambda rs: [r.length_ratio for r in rs if r.status == "solved" and
-                                     math.isfinite(r.length_ratio)], "shorter", -1),
+                                     math.isfinite(r.length_ratio)], "shorter"),
     }
-    for metric, (get, word, _) in metrics.items():
+    for metric, (get, word) in metrics.items():
         raw = []
         for a, b in pairs(names):
             xa, xb = get(by[a]), get(by[b])
             raw.append((a, b, mann_whitney(xa, xb), median(xa), median(xb)))
-        adj = holm([p for *_, p, _, _ in [(x[0], x[1], x[2], x[3], x[4]) for x in raw]])
+        adj = holm([p for _, _, p, _, _ in raw])
         for (a, b, p, ma, mb), ph in zip(raw, adj):
             if math.isnan(p):
                 verdict = "not enough data"
             elif ph < ALPHA:
-                winner = a if ma < mb else b
-                verdict = f"{winner} {word}"
+                verdict = f"{a if ma < mb else b} {word}"
             else:
                 verdict = "no significant difference"
             out.append(Comparison(metric, a, b, p, ph, verdict))

@@ -106,3 +106,16 @@ def test_write_report_in_process(tmp_path):
     html, md = write_report(tmp_path, thumbnails=False)
     text = html.read_text()
     assert "timeout" in text and ">-<" in text  # missing data shown as such
+
+
+def test_pairwise_comparisons_rank_only_significant_differences():
+    from benchmarks.report import compare
+
+    fast = [rec("a", "s", time_s=0.01 + 0.001 * i, index=i) for i in range(10)]
+    slow = [rec("b", "s", time_s=1.0 + 0.01 * i, index=i) for i in range(10)]
+    same = [rec("c", "s", time_s=0.0105 + 0.001 * i, index=i) for i in range(10)]
+    by = {(c.metric, c.a, c.b): c for c in compare(fast + slow + same)}
+    assert by[("time", "a", "b")].verdict == "a faster"
+    assert by[("time", "a", "c")].verdict == "no significant difference"
+    assert by[("success", "a", "b")].verdict == "no significant difference"
+    assert all(c.p_holm >= c.p for c in by.values() if math.isfinite(c.p))
