@@ -129,7 +129,7 @@ def holm(pvalues: list[float]) -> list[float]:
     running = 0.0
     for rank, i in enumerate(order):
         running = max(running, min(1.0, (m - rank) * pvalues[i]))
-        out[i] = round(running, 12)
+        out[i] = running
     return out
 
 
