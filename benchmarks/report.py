@@ -334,6 +334,24 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     ax.set_ylabel("fraction of runs solved")
     ax.legend(fontsize=6, ncol=2)
     out.append(("Solved runs against time (cumulative, as Planner Arena draws it)", _png(fig)))
+    sizes = scene_sizes(records)
+    if len(set(sizes.values())) >= 3:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for k, p in enumerate(order):
+            pts = defaultdict(list)
+            for r in by[p]:
+                if r.scene in sizes and math.isfinite(r.time_s):
+                    pts[sizes[r.scene]].append(r.time_s)
+            if len(pts) >= 2:
+                xs = sorted(pts)
+                ax.plot(xs, [median(pts[x]) for x in xs], "o-", ms=3, lw=1,
+                        color=COLORS[k % len(COLORS)], label=p)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("scene size: obstacle vertices + blocked grid cells")
+        ax.set_ylabel("median time [s]")
+        ax.legend(fontsize=6, ncol=2)
+        out.append(("Time against scene size", _png(fig)))
     if any(r.dynamic for r in records):
         fig, axes = plt.subplots(1, 2, figsize=(12, max(3, 0.28 * len(order) + 1)))
         coll = [sum(r.collisions for r in by[p]) / max(1, len(by[p])) for p in order]
@@ -351,6 +369,19 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
         for ax in axes:
             ax.invert_yaxis()
         out.append(("Collisions and compute time per control cycle", _png(fig)))
+    return out
+
+
+def scene_sizes(records: list[RunRecord]) -> dict[str, int]:
+    """Size of each scene of the records: obstacle vertices plus blocked grid cells."""
+    from .scene import shape_points
+
+    out = {}
+    for scene, _ in _scenes_of(records):
+        n = sum(len(shape_points(o)) for o in scene.obstacles)
+        if scene.grid is not None:
+            n += int(scene.grid.blocked().sum())
+        out[scene.path if scene.path else scene.name] = n
     return out
 
 
