@@ -208,16 +208,17 @@ def judge_claims(records: list[RunRecord]) -> list[Claim]:
     dyn = _of(records, dynamic=True)
     ppd = _of(dyn, "potplan")
     if ppd:
-        over = max(r.over_period_fraction for r in ppd if math.isfinite(r.over_period_fraction))
-        p95 = max(r.cycle_p95_s for r in ppd if math.isfinite(r.cycle_p95_s))
+        over = max((r.over_period_fraction for r in ppd if math.isfinite(r.over_period_fraction)),
+                   default=math.nan)
+        p95 = max((r.cycle_p95_s for r in ppd if math.isfinite(r.cycle_p95_s)), default=math.nan)
         others = sorted({r.planner for r in dyn} - {"potplan"})
         rates = {p: _rate(_of(dyn, p)) for p in others}
         med = statistics.median(rates.values()) if rates else math.nan
-        rt = over <= 0.05
-        ok = _rate(ppd) >= med if math.isfinite(med) else True
+        rt = math.isfinite(over) and over <= 0.05  # no measured cycles: not shown real time
+        ok = _rate(ppd) > 0 and (_rate(ppd) >= med if math.isfinite(med) else True)
         verdict = "supported" if rt and ok else "mixed" if rt or ok else "not supported"
-        figures = (f"dynamic sets: potplan cycle time p95 up to {p95 * 1e3:.1f} ms, cycles over "
-                   f"the control period at most {100 * over:.0f}%; potplan success "
+        figures = (f"dynamic sets: potplan cycle time p95 up to {fmt(p95 * 1e3, 1)} ms, cycles "
+                   f"over the control period at most {fmt(over, pct=True)}; potplan success "
                    f"{100 * _rate(ppd):.0f}% ({len(ppd)} runs) vs median of the others "
                    f"{fmt(med, pct=True)}")
     else:
@@ -225,8 +226,8 @@ def judge_claims(records: list[RunRecord]) -> list[Claim]:
     claims.append(Claim("6.3.4", "The robot need not stop in front of obstacles: it keeps "
                         "moving and avoids moving obstacles in real time.",
                         "dynamic scenes: compute time per control cycle against the period "
-                        "(at most 5% of cycles over it) and success at least the median "
-                        "planner's", figures, verdict))
+                        "(at most 5% of cycles over it) and success above zero and at least "
+                        "the median planner's", figures, verdict))
     # 6.3.5: A* finds the shortest path
     ppo = [r for r in _of(static, "potplan") if r.status == "solved"]
     if ppo:
@@ -332,7 +333,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     ax.set_xscale("symlog", linthresh=1e-3)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("fraction of runs solved")
-    ax.legend(fontsize=6, ncol=2)
+    if ax.get_lines():
+        ax.legend(fontsize=6, ncol=2)
     out.append(("Solved runs against time (cumulative, as Planner Arena draws it)", _png(fig)))
     sizes = scene_sizes(records)
     if len(set(sizes.values())) >= 3:
@@ -350,7 +352,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
         ax.set_yscale("log")
         ax.set_xlabel("scene size: obstacle vertices + blocked grid cells")
         ax.set_ylabel("median time [s]")
-        ax.legend(fontsize=6, ncol=2)
+        if ax.get_lines():
+            ax.legend(fontsize=6, ncol=2)
         out.append(("Time against scene size", _png(fig)))
     if any(r.dynamic for r in records):
         fig, axes = plt.subplots(1, 2, figsize=(12, max(3, 0.28 * len(order) + 1)))

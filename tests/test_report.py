@@ -119,3 +119,15 @@ def test_pairwise_comparisons_rank_only_significant_differences():
     assert by[("time", "a", "c")].verdict == "no significant difference"
     assert by[("success", "a", "b")].verdict == "no significant difference"
     assert all(c.p_holm >= c.p for c in by.values() if math.isfinite(c.p))
+
+
+def test_report_survives_runs_that_measured_nothing(tmp_path):
+    store = ResultStore(tmp_path / "runs.jsonl")
+    crashed = rec("potplan", "dynamic", "crash", index=0)
+    crashed.dynamic, crashed.time_s = True, math.nan
+    for r in [crashed, rec("bug2", "dynamic", "error", index=0)]:
+        store.append(r)
+    html, _ = write_report(tmp_path, thumbnails=False)
+    claims = {c.section: c for c in judge_claims(store.records())}
+    assert claims["6.3.4"].verdict == "not supported"
+    assert "crash" in html.read_text()
