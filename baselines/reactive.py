@@ -174,11 +174,7 @@ class ReactivePlanner(ob.Planner):
                 break
             reading = sensor.read(q, heading)
             try:
-                act = ctrl.act(q, heading, reading)
-                moved = self._move(act, q, free)
-                if moved is None:
-                    alt = ctrl.blocked(q, heading, reading)
-                    moved = self._move(alt, q, free) if alt is not None else None
+                moved = control_step(ctrl, q, heading, reading, free)
                 if moved is None:
                     raise ControllerFailure("stuck: no collision-free step in any proposed "
                                             "direction")
@@ -203,15 +199,27 @@ class ReactivePlanner(ob.Planner):
             self.getProblemDefinition().addSolutionPath(path)
         return ob.PlannerStatus(status)
 
-    @staticmethod
-    def _move(act: Act | None, q, free):
-        if act is None:
-            return None
-        for h in act.headings:
-            n = (q[0] + act.step * math.cos(h), q[1] + act.step * math.sin(h))
-            if free(q, n):
-                return n, h
+
+def _move(act: Act | None, q, free):
+    """The first proposed heading whose step ``free(q, n)`` accepts: (n, heading) or None."""
+    if act is None:
         return None
+    for h in act.headings:
+        n = (q[0] + act.step * math.cos(h), q[1] + act.step * math.sin(h))
+        if free(q, n):
+            return n, h
+    return None
+
+
+def control_step(ctrl: Controller, q, heading: float, reading: Reading, free):
+    """One control step: the controller's proposal, or its fallback when every proposed
+    heading is blocked.  Returns (new position, heading), or None if nothing is free;
+    raises :class:`ControllerFailure` when the controller gives up."""
+    moved = _move(ctrl.act(q, heading, reading), q, free)
+    if moved is None:
+        alt = ctrl.blocked(q, heading, reading)
+        moved = _move(alt, q, free) if alt is not None else None
+    return moved
 
 
 class ProgressMonitor:

@@ -293,13 +293,18 @@ class CollisionWorld:
             return False
         q0 = np.asarray(q0, dtype=float)
         q1 = np.asarray(q1, dtype=float)
-        for offset, pieces in zip(self.moving_offsets(t), self._moving):
-            for _, mobj in pieces:
-                self._place(mobj, np.zeros(self.dim))
-                for piece in self.robot_pieces:
-                    if _collide(self._swept(piece, q0 - offset, q1 - offset), mobj):
-                        return False
-        return True
+        return not any(self._relative_sweep_hits(pieces, q0 - offset, q1 - offset)
+                       for offset, pieces in zip(self.moving_offsets(t), self._moving))
+
+    def _relative_sweep_hits(self, pieces, ra, rb) -> bool:
+        """The robot sweeping ``ra -> rb`` relative to a moving obstacle hits one of its
+        pieces (placed at the origin of the obstacle's frame)."""
+        for _, mobj in pieces:
+            self._place(mobj, np.zeros(self.dim))
+            for piece in self.robot_pieces:
+                if _collide(self._swept(piece, ra, rb), mobj):
+                    return True
+        return False
 
     def _moving_segment_valid(self, q0, q1, t0: float, t1: float) -> bool:
         for mo, pieces in zip(self.scene.moving_obstacles, self._moving):
@@ -309,12 +314,8 @@ class CollisionWorld:
                 # relative motion robot - obstacle is linear on [ta, tb]
                 ra = robot_at(ta) - mo.trajectory.position(ta)
                 rb = robot_at(tb) - mo.trajectory.position(tb)
-                for _, mobj in pieces:
-                    self._place(mobj, np.zeros(self.dim))
-                    for piece in self.robot_pieces:
-                        swept = self._swept(piece, ra, rb)
-                        if _collide(swept, mobj):
-                            return False
+                if self._relative_sweep_hits(pieces, ra, rb):
+                    return False
         return True
 
     def path_valid(self, states, times=None) -> bool:

@@ -180,10 +180,10 @@ def _potplan_stepper(scene, spec, config, seed, world, cfg, res):
 
 
 def _reactive_stepper(scene, spec, config, seed, world, cfg, res):
-    from baselines.reactive import ControllerFailure, angle_to, scene_inputs
+    from baselines.reactive import ControllerFailure, angle_to, control_step, scene_inputs
     from baselines.sensor import PolygonCaster, RangeSensor
 
-    obstacles, radius, sensor_cfg = scene_inputs(scene)
+    obstacles, _, _ = scene_inputs(scene)
     config = dataclasses.replace(config, seed=seed)
     rng = np.random.default_rng(seed)
     from .ompl_setup import make_setup
@@ -202,11 +202,8 @@ def _reactive_stepper(scene, spec, config, seed, world, cfg, res):
                 return tuple(scene.goal)
             reading = sensor.read(q, state["heading"], t)
             try:
-                act = ctrl.act(q, state["heading"], reading)
-                moved = _try(act, q, world, t)
-                if moved is None:
-                    alt = ctrl.blocked(q, state["heading"], reading)
-                    moved = _try(alt, q, world, t) if alt is not None else None
+                moved = control_step(ctrl, q, state["heading"], reading,
+                                     lambda a, b: world.segment_valid_at(a, b, t))
             except ControllerFailure as e:
                 raise _Failed(str(e)) from None
             if moved is None:
@@ -215,16 +212,6 @@ def _reactive_stepper(scene, spec, config, seed, world, cfg, res):
         return q
 
     return step
-
-
-def _try(act, q, world, t):
-    if act is None:
-        return None
-    for h in act.headings:
-        n = (q[0] + act.step * math.cos(h), q[1] + act.step * math.sin(h))
-        if world.segment_valid_at(q, n, t):
-            return n, h
-    return None
 
 
 def _ompl_stepper(scene, spec, config, seed, world, cfg, res):

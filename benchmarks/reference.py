@@ -24,8 +24,7 @@ import shapely
 
 from potplan.geometry import grow_polygon
 
-from .collision import grid_rectangles
-from .scene import Scene, shape_points
+from .scene import Scene
 
 
 @dataclass(frozen=True)
@@ -40,11 +39,8 @@ _CACHE: dict[int, Reference] = {}
 
 def cspace_union(scene: Scene):
     """Union of the exact C-space obstacles of the static 2D obstacles and grid cells."""
-    robot = scene.robot.points()
-    grown = [grow_polygon(shape_points(o), robot) for o in scene.obstacles]
-    if scene.grid is not None:
-        for x0, y0, x1, y1 in grid_rectangles(scene.grid):
-            grown.append(grow_polygon([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], robot))
+    geo = scene.planning_geometry(moving=False)
+    grown = [grow_polygon(o, geo.robot) for o in geo.obstacles]
     return shapely.union_all(grown) if grown else shapely.Polygon()
 
 
@@ -123,22 +119,12 @@ def reference(scene: Scene) -> Reference:
 
 
 def _approximate_3d(scene: Scene) -> Reference:
-    from potplan import PotentialField, find_path
-    from potplan.grid import GridSpec, neighbourhood
-    from potplan.pipeline import (
-        GeometryChecker,
-        fill_obstacles,
-        modify_obstacles,
-        obstacle_regions,
-    )
+    from potplan import find_path
+    from potplan.pipeline import default_resolution, field_from_geometry
 
     geo = scene.planning_geometry(moving=False)
-    nb = neighbourhood(26, 3)
-    res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 200
-    spec = GridSpec.covering(geo.lo, geo.hi, res, nb.radius)
-    grown = modify_obstacles(geo)
-    field_ = PotentialField(spec, 26, fill_obstacles(spec, obstacle_regions(grown, "exact")))
-    checker = GeometryChecker([p for ps in grown for p in ps], geo.lo, geo.hi)
+    res = default_resolution(geo.lo, geo.hi) / 2  # twice as fine as potplan's default
+    field_, checker = field_from_geometry(geo, res, 26, "exact")
     result = find_path(field_, scene.start, scene.goal, checker, smooth=True)
     if not result.solved:
         return Reference(math.inf, "approximate")

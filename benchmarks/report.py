@@ -421,15 +421,12 @@ def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
 def _heat_map(ax, scene) -> None:
     """potplan's potential field (to the goal) under the paths."""
     try:
-        from potplan import PotentialField
-        from potplan.grid import GridSpec, neighbourhood
-        from potplan.pipeline import fill_obstacles, modify_obstacles, obstacle_regions
+        from potplan.pipeline import field_from_geometry
 
         geo = scene.planning_geometry(moving=False)
         res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 100
-        spec = GridSpec.covering(geo.lo, geo.hi, geo.cell_hint or res, neighbourhood(8).radius)
-        f = PotentialField(spec, 8, fill_obstacles(spec, obstacle_regions(
-            modify_obstacles(geo), "convex")))
+        f, _ = field_from_geometry(geo, geo.cell_hint or res, 8)
+        spec = f.spec
         goal = spec.flat(spec.cell_of(scene.goal))
         if f.blocked_mask[goal]:
             return
@@ -578,9 +575,8 @@ def _scenes_of(records):
     for r in records:
         by[r.scene].append(r)
     for scene_id, rs in sorted(by.items()):
-        path, _, line = scene_id.partition("#")
         try:
-            scene = SceneSource(Path(path), int(line) if line else None).load()
+            scene = SceneSource.from_id(scene_id).load()
         except (SceneError, OSError, ValueError):
             continue
         yield scene, rs

@@ -164,14 +164,12 @@ def execute(spec: RunSpec) -> RunRecord:
     from .errors import SceneError
     from .metrics import path_metrics
     from .ompl_setup import make_setup, path_states, status_name
-    from .reference import reference
     from .scenesets import SceneSource
 
-    path_part, _, line = spec.scene.partition("#")
     scene = _SCENES.get(spec.scene)
     if scene is None:
         try:
-            scene = SceneSource(Path(path_part), int(line) if line else None).load()
+            scene = SceneSource.from_id(spec.scene).load()
         except SceneError as e:
             return _base(spec, "invalid", "; ".join(str(p) for p in e.problems))
     planner_spec = registry.get(spec.planner)
@@ -200,8 +198,7 @@ def execute(spec: RunSpec) -> RunRecord:
     rec.state_checks = world.state_checks - checks0[0]
     rec.motion_checks = world.segment_checks - checks0[1]
     rec.ompl_status = status_name(status)
-    ref = reference(scene)
-    rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
+    _set_reference(rec, scene)
     result = getattr(planner, "last_result", None)
     rec.message = getattr(result, "reason", "") or getattr(planner, "last_reason", "")
     rec.counters = dict(getattr(planner, "counters", {}) or {})
@@ -214,8 +211,7 @@ def execute(spec: RunSpec) -> RunRecord:
         rec.clearance_min_m, rec.clearance_mean_m = m.clearance_min_m, m.clearance_mean_m
         rec.smoothness, rec.turning_rad = m.smoothness, m.turning_rad
         rec.path = [list(s) for s in states]
-        if math.isfinite(ref.length) and ref.length > 0:
-            rec.length_ratio = m.length_m / ref.length
+        rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
         rec.status = "solved" if m.certified else "failed"
         if not m.certified:
             rec.message = "the planner's solution collides under the exact swept check"
@@ -228,10 +224,20 @@ def execute(spec: RunSpec) -> RunRecord:
     return rec
 
 
+def _set_reference(rec: RunRecord, scene) -> None:
+    from .reference import reference
+
+    ref = reference(scene)
+    rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
+
+
+def _ratio(length: float, ref: float) -> float:
+    return length / ref if math.isfinite(ref) and ref > 0 else math.nan
+
+
 def _execute_dynamic(spec, scene, planner_spec, config, rec: RunRecord) -> RunRecord:
     from .dynamic import DynamicConfig, run_dynamic
     from .metrics import path_length, smoothness, turning_angle
-    from .reference import reference
 
     cfg = DynamicConfig()
     t0, c0 = time.perf_counter(), time.process_time()
@@ -248,10 +254,9 @@ def _execute_dynamic(spec, scene, planner_spec, config, rec: RunRecord) -> RunRe
     rec.smoothness, rec.turning_rad = smoothness(res.trajectory), turning_angle(res.trajectory)
     rec.solved = res.reached
     rec.certified = res.reached and res.collisions == 0
-    ref = reference(scene)
-    rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
-    if rec.certified and math.isfinite(ref.length) and ref.length > 0:
-        rec.length_ratio = rec.length_m / ref.length
+    _set_reference(rec, scene)
+    if rec.certified:
+        rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
     rec.status = "solved" if rec.certified else (
         "timeout" if "wall-time limit" in res.message else "failed")
     rec.message = res.message

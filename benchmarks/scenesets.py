@@ -39,6 +39,12 @@ class SceneSource:
     line: int | None = None
     set_name: str = ""
 
+    @classmethod
+    def from_id(cls, scene_id: str, set_name: str = "") -> SceneSource:
+        """The source named by :attr:`id` (``FILE`` or ``FILE.scen#LINE``)."""
+        path, _, line = scene_id.partition("#")
+        return cls(Path(path), int(line) if line else None, set_name)
+
     @property
     def id(self) -> str:
         return f"{self.path}#{self.line}" if self.line is not None else str(self.path)

@@ -36,6 +36,7 @@ from .pipeline import (
     GeometryChecker,
     PlanningGeometry,
     PotentialField,
+    default_resolution,
     fill_obstacles,
     find_path,
     modify_obstacles,
@@ -127,9 +128,8 @@ class LocalMap:
         self.dim = geometry.dim
         self.directions = self.config.directions_for(self.dim)
         lo, hi = np.asarray(geometry.lo, float), np.asarray(geometry.hi, float)
-        longest = float(np.max(hi - lo))
-        self.resolution = self.config.resolution or geometry.cell_hint or \
-            longest / (200.0 if self.dim == 2 else 100.0)
+        self.resolution = self.config.resolution or default_resolution(lo, hi,
+                                                                        geometry.cell_hint)
         self.window_margin = window_margin
         self.arrive_tol = arrive_tol if arrive_tol is not None else 1.01 * self.resolution
         self.spacing = self.config.subgoal_spacing or math.sqrt(float(np.prod(hi - lo))) / 5

@@ -130,6 +130,37 @@ def fill_obstacles(spec: GridSpec, regions: list[np.ndarray], should_stop=None) 
     return pot
 
 
+def default_resolution(lo, hi, hint: float | None = None) -> float:
+    """The automatic cell side: the occupancy grid's cell if aligned (``hint``), else
+    1/200 (2D) or 1/100 (3D) of the longest workspace side."""
+    if hint:
+        return float(hint)
+    longest = float(np.max(np.asarray(hi, dtype=float) - np.asarray(lo, dtype=float)))
+    return longest / (200.0 if len(lo) == 2 else 100.0)
+
+
+def check_cells(spec: GridSpec, max_cells: int | None) -> None:
+    if max_cells is not None and spec.cells > max_cells:
+        raise ValueError(f"a {'x'.join(map(str, spec.shape))} grid has {spec.cells:,} cells, "
+                         f"over max_cells={max_cells:,}; raise the resolution")
+
+
+def field_from_geometry(geometry: PlanningGeometry, resolution: float, directions: int,
+                        hull: str = "convex", should_stop=None, max_cells: int | None = None):
+    """Steps 2-4 on the paper's inputs: grow, hull (or exact pieces), scan-line fill.
+
+    Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
+    grown obstacles.
+    """
+    nb = neighbourhood(directions, geometry.dim)
+    spec = GridSpec.covering(geometry.lo, geometry.hi, resolution, nb.radius)
+    check_cells(spec, max_cells)
+    grown = modify_obstacles(geometry)
+    template = fill_obstacles(spec, obstacle_regions(grown, hull), should_stop)
+    checker = GeometryChecker([p for ps in grown for p in ps], geometry.lo, geometry.hi)
+    return PotentialField(spec, directions, template), checker
+
+
 # -- exact segment checks --
 class GeometryChecker:
     """Exact state and segment tests against convex C-space pieces (Cyrus-Beck clipping).

@@ -43,13 +43,13 @@ from .pipeline import (
     HULLS,
     MODES,
     FindPathResult,
-    GeometryChecker,
     PlanningGeometry,
     PotentialField,
+    check_cells,
+    default_resolution,
+    field_from_geometry,
     fill_obstacles,
     find_path,
-    modify_obstacles,
-    obstacle_regions,
 )
 from .potentials import OBSTACLE, new_potential_array
 
@@ -329,11 +329,7 @@ class PotentialAStar(ob.Planner):
     def resolution_for(self, lo, hi) -> float:
         if self.config.resolution is not None:
             return self.config.resolution
-        hint = getattr(self.geometry, "cell_hint", None)
-        if hint:
-            return float(hint)
-        longest = float(np.max(np.asarray(hi) - np.asarray(lo)))
-        return longest / (200.0 if len(lo) == 2 else 100.0)
+        return default_resolution(lo, hi, getattr(self.geometry, "cell_hint", None))
 
     def _build(self, si, should_stop=None) -> None:
         """Build the obstacle grid (steps 2-4), from geometry or from si's checker."""
@@ -341,22 +337,18 @@ class PotentialAStar(ob.Planner):
         if dim not in (2, 3):
             raise ValueError(f"PotentialAStar plans in R^2 or R^3, not R^{dim}")
         directions = self.config.directions_for(dim)
-        nb = neighbourhood(directions, dim)
         geo = self.geometry
-        lo, hi = (geo.lo, geo.hi) if geo is not None else bounds_of(si)
-        spec = GridSpec.covering(lo, hi, self.resolution_for(lo, hi), nb.radius)
-        if spec.cells > self.config.max_cells:
-            raise ValueError(f"a {'x'.join(map(str, spec.shape))} grid has {spec.cells:,} "
-                             f"cells, over max_cells={self.config.max_cells:,}; raise the "
-                             "resolution")
         if geo is not None:
-            grown = modify_obstacles(geo)
-            template = fill_obstacles(spec, obstacle_regions(grown, self.config.hull),
-                                      should_stop)
-            self._checker = GeometryChecker([p for ps in grown for p in ps], lo, hi)
-        else:
-            template = self._template_from_checker(si, spec, should_stop)
-            self._checker = SpaceInformationChecker(si)
+            self._field, self._checker = field_from_geometry(
+                geo, self.resolution_for(geo.lo, geo.hi), directions, self.config.hull,
+                should_stop, self.config.max_cells)
+            return
+        lo, hi = bounds_of(si)
+        spec = GridSpec.covering(lo, hi, self.resolution_for(lo, hi),
+                                 neighbourhood(directions, dim).radius)
+        check_cells(spec, self.config.max_cells)
+        template = self._template_from_checker(si, spec, should_stop)
+        self._checker = SpaceInformationChecker(si)
         self._field = PotentialField(spec, directions, template)
 
     @staticmethod
