@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from potplan.problem import FailureCode
+
 from .reactive import (
     Act,
     Controller,
@@ -91,10 +93,12 @@ class ApfController(Controller):
         norm = float(np.linalg.norm(f))
         if norm < cfg.min_force:
             raise ControllerFailure(f"local minimum: the resultant force vanished "
-                                    f"({norm:.2e}) {math.dist(q, self.goal):.2f} m from the goal")
+                                    f"({norm:.2e}) {math.dist(q, self.goal):.2f} m from the goal",
+                                    FailureCode.LOCAL_MINIMUM)
         if not self.monitor.update(q):
             raise ControllerFailure(f"local minimum: no progress toward the goal in "
-                                    f"{cfg.stall_window} steps (oscillating)")
+                                    f"{cfg.stall_window} steps (oscillating)",
+                                    FailureCode.LOCAL_MINIMUM)
         theta = math.atan2(f[1], f[0])
         return Act([theta], min(cfg.step, math.dist(q, self.goal)))
 

@@ -37,6 +37,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from potplan.problem import FailureCode
+
 from .reactive import (
     Act,
     Controller,
@@ -184,7 +186,8 @@ class BugController(Controller):
             if self.goal_way_free(q, reading):
                 return True
             raise ControllerFailure("Bug1: the way toward the goal is blocked at the boundary "
-                                    "point closest to it; the goal is unreachable")
+                                    "point closest to it; the goal is unreachable",
+                                    FailureCode.GOAL_UNREACHABLE)
         return False
 
     def check_loop(self, q) -> None:
@@ -203,13 +206,15 @@ class BugController(Controller):
                 return
             if v == "bug1":
                 raise ControllerFailure("Bug1: went around the obstacle twice without "
-                                        "reaching its closest point again")
+                                        "reaching its closest point again", FailureCode.TRAPPED)
             if v == "sensor":
                 raise ControllerFailure(
                     "back at the hit point without a leave point: the obstacle is thicker "
-                    f"than the {self.sensor.max_range:g} m sensor range (paper 3.1)")
+                    f"than the {self.sensor.max_range:g} m sensor range (paper 3.1)",
+                    FailureCode.THICKER_THAN_SENSOR_RANGE)
             raise ControllerFailure("Bug2: back at the hit point without a leave point on "
-                                    "the m-line; the goal is unreachable")
+                                    "the m-line; the goal is unreachable",
+                                    FailureCode.GOAL_UNREACHABLE)
 
 
 class BugPlanner(ReactivePlanner):

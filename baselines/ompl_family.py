@@ -1,4 +1,4 @@
-"""Registry entries for OMPL's sampling-based planners, used unchanged.
+"""OMPL's sampling-based planners, used unchanged, behind the suite's planner protocol.
 
 RRT (LaValle 1998), RRT-Connect (Kuffner & LaValle 2000), RRT* (Karaman & Frazzoli
 2011), PRM (Kavraki et al. 1996) and BIT* (Gammell et al. 2015), as shipped in the
@@ -7,16 +7,20 @@ extension range is a fraction of the state space's maximum extent (OMPL's own de
 is 0.2 of it), recorded in the config, and the goal bias is OMPL's default 0.05.
 Each also exists as ``<name>+simplify``: the same planner followed by OMPL's path
 simplifier (``SimpleSetup.simplifySolution``), so raw and simplified results are both
-reported.
+reported.  The registrations are in :mod:`baselines.builtin`.
+
+Each planner is OMPL's own class with two read-only properties added by a Python
+subclass (no OMPL method is overridden, so the C++ planner runs exactly as in OMPL):
+``last_reason`` reads the problem definition after a solve, ``counters`` the size of
+the planner's graph (``PlannerData`` vertices).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ompl import base as ob
 from ompl import geometric as og
-
-from .registry import register
 
 
 @dataclass(frozen=True)
@@ -38,8 +42,37 @@ class OmplPlannerConfig:
             raise ValueError(f"goal_bias must be in [0, 1], got {self.goal_bias}")
 
 
+def _last_reason(self) -> str:
+    """Why the last solve ended without an exact solution ("" if it found one)."""
+    pdef = self.getProblemDefinition()
+    if pdef is None or pdef.hasExactSolution():
+        return ""
+    if pdef.hasApproximateSolution():
+        return (f"only an approximate solution ({pdef.getSolutionDifference():.3g} from the "
+                "goal) when the termination condition fired")
+    return "no solution when the termination condition fired"
+
+
+def _counters(self) -> dict:
+    """The size of the planner's graph after the last solve."""
+    data = ob.PlannerData(self.getSpaceInformation())
+    self.getPlannerData(data)
+    return {"vertices": int(data.numVertices())}
+
+
+def _reporting(cls):
+    # nanobind types take one base: the protocol's properties go into the class dict
+    return type(cls.__name__, (cls,), {
+        "__doc__": f"OMPL's {cls.__name__} with the suite's last_reason and counters.",
+        "last_reason": property(_last_reason), "counters": property(_counters)})
+
+
+RRT, RRTConnect, RRTstar, PRM, BITstar = (
+    _reporting(c) for c in (og.RRT, og.RRTConnect, og.RRTstar, og.PRM, og.BITstar))
+
+
 def _factory(cls, uses_range: bool, uses_bias: bool):
-    def make(si, geometry, config: OmplPlannerConfig):
+    def make(si, problem, config: OmplPlannerConfig):
         planner = cls(si)
         if uses_range:
             planner.setRange(config.range_fraction * si.getMaximumExtent())
@@ -50,21 +83,17 @@ def _factory(cls, uses_range: bool, uses_bias: bool):
     return make
 
 
-# (name, class, uses range, uses goal bias, repeatable under one seed, description).
-# RRT* and BIT* are anytime: they refine until the time limit, so their path depends on
-# how many iterations fit in it; OMPL's PRM grows its roadmap while a second thread looks
-# for a solution.  Under one seed these three repeat only up to timing.
-_FAMILY = [
-    ("rrt", og.RRT, True, True, True, "RRT (LaValle 1998), OMPL"),
-    ("rrtconnect", og.RRTConnect, True, False, True,
+# (name, factory, repeatable under one seed, description).  RRT* and BIT* are anytime:
+# they refine until the time limit, so their path depends on how many iterations fit in
+# it; OMPL's PRM grows its roadmap while a second thread looks for a solution.  Under
+# one seed these three repeat only up to timing.
+FAMILY = [
+    ("rrt", _factory(RRT, True, True), True, "RRT (LaValle 1998), OMPL"),
+    ("rrtconnect", _factory(RRTConnect, True, False), True,
      "RRT-Connect (Kuffner & LaValle 2000), OMPL"),
-    ("rrtstar", og.RRTstar, True, True, False,
+    ("rrtstar", _factory(RRTstar, True, True), False,
      "RRT* (Karaman & Frazzoli 2011), OMPL, anytime"),
-    ("prm", og.PRM, False, False, False, "PRM (Kavraki et al. 1996), OMPL, multi-query"),
-    ("bitstar", og.BITstar, False, False, False, "BIT* (Gammell et al. 2015), OMPL, anytime"),
+    ("prm", _factory(PRM, False, False), False, "PRM (Kavraki et al. 1996), OMPL, multi-query"),
+    ("bitstar", _factory(BITstar, False, False), False,
+     "BIT* (Gammell et al. 2015), OMPL, anytime"),
 ]
-
-for _name, _cls, _r, _b, _det, _desc in _FAMILY:
-    register(_name, _factory(_cls, _r, _b), OmplPlannerConfig(), _desc, deterministic=_det)
-    register(f"{_name}+simplify", _factory(_cls, _r, _b), OmplPlannerConfig(),
-             _desc + ", then OMPL's path simplifier", simplify=True, deterministic=_det)

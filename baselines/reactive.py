@@ -6,8 +6,10 @@ headings in order of preference, and the robot moves one step along the first he
 whose motion OMPL's motion validator accepts (the exact swept check in the benchmark),
 so the driven trajectory is collision-free by construction.  ``solve`` returns that
 trajectory as a ``PathGeometric`` only when the robot reached the goal; a controller
-that is stuck, loops or runs out of steps ends the run with ABORT and the reason in
-``last_reason``, and the trajectory driven so far stays in ``trajectory``.
+that is stuck, loops or runs out of steps ends the run with APPROXIMATE_SOLUTION (OMPL's
+status for a best path that does not reach the goal; the driven trajectory is added to
+the problem definition as an approximate solution) and the reason in ``last_reason``;
+the trajectory driven so far also stays in ``trajectory``.
 
 OMPL contract: ``solve(ptc)`` checks ``ptc`` before every control step (TIMEOUT when it
 fires); every ``solve`` is a fresh run from the current start (nothing is cached, so
@@ -23,11 +25,18 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
+from potplan.problem import FailureCode
+
 from .sensor import PolygonCaster, RangeSensor, Reading, SensorConfig, ValidityCaster
 
 
 class ControllerFailure(Exception):
-    """A controller's honest verdict that it cannot reach the goal (with the reason)."""
+    """A controller's honest verdict that it cannot reach the goal: the reason in words
+    and as a :class:`potplan.problem.FailureCode`."""
+
+    def __init__(self, message: str, code: FailureCode = FailureCode.TRAPPED):
+        super().__init__(message)
+        self.code = code
 
 
 @dataclass(frozen=True)
@@ -93,6 +102,7 @@ class Controller:
 class Run:
     trajectory: list = field(default_factory=list)
     reason: str = ""
+    code: FailureCode = FailureCode.NONE
     steps: int = 0
 
 
@@ -120,6 +130,7 @@ class ReactivePlanner(ob.Planner):
         self._obstacles = obstacles
         self.trajectory: list = []
         self.last_reason = ""
+        self.last_reason_code = FailureCode.NONE
         self.counters: dict[str, int] = {}
 
     def clear(self):
@@ -139,16 +150,19 @@ class ReactivePlanner(ob.Planner):
         si = self.getSpaceInformation()
         if si.getStateDimension() != 2:
             self.last_reason = "reactive baselines drive a planar robot (R^2 only)"
+            self.last_reason_code = FailureCode.INVALID_INPUT
             return ob.PlannerStatus(ob.PlannerStatus.ABORT)
         pis = self.getPlannerInputStates()
         pis.restart()
         s = pis.nextStart()
         if s is None:
             self.last_reason = "no valid start state"
+            self.last_reason_code = FailureCode.INVALID_START
             return ob.PlannerStatus(ob.PlannerStatus.INVALID_START)
         g = pis.nextGoal(ptc)
         if g is None:
             self.last_reason = "no valid goal state"
+            self.last_reason_code = FailureCode.INVALID_GOAL
             return ob.PlannerStatus(ob.PlannerStatus.INVALID_GOAL)
         start, goal = (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
         rng = np.random.default_rng(self.config.seed)
@@ -165,7 +179,7 @@ class ReactivePlanner(ob.Planner):
         status = None
         for run.steps in range(1, self.config.max_steps + 1):
             if ptc():
-                run.reason = "stopped by the termination condition"
+                run.reason, run.code = "stopped by the termination condition", FailureCode.TIMEOUT
                 status = ob.PlannerStatus.TIMEOUT
                 break
             if math.dist(q, goal) <= self.config.goal_tolerance and free(q, goal):
@@ -179,25 +193,36 @@ class ReactivePlanner(ob.Planner):
                     raise ControllerFailure("stuck: no collision-free step in any proposed "
                                             "direction")
             except ControllerFailure as e:
-                run.reason = str(e)
+                run.reason, run.code = str(e), e.code
                 status = ob.PlannerStatus.ABORT
                 break
             q, heading = moved
             run.trajectory.append(q)
         if status is None:
             run.reason = f"out of steps ({self.config.max_steps}) before reaching the goal"
+            run.code = FailureCode.OUT_OF_STEPS
             status = ob.PlannerStatus.ABORT
         self.trajectory = run.trajectory
-        self.last_reason = run.reason
+        self.last_reason, self.last_reason_code = run.reason, run.code
         self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **ctrl.counters}
         if status == ob.PlannerStatus.EXACT_SOLUTION:
-            path = og.PathGeometric(si)
-            st = si.allocState()
-            for x, y in run.trajectory:
-                st[0], st[1] = x, y
-                path.append(st)
-            self.getProblemDefinition().addSolutionPath(path)
+            self.getProblemDefinition().addSolutionPath(self._path(si, run.trajectory))
+        elif status == ob.PlannerStatus.ABORT and len(run.trajectory) > 1:
+            # OMPL's meaning of an approximate solution: the best path found, which does
+            # not reach the goal (never counted as solved by the harness)
+            self.getProblemDefinition().addSolutionPath(
+                self._path(si, run.trajectory), True, math.dist(q, goal), self.getName())
+            status = ob.PlannerStatus.APPROXIMATE_SOLUTION
         return ob.PlannerStatus(status)
+
+    @staticmethod
+    def _path(si, trajectory):
+        path = og.PathGeometric(si)
+        st = si.allocState()
+        for x, y in trajectory:
+            st[0], st[1] = x, y
+            path.append(st)
+        return path
 
 
 def _move(act: Act | None, q, free):
@@ -247,26 +272,18 @@ class ProgressMonitor:
         return self.since < self.window
 
 
-def scene_inputs(scene):
-    """(obstacles, robot_radius, sensor) from a scene, without importing benchmarks.
+def problem_inputs(problem):
+    """(obstacles, robot_radius, sensor) of a :class:`potplan.problem.Problem`.
 
-    The sensor sees the obstacles and the workspace's boundary (the arena's walls: the
-    robot cannot leave the workspace, so the boundary is an obstacle to it).
+    The sensor sees the static obstacles, the workspace's boundary (the arena's walls:
+    the robot cannot leave the workspace, so the boundary is an obstacle to it) and the
+    moving obstacles through ``problem.moving_at`` (the simulated world its rays are
+    cast in).  Without a problem (a bare OMPL problem) rays are cast with the validity
+    checker instead.
     """
-    if scene is None:
+    if problem is None:
         return None, 0.2, None
-    robot = np.asarray(scene.robot.points(), dtype=float)
-    radius = float(np.linalg.norm(robot[:, :2], axis=1).max())
-    geo = scene.planning_geometry(moving=False)
-    (x0, y0), (x1, y1) = geo.lo[:2], geo.hi[:2]
+    (x0, y0), (x1, y1) = problem.bounds[0][:2], problem.bounds[1][:2]
     arena = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], dtype=float)
-    static = tuple(geo.obstacles) + (arena,)
-    moving = None
-    if scene.moving_obstacles:
-        def moving(t: float):
-            return [m.points_at(t) for m in scene.moving_obstacles]
-    sensor = None
-    if scene.sensor is not None:
-        s = scene.sensor
-        sensor = SensorConfig(s.beams, s.max_range, s.beam_width_deg, s.noise_sigma)
-    return (static, moving), radius, sensor
+    static = problem.obstacles + (arena,)
+    return (static, problem.moving_at), problem.robot_radius, problem.sensor

@@ -25,22 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from potplan.problem import SensorConfig
 
-@dataclass(frozen=True)
-class SensorConfig:
-    """Range sensor parameters (defaults: a ring of 16 sonars, 2 m, 15 degree cones)."""
-
-    beams: int = 16
-    max_range: float = 2.0
-    beam_width_deg: float = 15.0
-    noise_sigma: float = 0.0
-    rays_per_beam: int = 5
-
-    def __post_init__(self):
-        if self.beams < 1 or self.rays_per_beam < 1:
-            raise ValueError("beams and rays_per_beam must be >= 1")
-        if not self.max_range > 0 or not self.beam_width_deg > 0 or self.noise_sigma < 0:
-            raise ValueError("max_range and beam_width_deg must be > 0, noise_sigma >= 0")
+__all__ = ["PolygonCaster", "RangeSensor", "Reading", "SensorConfig", "ValidityCaster"]
 
 
 @dataclass

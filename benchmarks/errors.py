@@ -10,13 +10,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from potplan.errors import PotplanError
 
-class PotplanError(Exception):
-    """Base of every error the CLI reports as a one-line message with exit code 2."""
+__all__ = ["FieldProblem", "PotplanError", "SceneError", "UnknownNameError", "UsageError"]
 
 
 @dataclass(frozen=True)
-class Problem:
+class FieldProblem:
     """One problem found in one input file."""
 
     path: str
@@ -35,8 +35,8 @@ class SceneError(PotplanError):
     first one, so a one-line report is always possible.
     """
 
-    def __init__(self, problems: list[Problem] | Problem):
-        if isinstance(problems, Problem):
+    def __init__(self, problems: list[FieldProblem] | FieldProblem):
+        if isinstance(problems, FieldProblem):
             problems = [problems]
         if not problems:
             raise ValueError("SceneError needs at least one problem")

@@ -107,7 +107,9 @@ def lp_bound(p, m, cost, cover):
 
 
 @numba.njit(cache=True)
-def _heuristic(pot, n, goal_xyz, strides, pshape, cost, cover):
+def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover):
+    if goal < 0:  # several goal cells (potential 0): the potential's bound alone
+        return lp_bound(float(pot[n]), 0.0, cost, cover)
     d2 = 0.0
     manhattan = 0.0
     for k in range(strides.shape[0]):
@@ -122,20 +124,24 @@ def _heuristic(pot, n, goal_xyz, strides, pshape, cost, cover):
 def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz, strides,
                  pshape, offsets, lengths, tstart, tcells, blocked, use_blocked, mcost,
                  mcover, budget):
-    """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded)."""
+    """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded, cell).
+
+    ``goal`` is the goal cell, or -1 for "any cell of potential 0" (several goals);
+    ``cell`` is the goal cell reached when status is FOUND.
+    """
     ndirs = offsets.shape[0]
     done = 0
     cap = hf.shape[0]
     while hsize > 0 and done < budget:
         if hsize + ndirs > cap:
-            return GROW, hsize, nseen, done
+            return GROW, hsize, nseen, done, -1
         f, gc, c, hsize = _pop(hf, hg, hi, hsize)
         if parent[c] >= CLOSED or gc > g[c]:
             continue  # stale open-list entry
         parent[c] += CLOSED
         done += 1
-        if c == goal:
-            return FOUND, hsize, nseen, done
+        if c == goal or (goal < 0 and pot[c] == 0):
+            return FOUND, hsize, nseen, done, c
         for d in range(ndirs):
             n = c + offsets[d]
             pn = pot[n]
@@ -154,9 +160,10 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                 g[n] = ng
                 parent[n] = d
                 hsize = _push(hf, hg, hi, hsize,
-                              ng + _heuristic(pot, n, goal_xyz, strides, pshape, mcost, mcover),
+                              ng + _heuristic(pot, n, goal, goal_xyz, strides, pshape, mcost,
+                                              mcover),
                               ng, n)
-    return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done
+    return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done, -1
 
 
 def move_types(vectors, lengths) -> tuple[np.ndarray, np.ndarray]:
@@ -244,6 +251,9 @@ class AStarSearch:
                budget: int = 1 << 17):
         """Shortest path of flat cells from ``start`` to ``goal``.
 
+        ``goal`` is one flat cell, or -1 for the nearest of several goal cells (every
+        cell whose potential is 0: the wavefront was seeded from all of them).
+
         Returns
         -------
         list of (cell, direction) or None
@@ -255,7 +265,8 @@ class AStarSearch:
         TimeoutError
             When ``should_stop()`` became true before the search ended.
         """
-        goal_xyz = np.array([(goal // s) % p for s, p in zip(self.strides, self.pshape)],
+        goal_xyz = np.array([(max(goal, 0) // s) % p for s, p in zip(self.strides,
+                                                                     self.pshape)],
                             dtype=np.float64)
         self.g[start] = 0.0
         self.parent[start] = START_DIR
@@ -264,14 +275,14 @@ class AStarSearch:
         self.expanded = 0
         try:
             while True:
-                status, hsize, nseen, done = astar_kernel(
+                status, hsize, nseen, done, reached = astar_kernel(
                     pot, self.g, self.parent, self.seen, nseen, self.hf, self.hg, self.hi,
                     hsize, goal, goal_xyz, self.strides, self.pshape, self.offsets,
                     self.lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
                     self.mcost, self.mcover, budget)
                 self.expanded += done
                 if status == FOUND:
-                    return self._path(start, goal)
+                    return self._path(start, reached)
                 if status == EXHAUSTED:
                     return None
                 if status == GROW:
@@ -321,7 +332,7 @@ def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tc
     c = start
     ndirs = len(offsets)
     for _ in range(max_steps):
-        if c == goal:
+        if c == goal or (goal < 0 and pot[c] == 0):
             return path
         best, best_d = math.inf, -1
         pc = int(pot[c])
@@ -347,4 +358,4 @@ def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tc
         c += int(offsets[best_d])
         visits[c] = visits.get(c, 0) + 1
         path.append((c, best_d))
-    return path if c == goal else None
+    return path if c == goal or (goal < 0 and pot[c] == 0) else None

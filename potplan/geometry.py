@@ -307,3 +307,13 @@ def grow_polygon(obstacle, robot, exact: bool = True):
     parts = [Polygon(minkowski_sum_convex(o, reflect(r)))
              for o in convex_pieces(obs) for r in rob_pieces]
     return shapely.union_all(parts)
+
+
+def path_length(points) -> float:
+    """Length of a polyline (sum of its segments' Euclidean lengths).
+
+    >>> path_length([(0, 0), (3, 4), (3, 5)])
+    6.0
+    """
+    p = np.asarray(points, dtype=float)
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .geometry import path_length
 from .grid import GridSpec, neighbourhood
 from .pipeline import (
     GeometryChecker,
@@ -67,11 +68,6 @@ class Motion:
     compute_s: float = 0.0
     local_path: list = field(default_factory=list)
     reason: str = ""
-
-
-def path_length(points) -> float:
-    p = np.asarray(points, dtype=float)
-    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
 
 
 def point_along(points, s: float) -> tuple:
@@ -142,6 +138,7 @@ class LocalMap:
         self.index = 0
         self.local_path: list = []
         self.replans = 0
+        self.global_reason = ""
         self.cycles = 0
         self.compute_s: list[float] = []
 
@@ -186,7 +183,7 @@ class LocalMap:
         if not self.subgoals:
             if not self.global_path and not getattr(self, "goal", None):
                 return Motion(position, "failed", reason="plan_global was not called")
-            return Motion(position, "failed", reason=getattr(self, "global_reason", "no path"))
+            return Motion(position, "failed", reason=self.global_reason or "no path")
         if math.dist(position, self.goal) <= 1e-9:
             return Motion(position, "arrived", self.goal, len(self.subgoals) - 1)
         while self.index < len(self.subgoals) - 1 and \
@@ -294,9 +291,20 @@ class LocalMap:
 
     def timing(self) -> dict:
         """Compute time per control cycle: mean, p95 and max in seconds."""
-        c = np.asarray(self.compute_s) if self.compute_s else np.zeros(1)
-        return {"mean_s": float(c.mean()), "p95_s": float(np.percentile(c, 95)),
-                "max_s": float(c.max()), "cycles": self.cycles, "replans": self.replans}
+        stats = cycle_statistics(self.compute_s)
+        return {"mean_s": stats["cycle_mean_s"], "p95_s": stats["cycle_p95_s"],
+                "max_s": stats["cycle_max_s"], "cycles": self.cycles, "replans": self.replans}
+
+
+def cycle_statistics(cycles, period: float | None = None) -> dict:
+    """Compute time per control cycle: mean, p95 and max (s), and with ``period`` the
+    fraction of cycles over it.  An empty list counts as one cycle of 0 s."""
+    c = np.asarray(cycles, dtype=float) if len(cycles) else np.zeros(1)
+    out = {"cycle_mean_s": float(c.mean()), "cycle_p95_s": float(np.percentile(c, 95)),
+           "cycle_max_s": float(c.max())}
+    if period is not None:
+        out["over_period_fraction"] = float((c > period).mean())
+    return out
 
 
 def _on_segment(q, a, b, tol: float = 1e-9) -> bool:

@@ -279,20 +279,24 @@ class PotentialField:
         pot[self.blocked_mask] = OBSTACLE
         return pot
 
-    def potentials(self, goal: int, should_stop=None) -> np.ndarray:
+    def potentials(self, goal, should_stop=None) -> np.ndarray:
         """Flat potentials with ``goal`` at 0 (computed once per goal cell).
+
+        ``goal`` is one flat cell or a tuple of them (a wavefront seeded from several
+        goals: each cell's potential counts the moves to the nearest goal).
 
         Raises
         ------
         TimeoutError
             If ``should_stop()`` becomes true first.
         """
+        goal = int(goal) if np.ndim(goal) == 0 else tuple(sorted({int(g) for g in goal}))
         if self.goal_cell == goal and self.pot is not None:
             return self.pot
         t0 = time.perf_counter()
         self.pot = None
         pot = self.fresh_potentials()
-        if pot[goal] != UNREACHED:
+        if np.any(pot[np.atleast_1d(goal)] != UNREACHED):
             raise ValueError("the goal cell is not a free cell inside the workspace")
         wave = Wavefront(pot, goal, self.offsets, self.tstart, self.tcells)
         if not wave.run(should_stop):
@@ -406,7 +410,10 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     Parameters
     ----------
     field_ : PotentialField
-    start, goal : sequence of float (world coordinates)
+    start : sequence of float (world coordinates)
+    goal : sequence of float, or a list of such points (several goals: the wavefront is
+        seeded from every goal's cell and the path ends at whichever goal A* reaches; a
+        goal in collision or off the grid is skipped, all of them: INVALID_GOAL)
     checker : object with ``state_free(q)`` and ``segment_free(a, b)``
     mode : "astar" (shortest path for the neighbour set) or "descent" (the paper's
         motion rule)
@@ -417,22 +424,19 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
     start = tuple(float(x) for x in start)
-    goal = tuple(float(x) for x in goal)
+    goals = _goal_points(goal)
     if not checker.state_free(start):
         return FindPathResult("invalid_start", "the start state is in collision or outside "
                                                "the workspace")
-    if not checker.state_free(goal):
-        return FindPathResult("invalid_goal", "the goal state is in collision or outside "
-                                              "the workspace")
     spec = field_.spec
-    blocked = field_.blocked_mask
-    goal_cell = _join(field_, goal, checker, lambda c: not blocked[c])
-    if goal_cell is None:
-        return FindPathResult("invalid_goal", "potential at the goal is negative: its cell "
-                                              "and every neighbouring cell reachable from it "
-                                              "lie in grown obstacles at this resolution")
+    goal_of_cell = _goal_cells(field_, goals, checker)
+    if isinstance(goal_of_cell, FindPathResult):
+        return goal_of_cell
+    cells_at_zero = tuple(goal_of_cell)
+    goal_cell = cells_at_zero[0] if len(cells_at_zero) == 1 else -1
     try:
-        pot = field_.potentials(goal_cell, should_stop)
+        pot = field_.potentials(cells_at_zero[0] if goal_cell >= 0 else cells_at_zero,
+                                should_stop)
     except TimeoutError as e:
         return FindPathResult("timeout", str(e))
     start_cell = _join(field_, start, checker, lambda c: 0 <= pot[c] < INFINITE)
@@ -466,7 +470,8 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
                 return result
             bad = _first_bad_move(cells, spec, checker)
             if bad is None:
-                points = [start] + [spec.center_of(spec.unflat(c)) for c, _ in cells] + [goal]
+                reached = goal_of_cell[cells[-1][0]]
+                points = [start] + [spec.center_of(spec.unflat(c)) for c, _ in cells] + [reached]
                 points = _dedupe(points)
                 points = shortcut(points, checker) if smooth else compress(points)
                 result.status, result.path, result.cells = "exact", points, len(cells)
@@ -480,6 +485,35 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     result.status = "uncertified"
     result.reason = f"gave up after forbidding {max_repairs} moves that failed the exact check"
     return result
+
+
+def _goal_points(goal) -> list[tuple]:
+    """One goal point or a list of them, as a list of float tuples."""
+    arr = np.asarray(goal, dtype=float)
+    rows = arr.reshape(1, -1) if arr.ndim == 1 else arr
+    return [tuple(float(x) for x in row) for row in rows]
+
+
+def _goal_cells(field_: PotentialField, goals: list[tuple], checker):
+    """Goal cell -> goal point (the first goal joining each cell), or the failure."""
+    blocked = field_.blocked_mask
+    out: dict[int, tuple] = {}
+    free = [g for g in goals if checker.state_free(g)]
+    for g in free:
+        c = _join(field_, g, checker, lambda c: not blocked[c])
+        if c is not None:
+            out.setdefault(c, g)
+    if out:
+        return out
+    several = len(goals) > 1
+    if not free:
+        return FindPathResult("invalid_goal", ("every goal state is" if several else
+                                               "the goal state is") +
+                              " in collision or outside the workspace")
+    return FindPathResult("invalid_goal", "potential at the goal is negative: its cell "
+                                          "and every neighbouring cell reachable from it "
+                                          "lie in grown obstacles at this resolution" +
+                          (f" (all {len(goals)} goals)" if several else ""))
 
 
 def _first_bad_move(cells, spec: GridSpec, checker):

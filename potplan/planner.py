@@ -52,6 +52,14 @@ from .pipeline import (
     find_path,
 )
 from .potentials import OBSTACLE, new_potential_array
+from .problem import FailureCode
+
+_FAILURE_CODES = {
+    "exact": FailureCode.NONE, "invalid_start": FailureCode.INVALID_START,
+    "invalid_goal": FailureCode.INVALID_GOAL, "unsupported_goal": FailureCode.UNSUPPORTED_GOAL,
+    "no_path": FailureCode.NO_PATH, "uncertified": FailureCode.UNCERTIFIED,
+    "abort": FailureCode.INVALID_INPUT, "timeout": FailureCode.TIMEOUT,
+}
 
 
 @dataclass(frozen=True)
@@ -73,6 +81,9 @@ class PotentialAStarConfig:
     descent_visited_weight, descent_surround_weight : F_P and F_S weights of ``descent``.
     subgoal_spacing : distance between sub-goals of the local map (potplan.local); None:
         one fifth of the square root of the workspace area.
+    max_goal_samples : goal states taken from a goal region that holds several (OMPL's
+        ``GoalStates``, any ``GoalSampleableRegion``); the wavefront is seeded from all
+        of them and the path ends at whichever A* reaches first.
     """
 
     resolution: float | None = None
@@ -86,6 +97,7 @@ class PotentialAStarConfig:
     descent_visited_weight: float = 0.5
     descent_surround_weight: float = 0.25
     subgoal_spacing: float | None = None
+    max_goal_samples: int = 64
 
     def __post_init__(self):
         if self.resolution is not None and not (self.resolution > 0 and
@@ -104,6 +116,8 @@ class PotentialAStarConfig:
             raise ValueError("max_repairs must be >= 0 and max_cells >= 1")
         if self.subgoal_spacing is not None and not self.subgoal_spacing > 0:
             raise ValueError("subgoal_spacing must be > 0")
+        if self.max_goal_samples < 1:
+            raise ValueError("max_goal_samples must be >= 1")
 
     def directions_for(self, dim: int) -> int:
         if self.angle_resolution_deg is not None:
@@ -240,11 +254,15 @@ class PotentialAStar(ob.Planner):
         s = pis.nextStart()
         if s is None:
             return self._fail("invalid_start", "no valid start state was given")
-        g = pis.nextGoal(ptc)
-        if g is None:
-            return self._fail("invalid_goal", "no valid goal state was given")
         start = tuple(float(s[k]) for k in range(dim))
-        goal = tuple(float(g[k]) for k in range(dim))
+        goals = self._goal_states(pis, ptc, dim)
+        if not goals:
+            if not self._goal_sampleable():
+                return self._fail("unsupported_goal", "potplan seeds its wavefront from goal "
+                                  "states, and this goal cannot be sampled (it is no "
+                                  "ob.GoalSampleableRegion)")
+            return self._fail("invalid_goal", "no valid goal state was given")
+        goal = goals[0] if len(goals) == 1 else goals
         grid_s = 0.0
         if self._field is None:
             t0 = time.perf_counter()
@@ -310,6 +328,25 @@ class PotentialAStar(ob.Planner):
             prev = idx
 
     # -- internals ------------------------------------------------------------------------
+    def _goal_states(self, pis, ptc, dim: int) -> list[tuple]:
+        """Up to ``max_goal_samples`` valid goal states of the query (OMPL's
+        PlannerInputStates: the first may wait for ``ptc``, the others are taken as the
+        goal region yields them)."""
+        g = pis.nextGoal(ptc)
+        goals = []
+        while g is not None:
+            q = tuple(float(g[k]) for k in range(dim))
+            if q not in goals:
+                goals.append(q)
+            if len(goals) >= self.config.max_goal_samples:
+                break
+            g = pis.nextGoal()
+        return goals
+
+    def _goal_sampleable(self) -> bool:
+        goal = self.getProblemDefinition().getGoal()
+        return goal is not None and goal.hasType(ob.GoalType.GOAL_SAMPLEABLE_REGION)
+
     def _fail(self, status: str, reason: str):
         self.last_result = FindPathResult(status, reason)
         return self._status(status)
@@ -319,6 +356,7 @@ class PotentialAStar(ob.Planner):
         code = {
             "invalid_start": ob.PlannerStatus.INVALID_START,
             "invalid_goal": ob.PlannerStatus.INVALID_GOAL,
+            "unsupported_goal": ob.PlannerStatus.UNRECOGNIZED_GOAL_TYPE,
             "no_path": ob.PlannerStatus.INFEASIBLE,
             "uncertified": ob.PlannerStatus.ABORT,
             "abort": ob.PlannerStatus.ABORT,
@@ -366,6 +404,18 @@ class PotentialAStar(ob.Planner):
             if not si.isValid(st):
                 inner[idx] = OBSTACLE
         return template
+
+    # -- the suite's planner protocol (potplan.problem.ReportingPlanner) --------------------
+    @property
+    def last_reason(self) -> str:
+        """Why the last solve found no exact solution ("" when it did)."""
+        return self.last_result.reason if self.last_result is not None else ""
+
+    @property
+    def last_reason_code(self) -> FailureCode:
+        """The last failure as a :class:`~potplan.problem.FailureCode`."""
+        status = self.last_result.status if self.last_result is not None else "exact"
+        return _FAILURE_CODES[status]
 
     # -- conveniences for users and reports -------------------------------------------------
     @property

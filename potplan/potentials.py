@@ -83,8 +83,9 @@ class Wavefront:
     pot : ndarray of int32, flat
         Obstacles at -1, padding at OUTSIDE, every other cell at UNREACHED.  Written in
         place.
-    goal : int
-        Flat index of the goal cell (must be UNREACHED, i.e. free and in bounds).
+    goal : int or sequence of int
+        Flat index of the goal cell, or of several goal cells (each must be UNREACHED,
+        i.e. free and in bounds); every goal cell starts at potential 0.
     offsets, tstart, tcells : ndarray of int64
         Flat neighbour offsets and the CSR list of cells each move must keep free.
 
@@ -104,10 +105,11 @@ class Wavefront:
     def __init__(self, pot: np.ndarray, goal: int, offsets, tstart, tcells):
         self.pot = pot
         self.offsets, self.tstart, self.tcells = offsets, tstart, tcells
+        goals = np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64)))
         self.queue = np.empty(pot.size, dtype=np.int32)
-        self.queue[0] = goal
-        pot[goal] = 0
-        self.head, self.tail = 0, 1
+        self.queue[:len(goals)] = goals
+        pot[goals] = 0
+        self.head, self.tail = 0, len(goals)
 
     @property
     def done(self) -> bool:

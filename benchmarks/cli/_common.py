@@ -6,8 +6,8 @@ import os
 from pathlib import Path
 
 from ..errors import UsageError
-from ..scene import Scene
-from ..scenesets import resolve
+from ..world.scene import Scene
+from ..world.scenesets import resolve
 
 
 def load_one(arg: str) -> Scene:
@@ -41,3 +41,18 @@ def positive_float(text: str) -> float:
     if not (v > 0 and math.isfinite(v)):
         raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
     return v
+
+
+def plugin_argument(parser) -> None:
+    parser.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
+                        help="import a Python file that registers planners with "
+                             "baselines.registry.register (repeatable; default none)")
+
+
+def load_plugins(files) -> list[str]:
+    """Import each plugin file; returns their paths as given (for the provenance)."""
+    from baselines import registry
+
+    for f in files:
+        registry.load_plugin_file(f)
+    return [str(f) for f in files]

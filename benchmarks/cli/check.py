@@ -6,8 +6,8 @@ import sys
 from pathlib import Path
 
 from ..errors import SceneError
-from ..loader import load_scene
-from ..scenesets import iter_scene_files
+from ..world.loader import load_scene
+from ..world.scenesets import iter_scene_files
 
 
 def add_parser(sub, name: str) -> None:
@@ -24,7 +24,7 @@ def check_file(path: Path) -> list[str]:
     """Problems of one file, one line each (empty when the file is valid)."""
     try:
         if path.suffix == ".scen":
-            from ..movingai import scenes_from_scen
+            from ..world.movingai import scenes_from_scen
 
             scenes_from_scen(path)
         else:

@@ -1,7 +1,8 @@
 """``benchmark``: the command-line entry point (one module per subcommand).
 
-Bad input (a malformed scene, an unknown name, an unusable option value) is printed
-as one line per problem on stderr and exits with code 2; no traceback reaches the
+Bad input (a malformed scene, an unknown name, an unusable option value, a plugin that
+fails to load) is printed as one line per problem on stderr and exits with code 2 (every
+such error derives from :class:`potplan.errors.PotplanError`); no traceback reaches the
 user.  OMPL's log lines and nanobind's exit-time "leaked instance" notices are
 suppressed unless ``--verbose``.
 """
@@ -11,8 +12,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-
-from baselines.registry import UnknownPlannerError
 
 from .. import __version__
 from ..errors import PotplanError, SceneError
@@ -41,9 +40,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; returns the exit code (0 ok, 1 no result, 2 bad input)."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # the CLI draws to files only; libraries never pick a backend
     parser = build_parser()
     args = parser.parse_args(argv)
-    from ..ompl_setup import set_ompl_verbosity
+    from ..world.ompl_setup import set_ompl_verbosity
 
     set_ompl_verbosity(args.verbose)
     try:
@@ -52,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
         for p in e.problems:
             print(p, file=sys.stderr)
         return 2
-    except (PotplanError, UnknownPlannerError) as e:
+    except PotplanError as e:
         print(f"benchmark {args.command}: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

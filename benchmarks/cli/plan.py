@@ -8,9 +8,12 @@ from ompl import util as ou
 
 from baselines import registry
 
-from ..draw import draw_path, draw_scene, new_figure, save_figure
-from ..ompl_setup import make_setup, path_states, status_name
-from ._common import load_one, output_path, positive_float
+from ..world.draw import draw_path, draw_scene, new_figure, save_figure
+from potplan.problem import ReportingPlanner
+
+from ..world.ompl_setup import OmplStatus, make_setup, path_states
+from ..world.problem import scene_problem
+from ._common import load_one, load_plugins, output_path, plugin_argument, positive_float
 
 
 def add_parser(sub, name: str) -> None:
@@ -33,20 +36,22 @@ def add_parser(sub, name: str) -> None:
                         "resolution finer than the thinnest obstacle, which can clip corners "
                         "(default exact)")
     p.add_argument("-o", "--output", default=None, help="PNG to write (default: no drawing)")
+    plugin_argument(p)
 
 
 def run(args) -> int:
     ou.RNG.setSeed(args.seed)  # before OMPL creates any generator
+    load_plugins(args.plugin)
     spec = registry.get(args.planner)
     out = output_path(args.output) if args.output else None
     scene = load_one(args.scene)
     ss = make_setup(scene, motion=args.motion)
     si = ss.getSpaceInformation()
-    planner = spec.make(si, scene)
+    planner = spec.make(si, scene_problem(scene, freeze_at=0.0))
     ss.setPlanner(planner)
     ss.setup()  # query-independent set-up (and loading compiled kernels) is not timed
     t0 = time.perf_counter()
-    status = ss.solve(args.time_limit)
+    status = OmplStatus.of(ss.solve(args.time_limit))
     elapsed = time.perf_counter() - t0
     exact = ss.haveExactSolutionPath()
     states: list = []
@@ -58,7 +63,7 @@ def run(args) -> int:
     print(f"scene      {scene.name}  ({scene.path})")
     print(f"planner    {spec.name}  seed {args.seed}  time limit {args.time_limit:g} s  "
           f"motion check {args.motion}")
-    print(f"status     {status_name(status)}")
+    print(f"status     {status.value}")
     print(f"time       {elapsed:.4f} s")
     if states:
         length = ss.getSolutionPath().length()
@@ -68,9 +73,9 @@ def run(args) -> int:
             print(f"reference  {scene.reference_length:.4f} m  (ratio {ratio:.4f})")
     else:
         print("length     - (no path)")
-    result = getattr(planner, "last_result", None)
-    if result is not None and getattr(result, "reason", ""):
-        print(f"reason     {result.reason}")
+    reason = planner.last_reason if isinstance(planner, ReportingPlanner) else ""
+    if not exact:
+        print(f"reason     {reason or 'the planner gives no reason (it does not report one)'}")
     if exact:
         verdict = "yes: every segment passes the exact swept check" if certified \
             else "NO: a segment collides under the exact swept check"
@@ -79,7 +84,7 @@ def run(args) -> int:
         fig, ax = new_figure(scene)
         draw_scene(ax, scene)
         if states:
-            draw_path(ax, states, label=f"{spec.name} ({status_name(status)})")
+            draw_path(ax, states, label=f"{spec.name} ({status.value})")
             ax.legend(loc="upper right", fontsize=7)
         save_figure(fig, out)
         print(f"wrote      {out}")

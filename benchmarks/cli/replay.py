@@ -7,7 +7,10 @@ import math
 from baselines import registry
 
 from ..errors import UsageError
-from ..runner import ResultStore, RunSpec, run_many
+from ..harness.isolation import run_many
+from ..harness.records import RunSpec
+from ..harness.store import ResultStore
+from ._common import load_plugins
 
 
 def add_parser(sub, name: str) -> None:
@@ -22,6 +25,12 @@ def add_parser(sub, name: str) -> None:
 
 
 def run(args) -> int:
+    import json
+    from pathlib import Path
+
+    meta_path = Path(args.out) / "meta.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    load_plugins(meta.get("plugins", []))  # the sweep's own plugins, if it had any
     store = ResultStore(f"{args.out}/runs.jsonl")
     old = next((r for r in store.records() if r.run_id == args.run_id), None)
     if old is None:
@@ -32,14 +41,15 @@ def run(args) -> int:
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise UsageError(f"no run '{args.run_id}' in {store.path}{hint}")
     spec = RunSpec(old.scene, old.planner, old.index, old.seed, old.time_limit_s,
-                   old.memory_limit_mb, old.set_name)
+                   old.memory_limit_mb, old.set_name, old.scene_key, old.scene_hash,
+                   old.config_hash)
     new = run_many([spec])[0]
     same_status = new.status == old.status
     both = math.isfinite(old.length_m) and math.isfinite(new.length_m)
     same_length = both and abs(new.length_m - old.length_m) <= 1e-9
     print(f"run        {old.run_id}  ({old.planner} on {old.scene}, seed {old.seed})")
-    print(f"stored     {old.status}  length {old.length_m:.9f}  time {old.time_s:.4f} s")
-    print(f"replayed   {new.status}  length {new.length_m:.9f}  time {new.time_s:.4f} s")
+    print(f"stored     {old.status.value}  length {old.length_m:.9f}  time {old.time_s:.4f} s")
+    print(f"replayed   {new.status.value}  length {new.length_m:.9f}  time {new.time_s:.4f} s")
     deterministic = registry.get(old.planner).deterministic
     if same_status and (same_length or not both):
         print("reproduced: same status and path length")

@@ -1,10 +1,16 @@
-"""``benchmark run``: every planner on scene sets, isolated, certified, scored, stored."""
+"""``benchmark run``: every planner on scene sets, isolated, certified, scored, stored.
+
+One writer per results folder (:class:`~benchmarks.harness.store.SweepLock`).  A folder
+holds one sweep: resuming it with another config of a planner, other scene content or
+another schema version is refused (``--fresh`` starts over); runs of the same sweep
+already stored are skipped by run id.
+"""
 
 from __future__ import annotations
 
+import json
 import math
 import os
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -12,10 +18,15 @@ from pathlib import Path
 from baselines import registry
 
 from ..errors import SceneError, UsageError
-from ..export import provenance, write_meta, write_ompl_logs, write_tables
-from ..runner import ResultStore, RunSpec, remember_scene, run_many, run_seed
-from ..scenesets import resolve
-from ._common import positive_float
+from ..harness.execute import remember_scene
+from ..harness.export import provenance, write_meta, write_ompl_logs, write_tables
+from ..harness.isolation import run_many
+from ..harness.records import SCHEMA_VERSION, RunSpec, run_seed
+from ..harness.store import ResultStore, SweepLock
+from ..report.analysis import summary_rows
+from ..world.scene import content_hash
+from ..world.scenesets import resolve
+from ._common import load_plugins, plugin_argument, positive_float
 
 DEFAULT_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic")
 DEFAULT_TIME_LIMIT = 0.5
@@ -55,6 +66,7 @@ def add_parser(sub, name: str) -> None:
     p.add_argument("--fresh", action="store_true",
                    help="discard DIR's earlier results of this sweep and start over")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    plugin_argument(p)
 
 
 def planner_names(arg: str) -> list[str]:
@@ -86,15 +98,47 @@ def collect_scenes(args_scenes) -> tuple[list, list[str]]:
 def build_specs(sources, planners, args) -> list[RunSpec]:
     specs = []
     for src, scene in sources:
+        key, chash = src.key, content_hash(scene)
         for name in planners:
             spec = registry.get(name)
             if scene.dim not in spec.dims:
                 continue  # e.g. planar reactive planners on 3D scenes: not applicable
             limit = args.dynamic_time_limit if scene.is_dynamic else args.time_limit
             for i in range(args.runs):
-                specs.append(RunSpec(src.id, name, i, run_seed(args.seed, src.id, name, i),
-                                     limit, args.memory_limit, src.set_name))
+                specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
+                                     limit, args.memory_limit, src.set_name, key, chash,
+                                     spec.config_hash()))
     return specs
+
+
+def sweep_identity(sources, planners) -> dict:
+    """What a resumed sweep must share with the stored one: schema, configs, scenes."""
+    return {"schema_version": SCHEMA_VERSION,
+            "configs": {n: registry.get(n).config_hash() for n in planners},
+            "scenes": {src.key: content_hash(scene) for src, scene in sources}}
+
+
+def check_resumable(out: Path, identity: dict) -> None:
+    """Refuse to resume a folder written with another schema, config or scene content."""
+    meta_path = out / "meta.json"
+    if not meta_path.exists() or not (out / "runs.jsonl").exists():
+        return
+    try:
+        old = json.loads(meta_path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        raise UsageError(f"{meta_path}: unreadable; use --fresh to start over") from None
+    changed = []
+    if old.get("schema_version", 1) != identity["schema_version"]:
+        changed.append(f"schema version ({old.get('schema_version', 1)}, this suite writes "
+                       f"{identity['schema_version']})")
+    for kind, what in (("configs", "config of planner"), ("scenes", "content of scene")):
+        before = old.get(kind, {})
+        changed += [f"{what} {name}" for name, h in identity[kind].items()
+                    if name in before and before[name] != h]
+    if changed:
+        more = f" and {len(changed) - 3} more" if len(changed) > 3 else ""
+        raise UsageError(f"{out}: holds a sweep written with another {', '.join(changed[:3])}"
+                         f"{more}; use --fresh to discard it, or another --out")
 
 
 class Progress:
@@ -115,7 +159,7 @@ class Progress:
             w = 30
             filled = int(w * self.done / max(1, self.total))
             sys.stdout.write(f"\r[{'#' * filled}{'.' * (w - filled)}] {self.done}/{self.total} "
-                             f"ETA {eta:5.0f} s  {rec.planner[:14]:14s} {rec.status:8s}")
+                             f"ETA {eta:5.0f} s  {rec.planner[:14]:14s} {rec.status.value:8s}")
             if self.done == self.total:
                 sys.stdout.write("\n")
             sys.stdout.flush()
@@ -123,31 +167,18 @@ class Progress:
             name = Path(rec.scene.split("#")[0]).stem + (
                 "#" + rec.scene.split("#")[1] if "#" in rec.scene else "")
             print(f"[{self.done}/{self.total}] {rec.set_name}/{name} {rec.planner} #{rec.index} "
-                  f"{rec.status} {rec.time_s:.3f} s", flush=True)
-
-
-def summary(records) -> list[tuple]:
-    groups: dict[tuple[str, str], list] = {}
-    for r in records:
-        groups.setdefault((r.set_name, r.planner), []).append(r)
-    rows = []
-    for (set_name, planner), rs in sorted(groups.items()):
-        ok = [r for r in rs if r.status == "solved"]
-        times = [r.time_s for r in rs if math.isfinite(r.time_s)]
-        ratios = [r.length_ratio for r in ok if math.isfinite(r.length_ratio)]
-        rows.append((set_name, planner, len(rs), len(ok) / len(rs),
-                     statistics.median(times) if times else math.nan,
-                     statistics.median(ratios) if ratios else math.nan, len(ratios)))
-    return rows
+                  f"{rec.status.value} {rec.time_s:.3f} s", flush=True)
 
 
 def print_summary(records) -> None:
     print(f"{'set':10s} {'planner':20s} {'runs':>5s} {'success':>8s} {'median s':>9s} "
           f"{'len ratio':>10s} {'(n)':>5s}")
-    for set_name, planner, n, rate, t, ratio, nr in summary(records):
+    for set_name, row in summary_rows(records):
+        t, ratio = row.median_time, row.median_ratio
         tr = f"{t:9.3f}" if math.isfinite(t) else f"{'-':>9s}"
         rr = f"{ratio:10.3f}" if math.isfinite(ratio) else f"{'-':>10s}"
-        print(f"{set_name:10s} {planner:20s} {n:5d} {rate:8.0%} {tr} {rr} {nr:5d}")
+        print(f"{set_name:10s} {row.planner:20s} {row.runs:5d} {row.success:8.0%} {tr} {rr} "
+              f"{row.n_ratio:5d}")
 
 
 def prepare_out(path: str) -> Path:
@@ -164,27 +195,36 @@ def prepare_out(path: str) -> Path:
 def run(args) -> int:
     if args.runs < 1 or args.jobs < 1 or args.memory_limit < 64:
         raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
+    plugins = load_plugins(args.plugin)
     planners = planner_names(args.planners)
     out = prepare_out(args.out)
+    with SweepLock(out):
+        return _sweep(args, out, planners, plugins)
+
+
+def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     sources, problems = collect_scenes(args.scenes)
     for line in problems:
         print(line, file=sys.stderr)
     (out / "problems.txt").write_text("".join(p + "\n" for p in problems), encoding="utf-8")
     specs = build_specs(sources, planners, args)
     store = ResultStore(out / "runs.jsonl")
+    identity = sweep_identity(sources, planners)
     if args.fresh and store.path.exists():
         store.path.unlink()
+    check_resumable(out, identity)
+    done = store.done_ids()
     sweep = {"seed": args.seed, "runs": args.runs, "time_limit_s": args.time_limit,
              "dynamic_time_limit_s": args.dynamic_time_limit,
-             "memory_limit_mb": args.memory_limit, "planners": planners,
-             "scenes": [s.id for s, _ in sources]}
+             "memory_limit_mb": args.memory_limit, "planners": planners, "plugins": plugins,
+             "scene_ids": [s.id for s, _ in sources], **identity}
     meta = provenance(sys.argv[1:], **sweep)
-    done = store.done_ids()
+    write_meta(out, meta)  # before any run: a resumed sweep checks its identity against it
     todo = [s for s in specs if s.run_id not in done]
     if done and not args.quiet:
         print(f"resuming: {len(specs) - len(todo)} of {len(specs)} runs already in {store.path}")
     # references are computed once here, before forking, so every worker inherits them
-    from ..reference import reference
+    from ..world.reference import reference
 
     for src, scene in sources:
         reference(scene)
@@ -202,7 +242,6 @@ def run(args) -> int:
         interrupted = True
     wanted = {s.run_id for s in specs}
     records = [r for r in store.records() if r.run_id in wanted]
-    write_meta(out, meta)
     write_tables(records, out, meta)
     write_ompl_logs(records, out, meta)
     from ..report import write_report

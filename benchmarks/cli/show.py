@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..draw import draw_scene, new_figure, save_figure
+from ..world.draw import draw_scene, new_figure, save_figure
 from ._common import load_one, output_path
 
 

@@ -13,6 +13,8 @@ bounds of the OMPL state space); obstacles may extend past them.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 from dataclasses import dataclass, field
 
@@ -235,6 +237,43 @@ class Grid:
         return d
 
 
+def grid_rectangles(grid: Grid) -> list[tuple[float, float, float, float]]:
+    """Blocked cells merged into few rectangles ``(x0, y0, x1, y1)``.
+
+    Runs of blocked cells in each row are merged, then identical runs of consecutive
+    rows are stacked; the union of the rectangles is exactly the blocked cells.
+    """
+    blocked = grid.blocked()
+    h, w = blocked.shape
+    s = grid.cell_size
+    ox, oy = grid.origin
+    open_runs: dict[tuple[int, int], int] = {}  # (c0, c1) -> first row
+    rects = []
+
+    def close(c0, c1, r0, r1):  # rows r0..r1-1 (top-down), cols c0..c1-1
+        rects.append((ox + c0 * s, oy + (h - r1) * s, ox + c1 * s, oy + (h - r0) * s))
+
+    for r in range(h + 1):
+        runs = set()
+        if r < h:
+            row = blocked[r]
+            c = 0
+            while c < w:
+                if row[c]:
+                    c0 = c
+                    while c < w and row[c]:
+                        c += 1
+                    runs.add((c0, c))
+                else:
+                    c += 1
+        for run in list(open_runs):
+            if run not in runs:
+                close(run[0], run[1], open_runs.pop(run), r)
+        for run in runs:
+            open_runs.setdefault(run, r)
+    return rects
+
+
 TRAJECTORY_MODES = ("hold", "loop", "pingpong")
 
 
@@ -349,8 +388,6 @@ class Scene:
         """
         from potplan.pipeline import PlanningGeometry
 
-        from .collision import grid_rectangles
-
         obstacles = [shape_points(o) for o in self.obstacles]
         hint = None
         if self.grid is not None:
@@ -386,3 +423,15 @@ def scene_to_dict(scene: Scene) -> dict:
     if scene.reference_length is not None:
         d["reference_length"] = scene.reference_length
     return d
+
+
+def content_hash(scene: Scene) -> str:
+    """Twelve hex digits of the scene's content: every field that changes a run (grid
+    rows inlined even when they come from a map file; not the file's path or name)."""
+    d = scene_to_dict(scene)
+    d.pop("name", None)
+    if scene.grid is not None:
+        d["grid"] = {**scene.grid.to_dict(), "rows": list(scene.grid.rows)}
+        d["grid"].pop("map", None)
+    text = json.dumps(d, sort_keys=True, separators=(",", ":"), default=float)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]

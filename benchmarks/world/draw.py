@@ -1,21 +1,18 @@
-"""Matplotlib drawings of scenes and paths (used by ``benchmark show`` and ``plan``)."""
+"""Matplotlib drawings of scenes and paths (used by ``benchmark show``, ``plan`` and the
+report).  Object-oriented matplotlib (``Figure``): importing this selects no backend."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon as MplPolygon
+from matplotlib.patches import Rectangle
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Polygon as MplPolygon  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
+from potplan.geometry import convex_hull_2d
 
-from potplan.geometry import convex_hull_2d  # noqa: E402
+from .scene import Scene, grid_rectangles, shape_points
 
-from .collision import grid_rectangles  # noqa: E402
-from .scene import Scene, shape_points  # noqa: E402
-
-OBSTACLE = "#555555"
+OBSTACLE_COLOR = "#555555"
 CSPACE = "#1f77b4"
 MOVING = "#ff7f0e"
 
@@ -40,16 +37,16 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
                            ec="black"))
     if scene.grid is not None:
         for x0, y0, x1, y1 in grid_rectangles(scene.grid):
-            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=OBSTACLE, ec="none"))
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=OBSTACLE_COLOR, ec="none"))
     for shape in scene.obstacles:
         pts = shape_points(shape)
         if scene.dim == 3:
             # seen from above: darker the higher the obstacle reaches
             top = (pts[:, 2].max() - lo[2]) / max(hi[2] - lo[2], 1e-9)
-            ax.add_patch(MplPolygon(convex_hull_2d(pts[:, :2]), closed=True, fc=OBSTACLE,
+            ax.add_patch(MplPolygon(convex_hull_2d(pts[:, :2]), closed=True, fc=OBSTACLE_COLOR,
                                     ec="black", lw=0.5, alpha=0.25 + 0.5 * min(top, 1.0)))
         else:
-            ax.add_patch(MplPolygon(pts, closed=True, fc=OBSTACLE, ec="black", lw=0.5))
+            ax.add_patch(MplPolygon(pts, closed=True, fc=OBSTACLE_COLOR, ec="black", lw=0.5))
     if cspace and scene.dim == 2:
         for ring in cspace_outlines(scene):
             ax.plot(ring[:, 0], ring[:, 1], ls="--", lw=0.7, color=CSPACE)
@@ -85,12 +82,12 @@ def draw_path(ax, states, color: str = "tab:purple", label: str | None = None) -
 
 def save_figure(fig, path) -> None:
     fig.savefig(path, dpi=130, bbox_inches="tight")
-    plt.close(fig)
 
 
 def new_figure(scene: Scene):
     ext = np.asarray(scene.workspace.max[:2]) - np.asarray(scene.workspace.min[:2])
     w = 6.0
     h = max(2.0, min(12.0, w * ext[1] / ext[0]))
-    fig, ax = plt.subplots(figsize=(w, h))
+    fig = Figure(figsize=(w, h))
+    ax = fig.subplots()
     return fig, ax

@@ -2,15 +2,18 @@
 avoidance").
 
 A fixed control period, a robot speed limit, obstacles moved along their trajectories;
-each planner sees only what its sensing allows:
+each planner is run by its registry ``kind`` (:class:`baselines.registry.PlannerKind`):
 
-- **potplan** runs its sub-goal local map (:class:`potplan.local.LocalMap`, paper 6.2.3),
-  given the current obstacle snapshot each cycle;
-- **reactive baselines** (bug, HIMM, APF) run their controllers on range-sensor readings
-  taken at the current time (moving obstacles included);
-- **any other OMPL planner** (the RRT family) plans through the OMPL API with obstacles
-  frozen at the current time, follows its path, and replans from the current position
-  when the path ahead is blocked in the current snapshot.
+- ``GRID`` (potplan) runs its sub-goal local map (:class:`potplan.local.LocalMap`,
+  paper 6.2.3), given the current polygons of every moving obstacle each cycle
+  (perception ``oracle-polygons``: more than a sensor would tell it; issue 10 of the
+  tracker makes perception the same for every planner);
+- ``REACTIVE`` (bug, HIMM, APF) run their controllers on range-sensor readings taken at
+  the current time, moving obstacles included (perception ``range-sensor``);
+- ``SAMPLING`` (the RRT family, any other OMPL planner) plans through the OMPL API with
+  obstacles frozen at the current time, follows its path, and replans from the current
+  position when the path ahead is blocked in the current snapshot (perception
+  ``oracle-polygons``).
 
 Every motion step is checked with the exact swept test against the static obstacles and
 against the moving obstacles' own motion over the step; each failing step counts as a
@@ -21,14 +24,19 @@ time is measured per control cycle and compared with the control period.
 from __future__ import annotations
 
 import dataclasses
+import enum
 import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .collision import CollisionWorld
-from .scene import Scene
+from baselines.registry import PlannerKind
+from potplan.local import cycle_statistics
+from potplan.problem import FailureCode, Problem
+
+from ..world.collision import CollisionWorld
+from ..world.scene import Scene
 
 
 @dataclass(frozen=True)
@@ -45,6 +53,15 @@ class DynamicConfig:
     lookahead_m: float = 2.0
 
 
+class DynamicEnd(enum.Enum):
+    """How a drive ended."""
+
+    REACHED = "reached"  #: at the goal (collisions are counted separately)
+    FAILED = "failed"  #: the planner gave up (reason in the message)
+    SIM_TIME = "sim_time"  #: not at the goal within ``max_sim_time_s`` of simulated time
+    WALL_TIME = "wall_time"  #: the run's wall-time limit (a timeout)
+
+
 @dataclass
 class DynamicResult:
     reached: bool = False
@@ -54,12 +71,12 @@ class DynamicResult:
     cycles: list = field(default_factory=list)  # compute time per control cycle (s)
     trajectory: list = field(default_factory=list)
     message: str = ""
+    end: DynamicEnd = DynamicEnd.FAILED
+    reason_code: FailureCode | None = None
+    perception: str = ""
 
     def cycle_stats(self, period: float) -> dict:
-        c = np.asarray(self.cycles) if self.cycles else np.zeros(1)
-        return {"cycle_mean_s": float(c.mean()), "cycle_p95_s": float(np.percentile(c, 95)),
-                "cycle_max_s": float(c.max()),
-                "over_period_fraction": float((c > period).mean())}
+        return cycle_statistics(self.cycles, period)
 
 
 def _advance(q, target, dist):
@@ -95,20 +112,21 @@ class _Follower:
         return pts
 
 
-def run_dynamic(scene: Scene, planner_spec, config_obj, seed: int, wall_limit_s: float,
-                cfg: DynamicConfig | None = None) -> DynamicResult:
+def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: int,
+                wall_limit_s: float, cfg: DynamicConfig | None = None) -> DynamicResult:
     """Drive one planner through a dynamic scene; see the module docstring."""
     cfg = cfg or DynamicConfig()
     world = CollisionWorld(scene)
     res = DynamicResult(trajectory=[tuple(scene.start)])
-    kind = _kind(planner_spec)
-    step = _STEPPERS[kind](scene, planner_spec, config_obj, seed, world, cfg, res)
+    stepper, res.perception = _STEPPERS[planner_spec.kind]
+    step = stepper(scene, problem, planner_spec, config_obj, seed, world, cfg, res)
     q = tuple(scene.start)
     t = 0.0
     wall0 = time.perf_counter()
     dt = cfg.control_period_s
     while t < cfg.max_sim_time_s:
         if time.perf_counter() - wall0 > wall_limit_s:
+            res.end, res.reason_code = DynamicEnd.WALL_TIME, FailureCode.TIMEOUT
             res.message = f"wall-time limit {wall_limit_s:g} s reached at t = {t:.1f} s"
             break
         c0 = time.perf_counter()
@@ -116,7 +134,7 @@ def run_dynamic(scene: Scene, planner_spec, config_obj, seed: int, wall_limit_s:
             new_q = step(q, t)
         except _Failed as e:
             res.cycles.append(time.perf_counter() - c0)
-            res.message = str(e)
+            res.message, res.reason_code = str(e), e.code
             break
         res.cycles.append(time.perf_counter() - c0)
         if not world.segment_valid(q, new_q, t, t + dt):
@@ -125,9 +143,10 @@ def run_dynamic(scene: Scene, planner_spec, config_obj, seed: int, wall_limit_s:
         t += dt
         res.trajectory.append(q)
         if math.dist(q, scene.goal) <= 1e-9:
-            res.reached = True
+            res.reached, res.end = True, DynamicEnd.REACHED
             break
     else:
+        res.end, res.reason_code = DynamicEnd.SIM_TIME, FailureCode.SIM_TIME
         res.message = f"did not reach the goal within {cfg.max_sim_time_s:g} s of simulated time"
     res.sim_time_s = t
     if res.reached and res.collisions:
@@ -136,40 +155,34 @@ def run_dynamic(scene: Scene, planner_spec, config_obj, seed: int, wall_limit_s:
 
 
 class _Failed(Exception):
-    pass
+    def __init__(self, message: str, code: FailureCode = FailureCode.NOT_FOUND):
+        super().__init__(message)
+        self.code = code
 
 
-def _kind(spec) -> str:
-    """How a registered planner runs in the loop, from its config type."""
-    from baselines.reactive import DriveConfig
+def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res):
     from potplan import PotentialAStarConfig
-
-    if isinstance(spec.config, PotentialAStarConfig):
-        return "potplan"
-    if isinstance(spec.config, DriveConfig):
-        return "reactive"
-    return "ompl"
-
-
-def _potplan_stepper(scene, spec, config, seed, world, cfg, res):
     from potplan.local import LocalMap
 
-    lm = LocalMap(scene.planning_geometry(moving=False), config)
-    if not lm.plan_global(scene.start, scene.goal):
-        reason = getattr(lm, "global_reason", "")
+    if not isinstance(config, PotentialAStarConfig):
+        raise TypeError(f"{spec.name}: a GRID planner runs potplan's local map in dynamic "
+                        f"scenes and needs a PotentialAStarConfig, not {type(config).__name__}")
+    lm = LocalMap(problem.geometry, config)
+    if not lm.plan_global(problem.start, problem.goal):
+        reason = lm.global_reason
 
         def fail(q, t):
-            raise _Failed(f"no global path: {reason}")
+            raise _Failed(f"no global path: {reason}", FailureCode.NO_PATH)
 
         return fail
     dist = cfg.speed_mps * cfg.control_period_s
 
     def step(q, t):
-        sensed = [m.points_at(t) for m in scene.moving_obstacles]
+        sensed = list(problem.moving_at(t)) if problem.moving_at is not None else []
         m = lm.step(q, sensed, t)
         res.replans = lm.replans
         if m.status == "failed":
-            raise _Failed(m.reason)
+            raise _Failed(m.reason, FailureCode.TRAPPED)
         if m.status != "move":
             return q
         # follow the local path ahead (several vertices per cycle if they are close)
@@ -179,17 +192,17 @@ def _potplan_stepper(scene, spec, config, seed, world, cfg, res):
     return step
 
 
-def _reactive_stepper(scene, spec, config, seed, world, cfg, res):
-    from baselines.reactive import ControllerFailure, angle_to, control_step, scene_inputs
+def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res):
+    from baselines.reactive import ControllerFailure, angle_to, control_step, problem_inputs
     from baselines.sensor import PolygonCaster, RangeSensor
 
-    obstacles, _, _ = scene_inputs(scene)
+    from ..world.ompl_setup import make_setup
+
+    obstacles, _, _ = problem_inputs(problem)
     config = dataclasses.replace(config, seed=seed)
     rng = np.random.default_rng(seed)
-    from .ompl_setup import make_setup
-
     ss = make_setup(scene)
-    planner = spec.make(ss.getSpaceInformation(), scene, config)
+    planner = spec.make(ss.getSpaceInformation(), problem, config)
     sensor = RangeSensor(planner.sensor_config, PolygonCaster(*obstacles), rng)
     ctrl = planner.make_controller(tuple(scene.start), tuple(scene.goal), rng)
     sub = max(1, round(cfg.speed_mps * cfg.control_period_s / config.step))
@@ -205,7 +218,7 @@ def _reactive_stepper(scene, spec, config, seed, world, cfg, res):
                 moved = control_step(ctrl, q, state["heading"], reading,
                                      lambda a, b: world.segment_valid_at(a, b, t))
             except ControllerFailure as e:
-                raise _Failed(str(e)) from None
+                raise _Failed(str(e), e.code) from None
             if moved is None:
                 return q  # nothing free now: wait for the obstacles to move
             q, state["heading"] = moved
@@ -214,10 +227,10 @@ def _reactive_stepper(scene, spec, config, seed, world, cfg, res):
     return step
 
 
-def _ompl_stepper(scene, spec, config, seed, world, cfg, res):
+def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res):
     from ompl import base as ob
 
-    from .ompl_setup import make_setup, path_states
+    from ..world.ompl_setup import make_setup, path_states
 
     dist = cfg.speed_mps * cfg.control_period_s
     follower = _Follower([])
@@ -225,7 +238,7 @@ def _ompl_stepper(scene, spec, config, seed, world, cfg, res):
     def plan(q, t) -> bool:
         snap = dataclasses.replace(scene, start=tuple(q))
         ss = make_setup(snap, t)
-        ss.setPlanner(spec.make(ss.getSpaceInformation(), snap, config))
+        ss.setPlanner(spec.make(ss.getSpaceInformation(), problem.with_start(q), config))
         if not ss.getSpaceInformation().isValid(_state(ss, q)):
             return False
         ss.solve(ob.timedPlannerTerminationCondition(cfg.replan_budget_s))
@@ -258,4 +271,7 @@ def _state(ss, q):
     return s
 
 
-_STEPPERS = {"potplan": _potplan_stepper, "reactive": _reactive_stepper, "ompl": _ompl_stepper}
+#: kind -> (stepper, the perception it gives the planner, as named in the run record)
+_STEPPERS = {PlannerKind.GRID: (_local_map_stepper, "oracle-polygons"),
+             PlannerKind.REACTIVE: (_reactive_stepper, "range-sensor"),
+             PlannerKind.SAMPLING: (_replanning_stepper, "oracle-polygons")}

@@ -14,8 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import Problem, SceneError
-from .loader import DEFAULT_LIMITS, LoadLimits, read_text_limited
+from ..errors import FieldProblem, SceneError
+from .limits import DEFAULT_LIMITS, LoadLimits, read_text_limited
 from .scene import BLOCKED_CHARS, FREE_CHARS, Grid, PolygonShape, Robot, Scene, Workspace
 
 ROBOT_HALF_SIZE = 0.2
@@ -52,32 +52,33 @@ def read_map(path, limits: LoadLimits = DEFAULT_LIMITS) -> tuple[str, ...]:
         if len(parts) == 2:
             header[parts[0]] = parts[1]
         elif parts:
-            raise SceneError(Problem(p, f"line {i + 1}", f"unreadable header line {lines[i]!r}"))
+            raise SceneError(FieldProblem(p, f"line {i + 1}", "unreadable header line "
+                                                "(expected 'NAME VALUE'; not a MovingAI map)"))
         i += 1
     if i == len(lines):
-        raise SceneError(Problem(p, "header", "no 'map' line (not a MovingAI map)"))
+        raise SceneError(FieldProblem(p, "header", "no 'map' line (not a MovingAI map)"))
     try:
         height, width = int(header["height"]), int(header["width"])
     except KeyError as e:
-        raise SceneError(Problem(p, f"header.{e.args[0]}", "missing")) from None
+        raise SceneError(FieldProblem(p, f"header.{e.args[0]}", "missing")) from None
     except ValueError:
-        raise SceneError(Problem(p, "header", "height and width must be integers")) from None
+        raise SceneError(FieldProblem(p, "header", "height and width must be integers")) from None
     if height <= 0 or width <= 0:
-        raise SceneError(Problem(p, "header", f"empty map ({width}x{height})"))
+        raise SceneError(FieldProblem(p, "header", f"empty map ({width}x{height})"))
     if height * width > limits.max_grid_cells:
-        raise SceneError(Problem(p, "header", f"{width}x{height} cells exceed the limit of "
+        raise SceneError(FieldProblem(p, "header", f"{width}x{height} cells exceed the limit of "
                                               f"{limits.max_grid_cells:,} cells"))
     rows = lines[i + 1:i + 1 + height]
     if len(rows) != height:
-        raise SceneError(Problem(p, "map", f"{len(rows)} rows, the header says {height}"))
+        raise SceneError(FieldProblem(p, "map", f"{len(rows)} rows, the header says {height}"))
     allowed = BLOCKED_CHARS | FREE_CHARS
     for k, row in enumerate(rows):
         if len(row) != width:
-            raise SceneError(Problem(p, f"line {i + 2 + k}",
+            raise SceneError(FieldProblem(p, f"line {i + 2 + k}",
                                      f"has {len(row)} cells, the header says width {width}"))
         bad = set(row) - allowed
         if bad:
-            raise SceneError(Problem(p, f"line {i + 2 + k}",
+            raise SceneError(FieldProblem(p, f"line {i + 2 + k}",
                                      f"unknown cell character {sorted(bad)[0]!r}"))
     return tuple(rows)
 
@@ -87,19 +88,19 @@ def read_scen(path, limits: LoadLimits = DEFAULT_LIMITS) -> list[Scenario]:
     p = str(path)
     lines = read_text_limited(Path(path), limits, "scenario file").splitlines()
     if not lines or lines[0].split() not in (["version", "1"], ["version", "1.0"]):
-        raise SceneError(Problem(p, "line 1", "expected 'version 1'"))
+        raise SceneError(FieldProblem(p, "line 1", "expected 'version 1'"))
     out = []
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
         cols = line.split("\t") if "\t" in line else line.split()
         if len(cols) != 9:
-            raise SceneError(Problem(p, f"line {n}", f"expected 9 columns, got {len(cols)}"))
+            raise SceneError(FieldProblem(p, f"line {n}", f"expected 9 columns, got {len(cols)}"))
         try:
             b, w, h, sx, sy, gx, gy = (int(cols[k]) for k in (0, 2, 3, 4, 5, 6, 7))
             opt = float(cols[8])
         except ValueError:
-            raise SceneError(Problem(p, f"line {n}", "non-numeric column")) from None
+            raise SceneError(FieldProblem(p, f"line {n}", "non-numeric column")) from None
         out.append(Scenario(n, b, cols[1], w, h, (sx, sy), (gx, gy), opt))
     return out
 
@@ -120,7 +121,7 @@ def scenes_from_scen(scen_path, buckets=None, limits: LoadLimits = DEFAULT_LIMIT
     scen_path = Path(scen_path)
     map_path = map_for(scen_path)
     if not map_path.exists():
-        raise SceneError(Problem(str(scen_path), "map",
+        raise SceneError(FieldProblem(str(scen_path), "map",
                                  f"referenced map {map_path.name} not found"))
     rows = read_map(map_path, limits)
     height, width = len(rows), len(rows[0])
@@ -138,13 +139,13 @@ def scenes_from_scen(scen_path, buckets=None, limits: LoadLimits = DEFAULT_LIMIT
             continue
         where = f"line {sc.line}"
         if (sc.width, sc.height) != (width, height):
-            raise SceneError(Problem(str(scen_path), where,
+            raise SceneError(FieldProblem(str(scen_path), where,
                                      f"map size {sc.width}x{sc.height} != {width}x{height}"))
         for label, (x, y) in (("start", sc.start), ("goal", sc.goal)):
             if not (0 <= x < width and 0 <= y < height):
-                raise SceneError(Problem(str(scen_path), where, f"{label} ({x}, {y}) off the map"))
+                raise SceneError(FieldProblem(str(scen_path), where, f"{label} ({x}, {y}) off the map"))
             if rows[y][x] in BLOCKED_CHARS:
-                raise SceneError(Problem(str(scen_path), where, f"{label} ({x}, {y}) is blocked"))
+                raise SceneError(FieldProblem(str(scen_path), where, f"{label} ({x}, {y}) is blocked"))
         tags = ("movingai", stem) + (() if sc.reachable else ("unreachable",))
         scenes.append(Scene(
             name=f"{stem}-b{sc.bucket}-l{sc.line}",

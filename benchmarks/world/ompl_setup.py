@@ -14,6 +14,7 @@ as ``motion="resolution"`` for studying exactly that, not as the default.
 
 from __future__ import annotations
 
+import enum
 import math
 
 from ompl import base as ob
@@ -124,21 +125,47 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
     return ss
 
 
-_STATUS_NAMES = {
-    getattr(ob.PlannerStatus, n).value: n.lower()
-    for n in ("UNKNOWN", "INVALID_START", "INVALID_GOAL", "UNRECOGNIZED_GOAL_TYPE", "TIMEOUT",
-              "APPROXIMATE_SOLUTION", "EXACT_SOLUTION", "CRASH", "ABORT", "INFEASIBLE")
-}
+class OmplStatus(str, enum.Enum):
+    """OMPL's ``PlannerStatus::StatusType``, by value, with OMPL's names.
+
+    The value is the lower-case name stored in run records (``exact_solution``); ``code``
+    is OMPL's integer (the index in Planner Arena's ``status`` enum) and ``label`` the
+    display name.  OMPL 2.0.1's own ``asString`` calls ABORT and INFEASIBLE
+    "Unknown status"; the labels here name them.
+    """
+
+    UNKNOWN = "unknown"
+    INVALID_START = "invalid_start"
+    INVALID_GOAL = "invalid_goal"
+    UNRECOGNIZED_GOAL_TYPE = "unrecognized_goal_type"
+    TIMEOUT = "timeout"
+    APPROXIMATE_SOLUTION = "approximate_solution"
+    EXACT_SOLUTION = "exact_solution"
+    CRASH = "crash"
+    ABORT = "abort"
+    INFEASIBLE = "infeasible"
+
+    @property
+    def code(self) -> int:
+        return list(OmplStatus).index(self)
+
+    @property
+    def label(self) -> str:
+        return "Unknown status" if self is OmplStatus.UNKNOWN else \
+            self.value.replace("_", " ").capitalize()
+
+    @classmethod
+    def of(cls, status) -> OmplStatus:
+        """The member for an ``ob.PlannerStatus`` (or its status type, or its code)."""
+        code = status.getStatus() if hasattr(status, "getStatus") else status
+        value = int(getattr(code, "value", code))
+        members = list(cls)
+        return members[value] if 0 <= value < len(members) else cls.UNKNOWN
 
 
 def status_name(status) -> str:
-    """``exact_solution``, ``timeout``, ``infeasible``, ... for an ``ob.PlannerStatus``.
-
-    (OMPL's own ``asString`` calls ABORT and INFEASIBLE "Unknown status".)
-    """
-    code = status.getStatus() if hasattr(status, "getStatus") else status
-    value = getattr(code, "value", code)
-    return _STATUS_NAMES.get(value, f"status {value}")
+    """``exact_solution``, ``timeout``, ``infeasible``, ... for an ``ob.PlannerStatus``."""
+    return OmplStatus.of(status).value
 
 
 def path_states(path, dim: int) -> list[tuple[float, ...]]:

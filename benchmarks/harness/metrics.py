@@ -13,7 +13,12 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .collision import CollisionWorld
+from potplan.geometry import path_length
+
+from ..world.collision import CollisionWorld
+
+__all__ = ["PathMetrics", "clearance_along", "path_length", "path_metrics", "smoothness",
+           "turning_angle"]
 
 
 @dataclass(frozen=True)
@@ -28,11 +33,6 @@ class PathMetrics:
 
     def to_dict(self) -> dict:
         return asdict(self)
-
-
-def path_length(states) -> float:
-    p = np.asarray(states, dtype=float)
-    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()) if len(p) > 1 else 0.0
 
 
 def smoothness(states) -> float:

@@ -3,7 +3,7 @@
 Layout of a results folder (``benchmark run --out DIR``):
 
 - ``runs.jsonl``: one JSON record per finished run, appended as each run ends (the
-  source of truth; paths included), see :class:`benchmarks.runner.RunRecord`;
+  source of truth; paths included), see :class:`benchmarks.harness.records.RunRecord`;
 - ``runs.csv`` and ``runs.parquet``: the tidy per-run table (one row per run, config and
   counters as JSON text, provenance columns), rewritten at the end of every sweep;
 - ``ompl/<scene>.log``: an OMPL-format benchmark log per scene, with our metrics as run
@@ -26,15 +26,9 @@ import subprocess
 from dataclasses import asdict
 from pathlib import Path
 
-from . import __version__
-
-OMPL_STATUS = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type",
-               "Timeout", "Approximate solution", "Exact solution", "Crash", "Abort",
-               "Infeasible"]
-_OMPL_STATUS_INDEX = {"unknown": 0, "invalid_start": 1, "invalid_goal": 2,
-                      "unrecognized_goal_type": 3, "timeout": 4, "approximate_solution": 5,
-                      "exact_solution": 6, "crash": 7, "abort": 8, "infeasible": 9}
-
+from .. import __version__
+from ..world.ompl_setup import OmplStatus
+from .records import SCHEMA_VERSION
 
 def git_commit() -> str:
     here = Path(__file__).resolve().parent.parent
@@ -64,6 +58,7 @@ def provenance(argv: list[str], **sweep) -> dict:
     except Exception:  # noqa: BLE001 - metadata is optional information
         pass
     return {
+        "schema_version": SCHEMA_VERSION,
         "suite_version": __version__,
         "git_commit": git_commit(),
         "versions": versions,
@@ -85,6 +80,8 @@ def table_rows(records, meta: dict) -> list[dict]:
         d = asdict(r)
         for k in TABLE_DROP:
             d.pop(k, None)
+        d["status"] = r.status.value
+        d["tags"] = ",".join(r.tags)
         d["config"] = json.dumps(d["config"], sort_keys=True)
         d["counters"] = json.dumps(d["counters"], sort_keys=True)
         d["suite_version"] = meta.get("suite_version", "")
@@ -124,7 +121,7 @@ RUN_PROPERTIES = [
     ("solved", "BOOLEAN", lambda r: r.solved),
     ("correct solution", "BOOLEAN", lambda r: r.certified),
     ("certified", "BOOLEAN", lambda r: r.certified),
-    ("status", "ENUM", lambda r: _OMPL_STATUS_INDEX.get(r.ompl_status, 0)),
+    ("status", "ENUM", lambda r: OmplStatus(r.ompl_status).code if r.ompl_status else 0),
     ("solution length", "REAL", lambda r: r.length_m if r.solved else math.nan),
     ("reference length", "REAL", lambda r: r.reference_length_m),
     ("length ratio", "REAL", lambda r: r.length_ratio),
@@ -168,7 +165,7 @@ def write_ompl_logs(records, out: Path, meta: dict) -> list[Path]:
                  f"{meta.get('runs', 1)} runs per planner",
                  f"{sum(r.time_s for r in recs if math.isfinite(r.time_s))} seconds spent to "
                  "collect the data",
-                 "1 enum type", "status|" + "|".join(OMPL_STATUS),
+                 "1 enum type", "status|" + "|".join(s.label for s in OmplStatus),
                  f"{len(planners)} planners"]
         for pname, prs in planners.items():
             lines.append(pname)

@@ -23,7 +23,7 @@ import numpy as np
 
 from potplan.geometry import convex_hull_2d, convex_hull_3d, convex_pieces, minimum_width_2d
 
-from .scene import BoxShape, Grid, Scene, shape_polygon
+from .scene import BoxShape, Scene, grid_rectangles, shape_polygon
 
 Z_HALF = 1.0  # half-height of the prisms that stand in for 2D shapes
 
@@ -63,43 +63,6 @@ def convex3d(points) -> fcl.Convex:
     """The convex hull of a 3D point set as an ``fcl.Convex``."""
     v, f = convex_hull_3d(points)
     return fcl.Convex(v, len(f), _faces_flat(f))
-
-
-def grid_rectangles(grid: Grid) -> list[tuple[float, float, float, float]]:
-    """Blocked cells merged into few rectangles ``(x0, y0, x1, y1)``.
-
-    Runs of blocked cells in each row are merged, then identical runs of consecutive
-    rows are stacked; the union of the rectangles is exactly the blocked cells.
-    """
-    blocked = grid.blocked()
-    h, w = blocked.shape
-    s = grid.cell_size
-    ox, oy = grid.origin
-    open_runs: dict[tuple[int, int], int] = {}  # (c0, c1) -> first row
-    rects = []
-
-    def close(c0, c1, r0, r1):  # rows r0..r1-1 (top-down), cols c0..c1-1
-        rects.append((ox + c0 * s, oy + (h - r1) * s, ox + c1 * s, oy + (h - r0) * s))
-
-    for r in range(h + 1):
-        runs = set()
-        if r < h:
-            row = blocked[r]
-            c = 0
-            while c < w:
-                if row[c]:
-                    c0 = c
-                    while c < w and row[c]:
-                        c += 1
-                    runs.add((c0, c))
-                else:
-                    c += 1
-        for run in list(open_runs):
-            if run not in runs:
-                close(run[0], run[1], open_runs.pop(run), r)
-        for run in runs:
-            open_runs.setdefault(run, r)
-    return rects
 
 
 class CollisionWorld:

@@ -11,24 +11,14 @@ folder, a set name, or ``FILE.scen#LINE`` for one MovingAI scenario.
 from __future__ import annotations
 
 import difflib
-import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import Problem, SceneError, UnknownNameError
+from ..errors import FieldProblem, SceneError, UnknownNameError
+from .limits import scenes_root
 from .loader import load_scene
 from .scene import Scene
-
-
-def scenes_root() -> Path:
-    env = os.environ.get("POTPLAN_SCENES")
-    if env:
-        return Path(env)
-    cwd = Path.cwd() / "scenes"
-    if (cwd / "README.md").exists():
-        return cwd
-    return Path(__file__).resolve().parent.parent / "scenes"
 
 
 @dataclass(frozen=True)
@@ -49,6 +39,13 @@ class SceneSource:
     def id(self) -> str:
         return f"{self.path}#{self.line}" if self.line is not None else str(self.path)
 
+    @property
+    def key(self) -> str:
+        """The scene's name for seeds and run ids: its path relative to the scenes folder
+        (``basic/wall.yaml``, ``movingai/x.map.scen#12``), so a checkout anywhere gives the
+        same seeds; the resolved absolute path for a file outside the scenes folder."""
+        return scene_key(self.id)
+
     def load(self) -> Scene:
         if self.line is None:
             return load_scene(self.path)
@@ -57,7 +54,7 @@ class SceneSource:
         for s in scenes_from_scen(self.path):
             if s.path.endswith(f"#{self.line}"):
                 return s
-        raise SceneError(Problem(str(self.path), f"line {self.line}", "no scenario on that line"))
+        raise SceneError(FieldProblem(str(self.path), f"line {self.line}", "no scenario on that line"))
 
 
 def set_names(root: Path | None = None) -> list[str]:
@@ -137,3 +134,12 @@ def iter_scene_files(paths: list[str]) -> Iterator[Path]:
             yield from sorted(p.rglob("*.scen"))
         else:
             yield p
+
+
+def scene_key(scene_id: str, root: Path | None = None) -> str:
+    """:attr:`SceneSource.key` of a scene id."""
+    path, sep, line = scene_id.partition("#")
+    p = Path(path).resolve()
+    base = (root or scenes_root()).resolve()
+    key = p.relative_to(base).as_posix() if base in p.parents else p.as_posix()
+    return key + sep + line

@@ -21,7 +21,8 @@ import yaml
 from shapely.geometry import LinearRing
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from .errors import Problem, SceneError
+from ..errors import FieldProblem, SceneError
+from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
 from .scene import (
     BLOCKED_CHARS,
     FREE_CHARS,
@@ -46,22 +47,6 @@ SCENE_FORMAT_VERSION = 1
 _SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-@dataclass(frozen=True)
-class LoadLimits:
-    """Resource limits applied while loading.
-
-    max_file_bytes : a scene or .map/.scen file larger than this is refused unread
-        (default 8 MiB).
-    max_grid_cells : a grid layer with more cells than this is refused before its
-        rows are read (default 16 million cells: about 256 MB for the planner's
-        16-byte-per-cell working arrays).
-    """
-
-    max_file_bytes: int = 8 * 1024 * 1024
-    max_grid_cells: int = 16_000_000
-
-
-DEFAULT_LIMITS = LoadLimits()
 
 _TOP_KEYS = {
     "name": True,
@@ -88,10 +73,10 @@ class _Reader:
 
     def __init__(self, path: str):
         self.path = path
-        self.problems: list[Problem] = []
+        self.problems: list[FieldProblem] = []
 
     def fail(self, field: str, message: str) -> None:
-        self.problems.append(Problem(self.path, field, message))
+        self.problems.append(FieldProblem(self.path, field, message))
 
     # -- structure -------------------------------------------------------------
     def mapping(self, value, field: str, keys: dict[str, bool]) -> dict | None:
@@ -337,6 +322,10 @@ def _grid(r: _Reader, value, base: Path, limits: LoadLimits) -> Grid | None:
             return None
         from .movingai import read_map
 
+        if not map_allowed(base, source):
+            r.fail("grid.map", f"{source!r} lies outside the scene's folder and the scenes "
+                               "folder; a scene may only reference maps inside them")
+            return None
         try:
             rows = read_map(base / source, limits)
         except SceneError as e:
@@ -543,26 +532,6 @@ def _check_endpoints(r: _Reader, scene: Scene) -> None:
             r.fail(label, f"the robot at {list(q)} collides with {hit}")
 
 
-def read_text_limited(path: Path, limits: LoadLimits, what: str = "file") -> str:
-    """Read a text file, refusing one over the size limit before reading it."""
-    p = str(path)
-    try:
-        size = os.stat(path).st_size
-    except FileNotFoundError:
-        raise SceneError(Problem(p, "", f"{what} not found")) from None
-    except OSError as e:
-        raise SceneError(Problem(p, "", f"cannot read: {e.strerror}")) from None
-    if size > limits.max_file_bytes:
-        raise SceneError(Problem(p, "", f"{size:,} bytes is over the limit of "
-                                        f"{limits.max_file_bytes:,} bytes"))
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise SceneError(Problem(p, "", "not a UTF-8 text file")) from None
-    except OSError as e:
-        raise SceneError(Problem(p, "", f"cannot read: {e.strerror}")) from None
-
-
 def load_scene(path, limits: LoadLimits = DEFAULT_LIMITS) -> Scene:
     """Load and validate one YAML scene file.
 
@@ -589,7 +558,7 @@ def load_scene(path, limits: LoadLimits = DEFAULT_LIMITS) -> Scene:
         mark = getattr(e, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
         problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-        raise SceneError(Problem(str(p), "", f"not valid YAML{where}: {problem}")) from None
+        raise SceneError(FieldProblem(str(p), "", f"not valid YAML{where}: {problem}")) from None
     return parse_scene(data, str(p), base=p.parent, limits=limits)
 
 
@@ -597,7 +566,3 @@ def dump_scene(scene: Scene) -> str:
     """The scene as YAML text; ``parse_scene(yaml.safe_load(dump_scene(s)))`` equals ``s``."""
     return yaml.safe_dump(scene_to_dict(scene), sort_keys=False, default_flow_style=None,
                           width=100)
-
-
-def save_scene(scene: Scene, path) -> None:
-    Path(path).write_text(dump_scene(scene), encoding="utf-8")

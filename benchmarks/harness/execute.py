@@ -1,0 +1,227 @@
+"""Execute one run in this process and score it: one scoring function for every run.
+
+A run has two phases.  *Produce*: a static scene is one ``SimpleSetup.solve`` under the
+run's time limit (plus OMPL's simplifier for ``+simplify`` entries); a scene with moving
+obstacles is one drive through the execution loop (:mod:`benchmarks.harness.dynamic`).
+Either gives an :class:`Outcome`: the path, whether the planner claims to have reached
+the goal, its OMPL status, its reason (words and typed code) and counters, and the
+time it took.  *Score* (:func:`score`): certification (static: every segment passes
+the exact swept check; dynamic: the robot reached the goal and no driven sub-step
+collided), the run status, path metrics and the reference ratio.  A colliding or
+unfinished path is never a success.
+
+This module runs inside the isolated child (:mod:`benchmarks.harness.isolation`); the
+parent never creates OMPL objects.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import resource
+import time
+from dataclasses import dataclass, field
+
+from potplan.problem import FailureCode, ReportingPlanner, reason_code_of
+
+from ..errors import SceneError
+from ..world.ompl_setup import OmplStatus
+from .records import RunRecord, RunSpec, RunStatus
+
+_SCENES: dict = {}
+
+
+def remember_scene(scene_id: str, scene) -> None:
+    """Keep a loaded scene in the parent, so forked workers need not parse it again."""
+    _SCENES[scene_id] = scene
+
+
+def preload() -> None:
+    """Import and warm everything a run needs, in the parent, before any fork.
+
+    Children then inherit loaded modules and compiled kernels instead of paying for them
+    on every run.  Nothing here creates an OMPL object, so OMPL's random number generator
+    is still unstarted and each child's ``ou.RNG.setSeed`` takes effect.
+    """
+    from baselines import registry
+    from potplan.planner import warm_up
+
+    from ..world import ompl_setup, reference, scenesets  # noqa: F401
+    from . import dynamic, metrics  # noqa: F401
+
+    registry.names()
+    warm_up()
+
+
+@dataclass
+class Outcome:
+    """What one run produced, before scoring."""
+
+    reached: bool = False  # the planner claims a path to the goal
+    path: list = field(default_factory=list)
+    ompl_status: OmplStatus = OmplStatus.UNKNOWN
+    reason: str = ""
+    reason_code: FailureCode | None = None
+    counters: dict = field(default_factory=dict)
+    timed_out: bool = False
+    time_s: float = math.nan
+    cpu_s: float = math.nan
+    state_checks: int = 0
+    motion_checks: int = 0
+    dynamic: dict | None = None  # collisions, replans, sim time, cycles (dynamic runs)
+    world: object = None  # the collision world the path is certified in (static runs)
+
+
+def execute(spec: RunSpec) -> RunRecord:
+    """Run one planner on one scene in this process (the child); certify and score it."""
+    from ompl import util as ou
+
+    ou.RNG.setSeed(spec.seed)  # first thing: before OMPL creates any generator
+    ou.setLogLevel(ou.LOG_NONE)
+    from baselines import registry
+
+    from ..world.scenesets import SceneSource
+
+    scene = _SCENES.get(spec.scene)
+    if scene is None:
+        try:
+            scene = SceneSource.from_id(spec.scene).load()
+        except SceneError as e:
+            return RunRecord.for_spec(spec, RunStatus.INVALID,
+                                      "; ".join(str(p) for p in e.problems),
+                                      FailureCode.INVALID_INPUT.value)
+    planner_spec = registry.get(spec.planner)
+    config = planner_spec.config
+    if config is not None and hasattr(config, "seed"):
+        config = dataclasses.replace(config, seed=spec.seed)
+    rec = RunRecord.for_spec(spec, RunStatus.FAILED)
+    rec.kind, rec.tags = planner_spec.kind.value, sorted(planner_spec.tags)
+    rec.config = planner_spec.config_dict(config)
+    if scene.dim not in planner_spec.dims:
+        rec.status, rec.reason_code = RunStatus.INVALID, FailureCode.INVALID_INPUT.value
+        rec.message = f"{spec.planner} does not plan in {scene.dim}D"
+        return rec
+    if scene.is_dynamic:
+        outcome = _produce_dynamic(spec, scene, planner_spec, config, rec)
+    else:
+        outcome = _produce_static(spec, scene, planner_spec, config)
+    return score(rec, outcome, scene)
+
+
+def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
+    from ompl import base as ob
+
+    from ..world.ompl_setup import make_setup, path_states
+    from ..world.problem import scene_problem
+
+    ss = make_setup(scene)
+    planner = planner_spec.make(ss.getSpaceInformation(), scene_problem(scene), config)
+    ss.setPlanner(planner)
+    ss.setup()
+    world = ss.world
+    checks0 = world.state_checks, world.segment_checks
+    t0, c0 = time.perf_counter(), time.process_time()
+    status = OmplStatus.of(ss.solve(ob.timedPlannerTerminationCondition(spec.time_limit_s)))
+    exact = ss.haveExactSolutionPath()
+    if exact and planner_spec.simplify:
+        ss.simplifySolution()
+    out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
+    out.state_checks = world.state_checks - checks0[0]
+    out.motion_checks = world.segment_checks - checks0[1]
+    out.ompl_status, out.reached, out.timed_out = status, exact, status is OmplStatus.TIMEOUT
+    out.world = world
+    if isinstance(planner, ReportingPlanner):
+        out.reason, out.counters = planner.last_reason, dict(planner.counters)
+        out.reason_code = reason_code_of(planner)
+    if exact:
+        out.path = path_states(ss.getSolutionPath(), scene.dim)
+    elif getattr(planner, "trajectory", None):  # a reactive planner's drive before failing
+        out.path = [tuple(s) for s in planner.trajectory]
+    return out
+
+
+def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord) -> Outcome:
+    from ..world.problem import scene_problem
+    from .dynamic import DynamicConfig, DynamicEnd, run_dynamic
+
+    cfg = DynamicConfig()
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = run_dynamic(scene, scene_problem(scene), planner_spec, config, spec.seed,
+                      spec.time_limit_s, cfg)
+    out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
+    out.reached, out.path, out.reason = res.reached, list(res.trajectory), res.message
+    out.timed_out = res.end is DynamicEnd.WALL_TIME
+    out.reason_code = res.reason_code
+    out.dynamic = {"collisions": res.collisions, "replans": res.replans,
+                   "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
+                   "perception": res.perception, **res.cycle_stats(cfg.control_period_s)}
+    return out
+
+
+def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
+    """Certify ``out`` and fill ``rec``: status, metrics, reference, reason."""
+    from ..world.collision import CollisionWorld
+    from .metrics import path_length, path_metrics, smoothness, turning_angle
+
+    rec.time_s, rec.cpu_s = out.time_s, out.cpu_s
+    rec.state_checks, rec.motion_checks = out.state_checks, out.motion_checks
+    rec.ompl_status = out.ompl_status.value if out.dynamic is None else ""
+    rec.message, rec.counters = out.reason, out.counters
+    rec.path = [list(map(float, q)) for q in out.path]
+    _set_reference(rec, scene)
+    rec.solved = out.reached
+    if out.dynamic is None:
+        if out.reached:
+            m = path_metrics(out.world or CollisionWorld(scene), out.path)
+            rec.certified = m.certified
+            rec.length_m, rec.segments = m.length_m, m.segments
+            rec.clearance_min_m, rec.clearance_mean_m = m.clearance_min_m, m.clearance_mean_m
+            rec.smoothness, rec.turning_rad = m.smoothness, m.turning_rad
+            rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
+    else:
+        rec.dynamic = True
+        for k, v in out.dynamic.items():
+            setattr(rec, k, v)
+        rec.length_m = path_length(out.path)
+        rec.segments = max(0, len(out.path) - 1)
+        rec.smoothness, rec.turning_rad = smoothness(out.path), turning_angle(out.path)
+        rec.certified = out.reached and rec.collisions == 0
+        if rec.certified:
+            rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
+    rec.status, code = _status(rec, out)
+    rec.reason_code = code.value
+    rec.peak_memory_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    return rec
+
+
+def _status(rec: RunRecord, out: Outcome) -> tuple[RunStatus, FailureCode]:
+    if rec.certified:
+        return RunStatus.SOLVED, FailureCode.NONE
+    if rec.solved:  # claimed, but a segment or driven sub-step collides
+        if out.dynamic is None:
+            rec.message = "the planner's solution collides under the exact swept check"
+        return RunStatus.FAILED, FailureCode.COLLISION
+    if out.timed_out:
+        return RunStatus.TIMEOUT, FailureCode.TIMEOUT
+    if out.reason_code is not None and out.reason_code is not FailureCode.NONE:
+        return RunStatus.FAILED, out.reason_code
+    return RunStatus.FAILED, _code_of_status(out.ompl_status)
+
+
+def _code_of_status(status: OmplStatus) -> FailureCode:
+    return {OmplStatus.INVALID_START: FailureCode.INVALID_START,
+            OmplStatus.INVALID_GOAL: FailureCode.INVALID_GOAL,
+            OmplStatus.UNRECOGNIZED_GOAL_TYPE: FailureCode.UNSUPPORTED_GOAL,
+            OmplStatus.INFEASIBLE: FailureCode.NO_PATH,
+            OmplStatus.TIMEOUT: FailureCode.TIMEOUT}.get(status, FailureCode.NOT_FOUND)
+
+
+def _set_reference(rec: RunRecord, scene) -> None:
+    from ..world.reference import reference
+
+    ref = reference(scene)
+    rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
+
+
+def _ratio(length: float, ref: float) -> float:
+    return length / ref if math.isfinite(ref) and ref > 0 else math.nan

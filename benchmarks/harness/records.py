@@ -1,0 +1,197 @@
+"""The schema of a sweep: what one run is (:class:`RunSpec`), what it gives
+(:class:`RunRecord`), its typed status, and the identity that keys it in the store.
+
+A run's id covers everything that changes its outcome: the scene's *content* (hash of
+the file, and of the map it references), the planner name and its config hash, the run
+index, the seed, the time and memory limits, and the suite version.  So a resumed sweep
+never mistakes another sweep's run for its own, and two processes computing the same run
+compute the same id.  A run's *seed* depends only on the sweep seed, the scene's key (its
+path relative to the scenes folder, so the same checkout anywhere gives the same seeds),
+the planner name and the index.
+
+Records carry :data:`SCHEMA_VERSION`; :meth:`RunRecord.from_json` refuses a record of
+another schema and a record with unknown fields instead of dropping them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .. import __version__
+from ..errors import PotplanError
+
+#: version of the run-record schema (bump when a field changes meaning or is removed)
+SCHEMA_VERSION = 2
+
+
+class RunStatus(str, enum.Enum):
+    """The outcome of one run.  Only ``SOLVED`` is a success: a certified path."""
+
+    SOLVED = "solved"  #: certified: every segment passes the exact swept check
+    FAILED = "failed"  #: the planner ended without a certified path
+    TIMEOUT = "timeout"  #: the time limit ended it (its own condition, or the kill)
+    MEMORY = "memory"  #: it met the address-space limit
+    ERROR = "error"  #: the planner raised
+    CRASH = "crash"  #: the worker died (signal, no result)
+    INVALID = "invalid"  #: the scene did not load, or the planner does not fit it
+
+
+class SchemaError(PotplanError):
+    """A stored record that this version of the suite cannot read as it was written."""
+
+
+def run_seed(master_seed: int, scene_key: str, planner: str, index: int) -> int:
+    """The seed of one run, from the sweep's seed, the scene's key, planner and index.
+
+    >>> run_seed(1, "basic/wall.yaml", "rrt", 0) == run_seed(1, "basic/wall.yaml", "rrt", 0)
+    True
+    """
+    h = hashlib.sha256(f"{master_seed}|{scene_key}|{planner}|{index}".encode()).digest()
+    return int.from_bytes(h[:4], "little") & 0x7FFFFFFF
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run to execute.
+
+    scene : a scene source id (``FILE.yaml`` or ``FILE.scen#LINE``), where to load it.
+    scene_key : the scene's name relative to the scenes folder (seeds, run ids, logs).
+    scene_hash : hash of the scene's content (see :func:`benchmarks.world.scenesets.content_hash`).
+    config_hash : hash of the planner's config as registered.
+    """
+
+    scene: str
+    planner: str
+    index: int
+    seed: int
+    time_limit_s: float = 5.0
+    memory_limit_mb: int = 4096
+    set_name: str = ""
+    scene_key: str = ""
+    scene_hash: str = ""
+    config_hash: str = ""
+
+    @property
+    def run_id(self) -> str:
+        key = "|".join(str(x) for x in (
+            self.scene_key or self.scene, self.scene_hash, self.planner, self.config_hash,
+            self.index, self.seed, repr(float(self.time_limit_s)), self.memory_limit_mb,
+            __version__, SCHEMA_VERSION))
+        h = hashlib.sha256(key.encode()).hexdigest()[:12]
+        stem = Path((self.scene_key or self.scene).split("#")[0]).stem
+        line = (self.scene_key or self.scene).partition("#")[2]
+        return f"{stem}{'-l' + line if line else ''}-{self.planner}-{self.index}-{h}"
+
+
+@dataclass
+class RunRecord:
+    """The typed result of one run (units in the names)."""
+
+    run_id: str
+    scene: str
+    set_name: str
+    planner: str
+    index: int
+    seed: int
+    status: RunStatus
+    schema_version: int = SCHEMA_VERSION
+    scene_key: str = ""
+    scene_hash: str = ""
+    config_hash: str = ""
+    kind: str = ""
+    tags: list = field(default_factory=list)
+    ompl_status: str = ""
+    reason_code: str = ""
+    solved: bool = False
+    certified: bool = False
+    time_s: float = math.nan
+    cpu_s: float = math.nan
+    peak_memory_mb: float = math.nan
+    length_m: float = math.nan
+    reference_length_m: float = math.nan
+    reference_kind: str = ""
+    length_ratio: float = math.nan
+    clearance_min_m: float = math.nan
+    clearance_mean_m: float = math.nan
+    smoothness: float = math.nan
+    turning_rad: float = math.nan
+    segments: int = 0
+    state_checks: int = 0
+    motion_checks: int = 0
+    time_limit_s: float = math.nan
+    memory_limit_mb: int = 0
+    dynamic: bool = False
+    perception: str = ""
+    control_period_s: float = math.nan
+    collisions: int = 0
+    sim_time_s: float = math.nan
+    replans: int = 0
+    cycle_mean_s: float = math.nan
+    cycle_p95_s: float = math.nan
+    cycle_max_s: float = math.nan
+    over_period_fraction: float = math.nan
+    message: str = ""
+    config: dict = field(default_factory=dict)
+    counters: dict = field(default_factory=dict)
+    path: list = field(default_factory=list)
+
+    @classmethod
+    def for_spec(cls, spec: RunSpec, status: RunStatus, message: str = "",
+                 reason_code: str = "") -> RunRecord:
+        """A record of ``spec`` with nothing measured yet."""
+        return cls(spec.run_id, spec.scene, spec.set_name, spec.planner, spec.index, spec.seed,
+                   RunStatus(status), scene_key=spec.scene_key, scene_hash=spec.scene_hash,
+                   config_hash=spec.config_hash, message=message, reason_code=str(reason_code),
+                   time_limit_s=spec.time_limit_s, memory_limit_mb=spec.memory_limit_mb)
+
+    @property
+    def succeeded(self) -> bool:
+        return self.status is RunStatus.SOLVED
+
+    def to_json(self) -> str:
+        d = asdict(self)
+        d["status"] = self.status.value
+        return json.dumps(d, allow_nan=True, separators=(",", ":"))
+
+    @classmethod
+    def from_json(cls, line: str) -> RunRecord:
+        """Parse one stored line.
+
+        Raises
+        ------
+        SchemaError
+            For a record of another schema version or with fields this schema lacks.
+        ValueError
+            For a line that is not a JSON object (e.g. cut by a crash).
+        """
+        d = json.loads(line)
+        if not isinstance(d, dict):
+            raise ValueError("not a JSON object")
+        version = d.get("schema_version", 1)
+        if version != SCHEMA_VERSION:
+            raise SchemaError(f"record {d.get('run_id', '?')} has schema version {version}, "
+                              f"this suite reads {SCHEMA_VERSION}")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(d) - names)
+        if unknown:
+            raise SchemaError(f"record {d.get('run_id', '?')} has unknown fields "
+                              f"{', '.join(unknown)}")
+        d["status"] = RunStatus(d["status"])
+        return cls(**d)
+
+
+def dedupe(records) -> list[RunRecord]:
+    """One record per run id (the first stored), in store order."""
+    seen: set[str] = set()
+    out = []
+    for r in records:
+        if r.run_id not in seen:
+            seen.add(r.run_id)
+            out.append(r)
+    return out

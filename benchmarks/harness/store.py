@@ -1,0 +1,113 @@
+"""The result store of a sweep folder: append-only ``runs.jsonl``, one writer at a time.
+
+Each finished run is appended as one JSON line, written with a single ``write`` on an
+``O_APPEND`` descriptor and fsynced, so an interrupted sweep loses at most the runs in
+flight.  Reading skips a line cut by a crash of the harness itself and keeps one record
+per run id (the first stored), so a run stored twice (a retried job, two processes) is
+counted once everywhere records are read.
+
+:class:`SweepLock` makes one ``benchmark run`` process the only writer of a folder: a
+second one is told which process holds it and stops.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+from pathlib import Path
+
+from ..errors import UsageError
+from .records import RunRecord, SchemaError, dedupe
+
+
+class ResultStore:
+    """Append-only JSON-lines store of run records (one line per finished run)."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+
+    def done_ids(self) -> set[str]:
+        return {r.run_id for r in self.records()}
+
+    def records(self) -> list[RunRecord]:
+        """Every stored record, once per run id, in store order.
+
+        Raises
+        ------
+        SchemaError
+            For a record written by another schema version (the message names the file
+            and line).
+        """
+        if not self.path.exists():
+            return []
+        out = []
+        for n, line in enumerate(self.path.read_text(encoding="utf-8").splitlines(), 1):
+            if not line.strip():
+                continue
+            try:
+                out.append(RunRecord.from_json(line))
+            except SchemaError as e:
+                raise SchemaError(f"{self.path}: line {n}: {e}") from None
+            except (ValueError, TypeError, KeyError):
+                continue  # a line cut by a crash of the harness itself
+        return dedupe(out)
+
+    def append(self, rec: RunRecord) -> None:
+        data = (rec.to_json() + "\n").encode()
+        if self.path.exists() and self.path.stat().st_size:
+            with open(self.path, "rb") as f:  # a line cut by a killed harness: end it
+                f.seek(-1, os.SEEK_END)
+                if f.read(1) != b"\n":
+                    data = b"\n" + data
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, data)
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+class SweepLock:
+    """An exclusive lock on a results folder while a sweep writes it (``DIR/.lock``).
+
+    The lock is the kernel's (``flock``): it is released when the holder exits, however
+    it exits, so a killed sweep never leaves a stale lock.
+
+    Raises
+    ------
+    UsageError
+        On entry, when another process holds the folder (the message names its pid).
+    """
+
+    def __init__(self, folder):
+        self.path = Path(folder) / ".lock"
+        self._fd: int | None = None
+
+    def __enter__(self) -> SweepLock:
+        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _read_holder(fd)
+            os.close(fd)
+            raise UsageError(f"{self.path.parent}: another benchmark run (pid {holder}) is "
+                             "writing this results folder; wait for it or use another "
+                             "--out") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, json.dumps({"pid": os.getpid()}).encode())
+        self._fd = fd
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing releases the flock
+            self._fd = None
+
+
+def _read_holder(fd: int) -> str:
+    try:
+        os.lseek(fd, 0, os.SEEK_SET)
+        return str(json.loads(os.read(fd, 256).decode() or "{}").get("pid", "?"))
+    except (OSError, ValueError):
+        return "?"

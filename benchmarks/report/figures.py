@@ -1,0 +1,202 @@
+"""The report's figures: per-set plots and per-scene thumbnails, as PNG data URIs.
+
+Drawn with matplotlib's object-oriented API (``matplotlib.figure.Figure``), so no
+backend is selected and nothing global changes when a report is written from a
+library call; the CLI picks the Agg backend in its entry point.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import math
+from collections import defaultdict
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..harness.records import RunRecord
+from .analysis import median
+from .stats import wilson
+
+COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+          "#7f7f7f", "#bcbd22", "#17becf", "#393b79", "#637939", "#8c6d31", "#843c39",
+          "#7b4173", "#3182bd", "#e6550d", "#31a354", "#756bb1", "#636363"]
+
+
+def _rate(rs) -> float:
+    return sum(r.succeeded for r in rs) / len(rs) if rs else math.nan
+
+
+def _png(fig) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
+    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
+
+
+def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str]]:
+    """(title, PNG data URI) of each plot of one scene set, planners in ``order``."""
+    out = []
+    by = {p: [r for r in records if r.planner == p] for p in order}
+    fig = Figure(figsize=(15, max(3, 0.28 * len(order) + 1)))
+    axes = fig.subplots(1, 3)
+    times = [[r.time_s for r in by[p] if math.isfinite(r.time_s)] or [math.nan] for p in order]
+    axes[0].boxplot(times, orientation="horizontal", tick_labels=order)
+    axes[0].set_xscale("log")
+    axes[0].set_xlabel("time [s] (all runs)")
+    ratios = [[r.length_ratio for r in by[p] if r.succeeded and
+               math.isfinite(r.length_ratio)] or [math.nan] for p in order]
+    axes[1].boxplot(ratios, orientation="horizontal", tick_labels=order)
+    axes[1].set_xlabel("length / optimal (solved runs)")
+    axes[1].set_yticklabels([])
+    rates = [_rate(by[p]) for p in order]
+    cis = [wilson(sum(r.succeeded for r in by[p]), len(by[p])) for p in order]
+    y = np.arange(len(order)) + 1
+    axes[2].barh(y, rates, color="#4c72b0")
+    axes[2].errorbar(rates, y, xerr=[[max(0.0, r - c[0]) for r, c in zip(rates, cis)],
+                                     [max(0.0, c[1] - r) for r, c in zip(rates, cis)]],
+                     fmt="none", ecolor="black", capsize=2)
+    axes[2].set_yticks(y)
+    axes[2].set_yticklabels([])
+    axes[2].set_xlim(0, 1)
+    axes[2].set_xlabel("success rate (Wilson 95%)")
+    for ax in axes:
+        ax.invert_yaxis()
+    out.append(("Time, length ratio and success per planner", _png(fig)))
+    fig = Figure(figsize=(7, 4))
+    ax = fig.subplots()
+    for k, p in enumerate(order):
+        ts = sorted(r.time_s for r in by[p] if r.succeeded)
+        if ts:
+            ax.step([0] + ts, np.arange(len(ts) + 1) / len(by[p]), where="post",
+                    color=COLORS[k % len(COLORS)], label=p)
+    ax.set_xscale("symlog", linthresh=1e-3)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("fraction of runs solved")
+    if ax.get_lines():
+        ax.legend(fontsize=6, ncol=2)
+    out.append(("Solved runs against time (cumulative, as Planner Arena draws it)", _png(fig)))
+    sizes = scene_sizes(records)
+    if len(set(sizes.values())) >= 3:
+        fig = Figure(figsize=(7, 4))
+    ax = fig.subplots()
+        for k, p in enumerate(order):
+            pts = defaultdict(list)
+            for r in by[p]:
+                if r.scene in sizes and math.isfinite(r.time_s):
+                    pts[sizes[r.scene]].append(r.time_s)
+            if len(pts) >= 2:
+                xs = sorted(pts)
+                ax.plot(xs, [median(pts[x]) for x in xs], "o-", ms=3, lw=1,
+                        color=COLORS[k % len(COLORS)], label=p)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("scene size: obstacle vertices + blocked grid cells")
+        ax.set_ylabel("median time [s]")
+        if ax.get_lines():
+            ax.legend(fontsize=6, ncol=2)
+        out.append(("Time against scene size", _png(fig)))
+    if any(r.dynamic for r in records):
+        fig = Figure(figsize=(12, max(3, 0.28 * len(order) + 1)))
+        axes = fig.subplots(1, 2)
+        coll = [sum(r.collisions for r in by[p]) / max(1, len(by[p])) for p in order]
+        axes[0].barh(y, coll, color="#dd8452")
+        axes[0].set_yticks(y)
+        axes[0].set_yticklabels(order)
+        axes[0].set_xlabel("colliding steps per run (mean)")
+        p95 = [[r.cycle_p95_s * 1e3 for r in by[p] if math.isfinite(r.cycle_p95_s)]
+               or [math.nan] for p in order]
+        axes[1].boxplot(p95, orientation="horizontal", tick_labels=order)
+        periods = sorted({r.control_period_s * 1e3 for r in records
+                          if r.dynamic and math.isfinite(r.control_period_s)})
+        for k, period in enumerate(periods):
+            axes[1].axvline(period, color="red", ls="--",
+                            label="control period" if k == 0 else None)
+        axes[1].set_xlabel("compute time per control cycle, p95 [ms]")
+        axes[1].set_yticklabels([])
+        axes[1].legend(fontsize=7)
+        for ax in axes:
+            ax.invert_yaxis()
+        out.append(("Collisions and compute time per control cycle", _png(fig)))
+    return out
+
+
+def scene_sizes(records: list[RunRecord]) -> dict[str, int]:
+    """Size of each scene of the records: obstacle vertices plus blocked grid cells."""
+    from ..world.scene import shape_points
+
+    out = {}
+    for scene, _ in scenes_of(records):
+        n = sum(len(shape_points(o)) for o in scene.obstacles)
+        if scene.grid is not None:
+            n += int(scene.grid.blocked().sum())
+        out[scene.path if scene.path else scene.name] = n
+    return out
+
+
+def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
+    """One scene with every planner's path over potplan's potential field."""
+    from ..world.draw import draw_scene
+
+    fig = Figure(figsize=(4.2, 4.2 * min(2.0, max(0.4, float(
+        (scene.workspace.max[1] - scene.workspace.min[1]) /
+        (scene.workspace.max[0] - scene.workspace.min[0]))))))
+    ax = fig.subplots()
+    if scene.dim == 2:
+        _heat_map(ax, scene)
+    draw_scene(ax, scene)
+    for k, p in enumerate(order):
+        rs = [r for r in records if r.planner == p and r.path]
+        if not rs:
+            continue
+        r = rs[0]
+        pts = np.asarray(r.path, dtype=float)
+        color = COLORS[k % len(COLORS)]
+        ax.plot(pts[:, 0], pts[:, 1], "-", lw=1.0, color=color,
+                label=p + ("" if r.succeeded else f" ({r.status.value})"))
+        if not r.succeeded:
+            ax.plot(pts[-1, 0], pts[-1, 1], "x", color=color, ms=7, mew=2)
+    ax.legend(fontsize=5, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    ax.set_title(scene.name, fontsize=8)
+    return _png(fig)
+
+
+def _heat_map(ax, scene) -> None:
+    """potplan's potential field (to the goal) under the paths."""
+    try:
+        from potplan.pipeline import field_from_geometry
+        from potplan.potentials import INFINITE
+
+        geo = scene.planning_geometry(moving=False)
+        res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 100
+        f, _ = field_from_geometry(geo, geo.cell_hint or res, 8)
+        spec = f.spec
+        goal = spec.flat(spec.cell_of(scene.goal))
+        if f.blocked_mask[goal]:
+            return
+        f.potentials(goal)
+        grid = f.potential_grid().astype(float)
+        grid[(grid < 0) | (grid >= INFINITE)] = np.nan
+        ax.imshow(grid.T, origin="lower", cmap="viridis", alpha=0.35,
+                  extent=(geo.lo[0], geo.lo[0] + spec.shape[0] * spec.resolution,
+                          geo.lo[1], geo.lo[1] + spec.shape[1] * spec.resolution))
+    except Exception:  # noqa: BLE001 - a thumbnail without a heat map is still a thumbnail
+        return
+
+
+
+
+def scenes_of(records):
+    """(scene, its records) for every scene of the records that still loads."""
+    from ..errors import SceneError
+    from ..world.scenesets import SceneSource
+
+    by = defaultdict(list)
+    for r in records:
+        by[r.scene].append(r)
+    for scene_id, rs in sorted(by.items()):
+        try:
+            scene = SceneSource.from_id(scene_id).load()
+        except (SceneError, OSError, ValueError):
+            continue
+        yield scene, rs

@@ -1,0 +1,205 @@
+"""Write a :class:`~benchmarks.report.analysis.ReportModel` as HTML and as Markdown.
+
+The model becomes one document, a list of blocks (:class:`Heading`, :class:`Text`,
+:class:`Table`, :class:`Image`, :class:`Details`), and two renderers write that same
+document: :func:`to_html` (self-contained: images embedded as data URIs, no network;
+every text from scenes, configs and messages HTML-escaped) and :func:`to_markdown`
+(the same headings, text and tables; images are left out).  So the two files never say
+different things.
+"""
+
+from __future__ import annotations
+
+import html
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .analysis import ALPHA, ReportModel, analyse, fmt, load
+
+CSS = """body{font-family:sans-serif;margin:2em;max-width:1300px;color:#222}
+table{border-collapse:collapse;margin:0.6em 0;font-size:13px}
+td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}
+th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}
+td.l{text-align:left}
+.supported{color:#1a7f37;font-weight:bold}.not{color:#b42318;font-weight:bold}
+.mixed{color:#9a6700;font-weight:bold}.untested{color:#666}
+img{max-width:100%}.thumbs img{width:380px;margin:4px}
+code{background:#f4f4f4;padding:0 3px}"""
+
+VERDICT_CLASS = {"supported": "supported", "not supported": "not", "mixed": "mixed"}
+
+
+@dataclass
+class Heading:
+    level: int
+    text: str
+
+
+@dataclass
+class Text:
+    text: str
+
+
+@dataclass
+class Table:
+    columns: list[str]
+    rows: list[list]
+    left: set = field(default_factory=set)  # indices of left-aligned (text) columns
+    verdict_column: int | None = None  # a column whose cells are claim verdicts
+
+
+@dataclass
+class Image:
+    title: str
+    uri: str
+
+
+@dataclass
+class Details:
+    summary: str
+    body: list
+
+
+@dataclass
+class Gallery:
+    images: list  # of Image
+
+
+def document(model: ReportModel, thumbnails: bool = True) -> list:
+    """The report as blocks, in reading order."""
+    from .figures import scene_thumbnail, scenes_of, set_plots
+
+    doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
+                 Table(["", ""], [[k, v if v is not None else "-"] for k, v in model.provenance],
+                       left={1})]
+    doc += [Heading(2, "The paper's claims"),
+            Text("Gupta & Jaiswal (IJCA 70(5), 2013), Sections 6.3.1-6.3.5 and 7. Each verdict "
+                 "is derived from the runs below by the rule stated in its row."),
+            Table(["section", "claim", "test and rule", "measured", "verdict"],
+                  [[c.section, c.text, c.test, c.figures, c.verdict] for c in model.claims],
+                  left={1, 2, 3}, verdict_column=4)]
+    doc += [Heading(2, "Scene sets"),
+            Text("Planners are sorted by success rate, then median time. Success counts "
+                 "certified solutions only (a path that collides under the exact swept check "
+                 "is a failure). Times are over all runs; length ratio (to the optimal "
+                 "reference) and clearance over solved runs; n says how many.")]
+    for s in model.sets:
+        doc += [Heading(3, s.name), _set_table(s)]
+        doc += [Image(title, uri) for title, uri in set_plots(s.records, s.order)]
+        sig = [c for c in s.comparisons if c.p_holm < ALPHA]
+        doc.append(Details(
+            f"Pairwise comparisons ({len(sig)} significant of {len(s.comparisons)}; "
+            f"Holm-corrected p < {ALPHA})",
+            [Table(["metric", "A", "B", "p", "p (Holm)", "result"],
+                   [[c.metric, c.a, c.b, fmt(c.p, 4), fmt(c.p_holm, 4), c.verdict]
+                    for c in s.comparisons], left={5})]))
+        if s.failures:
+            doc.append(Details("Failed runs by reason", [
+                Table(["planner", "status", "reason code", "reason", "runs"],
+                      [list(f) for f in s.failures], left={3})]))
+        if thumbnails:
+            doc.append(Gallery([Image(scene.name, scene_thumbnail(scene, rs, s.order))
+                                for scene, rs in scenes_of(s.records)]))
+    return doc
+
+
+def _set_table(s) -> Table:
+    rows = []
+    for r in s.rows:
+        ci = f"{fmt(r.success_ci[0], pct=True)}-{fmt(r.success_ci[1], pct=True)}"
+        rows.append([r.planner, r.runs, fmt(r.success, pct=True), ci,
+                     fmt(r.certified_rate, pct=True), fmt(r.median_time, 4),
+                     fmt(r.iqr_time, 4), fmt(r.median_ratio), r.n_ratio,
+                     fmt(r.median_clearance), r.n_clearance])
+    return Table(["planner", "runs", "success", "Wilson 95% CI", "certified / claimed",
+                  "median time s", "IQR s", "length ratio", "n", "min clearance m", "n"], rows)
+
+
+# -- HTML --
+def _esc(x) -> str:
+    return html.escape(str(x), quote=True)
+
+
+def _html_table(t: Table) -> str:
+    head = "".join(f"<th>{_esc(c)}</th>" for c in t.columns)
+    body = []
+    for row in t.rows:
+        cells = []
+        for k, v in enumerate(row):
+            if k == t.verdict_column:
+                cells.append(f"<td class='{VERDICT_CLASS.get(v, 'untested')}'>{_esc(v)}</td>")
+            elif k in t.left:
+                cells.append(f"<td class='l'>{_esc(v)}</td>")
+            else:
+                cells.append(f"<td>{_esc(v)}</td>")
+        body.append("<tr>" + "".join(cells) + "</tr>")
+    return f"<table><tr>{head}</tr>" + "".join(body) + "</table>"
+
+
+def _html_block(b) -> str:
+    if isinstance(b, Heading):
+        return f"<h{b.level}>{_esc(b.text)}</h{b.level}>"
+    if isinstance(b, Text):
+        return f"<p>{_esc(b.text)}</p>"
+    if isinstance(b, Table):
+        return _html_table(b)
+    if isinstance(b, Image):
+        return f"<h4>{_esc(b.title)}</h4><img alt='{_esc(b.title)}' src='{b.uri}'>"
+    if isinstance(b, Gallery):
+        return "<div class='thumbs'>" + "".join(
+            f"<img alt='{_esc(i.title)}' src='{i.uri}'>" for i in b.images) + "</div>"
+    if isinstance(b, Details):
+        return (f"<details><summary>{_esc(b.summary)}</summary>"
+                + "".join(_html_block(x) for x in b.body) + "</details>")
+    raise TypeError(f"unknown block {type(b).__name__}")
+
+
+def to_html(doc: list) -> str:
+    return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            f"<title>potplan benchmark report</title><style>{CSS}</style></head><body>\n"
+            + "\n".join(_html_block(b) for b in doc) + "\n</body></html>")
+
+
+# -- Markdown --
+def _md_cell(v) -> str:
+    return str(v).replace("|", "\\|").replace("\n", " ")
+
+
+def _md_table(t: Table) -> list[str]:
+    lines = ["| " + " | ".join(_md_cell(c) for c in t.columns) + " |",
+             "|" + "---|" * len(t.columns)]
+    for row in t.rows:
+        cells = [f"**{_md_cell(v)}**" if k == t.verdict_column else _md_cell(v)
+                 for k, v in enumerate(row)]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+def _md_block(b) -> list[str]:
+    if isinstance(b, Heading):
+        return ["#" * b.level + " " + b.text, ""]
+    if isinstance(b, Text):
+        return [b.text, ""]
+    if isinstance(b, Table):
+        return _md_table(b)
+    if isinstance(b, (Image, Gallery)):
+        return []  # figures are in the HTML report
+    if isinstance(b, Details):
+        return [f"**{b.summary}**", ""] + [x for blk in b.body for x in _md_block(blk)]
+    raise TypeError(f"unknown block {type(b).__name__}")
+
+
+def to_markdown(doc: list) -> str:
+    return "\n".join(line for b in doc for line in _md_block(b)).rstrip() + "\n"
+
+
+def write_report(folder, output=None, thumbnails: bool = True) -> tuple[Path, Path]:
+    """Write ``report.html`` and ``report.md`` for a results folder; returns both paths."""
+    folder = Path(folder)
+    records, meta = load(folder)
+    html_path = Path(output) if output else folder / "report.html"
+    md_path = html_path.with_suffix(".md")
+    doc = document(analyse(records, meta), thumbnails)
+    html_path.write_text(to_html(doc), encoding="utf-8")
+    md_path.write_text(to_markdown(doc), encoding="utf-8")
+    return html_path, md_path

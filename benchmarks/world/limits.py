@@ -1,0 +1,71 @@
+"""Resource limits applied while reading scene, map and scenario files.
+
+A leaf of :mod:`benchmarks.world`: the YAML loader and the MovingAI reader both use it,
+so neither needs the other for its limits.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import FieldProblem, SceneError
+
+
+@dataclass(frozen=True)
+class LoadLimits:
+    """Resource limits applied while loading.
+
+    max_file_bytes : a scene or .map/.scen file larger than this is refused unread
+        (default 8 MiB).
+    max_grid_cells : a grid layer with more cells than this is refused before its
+        rows are read (default 16 million cells: about 256 MB for the planner's
+        16-byte-per-cell working arrays).
+    """
+
+    max_file_bytes: int = 8 * 1024 * 1024
+    max_grid_cells: int = 16_000_000
+
+
+DEFAULT_LIMITS = LoadLimits()
+
+
+def read_text_limited(path: Path, limits: LoadLimits, what: str = "file") -> str:
+    """Read a text file, refusing one over the size limit before reading it."""
+    p = str(path)
+    try:
+        size = os.stat(path).st_size
+    except FileNotFoundError:
+        raise SceneError(FieldProblem(p, "", f"{what} not found")) from None
+    except OSError as e:
+        raise SceneError(FieldProblem(p, "", f"cannot read: {e.strerror}")) from None
+    if size > limits.max_file_bytes:
+        raise SceneError(FieldProblem(p, "", f"{size:,} bytes is over the limit of "
+                                        f"{limits.max_file_bytes:,} bytes"))
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise SceneError(FieldProblem(p, "", "not a UTF-8 text file")) from None
+    except OSError as e:
+        raise SceneError(FieldProblem(p, "", f"cannot read: {e.strerror}")) from None
+
+
+def scenes_root() -> Path:
+    """The scenes folder: ``$POTPLAN_SCENES``; else ``./scenes`` in the current directory
+    (if it holds a README.md); else the ``scenes/`` folder of the source tree."""
+    env = os.environ.get("POTPLAN_SCENES")
+    if env:
+        return Path(env)
+    cwd = Path.cwd() / "scenes"
+    if (cwd / "README.md").exists():
+        return cwd
+    return Path(__file__).resolve().parent.parent.parent / "scenes"
+
+
+def map_allowed(base: Path, reference: str) -> bool:
+    """May a scene in folder ``base`` read the map file ``reference``?  Only inside the
+    scene's own folder tree or the scenes folder (no ``../../etc/passwd``)."""
+    target = (Path(base) / reference).resolve()
+    roots = (Path(base).resolve(), scenes_root().resolve())
+    return any(target == r or r in target.parents for r in roots)

@@ -1,0 +1,44 @@
+"""A scene as the planners see it: :class:`potplan.problem.Problem`.
+
+The loader's :class:`~benchmarks.world.scene.Scene` is the whole task (file, tags,
+reference, moving obstacles' trajectories); a planner gets only the
+:class:`~potplan.problem.Problem` built here: the static map as the paper's inputs
+(grid layers as their merged blocked rectangles), robot, bounds, start, goal, the
+scene's sensor and, for a scene with moving obstacles, the callable that gives their
+polygons at time ``t``.
+"""
+
+from __future__ import annotations
+
+from potplan.problem import Problem, SensorConfig
+
+from .scene import Scene
+
+
+def sensor_config(scene: Scene) -> SensorConfig | None:
+    """The scene's ``sensor`` block as the planners' :class:`SensorConfig` (or None)."""
+    s = scene.sensor
+    if s is None:
+        return None
+    return SensorConfig(s.beams, s.max_range, s.beam_width_deg, s.noise_sigma)
+
+
+def scene_problem(scene: Scene, *, freeze_at: float | None = None) -> Problem:
+    """The planner's view of ``scene``.
+
+    With ``freeze_at`` the moving obstacles are taken at that time and become part of
+    the static map (``benchmark plan`` plans on such a snapshot, as its validity checker
+    does); otherwise they stay out of the map and are reachable only through
+    ``moving_at``.
+    """
+    frozen = freeze_at is not None
+    geometry = scene.planning_geometry(freeze_at or 0.0, moving=frozen)
+    moving_at = None
+    if scene.moving_obstacles and not frozen:
+        obstacles = scene.moving_obstacles
+
+        def moving_at(t: float):
+            return [m.points_at(t) for m in obstacles]
+
+    return Problem(scene.name, geometry, tuple(float(v) for v in scene.start),
+                   tuple(float(v) for v in scene.goal), sensor_config(scene), moving_at)

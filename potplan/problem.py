@@ -1,0 +1,175 @@
+"""The planner's view of a task, and the small protocol every registered planner meets.
+
+This module is the seam between the planners (:mod:`potplan`, :mod:`baselines`) and the
+benchmark harness (:mod:`benchmarks`): the harness builds a :class:`Problem` from a scene
+and hands it to a planner factory together with OMPL's ``SpaceInformation``; planners
+read it and never import the harness.  It imports nothing of the suite but
+:mod:`potplan.pipeline`'s :class:`~potplan.pipeline.PlanningGeometry` (the paper's inputs,
+Section 6.2.1).
+
+A :class:`Problem` holds only what a planner may know:
+
+- the static map as the paper's planner takes it (``geometry``: obstacle point sets,
+  robot polygon, workspace rectangle, grid cell hint), which is the global map of a
+  map-based planner (paper 6.2.3) and the world a reactive planner senses;
+- the robot, the bounds, the start and the goal;
+- the range sensor's configuration (``sensor``), when the scene states one;
+- ``moving_at``: a callable giving the moving obstacles' polygons at time ``t``.  It is
+  the *truth* of the simulated world: only what is allowed to see it uses it (the
+  simulated sensor that casts rays through it, the execution loop that moves the
+  obstacles).  A planner that plans on it directly is given more than its sensors
+  would tell it, and the harness states so in the run record.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from .pipeline import PlanningGeometry
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Range sensor parameters (defaults: a ring of 16 sonars, 2 m, 15 degree cones)."""
+
+    beams: int = 16
+    max_range: float = 2.0
+    beam_width_deg: float = 15.0
+    noise_sigma: float = 0.0
+    rays_per_beam: int = 5
+
+    def __post_init__(self):
+        if self.beams < 1 or self.rays_per_beam < 1:
+            raise ValueError("beams and rays_per_beam must be >= 1")
+        if not self.max_range > 0 or not self.beam_width_deg > 0 or self.noise_sigma < 0:
+            raise ValueError("max_range and beam_width_deg must be > 0, noise_sigma >= 0")
+
+
+MovingShapes = Callable[[float], Sequence[np.ndarray]]
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One planning task as a planner sees it (frozen; nothing from the scene loader).
+
+    Parameters
+    ----------
+    name : the task's name (for messages).
+    geometry : the static map as the paper's inputs (:class:`PlanningGeometry`).
+    start, goal : the query.
+    sensor : the range sensor the scene states, or None (planners use their default).
+    moving_at : ``t -> [polygon, ...]`` of the moving obstacles, or None for a static
+        task; see the module docstring for who may call it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> geo = PlanningGeometry((np.array([[4.0, 0], [6, 0], [6, 8], [4, 8]]),),
+    ...                        np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]),
+    ...                        (0.0, 0.0), (10.0, 10.0))
+    >>> p = Problem("wall", geo, (1.0, 1.0), (9.0, 1.0))
+    >>> p.dim, round(p.robot_radius, 3), p.is_dynamic
+    (2, 0.283, False)
+    """
+
+    name: str
+    geometry: PlanningGeometry
+    start: tuple[float, ...]
+    goal: tuple[float, ...]
+    sensor: SensorConfig | None = None
+    moving_at: MovingShapes | None = field(default=None, compare=False)
+
+    @property
+    def dim(self) -> int:
+        return len(self.geometry.lo)
+
+    @property
+    def obstacles(self) -> tuple[np.ndarray, ...]:
+        """The static obstacles' point sets (grid layers as their blocked rectangles)."""
+        return tuple(self.geometry.obstacles)
+
+    @property
+    def robot(self) -> np.ndarray:
+        """The robot's polygon (2D) or point set (3D) around its reference point."""
+        return np.asarray(self.geometry.robot, dtype=float)
+
+    @property
+    def bounds(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The workspace rectangle (bounds of the robot's reference point)."""
+        return tuple(self.geometry.lo), tuple(self.geometry.hi)
+
+    @property
+    def robot_radius(self) -> float:
+        """Circumradius of the robot around its reference point."""
+        r = self.robot
+        return float(np.linalg.norm(r, axis=1).max()) if len(r) else 0.0
+
+    @property
+    def is_dynamic(self) -> bool:
+        return self.moving_at is not None
+
+    def with_start(self, start) -> Problem:
+        """The same task from another start (replanning from the current position)."""
+        return Problem(self.name, self.geometry, tuple(float(v) for v in start), self.goal,
+                       self.sensor, self.moving_at)
+
+
+@runtime_checkable
+class ReportingPlanner(Protocol):
+    """What every registered planner tells after a ``solve``, besides its OMPL status.
+
+    ``last_reason`` : why the last solve did not end in an exact solution ("" when it
+    did), in words for people; ``counters`` : the work it did (cells, expansions, steps,
+    ...), name -> number.  The harness records both in every run and ``benchmark plan``
+    prints the reason of every failing planner.
+    """
+
+    @property
+    def last_reason(self) -> str: ...
+
+    @property
+    def counters(self) -> dict: ...
+
+
+def reason_code_of(planner) -> FailureCode | None:
+    """A planner's typed reason for its last failure, if it states one.
+
+    Planners may add ``last_reason_code`` (a :class:`FailureCode`) to the protocol; the
+    harness falls back on the run's status for those that do not.
+    """
+    code = getattr(planner, "last_reason_code", None)
+    return FailureCode(code) if code is not None else None
+
+
+
+class FailureCode(str, enum.Enum):
+    """Why a run did not end in a certified solution: typed, for code to select on.
+
+    The words for people stay in ``last_reason`` / the record's ``message``; code (the
+    report's claim rules) selects on these values and never parses a message.
+    """
+
+    NONE = ""  #: not a failure
+    INVALID_START = "invalid_start"
+    INVALID_GOAL = "invalid_goal"
+    UNSUPPORTED_GOAL = "unsupported_goal"  #: a goal the planner cannot sample
+    NO_PATH = "no_path"  #: the planner's own model has no path (infinite potential, ...)
+    NOT_FOUND = "not_found"  #: the termination condition fired before a solution
+    UNCERTIFIED = "uncertified"  #: no path the planner found passed its exact checks
+    LOCAL_MINIMUM = "local_minimum"  #: a potential field's forces cancel or oscillate
+    TRAPPED = "trapped"  #: no progress toward the goal, or no free step
+    THICKER_THAN_SENSOR_RANGE = "thicker_than_sensor_range"  #: paper 3.1's failure
+    GOAL_UNREACHABLE = "goal_unreachable"  #: a complete method's verdict (Bug1, Bug2)
+    OUT_OF_STEPS = "out_of_steps"
+    TIMEOUT = "timeout"  #: the run's time limit
+    COLLISION = "collision"  #: the path collides under the harness's exact swept check
+    SIM_TIME = "sim_time"  #: dynamic: not at the goal within the simulated time
+    ERROR = "error"  #: the planner raised
+    CRASH = "crash"  #: the run's process died
+    MEMORY = "memory"  #: the run met its memory limit
+    INVALID_INPUT = "invalid_input"  #: the scene or the planner's dimensions do not fit

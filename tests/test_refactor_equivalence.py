@@ -1,0 +1,46 @@
+"""The house refactor (issue 9) changed structure, not results.
+
+``resources/basic_sweep_before_refactor.json`` holds the `basic` set's runs as the
+harness computed them before the refactor (commit bc45b46; see resources/README.md).
+The same runs (same scene, planner, seed, generous time limit) through today's harness
+must give the same status and the very same path, for every planner that repeats under
+one seed.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from baselines import registry
+from benchmarks.harness.isolation import run_many
+from benchmarks.harness.records import RunSpec, RunStatus, run_seed
+from benchmarks.world.scenesets import resolve
+from tests.conftest import SCENES
+from tests.resources.make_basic_golden import TIME_LIMIT_S, path_sha
+
+GOLDEN = json.loads((Path(__file__).parent / "resources" /
+                     "basic_sweep_before_refactor.json").read_text())
+
+
+def test_basic_sweep_gives_the_same_records_as_before_the_refactor():
+    sources = {src.key: src for src in resolve("basic", SCENES)}
+    assert sorted({g["scene"] for g in GOLDEN}) == sorted(sources)
+    specs = []
+    for g in GOLDEN:
+        assert registry.get(g["planner"]).deterministic
+        # the seed is the sweep's own: sweep seed 1 and the scene's key
+        assert run_seed(1, g["scene"], g["planner"], 0) == g["seed"]
+        specs.append(RunSpec(sources[g["scene"]].id, g["planner"], 0, g["seed"], TIME_LIMIT_S,
+                             4096, "basic", g["scene"]))
+    records = {(r.scene_key, r.planner): r for r in run_many(specs, jobs=2)}
+    differences = []
+    for g in GOLDEN:
+        r = records[(g["scene"], g["planner"])]
+        now = (r.status.value, len(r.path), path_sha(r.path))
+        before = (g["status"], g["states"], g["path_sha"])
+        if now != before:
+            differences.append(f"{g['scene']} {g['planner']}: before {before}, now {now}")
+        elif r.status is RunStatus.SOLVED:
+            assert abs(r.length_m - g["length_m"]) <= 1e-9
+    assert not differences, "\n".join(differences)
