@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from benchmarks.loader import dump_scene, parse_scene
-from benchmarks.scene import (
+from benchmarks.world.loader import dump_scene, parse_scene
+from benchmarks.world.scene import (
     BoxShape,
     CircleShape,
     ConvexShape,

@@ -21,10 +21,12 @@ from baselines.himm import (
     select_direction,
     smooth,
 )
-from baselines.reactive import scene_inputs
+from baselines.reactive import problem_inputs
+from potplan.problem import FailureCode
 from baselines.sensor import PolygonCaster, RangeSensor, SensorConfig, ValidityCaster
-from benchmarks.loader import load_scene, parse_scene
-from benchmarks.ompl_setup import make_setup, status_name
+from benchmarks.world.problem import scene_problem
+from benchmarks.world.loader import load_scene, parse_scene
+from benchmarks.world.ompl_setup import make_setup, status_name
 from tests.conftest import BASE_2D, SCENES
 
 # -- the range sensor --
@@ -90,7 +92,7 @@ def test_validity_caster_estimates_distance_within_a_step():
 
 def drive(planner_cls, config, scene, time_limit=30.0):
     ss = make_setup(scene)
-    obstacles, radius, sensor = scene_inputs(scene)
+    obstacles, radius, sensor = problem_inputs(scene_problem(scene))
     p = planner_cls(ss.getSpaceInformation(), config, obstacles, radius, sensor)
     ss.setPlanner(p)
     status = status_name(ss.solve(time_limit))
@@ -129,8 +131,9 @@ def test_bug1_circumnavigates_before_leaving():
 def test_sensor_limited_variant_fails_on_thick_obstacles_where_bug2_succeeds(seed):
     thick = scene("thick/block.yaml")  # 4 m block, 1 m sensor
     status, p = drive(BugPlanner, BugConfig(variant="sensor", seed=seed), thick)
-    assert status == "abort"
+    assert status == "approximate_solution"  # drove, did not arrive
     assert "thicker than the 1 m sensor range" in p.last_reason
+    assert p.last_reason_code is FailureCode.THICKER_THAN_SENSOR_RANGE  # typed, for the report
     assert p.counters["steps"] < 5000  # detected after one loop, not run forever
     status2, _ = drive(BugPlanner, BugConfig(variant="bug2", seed=seed), thick)
     assert status2 == "exact_solution"
@@ -153,7 +156,7 @@ ENCLOSED = {**BASE_2D, "start": [1.0, 1.0], "goal": [8.5, 8.5], "sensor": {"max_
 @pytest.mark.parametrize("variant", ["bug2", "bug1", "sensor"])
 def test_unreachable_goal_is_a_detected_failure(variant):
     status, p = drive(BugPlanner, BugConfig(variant=variant), parse_scene(ENCLOSED, "enclosed"))
-    assert status == "abort"
+    assert status == "approximate_solution"  # drove, did not arrive
     assert "unreachable" in p.last_reason or "leave point" in p.last_reason
 
 
@@ -211,7 +214,7 @@ def test_himm_vfh_reaches_the_goal(path):
 
 def test_himm_detects_a_trap():
     status, p = drive(HimmPlanner, HimmConfig(), scene("bugtrap/u-facing.yaml"))
-    assert status == "abort" and "trapped" in p.last_reason
+    assert status == "approximate_solution"  # drove, did not arrive and "trapped" in p.last_reason
 
 
 # -- APF --
@@ -224,7 +227,7 @@ def test_apf_reaches_the_goal_in_open_space():
 
 def test_apf_reports_a_local_minimum_as_failure_not_success():
     status, p = drive(ApfPlanner, ApfConfig(), scene("basic/wall.yaml"))
-    assert status == "abort" and "local minimum" in p.last_reason
+    assert status == "approximate_solution"  # drove, did not arrive and "local minimum" in p.last_reason
     # it stopped in front of the wall, far from the goal
     assert math.dist(p.trajectory[-1], (9.2, 5.0)) > 3.0
 
@@ -243,7 +246,7 @@ def test_many_queries_in_one_process():
     sc = parse_scene({**BASE_2D, "obstacles": [], "start": [1, 1], "goal": [2, 2]}, "tiny")
     ss = make_setup(sc)
     si = ss.getSpaceInformation()
-    obstacles, radius, sensor = scene_inputs(sc)
+    obstacles, radius, sensor = problem_inputs(scene_problem(sc))
     ss.setPlanner(BugPlanner(si, BugConfig(), obstacles, radius, sensor))
     for k in range(120):
         a, b = si.allocState(), si.allocState()

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from benchmarks.errors import SceneError
-from benchmarks.loader import LoadLimits, dump_scene, load_scene, parse_scene
+from benchmarks.world.loader import LoadLimits, dump_scene, load_scene, parse_scene
 from tests.conftest import BASE_2D
 
 

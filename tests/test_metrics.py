@@ -5,10 +5,10 @@ import math
 import pytest
 from ompl import geometric as og
 
-from benchmarks.collision import CollisionWorld
-from benchmarks.loader import parse_scene
-from benchmarks.metrics import path_metrics, smoothness, turning_angle
-from benchmarks.ompl_setup import make_setup
+from benchmarks.world.collision import CollisionWorld
+from benchmarks.world.loader import parse_scene
+from benchmarks.harness.metrics import path_metrics, smoothness, turning_angle
+from benchmarks.world.ompl_setup import make_setup
 from tests.conftest import BASE_2D
 
 SCENE = parse_scene({**BASE_2D, "obstacles": [{"rectangle": {"min": [4, 0], "max": [6, 8]}}]},

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.collision import CollisionWorld
+from benchmarks.world.collision import CollisionWorld
 from benchmarks.errors import SceneError
-from benchmarks.movingai import read_map, read_scen, scenes_from_scen
-from benchmarks.scenesets import resolve
+from benchmarks.world.movingai import read_map, read_scen, scenes_from_scen
+from benchmarks.world.scenesets import resolve
 from tests.conftest import SCENES
 
 MAI = SCENES / "movingai"

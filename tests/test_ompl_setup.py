@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from ompl import geometric as og
 
-from benchmarks.ompl_setup import make_setup, motion_step, path_states
-from benchmarks.scenesets import resolve
+from benchmarks.world.ompl_setup import make_setup, motion_step, path_states
+from benchmarks.world.scenesets import resolve
 from tests.conftest import SCENES
 
 BASIC = resolve("basic", SCENES)

@@ -11,10 +11,10 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import tools as ot
 
-from benchmarks.collision import CollisionWorld
-from benchmarks.loader import parse_scene
-from benchmarks.ompl_setup import make_setup, path_states, status_name
-from benchmarks.scenesets import resolve
+from benchmarks.world.collision import CollisionWorld
+from benchmarks.world.loader import parse_scene
+from benchmarks.world.ompl_setup import make_setup, path_states, status_name
+from benchmarks.world.scenesets import resolve
 from potplan import PotentialAStar, PotentialAStarConfig, PotentialField, find_path
 from potplan.grid import GridSpec, directions_for_angle, neighbourhood
 from potplan.pipeline import (

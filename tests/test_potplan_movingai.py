@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.movingai import scenes_from_scen
-from benchmarks.ompl_setup import make_setup, status_name
+from benchmarks.world.movingai import scenes_from_scen
+from benchmarks.world.ompl_setup import make_setup, status_name
 from potplan import PotentialAStar, PotentialAStarConfig
 from tests.conftest import SCENES
 

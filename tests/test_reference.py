@@ -9,10 +9,11 @@ import shapely
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.loader import parse_scene
-from benchmarks.ompl_setup import make_setup, path_states
-from benchmarks.reference import reference, visibility_shortest_path
-from benchmarks.scenesets import resolve
+from benchmarks.world.problem import scene_problem
+from benchmarks.world.loader import parse_scene
+from benchmarks.world.ompl_setup import make_setup, path_states
+from benchmarks.world.reference import reference, visibility_shortest_path
+from benchmarks.world.scenesets import resolve
 from tests.conftest import BASE_2D, SCENES
 
 
@@ -52,7 +53,7 @@ def test_no_certified_path_is_shorter_than_the_reference(source):
     for name in ("rrtconnect+simplify", "potplan+smooth"):
         spec = registry.get(name)
         ss = make_setup(scene)
-        ss.setPlanner(spec.make(ss.getSpaceInformation(), scene))
+        ss.setPlanner(spec.make(ss.getSpaceInformation(), scene_problem(scene)))
         ptc = ob.plannerOrTerminationCondition(
             ob.timedPlannerTerminationCondition(3.0),
             ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))

@@ -20,9 +20,10 @@ import pytest
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.loader import parse_scene
-from benchmarks.ompl_setup import make_setup, path_states, status_name
-from benchmarks.scenesets import resolve
+from benchmarks.world.problem import scene_problem
+from benchmarks.world.loader import parse_scene
+from benchmarks.world.ompl_setup import make_setup, path_states, status_name
+from benchmarks.world.scenesets import resolve
 from tests.conftest import BASE_2D, REPO, SCENES
 
 SPECS = registry.specs()
@@ -32,7 +33,7 @@ OWN_SEEDED = [s for s in SPECS if s.config is not None and hasattr(s.config, "se
 
 def run(spec, scene, time_limit=2.0, config=None):
     ss = make_setup(scene)
-    planner = spec.make(ss.getSpaceInformation(), scene, config)
+    planner = spec.make(ss.getSpaceInformation(), scene_problem(scene), config)
     ss.setPlanner(planner)
     # anytime planners (RRT*, BIT*) would refine until the limit: stop at the first solution
     ptc = ob.plannerOrTerminationCondition(
@@ -120,7 +121,7 @@ def test_ompl_planners_repeat_under_the_same_seed(name):
 def test_terminated_condition_returns_at_once(spec):
     scene = BASIC[1]
     ss = make_setup(scene)
-    planner = spec.make(ss.getSpaceInformation(), scene)
+    planner = spec.make(ss.getSpaceInformation(), scene_problem(scene))
     ss.setPlanner(planner)
     ss.setup()
     t0 = time.perf_counter()
@@ -140,7 +141,7 @@ def test_invalid_start(spec):
     a, b = si.allocState(), si.allocState()
     a[0], a[1], b[0], b[1] = 5.0, 5.0, 9.0, 9.0
     ss.setStartAndGoalStates(a, b)
-    ss.setPlanner(spec.make(si, scene))
+    ss.setPlanner(spec.make(si, scene_problem(scene)))
     status = status_name(ss.solve(1.0))
     # OMPL's BIT*, used unchanged, skips the invalid start and runs out of time instead
     expected = "timeout" if spec.name.startswith("bitstar") else "invalid_start"

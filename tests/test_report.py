@@ -9,8 +9,12 @@ import subprocess
 import sys
 from html.parser import HTMLParser
 
-from benchmarks.report import judge_claims, table_rows, write_report
-from benchmarks.runner import ResultStore, RunRecord
+from baselines import registry
+from benchmarks.harness.records import RunRecord, RunStatus
+from benchmarks.harness.store import ResultStore
+from benchmarks.report import write_report
+from benchmarks.report.analysis import judge_claims, table_rows
+from potplan.problem import FailureCode
 from tests.conftest import REPO, SCENES
 
 
@@ -26,20 +30,26 @@ class Collector(HTMLParser):
                 self.srcs.append(v)
 
 
-def rec(planner, set_name, status="solved", time_s=0.01, ratio=1.05, message="", **kw):
+def rec(planner, set_name, status="solved", time_s=0.01, ratio=1.05, message="", code="",
+        **kw):
+    """A record as the harness writes it; a built-in planner carries its registry tags."""
+    tags = sorted(registry.get(planner).tags) if planner in registry.names() else []
     return RunRecord(f"{planner}-{set_name}-{kw.get('index', 0)}-{time_s}-{status}",
                      str(SCENES / "basic" / "wall.yaml"), set_name, planner, kw.get("index", 0),
-                     1, status, solved=status == "solved", certified=status == "solved",
-                     time_s=time_s, length_ratio=ratio if status == "solved" else math.nan,
-                     message=message)
+                     1, RunStatus(status), solved=status == "solved",
+                     certified=status == "solved", time_s=time_s, tags=tags,
+                     length_ratio=ratio if status == "solved" else math.nan,
+                     message=message, reason_code=code)
 
 
 def test_claims_follow_the_data():
     good = [rec("potplan", "thick", index=i) for i in range(6)]
-    stuck = [rec("bug-sensor", "thick", "failed", message="back at the hit point: thicker than "
-                 "the 1 m sensor range", index=i) for i in range(6)]
+    stuck = [rec("bug-sensor", "thick", "failed", message="back at the hit point",
+                 code=FailureCode.THICKER_THAN_SENSOR_RANGE.value, index=i) for i in range(6)]
     verdict = {c.section: c.verdict for c in judge_claims(good + stuck)}
     assert verdict["3.1, 6.3.1"] == "supported"
+    figures = {c.section: c.figures for c in judge_claims(good + stuck)}["3.1, 6.3.1"]
+    assert "6 detected as 'thicker than the sensor range'" in figures  # by code, not by text
     flipped = [rec("potplan", "thick", "failed", index=i) for i in range(6)] + \
         [rec("bug-sensor", "thick", index=i) for i in range(6)]
     assert {c.section: c.verdict for c in judge_claims(flipped)}["3.1, 6.3.1"] == "not supported"
@@ -109,7 +119,7 @@ def test_write_report_in_process(tmp_path):
 
 
 def test_pairwise_comparisons_rank_only_significant_differences():
-    from benchmarks.report import compare
+    from benchmarks.report.analysis import compare
 
     fast = [rec("a", "s", time_s=0.01 + 0.001 * i, index=i) for i in range(10)]
     slow = [rec("b", "s", time_s=1.0 + 0.01 * i, index=i) for i in range(10)]

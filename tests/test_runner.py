@@ -9,7 +9,9 @@ import pytest
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.runner import ResultStore, RunSpec, run_many, run_seed
+from benchmarks.harness.isolation import run_many
+from benchmarks.harness.records import RunSpec, RunStatus, run_seed
+from benchmarks.harness.store import ResultStore
 from tests.conftest import SCENES
 
 BASIC_WALL = str(SCENES / "basic" / "wall.yaml")
@@ -123,5 +125,6 @@ def test_store_survives_a_cut_line(tmp_path):
     with open(store.path, "a") as f:
         f.write('{"run_id": "half')  # a harness killed mid-write
     store.append(rec)
-    assert [r.run_id for r in store.records()] == [rec.run_id, rec.run_id]
+    assert store.path.read_text().count(rec.run_id) == 2  # stored twice ...
+    assert [r.run_id for r in store.records()] == [rec.run_id]  # ... read once
     assert store.done_ids() == {rec.run_id}

@@ -8,8 +8,8 @@ import sys
 import pytest
 import yaml
 
-from benchmarks.loader import dump_scene, load_scene, parse_scene
-from benchmarks.scenesets import resolve, set_description, set_names
+from benchmarks.world.loader import dump_scene, load_scene, parse_scene
+from benchmarks.world.scenesets import resolve, set_description, set_names
 from tests.conftest import REPO, SCENES
 
 SETS = ["basic", "cluttered", "maze", "narrow", "bugtrap", "thick", "dynamic", "3d", "movingai"]

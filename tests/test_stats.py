@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from benchmarks.stats import fisher_exact, holm, mann_whitney, wilson
+from benchmarks.report.stats import fisher_exact, holm, mann_whitney, wilson
 
 X = [-0.1, 0.1, 0.6, -1.3, 1.2, 0.4, -0.6, 0.9, -0.3, 1.4, 0.2, -0.8]
 Y = [1.1, 0.7, -0.2, 1.9, 0.5, 1.6, 0.3, 2.2, 0.8]

@@ -21,9 +21,12 @@ from pathlib import Path
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.loader import load_scene
-from benchmarks.reference import reference
-from benchmarks.runner import ResultStore, RunSpec, remember_scene, run_many, run_seed
+from benchmarks.world.loader import load_scene
+from benchmarks.world.reference import reference
+from benchmarks.harness.execute import remember_scene
+from benchmarks.harness.isolation import run_many
+from benchmarks.harness.records import RunSpec, run_seed
+from benchmarks.harness.store import ResultStore
 
 ROOT = Path(__file__).resolve().parents[2] / "scenes"
 

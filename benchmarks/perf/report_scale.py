@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from benchmarks.report import write_report
-from benchmarks.runner import ResultStore
+from benchmarks.harness.store import ResultStore
 
 
 def main(argv=None) -> int:

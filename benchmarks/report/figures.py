@@ -79,7 +79,7 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     sizes = scene_sizes(records)
     if len(set(sizes.values())) >= 3:
         fig = Figure(figsize=(7, 4))
-    ax = fig.subplots()
+        ax = fig.subplots()
         for k, p in enumerate(order):
             pts = defaultdict(list)
             for r in by[p]:
@@ -114,7 +114,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
                             label="control period" if k == 0 else None)
         axes[1].set_xlabel("compute time per control cycle, p95 [ms]")
         axes[1].set_yticklabels([])
-        axes[1].legend(fontsize=7)
+        if periods:
+            axes[1].legend(fontsize=7)
         for ax in axes:
             ax.invert_yaxis()
         out.append(("Collisions and compute time per control cycle", _png(fig)))

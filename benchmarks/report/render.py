@@ -117,6 +117,12 @@ def _set_table(s) -> Table:
 
 # -- HTML --
 def _esc(x) -> str:
+    """Text content (quotes stay readable)."""
+    return html.escape(str(x), quote=False)
+
+
+def _attr(x) -> str:
+    """An attribute value (every quote escaped)."""
     return html.escape(str(x), quote=True)
 
 
@@ -144,10 +150,10 @@ def _html_block(b) -> str:
     if isinstance(b, Table):
         return _html_table(b)
     if isinstance(b, Image):
-        return f"<h4>{_esc(b.title)}</h4><img alt='{_esc(b.title)}' src='{b.uri}'>"
+        return f"<h4>{_esc(b.title)}</h4><img alt='{_attr(b.title)}' src='{_attr(b.uri)}'>"
     if isinstance(b, Gallery):
         return "<div class='thumbs'>" + "".join(
-            f"<img alt='{_esc(i.title)}' src='{i.uri}'>" for i in b.images) + "</div>"
+            f"<img alt='{_attr(i.title)}' src='{_attr(i.uri)}'>" for i in b.images) + "</div>"
     if isinstance(b, Details):
         return (f"<details><summary>{_esc(b.summary)}</summary>"
                 + "".join(_html_block(x) for x in b.body) + "</details>")

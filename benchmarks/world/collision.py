@@ -79,7 +79,7 @@ class CollisionWorld:
 
     Examples
     --------
-    >>> from benchmarks.scene import Scene, Workspace, Robot, PolygonShape, RectangleShape
+    >>> from benchmarks.world.scene import Scene, Workspace, Robot, PolygonShape, RectangleShape
     >>> sq = PolygonShape(((-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)))
     >>> wall = RectangleShape((0.45, 0.0), (0.55, 0.8))
     >>> s = Scene("doc", Workspace((0, 0), (1, 1)), Robot(sq), (0.2, 0.2), (0.8, 0.2),

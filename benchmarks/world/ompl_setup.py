@@ -85,7 +85,7 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
 
     Examples
     --------
-    >>> from benchmarks.scene import Scene, Workspace, Robot, PolygonShape
+    >>> from benchmarks.world.scene import Scene, Workspace, Robot, PolygonShape
     >>> sq = PolygonShape(((-0.1, -0.1), (0.1, -0.1), (0.1, 0.1), (-0.1, 0.1)))
     >>> ss = make_setup(Scene("doc", Workspace((0, 0), (1, 1)), Robot(sq), (0.2, 0.2), (0.8, 0.8)))
     >>> ss.getSpaceInformation().getStateDimension()

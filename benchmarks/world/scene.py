@@ -3,7 +3,7 @@
 A :class:`Scene` is an immutable value (frozen dataclasses holding tuples), so two
 scenes compare equal exactly when every field does; the file a scene came from is
 carried along but excluded from comparison.  Loading and validation live in
-:mod:`benchmarks.loader`; this module only describes the data and turns it back into
+:mod:`benchmarks.world.loader`; this module only describes the data and turns it back into
 plain YAML-ready dictionaries (:func:`scene_to_dict`).
 
 Coordinates are metres in a right-handed frame; 2D scenes use (x, y), 3D scenes
