@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .findpath import find_path
 from .geometry import path_length
 from .grid import GridSpec, neighbourhood
 from .pipeline import (
@@ -39,7 +40,6 @@ from .pipeline import (
     PotentialField,
     default_resolution,
     fill_obstacles,
-    find_path,
     modify_obstacles,
     obstacle_regions,
 )

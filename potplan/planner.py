@@ -38,18 +38,17 @@ import numpy as np
 from ompl import base as ob
 from ompl import geometric as og
 
+from .findpath import FindPathResult, find_path
 from .grid import GridSpec, directions_for_angle, neighbourhood
 from .pipeline import (
     HULLS,
     MODES,
-    FindPathResult,
     PlanningGeometry,
     PotentialField,
     check_cells,
     default_resolution,
     field_from_geometry,
     fill_obstacles,
-    find_path,
 )
 from .potentials import OBSTACLE, new_potential_array
 from .problem import FailureCode

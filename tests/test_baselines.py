@@ -22,11 +22,11 @@ from baselines.himm import (
     smooth,
 )
 from baselines.reactive import problem_inputs
-from potplan.problem import FailureCode
 from baselines.sensor import PolygonCaster, RangeSensor, SensorConfig, ValidityCaster
-from benchmarks.world.problem import scene_problem
 from benchmarks.world.loader import load_scene, parse_scene
 from benchmarks.world.ompl_setup import make_setup, status_name
+from benchmarks.world.problem import scene_problem
+from potplan.problem import FailureCode
 from tests.conftest import BASE_2D, SCENES
 
 # -- the range sensor --
@@ -214,7 +214,7 @@ def test_himm_vfh_reaches_the_goal(path):
 
 def test_himm_detects_a_trap():
     status, p = drive(HimmPlanner, HimmConfig(), scene("bugtrap/u-facing.yaml"))
-    assert status == "approximate_solution"  # drove, did not arrive and "trapped" in p.last_reason
+    assert status == "approximate_solution" and "trapped" in p.last_reason
 
 
 # -- APF --
@@ -227,7 +227,7 @@ def test_apf_reaches_the_goal_in_open_space():
 
 def test_apf_reports_a_local_minimum_as_failure_not_success():
     status, p = drive(ApfPlanner, ApfConfig(), scene("basic/wall.yaml"))
-    assert status == "approximate_solution"  # drove, did not arrive and "local minimum" in p.last_reason
+    assert status == "approximate_solution" and "local minimum" in p.last_reason
     # it stopped in front of the wall, far from the goal
     assert math.dist(p.trajectory[-1], (9.2, 5.0)) > 3.0
 

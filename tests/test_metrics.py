@@ -5,9 +5,9 @@ import math
 import pytest
 from ompl import geometric as og
 
+from benchmarks.harness.metrics import path_metrics, smoothness, turning_angle
 from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.loader import parse_scene
-from benchmarks.harness.metrics import path_metrics, smoothness, turning_angle
 from benchmarks.world.ompl_setup import make_setup
 from tests.conftest import BASE_2D
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.world.collision import CollisionWorld
 from benchmarks.errors import SceneError
+from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.movingai import read_map, read_scen, scenes_from_scen
 from benchmarks.world.scenesets import resolve
 from tests.conftest import SCENES

@@ -9,9 +9,9 @@ import shapely
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.world.problem import scene_problem
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.ompl_setup import make_setup, path_states
+from benchmarks.world.problem import scene_problem
 from benchmarks.world.reference import reference, visibility_shortest_path
 from benchmarks.world.scenesets import resolve
 from tests.conftest import BASE_2D, SCENES

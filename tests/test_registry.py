@@ -20,9 +20,9 @@ import pytest
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.world.problem import scene_problem
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.ompl_setup import make_setup, path_states, status_name
+from benchmarks.world.problem import scene_problem
 from benchmarks.world.scenesets import resolve
 from tests.conftest import BASE_2D, REPO, SCENES
 

@@ -10,7 +10,7 @@ from ompl import base as ob
 
 from baselines import registry
 from benchmarks.harness.isolation import run_many
-from benchmarks.harness.records import RunSpec, RunStatus, run_seed
+from benchmarks.harness.records import RunSpec, run_seed
 from benchmarks.harness.store import ResultStore
 from tests.conftest import SCENES
 

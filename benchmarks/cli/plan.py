@@ -7,10 +7,9 @@ import time
 from ompl import util as ou
 
 from baselines import registry
-
-from ..world.draw import draw_path, draw_scene, new_figure, save_figure
 from potplan.problem import ReportingPlanner
 
+from ..world.draw import draw_path, draw_scene, new_figure, save_figure
 from ..world.ompl_setup import OmplStatus, make_setup, path_states
 from ..world.problem import scene_problem
 from ._common import load_one, load_plugins, output_path, plugin_argument, positive_float
@@ -67,7 +66,8 @@ def run(args) -> int:
     print(f"time       {elapsed:.4f} s")
     if states:
         length = ss.getSolutionPath().length()
-        print(f"length     {length:.4f} m  ({len(states)} states)")
+        note = "" if exact else "; approximate: it does not reach the goal, not a solution"
+        print(f"length     {length:.4f} m  ({len(states)} states{note})")
         if scene.reference_length:
             ratio = length / scene.reference_length
             print(f"reference  {scene.reference_length:.4f} m  (ratio {ratio:.4f})")

@@ -30,6 +30,7 @@ from .. import __version__
 from ..world.ompl_setup import OmplStatus
 from .records import SCHEMA_VERSION
 
+
 def git_commit() -> str:
     here = Path(__file__).resolve().parent.parent
     try:

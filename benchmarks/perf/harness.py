@@ -21,12 +21,12 @@ from pathlib import Path
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.world.loader import load_scene
-from benchmarks.world.reference import reference
 from benchmarks.harness.execute import remember_scene
 from benchmarks.harness.isolation import run_many
 from benchmarks.harness.records import RunSpec, run_seed
 from benchmarks.harness.store import ResultStore
+from benchmarks.world.loader import load_scene
+from benchmarks.world.reference import reference
 
 ROOT = Path(__file__).resolve().parents[2] / "scenes"
 

@@ -16,8 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from benchmarks.report import write_report
 from benchmarks.harness.store import ResultStore
+from benchmarks.report import write_report
 
 
 def main(argv=None) -> int:

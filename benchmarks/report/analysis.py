@@ -32,7 +32,7 @@ import numpy as np
 
 from potplan.problem import FailureCode
 
-from ..harness.records import RunRecord, RunStatus
+from ..harness.records import RunRecord
 from ..harness.store import ResultStore
 from .stats import fisher_exact, holm, mann_whitney, pairs, wilson
 
@@ -231,7 +231,8 @@ def judge_claims(records: list[RunRecord]) -> list[Claim]:
         rt = math.isfinite(over) and over <= 0.05  # no measured cycles: not shown real time
         ok = _rate(ppd) > 0 and (_rate(ppd) >= med if math.isfinite(med) else True)
         verdict = "supported" if rt and ok else "mixed" if rt or ok else "not supported"
-        figures = (f"dynamic sets: {_names(sorted(paper_names))} cycle time p95 up to {fmt(p95 * 1e3, 1)} ms, cycles "
+        figures = (f"dynamic sets: {_names(sorted(paper_names))} cycle time p95 up to "
+                   f"{fmt(p95 * 1e3, 1)} ms, cycles "
                    f"over the control period at most {fmt(over, pct=True)}; success "
                    f"{100 * _rate(ppd):.0f}% ({len(ppd)} runs) vs median of the others "
                    f"{fmt(med, pct=True)}")
@@ -255,7 +256,8 @@ def judge_claims(records: list[RunRecord]) -> list[Claim]:
             if other and median(other) < mr and p < ALPHA:
                 better.append(name)
         verdict = ("not supported" if mr > 1.10 else "mixed" if better else "supported")
-        figures = (f"{_names(planners_with(ppo, PAPER))} median length ratio to the exact optimum {mr:.3f} over {len(ppo)} "
+        figures = (f"{_names(planners_with(ppo, PAPER))} median length ratio to the exact "
+                   f"optimum {mr:.3f} over {len(ppo)} "
                    f"solved runs; significantly shorter: {', '.join(better) or 'none'}")
     else:
         verdict, figures = "not tested", "no solved runs of the paper's planner"

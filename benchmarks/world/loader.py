@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import os
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np

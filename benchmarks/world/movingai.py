@@ -143,9 +143,11 @@ def scenes_from_scen(scen_path, buckets=None, limits: LoadLimits = DEFAULT_LIMIT
                                      f"map size {sc.width}x{sc.height} != {width}x{height}"))
         for label, (x, y) in (("start", sc.start), ("goal", sc.goal)):
             if not (0 <= x < width and 0 <= y < height):
-                raise SceneError(FieldProblem(str(scen_path), where, f"{label} ({x}, {y}) off the map"))
+                raise SceneError(FieldProblem(str(scen_path), where,
+                                              f"{label} ({x}, {y}) off the map"))
             if rows[y][x] in BLOCKED_CHARS:
-                raise SceneError(FieldProblem(str(scen_path), where, f"{label} ({x}, {y}) is blocked"))
+                raise SceneError(FieldProblem(str(scen_path), where,
+                                              f"{label} ({x}, {y}) is blocked"))
         tags = ("movingai", stem) + (() if sc.reachable else ("unreachable",))
         scenes.append(Scene(
             name=f"{stem}-b{sc.bucket}-l{sc.line}",

@@ -54,7 +54,8 @@ class SceneSource:
         for s in scenes_from_scen(self.path):
             if s.path.endswith(f"#{self.line}"):
                 return s
-        raise SceneError(FieldProblem(str(self.path), f"line {self.line}", "no scenario on that line"))
+        raise SceneError(FieldProblem(str(self.path), f"line {self.line}",
+                                      "no scenario on that line"))
 
 
 def set_names(root: Path | None = None) -> list[str]:

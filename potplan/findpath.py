@@ -1,0 +1,244 @@
+"""Steps 6 and 7 of the paper's planner: "Procedure Find Path" (Gupta & Jaiswal 2013,
+Section 6.2.2.5).
+
+On a filled grid with its wavefront potentials (:class:`potplan.pipeline.PotentialField`):
+fail when the potential at the start or the goal is infinite or negative, else search
+the potentials with A* (or the paper's descent rule) and certify every segment of the
+result with an exact test, forbidding failing moves and searching again (the repair
+described in :mod:`potplan.pipeline`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .astar import descent
+from .grid import GridSpec
+from .pipeline import MODES, PotentialField
+from .potentials import INFINITE
+
+
+@dataclass
+class FindPathResult:
+    """Outcome of one query.
+
+    status : "exact" (certified path), "invalid_start", "invalid_goal", "no_path",
+        "uncertified" (no path passed the exact checks), or "timeout".
+    reason : a sentence saying why, for every status but "exact".
+    path : world points from the start to the goal (empty unless "exact").
+    """
+
+    status: str
+    reason: str = ""
+    path: list = field(default_factory=list)
+    cells: int = 0
+    expanded: int = 0
+    wave_expanded: int = 0
+    repairs: int = 0
+    start_potential: int | None = None
+
+    @property
+    def solved(self) -> bool:
+        return self.status == "exact"
+
+
+def _candidates(field_: PotentialField, q) -> list[int]:
+    """Flat cells to join a state to: its own cell, then its neighbours by distance."""
+    spec = field_.spec
+    own = spec.cell_of(q)
+    cells = []
+    for off in np.array(np.meshgrid(*[[-1, 0, 1]] * spec.dim, indexing="ij")).reshape(
+            spec.dim, -1).T:
+        c = tuple(int(own[k] + off[k]) for k in range(spec.dim))
+        if all(0 <= c[k] < spec.shape[k] for k in range(spec.dim)):
+            cells.append(c)
+    cells.sort(key=lambda c: (c != own, math.dist(spec.center_of(c), q)))
+    return [spec.flat(c) for c in cells]
+
+
+def _join(field_: PotentialField, q, checker, usable) -> int | None:
+    """The cell a state joins the grid at: certified segment, usable potential."""
+    for c in _candidates(field_, q):
+        if usable(c) and checker.segment_free(q, field_.spec.center_of(field_.spec.unflat(c))):
+            return c
+    return None
+
+
+def compress(points: list) -> list:
+    """Drop intermediate points of straight runs (same direction), keeping the ends."""
+    if len(points) <= 2:
+        return list(points)
+    out = [points[0]]
+    for i in range(1, len(points) - 1):
+        a, b, c = np.asarray(out[-1]), np.asarray(points[i]), np.asarray(points[i + 1])
+        u, v = b - a, c - b
+        cross = np.linalg.norm(np.cross(u, v)) if len(u) == 3 else abs(u[0] * v[1] - u[1] * v[0])
+        if cross > 1e-12 * max(1.0, np.linalg.norm(u) * np.linalg.norm(v)) or u @ v < 0:
+            out.append(points[i])
+    out.append(points[-1])
+    return out
+
+
+def shortcut(points: list, checker) -> list:
+    """Any-angle smoothing: from each kept point jump to the farthest point reachable by
+    a certified straight segment."""
+    if len(points) <= 2:
+        return list(points)
+    out = [points[0]]
+    i = 0
+    while i < len(points) - 1:
+        j = len(points) - 1
+        while j > i + 1 and not checker.segment_free(points[i], points[j]):
+            j -= 1
+        out.append(points[j])
+        i = j
+    return out
+
+
+def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "astar",
+              smooth: bool = False, max_repairs: int = 200, should_stop=None,
+              descent_weights=(0.5, 0.25)) -> FindPathResult:
+    """The paper's "Procedure Find Path" on a filled grid, with certified output.
+
+    Parameters
+    ----------
+    field_ : PotentialField
+    start : sequence of float (world coordinates)
+    goal : sequence of float, or a list of such points (several goals: the wavefront is
+        seeded from every goal's cell and the path ends at whichever goal A* reaches; a
+        goal in collision or off the grid is skipped, all of them: INVALID_GOAL)
+    checker : object with ``state_free(q)`` and ``segment_free(a, b)``
+    mode : "astar" (shortest path for the neighbour set) or "descent" (the paper's
+        motion rule)
+    smooth : shortcut the grid path with certified straight segments
+    max_repairs : how many failing moves may be forbidden before giving up
+    should_stop : callable polled between slices of work (OMPL's ptc)
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    start = tuple(float(x) for x in start)
+    goals = _goal_points(goal)
+    if not checker.state_free(start):
+        return FindPathResult("invalid_start", "the start state is in collision or outside "
+                                               "the workspace")
+    spec = field_.spec
+    goal_of_cell = _goal_cells(field_, goals, checker)
+    if isinstance(goal_of_cell, FindPathResult):
+        return goal_of_cell
+    cells_at_zero = tuple(goal_of_cell)
+    goal_cell = cells_at_zero[0] if len(cells_at_zero) == 1 else -1
+    try:
+        pot = field_.potentials(cells_at_zero[0] if goal_cell >= 0 else cells_at_zero,
+                                should_stop)
+    except TimeoutError as e:
+        return FindPathResult("timeout", str(e))
+    start_cell = _join(field_, start, checker, lambda c: 0 <= pot[c] < INFINITE)
+    if start_cell is None:
+        own = spec.flat(spec.cell_of(start))
+        value = int(pot[own])
+        why = ("negative (inside a grown obstacle at this resolution)" if value < 0
+               else "infinite (the goal cannot be reached from the start)")
+        return FindPathResult("no_path", f"potential at the start is {why}",
+                              wave_expanded=field_.wave_expanded, start_potential=value)
+    result = FindPathResult("no_path", start_potential=int(pot[start_cell]),
+                            wave_expanded=field_.wave_expanded)
+    search = field_.search
+    search.clear_blocks()
+    try:
+        for _ in range(max_repairs + 1):
+            if mode == "astar":
+                cells = search.search(pot, start_cell, goal_cell, should_stop)
+            else:
+                cells = descent(pot, start_cell, goal_cell, field_.offsets, field_.lengths,
+                                field_.tstart, field_.tcells, *descent_weights,
+                                blocked=search.blocked if search.use_blocked else None)
+            result.expanded += search.expanded if mode == "astar" else len(cells or ())
+            if cells is None:
+                result.reason = ("no path between the start and goal cells" if mode == "astar"
+                                 else "the descent rule got stuck or looped")
+                if result.repairs:
+                    result.status = "uncertified"
+                    result.reason += f" after forbidding {result.repairs} moves that failed " \
+                                     "the exact check"
+                return result
+            bad = _first_bad_move(cells, spec, checker)
+            if bad is None:
+                reached = goal_of_cell[cells[-1][0]]
+                points = [start] + [spec.center_of(spec.unflat(c)) for c, _ in cells] + [reached]
+                points = _dedupe(points)
+                points = shortcut(points, checker) if smooth else compress(points)
+                result.status, result.path, result.cells = "exact", points, len(cells)
+                return result
+            search.block_edge(*bad)
+            result.repairs += 1
+            if should_stop is not None and should_stop():
+                return FindPathResult("timeout", "stopped during path repair")
+    except TimeoutError as e:
+        return FindPathResult("timeout", str(e), wave_expanded=field_.wave_expanded)
+    result.status = "uncertified"
+    result.reason = f"gave up after forbidding {max_repairs} moves that failed the exact check"
+    return result
+
+
+def _goal_points(goal) -> list[tuple]:
+    """One goal point or a list of them, as a list of float tuples."""
+    arr = np.asarray(goal, dtype=float)
+    rows = arr.reshape(1, -1) if arr.ndim == 1 else arr
+    return [tuple(float(x) for x in row) for row in rows]
+
+
+def _goal_cells(field_: PotentialField, goals: list[tuple], checker):
+    """Goal cell -> goal point (the first goal joining each cell), or the failure."""
+    blocked = field_.blocked_mask
+    out: dict[int, tuple] = {}
+    free = [g for g in goals if checker.state_free(g)]
+    for g in free:
+        c = _join(field_, g, checker, lambda c: not blocked[c])
+        if c is not None:
+            out.setdefault(c, g)
+    if out:
+        return out
+    several = len(goals) > 1
+    if not free:
+        return FindPathResult("invalid_goal", ("every goal state is" if several else
+                                               "the goal state is") +
+                              " in collision or outside the workspace")
+    return FindPathResult("invalid_goal", "potential at the goal is negative: its cell "
+                                          "and every neighbouring cell reachable from it "
+                                          "lie in grown obstacles at this resolution" +
+                          (f" (all {len(goals)} goals)" if several else ""))
+
+
+def _first_bad_move(cells, spec: GridSpec, checker):
+    """(cell, direction) of the first move whose segment fails the exact check.
+
+    Straight runs (consecutive moves in one direction) are checked as one segment; only
+    a failing run is checked move by move.
+    """
+    i = 0
+    n = len(cells)
+    while i < n - 1:
+        j = i + 1
+        while j + 1 < n and cells[j + 1][1] == cells[i + 1][1]:
+            j += 1
+        a = spec.center_of(spec.unflat(cells[i][0]))
+        b = spec.center_of(spec.unflat(cells[j][0]))
+        if not checker.segment_free(a, b):
+            for k in range(i, j):
+                if not checker.segment_free(spec.center_of(spec.unflat(cells[k][0])),
+                                            spec.center_of(spec.unflat(cells[k + 1][0]))):
+                    return cells[k][0], cells[k + 1][1]
+            return cells[i][0], cells[i + 1][1]  # the run fails only as a whole: be safe
+        i = j
+    return None
+
+
+def _dedupe(points: list) -> list:
+    out = [points[0]]
+    for p in points[1:]:
+        if p != out[-1]:
+            out.append(p)
+    return out
