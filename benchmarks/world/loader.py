@@ -11,15 +11,13 @@ are refused before they are read, and grid layers larger than
 from __future__ import annotations
 
 import difflib
-import math
 from pathlib import Path
 
 import numpy as np
 import yaml
-from shapely.geometry import LinearRing
-from shapely.geometry import Polygon as ShapelyPolygon
 
 from ..errors import FieldProblem, SceneError
+from .fields import AXES, FieldReader, join_field, simple_polygon, type_name
 from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
 from .scene import (
     BLOCKED_CHARS,
@@ -63,163 +61,18 @@ _TOP_KEYS = {
 }
 _SHAPES_2D = ("polygon", "rectangle", "circle")
 _SHAPES_3D = ("box", "convex")
-_AXES = "xyz"
-
-
-class _Reader:
-    """Collects problems for one file while walking its data."""
-
-    def __init__(self, path: str):
-        self.path = path
-        self.problems: list[FieldProblem] = []
-
-    def fail(self, field: str, message: str) -> None:
-        self.problems.append(FieldProblem(self.path, field, message))
-
-    # -- structure -------------------------------------------------------------
-    def mapping(self, value, field: str, keys: dict[str, bool]) -> dict | None:
-        """Check a mapping: no unknown key (with did-you-mean), no missing required key."""
-        if not isinstance(value, dict):
-            self.fail(field, f"expected a mapping, got {_type_name(value)}")
-            return None
-        ok = True
-        for k in value:
-            if not isinstance(k, str) or k not in keys:
-                close = difflib.get_close_matches(str(k), list(keys), n=1)
-                hint = f" (did you mean '{close[0]}'?)" if close else ""
-                self.fail(_join(field, str(k)), f"unknown key{hint}")
-                ok = False
-        for k, required in keys.items():
-            if required and k not in value:
-                self.fail(_join(field, k), "missing required field")
-                ok = False
-        return value if ok else None
-
-    def one_of(self, value, field: str, choices: tuple[str, ...]) -> tuple[str, object] | None:
-        """A mapping with exactly one key out of ``choices`` (a tagged shape)."""
-        if not isinstance(value, dict):
-            self.fail(field, f"expected a mapping with one of {', '.join(choices)}")
-            return None
-        if len(value) != 1:
-            self.fail(field, f"expected exactly one of {', '.join(choices)}, got {len(value)} keys")
-            return None
-        (key, inner), = value.items()
-        if key not in choices:
-            close = difflib.get_close_matches(str(key), list(choices), n=1)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            self.fail(_join(field, str(key)), f"unknown shape{hint}")
-            return None
-        return key, inner
-
-    # -- scalars -----------------------------------------------------------------
-    def number(self, value, field: str, *, positive=False, nonneg=False) -> float | None:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(field, f"expected a number, got {_type_name(value)}")
-            return None
-        v = float(value)
-        if math.isnan(v) or math.isinf(v):
-            self.fail(field, f"must be finite, got {value}")
-            return None
-        if positive and v <= 0:
-            self.fail(field, f"must be > 0, got {value}")
-            return None
-        if nonneg and v < 0:
-            self.fail(field, f"must be >= 0, got {value}")
-            return None
-        return v
-
-    def integer(self, value, field: str, *, minimum: int | None = None) -> int | None:
-        if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(field, f"expected an integer, got {_type_name(value)}")
-            return None
-        if minimum is not None and value < minimum:
-            self.fail(field, f"must be >= {minimum}, got {value}")
-            return None
-        return value
-
-    def string(self, value, field: str) -> str | None:
-        if not isinstance(value, str):
-            self.fail(field, f"expected a string, got {_type_name(value)}")
-            return None
-        return value
-
-    def vector(self, value, field: str, dim: int | None) -> tuple[float, ...] | None:
-        if not isinstance(value, list):
-            self.fail(field, f"expected a list of coordinates, got {_type_name(value)}")
-            return None
-        if dim is not None and len(value) != dim:
-            self.fail(field, f"has {len(value)} coordinates, the scene is {dim}D")
-            return None
-        if dim is None and len(value) not in (2, 3):
-            self.fail(field, f"expected 2 or 3 coordinates, got {len(value)}")
-            return None
-        out = [self.number(v, f"{field}[{i}]") for i, v in enumerate(value)]
-        return None if any(v is None for v in out) else tuple(out)
-
-    def points(self, value, field: str, dim: int, minimum: int) -> list | None:
-        if not isinstance(value, list):
-            self.fail(field, f"expected a list of points, got {_type_name(value)}")
-            return None
-        if len(value) < minimum:
-            self.fail(field, f"needs at least {minimum} vertices, got {len(value)}")
-            return None
-        pts = [self.vector(p, f"{field}[{i}]", dim) for i, p in enumerate(value)]
-        return None if any(p is None for p in pts) else pts
-
-
-def _join(field: str, key: str) -> str:
-    return f"{field}.{key}" if field else key
-
-
-def _type_name(value) -> str:
-    if value is None:
-        return "nothing (null)"
-    return {bool: "a boolean", str: "a string", list: "a list", dict: "a mapping",
-            int: "an integer", float: "a number"}.get(type(value), type(value).__name__)
-
-
-# -- shapes --------------------------------------------------------------------
-def _simple_polygon(r: _Reader, pts: list, field: str) -> bool:
-    """Polygon rules: no duplicate consecutive vertex, nonzero area, not self-intersecting."""
-    n = len(pts)
-    for i in range(n):
-        if pts[i] == pts[(i + 1) % n]:
-            j = (i + 1) % n
-            what = "the last vertex repeats the first (polygons close implicitly)" if j == 0 \
-                else f"vertices {i} and {j} are equal (duplicate consecutive vertex)"
-            r.fail(field, what)
-            return False
-    poly = ShapelyPolygon(pts)
-    if abs(poly.area) <= 1e-12 or not np.isfinite(poly.area):
-        # a collinear outline also fails is_simple; call it what it is
-        r.fail(field, "zero area" if LinearRing(pts).length > 0 and _collinear(pts)
-               else "self-intersecting")
-        return False
-    if not LinearRing(pts).is_simple:
-        r.fail(field, "self-intersecting")
-        return False
-    return True
-
-
-def _collinear(pts) -> bool:
-    p = np.asarray(pts, dtype=float)
-    d = p[1:] - p[0]
-    return bool(np.all(np.abs(d[:, 0] * d[-1, 1] - d[:, 1] * d[-1, 0]) <= 1e-12 *
-                       max(1.0, float(np.abs(d).max()) ** 2)))
-
-
-def _shape(r: _Reader, value, field: str, dim: int):
+def _shape(r: FieldReader, value, field: str, dim: int):
     tagged = r.one_of(value, field, _SHAPES_2D + _SHAPES_3D)
     if tagged is None:
         return None
     kind, inner = tagged
-    f = _join(field, kind)
+    f = join_field(field, kind)
     if (kind in _SHAPES_2D) != (dim == 2):
         r.fail(f, f"a {3 if dim == 2 else 2}D shape in a {dim}D scene")
         return None
     if kind == "polygon":
         pts = r.points(inner, f, 2, 3)
-        if pts is None or not _simple_polygon(r, pts, f):
+        if pts is None or not simple_polygon(r, pts, f):
             return None
         return PolygonShape(tuple(pts))
     if kind in ("rectangle", "box"):
@@ -231,7 +84,7 @@ def _shape(r: _Reader, value, field: str, dim: int):
             return None
         for k in range(dim):
             if hi[k] <= lo[k]:
-                r.fail(f, f"zero area: max.{_AXES[k]} <= min.{_AXES[k]}")
+                r.fail(f, f"zero area: max.{AXES[k]} <= min.{AXES[k]}")
                 return None
         return RectangleShape(lo, hi) if kind == "rectangle" else BoxShape(lo, hi)
     if kind == "circle":
@@ -258,7 +111,7 @@ def _shape(r: _Reader, value, field: str, dim: int):
     return ConvexShape(tuple(pts))
 
 
-def _robot(r: _Reader, value, dim: int) -> Robot | None:
+def _robot(r: FieldReader, value, dim: int) -> Robot | None:
     choices = ("polygon",) if dim == 2 else ("box", "convex")
     tagged = r.one_of(value, "robot", ("polygon", "box", "convex"))
     if tagged is None:
@@ -270,7 +123,7 @@ def _robot(r: _Reader, value, dim: int) -> Robot | None:
         return None
     if kind == "polygon":
         pts = r.points(inner, f, 2, 3)
-        if pts is None or not _simple_polygon(r, pts, f):
+        if pts is None or not simple_polygon(r, pts, f):
             return None
         return Robot(PolygonShape(tuple(pts)))
     if kind == "box":
@@ -286,7 +139,7 @@ def _robot(r: _Reader, value, dim: int) -> Robot | None:
     return None if shape is None else Robot(shape)
 
 
-def _workspace(r: _Reader, value) -> Workspace | None:
+def _workspace(r: FieldReader, value) -> Workspace | None:
     m = r.mapping(value, "workspace", {"min": True, "max": True})
     if m is None:
         return None
@@ -299,12 +152,12 @@ def _workspace(r: _Reader, value) -> Workspace | None:
         return None
     for k in range(len(lo)):
         if hi[k] <= lo[k]:
-            r.fail("workspace", f"empty: max.{_AXES[k]} <= min.{_AXES[k]}")
+            r.fail("workspace", f"empty: max.{AXES[k]} <= min.{AXES[k]}")
             return None
     return Workspace(lo, hi)
 
 
-def _grid(r: _Reader, value, base: Path, limits: LoadLimits) -> Grid | None:
+def _grid(r: FieldReader, value, base: Path, limits: LoadLimits) -> Grid | None:
     m = r.mapping(value, "grid", {"origin": True, "cell_size": True, "rows": False, "map": False})
     if m is None:
         return None
@@ -360,7 +213,7 @@ def _grid(r: _Reader, value, base: Path, limits: LoadLimits) -> Grid | None:
     return Grid(origin, size, tuple(rows), source)
 
 
-def _trajectory(r: _Reader, value, field: str, dim: int) -> Trajectory | None:
+def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | None:
     m = r.mapping(value, field, {"waypoints": True, "mode": False})
     if m is None:
         return None
@@ -378,7 +231,7 @@ def _trajectory(r: _Reader, value, field: str, dim: int) -> Trajectory | None:
     out = []
     for i, w in enumerate(wps):
         if not isinstance(w, list) or len(w) != dim + 1:
-            r.fail(f"{f}[{i}]", f"expected [t, {', '.join(_AXES[:dim])}] "
+            r.fail(f"{f}[{i}]", f"expected [t, {', '.join(AXES[:dim])}] "
                    f"({dim + 1} numbers) for a {dim}D scene")
             return None
         vals = [r.number(v, f"{f}[{i}][{k}]") for k, v in enumerate(w)]
@@ -398,7 +251,7 @@ def _trajectory(r: _Reader, value, field: str, dim: int) -> Trajectory | None:
     return Trajectory(tuple(out), mode)
 
 
-def _sensor(r: _Reader, value) -> Sensor | None:
+def _sensor(r: FieldReader, value) -> Sensor | None:
     m = r.mapping(value, "sensor", {"beams": False, "max_range": False,
                                     "beam_width_deg": False, "noise_sigma": False})
     if m is None:
@@ -436,10 +289,10 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
     SceneError
         Listing every problem found.
     """
-    r = _Reader(path)
+    r = FieldReader(path)
     base = base if base is not None else Path(path).parent
     if not isinstance(data, dict):
-        r.fail("", f"expected a mapping at the top level, got {_type_name(data)}")
+        r.fail("", f"expected a mapping at the top level, got {type_name(data)}")
         raise SceneError(r.problems)
     m = r.mapping(data, "", _TOP_KEYS)
     if m is None:
@@ -469,7 +322,7 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
     obstacles = []
     raw_obs = m.get("obstacles", [])
     if not isinstance(raw_obs, list):
-        r.fail("obstacles", f"expected a list, got {_type_name(raw_obs)}")
+        r.fail("obstacles", f"expected a list, got {type_name(raw_obs)}")
         raw_obs = []
     for i, o in enumerate(raw_obs):
         shape = _shape(r, o, f"obstacles[{i}]", dim)
@@ -486,7 +339,7 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
     moving = []
     raw_mov = m.get("moving_obstacles", [])
     if not isinstance(raw_mov, list):
-        r.fail("moving_obstacles", f"expected a list, got {_type_name(raw_mov)}")
+        r.fail("moving_obstacles", f"expected a list, got {type_name(raw_mov)}")
         raw_mov = []
     for i, mo in enumerate(raw_mov):
         f = f"moving_obstacles[{i}]"
@@ -518,7 +371,7 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
     return scene
 
 
-def _check_endpoints(r: _Reader, scene: Scene) -> None:
+def _check_endpoints(r: FieldReader, scene: Scene) -> None:
     """Start and goal must be free for the robot's full shape (at t=0 for moving ones)."""
     from .collision import CollisionWorld
 
