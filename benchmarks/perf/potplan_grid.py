@@ -146,7 +146,15 @@ def main(argv=None) -> int:
     rows.append(("pure-Python 4-dir BFS", median_time(lambda: python_bfs(occ, goal), 1),
                  float("nan")))
 
-    print(f"grid {n}x{n}, 15% obstacles (seed {args.seed}), corner to corner; "
+    print_table(rows, n, args.seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, build_s)
+    if not args.no_scaling:
+        print_scaling(args.seed, rep)
+    return 0
+
+
+def print_table(rows, n, seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, build_s) -> None:
+    """The side-by-side table and the ratios against the targets."""
+    print(f"grid {n}x{n}, 15% obstacles (seed {seed}), corner to corner; "
           f"medians of {rep} runs")
     print(f"{'planner':44s} {'time ms':>10s} {'vs pyastar2d':>13s} {'length':>10s}")
     for name, t, length in rows:
@@ -163,16 +171,17 @@ def main(argv=None) -> int:
           f"{build_s * 1e3:.1f} ms")
     print("note: potplan forbids corner cutting (MovingAI rule); pyastar2d's 8-connected "
           "moves may cut corners, so its paths can be shorter")
-    if args.no_scaling:
-        return 0
+
+
+def print_scaling(seed: int, rep: int) -> None:
+    """Single-query time of potplan against the number of cells."""
     print()
     print(f"{'cells':>12s} {'single query ms':>16s} {'ns per cell':>12s}")
     for m in (256, 512, 1024, 2048):
-        o = make_grid(m, args.seed)
+        o = make_grid(m, seed)
         f = PotentialField.from_occupancy(o, 8)
         t = median_time(lambda f=f, m=m: potplan_query(f, (0, 0), (m - 1, m - 1)), max(3, rep // 2))
         print(f"{m * m:12,d} {t * 1e3:16.2f} {t / (m * m) * 1e9:12.1f}")
-    return 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,181 @@
+"""The layout's rules, read from the source: layers, no import circles, small modules.
+
+Imports are read with :mod:`ast` from every module of ``potplan``, ``baselines`` and
+``benchmarks``, at module level and inside functions alike (a deferred import is still a
+dependency), and resolved to the suite's modules.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import REPO
+
+PACKAGES = ("potplan", "baselines", "benchmarks")
+MAX_MODULE_LINES = 450  # "about 400"
+MAX_FUNCTION_LINES = 70  # "about 60"
+#: functions that are one algorithm's loop (or one table of options), allowed to be long
+LONG_FUNCTIONS = {
+    "benchmarks.world.loader.parse_scene", "benchmarks.harness.dynamic.run_dynamic",
+    "potplan.findpath.find_path", "benchmarks.report.analysis.judge_claims",
+    "benchmarks.report.figures.set_plots", "baselines.reactive.ReactivePlanner.solve",
+    "potplan.astar.astar_kernel", "benchmarks.report.render.document",
+    "benchmarks.harness.isolation.run_many", "potplan.local.LocalMap._step",
+    "potplan.geometry.convex_hull_3d",
+}
+
+
+def _modules() -> dict[str, Path]:
+    out = {}
+    for pkg in PACKAGES:
+        for f in sorted((REPO / pkg).rglob("*.py")):
+            parts = list(f.relative_to(REPO).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            out[".".join(parts)] = f
+    return out
+
+
+MODULES = _modules()
+
+
+def _is_package(name: str) -> bool:
+    return MODULES[name].name == "__init__.py"
+
+
+def _imports(name: str) -> set[str]:
+    """The suite's modules that module ``name`` imports."""
+    tree = ast.parse(MODULES[name].read_text(encoding="utf-8"))
+    package = name if _is_package(name) else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            targets = [mod] + [f"{mod}.{a.name}" for a in node.names]
+        else:
+            continue
+        for t in targets:
+            while t and t not in MODULES:
+                t = t.rpartition(".")[0]
+            if t and t != name:
+                found.add(t)
+    return found
+
+
+GRAPH = {name: _imports(name) for name in MODULES}
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+    counter = [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in graph:
+        if v not in index:
+            visit(v)
+    return out
+
+
+def _edges_into(source_prefix: str, target_prefixes: tuple[str, ...]) -> list[str]:
+    bad = []
+    for name, deps in GRAPH.items():
+        if name == source_prefix or name.startswith(source_prefix + "."):
+            bad += [f"{name} -> {d}" for d in deps
+                    if any(d == t or d.startswith(t + ".") for t in target_prefixes)]
+    return bad
+
+
+def test_the_circle_finder_finds_circles():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert _cycles(graph) == [["a", "b", "c"]]
+
+
+def test_there_is_no_import_circle():
+    # package __init__ -> its own submodules is how a package exposes them, not a circle
+    graph = {n: {d for d in deps if not (_is_package(n) and d.startswith(n + "."))}
+             for n, deps in GRAPH.items()}
+    assert _cycles(graph) == []
+
+
+@pytest.mark.parametrize("source, forbidden", [
+    ("potplan", ("baselines", "benchmarks")),
+    ("baselines", ("benchmarks",)),
+    ("benchmarks.world", ("benchmarks.harness", "benchmarks.report", "benchmarks.cli",
+                          "baselines")),
+    ("benchmarks.harness", ("benchmarks.report", "benchmarks.cli")),
+    ("benchmarks.report", ("benchmarks.cli",)),
+])
+def test_imports_point_down_the_layers(source, forbidden):
+    assert _edges_into(source, forbidden) == []
+
+
+def test_the_registry_is_a_leaf():
+    assert GRAPH["baselines.registry"] <= {"potplan.errors", "potplan"}
+
+
+def test_the_layers_import():
+    import benchmarks.harness  # noqa: F401
+    import benchmarks.report  # noqa: F401
+    import benchmarks.world  # noqa: F401
+
+
+def test_modules_are_small():
+    long = {n: len(f.read_text().splitlines()) for n, f in MODULES.items()}
+    assert {n: k for n, k in long.items() if k > MAX_MODULE_LINES} == {}
+
+
+def test_functions_are_short_unless_they_are_one_algorithms_loop():
+    too_long = []
+    for name, f in MODULES.items():
+        tree = ast.parse(f.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ClassDef):
+                for item in node.body:
+                    if isinstance(item, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                        item.qual = f"{name}.{node.name}.{item.name}"
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                qual = getattr(node, "qual", f"{name}.{node.name}")
+                lines = node.end_lineno - node.lineno + 1
+                if lines > MAX_FUNCTION_LINES and qual not in LONG_FUNCTIONS:
+                    too_long.append(f"{qual}: {lines} lines")
+    assert too_long == []
+
+
+def test_every_package_says_what_it_holds_and_may_import():
+    for name in MODULES:
+        if _is_package(name) and name.count(".") <= 1 and name != "benchmarks.perf":
+            doc = ast.get_docstring(ast.parse(MODULES[name].read_text())) or ""
+            assert "import" in doc.lower() and len(doc) > 200, name
