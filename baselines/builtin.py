@@ -67,10 +67,18 @@ register("himm", _R + "make_himm_vfh", HimmConfig(steering="vfh"),
          "HIMM histogram grid + VFH steering (Borenstein & Koren 1991)", kind=REACTIVE,
          tags={"certainty-grid", "traditional"}, dims=(2,),
          limitation="VFH is a local method: it can steer into a dead end (basic/l-robot, "
-                    "where the wall it follows meets the workspace boundary)")
+                    "where the wall it follows meets the workspace boundary)",
+         expected_failures=("basic/l-robot.yaml",))
 register("himm-vff", _R + "make_himm_vff", HimmConfig(steering="vff"),
          "HIMM histogram grid + VFF forces (Borenstein & Koren 1989)", kind=REACTIVE,
-         tags={"certainty-grid"}, dims=(2,), limitation="VFF " + LOCAL_MINIMA)
+         tags={"certainty-grid"}, dims=(2,),
+         limitation="VFF " + LOCAL_MINIMA + "; basic/triangle-robot too, where the obstacle "
+                    "field in front of the goal traps it",
+         expected_failures=("basic/triangle-robot.yaml", "basic/wall.yaml"))
 register("apf", _R + "make_apf", ApfConfig(),
          "Khatib (1986) artificial potential field on sensed obstacles", kind=REACTIVE,
-         tags={"potential-field", "traditional"}, dims=(2,), limitation="APF: " + LOCAL_MINIMA)
+         tags={"potential-field", "traditional"}, dims=(2,),
+         limitation="APF: " + LOCAL_MINIMA + "; on basic it stalls in front of every obstacle "
+                    "that lies across the straight line to the goal",
+         expected_failures=("basic/boxes.yaml", "basic/diagonal.yaml", "basic/l-robot.yaml",
+                            "basic/triangle-robot.yaml", "basic/wall.yaml"))

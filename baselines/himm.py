@@ -126,35 +126,6 @@ class HistogramGrid:
             return i, j
         return None
 
-    def center(self, i, j):
-        return self.lo + (np.array([i, j]) + 0.5) * self.cell
-
-    def axis_cells(self, q, angle: float, distance: float) -> list[tuple[int, int]]:
-        """Distinct cells along the acoustic axis from ``q`` up to ``distance``."""
-        out: list[tuple[int, int]] = []
-        n = max(1, int(math.ceil(distance / (self.cell / 2))))
-        c, s = math.cos(angle), math.sin(angle)
-        for k in range(n + 1):
-            d = distance * k / n
-            idx = self.index((q[0] + d * c, q[1] + d * s))
-            if idx is not None and (not out or out[-1] != idx):
-                out.append(idx)
-        return out
-
-    def update(self, q, angle: float, rng: float, max_range: float) -> None:
-        """One reading (HIMM): I- on the axis before the echo, I+ and GRO at the echo."""
-        self.updates += 1
-        echo = rng < max_range
-        cells = self.axis_cells(q, angle, rng)
-        hit = self.index((q[0] + rng * math.cos(angle), q[1] + rng * math.sin(angle))) \
-            if echo else None
-        for c in cells:
-            if c != hit and self.cv[c] > 0:
-                self.cv[c] -= I_MINUS
-        if hit is not None:
-            self.cv[hit] = min(CV_MAX, self.cv[hit] + I_PLUS)
-            self.grow(*hit)
-
     def update_scan(self, q, angles, ranges, max_range: float) -> None:
         """All readings of one scan (HIMM): first I- along every beam's axis before its
         echo (once per cell and beam, never below 0), then I+ and the GRO at each echo."""

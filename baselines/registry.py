@@ -95,8 +95,10 @@ class PlannerSpec:
         result depends on how many iterations fit in the time limit).
     dims : state dimensions the planner handles (the harness skips other scenes).
     limitation : empty for planners expected to solve every ``basic`` scene; otherwise
-        the documented reason some basic scenes defeat the algorithm (the contract tests
-        then require an honest, explained failure there instead of a solution).
+        the documented reason some scenes defeat the algorithm.
+    expected_failures : the ``basic`` scenes (keys such as ``basic/wall.yaml``) where the
+        limitation shows with the default config; the contract tests require an honest,
+        explained failure on exactly these and a certified solution on every other.
     source : where it was registered: ``builtin``, ``plugin FILE`` or ``entry point
         NAME``, or ``user`` for a direct call.
     """
@@ -111,6 +113,7 @@ class PlannerSpec:
     deterministic: bool = True
     dims: tuple[int, ...] = (2, 3)
     limitation: str = ""
+    expected_failures: tuple[str, ...] = ()
     source: str = "user"
 
     def config_dict(self, config=None) -> dict:
@@ -150,7 +153,7 @@ def register(name: str, factory: Callable[..., Any] | str, config: Any = None,
              description: str = "", *, kind: PlannerKind = PlannerKind.SAMPLING,
              tags=(), simplify: bool = False, deterministic: bool = True,
              dims: tuple[int, ...] = (2, 3), limitation: str = "",
-             replace: bool = False) -> PlannerSpec:
+             expected_failures: tuple[str, ...] = (), replace: bool = False) -> PlannerSpec:
     """Register a planner under ``name``; returns its spec.
 
     Raises
@@ -181,8 +184,11 @@ def register(name: str, factory: Callable[..., Any] | str, config: Any = None,
                                    and not isinstance(config, type)
                                    and type(config).__dataclass_params__.frozen):
         raise RegistryError(f"config of {name!r} must be a frozen dataclass instance")
+    if expected_failures and not limitation:
+        raise RegistryError(f"{name!r}: expected_failures need a limitation that explains them")
     spec = PlannerSpec(name, factory, config, kind, description, frozenset(tags), simplify,
-                       deterministic, tuple(dims), limitation, loading)
+                       deterministic, tuple(dims), limitation, tuple(sorted(expected_failures)),
+                       loading)
     _REGISTRY[name] = spec
     if loading == "builtin":
         _BUILTIN.add(name)

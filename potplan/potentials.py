@@ -9,7 +9,8 @@ finds a neighbour of lower potential on its way to the goal.
 
 Two sentinels keep the two kinds of infinity apart, because only in-bounds cells may be
 reached: :data:`OUTSIDE` (the padding around the workspace) and :data:`UNREACHED` (an
-in-bounds cell no wave has reached).  Both count as infinite potential (:func:`is_infinite`).
+in-bounds cell no wave has reached).  Both count as infinite potential (at least
+:data:`INFINITE`).
 
 The wave is computed by a compiled kernel that can stop after a budget of cells and
 resume, so the OMPL planner can poll its termination condition between slices.
@@ -27,10 +28,6 @@ UNREACHED = np.int32(2**31 - 2)
 INFINITE = UNREACHED
 
 
-def is_infinite(value) -> bool:
-    return int(value) >= int(INFINITE)
-
-
 def new_potential_array(padded_shape, pad: int) -> np.ndarray:
     """All cells inside the workspace at UNREACHED, the padding at OUTSIDE (6.2.2.1)."""
     pot = np.full(padded_shape, OUTSIDE, dtype=np.int32)
@@ -44,7 +41,7 @@ def move_allowed(pot, c, d, tstart, tcells):
     """No corner cutting: every cell the move's segment touches must be in free space."""
     for t in range(tstart[d], tstart[d + 1]):
         v = pot[c + tcells[t]]
-        if v == -1 or v == 2147483647:
+        if v == OBSTACLE or v == OUTSIDE:
             return False
     return True
 
@@ -65,7 +62,7 @@ def wavefront_kernel(pot, queue, head, tail, offsets, tstart, tcells, budget):
         p = pot[c] + 1
         for d in range(ndirs):
             n = c + offsets[d]
-            if pot[n] != 2147483646:  # not UNREACHED: obstacle, outside, or assigned
+            if pot[n] != UNREACHED:  # obstacle, outside, or already assigned
                 continue
             if not move_allowed(pot, c, d, tstart, tcells):
                 continue

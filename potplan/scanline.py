@@ -29,8 +29,8 @@ import numba
 import numpy as np
 
 from .geometry import convex_hull_2d, convex_hull_3d
+from .potentials import OBSTACLE
 
-OBSTACLE = np.int32(-1)
 _EPS = 1e-9
 
 
@@ -118,16 +118,6 @@ def fill_polygon(pot: np.ndarray, polygon, lo, resolution: float, pad: int) -> N
     verts = to_cell_coords(np.asarray(polygon, dtype=float)[:, :2], lo, resolution)
     nx, ny = pot.shape[0] - 2 * pad, pot.shape[1] - 2 * pad
     fill_polygon_cells(pot, np.ascontiguousarray(verts), pad, nx, ny, OBSTACLE)
-
-
-def cross_section(vertices: np.ndarray, faces: np.ndarray, z: float) -> np.ndarray:
-    """Convex cross-section of a convex polyhedron with the plane ``z`` (2D points)."""
-    edges = _edges(faces)
-    buf = np.empty((2 * len(edges), 2))
-    m = _section_points(vertices, edges, z, buf)
-    if m < 3:
-        return np.empty((0, 2))
-    return convex_hull_2d(buf[:m])
 
 
 def _edges(faces: np.ndarray) -> np.ndarray:

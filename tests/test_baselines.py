@@ -166,18 +166,18 @@ def test_unreachable_goal_is_a_detected_failure(variant):
 def test_himm_update_rule_on_hand_built_readings():
     g = HistogramGrid((0.0, 0.0), (2.0, 1.0), 0.1)
     g.cv[5:9, 5] = 4  # cells along the axis between the sensor and the echo
-    g.update((0.05, 0.55), 0.0, 1.2, max_range=2.0)  # echo at x = 1.25
+    g.update_scan((0.05, 0.55), [0.0], [1.2], max_range=2.0)  # echo at x = 1.25
     hit = g.index((1.25, 0.55))
     assert g.cv[hit] == 3  # I+ = 3, no occupied neighbours for the GRO to add
     assert (g.cv[5:9, 5] == 3).all()  # I- = 1 on the axis
     assert g.cv[0, 5] == 0  # never below 0
     g.cv[hit[0] + 1, hit[1]] = 10  # an occupied neighbour: the GRO grows the cell faster
-    g.update((0.05, 0.55), 0.0, 1.2, max_range=2.0)
+    g.update_scan((0.05, 0.55), [0.0], [1.2], max_range=2.0)
     assert g.cv[hit] == min(CV_MAX, round(3 + 3 + 0.5 * 10))
     for _ in range(10):
-        g.update((0.05, 0.55), 0.0, 1.2, max_range=2.0)
+        g.update_scan((0.05, 0.55), [0.0], [1.2], max_range=2.0)
     assert g.cv[hit] == CV_MAX  # capped at 15
-    g.update((0.05, 0.55), 0.0, 2.0, max_range=2.0)  # no echo: the axis is decremented
+    g.update_scan((0.05, 0.55), [0.0], [2.0], max_range=2.0)  # no echo: the axis is decremented
     assert g.cv[hit] == CV_MAX - 1
 
 
@@ -188,7 +188,7 @@ def test_polar_histogram_on_a_known_grid():
     d_max = math.sqrt(2) * 16 * 0.1
     h = polar_histogram(cv, centers, (1.65, 1.65), 5.0, d_max)
     assert len(h) == 72 and np.flatnonzero(h).tolist() == [0]
-    dist = math.dist(g.center(25, 16), (1.65, 1.65))
+    dist = math.dist(g.lo + (np.array([25, 16]) + 0.5) * g.cell, (1.65, 1.65))
     assert h[0] == pytest.approx(15**2 * (d_max - dist))
     hs = smooth(h, 5)
     assert hs[0] == pytest.approx(6 * h[0] / 11) and hs[5] == pytest.approx(h[0] / 11)

@@ -14,7 +14,6 @@ import os
 import re
 import subprocess
 import sys
-import time
 
 import pytest
 from ompl import base as ob
@@ -24,10 +23,12 @@ from benchmarks.world.loader import parse_scene
 from benchmarks.world.ompl_setup import make_setup, path_states, status_name
 from benchmarks.world.problem import scene_problem
 from benchmarks.world.scenesets import resolve
+from potplan.problem import FailureCode, ReportingPlanner
 from tests.conftest import BASE_2D, REPO, SCENES
 
 SPECS = registry.specs()
-BASIC = [s.load() for s in resolve("basic", SCENES)]
+BASIC_BY_KEY = {s.key: s.load() for s in resolve("basic", SCENES)}
+BASIC = list(BASIC_BY_KEY.values())
 OWN_SEEDED = [s for s in SPECS if s.config is not None and hasattr(s.config, "seed")]
 
 
@@ -48,8 +49,8 @@ def run(spec, scene, time_limit=2.0, config=None):
 
 
 def reason_of(planner) -> str:
-    result = getattr(planner, "last_result", None)
-    return getattr(result, "reason", "") or getattr(planner, "last_reason", "")
+    assert isinstance(planner, ReportingPlanner), "every registered planner meets the protocol"
+    return planner.last_reason
 
 
 def test_registry_names_every_planner_the_issue_lists():
@@ -76,22 +77,29 @@ def test_adding_a_planner_is_one_call():
         registry.unregister("test-rrt")
 
 
+#: the failures a documented limitation causes: local minima and traps, by typed code
+LIMITATION_CODES = {FailureCode.LOCAL_MINIMUM, FailureCode.TRAPPED,
+                    FailureCode.THICKER_THAN_SENSOR_RANGE, FailureCode.GOAL_UNREACHABLE}
+
+
 @pytest.mark.parametrize("spec", SPECS, ids=lambda s: s.name)
 def test_solves_the_basic_set_with_certified_paths(spec):
     failures = []
-    for scene in BASIC:
-        # anytime planners refine until the limit; half a second finds a first path here
-        status, states, ss, planner = run(spec, scene, 2.0 if spec.deterministic else 0.5)
+    for key, scene in BASIC_BY_KEY.items():
+        # a generous limit (every planner here ends far sooner: its first path, or its own
+        # verdict), so a loaded machine changes nothing; the status is what is asserted.
+        # RRT* and BIT* add their solution only when their time is up: they get one second
+        status, states, ss, planner = run(spec, scene, 60.0 if spec.deterministic else 1.0)
         if status == "exact_solution":
             assert states[0] == scene.start and states[-1] == scene.goal, scene.name
             assert ss.world.path_valid(states), f"{spec.name} on {scene.name}: collides"
         else:
-            assert reason_of(planner) or status == "timeout", (spec.name, scene.name)
-            failures.append(scene.name)
-    if spec.limitation:
-        assert len(failures) < len(BASIC)  # a documented limitation, not a broken planner
-    else:
-        assert failures == [], f"{spec.name} failed {failures}"
+            assert status == "approximate_solution" and reason_of(planner), (spec.name, key)
+            assert planner.last_reason_code in LIMITATION_CODES, (spec.name, key)
+            failures.append(key)
+    # a planner fails exactly where its documented limitation says it does, nowhere else
+    assert sorted(failures) == sorted(spec.expected_failures), spec.name
+    assert bool(spec.expected_failures) <= bool(spec.limitation)
 
 
 @pytest.mark.parametrize("spec", OWN_SEEDED + [s for s in SPECS if s.name.startswith("potplan")],
@@ -124,12 +132,10 @@ def test_terminated_condition_returns_at_once(spec):
     planner = spec.make(ss.getSpaceInformation(), scene_problem(scene))
     ss.setPlanner(planner)
     ss.setup()
-    t0 = time.perf_counter()
     status = status_name(planner.solve(ob.plannerAlwaysTerminatingCondition()))
-    assert time.perf_counter() - t0 < 2.0
-    assert status in ("timeout", "exact_solution", "approximate_solution")
-    if status == "exact_solution":
-        assert ss.world.path_valid(path_states(ss.getProblemDefinition().getSolutionPath(), 2))
+    # a condition that has already fired: the planner stops at its first check and says so
+    assert status == "timeout" and not ss.haveExactSolutionPath()
+    assert planner.last_reason
 
 
 @pytest.mark.parametrize("spec", SPECS, ids=lambda s: s.name)
