@@ -42,6 +42,9 @@ for start in ((1.0, 1.0), (2.0, 6.0)):
           f"timings {', '.join(f'{k} {v * 1e3:.1f} ms' for k, v in planner.timings.items())}")
 
 # the same planner inside OMPL's benchmarking tool, next to RRT-Connect
+import os  # noqa: E402
+import tempfile  # noqa: E402
+
 from ompl import tools as ot  # noqa: E402
 
 bench = ot.Benchmark(ss, "wall")
@@ -49,5 +52,11 @@ bench.addPlanner(PotentialAStar(si, PotentialAStarConfig(resolution=0.05)))
 bench.addPlanner(og.RRTConnect(si))
 req = ot.Request()
 req.maxTime, req.runCount, req.displayProgress = 1.0, 5, False
-bench.benchmark(req)
+here = os.getcwd()
+with tempfile.TemporaryDirectory() as scratch:  # Benchmark writes ompl_<host>_<date>.console
+    os.chdir(scratch)
+    try:
+        bench.benchmark(req)
+    finally:
+        os.chdir(here)
 print("ot.Benchmark ran PotentialAStar and RRTConnect, 5 runs each")

@@ -25,7 +25,14 @@ same grid.  ``clear()`` drops the grid and the potentials.  Failure statuses fol
 paper's failure cases: INVALID_START / INVALID_GOAL for states in collision or out of
 bounds (and a goal whose potential is negative at this resolution), INFEASIBLE when the
 start's potential is infinite or negative (no path on the grid), ABORT when no path
-passed the exact checks; the reason is in ``last_result.reason``.
+passed the exact checks, UNRECOGNIZED_GOAL_TYPE for a goal it cannot sample; the reason
+is in ``last_reason`` (and ``last_result``), typed in ``last_reason_code``.
+
+Goals: any ``ob.GoalSampleableRegion`` (``GoalState``, ``GoalStates``, ...).  Up to
+``config.max_goal_samples`` valid goal states are taken from it; the wavefront is seeded
+from all their cells and the path ends at whichever goal A* reaches first (our extension:
+the paper has one goal).  A goal region that cannot be sampled (a bare ``GoalRegion``)
+gets UNRECOGNIZED_GOAL_TYPE: the potentials need goal cells to start from.
 """
 
 from __future__ import annotations

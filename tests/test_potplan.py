@@ -305,7 +305,8 @@ def test_planner_data_exports_the_path():
     ss.getPlannerData(ob.PlannerData(si))  # C++ callers get OMPL's base answer, no crash
 
 
-def test_works_in_ompl_benchmark_next_to_rrtconnect(tmp_path):
+def test_works_in_ompl_benchmark_next_to_rrtconnect(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # ot.Benchmark writes ompl_<host>_<date>.console here
     ss, si = plain_problem()
     b = ot.Benchmark(ss, "potplan")
     b.addPlanner(PotentialAStar(si, PotentialAStarConfig(resolution=0.1)))

@@ -118,7 +118,7 @@ def test_same_seed_same_path(spec):
 def test_ompl_planners_repeat_under_the_same_seed(name):
     env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
     cmd = [sys.executable, "-m", "benchmarks", "plan", "scenes/basic/boxes.yaml", "--planner",
-           name, "--seed", "11", "--time-limit", "0.5"]
+           name, "--seed", "11", "--time-limit", "5"]  # they stop at their first path
     outs = [subprocess.run(cmd, cwd=REPO, env=env, capture_output=True, text=True, timeout=120)
             for _ in range(2)]
     lengths = [re.search(r"length\s+([\d.]+)", o.stdout).group(1) for o in outs]

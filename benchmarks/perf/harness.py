@@ -27,6 +27,7 @@ from benchmarks.harness.records import RunSpec, run_seed
 from benchmarks.harness.store import ResultStore
 from benchmarks.world.loader import load_scene
 from benchmarks.world.reference import reference
+from benchmarks.world.scenesets import scene_key
 
 ROOT = Path(__file__).resolve().parents[2] / "scenes"
 
@@ -42,7 +43,8 @@ class Instant(ob.Planner):
 
 
 def sweep(planners, scenes, runs):
-    return [RunSpec(str(s), p, i, run_seed(0, str(s), p, i), 30.0, 4096, s.parent.name)
+    keys = {s: scene_key(str(s)) for s in scenes}
+    return [RunSpec(str(s), p, i, run_seed(0, keys[s], p, i), 30.0, 4096, s.parent.name, keys[s])
             for s in scenes for p in planners for i in range(runs)]
 
 
@@ -67,7 +69,7 @@ def main(argv=None) -> int:
         print(f"{jobs} worker(s): {len(recs)} runs in {wall:.2f} s = {rates[jobs]:.2f} runs/s")
     print(f"throughput ratio 2 workers / 1 worker: {rates[2] / rates[1]:.2f}x (target >= 1.8)")
 
-    registry.register("perf-instant", lambda si, scene, config: Instant(si), None, "perf",
+    registry.register("perf-instant", lambda si, problem, config: Instant(si), None, "perf",
                       replace=True)
     specs = sweep(["perf-instant"], [ROOT / "basic" / "wall.yaml"], 40)
     with tempfile.TemporaryDirectory() as d:
