@@ -20,7 +20,7 @@ CSS = """body{font-family:sans-serif;margin:2em;max-width:1300px;color:#222}
 table{border-collapse:collapse;margin:0.6em 0;font-size:13px}
 td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}
 th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}
-td.l{text-align:left}
+td.l,th.l{text-align:left}
 .supported{color:#1a7f37;font-weight:bold}.not{color:#b42318;font-weight:bold}
 .mixed{color:#9a6700;font-weight:bold}.untested{color:#666}
 img{max-width:100%}.thumbs img{width:380px;margin:4px}
@@ -70,7 +70,8 @@ def document(model: ReportModel, thumbnails: bool = True) -> list:
     from .figures import scene_thumbnail, scenes_of, set_plots
 
     doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
-                 Table(["", ""], [[k, v if v is not None else "-"] for k, v in model.provenance],
+                 Table(["what", "value"],
+                       [[k, v if v is not None else "-"] for k, v in model.provenance],
                        left={1})]
     doc += [Heading(2, "The paper's claims"),
             Text("Gupta & Jaiswal (IJCA 70(5), 2013), Sections 6.3.1-6.3.5 and 7. Each verdict "
@@ -127,7 +128,8 @@ def _attr(x) -> str:
 
 
 def _html_table(t: Table) -> str:
-    head = "".join(f"<th>{_esc(c)}</th>" for c in t.columns)
+    head = "".join(f"<th class='l'>{_esc(c)}</th>" if k in t.left else f"<th>{_esc(c)}</th>"
+                   for k, c in enumerate(t.columns))
     body = []
     for row in t.rows:
         cells = []
