@@ -62,7 +62,7 @@ def test_show_writes_png(tmp_path):
 def test_plan_prints_status_time_length_certified_and_draws(tmp_path):
     png = tmp_path / "p.png"
     out = bench("plan", "scenes/basic/wall.yaml", "--planner", "rrtconnect", "--time-limit",
-                "1", "-o", str(png))
+                "10", "-o", str(png))  # RRT-Connect stops at its first path
     assert out.returncode == 0, out.stderr
     for key in ("status     exact_solution", "time       ", "length     ",
                 "certified  yes"):

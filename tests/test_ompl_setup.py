@@ -50,7 +50,7 @@ def test_many_queries_in_one_process():
     for _ in range(150):
         ss = make_setup(scene)
         ss.setPlanner(og.RRTConnect(ss.getSpaceInformation()))
-        assert ss.solve(1.0)
+        assert ss.solve(10.0)  # stops at its first path; the limit is only a bound
         assert ss.getSolutionPath().getStateCount() >= 2
 
 

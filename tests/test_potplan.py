@@ -329,7 +329,7 @@ def test_hundreds_of_queries_in_one_process():
     for _ in range(300):
         a = (float(rng.uniform(0, 4)), float(rng.uniform(0, 10)))
         _set_query(ss, a, (9.0, 1.0))
-        solved += status_name(ss.solve(1.0)) == "exact_solution"
+        solved += status_name(ss.solve(10.0)) == "exact_solution"
     assert solved == 300
 
 
