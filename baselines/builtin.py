@@ -38,6 +38,10 @@ _POTPLAN = "baselines.potplan_entry:make_potplan"
 register("potplan", _POTPLAN, PotentialAStarConfig(),
          "Gupta & Jaiswal 2013: grown obstacles, convex hulls, scan-line fill, wavefront, A*",
          kind=GRID, tags={"paper"})
+register("potplan-local-paper", _POTPLAN, PotentialAStarConfig(prediction_horizon_s=0.0),
+         "potplan with the paper's sub-goal local map as written (6.2.3): plans on the "
+         "current snapshot of the moving obstacles, no motion prediction", kind=GRID,
+         tags={"paper-variant", "paper-local-map"})
 register("potplan-exact", _POTPLAN, PotentialAStarConfig(hull="exact"),
          "potplan with the exact Minkowski sum instead of the convex hull", kind=GRID,
          tags={"paper-variant"})

@@ -44,6 +44,8 @@ from .pipeline import (
     obstacle_regions,
 )
 from .planner import PotentialAStarConfig
+from .predict import MotionPredictor
+from .problem import Observation
 
 __all__ = ["LocalMap", "Motion", "split_into_subgoals"]
 
@@ -141,6 +143,9 @@ class LocalMap:
         self.global_reason = ""
         self.cycles = 0
         self.compute_s: list[float] = []
+        horizon = self.config.prediction_horizon_s
+        self.predictor = MotionPredictor(horizon) if horizon > 0 else None
+        self.escapes = 0
 
     # -- global plan, then sub-goals -------------------------------------------------------
     def plan_global(self, start, goal) -> bool:
@@ -165,19 +170,56 @@ class LocalMap:
 
     # -- one control cycle -------------------------------------------------------------------
     def step(self, position, sensed_obstacles, t: float = 0.0) -> Motion:
-        """Next motion from ``position`` given the obstacles as sensed now (point sets).
+        """Next motion from ``position`` given the obstacles observed now at time ``t``.
 
-        ``t`` is recorded for the caller's bookkeeping; the local map plans on the
-        current snapshot, as the paper does (it does not predict obstacle motion).
+        ``sensed_obstacles`` are point sets, or :class:`potplan.problem.Observation`.
+        With ``config.prediction_horizon_s == 0`` the local map plans on the current
+        snapshot, as the paper does.  Otherwise (our extension, :mod:`potplan.predict`)
+        each observed obstacle is replaced by the region it may sweep over the horizon;
+        when the robot stands inside such a region it steps out of it (toward the
+        sub-goal where it can) instead of waiting there.
         """
         t0 = time.perf_counter()
         self.cycles += 1
         position = tuple(float(x) for x in position)
-        motion = self._step(position, [np.asarray(o, float) for o in sensed_obstacles])
+        observed = [o if isinstance(o, Observation) else Observation(k, np.asarray(o, float))
+                    for k, o in enumerate(sensed_obstacles)]
+        now = [np.asarray(o.polygon, float) for o in observed]
+        if self.predictor is None:
+            motion = self._step(position, now)
+        else:
+            predicted = self.predictor.regions(observed, t)
+            motion = self._escape(position, predicted, now) or self._step(position, predicted)
         motion.compute_s = time.perf_counter() - t0
         self.compute_s.append(motion.compute_s)
-        del t
         return motion
+
+    def _escape(self, position, predicted, now) -> Motion | None:
+        """A step out of the predicted regions when the robot stands inside one: the free
+        candidate nearest the sub-goal among 16 directions at 1, 2 and 4 robot radii,
+        reached by a segment that is free of the obstacles as they are now."""
+        if not predicted or not self.subgoals or self._checker(predicted).state_free(position):
+            return None
+        safe, current = self._checker(predicted), self._checker(now)
+        radius = max(self.resolution, float(np.abs(self.geometry.robot).max()))
+        target = self.subgoals[min(self.index, len(self.subgoals) - 1)]
+        best = None
+        for r in (radius, 2 * radius, 4 * radius):
+            for a in np.linspace(0.0, 2 * math.pi, 16, endpoint=False):
+                c = tuple(position[k] + r * (math.cos(a) if k == 0 else math.sin(a))
+                          if k < 2 else position[k] for k in range(self.dim))
+                if safe.state_free(c) and current.segment_free(position, c):
+                    d = math.dist(c, target)
+                    if best is None or d < best[0]:
+                        best = (d, c)
+            if best is not None:
+                break
+        if best is None:
+            return None
+        self.escapes += 1
+        self.local_path = [best[1]]
+        return Motion(best[1], "move", target, self.index, replanned=True,
+                      local_path=[best[1]], reason="stepping out of a predicted obstacle")
 
     def _step(self, position, sensed) -> Motion:
         if not self.subgoals:

@@ -87,6 +87,11 @@ class PotentialAStarConfig:
     descent_visited_weight, descent_surround_weight : F_P and F_S weights of ``descent``.
     subgoal_spacing : distance between sub-goals of the local map (potplan.local); None:
         one fifth of the square root of the workspace area.
+    prediction_horizon_s : the local map's motion prediction (potplan.predict, our
+        extension): moving obstacles are replaced by the region they sweep over this
+        horizon; 0 plans on the current snapshot as the paper does.  Default 1 s: ten
+        control periods of the execution loop, 1 m of travel at its 1 m/s, about half the
+        sub-goal spacing on the 10 m scenes.
     max_goal_samples : goal states taken from a goal region that holds several (OMPL's
         ``GoalStates``, any ``GoalSampleableRegion``); the wavefront is seeded from all
         of them and the path ends at whichever A* reaches first.
@@ -104,6 +109,7 @@ class PotentialAStarConfig:
     descent_surround_weight: float = 0.25
     subgoal_spacing: float | None = None
     max_goal_samples: int = 64
+    prediction_horizon_s: float = 1.0
 
     def __post_init__(self):
         if self.resolution is not None and not (self.resolution > 0 and
@@ -124,6 +130,8 @@ class PotentialAStarConfig:
             raise ValueError("subgoal_spacing must be > 0")
         if self.max_goal_samples < 1:
             raise ValueError("max_goal_samples must be >= 1")
+        if not self.prediction_horizon_s >= 0:
+            raise ValueError("prediction_horizon_s must be >= 0")
 
     def directions_for(self, dim: int) -> int:
         if self.angle_resolution_deg is not None:

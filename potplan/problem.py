@@ -173,3 +173,31 @@ class FailureCode(str, enum.Enum):
     CRASH = "crash"  #: the run's process died
     MEMORY = "memory"  #: the run met its memory limit
     INVALID_INPUT = "invalid_input"  #: the scene or the planner's dimensions do not fit
+
+
+class Perception(str, enum.Enum):
+    """What a planner is told about moving obstacles in an execution (the harness's model,
+    named in every dynamic run record).
+
+    SENSOR : an obstacle is observed only while some part of it lies within the sensor's
+        ``max_range`` and in line of sight (static obstacles block the view), as its
+        current polygon with an identity (perfect data association) but no velocity.
+    ORACLE : every moving obstacle's current polygon and velocity, at any distance.
+    """
+
+    SENSOR = "sensor"
+    ORACLE = "oracle"
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One moving obstacle as observed at one time.
+
+    ident : the obstacle's identity (the same across observations).
+    polygon : its current outline in world coordinates (2D: vertices; 3D: points).
+    velocity : its velocity when the perception model tells it (ORACLE), else None.
+    """
+
+    ident: int
+    polygon: np.ndarray = field(compare=False)
+    velocity: np.ndarray | None = field(default=None, compare=False)

@@ -28,7 +28,7 @@ import math
 import numba
 import numpy as np
 
-from .geometry import convex_hull_2d, convex_hull_3d
+from .geometry import convex_hull_3d
 from .potentials import OBSTACLE
 
 _EPS = 1e-9

@@ -131,6 +131,31 @@ def test_pairwise_comparisons_rank_only_significant_differences():
     assert all(c.p_holm >= c.p for c in by.values() if math.isfinite(c.p))
 
 
+def dyn(planner, status="solved", collisions=0, p95=0.01, index=0):
+    r = rec(planner, "dynamic", status, index=index)
+    r.dynamic, r.collisions, r.cycle_p95_s, r.control_period_s = True, collisions, p95, 0.1
+    r.stopped_fraction = 0.1
+    return r
+
+
+def test_the_realtime_claim_can_fail():
+    others = [dyn("himm-vff", index=i) for i in range(10)]
+    clean = [dyn("potplan", index=i) for i in range(10)]
+    verdict = {c.section: c for c in judge_claims(clean + others)}["6.3.4"]
+    assert verdict.verdict == "supported" and "stood still 10%" in verdict.figures
+    # reaching the goal after colliding is no avoidance, even at 100% "arrival"
+    hits = [dyn("potplan", "failed", collisions=3, index=i) for i in range(10)]
+    assert {c.section: c.verdict for c in judge_claims(hits + others)}["6.3.4"] == \
+        "not supported"
+    # no collision, but far less success than the best other planner: mixed, with why
+    few = [dyn("potplan", "failed" if i < 6 else "solved", index=i) for i in range(10)]
+    c = {c.section: c for c in judge_claims(few + others)}["6.3.4"]
+    assert c.verdict == "mixed" and "below the best other planner" in c.figures
+    slow = [dyn("potplan", p95=0.25, index=i) for i in range(10)]
+    c = {c.section: c for c in judge_claims(slow + others)}["6.3.4"]
+    assert c.verdict == "mixed" and "over the control period" in c.figures
+
+
 def test_report_survives_runs_that_measured_nothing(tmp_path):
     store = ResultStore(tmp_path / "runs.jsonl")
     crashed = rec("potplan", "dynamic", "crash", index=0)

@@ -42,7 +42,7 @@ def run(args) -> int:
         raise UsageError(f"no run '{args.run_id}' in {store.path}{hint}")
     spec = RunSpec(old.scene, old.planner, old.index, old.seed, old.time_limit_s,
                    old.memory_limit_mb, old.set_name, old.scene_key, old.scene_hash,
-                   old.config_hash)
+                   old.config_hash, meta.get("perception", "sensor"))
     new = run_many([spec])[0]
     same_status = new.status == old.status
     both = math.isfinite(old.length_m) and math.isfinite(new.length_m)

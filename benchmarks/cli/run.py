@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 from baselines import registry
+from potplan.problem import Perception
 
 from ..errors import SceneError, UsageError
 from ..harness.execute import remember_scene
@@ -54,6 +55,11 @@ def add_parser(sub, name: str) -> None:
                         f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT})")
     p.add_argument("--dynamic-time-limit", type=positive_float, default=20.0,
                    help="wall-time limit of one dynamic-scene execution (default 20)")
+    p.add_argument("--perception", choices=[m.value for m in Perception], default="sensor",
+                   help="what map-based planners (potplan, OMPL replanners) observe of moving "
+                        "obstacles: 'sensor' (within the scene sensor's range and line of "
+                        "sight, no velocity) or 'oracle' (all of them, with velocities); "
+                        "reactive planners always sense with their beams (default sensor)")
     p.add_argument("--memory-limit", type=int, default=4096, metavar="MB",
                    help="address-space limit per run in MB (default 4096)")
     p.add_argument("--seed", type=int, default=1, help="sweep seed (default 1)")
@@ -107,7 +113,7 @@ def build_specs(sources, planners, args) -> list[RunSpec]:
             for i in range(args.runs):
                 specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
                                      limit, args.memory_limit, src.set_name, key, chash,
-                                     spec.config_hash()))
+                                     spec.config_hash(), args.perception))
     return specs
 
 
@@ -216,7 +222,8 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     done = store.done_ids()
     sweep = {"seed": args.seed, "runs": args.runs, "time_limit_s": args.time_limit,
              "dynamic_time_limit_s": args.dynamic_time_limit,
-             "memory_limit_mb": args.memory_limit, "planners": planners, "plugins": plugins,
+             "memory_limit_mb": args.memory_limit, "perception": args.perception,
+             "planners": planners, "plugins": plugins,
              "scene_ids": [s.id for s, _ in sources], **identity}
     meta = provenance(sys.argv[1:], **sweep)
     write_meta(out, meta)  # before any run: a resumed sweep checks its identity against it

@@ -1,24 +1,31 @@
 """The execution loop for scenes with moving obstacles (the paper's "real time obstacle
-avoidance").
+avoidance", 6.2.3 and 6.3.4).
 
-A fixed control period, a robot speed limit, obstacles moved along their trajectories;
-each planner is run by its registry ``kind`` (:class:`baselines.registry.PlannerKind`):
+A fixed control period, a robot speed limit, obstacles moved along their trajectories.
+Every cycle the planner is given what the perception model
+(:class:`potplan.problem.Perception`, :mod:`benchmarks.harness.perception`) lets it
+observe and answers with the polyline the robot drives during the cycle; each planner is
+run by its registry ``kind`` (:class:`baselines.registry.PlannerKind`):
 
 - ``GRID`` (potplan) runs its sub-goal local map (:class:`potplan.local.LocalMap`,
-  paper 6.2.3), given the current polygons of every moving obstacle each cycle
-  (perception ``oracle-polygons``: more than a sensor would tell it; issue 10 of the
-  tracker makes perception the same for every planner);
+  paper 6.2.3) on the static map plus the observed obstacles;
+- ``SAMPLING`` (the RRT family, any other OMPL planner) plans through the OMPL API on the
+  static map plus the observed obstacles frozen where they were seen (the static fcl
+  world is built once and shared), follows its path, and replans from the current
+  position when the path ahead is blocked by what it observes;
 - ``REACTIVE`` (bug, HIMM, APF) run their controllers on range-sensor readings taken at
-  the current time, moving obstacles included (perception ``range-sensor``);
-- ``SAMPLING`` (the RRT family, any other OMPL planner) plans through the OMPL API with
-  obstacles frozen at the current time, follows its path, and replans from the current
-  position when the path ahead is blocked in the current snapshot (perception
-  ``oracle-polygons``).
+  the current time, moving obstacles included (they see moving obstacles through their
+  beams; perception ``range-sensor`` in the record).
 
-Every motion step is checked with the exact swept test against the static obstacles and
-against the moving obstacles' own motion over the step; each failing step counts as a
-collision.  A run succeeds when the robot reaches the goal without a collision.  Compute
-time is measured per control cycle and compared with the control period.
+Certification: every sub-segment the robot drives is checked with the exact swept test
+against the static obstacles and against the moving obstacles' own motion over that
+sub-segment's time interval (the robot drives at its speed limit along the polyline),
+and the time it then stands still until the end of the cycle is checked the same way: a
+robot hit while standing still failed to evade.  A cycle with any failing check counts
+as one collision.  A run succeeds when the robot reaches the goal without a collision.
+Compute time is measured per control cycle and compared with the control period; the
+time the robot stands still is recorded (``stopped_s``), since the paper claims the robot
+need not stop.
 """
 
 from __future__ import annotations
@@ -33,10 +40,11 @@ import numpy as np
 
 from baselines.registry import PlannerKind
 from potplan.local import cycle_statistics
-from potplan.problem import FailureCode, Problem
+from potplan.problem import FailureCode, Perception, Problem
 
 from ..world.collision import CollisionWorld
 from ..world.scene import Scene
+from .perception import Observer
 
 
 @dataclass(frozen=True)
@@ -44,13 +52,15 @@ class DynamicConfig:
     """control_period_s : control cycle.  speed_mps : the robot's speed limit.
     max_sim_time_s : simulated time before giving up.  replan_budget_s : planning time
     given to an OMPL planner per (re)plan.  lookahead_m : how far ahead the path is
-    checked against the current snapshot."""
+    checked against what the planner observes.  perception : what map-based planners are
+    told of moving obstacles (:class:`potplan.problem.Perception`)."""
 
     control_period_s: float = 0.1
     speed_mps: float = 1.0
     max_sim_time_s: float = 60.0
     replan_budget_s: float = 0.2
     lookahead_m: float = 2.0
+    perception: Perception = Perception.SENSOR
 
 
 class DynamicEnd(enum.Enum):
@@ -65,11 +75,12 @@ class DynamicEnd(enum.Enum):
 @dataclass
 class DynamicResult:
     reached: bool = False
-    collisions: int = 0
+    collisions: int = 0  # control cycles with a colliding sub-step (driving or standing)
     sim_time_s: float = 0.0
+    stopped_s: float = 0.0  # simulated time the robot stood still
     replans: int = 0
     cycles: list = field(default_factory=list)  # compute time per control cycle (s)
-    trajectory: list = field(default_factory=list)
+    trajectory: list = field(default_factory=list)  # every point the robot drove through
     message: str = ""
     end: DynamicEnd = DynamicEnd.FAILED
     reason_code: FailureCode | None = None
@@ -77,6 +88,26 @@ class DynamicResult:
 
     def cycle_stats(self, period: float) -> dict:
         return cycle_statistics(self.cycles, period)
+
+
+def certify_cycle(world: CollisionWorld, pts, t: float, dt: float, speed: float,
+                  stand: bool = True) -> tuple[bool, float]:
+    """Check one cycle's drive: each sub-segment of ``pts`` over its own time interval at
+    ``speed``, then (with ``stand``) standing at the last point until ``t + dt``.
+
+    Returns (no collision, seconds stood still).
+    """
+    ok, tau = True, t
+    for a, b in zip(pts, pts[1:]):
+        d = math.dist(a, b)
+        if d <= 1e-12:
+            continue
+        ok = world.segment_valid(a, b, tau, tau + d / speed) and ok
+        tau += d / speed
+    stood = max(0.0, t + dt - tau) if stand else 0.0
+    if stood > 1e-12:
+        ok = world.segment_valid(pts[-1], pts[-1], tau, t + dt) and ok
+    return ok, stood
 
 
 def _advance(q, target, dist):
@@ -88,19 +119,20 @@ def _advance(q, target, dist):
 
 
 class _Follower:
-    """Moves along a polyline at a speed; returns the positions reached."""
+    """Moves along a polyline at a speed; returns the polyline driven."""
 
     def __init__(self, path):
         self.path = [tuple(p) for p in path]
 
-    def move(self, q, dist):
-        q = tuple(q)
+    def move(self, q, dist) -> list[tuple]:
+        pts = [tuple(q)]
         while self.path and dist > 0:
-            if math.dist(q, self.path[0]) <= 1e-12:
+            if math.dist(pts[-1], self.path[0]) <= 1e-12:
                 self.path.pop(0)
                 continue
-            q, dist = _advance(q, self.path[0], dist)
-        return q
+            nxt, dist = _advance(pts[-1], self.path[0], dist)
+            pts.append(nxt)
+        return pts
 
     def ahead(self, q, length):
         pts, acc = [tuple(q)], 0.0
@@ -117,9 +149,12 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     """Drive one planner through a dynamic scene; see the module docstring."""
     cfg = cfg or DynamicConfig()
     world = CollisionWorld(scene)
+    sensor = scene.sensor.max_range if scene.sensor is not None else 2.0
+    observer = Observer(scene, cfg.perception, sensor)
     res = DynamicResult(trajectory=[tuple(scene.start)])
     stepper, res.perception = _STEPPERS[planner_spec.kind]
-    step = stepper(scene, problem, planner_spec, config_obj, seed, world, cfg, res)
+    res.perception = res.perception or cfg.perception.value
+    step = stepper(scene, problem, planner_spec, config_obj, seed, world, cfg, res, observer)
     q = tuple(scene.start)
     t = 0.0
     wall0 = time.perf_counter()
@@ -131,18 +166,20 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
             break
         c0 = time.perf_counter()
         try:
-            new_q = step(q, t)
+            pts = [tuple(p) for p in step(q, t)]
         except _Failed as e:
             res.cycles.append(time.perf_counter() - c0)
             res.message, res.reason_code = str(e), e.code
             break
         res.cycles.append(time.perf_counter() - c0)
-        if not world.segment_valid(q, new_q, t, t + dt):
-            res.collisions += 1
-        q = new_q
+        arrived = math.dist(pts[-1], scene.goal) <= 1e-9
+        ok, stood = certify_cycle(world, pts, t, dt, cfg.speed_mps, stand=not arrived)
+        res.collisions += not ok
+        res.stopped_s += stood
+        res.trajectory += [p for a, p in zip(pts, pts[1:]) if math.dist(a, p) > 1e-12]
+        q = pts[-1]
         t += dt
-        res.trajectory.append(q)
-        if math.dist(q, scene.goal) <= 1e-9:
+        if arrived:
             res.reached, res.end = True, DynamicEnd.REACHED
             break
     else:
@@ -150,7 +187,7 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
         res.message = f"did not reach the goal within {cfg.max_sim_time_s:g} s of simulated time"
     res.sim_time_s = t
     if res.reached and res.collisions:
-        res.message = f"reached the goal after {res.collisions} colliding steps"
+        res.message = f"reached the goal after {res.collisions} colliding control cycles"
     return res
 
 
@@ -160,7 +197,7 @@ class _Failed(Exception):
         self.code = code
 
 
-def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res):
+def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, observer):
     from potplan import PotentialAStarConfig
     from potplan.local import LocalMap
 
@@ -178,21 +215,19 @@ def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res):
     dist = cfg.speed_mps * cfg.control_period_s
 
     def step(q, t):
-        sensed = list(problem.moving_at(t)) if problem.moving_at is not None else []
-        m = lm.step(q, sensed, t)
+        m = lm.step(q, observer.observe(q, t), t)
         res.replans = lm.replans
         if m.status == "failed":
             raise _Failed(m.reason, FailureCode.TRAPPED)
         if m.status != "move":
-            return q
+            return [q]
         # follow the local path ahead (several vertices per cycle if they are close)
-        f = _Follower([m.waypoint] + list(lm.local_path[1:]))
-        return f.move(q, dist)
+        return _Follower([m.waypoint] + list(lm.local_path[1:])).move(q, dist)
 
     return step
 
 
-def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res):
+def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res, observer):
     from baselines.reactive import ControllerFailure, angle_to, control_step, problem_inputs
     from baselines.sensor import PolygonCaster, RangeSensor
 
@@ -201,7 +236,7 @@ def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res):
     obstacles, _, _ = problem_inputs(problem)
     config = dataclasses.replace(config, seed=seed)
     rng = np.random.default_rng(seed)
-    ss = make_setup(scene)
+    ss = make_setup(scene, world=world)
     planner = spec.make(ss.getSpaceInformation(), problem, config)
     sensor = RangeSensor(planner.sensor_config, PolygonCaster(*obstacles), rng)
     ctrl = planner.make_controller(tuple(scene.start), tuple(scene.goal), rng)
@@ -209,10 +244,11 @@ def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res):
     state = {"heading": angle_to(scene.start, scene.goal)}
 
     def step(q, t):
+        pts = [tuple(q)]
         for _ in range(sub):
             if math.dist(q, scene.goal) <= config.goal_tolerance and \
                     world.segment_valid_at(q, scene.goal, t):
-                return tuple(scene.goal)
+                return pts + [tuple(scene.goal)]
             reading = sensor.read(q, state["heading"], t)
             try:
                 moved = control_step(ctrl, q, state["heading"], reading,
@@ -220,14 +256,15 @@ def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res):
             except ControllerFailure as e:
                 raise _Failed(str(e), e.code) from None
             if moved is None:
-                return q  # nothing free now: wait for the obstacles to move
+                return pts  # nothing free now: wait for the obstacles to move
             q, state["heading"] = moved
-        return q
+            pts.append(tuple(q))
+        return pts
 
     return step
 
 
-def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res):
+def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res, observer):
     from ompl import base as ob
 
     from ..world.ompl_setup import make_setup, path_states
@@ -235,9 +272,9 @@ def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res):
     dist = cfg.speed_mps * cfg.control_period_s
     follower = _Follower([])
 
-    def plan(q, t) -> bool:
-        snap = dataclasses.replace(scene, start=tuple(q))
-        ss = make_setup(snap, t)
+    def plan(q, seen) -> bool:
+        snap = dataclasses.replace(scene, start=tuple(q), moving_obstacles=())
+        ss = make_setup(snap, world=seen)  # the static tree is shared, not rebuilt
         ss.setPlanner(spec.make(ss.getSpaceInformation(), problem.with_start(q), config))
         if not ss.getSpaceInformation().isValid(_state(ss, q)):
             return False
@@ -250,14 +287,15 @@ def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res):
         return True
 
     def step(q, t):
+        seen = world.with_obstacles([o.polygon for o in observer.observe(q, t)])
         ahead = follower.ahead(q, cfg.lookahead_m)
         blocked = not follower.path or not all(
-            world.segment_valid_at(a, b, t) for a, b in zip(ahead, ahead[1:]))
+            seen.segment_valid(a, b) for a, b in zip(ahead, ahead[1:]))
         if blocked:
             res.replans += 1
-            if not plan(q, t):
+            if not plan(q, seen):
                 follower.path = []
-                return q  # wait in place and try again next cycle
+                return [q]  # wait in place and try again next cycle
         return follower.move(q, dist)
 
     return step
@@ -271,7 +309,7 @@ def _state(ss, q):
     return s
 
 
-#: kind -> (stepper, the perception it gives the planner, as named in the run record)
-_STEPPERS = {PlannerKind.GRID: (_local_map_stepper, "oracle-polygons"),
+#: kind -> (stepper, the perception it is given if not the loop's model)
+_STEPPERS = {PlannerKind.GRID: (_local_map_stepper, ""),
              PlannerKind.REACTIVE: (_reactive_stepper, "range-sensor"),
-             PlannerKind.SAMPLING: (_replanning_stepper, "oracle-polygons")}
+             PlannerKind.SAMPLING: (_replanning_stepper, "")}

@@ -141,10 +141,12 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
 
 
 def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord) -> Outcome:
+    from potplan.problem import Perception
+
     from ..world.problem import scene_problem
     from .dynamic import DynamicConfig, DynamicEnd, run_dynamic
 
-    cfg = DynamicConfig()
+    cfg = DynamicConfig(perception=Perception(spec.perception))
     t0, c0 = time.perf_counter(), time.process_time()
     res = run_dynamic(scene, scene_problem(scene), planner_spec, config, spec.seed,
                       spec.time_limit_s, cfg)
@@ -154,6 +156,8 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
     out.reason_code = res.reason_code
     out.dynamic = {"collisions": res.collisions, "replans": res.replans,
                    "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
+                   "stopped_s": res.stopped_s,
+                   "stopped_fraction": res.stopped_s / res.sim_time_s if res.sim_time_s else 0.0,
                    "perception": res.perception, **res.cycle_stats(cfg.control_period_s)}
     return out
 

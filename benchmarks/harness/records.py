@@ -64,6 +64,8 @@ class RunSpec:
     scene_key : the scene's name relative to the scenes folder (seeds, run ids, logs).
     scene_hash : hash of the scene's content (see :func:`benchmarks.world.scenesets.content_hash`).
     config_hash : hash of the planner's config as registered.
+    perception : what map-based planners observe of moving obstacles in a dynamic scene
+        (:class:`potplan.problem.Perception` value; part of the run id).
     """
 
     scene: str
@@ -76,13 +78,14 @@ class RunSpec:
     scene_key: str = ""
     scene_hash: str = ""
     config_hash: str = ""
+    perception: str = "sensor"
 
     @property
     def run_id(self) -> str:
         key = "|".join(str(x) for x in (
             self.scene_key or self.scene, self.scene_hash, self.planner, self.config_hash,
             self.index, self.seed, repr(float(self.time_limit_s)), self.memory_limit_mb,
-            __version__, SCHEMA_VERSION))
+            self.perception, __version__, SCHEMA_VERSION))
         h = hashlib.sha256(key.encode()).hexdigest()[:12]
         stem = Path((self.scene_key or self.scene).split("#")[0]).stem
         line = (self.scene_key or self.scene).partition("#")[2]
@@ -131,6 +134,8 @@ class RunRecord:
     control_period_s: float = math.nan
     collisions: int = 0
     sim_time_s: float = math.nan
+    stopped_s: float = math.nan
+    stopped_fraction: float = math.nan
     replans: int = 0
     cycle_mean_s: float = math.nan
     cycle_p95_s: float = math.nan

@@ -217,32 +217,7 @@ def judge_claims(records: list[RunRecord]) -> list[Claim]:
     claims.append(_faster_claim(static, CERTAINTY_GRID, "6.3.3",
                                 "Without a certainty grid to maintain, the planner is faster "
                                 "than histogram-grid (HIMM) planning."))
-    # 6.3.4: keeps moving in real time among moving obstacles
-    dyn = _of(records, dynamic=True)
-    ppd = _of(dyn, role=PAPER)
-    paper_names = set(planners_with(ppd, PAPER))
-    if ppd:
-        over = max((r.over_period_fraction for r in ppd if math.isfinite(r.over_period_fraction)),
-                   default=math.nan)
-        p95 = max((r.cycle_p95_s for r in ppd if math.isfinite(r.cycle_p95_s)), default=math.nan)
-        others = sorted({r.planner for r in dyn} - paper_names)
-        rates = {p: _rate(_of(dyn, p)) for p in others}
-        med = statistics.median(rates.values()) if rates else math.nan
-        rt = math.isfinite(over) and over <= 0.05  # no measured cycles: not shown real time
-        ok = _rate(ppd) > 0 and (_rate(ppd) >= med if math.isfinite(med) else True)
-        verdict = "supported" if rt and ok else "mixed" if rt or ok else "not supported"
-        figures = (f"dynamic sets: {_names(sorted(paper_names))} cycle time p95 up to "
-                   f"{fmt(p95 * 1e3, 1)} ms, cycles "
-                   f"over the control period at most {fmt(over, pct=True)}; success "
-                   f"{100 * _rate(ppd):.0f}% ({len(ppd)} runs) vs median of the others "
-                   f"{fmt(med, pct=True)}")
-    else:
-        verdict, figures = "not tested", "needs runs of the paper's planner on dynamic scenes"
-    claims.append(Claim("6.3.4", "The robot need not stop in front of obstacles: it keeps "
-                        "moving and avoids moving obstacles in real time.",
-                        "dynamic scenes: compute time per control cycle against the period "
-                        "(at most 5% of cycles over it) and success above zero and at least "
-                        "the median planner's", figures, verdict))
+    claims.append(realtime_claim(_of(records, dynamic=True)))
     # 6.3.5: A* finds the shortest path
     ppo = [r for r in _of(static, role=PAPER) if r.succeeded]
     if ppo:
@@ -270,6 +245,60 @@ def judge_claims(records: list[RunRecord]) -> list[Claim]:
     claims.append(_faster_claim(static, TRADITIONAL, "7", "The algorithm is faster than "
                                 "the traditional algorithms."))
     return claims
+
+
+def realtime_claim(dyn) -> Claim:
+    """6.3.4 on the dynamic runs, by a rule that can fail.
+
+    Supported only when the paper's planner had no colliding control cycle, its success
+    rate lies at or above the lower end of the Wilson 95% interval of the best other
+    planner's, and its per-cycle compute time (p95 of every run) is within the control
+    period; any collision, or no success at all, makes it "not supported" (the robot did
+    not avoid); otherwise "mixed", naming what failed.  The fraction of time the robot stood still is reported
+    (the claim says it need not stop).
+    """
+    text = ("The robot need not stop in front of obstacles: it keeps moving and avoids "
+            "moving obstacles in real time.")
+    rule = ("dynamic scenes: supported only with 0 colliding cycles, success at least the "
+            "lower Wilson 95% bound of the best other planner, and cycle p95 within the "
+            "control period; any collision or no success: not supported; else mixed")
+    ppd = _of(dyn, role=PAPER)
+    if not ppd:
+        return Claim("6.3.4", text, rule, "needs runs of the paper's planner on dynamic "
+                     "scenes", "not tested")
+    mine = set(planners_with(ppd, PAPER))
+    collisions = sum(r.collisions for r in ppd)
+    rate = _rate(ppd)
+    p95 = max((r.cycle_p95_s for r in ppd if math.isfinite(r.cycle_p95_s)), default=math.nan)
+    period = min((r.control_period_s for r in ppd if math.isfinite(r.control_period_s)),
+                 default=math.nan)
+    stopped = median([r.stopped_fraction for r in ppd])
+    others = {p: _of(dyn, p) for p in sorted({r.planner for r in dyn} - mine)}
+    best = max(others, key=lambda p: (_rate(others[p]), p), default=None)
+    problems = []
+    if collisions:
+        problems.append(f"{collisions} colliding control cycles")
+    if best is not None:
+        n_ok = sum(r.succeeded for r in others[best])
+        lo, hi = wilson(n_ok, len(others[best]))
+        best_text = f"best other {best} {fmt(_rate(others[best]), pct=True)} " \
+                    f"(95% CI {fmt(lo, pct=True)}-{fmt(hi, pct=True)})"
+        if rate < lo:
+            problems.append("success below the best other planner's interval")
+    else:
+        best_text = "no other planner ran"
+    if not (math.isfinite(p95) and math.isfinite(period) and p95 <= period):
+        problems.append("cycle time over the control period (or not measured)")
+    if rate == 0:
+        problems.append("never reached the goal without a collision")
+    verdict = ("supported" if not problems else
+               "not supported" if collisions or rate == 0 else "mixed")
+    figures = (f"{_names(sorted(mine))}: {collisions} colliding cycles, success "
+               f"{fmt(rate, pct=True)} ({len(ppd)} runs) vs {best_text}; cycle p95 up to "
+               f"{fmt(p95 * 1e3, 1)} ms (period {fmt(period * 1e3, 0)} ms); stood still "
+               f"{fmt(stopped, pct=True)} of the time (median)"
+               + (f"; failed: {'; '.join(problems)}" if problems else ""))
+    return Claim("6.3.4", text, rule, figures, verdict)
 
 
 def _faster_claim(records, role, section, text) -> Claim:

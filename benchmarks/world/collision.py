@@ -16,6 +16,7 @@ linear piece of the obstacle's trajectory.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import fcl
@@ -109,6 +110,7 @@ class CollisionWorld:
         self._manager = fcl.DynamicAABBTreeCollisionManager()
         self._manager.registerObjects(self._static)
         self._manager.setup()
+        self._extra: list[fcl.CollisionObject] = []  # fixed obstacles of a snapshot view
 
         # robot pieces, as vertex arrays around the reference point and as fcl objects
         if self.dim == 2:
@@ -164,11 +166,24 @@ class CollisionWorld:
         obj.setTranslation(t)
 
     def _hits_static(self, obj: fcl.CollisionObject) -> bool:
+        if any(_collide(obj, e) for e in self._extra):
+            return True
         if not self._static:
             return False
         data = fcl.CollisionData(request=_request())
         self._manager.collide(obj, data, fcl.defaultCollisionCallback)
         return bool(data.result.is_collision)
+
+    def with_obstacles(self, polygons) -> CollisionWorld:
+        """A view of this world whose moving obstacles are replaced by fixed ``polygons``
+        (a snapshot of what a planner observed): static obstacles, robot and bounds are
+        shared with this world, nothing of them is rebuilt.  2D polygons."""
+        view = copy.copy(self)
+        view._moving = []
+        view._extra = [fcl.CollisionObject(prism(p), fcl.Transform())
+                       for poly in polygons for p in convex_pieces(np.asarray(poly)[:, :2])]
+        view.state_checks = view.segment_checks = 0
+        return view
 
     # -- queries -----------------------------------------------------------------------
     def in_bounds(self, q) -> bool:
@@ -294,6 +309,14 @@ class CollisionWorld:
             if not ok:
                 return False
         return True
+
+    def path_valid_at(self, states, t: float) -> bool:
+        """Every segment valid with the moving obstacles frozen at time ``t`` (a snapshot,
+        as ``benchmark plan`` plans on one)."""
+        states = np.asarray(states, dtype=float).reshape(-1, self.dim)
+        if len(states) == 1:
+            return self.is_valid(states[0], t)
+        return all(self.segment_valid_at(a, b, t) for a, b in zip(states, states[1:]))
 
     def clearance(self, q, t: float = 0.0) -> float:
         """Distance from the robot at ``q`` to the nearest obstacle (0 when touching).

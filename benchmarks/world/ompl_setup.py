@@ -46,16 +46,20 @@ class SceneSetup(og.SimpleSetup):
 
 
 class ExactMotionValidator(ob.MotionValidator):
-    """OMPL motion validator answering with the exact swept check of the robot."""
+    """OMPL motion validator answering with the exact swept check of the robot, against
+    the static obstacles and the moving ones frozen at time ``t`` (as the validity
+    checker sees them)."""
 
-    def __init__(self, si, world: CollisionWorld):
+    def __init__(self, si, world: CollisionWorld, t: float = 0.0):
         super().__init__(si)
         self._world = world
         self._dim = world.dim
+        self._t = float(t)
 
     def checkMotion(self, s1, s2, *last_valid):  # noqa: N802 (OMPL's name)
         d = self._dim
-        return self._world.segment_valid([s1[i] for i in range(d)], [s2[i] for i in range(d)])
+        return self._world.segment_valid_at([s1[i] for i in range(d)],
+                                            [s2[i] for i in range(d)], self._t)
 
 
 def state_to_tuple(state, dim: int) -> tuple[float, ...]:
@@ -115,7 +119,7 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
         si.setStateValidityCheckingResolution(min(0.01, step / extent))
     ss.motion_step = min(step, 0.01 * extent)
     if motion == "exact":
-        ss.motion_validator = ExactMotionValidator(si, world)
+        ss.motion_validator = ExactMotionValidator(si, world, t)
         si.setMotionValidator(ss.motion_validator)
     start, goal = si.allocState(), si.allocState()
     for k in range(dim):

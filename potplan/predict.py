@@ -1,0 +1,67 @@
+"""Motion prediction for the sub-goal local map: our extension, not in the paper.
+
+The paper's local map (6.2.3) recomputes the local potentials "with the current
+obstacles": it plans on a snapshot and so drives into the place a moving obstacle is
+about to take.  :class:`MotionPredictor` estimates each observed obstacle's velocity from
+its successive observations (or takes the velocity the perception model gives) and
+replaces the obstacle by the region it sweeps over the prediction horizon: the convex
+hull of its outline now and shifted by ``velocity * horizon`` (a superset of the swept
+region for a translating obstacle; for a non-convex outline a further superset).  The
+local map treats that region as occupied, so it replans when the region blocks the local
+path, and steps out of it when the robot stands inside it.  An obstacle seen for the first
+time has no velocity estimate yet and is taken as it is (one cycle of the paper's
+snapshot behaviour).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import convex_hull_2d
+
+
+class MotionPredictor:
+    """Swept regions of observed obstacles over ``horizon_s`` (see the module docstring).
+
+    Examples
+    --------
+    >>> from potplan.problem import Observation
+    >>> sq = np.array([[0.0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> p = MotionPredictor(2.0)
+    >>> _ = p.regions([Observation(7, sq)], 0.0)             # first sight: as it is
+    >>> (region,) = p.regions([Observation(7, sq + [0.5, 0])], 1.0)  # 0.5 m/s along x
+    >>> float(region[:, 0].max())                            # 1.5 now, +1 m over 2 s
+    2.5
+    """
+
+    def __init__(self, horizon_s: float):
+        if horizon_s < 0:
+            raise ValueError("horizon_s must be >= 0")
+        self.horizon_s = float(horizon_s)
+        self._last: dict[int, tuple[float, np.ndarray]] = {}
+
+    def velocity(self, ident: int, centroid: np.ndarray, t: float, given=None) -> np.ndarray:
+        """The obstacle's velocity: the perception's, else the change of its centroid
+        since its last observation, else zero (first sight)."""
+        last = self._last.get(ident)
+        self._last[ident] = (t, centroid)
+        if given is not None:
+            return np.asarray(given, dtype=float)
+        if last is None or t <= last[0]:
+            return np.zeros_like(centroid)
+        return (centroid - last[1]) / (t - last[0])
+
+    def regions(self, observations, t: float) -> list[np.ndarray]:
+        """The region each observed obstacle may take within the horizon."""
+        out = []
+        for o in observations:
+            poly = np.asarray(o.polygon, dtype=float)
+            v = self.velocity(o.ident, poly.mean(axis=0), t, o.velocity)
+            shift = v * self.horizon_s
+            if float(np.linalg.norm(shift)) < 1e-9:
+                out.append(poly)
+            elif poly.shape[1] == 2:
+                out.append(convex_hull_2d(np.vstack([poly, poly + shift])))
+            else:
+                out.append(np.vstack([poly, poly + shift]))  # 3D: a point set, hulled later
+        return out

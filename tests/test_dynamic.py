@@ -1,0 +1,120 @@
+"""The execution loop for moving obstacles: certification of every driven and standing
+sub-step, the perception model, timeouts, and potplan's motion prediction."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from ompl import base as ob
+
+from baselines import registry
+from baselines.registry import PlannerKind
+from benchmarks.harness.dynamic import DynamicConfig, DynamicEnd, certify_cycle, run_dynamic
+from benchmarks.harness.perception import Observer
+from benchmarks.world.collision import CollisionWorld
+from benchmarks.world.loader import parse_scene
+from benchmarks.world.problem import scene_problem
+from potplan.predict import MotionPredictor
+from potplan.problem import Observation, Perception
+from tests.conftest import BASE_2D
+
+SQUARE = [[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]]
+
+
+def crossing(**extra):
+    """A box crossing the robot's start position at t = 1 s (from below, 1 m/s)."""
+    mover = {"shape": {"polygon": SQUARE},
+             "trajectory": {"waypoints": [[0.0, 1.0, -0.5], [4.0, 1.0, 3.5]], "mode": "hold"}}
+    data = {**BASE_2D, "obstacles": [], "start": [1.0, 0.5], "goal": [9.0, 9.0],
+            "moving_obstacles": [mover], **extra}
+    return parse_scene(data, "crossing.yaml")
+
+
+class Idle(ob.Planner):
+    """Never finds a path: the robot waits where it is."""
+
+    def __init__(self, si):
+        super().__init__(si, "Idle")
+
+    def solve(self, ptc):
+        return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
+
+
+@pytest.fixture
+def idle():
+    spec = registry.register("t-idle", lambda si, problem, config: Idle(si), None,
+                             kind=PlannerKind.SAMPLING)
+    yield spec
+    registry.unregister("t-idle")
+
+
+def test_a_robot_hit_while_standing_still_is_a_collision(idle):
+    scene = crossing()
+    res = run_dynamic(scene, scene_problem(scene), idle, None, 0, 30.0,
+                      DynamicConfig(max_sim_time_s=3.0))
+    assert not res.reached and res.end is DynamicEnd.SIM_TIME
+    assert res.collisions > 0  # the box ran over the waiting robot
+    assert res.stopped_s == pytest.approx(3.0)
+
+
+def test_every_sub_step_is_certified_not_the_chord():
+    # a thin wall between two vertices driven in one cycle: the chord skips past its end
+    data = {**BASE_2D, "obstacles": [{"rectangle": {"min": [2.0, 0.0], "max": [2.05, 2.0]}}],
+            "start": [1.0, 1.0], "goal": [9.0, 9.0]}
+    world = CollisionWorld(parse_scene(data, "wall.yaml"))
+    through = [(1.0, 1.0), (3.0, 1.0)]  # through the wall
+    around = [(1.0, 1.0), (2.0, 3.0), (3.0, 1.0)]  # over its top
+    assert not certify_cycle(world, through, 0.0, 5.0, 1.0)[0]
+    ok, stood = certify_cycle(world, around, 0.0, 5.0, 1.0)
+    assert ok and stood == pytest.approx(5.0 - 2 * np.hypot(1.0, 2.0))
+
+
+def test_perception_respects_range_and_line_of_sight():
+    wall = {"rectangle": {"min": [3.0, 0.0], "max": [3.2, 10.0]}}
+    scene = crossing(obstacles=[wall], sensor={"max_range": 2.0})
+    sensor = Observer(scene, Perception.SENSOR, 2.0)
+    oracle = Observer(scene, Perception.ORACLE, 2.0)
+    # the box is at (1, 2.5) at t = 3 s: 2 m from (1, 0.5) minus its half size: in range
+    assert [o.ident for o in sensor.observe((1.0, 0.5), 3.0)] == [0]
+    assert sensor.observe((1.0, 0.5), 3.0)[0].velocity is None
+    assert sensor.observe((5.0, 0.5), 3.0) == []  # in range of nothing, and behind a wall
+    assert sensor.observe((1.0, 8.0), 0.0) == []  # 8.5 m away
+    behind = Observer(crossing(obstacles=[{"rectangle": {"min": [0.0, 1.4], "max": [3.0, 1.6]}}]),
+                      Perception.SENSOR, 2.0)
+    assert behind.observe((1.0, 0.5), 2.6) == []  # 1.8 m away, hidden by a wall
+    (seen,) = oracle.observe((5.0, 9.0), 2.0)  # oracle: everything, with its velocity
+    assert np.allclose(seen.velocity, [0.0, 1.0], atol=1e-6)
+
+
+def test_a_run_over_its_wall_limit_is_a_timeout():
+    from benchmarks.harness.execute import execute
+    from benchmarks.harness.records import RunSpec, RunStatus
+    from benchmarks.world.scenesets import resolve
+    from tests.conftest import SCENES
+
+    src = resolve("dynamic", SCENES)[0]
+    rec = execute(RunSpec(src.id, "himm", 0, 1, 1e-3, 4096, "dynamic", src.key))
+    assert rec.status is RunStatus.TIMEOUT and rec.reason_code == "timeout"
+    assert rec.dynamic and "wall-time limit" in rec.message
+
+
+def test_the_predictor_sweeps_what_moves_and_keeps_what_stands():
+    sq = np.array(SQUARE)
+    p = MotionPredictor(1.0)
+    (first,) = p.regions([Observation(0, sq)], 0.0)
+    assert np.array_equal(first, sq)  # first sight: no velocity yet
+    (moved,) = p.regions([Observation(0, sq + [0.0, 0.5])], 0.5)  # 1 m/s upward
+    assert moved[:, 1].max() == pytest.approx(0.8 + 1.0)
+    (given,) = MotionPredictor(2.0).regions([Observation(3, sq, np.array([1.0, 0.0]))], 0.0)
+    assert given[:, 0].max() == pytest.approx(2.3)
+
+
+@pytest.mark.parametrize("name", ["potplan", "potplan-local-paper"])
+def test_potplan_drives_through_a_dynamic_scene_with_both_local_maps(name):
+    scene = crossing()
+    spec = registry.get(name)
+    res = run_dynamic(scene, scene_problem(scene), spec, spec.config, 0, 60.0)
+    assert res.perception == "sensor" and len(res.cycles) > 0
+    assert res.end in (DynamicEnd.REACHED, DynamicEnd.FAILED, DynamicEnd.SIM_TIME)
+    if res.reached:
+        assert res.trajectory[-1] == tuple(scene.goal)
