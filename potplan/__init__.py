@@ -13,9 +13,10 @@ May import: numpy, numba, shapely, ompl.  Never imports :mod:`baselines` or
 
 __version__ = "0.1.0"
 
+from .config import PotentialAStarConfig  # noqa: E402
 from .findpath import FindPathResult, find_path  # noqa: E402
 from .pipeline import PlanningGeometry, PotentialField  # noqa: E402
-from .planner import PotentialAStar, PotentialAStarConfig  # noqa: E402
+from .planner import PotentialAStar  # noqa: E402
 
 __all__ = [
     "FindPathResult",

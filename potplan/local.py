@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .config import PotentialAStarConfig
 from .findpath import find_path
 from .geometry import path_length
 from .grid import GridSpec, neighbourhood
@@ -43,7 +44,6 @@ from .pipeline import (
     modify_obstacles,
     obstacle_regions,
 )
-from .planner import PotentialAStarConfig
 from .predict import MotionPredictor
 from .problem import Observation
 

@@ -231,7 +231,9 @@ def test_the_run_id_covers_what_changes_a_run():
                 RunSpec("s.yaml", "rrt", 0, 7, 2.0, 4096, "basic", "basic/s.yaml", "aaaa",
                         "cfg1"),  # time limit
                 RunSpec("s.yaml", "rrt", 0, 7, 1.0, 2048, "basic", "basic/s.yaml", "aaaa",
-                        "cfg1")]  # memory limit
+                        "cfg1"),  # memory limit
+                RunSpec("s.yaml", "rrt", 0, 7, 1.0, 4096, "basic", "basic/s.yaml", "aaaa",
+                        "cfg1", "oracle")]  # perception
     ids = {base.run_id} | {v.run_id for v in variants}
     assert len(ids) == 1 + len(variants)
     moved = RunSpec("/elsewhere/s.yaml", "rrt", 0, 7, 1.0, 4096, "basic", "basic/s.yaml",

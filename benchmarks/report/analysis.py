@@ -254,8 +254,8 @@ def realtime_claim(dyn) -> Claim:
     rate lies at or above the lower end of the Wilson 95% interval of the best other
     planner's, and its per-cycle compute time (p95 of every run) is within the control
     period; any collision, or no success at all, makes it "not supported" (the robot did
-    not avoid); otherwise "mixed", naming what failed.  The fraction of time the robot stood still is reported
-    (the claim says it need not stop).
+    not avoid); otherwise "mixed", naming what failed.  The fraction of time the robot
+    stood still is reported (the claim says it need not stop).
     """
     text = ("The robot need not stop in front of obstacles: it keeps moving and avoids "
             "moving obstacles in real time.")

@@ -1,0 +1,89 @@
+"""The configuration of the paper's planner, :class:`PotentialAStarConfig` (frozen,
+validated), shared by the OMPL planner (:mod:`potplan.planner`) and the local map
+(:mod:`potplan.local`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from .grid import directions_for_angle
+from .pipeline import HULLS, MODES
+
+
+@dataclass(frozen=True)
+class PotentialAStarConfig:
+    """Parameters of :class:`PotentialAStar` (all recorded with every benchmark result).
+
+    resolution : cell side in world units; None picks it: the cell size of the scene's
+        occupancy grid if it has one, else 1/200 (2D) or 1/100 (3D) of the longest
+        workspace side.
+    directions : neighbour set, 4, 8, 16, 32 or 48 in 2D, 6 (the paper's matrix), 18 or
+        26 in 3D.  Ignored when ``angle_resolution_deg`` is given.
+    angle_resolution_deg : the paper's input (iv); 90 -> 4, 45 -> 8, 22.5 -> 16 (2D).
+    hull : "convex" (paper 6.2.2.3) or "exact" (true Minkowski sum; keeps concave gaps).
+    mode : "astar" (shortest path for the neighbour set) or "descent" (the paper's
+        lower-potential motion rule with F_P and F_S repulsion).
+    smooth : shortcut the grid path with certified straight segments (any-angle).
+    max_repairs : moves that may be forbidden after failing the exact check.
+    max_cells : refuse grids with more cells (memory: about 15 bytes a cell).
+    descent_visited_weight, descent_surround_weight : F_P and F_S weights of ``descent``.
+    subgoal_spacing : distance between sub-goals of the local map (potplan.local); None:
+        one fifth of the square root of the workspace area.
+    prediction_horizon_s : the local map's motion prediction (potplan.predict, our
+        extension): moving obstacles are replaced by the region they sweep over this
+        horizon; 0 plans on the current snapshot as the paper does.  Default 1 s: ten
+        control periods of the execution loop, 1 m of travel at its 1 m/s, about half the
+        sub-goal spacing on the 10 m scenes.
+    max_goal_samples : goal states taken from a goal region that holds several (OMPL's
+        ``GoalStates``, any ``GoalSampleableRegion``); the wavefront is seeded from all
+        of them and the path ends at whichever A* reaches first.
+    """
+
+    resolution: float | None = None
+    directions: int = 8
+    angle_resolution_deg: float | None = None
+    hull: str = "convex"
+    mode: str = "astar"
+    smooth: bool = False
+    max_repairs: int = 200
+    max_cells: int = 16_000_000
+    descent_visited_weight: float = 0.5
+    descent_surround_weight: float = 0.25
+    subgoal_spacing: float | None = None
+    max_goal_samples: int = 64
+    prediction_horizon_s: float = 1.0
+
+    def __post_init__(self):
+        if self.resolution is not None and not (self.resolution > 0 and
+                                                math.isfinite(self.resolution)):
+            raise ValueError(f"resolution must be a positive number, got {self.resolution}")
+        if self.hull not in HULLS:
+            raise ValueError(f"hull must be one of {HULLS}, got {self.hull!r}")
+        if self.mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {self.mode!r}")
+        if self.angle_resolution_deg is not None:
+            directions_for_angle(self.angle_resolution_deg)
+        if self.directions not in (4, 6, 8, 16, 18, 26, 32, 48):
+            raise ValueError(f"directions must be 4, 8, 16, 32, 48 (2D) or 6, 18, 26 (3D), "
+                             f"got {self.directions}")
+        if self.max_repairs < 0 or self.max_cells < 1:
+            raise ValueError("max_repairs must be >= 0 and max_cells >= 1")
+        if self.subgoal_spacing is not None and not self.subgoal_spacing > 0:
+            raise ValueError("subgoal_spacing must be > 0")
+        if self.max_goal_samples < 1:
+            raise ValueError("max_goal_samples must be >= 1")
+        if not self.prediction_horizon_s >= 0:
+            raise ValueError("prediction_horizon_s must be >= 0")
+
+    def directions_for(self, dim: int) -> int:
+        if self.angle_resolution_deg is not None:
+            return directions_for_angle(self.angle_resolution_deg, dim)
+        if dim == 3 and self.directions in (4, 8, 16, 32, 48):
+            return {4: 6, 8: 26, 16: 26, 32: 26, 48: 26}[self.directions]
+        if dim == 2 and self.directions in (6, 18, 26):
+            raise ValueError(f"{self.directions} directions are a 3D neighbour set")
+        return self.directions
+
+    def to_dict(self) -> dict:
+        return asdict(self)
