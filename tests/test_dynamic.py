@@ -118,3 +118,37 @@ def test_potplan_drives_through_a_dynamic_scene_with_both_local_maps(name):
     assert res.end in (DynamicEnd.REACHED, DynamicEnd.FAILED, DynamicEnd.SIM_TIME)
     if res.reached:
         assert res.trajectory[-1] == tuple(scene.goal)
+
+
+def test_the_oracle_proves_a_crossing_solvable_with_a_certified_path():
+    from benchmarks.world.oracle import earliest_arrival
+
+    scene = crossing()
+    a = earliest_arrival(scene)
+    straight = np.hypot(8.0, 8.5)  # no faster than the straight line at 1 m/s
+    assert a.solvable and straight <= a.time_s <= 1.2 * straight
+    world = CollisionWorld(scene)
+    assert all(world.segment_valid(p[1:], q[1:], p[0], q[0]) for p, q in zip(a.path, a.path[1:])
+               if q[0] > p[0])
+    steps = np.diff([p[0] for p in a.path])
+    moves = np.linalg.norm(np.diff([p[1:] for p in a.path], axis=0), axis=1)
+    assert np.all(moves <= steps * 1.0 + 1e-9)  # within the speed limit
+
+
+def test_a_scene_no_robot_can_finish_is_flagged(tmp_path):
+    import subprocess
+    import sys
+
+    import yaml
+
+    from tests.conftest import REPO
+
+    parked = {"shape": {"polygon": SQUARE},  # parks on the goal at t = 1 s, for ever
+              "trajectory": {"waypoints": [[0.0, 9.0, 5.0], [1.0, 9.0, 9.0]], "mode": "hold"}}
+    data = {**BASE_2D, "obstacles": [], "start": [1.0, 1.0], "goal": [9.0, 9.0],
+            "moving_obstacles": [parked]}
+    f = tmp_path / "parked.yaml"
+    f.write_text(yaml.safe_dump(data))
+    out = subprocess.run([sys.executable, "-m", "benchmarks", "check", str(f)], cwd=REPO,
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and "not shown solvable" in out.stderr, out.stdout + out.stderr

@@ -14,8 +14,10 @@ def add_parser(sub, name: str) -> None:
     p = sub.add_parser(name, help="validate scene files or folders",
                        description="Validate scene files (.yaml) and MovingAI scenario files "
                                    "(.scen), or every such file under a folder, and print every "
-                                   "problem found as 'FILE: FIELD: PROBLEM'. Exit code 2 if any "
-                                   "file has a problem.")
+                                   "problem found as 'FILE: FIELD: PROBLEM'. A 2D scene with "
+                                   "moving obstacles must also be solvable: the space-time "
+                                   "oracle must find a certified arrival within 60 s. Exit "
+                                   "code 2 if any file has a problem.")
     p.add_argument("paths", nargs="+", metavar="PATH", help="scene files or folders")
     p.add_argument("-q", "--quiet", action="store_true", help="print problems only")
 
@@ -28,10 +30,24 @@ def check_file(path: Path) -> list[str]:
 
             scenes_from_scen(path)
         else:
-            load_scene(path)
+            scene = load_scene(path)
+            if scene.is_dynamic and scene.dim == 2:
+                return _oracle_problems(path, scene)
     except SceneError as e:
         return [str(p) for p in e.problems]
     return []
+
+
+def _oracle_problems(path: Path, scene) -> list[str]:
+    from ..world.oracle import earliest_arrival
+
+    arrival = earliest_arrival(scene)
+    if arrival.solvable:
+        return []
+    why = ("no arrival" if arrival.time_s == float("inf") else
+           f"the oracle's path ({arrival.time_s:.1f} s) failed the exact swept check")
+    return [f"{path}: moving_obstacles: not shown solvable: {why} within 60 s at "
+            f"{arrival.resolution_m:.3f} m and {arrival.step_s:g} s steps (space-time oracle)"]
 
 
 def run(args) -> int:

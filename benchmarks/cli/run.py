@@ -233,8 +233,12 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     # references are computed once here, before forking, so every worker inherits them
     from ..world.reference import reference
 
+    from ..world.oracle import earliest_arrival
+
     for src, scene in sources:
         reference(scene)
+        if scene.is_dynamic and scene.dim == 2:
+            earliest_arrival(scene)  # likewise the space-time oracle of a dynamic scene
         remember_scene(src.id, scene)
     progress = Progress(len(todo), args.quiet)
 

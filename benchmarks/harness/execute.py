@@ -190,8 +190,10 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
         rec.segments = max(0, len(out.path) - 1)
         rec.smoothness, rec.turning_rad = smoothness(out.path), turning_angle(out.path)
         rec.certified = out.reached and rec.collisions == 0
+        _set_oracle(rec, scene)
         if rec.certified:
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
+            rec.arrival_ratio = _ratio(rec.sim_time_s, rec.oracle_arrival_s)
     rec.status, code = _status(rec, out)
     rec.reason_code = code.value
     rec.peak_memory_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -225,6 +227,18 @@ def _set_reference(rec: RunRecord, scene) -> None:
 
     ref = reference(scene)
     rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
+
+
+def _set_oracle(rec: RunRecord, scene) -> None:
+    """The space-time oracle's earliest arrival (2D dynamic scenes it proves solvable)."""
+    if scene.dim != 2:
+        return
+    from ..world.oracle import earliest_arrival
+    from .dynamic import DynamicConfig
+
+    arrival = earliest_arrival(scene, DynamicConfig().speed_mps, rec.control_period_s)
+    if arrival.solvable:
+        rec.oracle_arrival_s = arrival.time_s
 
 
 def _ratio(length: float, ref: float) -> float:

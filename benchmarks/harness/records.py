@@ -136,6 +136,8 @@ class RunRecord:
     sim_time_s: float = math.nan
     stopped_s: float = math.nan
     stopped_fraction: float = math.nan
+    oracle_arrival_s: float = math.nan
+    arrival_ratio: float = math.nan
     replans: int = 0
     cycle_mean_s: float = math.nan
     cycle_p95_s: float = math.nan

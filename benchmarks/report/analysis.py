@@ -273,6 +273,7 @@ def realtime_claim(dyn) -> Claim:
     period = min((r.control_period_s for r in ppd if math.isfinite(r.control_period_s)),
                  default=math.nan)
     stopped = median([r.stopped_fraction for r in ppd])
+    arrival = median([r.arrival_ratio for r in ppd if r.succeeded])
     others = {p: _of(dyn, p) for p in sorted({r.planner for r in dyn} - mine)}
     best = max(others, key=lambda p: (_rate(others[p]), p), default=None)
     problems = []
@@ -296,7 +297,8 @@ def realtime_claim(dyn) -> Claim:
     figures = (f"{_names(sorted(mine))}: {collisions} colliding cycles, success "
                f"{fmt(rate, pct=True)} ({len(ppd)} runs) vs {best_text}; cycle p95 up to "
                f"{fmt(p95 * 1e3, 1)} ms (period {fmt(period * 1e3, 0)} ms); stood still "
-               f"{fmt(stopped, pct=True)} of the time (median)"
+               f"{fmt(stopped, pct=True)} of the time (median); arrival time over the "
+               f"space-time oracle's {fmt(arrival, 2)} (median of solved runs)"
                + (f"; failed: {'; '.join(problems)}" if problems else ""))
     return Claim("6.3.4", text, rule, figures, verdict)
 
