@@ -231,9 +231,8 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     if done and not args.quiet:
         print(f"resuming: {len(specs) - len(todo)} of {len(specs)} runs already in {store.path}")
     # references are computed once here, before forking, so every worker inherits them
-    from ..world.reference import reference
-
     from ..world.oracle import earliest_arrival
+    from ..world.reference import reference
 
     for src, scene in sources:
         reference(scene)
