@@ -19,11 +19,13 @@ from potplan import PotentialAStarConfig
 
 from .apf import ApfConfig
 from .bug import BugConfig
+from .dwa import DwaConfig
 from .himm import HimmConfig
 from .ompl_family import FAMILY, OmplPlannerConfig
 from .registry import PlannerKind, register
 
 GRID, SAMPLING, REACTIVE = PlannerKind.GRID, PlannerKind.SAMPLING, PlannerKind.REACTIVE
+LOCAL = PlannerKind.LOCAL
 _TRADITIONAL = {"rrt", "rrtconnect", "prm"}
 
 for _name, _make, _det, _desc in FAMILY:
@@ -86,3 +88,10 @@ register("apf", _R + "make_apf", ApfConfig(),
                     "that lies across the straight line to the goal",
          expected_failures=("basic/boxes.yaml", "basic/diagonal.yaml", "basic/l-robot.yaml",
                             "basic/triangle-robot.yaml", "basic/wall.yaml"))
+register("dwa", "baselines.dwa:make_dwa", DwaConfig(),
+         "Dynamic Window Approach (Fox, Burgard & Thrun 1997), holonomic, on the static map",
+         kind=LOCAL, tags={"local-planner"}, dims=(2,),
+         limitation="DWA is a local method: it stalls in a local minimum in front of an "
+                    "obstacle across the way to the goal",
+         expected_failures=("basic/l-robot.yaml", "basic/triangle-robot.yaml",
+                            "basic/wall.yaml"))

@@ -71,11 +71,15 @@ class PlannerKind(enum.Enum):
         replans from the current position when the path ahead is blocked.
     REACTIVE : a ``baselines.reactive.ReactivePlanner``: drives a controller with a range
         sensor; in scenes with moving obstacles its controller is stepped every cycle.
+    LOCAL : a velocity-space local planner on the static map (``baselines.dwa``); in
+        scenes with moving obstacles its controller is stepped every cycle with the
+        perception model's observations.
     """
 
     GRID = "grid"
     SAMPLING = "sampling"
     REACTIVE = "reactive"
+    LOCAL = "local"
 
 
 @dataclass(frozen=True)

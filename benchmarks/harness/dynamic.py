@@ -301,6 +301,22 @@ def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res, obs
     return step
 
 
+def _local_stepper(scene, problem, spec, config, seed, world, cfg, res, observer):
+    from ..world.ompl_setup import make_setup
+
+    ss = make_setup(scene, world=world)
+    ctrl = spec.make(ss.getSpaceInformation(), problem, config).controller(
+        problem.start, problem.goal)
+    reach = cfg.speed_mps * cfg.control_period_s
+
+    def step(q, t):
+        if math.dist(q, scene.goal) <= reach:
+            return [tuple(q), tuple(scene.goal)]
+        return [tuple(q), ctrl.drive(q, observer.observe(q, t), t)]
+
+    return step
+
+
 def _state(ss, q):
     si = ss.getSpaceInformation()
     s = si.allocState()
@@ -312,4 +328,5 @@ def _state(ss, q):
 #: kind -> (stepper, the perception it is given if not the loop's model)
 _STEPPERS = {PlannerKind.GRID: (_local_map_stepper, ""),
              PlannerKind.REACTIVE: (_reactive_stepper, "range-sensor"),
-             PlannerKind.SAMPLING: (_replanning_stepper, "")}
+             PlannerKind.SAMPLING: (_replanning_stepper, ""),
+             PlannerKind.LOCAL: (_local_stepper, "")}

@@ -1,0 +1,272 @@
+"""The Dynamic Window Approach (Fox, Burgard & Thrun, "The Dynamic Window Approach to
+Collision Avoidance", IEEE Robotics & Automation Magazine 4(1), 1997), for the suite's
+holonomic, translating robot: the local planner most navigation stacks ship, here the
+real-time anchor for the dynamic scenes.
+
+The paper's steps, for a robot that translates in the plane (velocity ``(vx, vy)``
+instead of the paper's ``(v, omega)`` of a synchro-drive; its trajectories are then
+straight lines instead of circular arcs):
+
+1. Search space (Sec. 2): velocities ``v`` with ``|v| <= v_max`` sampled on a grid.
+2. Admissible velocities (Sec. 2.2): ``v`` is admissible when the robot can stop before
+   the nearest obstacle on its trajectory: ``|v| <= sqrt(2 * dist(v) * a_max)``.
+3. Dynamic window (Sec. 2.3): velocities reachable within one control period from the
+   current one, ``|v - v_now| <= a_max * dt`` (per axis: a square window).
+4. Objective (Sec. 3): ``G(v) = alpha * heading(v) + beta * dist(v) + gamma * velocity(v)``
+   with each term normalised to [0, 1] over the candidates: ``heading`` = 1 - (angle
+   between ``v`` and the direction to the goal) / pi; ``dist`` = clearance along the
+   trajectory over ``horizon_s`` (capped at ``clearance_cap``); ``velocity`` = |v| / v_max.
+   The best admissible velocity is driven for one period.
+
+Deviations, stated: the trajectory is forward-simulated over ``horizon_s`` (the paper
+uses the arc up to the first obstacle); obstacles that move are predicted at constant
+velocity (the perception model's velocity, else estimated from successive observations,
+as potplan's local map does); the paper's smoothing of G over the velocity space is not
+applied; near the goal the speed is capped so the robot does not overshoot it.
+
+Obstacles: the static map (the task's ``Problem``: a map-based local planner, like a
+navigation stack's costmap) and, in the execution loop, the moving obstacles the
+perception model reports.  On a bare OMPL problem (no ``Problem``) the clearance term is
+1 for every velocity whose trajectory OMPL's motion validator accepts and the velocity is
+inadmissible otherwise.
+
+OMPL contract: ``solve(ptc)`` drives from the start, checks ``ptc`` before every cycle
+(TIMEOUT), returns EXACT_SOLUTION with the driven trajectory when the goal is reached and
+APPROXIMATE_SOLUTION with the reason in ``last_reason`` when it stops making progress
+(a local minimum, in front of a wall across the way); every driven step passes OMPL's
+motion validator.  Nothing is cached between solves.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+import shapely.affinity
+from ompl import base as ob
+from ompl import geometric as og
+
+from potplan.predict import MotionPredictor
+from potplan.problem import FailureCode
+
+
+@dataclass(frozen=True)
+class DwaConfig:
+    """Parameters of :class:`DwaPlanner` (the paper's weights are for its robot; these
+    were set on the ``basic`` scenes).
+
+    v_max : speed limit (m/s).  a_max : acceleration limit (m/s^2).
+    dt : control period (s).  horizon_s : forward simulation of each velocity (s).
+    samples : velocity samples per axis of the dynamic window.
+    alpha, beta, gamma : weights of heading, clearance and velocity.
+    clearance_cap : clearance counted at most (m).
+    goal_tolerance : within this distance the robot drives onto the goal if free.
+    max_steps : control cycles before giving up.  stall_window : cycles without 0.05 m of
+    progress toward the goal before declaring a local minimum.
+    """
+
+    v_max: float = 1.0
+    a_max: float = 3.0
+    dt: float = 0.1
+    horizon_s: float = 1.5
+    samples: int = 9
+    alpha: float = 1.0
+    beta: float = 0.6
+    gamma: float = 0.3
+    clearance_cap: float = 1.0
+    goal_tolerance: float = 0.15
+    max_steps: int = 3000
+    stall_window: int = 60
+
+    def __post_init__(self):
+        if min(self.v_max, self.a_max, self.dt, self.horizon_s, self.clearance_cap) <= 0:
+            raise ValueError("v_max, a_max, dt, horizon_s and clearance_cap must be > 0")
+        if self.samples < 3 or self.max_steps < 1 or self.stall_window < 1:
+            raise ValueError("samples must be >= 3, max_steps and stall_window >= 1")
+
+
+class DwaController:
+    """One drive: the current velocity, the static map, a motion predictor."""
+
+    def __init__(self, config: DwaConfig, start, goal, static_polygons, robot_radius: float,
+                 free_motion=None):
+        self.config = config
+        self.goal = np.asarray(goal[:2], dtype=float)
+        self.v = np.zeros(2)
+        self.radius = float(robot_radius)
+        polys = [shapely.Polygon(p) for p in static_polygons]
+        self.static = shapely.union_all(polys) if polys else None
+        self.free_motion = free_motion
+        self.predictor = MotionPredictor(0.0)
+        self.best = math.dist(start[:2], goal[:2])
+        self.since = 0
+
+    # -- step 1 and 3: the candidates -------------------------------------------------------
+    def window(self, q) -> np.ndarray:
+        """Velocities of the dynamic window inside the speed limit (Sec. 2.3)."""
+        c = self.config
+        reach = c.a_max * c.dt
+        axis = np.linspace(-reach, reach, c.samples)
+        cand = self.v[None, :] + np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2)
+        cand = np.vstack([cand, np.zeros((1, 2))])  # stopping is always a candidate
+        speed = np.linalg.norm(cand, axis=1)
+        limit = min(c.v_max, float(np.linalg.norm(self.goal - q)) / c.dt)
+        too_fast = speed > limit
+        cand[too_fast] *= (limit / speed[too_fast])[:, None]
+        return np.unique(np.round(cand, 9), axis=0)
+
+    # -- step 2 and 4: clearance, admissibility, objective ---------------------------------
+    def clearance(self, q, cand, observed) -> np.ndarray:
+        """Least clearance along each candidate's trajectory over the horizon (Sec. 3)."""
+        c = self.config
+        steps = max(1, int(round(c.horizon_s / c.dt)))
+        times = c.dt * np.arange(1, steps + 1)
+        pts = q[None, None, :] + cand[:, None, :] * times[None, :, None]  # (n, k, 2)
+        dist = np.full(pts.shape[:2], c.clearance_cap + self.radius)
+        if self.static is not None:
+            dist = np.minimum(dist, shapely.distance(self.static, shapely.points(pts)))
+        for o, vel in observed:
+            moved = [shapely.affinity.translate(o, *(vel * tk)) for tk in times]
+            dist = np.minimum(dist, shapely.distance(np.asarray(moved)[None, :],
+                                                      shapely.points(pts)))
+        if self.free_motion is not None:  # a bare OMPL problem: its motion validator
+            ok = np.array([self.free_motion(q, p[-1]) for p in pts])
+            dist = np.where(ok[:, None], dist, 0.0)
+        return np.clip(dist.min(axis=1) - self.radius, 0.0, c.clearance_cap)
+
+    def choose(self, q, observed) -> list[np.ndarray]:
+        """Admissible velocities of the window, best first by the objective G."""
+        c = self.config
+        cand = self.window(q)
+        clear = self.clearance(q, cand, observed)
+        speed = np.linalg.norm(cand, axis=1)
+        admissible = (speed <= np.sqrt(2 * clear * c.a_max) + 1e-9) & (clear > 0)
+        to_goal = self.goal - q
+        ang = np.arccos(np.clip(cand @ to_goal / np.maximum(speed * np.linalg.norm(to_goal),
+                                                            1e-12), -1, 1))
+        heading = np.where(speed > 1e-9, 1.0 - ang / math.pi, 0.0)
+        terms = [heading, clear / c.clearance_cap, speed / c.v_max]
+        score = sum(w * t / max(float(t[admissible].max()) if admissible.any() else 1.0, 1e-12)
+                    for w, t in zip((c.alpha, c.beta, c.gamma), terms))
+        order = [k for k in np.argsort(-score) if admissible[k]]
+        return [cand[k] for k in order]
+
+    def observe(self, observations, t: float):
+        """(polygon, velocity) of each observed obstacle, moving ones predicted."""
+        out = []
+        for o in observations:
+            poly = np.asarray(o.polygon, dtype=float)[:, :2]
+            v = self.predictor.velocity(o.ident, poly.mean(axis=0), t, o.velocity)
+            out.append((shapely.Polygon(poly), np.asarray(v, dtype=float)[:2]))
+        return out
+
+    def progressing(self, q) -> bool:
+        d = float(np.linalg.norm(self.goal - q))
+        if d < self.best - 0.05:
+            self.best, self.since = d, 0
+        else:
+            self.since += 1
+        return self.since < self.config.stall_window
+
+    def drive(self, q, observations, t: float, free=None) -> tuple:
+        """One control cycle from ``q``: the position after driving the best admissible
+        velocity (``free(a, b)``, if given, must accept the step), or ``q`` to stop."""
+        q = np.asarray(q[:2], dtype=float)
+        for v in self.choose(q, self.observe(observations, t)):
+            nxt = q + v * self.config.dt
+            if free is None or free(tuple(q), tuple(nxt)):
+                self.v = v
+                return tuple(nxt)
+        self.v = np.zeros(2)
+        return tuple(q)
+
+
+class DwaPlanner(ob.Planner):
+    """The Dynamic Window Approach (Fox, Burgard & Thrun 1997) as an OMPL planner.
+
+    See the module docstring for the method, its deviations and the OMPL contract.
+    """
+
+    def __init__(self, si, config: DwaConfig | None = None, problem=None, name="DWA"):
+        super().__init__(si, name)
+        self.config = config if config is not None else DwaConfig()
+        self.problem = problem
+        self.trajectory: list = []
+        self.last_reason = ""
+        self.last_reason_code = FailureCode.NONE
+        self.counters: dict[str, int] = {}
+
+    def controller(self, start, goal, free_motion=None) -> DwaController:
+        p = self.problem
+        if p is None:
+            return DwaController(self.config, start, goal, [], 0.0, free_motion)
+        return DwaController(self.config, start, goal, p.obstacles, p.robot_radius)
+
+    def solve(self, ptc):
+        si = self.getSpaceInformation()
+        pis = self.getPlannerInputStates()
+        pis.restart()
+        s, g = pis.nextStart(), pis.nextGoal(ptc)
+        if si.getStateDimension() != 2 or s is None or g is None:
+            code = FailureCode.INVALID_START if s is None else FailureCode.INVALID_GOAL
+            self.last_reason, self.last_reason_code = "needs a valid start and goal in R^2", code
+            return ob.PlannerStatus(ob.PlannerStatus.INVALID_START if s is None
+                                    else ob.PlannerStatus.INVALID_GOAL)
+        start, goal = (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
+        a, b = si.allocState(), si.allocState()
+
+        def free(p, r) -> bool:
+            a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
+            return bool(si.satisfiesBounds(b) and si.checkMotion(a, b))
+
+        ctrl = self.controller(start, goal, free if self.problem is None else None)
+        q, traj, status = start, [start], None
+        self.last_reason, self.last_reason_code = "", FailureCode.NONE
+        steps = 0
+        while steps < self.config.max_steps:
+            steps += 1
+            if ptc():
+                status, self.last_reason = ob.PlannerStatus.TIMEOUT, "stopped by the " \
+                    "termination condition"
+                self.last_reason_code = FailureCode.TIMEOUT
+                break
+            if math.dist(q, goal) <= self.config.goal_tolerance and free(q, goal):
+                traj.append(goal)
+                status = ob.PlannerStatus.EXACT_SOLUTION
+                break
+            nxt = ctrl.drive(q, [], 0.0, free)
+            if nxt != q:
+                traj.append(nxt)
+            q = nxt
+            if not ctrl.progressing(np.asarray(q)):
+                status = ob.PlannerStatus.ABORT
+                self.last_reason = (f"local minimum: no progress toward the goal in "
+                                    f"{self.config.stall_window} cycles")
+                self.last_reason_code = FailureCode.LOCAL_MINIMUM
+                break
+        if status is None:
+            status, self.last_reason = ob.PlannerStatus.ABORT, "out of steps"
+            self.last_reason_code = FailureCode.OUT_OF_STEPS
+        self.trajectory = traj
+        self.counters = {"steps": steps}
+        return self._finish(si, status, traj, q, goal)
+
+    def _finish(self, si, status, traj, q, goal):
+        path = og.PathGeometric(si)
+        st = si.allocState()
+        for x, y in traj:
+            st[0], st[1] = x, y
+            path.append(st)
+        pdef = self.getProblemDefinition()
+        if status == ob.PlannerStatus.EXACT_SOLUTION:
+            pdef.addSolutionPath(path)
+        elif status == ob.PlannerStatus.ABORT and len(traj) > 1:
+            pdef.addSolutionPath(path, True, math.dist(q, goal), self.getName())
+            status = ob.PlannerStatus.APPROXIMATE_SOLUTION
+        return ob.PlannerStatus(status)
+
+
+def make_dwa(si, problem, config: DwaConfig):
+    return DwaPlanner(si, config, problem)

@@ -1,0 +1,56 @@
+"""The Dynamic Window Approach (Fox, Burgard & Thrun 1997) as the paper defines its steps."""
+
+from __future__ import annotations
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+
+from baselines.dwa import DwaConfig, DwaController, DwaPlanner
+from benchmarks.world.ompl_setup import OmplStatus
+from potplan.problem import Observation
+
+SQUARE = np.array([[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]])
+
+
+def test_the_dynamic_window_respects_acceleration_and_speed():
+    cfg = DwaConfig()
+    ctrl = DwaController(cfg, (0.0, 0.0), (9.0, 0.0), [], 0.2)
+    ctrl.v = np.array([0.9, 0.0])
+    cand = ctrl.window(np.zeros(2))
+    speed = np.linalg.norm(cand, axis=1)
+    in_window = np.abs(cand - ctrl.v).max(axis=1) <= cfg.a_max * cfg.dt + 1e-9
+    at_limit = np.abs(speed - cfg.v_max) <= 1e-9  # a window velocity scaled to the limit
+    assert np.all(speed <= cfg.v_max + 1e-9)
+    assert np.all(in_window | at_limit | (speed == 0))  # stopping is always a candidate
+    assert in_window.sum() >= cfg.samples  # the window is sampled, not just its centre
+
+
+def test_it_heads_for_the_goal_in_the_open_and_away_from_an_obstacle_coming_at_it():
+    ctrl = DwaController(DwaConfig(), (0.0, 0.0), (9.0, 0.0), [], 0.2)
+    free = ctrl.choose(np.zeros(2), [])[0]
+    assert free[0] > 0 and abs(free[1]) < 1e-9  # straight at the goal
+    # an obstacle 2.5 m ahead coming at 1 m/s: the chosen velocity keeps more clearance
+    # over the horizon, where driving straight at it would leave none
+    ctrl = DwaController(DwaConfig(), (0.0, 0.0), (9.0, 0.0), [], 0.2)
+    ctrl.v = np.array([0.5, 0.0])
+    seen = ctrl.observe([Observation(0, SQUARE + [2.5, 0.0], np.array([-1.0, 0.0]))], 0.0)
+    best = ctrl.choose(np.zeros(2), seen)[0]
+    straight = np.array([0.8, 0.0])
+    clear = ctrl.clearance(np.zeros(2), np.array([best, straight]), seen)
+    assert clear[0] > 0 == clear[1]  # it brakes or swerves; straight on would hit it
+
+
+def test_it_drives_a_bare_ompl_problem_through_the_motion_validator():
+    space = ob.RealVectorStateSpace(2)
+    space.setBounds(0.0, 10.0)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: not (4.0 <= s[0] <= 6.0 and 3.0 <= s[1] <= 4.0))
+    si = ss.getSpaceInformation()
+    a, b = si.allocState(), si.allocState()
+    a[0], a[1], b[0], b[1] = 1.0, 5.0, 9.0, 5.0
+    ss.setStartAndGoalStates(a, b)
+    planner = DwaPlanner(si)
+    ss.setPlanner(planner)
+    assert OmplStatus.of(ss.solve(30.0)) is OmplStatus.EXACT_SOLUTION, planner.last_reason
+    assert ss.getSolutionPath().check()
