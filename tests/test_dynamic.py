@@ -152,3 +152,34 @@ def test_a_scene_no_robot_can_finish_is_flagged(tmp_path):
     out = subprocess.run([sys.executable, "-m", "benchmarks", "check", str(f)], cwd=REPO,
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 2 and "not shown solvable" in out.stderr, out.stdout + out.stderr
+
+
+def test_replay_animates_a_dynamic_run_one_frame_per_cycle(tmp_path):
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    from tests.conftest import REPO, SCENES
+
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+
+    def bench(*args):
+        return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=REPO, env=env,
+                              capture_output=True, text=True, timeout=300)
+
+    out = tmp_path / "r"
+    assert bench("run", "scenes/dynamic/one-crosser.yaml", "scenes/basic/open.yaml",
+                 "--planners", "potplan", "--out", str(out), "-q").returncode == 0
+    recs = {r["dynamic"]: r for r in map(json.loads, (out / "runs.jsonl").read_text().split())}
+    dyn = recs[True]
+    assert len(dyn["cycle_positions"]) == round(dyn["sim_time_s"] / 0.1) + 1
+    gif = tmp_path / "a.gif"
+    res = bench("replay", dyn["run_id"], "--out", str(out), "--animate", str(gif))
+    assert res.returncode == 0 and "frames" in res.stdout, res.stdout + res.stderr
+    with Image.open(gif) as im:
+        assert im.n_frames == len(dyn["cycle_positions"])
+    static = bench("replay", recs[False]["run_id"], "--out", str(out), "--animate", str(gif))
+    assert static.returncode == 2 and "not a run among moving obstacles" in static.stderr

@@ -10,7 +10,7 @@ from ..errors import UsageError
 from ..harness.isolation import run_many
 from ..harness.records import RunSpec
 from ..harness.store import ResultStore
-from ._common import load_plugins
+from ._common import load_plugins, output_path
 
 
 def add_parser(sub, name: str) -> None:
@@ -22,6 +22,9 @@ def add_parser(sub, name: str) -> None:
     p.add_argument("run_id", help="a run id from DIR/runs.jsonl (or DIR/runs.csv)")
     p.add_argument("--out", default="results", metavar="DIR",
                    help="results folder of the sweep (default ./results)")
+    p.add_argument("--animate", default=None, metavar="FILE.gif",
+                   help="for a run of a scene with moving obstacles: write an animation of "
+                        "the replayed drive, one frame per control cycle (default: none)")
 
 
 def run(args) -> int:
@@ -40,6 +43,9 @@ def run(args) -> int:
         close = difflib.get_close_matches(args.run_id, ids, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         raise UsageError(f"no run '{args.run_id}' in {store.path}{hint}")
+    out = output_path(args.animate) if args.animate else None
+    if out is not None and not old.dynamic:
+        raise UsageError(f"--animate: run {old.run_id} is not a run among moving obstacles")
     spec = RunSpec(old.scene, old.planner, old.index, old.seed, old.time_limit_s,
                    old.memory_limit_mb, old.set_name, old.scene_key, old.scene_hash,
                    old.config_hash, meta.get("perception", "sensor"))
@@ -50,6 +56,8 @@ def run(args) -> int:
     print(f"run        {old.run_id}  ({old.planner} on {old.scene}, seed {old.seed})")
     print(f"stored     {old.status.value}  length {old.length_m:.9f}  time {old.time_s:.4f} s")
     print(f"replayed   {new.status.value}  length {new.length_m:.9f}  time {new.time_s:.4f} s")
+    if out is not None:
+        _animate(new, out)
     deterministic = registry.get(old.planner).deterministic
     if same_status and (same_length or not both):
         print("reproduced: same status and path length")
@@ -57,3 +65,13 @@ def run(args) -> int:
     note = "" if deterministic else f" ({old.planner} repeats only up to timing)"
     print(f"NOT reproduced{note}")
     return 1
+
+
+def _animate(rec, out) -> None:
+    from ..world.animate import animate_run
+    from ..world.scenesets import SceneSource
+
+    scene = SceneSource.from_id(rec.scene).load()
+    n = animate_run(scene, rec.cycle_positions, rec.control_period_s, rec.collision_cycles,
+                    out, title=f"{rec.planner} ({rec.status.value})")
+    print(f"wrote      {out} ({n} frames)")

@@ -81,6 +81,8 @@ class DynamicResult:
     replans: int = 0
     cycles: list = field(default_factory=list)  # compute time per control cycle (s)
     trajectory: list = field(default_factory=list)  # every point the robot drove through
+    cycle_positions: list = field(default_factory=list)  # at t = 0, dt, 2 dt, ...
+    collision_cycles: list = field(default_factory=list)  # indices of colliding cycles
     message: str = ""
     end: DynamicEnd = DynamicEnd.FAILED
     reason_code: FailureCode | None = None
@@ -151,7 +153,7 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     world = CollisionWorld(scene)
     sensor = scene.sensor.max_range if scene.sensor is not None else 2.0
     observer = Observer(scene, cfg.perception, sensor)
-    res = DynamicResult(trajectory=[tuple(scene.start)])
+    res = DynamicResult(trajectory=[tuple(scene.start)], cycle_positions=[tuple(scene.start)])
     stepper, res.perception = _STEPPERS[planner_spec.kind]
     res.perception = res.perception or cfg.perception.value
     step = stepper(scene, problem, planner_spec, config_obj, seed, world, cfg, res, observer)
@@ -174,8 +176,11 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
         res.cycles.append(time.perf_counter() - c0)
         arrived = math.dist(pts[-1], scene.goal) <= 1e-9
         ok, stood = certify_cycle(world, pts, t, dt, cfg.speed_mps, stand=not arrived)
-        res.collisions += not ok
+        if not ok:
+            res.collisions += 1
+            res.collision_cycles.append(len(res.cycles) - 1)
         res.stopped_s += stood
+        res.cycle_positions.append(pts[-1])
         res.trajectory += [p for a, p in zip(pts, pts[1:]) if math.dist(a, p) > 1e-12]
         q = pts[-1]
         t += dt

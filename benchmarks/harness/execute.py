@@ -157,6 +157,8 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
     out.dynamic = {"collisions": res.collisions, "replans": res.replans,
                    "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
                    "stopped_s": res.stopped_s,
+                   "cycle_positions": [list(map(float, q)) for q in res.cycle_positions],
+                   "collision_cycles": list(res.collision_cycles),
                    "stopped_fraction": res.stopped_s / res.sim_time_s if res.sim_time_s else 0.0,
                    "perception": res.perception, **res.cycle_stats(cfg.control_period_s)}
     return out

@@ -72,7 +72,7 @@ def provenance(argv: list[str], **sweep) -> dict:
     }
 
 
-TABLE_DROP = ("path",)
+TABLE_DROP = ("path", "cycle_positions", "collision_cycles")
 
 
 def table_rows(records, meta: dict) -> list[dict]:

@@ -138,6 +138,8 @@ class RunRecord:
     stopped_fraction: float = math.nan
     oracle_arrival_s: float = math.nan
     arrival_ratio: float = math.nan
+    cycle_positions: list = field(default_factory=list)  # dynamic: robot at t = k * period
+    collision_cycles: list = field(default_factory=list)  # dynamic: cycles that collided
     replans: int = 0
     cycle_mean_s: float = math.nan
     cycle_p95_s: float = math.nan
