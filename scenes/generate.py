@@ -314,6 +314,171 @@ def dynamic(rng) -> list[Scene]:
     ]
 
 
+# -- dynamic families ------------------------------------------------------------------------
+def _box_mover(size, waypoints, mode):
+    h = size / 2
+    pts = tuple((round(float(tt), 3), (round(float(x), 3), round(float(y), 3)))
+                for tt, (x, y) in waypoints)
+    return MovingObstacle(rect(-h, -h, h, h), Trajectory(pts, mode))
+
+
+def _disc_mover(radius, waypoints, mode):
+    pts = tuple((round(float(tt), 3), (round(float(x), 3), round(float(y), 3)))
+                for tt, (x, y) in waypoints)
+    return MovingObstacle(CircleShape((0.0, 0.0), radius, 0.01), Trajectory(pts, mode))
+
+
+def _fam(name, desc, family, params, obstacles=(), moving=()):
+    tags = (f"family:{family}",) + tuple(f"{k}:{v}" for k, v in params.items())
+    return scene("dynamic-families", name, desc, obstacles, moving=moving, tags=tags)
+
+
+def _crossers(rng):
+    out = []
+    for n in (1, 2, 3, 4):
+        for speed in (0.3, 0.6, 1.0, 1.5):
+            period = 8.0 / speed  # 8 m of travel, y 1 -> 9
+            movers = []
+            for i in range(n):
+                x = 2.0 + 6.0 * (i + 0.5) / n
+                phase = float(rng.uniform(0, period))
+                up = i % 2 == 0
+                ys = (1.0, 9.0) if up else (9.0, 1.0)
+                movers.append(_box_mover(0.6, [(phase, (x, ys[0])), (phase + period,
+                                                                     (x, ys[1]))], "pingpong"))
+            out.append(_fam(f"crossers-{n}-v{speed:g}", f"{n} boxes crossing the straight line "
+                            f"at {speed:g} m/s (pingpong)", "crossers",
+                            {"crossers": n, "speed": speed}, moving=movers))
+    return out
+
+
+def _head_on(rng):
+    out = []
+    for speed in (0.3, 0.6, 1.0, 1.5):
+        for offset in (0.0, 0.5):
+            y = 5.0 + offset
+            dur = 7.0 / speed
+            out.append(_fam(f"head-on-v{speed:g}-o{offset:g}", f"a box coming head-on at "
+                            f"{speed:g} m/s, {offset:g} m off the line", "head-on",
+                            {"speed": speed, "offset": offset},
+                            moving=[_box_mover(0.6, [(0.0, (8.5, y)), (dur, (1.5, y))],
+                                               "hold")]))
+    return out
+
+
+def _overtaking(rng):
+    out = []
+    for speed in (0.2, 0.4, 0.6):
+        for gap in (1.5, 3.0):
+            x0 = 0.8 + gap
+            dur = (8.0 - x0) / speed  # along the line to x = 8, then off it, out of the way
+            out.append(_fam(f"overtaking-v{speed:g}-g{gap:g}", f"a slower box ahead on the "
+                            f"line ({speed:g} m/s, {gap:g} m ahead): overtake it",
+                            "overtaking", {"speed": speed, "gap": gap},
+                            moving=[_box_mover(0.6, [(0.0, (x0, 5.0)), (dur, (8.0, 5.0)),
+                                                     (dur + 4.0 / speed, (8.0, 9.0))],
+                                               "hold")]))
+    return out
+
+
+def _lanes(rng):
+    out = []
+    for lanes in (1, 2, 3):
+        for speed in (0.5, 1.0):
+            movers = []
+            for k in range(lanes):
+                x = 2.0 + 6.0 * (k + 0.5) / lanes
+                period = 9.0 / speed  # y 0.5 -> 9.5 and back
+                for j in range(3):  # three boxes per lane, a third of a cycle apart
+                    phase = period * 2 * j / 3 + float(rng.uniform(0, 0.5))
+                    movers.append(_box_mover(0.6, [(phase, (x, 0.5)),
+                                                   (phase + period, (x, 9.5))], "pingpong"))
+            out.append(_fam(f"lanes-{lanes}-v{speed:g}", f"{lanes} lane(s) of traffic, three "
+                            f"boxes each at {speed:g} m/s", "lanes",
+                            {"lanes": lanes, "speed": speed}, moving=movers))
+    return out
+
+
+def _crowd(rng):
+    out = []
+    for n in (5, 10, 15, 20):
+        for rep in (1, 2):
+            movers = []
+            for _ in range(n):
+                pts, tt = [], 0.0
+                p = rng.uniform(1.5, 8.5, 2)
+                first = p.copy()
+                for _ in range(4):
+                    pts.append((tt, tuple(p)))
+                    q = np.clip(p + rng.normal(0, 2.0, 2), 1.0, 9.0)
+                    tt += float(np.linalg.norm(q - p)) / float(rng.uniform(0.3, 0.8)) + 0.1
+                    p = q
+                pts.append((tt, tuple(first)))  # back where it started: a loop
+                movers.append(_disc_mover(0.25, pts, "loop"))
+            out.append(_fam(f"crowd-{n}-{rep}", f"{n} random walkers (seeded)", "crowd",
+                            {"walkers": n}, moving=movers))
+    return out
+
+
+def _circling(rng):
+    out = []
+    for n in (1, 2, 3):
+        for period in (6.0, 10.0):
+            movers = []
+            for i in range(n):
+                cx = 2.0 + 6.0 * (i + 0.5) / n
+                start = float(rng.uniform(0, 2 * math.pi))
+                pts = [(period * k / 8, (cx + 1.5 * math.cos(start + 2 * math.pi * k / 8),
+                                         5.0 + 1.5 * math.sin(start + 2 * math.pi * k / 8)))
+                       for k in range(9)]
+                pts[-1] = (pts[-1][0], pts[0][1])
+                movers.append(_disc_mover(0.35, pts, "loop"))
+            out.append(_fam(f"circling-{n}-p{period:g}", f"{n} disc(s) circling across the "
+                            f"line, one turn per {period:g} s", "circling",
+                            {"circlers": n, "period": period}, moving=movers))
+    return out
+
+
+def _door(rng):
+    out = []
+    for period in (4.0, 6.0, 8.0, 10.0):
+        wall = [rect(4.9, 0.0, 5.1, 4.2), rect(4.9, 5.8, 5.1, 10.0)]
+        door = MovingObstacle(rect(4.85, -0.8, 5.15, 0.8), Trajectory(
+            ((0.0, (0.0, 5.0)), (period / 2, (0.0, 6.7))), "pingpong"))
+        out.append(_fam(f"door-p{period:g}", f"a door sliding open and shut across a gap "
+                        f"every {period:g} s", "door", {"period": period}, wall,
+                        moving=[door]))
+    return out
+
+
+def _clutter_movers(rng):
+    out = []
+    for density in (5, 10):
+        for movers_n in (1, 2, 3):
+            obstacles = []
+            while len(obstacles) < density:
+                c = rng.uniform(2.0, 8.0, 2)
+                cand = random_polygon(rng, c, float(rng.uniform(0.3, 0.6)))
+                if abs(c[1] - 5.0) < 0.1:
+                    continue
+                obstacles.append(cand)
+            movers = [_box_mover(0.5, [(float(rng.uniform(0, 4)), (3.0 + 2.0 * i, 1.0)),
+                                       (float(rng.uniform(0, 4)) + 10.0, (3.0 + 2.0 * i, 9.0))],
+                                 "pingpong") for i in range(movers_n)]
+            s = _fam(f"clutter-{density}-m{movers_n}", f"{density} static obstacles and "
+                     f"{movers_n} crossing box(es)", "clutter",
+                     {"obstacles": density, "movers": movers_n}, obstacles, moving=movers)
+            out.append(s)
+    return out
+
+
+def dynamic_families(rng) -> list[Scene]:
+    """60 dynamic scenes in families, each with its parameters in the tags
+    (``family:NAME``, ``speed:V``, ...)."""
+    return (_crossers(rng) + _head_on(rng) + _overtaking(rng) + _lanes(rng) + _crowd(rng)
+            + _circling(rng) + _door(rng) + _clutter_movers(rng))
+
+
 # -- 3d -----------------------------------------------------------------------------------
 WS3 = Workspace((0.0, 0.0, 0.0), (10.0, 10.0, 5.0))
 ROBOT3 = Robot(BoxShape((-0.2, -0.2, -0.2), (0.2, 0.2, 0.2)))
@@ -363,6 +528,7 @@ SETS = {
     "thick": thick,
     "dynamic": dynamic,
     "3d": three_d,
+    "dynamic-families": dynamic_families,
 }
 
 

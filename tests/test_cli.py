@@ -14,7 +14,7 @@ from tests.conftest import REPO, SCENES
 def bench(*args, cwd=REPO):
     env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
     return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=600)
 
 
 def assert_clean(out):

@@ -12,7 +12,8 @@ from benchmarks.world.loader import dump_scene, load_scene, parse_scene
 from benchmarks.world.scenesets import resolve, set_description, set_names
 from tests.conftest import REPO, SCENES
 
-SETS = ["basic", "cluttered", "maze", "narrow", "bugtrap", "thick", "dynamic", "3d", "movingai"]
+SETS = ["basic", "cluttered", "maze", "narrow", "bugtrap", "thick", "dynamic", "3d", "movingai",
+        "dynamic-families"]
 YAML_FILES = sorted(SCENES.rglob("*.yaml"))
 
 
@@ -40,3 +41,16 @@ def test_set_contents_match_their_descriptions():
     assert all(s.sensor.max_range == 1.0 for s in thick)
     assert all(s.is_dynamic for s in (src.load() for src in resolve("dynamic", SCENES)))
     assert all(s.dim == 3 for s in (src.load() for src in resolve("3d", SCENES)))
+
+
+def test_the_dynamic_families_carry_their_parameters():
+    scenes = [src.load() for src in resolve("dynamic-families", SCENES)]
+    assert len(scenes) >= 60 and all(s.is_dynamic for s in scenes)
+    families = {}
+    for s in scenes:
+        (family,) = [t.split(":", 1)[1] for t in s.tags if t.startswith("family:")]
+        params = [t for t in s.tags if ":" in t and not t.startswith("family:")]
+        assert params, s.name  # every scene says where it sits in its family's sweep
+        families.setdefault(family, []).append(s)
+    assert set(families) == {"crossers", "head-on", "overtaking", "lanes", "crowd",
+                             "circling", "door", "clutter"}

@@ -8,7 +8,8 @@ one of the 28 cell offsets ``(dx, dy)`` with ``dx^2 + dy^2 <= 9`` (at most the s
 allowed when
 
 - the cells at both ends and the cells its segment passes (sampled every half cell) are
-  free of the static obstacles (the robot at the cell centre, exact collision test);
+  free of the static obstacles (the cell centre outside the exact C-space obstacles, the
+  union of the obstacles' Minkowski sums with the reflected robot);
 - neither end nor the middle of the move lies in the region a moving obstacle sweeps
   during the step (its outline at the start, middle and end of the step, hulled), grown
   by the robot's circumradius plus half a cell diagonal.
@@ -31,6 +32,7 @@ import numpy as np
 import shapely
 
 from .collision import CollisionWorld
+from .reference import cspace_union
 from .scene import Scene
 
 _REACH = 3  # cells per step at full speed
@@ -81,10 +83,12 @@ def _grid(scene: Scene, r: float):
     return xs, ys
 
 
-def _static_moves(world: CollisionWorld, xs, ys) -> np.ndarray:
+def _static_moves(scene: Scene, xs, ys) -> np.ndarray:
     """ok[m, i, j]: move m from cell (i, j) keeps clear of the static obstacles."""
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
-    free = world.with_obstacles([]).valid_many(np.c_[gx.ravel(), gy.ravel()]).reshape(gx.shape)
+    # the robot at a cell centre collides exactly where the centre meets the C-space
+    # obstacles (boundary included: touching is a collision)
+    free = ~shapely.intersects_xy(cspace_union(scene), gx, gy)
     ok = np.zeros((len(_MOVES),) + free.shape, dtype=bool)
     for m, (dx, dy) in enumerate(_MOVES):
         ok[m] = free.copy()
@@ -126,7 +130,7 @@ def _search(scene: Scene, speed: float, step_s: float, horizon_s: float) -> Arri
     r = speed * step_s / _REACH
     xs, ys = _grid(scene, r)
     world = CollisionWorld(scene)
-    static_ok = _static_moves(world, xs, ys)
+    static_ok = _static_moves(scene, xs, ys)
     robot = np.asarray(scene.robot.points(), dtype=float)[:, :2]
     grow = float(np.linalg.norm(robot, axis=1).max()) + r * math.sqrt(2) / 2
     start = (int(round((scene.start[0] - xs[0]) / r)), int(round((scene.start[1] - ys[0]) / r)))
