@@ -38,6 +38,20 @@ def check_file(path: Path) -> list[str]:
     return []
 
 
+def _check_all(files: list[Path]):
+    """``check_file`` of every file, in order; on several cores, in worker processes
+    (the space-time oracle of a dynamic scene takes about half a second)."""
+    import multiprocessing
+    import os
+
+    jobs = min(len(files), os.cpu_count() or 1)
+    if jobs < 2:
+        yield from map(check_file, files)
+        return
+    with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        yield from pool.imap(check_file, files, chunksize=1)
+
+
 def _oracle_problems(path: Path, scene) -> list[str]:
     from ..world.oracle import earliest_arrival
 
@@ -53,8 +67,7 @@ def _oracle_problems(path: Path, scene) -> list[str]:
 def run(args) -> int:
     files = list(iter_scene_files(args.paths))
     bad = 0
-    for f in files:
-        problems = check_file(f)
+    for f, problems in zip(files, _check_all(files)):
         if problems:
             bad += 1
             for line in problems:
