@@ -88,8 +88,9 @@ def test_solves_the_basic_set_with_certified_paths(spec):
     for key, scene in BASIC_BY_KEY.items():
         # a generous limit (every planner here ends far sooner: its first path, or its own
         # verdict), so a loaded machine changes nothing; the status is what is asserted.
-        # RRT* and BIT* add their solution only when their time is up: they get one second
-        status, states, ss, planner = run(spec, scene, 60.0 if spec.deterministic else 1.0)
+        # RRT* and BIT* add their solution only when their time is up: they get half a second
+        # (they find their first path in milliseconds here)
+        status, states, ss, planner = run(spec, scene, 60.0 if spec.deterministic else 0.5)
         if status == "exact_solution":
             assert states[0] == scene.start and states[-1] == scene.goal, scene.name
             assert ss.world.path_valid(states), f"{spec.name} on {scene.name}: collides"
