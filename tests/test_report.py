@@ -83,7 +83,8 @@ def test_report_is_self_contained_and_escaped(tmp_path):
     assert "<script" not in html.lower()
     p = Collector()
     p.feed(html)
-    assert p.srcs and all(s.startswith("data:image/png;base64,") for s in p.srcs)
+    assert p.srcs and all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,"))
+                          for s in p.srcs)
     assert not re.search(r"(src|href)=['\"]https?://", html)
     for needle in ("Provenance", "The paper's claims", "git commit", "Pairwise comparisons",
                    "Wilson 95%", "over all runs"):
@@ -166,3 +167,24 @@ def test_report_survives_runs_that_measured_nothing(tmp_path):
     claims = {c.section: c for c in judge_claims(store.records())}
     assert claims["6.3.4"].verdict == "not supported"
     assert "crash" in html.read_text()
+
+
+def test_a_dynamic_set_gets_replays_of_the_paper_planner_and_the_best_other(tmp_path):
+    import base64
+    import io
+
+    from PIL import Image
+
+    store = ResultStore(tmp_path / "runs.jsonl")
+    for planner in ("potplan", "dwa"):
+        r = rec(planner, "dynamic")
+        r.scene = str(SCENES / "dynamic" / "one-crosser.yaml")
+        r.dynamic, r.control_period_s = True, 0.1
+        r.cycle_positions = [[0.8 + 0.1 * k, 5.0] for k in range(12)]
+        r.collision_cycles = [3] if planner == "dwa" else []
+        store.append(r)
+    html = write_report(tmp_path)[0].read_text()
+    (gif,) = re.findall(r"data:image/gif;base64,([A-Za-z0-9+/=]+)", html)
+    with Image.open(io.BytesIO(base64.b64decode(gif))) as im:
+        assert im.n_frames == 12
+    assert "Replays: the paper's planner and the set's best other planner" in html

@@ -157,7 +157,8 @@ def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
                 label=p + ("" if r.succeeded else f" ({r.status.value})"))
         if not r.succeeded:
             ax.plot(pts[-1, 0], pts[-1, 1], "x", color=color, ms=7, mew=2)
-    ax.legend(fontsize=5, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=5, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     ax.set_title(scene.name, fontsize=8)
     return _png(fig)
 
@@ -201,3 +202,22 @@ def scenes_of(records):
         except (SceneError, OSError, ValueError):
             continue
         yield scene, rs
+
+
+def scene_animation(scene, records: list[RunRecord], order: list[str]) -> str | None:
+    """A small GIF (data URI) of a dynamic scene: the paper's planner and the best other
+    planner of the set (the first in ``order``, the table's order), both driving at once;
+    None when neither has a recorded drive."""
+    from ..world.animate import Drive, gif_bytes
+
+    paper = [r for r in records if "paper" in r.tags and r.cycle_positions]
+    best = next((p for p in order if all("paper" not in r.tags for r in records
+                                         if r.planner == p)), None)
+    others = [r for r in records if r.planner == best and r.cycle_positions]
+    drives = [Drive(f"{r.planner} ({r.status.value})", r.cycle_positions, r.collision_cycles)
+              for r in paper[:1] + others[:1]]
+    if not drives:
+        return None
+    period = next(r.control_period_s for r in paper[:1] + others[:1])
+    data = gif_bytes(scene, drives, period, scene.name)
+    return "data:image/gif;base64," + base64.b64encode(data).decode()

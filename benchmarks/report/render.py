@@ -67,7 +67,7 @@ class Gallery:
 
 def document(model: ReportModel, thumbnails: bool = True) -> list:
     """The report as blocks, in reading order."""
-    from .figures import scene_thumbnail, scenes_of, set_plots
+    from .figures import scene_animation, scene_thumbnail, scenes_of, set_plots
 
     doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
                  Table(["what", "value"],
@@ -101,6 +101,13 @@ def document(model: ReportModel, thumbnails: bool = True) -> list:
         if thumbnails:
             doc.append(Gallery([Image(scene.name, scene_thumbnail(scene, rs, s.order))
                                 for scene, rs in scenes_of(s.records)]))
+            animations = [Image(scene.name, uri) for scene, rs in scenes_of(s.records)
+                          if scene.is_dynamic and scene.dim == 2
+                          and (uri := scene_animation(scene, rs, s.order)) is not None]
+            if animations:
+                doc += [Text("Replays: the paper's planner and the set's best other planner "
+                             "driving each scene at once (red crosses: colliding control "
+                             "cycles)."), Gallery(animations)]
     return doc
 
 

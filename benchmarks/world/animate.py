@@ -1,11 +1,16 @@
-"""Animated replays of dynamic runs (``benchmark replay RUN_ID --animate out.gif``).
+"""Animated replays of dynamic runs (``benchmark replay RUN_ID --animate out.gif``, and
+the small animations in the report).
 
 One frame per control cycle (every ``stride``-th cycle for long runs): the static and
-moving obstacles at that time, the robot, the trail it drove, and the cycles whose
-certification failed marked with a red cross.  Written with matplotlib's Pillow writer.
+moving obstacles at that time, each robot, the trail it drove, and the cycles whose
+certification failed marked with a cross.  Written with matplotlib's Pillow writer.
 """
 
 from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
@@ -14,33 +19,61 @@ from matplotlib.patches import Polygon as MplPolygon
 from .draw import draw_scene, new_figure
 
 MAX_FRAMES = 240
+COLORS = ("tab:purple", "tab:blue", "tab:green", "tab:brown")
 
 
-def animate_run(scene, positions, period_s: float, collision_cycles, out, title: str = "",
-                fps: int = 10) -> int:
-    """Write the GIF of a drive; returns the number of frames."""
-    positions = np.asarray(positions, dtype=float)
-    stride = max(1, int(np.ceil(len(positions) / MAX_FRAMES)))
-    frames = list(range(0, len(positions), stride))
-    if frames[-1] != len(positions) - 1:
-        frames.append(len(positions) - 1)
-    hits = {int(k) + 1 for k in collision_cycles}  # cycle k ends at position k + 1
+@dataclass
+class Drive:
+    """One robot's drive: its positions at t = k * period and the cycles that collided."""
+
+    label: str
+    positions: list
+    collision_cycles: list = field(default_factory=list)
+
+
+def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = "",
+                 fps: int = 10, dpi: int = 60, max_frames: int = MAX_FRAMES) -> int:
+    """Write the GIF of one or more drives in the same scene; returns the frame count."""
+    tracks = [np.asarray(d.positions, dtype=float) for d in drives]
+    length = max(len(p) for p in tracks)
+    stride = max(1, int(np.ceil(length / max_frames)))
+    frames = list(range(0, length, stride))
+    if frames[-1] != length - 1:
+        frames.append(length - 1)
+    hits = [{int(k) + 1 for k in d.collision_cycles} for d in drives]  # cycle k ends at k+1
     robot = scene.robot.points()[:, :2]
     fig, ax = new_figure(scene)
 
     def draw(k):
         ax.clear()
         draw_scene(ax, scene, cspace=False, t=k * period_s)
-        ax.plot(positions[:k + 1, 0], positions[:k + 1, 1], "-", color="tab:purple", lw=1.2)
-        bad = sorted(i for i in hits if i <= k)
-        if bad:
-            ax.plot(positions[bad, 0], positions[bad, 1], "x", color="red", ms=8, mew=2)
-        ax.add_patch(MplPolygon(robot + positions[k], closed=True, fc="tab:purple",
-                                ec="black", lw=0.8))
-        ax.set_title(f"{title}  t = {k * period_s:.1f} s"
-                     + (f"  collisions {len(bad)}" if bad else ""), fontsize=8)
+        for d, pos, hit, color in zip(drives, tracks, hits, COLORS):
+            j = min(k, len(pos) - 1)
+            ax.plot(pos[:j + 1, 0], pos[:j + 1, 1], "-", color=color, lw=1.2, label=d.label)
+            bad = sorted(i for i in hit if i <= j)
+            if bad:
+                ax.plot(pos[bad, 0], pos[bad, 1], "x", color="red", ms=8, mew=2)
+            ax.add_patch(MplPolygon(robot + pos[j], closed=True, fc=color, ec="black", lw=0.8))
+        if len(drives) > 1:
+            ax.legend(loc="upper left", fontsize=6)
+        ax.set_title(f"{title}  t = {k * period_s:.1f} s", fontsize=8)
 
     anim = FuncAnimation(fig, draw, frames=frames)
-    anim.save(str(out), writer=PillowWriter(fps=max(1, fps // stride) if stride > 1 else fps),
-              dpi=60)
+    anim.save(str(out), writer=PillowWriter(fps=max(1, round(fps / stride))), dpi=dpi)
     return len(frames)
+
+
+def animate_run(scene, positions, period_s: float, collision_cycles, out, title: str = "",
+                fps: int = 10) -> int:
+    """Write the GIF of one drive; returns the number of frames."""
+    return animate_runs(scene, [Drive(title, positions, collision_cycles)], period_s, out,
+                        title, fps)
+
+
+def gif_bytes(scene, drives: list[Drive], period_s: float, title: str = "",
+              max_frames: int = 60) -> bytes:
+    """A small GIF of the drives, as bytes (for embedding in a report)."""
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "a.gif"
+        animate_runs(scene, drives, period_s, path, title, dpi=50, max_frames=max_frames)
+        return path.read_bytes()
