@@ -1,7 +1,11 @@
 """The built-in planners, registered in this one place (gymnasium's ``envs/__init__``).
 
-:mod:`baselines.registry` imports this module by name on its first lookup; nothing
-else registers built-ins.  Tags name the roles the report's claim rules use:
+:mod:`baselines.registry` imports this module by name on its first lookup and calls
+:func:`register_builtins`; nothing else registers built-ins, and importing the module
+alone registers nothing (so a tool that imports every module, such as pytest's doctest
+collection, cannot register them under another source).
+
+Tags name the roles the report's claim rules use:
 
 - ``paper``: the paper's planner with the paper's defaults (Gupta & Jaiswal 2013);
 - ``paper-variant``: the paper's planner with one of its options changed;
@@ -28,70 +32,77 @@ GRID, SAMPLING, REACTIVE = PlannerKind.GRID, PlannerKind.SAMPLING, PlannerKind.R
 LOCAL = PlannerKind.LOCAL
 _TRADITIONAL = {"rrt", "rrtconnect", "prm"}
 
-for _name, _make, _det, _desc in FAMILY:
-    _tags = {"sampling"} | ({"traditional"} if _name in _TRADITIONAL else set())
-    register(_name, _make, OmplPlannerConfig(), _desc, kind=SAMPLING, tags=_tags,
-             deterministic=_det)
-    register(f"{_name}+simplify", _make, OmplPlannerConfig(),
-             _desc + ", then OMPL's path simplifier", kind=SAMPLING, tags={"sampling"},
-             simplify=True, deterministic=_det)
-
-_POTPLAN = "baselines.potplan_entry:make_potplan"
-register("potplan", _POTPLAN, PotentialAStarConfig(),
-         "Gupta & Jaiswal 2013: grown obstacles, convex hulls, scan-line fill, wavefront, A*",
-         kind=GRID, tags={"paper"})
-register("potplan-local-paper", _POTPLAN, PotentialAStarConfig(prediction_horizon_s=0.0),
-         "potplan with the paper's sub-goal local map as written (6.2.3): plans on the "
-         "current snapshot of the moving obstacles, no motion prediction", kind=GRID,
-         tags={"paper-variant", "paper-local-map"})
-register("potplan-exact", _POTPLAN, PotentialAStarConfig(hull="exact"),
-         "potplan with the exact Minkowski sum instead of the convex hull", kind=GRID,
-         tags={"paper-variant"})
-register("potplan-descent", _POTPLAN, PotentialAStarConfig(mode="descent"),
-         "potplan moving by the paper's descent rule (lower potential, F_P/F_S repulsion)",
-         kind=GRID, tags={"paper-variant"})
-register("potplan+smooth", _POTPLAN, PotentialAStarConfig(hull="exact", smooth=True),
-         "potplan (exact sum) with certified any-angle shortcutting", kind=GRID,
-         tags={"paper-variant"})
-
 LOCAL_MINIMA = ("a potential field stalls where attraction and repulsion cancel, e.g. in "
                 "front of a wall straight across the line to the goal (basic/wall)")
+
+
+_POTPLAN = "baselines.potplan_entry:make_potplan"
 _R = "baselines.reactive_entry:"
-register("bug2", _R + "make_bug2", BugConfig(variant="bug2"),
-         "Bug2 (Lumelsky & Stepanov 1987): m-line hit-and-leave", kind=REACTIVE,
-         tags={"hit-and-leave", "traditional"}, dims=(2,))
-register("bug1", _R + "make_bug1", BugConfig(variant="bug1"),
-         "Bug1 (Lumelsky & Stepanov 1987): circumnavigate, leave at the closest point",
-         kind=REACTIVE, tags={"hit-and-leave", "traditional"}, dims=(2,))
-register("bug-sensor", _R + "make_bug_sensor", BugConfig(variant="sensor"),
-         "the paper's hit-and-leave (6.1.4): random turn, leave point within sensor range",
-         kind=REACTIVE, tags={"hit-and-leave", "paper-hit-and-leave"}, dims=(2,),
-         limitation="the paper's variant only leaves within sensor range of the hit point; "
-                    "after a random turn toward a side joined to the workspace boundary the "
-                    "far side is out of reach")
-register("himm", _R + "make_himm_vfh", HimmConfig(steering="vfh"),
-         "HIMM histogram grid + VFH steering (Borenstein & Koren 1991)", kind=REACTIVE,
-         tags={"certainty-grid", "traditional"}, dims=(2,),
-         limitation="VFH is a local method: it can steer into a dead end (basic/l-robot, "
-                    "where the wall it follows meets the workspace boundary)",
-         expected_failures=("basic/l-robot.yaml",))
-register("himm-vff", _R + "make_himm_vff", HimmConfig(steering="vff"),
-         "HIMM histogram grid + VFF forces (Borenstein & Koren 1989)", kind=REACTIVE,
-         tags={"certainty-grid"}, dims=(2,),
-         limitation="VFF " + LOCAL_MINIMA + "; basic/triangle-robot too, where the obstacle "
-                    "field in front of the goal traps it",
-         expected_failures=("basic/triangle-robot.yaml", "basic/wall.yaml"))
-register("apf", _R + "make_apf", ApfConfig(),
-         "Khatib (1986) artificial potential field on sensed obstacles", kind=REACTIVE,
-         tags={"potential-field", "traditional"}, dims=(2,),
-         limitation="APF: " + LOCAL_MINIMA + "; on basic it stalls in front of every obstacle "
-                    "that lies across the straight line to the goal",
-         expected_failures=("basic/boxes.yaml", "basic/diagonal.yaml", "basic/l-robot.yaml",
-                            "basic/triangle-robot.yaml", "basic/wall.yaml"))
-register("dwa", "baselines.dwa:make_dwa", DwaConfig(),
-         "Dynamic Window Approach (Fox, Burgard & Thrun 1997), holonomic, on the static map",
-         kind=LOCAL, tags={"local-planner"}, dims=(2,),
-         limitation="DWA is a local method: it stalls in a local minimum in front of an "
-                    "obstacle across the way to the goal",
-         expected_failures=("basic/l-robot.yaml", "basic/triangle-robot.yaml",
-                            "basic/wall.yaml"))
+
+
+def register_builtins() -> None:
+    """Register every built-in planner (called by the registry on its first lookup;
+    importing this module registers nothing)."""
+    for name, make, det, desc in FAMILY:
+        tags = {"sampling"} | ({"traditional"} if name in _TRADITIONAL else set())
+        register(name, make, OmplPlannerConfig(), desc, kind=SAMPLING, tags=tags,
+                 deterministic=det)
+        register(f"{name}+simplify", make, OmplPlannerConfig(),
+                 desc + ", then OMPL's path simplifier", kind=SAMPLING, tags={"sampling"},
+                 simplify=True, deterministic=det)
+
+    register("potplan", _POTPLAN, PotentialAStarConfig(),
+             "Gupta & Jaiswal 2013: grown obstacles, convex hulls, scan-line fill, wavefront, A*",
+             kind=GRID, tags={"paper"})
+    register("potplan-local-paper", _POTPLAN, PotentialAStarConfig(prediction_horizon_s=0.0),
+             "potplan with the paper's sub-goal local map as written (6.2.3): plans on the "
+             "current snapshot of the moving obstacles, no motion prediction", kind=GRID,
+             tags={"paper-variant", "paper-local-map"})
+    register("potplan-exact", _POTPLAN, PotentialAStarConfig(hull="exact"),
+             "potplan with the exact Minkowski sum instead of the convex hull", kind=GRID,
+             tags={"paper-variant"})
+    register("potplan-descent", _POTPLAN, PotentialAStarConfig(mode="descent"),
+             "potplan moving by the paper's descent rule (lower potential, F_P/F_S repulsion)",
+             kind=GRID, tags={"paper-variant"})
+    register("potplan+smooth", _POTPLAN, PotentialAStarConfig(hull="exact", smooth=True),
+             "potplan (exact sum) with certified any-angle shortcutting", kind=GRID,
+             tags={"paper-variant"})
+
+    register("bug2", _R + "make_bug2", BugConfig(variant="bug2"),
+             "Bug2 (Lumelsky & Stepanov 1987): m-line hit-and-leave", kind=REACTIVE,
+             tags={"hit-and-leave", "traditional"}, dims=(2,))
+    register("bug1", _R + "make_bug1", BugConfig(variant="bug1"),
+             "Bug1 (Lumelsky & Stepanov 1987): circumnavigate, leave at the closest point",
+             kind=REACTIVE, tags={"hit-and-leave", "traditional"}, dims=(2,))
+    register("bug-sensor", _R + "make_bug_sensor", BugConfig(variant="sensor"),
+             "the paper's hit-and-leave (6.1.4): random turn, leave point within sensor range",
+             kind=REACTIVE, tags={"hit-and-leave", "paper-hit-and-leave"}, dims=(2,),
+             limitation="the paper's variant only leaves within sensor range of the hit point; "
+                        "after a random turn toward a side joined to the workspace boundary the "
+                        "far side is out of reach")
+    register("himm", _R + "make_himm_vfh", HimmConfig(steering="vfh"),
+             "HIMM histogram grid + VFH steering (Borenstein & Koren 1991)", kind=REACTIVE,
+             tags={"certainty-grid", "traditional"}, dims=(2,),
+             limitation="VFH is a local method: it can steer into a dead end (basic/l-robot, "
+                        "where the wall it follows meets the workspace boundary)",
+             expected_failures=("basic/l-robot.yaml",))
+    register("himm-vff", _R + "make_himm_vff", HimmConfig(steering="vff"),
+             "HIMM histogram grid + VFF forces (Borenstein & Koren 1989)", kind=REACTIVE,
+             tags={"certainty-grid"}, dims=(2,),
+             limitation="VFF " + LOCAL_MINIMA + "; basic/triangle-robot too, where the obstacle "
+                        "field in front of the goal traps it",
+             expected_failures=("basic/triangle-robot.yaml", "basic/wall.yaml"))
+    register("apf", _R + "make_apf", ApfConfig(),
+             "Khatib (1986) artificial potential field on sensed obstacles", kind=REACTIVE,
+             tags={"potential-field", "traditional"}, dims=(2,),
+             limitation="APF: " + LOCAL_MINIMA + "; on basic it stalls in front of every obstacle "
+                        "that lies across the straight line to the goal",
+             expected_failures=("basic/boxes.yaml", "basic/diagonal.yaml", "basic/l-robot.yaml",
+                                "basic/triangle-robot.yaml", "basic/wall.yaml"))
+    register("dwa", "baselines.dwa:make_dwa", DwaConfig(),
+             "Dynamic Window Approach (Fox, Burgard & Thrun 1997), holonomic, on the static map",
+             kind=LOCAL, tags={"local-planner"}, dims=(2,),
+             limitation="DWA is a local method: it stalls in a local minimum in front of an "
+                        "obstacle across the way to the goal",
+             expected_failures=("basic/l-robot.yaml", "basic/triangle-robot.yaml",
+                                "basic/wall.yaml"))

@@ -46,10 +46,11 @@ import numpy as np
 import shapely
 import shapely.affinity
 from ompl import base as ob
-from ompl import geometric as og
 
 from potplan.predict import MotionPredictor
 from potplan.problem import FailureCode
+
+from .reactive import report_drive
 
 
 @dataclass(frozen=True)
@@ -209,9 +210,13 @@ class DwaPlanner(ob.Planner):
         pis = self.getPlannerInputStates()
         pis.restart()
         s, g = pis.nextStart(), pis.nextGoal(ptc)
-        if si.getStateDimension() != 2 or s is None or g is None:
+        if si.getStateDimension() != 2:
+            self.last_reason = "DWA drives a planar robot (R^2 only)"
+            self.last_reason_code = FailureCode.INVALID_INPUT
+            return ob.PlannerStatus(ob.PlannerStatus.ABORT)
+        if s is None or g is None:
             code = FailureCode.INVALID_START if s is None else FailureCode.INVALID_GOAL
-            self.last_reason, self.last_reason_code = "needs a valid start and goal in R^2", code
+            self.last_reason, self.last_reason_code = "no valid start or goal state", code
             return ob.PlannerStatus(ob.PlannerStatus.INVALID_START if s is None
                                     else ob.PlannerStatus.INVALID_GOAL)
         start, goal = (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
@@ -251,21 +256,7 @@ class DwaPlanner(ob.Planner):
             self.last_reason_code = FailureCode.OUT_OF_STEPS
         self.trajectory = traj
         self.counters = {"steps": steps}
-        return self._finish(si, status, traj, q, goal)
-
-    def _finish(self, si, status, traj, q, goal):
-        path = og.PathGeometric(si)
-        st = si.allocState()
-        for x, y in traj:
-            st[0], st[1] = x, y
-            path.append(st)
-        pdef = self.getProblemDefinition()
-        if status == ob.PlannerStatus.EXACT_SOLUTION:
-            pdef.addSolutionPath(path)
-        elif status == ob.PlannerStatus.ABORT and len(traj) > 1:
-            pdef.addSolutionPath(path, True, math.dist(q, goal), self.getName())
-            status = ob.PlannerStatus.APPROXIMATE_SOLUTION
-        return ob.PlannerStatus(status)
+        return report_drive(self, si, status, traj, goal)
 
 
 def make_dwa(si, problem, config: DwaConfig):

@@ -205,24 +205,31 @@ class ReactivePlanner(ob.Planner):
         self.trajectory = run.trajectory
         self.last_reason, self.last_reason_code = run.reason, run.code
         self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **ctrl.counters}
-        if status == ob.PlannerStatus.EXACT_SOLUTION:
-            self.getProblemDefinition().addSolutionPath(self._path(si, run.trajectory))
-        elif status == ob.PlannerStatus.ABORT and len(run.trajectory) > 1:
-            # OMPL's meaning of an approximate solution: the best path found, which does
-            # not reach the goal (never counted as solved by the harness)
-            self.getProblemDefinition().addSolutionPath(
-                self._path(si, run.trajectory), True, math.dist(q, goal), self.getName())
-            status = ob.PlannerStatus.APPROXIMATE_SOLUTION
-        return ob.PlannerStatus(status)
+        return report_drive(self, si, status, run.trajectory, goal)
 
-    @staticmethod
-    def _path(si, trajectory):
-        path = og.PathGeometric(si)
-        st = si.allocState()
-        for x, y in trajectory:
-            st[0], st[1] = x, y
-            path.append(st)
-        return path
+
+def report_drive(planner, si, status, trajectory, goal):
+    """Hand a driven trajectory to OMPL: the solution when it reached the goal; for a drive
+    that gave up (ABORT) an approximate solution, OMPL's meaning of the best path found
+    that does not reach the goal (never counted as solved by the harness).  Returns the
+    status to answer with."""
+    pdef = planner.getProblemDefinition()
+    if status == ob.PlannerStatus.EXACT_SOLUTION:
+        pdef.addSolutionPath(_path(si, trajectory))
+    elif status == ob.PlannerStatus.ABORT and len(trajectory) > 1:
+        pdef.addSolutionPath(_path(si, trajectory), True, math.dist(trajectory[-1], goal),
+                             planner.getName())
+        status = ob.PlannerStatus.APPROXIMATE_SOLUTION
+    return ob.PlannerStatus(status)
+
+
+def _path(si, trajectory):
+    path = og.PathGeometric(si)
+    st = si.allocState()
+    for x, y in trajectory:
+        st[0], st[1] = x, y
+        path.append(st)
+    return path
 
 
 def _move(act: Act | None, q, free):

@@ -3,8 +3,9 @@
 The registry is a leaf: it imports nothing of the planners it names (gymnasium's
 ``envs/registration.py``).  Entries point to it:
 
-- the built-in planners are registered in one place, :mod:`baselines.builtin`, loaded by
-  name on the first lookup;
+- the built-in planners are registered in one place,
+  :func:`baselines.builtin.register_builtins`,
+  imported by name and called on the first lookup;
 - third-party planners come in by a plugin file (``benchmark run --plugin FILE.py``,
   :func:`load_plugin_file`) or by the ``potplan.planners`` entry-point group of an
   installed package (:func:`load_entry_points`; the entry point names a module that
@@ -46,8 +47,8 @@ from typing import Any
 
 from potplan.errors import PotplanError
 
-#: the module that registers the built-in planners (imported by name on first lookup)
-BUILTIN_MODULE = "baselines.builtin"
+#: the function that registers the built-in planners (imported by name on first lookup)
+BUILTIN_ENTRY = "baselines.builtin:register_builtins"
 #: the entry-point group third-party packages register planners under
 ENTRY_POINT_GROUP = "potplan.planners"
 _NAME = re.compile(r"[a-z0-9][a-z0-9+._-]*")
@@ -253,13 +254,12 @@ def _transaction(source: str, load: Callable[[], Any]) -> Any:
     _state["loading"] = source
     try:
         return load()
-    except RegistryError:
+    except Exception as e:
         _REGISTRY.clear(), _REGISTRY.update(before)
         _BUILTIN.clear(), _BUILTIN.update(builtin_before)
-        raise
-    except Exception as e:  # a plugin's own error: reported with where it came from
-        _REGISTRY.clear(), _REGISTRY.update(before)
-        _BUILTIN.clear(), _BUILTIN.update(builtin_before)
+        if isinstance(e, RegistryError):
+            raise
+        # a plugin's own error: reported with where it came from
         raise RegistryError(f"{source} failed to load: {type(e).__name__}: {e}") from e
     finally:
         _state["loading"] = outer
@@ -268,7 +268,8 @@ def _transaction(source: str, load: Callable[[], Any]) -> Any:
 def _ensure_loaded() -> None:
     if _state["loaded"] or _state["loading"] is not None:
         return
-    _transaction("builtin", lambda: importlib.import_module(BUILTIN_MODULE))
+    module, _, name = BUILTIN_ENTRY.partition(":")
+    _transaction("builtin", lambda: getattr(importlib.import_module(module), name)())
     _state["loaded"] = True
     load_entry_points()
 

@@ -128,11 +128,9 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     goal_of_cell = _goal_cells(field_, goals, checker)
     if isinstance(goal_of_cell, FindPathResult):
         return goal_of_cell
-    cells_at_zero = tuple(goal_of_cell)
-    goal_cell = cells_at_zero[0] if len(cells_at_zero) == 1 else -1
+    goal_cell = next(iter(goal_of_cell)) if len(goal_of_cell) == 1 else -1  # -1: any goal
     try:
-        pot = field_.potentials(cells_at_zero[0] if goal_cell >= 0 else cells_at_zero,
-                                should_stop)
+        pot = field_.potentials(tuple(goal_of_cell), should_stop)
     except TimeoutError as e:
         return FindPathResult("timeout", str(e))
     start_cell = _join(field_, start, checker, lambda c: 0 <= pot[c] < INFINITE)

@@ -145,7 +145,6 @@ class LocalMap:
         self.compute_s: list[float] = []
         horizon = self.config.prediction_horizon_s
         self.predictor = MotionPredictor(horizon) if horizon > 0 else None
-        self.escapes = 0
 
     # -- global plan, then sub-goals -------------------------------------------------------
     def plan_global(self, start, goal) -> bool:
@@ -198,9 +197,12 @@ class LocalMap:
         """A step out of the predicted regions when the robot stands inside one: the free
         candidate nearest the sub-goal among 16 directions at 1, 2 and 4 robot radii,
         reached by a segment that is free of the obstacles as they are now."""
-        if not predicted or not self.subgoals or self._checker(predicted).state_free(position):
+        if not predicted or not self.subgoals:
             return None
-        safe, current = self._checker(predicted), self._checker(now)
+        safe = self._checker(predicted)
+        if safe.state_free(position):
+            return None
+        current = self._checker(now)
         radius = max(self.resolution, float(np.abs(self.geometry.robot).max()))
         target = self.subgoals[min(self.index, len(self.subgoals) - 1)]
         best = None
@@ -216,7 +218,6 @@ class LocalMap:
                 break
         if best is None:
             return None
-        self.escapes += 1
         self.local_path = [best[1]]
         return Motion(best[1], "move", target, self.index, replanned=True,
                       local_path=[best[1]], reason="stepping out of a predicted obstacle")

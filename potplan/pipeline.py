@@ -317,7 +317,8 @@ class PotentialField:
         TimeoutError
             If ``should_stop()`` becomes true first.
         """
-        goal = int(goal) if np.ndim(goal) == 0 else tuple(sorted({int(g) for g in goal}))
+        cells = sorted({int(g) for g in np.atleast_1d(goal)})
+        goal = cells[0] if len(cells) == 1 else tuple(cells)
         if self.goal_cell == goal and self.pot is not None:
             return self.pot
         t0 = time.perf_counter()

@@ -136,14 +136,26 @@ class ReportingPlanner(Protocol):
     def counters(self) -> dict: ...
 
 
-def reason_code_of(planner) -> FailureCode | None:
-    """A planner's typed reason for its last failure, if it states one.
+@dataclass(frozen=True)
+class PlannerReport:
+    """What a planner told about its last solve: the protocol's two members, and the
+    optional ``last_reason_code`` (None for planners that do not state one)."""
 
-    Planners may add ``last_reason_code`` (a :class:`FailureCode`) to the protocol; the
-    harness falls back on the run's status for those that do not.
-    """
+    reason: str
+    counters: dict
+    code: FailureCode | None
+
+
+def report_of(planner) -> PlannerReport | None:
+    """The planner's report, each member read once; None for a planner that does not meet
+    :class:`ReportingPlanner` (the harness then falls back on the run's status)."""
+    reason = getattr(planner, "last_reason", None)
+    counters = getattr(planner, "counters", None)
+    if reason is None or counters is None:
+        return None
     code = getattr(planner, "last_reason_code", None)
-    return FailureCode(code) if code is not None else None
+    return PlannerReport(str(reason), dict(counters),
+                         FailureCode(code) if code is not None else None)
 
 
 

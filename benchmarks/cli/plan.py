@@ -7,7 +7,7 @@ import time
 from ompl import util as ou
 
 from baselines import registry
-from potplan.problem import ReportingPlanner
+from potplan.problem import report_of
 
 from ..world.draw import draw_path, draw_scene, new_figure, save_figure
 from ..world.ompl_setup import OmplStatus, make_setup, path_states
@@ -73,7 +73,8 @@ def run(args) -> int:
             print(f"reference  {scene.reference_length:.4f} m  (ratio {ratio:.4f})")
     else:
         print("length     - (no path)")
-    reason = planner.last_reason if isinstance(planner, ReportingPlanner) else ""
+    report = report_of(planner)
+    reason = report.reason if report is not None else ""
     if not exact:
         print(f"reason     {reason or 'the planner gives no reason (it does not report one)'}")
     if exact:

@@ -101,10 +101,11 @@ def collect_scenes(args_scenes) -> tuple[list, list[str]]:
     return sources, problems
 
 
-def build_specs(sources, planners, args) -> list[RunSpec]:
+def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
+    """Every run of the sweep; scene and config hashes from :func:`sweep_identity`."""
     specs = []
     for src, scene in sources:
-        key, chash = src.key, content_hash(scene)
+        key, chash = src.key, identity["scenes"][src.key]
         for name in planners:
             spec = registry.get(name)
             if scene.dim not in spec.dims:
@@ -113,7 +114,7 @@ def build_specs(sources, planners, args) -> list[RunSpec]:
             for i in range(args.runs):
                 specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
                                      limit, args.memory_limit, src.set_name, key, chash,
-                                     spec.config_hash(), args.perception))
+                                     identity["configs"][name], args.perception))
     return specs
 
 
@@ -213,9 +214,9 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     for line in problems:
         print(line, file=sys.stderr)
     (out / "problems.txt").write_text("".join(p + "\n" for p in problems), encoding="utf-8")
-    specs = build_specs(sources, planners, args)
-    store = ResultStore(out / "runs.jsonl")
     identity = sweep_identity(sources, planners)
+    specs = build_specs(sources, planners, args, identity)
+    store = ResultStore(out / "runs.jsonl")
     if args.fresh and store.path.exists():
         store.path.unlink()
     check_resumable(out, identity)

@@ -154,8 +154,8 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     sensor = scene.sensor.max_range if scene.sensor is not None else 2.0
     observer = Observer(scene, cfg.perception, sensor)
     res = DynamicResult(trajectory=[tuple(scene.start)], cycle_positions=[tuple(scene.start)])
-    stepper, res.perception = _STEPPERS[planner_spec.kind]
-    res.perception = res.perception or cfg.perception.value
+    stepper, own_perception = _STEPPERS[planner_spec.kind]
+    res.perception = own_perception or cfg.perception.value
     step = stepper(scene, problem, planner_spec, config_obj, seed, world, cfg, res, observer)
     q = tuple(scene.start)
     t = 0.0

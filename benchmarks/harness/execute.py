@@ -22,7 +22,7 @@ import resource
 import time
 from dataclasses import dataclass, field
 
-from potplan.problem import FailureCode, ReportingPlanner, reason_code_of
+from potplan.problem import FailureCode, report_of
 
 from ..errors import SceneError
 from ..world.ompl_setup import OmplStatus
@@ -130,9 +130,9 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
     out.motion_checks = world.segment_checks - checks0[1]
     out.ompl_status, out.reached, out.timed_out = status, exact, status is OmplStatus.TIMEOUT
     out.world = world
-    if isinstance(planner, ReportingPlanner):
-        out.reason, out.counters = planner.last_reason, dict(planner.counters)
-        out.reason_code = reason_code_of(planner)
+    report = report_of(planner)
+    if report is not None:
+        out.reason, out.counters, out.reason_code = report.reason, report.counters, report.code
     if exact:
         out.path = path_states(ss.getSolutionPath(), scene.dim)
     elif getattr(planner, "trajectory", None):  # a reactive planner's drive before failing
@@ -161,6 +161,12 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
                    "collision_cycles": list(res.collision_cycles),
                    "stopped_fraction": res.stopped_s / res.sim_time_s if res.sim_time_s else 0.0,
                    "perception": res.perception, **res.cycle_stats(cfg.control_period_s)}
+    if scene.dim == 2:  # the space-time oracle of the same speed and period
+        from ..world.oracle import earliest_arrival
+
+        arrival = earliest_arrival(scene, cfg.speed_mps, cfg.control_period_s)
+        if arrival.solvable:
+            out.dynamic["oracle_arrival_s"] = arrival.time_s
     return out
 
 
@@ -192,7 +198,6 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
         rec.segments = max(0, len(out.path) - 1)
         rec.smoothness, rec.turning_rad = smoothness(out.path), turning_angle(out.path)
         rec.certified = out.reached and rec.collisions == 0
-        _set_oracle(rec, scene)
         if rec.certified:
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
             rec.arrival_ratio = _ratio(rec.sim_time_s, rec.oracle_arrival_s)
@@ -229,18 +234,6 @@ def _set_reference(rec: RunRecord, scene) -> None:
 
     ref = reference(scene)
     rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
-
-
-def _set_oracle(rec: RunRecord, scene) -> None:
-    """The space-time oracle's earliest arrival (2D dynamic scenes it proves solvable)."""
-    if scene.dim != 2:
-        return
-    from ..world.oracle import earliest_arrival
-    from .dynamic import DynamicConfig
-
-    arrival = earliest_arrival(scene, DynamicConfig().speed_mps, rec.control_period_s)
-    if arrival.solvable:
-        rec.oracle_arrival_s = arrival.time_s
 
 
 def _ratio(length: float, ref: float) -> float:

@@ -32,9 +32,7 @@ class Observer:
         self.scene = scene
         self.mode = Perception(mode)
         self.max_range = float(max_range)
-        statics = [ShapelyPolygon(p) for p in scene.planning_geometry(moving=False).obstacles
-                   if scene.dim == 2]
-        self._walls = shapely.union_all(statics) if statics else None
+        self._walls_built, self._walls = False, None
 
     def observe(self, q, t: float) -> list[Observation]:
         out = []
@@ -62,8 +60,18 @@ class Observer:
                 candidates += [Point(c) for c in boundary.coords[:-1]]
         return any(self._clear(here, p) for p in candidates)
 
+    def _walls_union(self):
+        """The static obstacles as one shape (built on the first line-of-sight test)."""
+        if not self._walls_built:
+            statics = [ShapelyPolygon(p) for p in
+                       self.scene.planning_geometry(moving=False).obstacles]
+            self._walls = shapely.union_all(statics) if statics else None
+            self._walls_built = True
+        return self._walls
+
     def _clear(self, a: Point, b: Point) -> bool:
-        if self._walls is None or a.distance(b) < 1e-12:
+        walls = self._walls_union()
+        if walls is None or a.distance(b) < 1e-12:
             return True
         sight = LineString([a, b])
-        return not sight.crosses(self._walls) and not sight.within(self._walls)
+        return not sight.crosses(walls) and not sight.within(walls)

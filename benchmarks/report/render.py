@@ -99,9 +99,10 @@ def document(model: ReportModel, thumbnails: bool = True) -> list:
                 Table(["planner", "status", "reason code", "reason", "runs"],
                       [list(f) for f in s.failures], left={3})]))
         if thumbnails:
+            loaded = list(scenes_of(s.records))
             doc.append(Gallery([Image(scene.name, scene_thumbnail(scene, rs, s.order))
-                                for scene, rs in scenes_of(s.records)]))
-            animations = [Image(scene.name, uri) for scene, rs in scenes_of(s.records)
+                                for scene, rs in loaded]))
+            animations = [Image(scene.name, uri) for scene, rs in loaded
                           if scene.is_dynamic and scene.dim == 2
                           and (uri := scene_animation(scene, rs, s.order)) is not None]
             if animations:
