@@ -123,7 +123,10 @@ class PlannerSpec:
 
     def config_dict(self, config=None) -> dict:
         config = self.config if config is None else config
-        return dataclasses.asdict(config) if config is not None else {}
+        if config is None:
+            return {}
+        return {k: v.value if isinstance(v, enum.Enum) else v
+                for k, v in dataclasses.asdict(config).items()}
 
     def config_hash(self, config=None) -> str:
         """Eight hex digits of the config's canonical JSON (part of every run id)."""

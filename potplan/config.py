@@ -5,10 +5,20 @@ validated), shared by the OMPL planner (:mod:`potplan.planner`) and the local ma
 from __future__ import annotations
 
 import math
+import enum
 from dataclasses import asdict, dataclass
 
 from .grid import directions_for_angle
 from .pipeline import HULLS, MODES
+
+
+class LocalSearch(enum.Enum):
+    """How the local map (potplan.local) plans around predicted moving obstacles when
+    ``prediction_horizon_s > 0`` (both are our extensions; the paper's local map is
+    ``prediction_horizon_s = 0``)."""
+
+    SWEPT = "swept"  #: A* with each obstacle's swept region over the horizon occupied
+    SPACETIME = "spacetime"  #: search over (cell, time step), potplan.spacetime
 
 
 @dataclass(frozen=True)
@@ -35,6 +45,15 @@ class PotentialAStarConfig:
         horizon; 0 plans on the current snapshot as the paper does.  Default 1 s: ten
         control periods of the execution loop, 1 m of travel at its 1 m/s, about half the
         sub-goal spacing on the 10 m scenes.
+    local_search : with a horizon, :class:`LocalSearch`: "spacetime" (default: the
+        local potentials plus a search over (cell, time step) against predicted motion)
+        or "swept" (the swept regions are occupied and the paper's local A* plans around
+        them).
+    prediction_max_accel_mps2 : cap on the acceleration estimated from the observations
+        that grows the space-time prediction (0.5 a t^2); a trajectory's corner shows as
+        a large one-cycle acceleration that would otherwise block the window.
+    prediction_max_margin_m : cap on that growth (and on the growth of an obstacle seen
+        for the first time, whose velocity is not known yet).
     max_goal_samples : goal states taken from a goal region that holds several (OMPL's
         ``GoalStates``, any ``GoalSampleableRegion``); the wavefront is seeded from all
         of them and the path ends at whichever A* reaches first.
@@ -53,6 +72,9 @@ class PotentialAStarConfig:
     subgoal_spacing: float | None = None
     max_goal_samples: int = 64
     prediction_horizon_s: float = 1.0
+    local_search: LocalSearch = LocalSearch.SPACETIME
+    prediction_max_accel_mps2: float = 2.0
+    prediction_max_margin_m: float = 0.5
 
     def __post_init__(self):
         if self.resolution is not None and not (self.resolution > 0 and
@@ -73,6 +95,11 @@ class PotentialAStarConfig:
             raise ValueError("subgoal_spacing must be > 0")
         if self.max_goal_samples < 1:
             raise ValueError("max_goal_samples must be >= 1")
+        if isinstance(self.local_search, str):
+            object.__setattr__(self, "local_search", LocalSearch(self.local_search))
+        if not (self.prediction_max_accel_mps2 >= 0 and self.prediction_max_margin_m >= 0):
+            raise ValueError("prediction_max_accel_mps2 and prediction_max_margin_m must "
+                             "be >= 0")
         if not self.prediction_horizon_s >= 0:
             raise ValueError("prediction_horizon_s must be >= 0")
 
@@ -86,4 +113,6 @@ class PotentialAStarConfig:
         return self.directions
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        out["local_search"] = self.local_search.value
+        return out

@@ -38,18 +38,34 @@ class MotionPredictor:
         if horizon_s < 0:
             raise ValueError("horizon_s must be >= 0")
         self.horizon_s = float(horizon_s)
-        self._last: dict[int, tuple[float, np.ndarray]] = {}
+        self._last: dict[int, tuple[float, np.ndarray, np.ndarray | None]] = {}
+        self._accel: dict[int, float] = {}
 
     def velocity(self, ident: int, centroid: np.ndarray, t: float, given=None) -> np.ndarray:
         """The obstacle's velocity: the perception's, else the change of its centroid
         since its last observation, else zero (first sight)."""
+        v, _ = self.estimate(ident, centroid, t, given)
+        return v if v is not None else np.zeros_like(centroid)
+
+    def estimate(self, ident: int, centroid: np.ndarray, t: float, given=None):
+        """(velocity or None at first sight, acceleration bound): the velocity as in
+        :meth:`velocity`; the acceleration is the largest change of velocity per second
+        seen between successive observations, decaying by half a second later (an
+        obstacle that turned once is not predicted badly for ever)."""
         last = self._last.get(ident)
-        self._last[ident] = (t, centroid)
         if given is not None:
-            return np.asarray(given, dtype=float)
-        if last is None or t <= last[0]:
-            return np.zeros_like(centroid)
-        return (centroid - last[1]) / (t - last[0])
+            v = np.asarray(given, dtype=float)
+        elif last is None or t <= last[0]:
+            v = None if last is None else last[2]
+        else:
+            v = (centroid - last[1]) / (t - last[0])
+        accel = self._accel.get(ident, 0.0)
+        if last is not None and v is not None and last[2] is not None and t > last[0]:
+            change = float(np.linalg.norm(v - last[2])) / (t - last[0])
+            accel = max(change, accel * 0.5 ** ((t - last[0]) / 0.5))
+        self._accel[ident] = accel
+        self._last[ident] = (t, centroid, v)
+        return v, accel
 
     def regions(self, observations, t: float) -> list[np.ndarray]:
         """The region each observed obstacle may take within the horizon."""

@@ -176,6 +176,10 @@ def test_replay_animates_a_dynamic_run_one_frame_per_cycle(tmp_path):
     recs = {r["dynamic"]: r for r in map(json.loads, (out / "runs.jsonl").read_text().split())}
     dyn = recs[True]
     assert len(dyn["cycle_positions"]) == round(dyn["sim_time_s"] / 0.1) + 1
+    # potplan's local map: its sub-goals and a local path per cycle, for the replay
+    assert dyn["subgoals"][-1] == [9.2, 5.0] and len(dyn["subgoals"]) >= 2
+    assert len(dyn["cycle_plans"]) == len(dyn["cycle_positions"]) - 1
+    assert all(1 <= len(p) <= 6 for p in dyn["cycle_plans"])
     gif = tmp_path / "a.gif"
     res = bench("replay", dyn["run_id"], "--out", str(out), "--animate", str(gif))
     assert res.returncode == 0 and "frames" in res.stdout, res.stdout + res.stderr

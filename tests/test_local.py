@@ -61,9 +61,12 @@ def test_static_run_reaches_the_goal_along_subgoals():
     assert timing["cycles"] == len(trace) and timing["max_s"] > 0
 
 
+PAPER = {"prediction_horizon_s": 0.0}  # the paper's local map as written (6.2.3)
+
+
 def test_sensed_obstacle_on_the_path_triggers_a_replan_around_it():
     lm = LocalMap(PlanningGeometry((), ROBOT, (0, 0), (10, 10)),
-                  PotentialAStarConfig(resolution=0.1, subgoal_spacing=2.0))
+                  PotentialAStarConfig(resolution=0.1, subgoal_spacing=2.0, **PAPER))
     assert lm.plan_global((1.0, 5.0), (9.0, 5.0))
     first = lm.step((1.0, 5.0), [], 0.0)
     assert first.replanned
@@ -79,9 +82,23 @@ def test_sensed_obstacle_on_the_path_triggers_a_replan_around_it():
     assert not again.replanned
 
 
-def test_occupied_subgoal_is_moved_between_previous_and_next():
+def test_the_space_time_plan_is_kept_while_the_robot_follows_it():
     lm = LocalMap(PlanningGeometry((), ROBOT, (0, 0), (10, 10)),
                   PotentialAStarConfig(resolution=0.1, subgoal_spacing=2.0))
+    assert lm.spacetime and lm.plan_global((1.05, 5.05), (9.05, 5.05))
+    first = lm.step((1.05, 5.05), [], 0.0)
+    assert first.replanned and first.status == "move"
+    followed = lm.step(first.waypoint, [], 0.1)
+    assert not followed.replanned
+    blocker = box(first.waypoint[0] + 0.9, 5.05)  # appears across the way
+    moved = lm.step(followed.waypoint, [blocker], 0.2)
+    assert moved.replanned
+
+
+@pytest.mark.parametrize("extra", [PAPER, {}], ids=["paper", "spacetime"])
+def test_occupied_subgoal_is_moved_between_previous_and_next(extra):
+    lm = LocalMap(PlanningGeometry((), ROBOT, (0, 0), (10, 10)),
+                  PotentialAStarConfig(resolution=0.1, subgoal_spacing=2.0, **extra))
     lm.plan_global((1.0, 5.0), (9.0, 5.0))
     target = lm.subgoals[0]
     m = lm.step((1.0, 5.0), [box(*target, h=0.3)], 0.0)

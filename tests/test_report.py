@@ -188,3 +188,17 @@ def test_a_dynamic_set_gets_replays_of_the_paper_planner_and_the_best_other(tmp_
     with Image.open(io.BytesIO(base64.b64decode(gif))) as im:
         assert im.n_frames == 12
     assert "Replays: the paper's planner and the set's best other planner" in html
+
+
+def test_scene_families_are_plotted_against_their_parameter():
+    from benchmarks.report.figures import family_parameters, family_plot
+    from benchmarks.world.loader import load_scene
+
+    crossers = [load_scene(SCENES / "dynamic-families" / f"crossers-2-v{v}.yaml")
+                for v in ("0.3", "1.5")]
+    assert family_parameters(crossers[0]) == [("crossers", "crossers", 2.0),
+                                              ("crossers", "speed", 0.3)]
+    assert family_parameters(load_scene(SCENES / "basic" / "wall.yaml")) == []
+    loaded = [(sc, [rec("potplan", "dynamic-families", index=k)]) for k, sc in enumerate(crossers)]
+    assert family_plot(loaded, ["potplan"]).startswith("data:image/png;base64,")
+    assert family_plot([(load_scene(SCENES / "basic" / "wall.yaml"), [])], ["potplan"]) is None

@@ -68,10 +68,11 @@ def run(args) -> int:
 
 
 def _animate(rec, out) -> None:
-    from ..world.animate import animate_run
+    from ..world.animate import Drive, animate_run
     from ..world.scenesets import SceneSource
 
     scene = SceneSource.from_id(rec.scene).load()
-    n = animate_run(scene, rec.cycle_positions, rec.control_period_s, rec.collision_cycles,
-                    out, title=f"{rec.planner} ({rec.status.value})")
+    drive = Drive(f"{rec.planner} ({rec.status.value})", rec.cycle_positions,
+                  rec.collision_cycles, rec.cycle_plans, rec.subgoals)
+    n = animate_run(scene, drive, rec.control_period_s, out)
     print(f"wrote      {out} ({n} frames)")

@@ -23,7 +23,9 @@ sub-segment's time interval (the robot drives at its speed limit along the polyl
 and the time it then stands still until the end of the cycle is checked the same way: a
 robot hit while standing still failed to evade.  A cycle with any failing check counts
 as one collision.  A run succeeds when the robot reaches the goal without a collision.
-Compute time is measured per control cycle and compared with the control period; the
+Compute time is measured per control cycle (less the time the simulator spends producing
+the perception model's observations; the reactive planners' simulated range readings are
+still inside it) and compared with the control period; the
 time the robot stands still is recorded (``stopped_s``), since the paper claims the robot
 need not stop.
 """
@@ -83,6 +85,8 @@ class DynamicResult:
     trajectory: list = field(default_factory=list)  # every point the robot drove through
     cycle_positions: list = field(default_factory=list)  # at t = 0, dt, 2 dt, ...
     collision_cycles: list = field(default_factory=list)  # indices of colliding cycles
+    cycle_plans: list = field(default_factory=list)  # GRID: local path each cycle (thinned)
+    subgoals: list = field(default_factory=list)  # GRID: the local map's sub-goals
     message: str = ""
     end: DynamicEnd = DynamicEnd.FAILED
     reason_code: FailureCode | None = None
@@ -166,14 +170,14 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
             res.end, res.reason_code = DynamicEnd.WALL_TIME, FailureCode.TIMEOUT
             res.message = f"wall-time limit {wall_limit_s:g} s reached at t = {t:.1f} s"
             break
-        c0 = time.perf_counter()
+        c0, sensed0 = time.perf_counter(), observer.spent_s
         try:
             pts = [tuple(p) for p in step(q, t)]
         except _Failed as e:
-            res.cycles.append(time.perf_counter() - c0)
+            res.cycles.append(_compute(c0, observer, sensed0))
             res.message, res.reason_code = str(e), e.code
             break
-        res.cycles.append(time.perf_counter() - c0)
+        res.cycles.append(_compute(c0, observer, sensed0))
         arrived = math.dist(pts[-1], scene.goal) <= 1e-9
         ok, stood = certify_cycle(world, pts, t, dt, cfg.speed_mps, stand=not arrived)
         if not ok:
@@ -196,6 +200,18 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     return res
 
 
+def _thin(path, every: int = 4, most: int = 6) -> list:
+    """A local path kept for replays: every ``every``-th point, at most ``most``, the
+    last one always, rounded to the millimetre."""
+    pts = list(path[::every][:most - 1]) + list(path[-1:])
+    return [[round(float(x), 3) for x in p[:2]] for p in pts]
+
+
+def _compute(c0: float, observer: Observer, sensed0: float) -> float:
+    """The cycle's compute time: its wall time less the simulated perception's."""
+    return max(0.0, time.perf_counter() - c0 - (observer.spent_s - sensed0))
+
+
 class _Failed(Exception):
     def __init__(self, message: str, code: FailureCode = FailureCode.NOT_FOUND):
         super().__init__(message)
@@ -209,7 +225,8 @@ def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, obse
     if not isinstance(config, PotentialAStarConfig):
         raise TypeError(f"{spec.name}: a GRID planner runs potplan's local map in dynamic "
                         f"scenes and needs a PotentialAStarConfig, not {type(config).__name__}")
-    lm = LocalMap(problem.geometry, config)
+    lm = LocalMap(problem.geometry, config, speed_mps=cfg.speed_mps,
+                  period_s=cfg.control_period_s)
     if not lm.plan_global(problem.start, problem.goal):
         reason = lm.global_reason
 
@@ -219,15 +236,20 @@ def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, obse
         return fail
     dist = cfg.speed_mps * cfg.control_period_s
 
+    res.subgoals = [tuple(map(float, g)) for g in lm.subgoals]
+
     def step(q, t):
         m = lm.step(q, observer.observe(q, t), t)
         res.replans = lm.replans
+        res.cycle_plans.append(_thin(m.local_path))
         if m.status == "failed":
             raise _Failed(m.reason, FailureCode.TRAPPED)
         if m.status != "move":
             return [q]
-        # follow the local path ahead (several vertices per cycle if they are close)
-        return _Follower([m.waypoint] + list(lm.local_path[1:])).move(q, dist)
+        # follow the local path ahead (several vertices per cycle if they are close);
+        # the space-time search plans per step: only its next cell is driven to
+        ahead = [] if lm.spacetime else list(lm.local_path[1:])
+        return _Follower([m.waypoint] + ahead).move(q, dist)
 
     return step
 

@@ -159,6 +159,7 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
                    "stopped_s": res.stopped_s,
                    "cycle_positions": [list(map(float, q)) for q in res.cycle_positions],
                    "collision_cycles": list(res.collision_cycles),
+                   "cycle_plans": res.cycle_plans, "subgoals": [list(g) for g in res.subgoals],
                    "stopped_fraction": res.stopped_s / res.sim_time_s if res.sim_time_s else 0.0,
                    "perception": res.perception, **res.cycle_stats(cfg.control_period_s)}
     if scene.dim == 2:  # the space-time oracle of the same speed and period

@@ -72,7 +72,7 @@ def provenance(argv: list[str], **sweep) -> dict:
     }
 
 
-TABLE_DROP = ("path", "cycle_positions", "collision_cycles")
+TABLE_DROP = ("path", "cycle_positions", "collision_cycles", "cycle_plans", "subgoals")
 
 
 def table_rows(records, meta: dict) -> list[dict]:

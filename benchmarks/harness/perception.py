@@ -14,6 +14,8 @@ reported as by ``ORACLE`` without velocity.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Point
@@ -33,8 +35,16 @@ class Observer:
         self.mode = Perception(mode)
         self.max_range = float(max_range)
         self._walls_built, self._walls = False, None
+        self.spent_s = 0.0  # wall time spent simulating perception (not the planner's)
 
     def observe(self, q, t: float) -> list[Observation]:
+        t0 = time.perf_counter()
+        try:
+            return self._observe(q, t)
+        finally:
+            self.spent_s += time.perf_counter() - t0
+
+    def _observe(self, q, t: float) -> list[Observation]:
         out = []
         for k, mo in enumerate(self.scene.moving_obstacles):
             poly = np.asarray(mo.points_at(t), dtype=float)

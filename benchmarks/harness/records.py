@@ -140,6 +140,8 @@ class RunRecord:
     arrival_ratio: float = math.nan
     cycle_positions: list = field(default_factory=list)  # dynamic: robot at t = k * period
     collision_cycles: list = field(default_factory=list)  # dynamic: cycles that collided
+    cycle_plans: list = field(default_factory=list)  # dynamic, GRID: local path per cycle
+    subgoals: list = field(default_factory=list)  # dynamic, GRID: the local map's sub-goals
     replans: int = 0
     cycle_mean_s: float = math.nan
     cycle_p95_s: float = math.nan

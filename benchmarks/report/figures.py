@@ -188,6 +188,57 @@ def _heat_map(ax, scene) -> None:
 
 
 
+def family_parameters(scene) -> list[tuple[str, str, float]]:
+    """(family, parameter name, value) of each numeric ``name:value`` tag of a scene of
+    a family (tag ``family:F``); empty for other scenes."""
+    tags = [str(t) for t in scene.tags]
+    family = next((t.split(":", 1)[1] for t in tags if t.startswith("family:")), None)
+    out = []
+    for t in tags if family is not None else []:
+        name, _, value = t.partition(":")
+        try:
+            out.append((family, name, float(value)))
+        except ValueError:
+            continue
+    return out
+
+
+def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
+    """Success rate against each parameter of each scene family (one panel per family
+    and parameter, the family's other parameters pooled; a line per planner, the first
+    ``most`` planners of ``order``); None without families."""
+    points = defaultdict(lambda: defaultdict(list))  # (family, name) -> (planner, x) -> runs
+    for scene, rs in loaded:
+        for family, name, x in family_parameters(scene):
+            for r in rs:
+                points[(family, name)][(r.planner, x)].append(r)
+    if not points:
+        return None
+    fams = sorted(points)
+    cols = min(4, len(fams))
+    rows = math.ceil(len(fams) / cols)
+    fig = Figure(figsize=(3.6 * cols, 2.8 * rows + 0.6))
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
+    for ax, (family, name) in zip(axes, fams):
+        cell = points[(family, name)]
+        for k, p in enumerate(order[:most]):
+            xs = sorted(x for (q, x) in cell if q == p)
+            if xs:
+                ax.plot(xs, [_rate(cell[(p, x)]) for x in xs], "o-", ms=3, lw=1,
+                        color=COLORS[k % len(COLORS)], label=p)
+        ax.set_title(f"{family}: {name}", fontsize=9)
+        ax.set_xlabel(name, fontsize=8)
+        ax.set_ylim(-0.05, 1.05)
+        ax.tick_params(labelsize=7)
+    for ax in axes[len(fams):]:
+        ax.set_visible(False)
+    axes[0].set_ylabel("success rate", fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=7)
+    fig.subplots_adjust(bottom=0.18 if rows == 1 else 0.1, hspace=0.5)
+    return _png(fig)
+
+
 def scenes_of(records):
     """(scene, its records) for every scene of the records that still loads."""
     from ..errors import SceneError
@@ -214,7 +265,8 @@ def scene_animation(scene, records: list[RunRecord], order: list[str]) -> str | 
     best = next((p for p in order if all("paper" not in r.tags for r in records
                                          if r.planner == p)), None)
     others = [r for r in records if r.planner == best and r.cycle_positions]
-    drives = [Drive(f"{r.planner} ({r.status.value})", r.cycle_positions, r.collision_cycles)
+    drives = [Drive(f"{r.planner} ({r.status.value})", r.cycle_positions, r.collision_cycles,
+                    r.cycle_plans, r.subgoals)
               for r in paper[:1] + others[:1]]
     if not drives:
         return None

@@ -67,7 +67,7 @@ class Gallery:
 
 def document(model: ReportModel, thumbnails: bool = True) -> list:
     """The report as blocks, in reading order."""
-    from .figures import scene_animation, scene_thumbnail, scenes_of, set_plots
+    from .figures import family_plot, scene_animation, scene_thumbnail, scenes_of, set_plots
 
     doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
                  Table(["what", "value"],
@@ -98,8 +98,12 @@ def document(model: ReportModel, thumbnails: bool = True) -> list:
             doc.append(Details("Failed runs by reason", [
                 Table(["planner", "status", "reason code", "reason", "runs"],
                       [list(f) for f in s.failures], left={3})]))
+        loaded = list(scenes_of(s.records))
+        families = family_plot(loaded, s.order)
+        if families is not None:
+            doc.append(Image("Success rate against each scene family's parameters (the "
+                             "family's other parameters pooled)", families))
         if thumbnails:
-            loaded = list(scenes_of(s.records))
             doc.append(Gallery([Image(scene.name, scene_thumbnail(scene, rs, s.order))
                                 for scene, rs in loaded]))
             animations = [Image(scene.name, uri) for scene, rs in loaded

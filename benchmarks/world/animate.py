@@ -3,7 +3,8 @@ the small animations in the report).
 
 One frame per control cycle (every ``stride``-th cycle for long runs): the static and
 moving obstacles at that time, each robot, the trail it drove, and the cycles whose
-certification failed marked with a cross.  Written with matplotlib's Pillow writer.
+certification failed marked with a cross; for potplan also its sub-goals (diamonds) and
+the local path it planned that cycle (dashed).  Written with matplotlib's Pillow writer.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ class Drive:
     label: str
     positions: list
     collision_cycles: list = field(default_factory=list)
+    plans: list = field(default_factory=list)  # local path planned at each cycle (potplan)
+    subgoals: list = field(default_factory=list)
 
 
 def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = "",
@@ -54,6 +57,7 @@ def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = 
             if bad:
                 ax.plot(pos[bad, 0], pos[bad, 1], "x", color="red", ms=8, mew=2)
             ax.add_patch(MplPolygon(robot + pos[j], closed=True, fc=color, ec="black", lw=0.8))
+            _draw_plan(ax, d, j, color)
         if len(drives) > 1:
             ax.legend(loc="upper left", fontsize=6)
         ax.set_title(f"{title}  t = {k * period_s:.1f} s", fontsize=8)
@@ -63,11 +67,19 @@ def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = 
     return len(frames)
 
 
-def animate_run(scene, positions, period_s: float, collision_cycles, out, title: str = "",
-                fps: int = 10) -> int:
-    """Write the GIF of one drive; returns the number of frames."""
-    return animate_runs(scene, [Drive(title, positions, collision_cycles)], period_s, out,
-                        title, fps)
+def _draw_plan(ax, drive: Drive, j: int, color) -> None:
+    """The sub-goals (diamonds) and the local path planned at cycle ``j`` (dashed)."""
+    if drive.subgoals:
+        g = np.asarray(drive.subgoals, dtype=float)
+        ax.plot(g[:, 0], g[:, 1], "D", color=color, ms=3, alpha=0.6)
+    if j < len(drive.plans) and drive.plans[j]:
+        p = np.vstack([drive.positions[j], np.asarray(drive.plans[j], dtype=float)])
+        ax.plot(p[:, 0], p[:, 1], "--", color=color, lw=0.9, alpha=0.9)
+
+
+def animate_run(scene, drive: Drive, period_s: float, out, fps: int = 10) -> int:
+    """Write the GIF of one drive (titled by its label); returns the number of frames."""
+    return animate_runs(scene, [drive], period_s, out, drive.label, fps)
 
 
 def gif_bytes(scene, drives: list[Drive], period_s: float, title: str = "",
