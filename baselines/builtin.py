@@ -58,6 +58,10 @@ def register_builtins() -> None:
              "potplan with the paper's sub-goal local map as written (6.2.3): plans on the "
              "current snapshot of the moving obstacles, no motion prediction", kind=GRID,
              tags={"paper-variant", "paper-local-map"})
+    register("potplan-swept", _POTPLAN, PotentialAStarConfig(local_search="swept"),
+             "potplan whose local map occupies each moving obstacle's swept region over the "
+             "prediction horizon and plans around it with the paper's local A* (ours)",
+             kind=GRID, tags={"paper-variant"})
     register("potplan-exact", _POTPLAN, PotentialAStarConfig(hull="exact"),
              "potplan with the exact Minkowski sum instead of the convex hull", kind=GRID,
              tags={"paper-variant"})
