@@ -221,11 +221,12 @@ def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
     for ax, (family, name) in zip(axes, fams):
         cell = points[(family, name)]
-        for k, p in enumerate(order[:most]):
+        for k, p in reversed(list(enumerate(order[:most]))):  # the leader drawn on top
             xs = sorted(x for (q, x) in cell if q == p)
             if xs:
-                ax.plot(xs, [_rate(cell[(p, x)]) for x in xs], "o-", ms=3, lw=1,
-                        color=COLORS[k % len(COLORS)], label=p)
+                ax.plot(xs, [_rate(cell[(p, x)]) for x in xs], "o-", ms=4 if k else 5,
+                        lw=2.2 if k == 0 else 1, color=COLORS[k % len(COLORS)], label=p,
+                        zorder=10 - k)
         ax.set_title(f"{family}: {name}", fontsize=9)
         ax.set_xlabel(name, fontsize=8)
         ax.set_ylim(-0.05, 1.05)
@@ -234,6 +235,7 @@ def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
         ax.set_visible(False)
     axes[0].set_ylabel("success rate", fontsize=8)
     handles, labels = axes[0].get_legend_handles_labels()
+    handles, labels = handles[::-1], labels[::-1]
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=7)
     fig.subplots_adjust(bottom=0.18 if rows == 1 else 0.1, hspace=0.5)
     return _png(fig)
