@@ -4,8 +4,8 @@ validated), shared by the OMPL planner (:mod:`potplan.planner`) and the local ma
 
 from __future__ import annotations
 
-import math
 import enum
+import math
 from dataclasses import asdict, dataclass
 
 from .grid import directions_for_angle

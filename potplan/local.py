@@ -25,10 +25,8 @@ formula; this is our choice, a parameter).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,6 +34,8 @@ from .config import LocalSearch, PotentialAStarConfig
 from .findpath import find_path
 from .geometry import path_length
 from .grid import GridSpec, neighbourhood
+from .local_spacetime import SpaceTimeSteps
+from .motion import Motion
 from .pipeline import (
     GeometryChecker,
     PlanningGeometry,
@@ -45,34 +45,10 @@ from .pipeline import (
     modify_obstacles,
     obstacle_regions,
 )
-from .potentials import INFINITE, OBSTACLE
 from .predict import MotionPredictor
 from .problem import Observation
-from .spacetime import MovingHull, SpaceTimeSearch, cspace_support
 
 __all__ = ["LocalMap", "Motion", "split_into_subgoals"]
-
-
-@dataclass
-class Motion:
-    """What the robot should do this control cycle.
-
-    waypoint : the point to head for now (the next vertex of the local path); equal to
-        the position when the robot must wait.
-    status : "move", "wait" (no free path or sub-goal right now), "arrived", or
-        "failed" (no global path at all).
-    replanned : the local path was recomputed this cycle.
-    compute_s : wall time spent in this call.
-    """
-
-    waypoint: tuple
-    status: str
-    subgoal: tuple | None = None
-    subgoal_index: int = 0
-    replanned: bool = False
-    compute_s: float = 0.0
-    local_path: list = field(default_factory=list)
-    reason: str = ""
 
 
 def point_along(points, s: float) -> tuple:
@@ -95,7 +71,7 @@ def split_into_subgoals(points, spacing: float) -> list[tuple]:
     return inner + [tuple(float(x) for x in points[-1])]
 
 
-class LocalMap:
+class LocalMap(SpaceTimeSteps):
     """Sub-goal local map of Gupta & Jaiswal (2013, Section 6.2.3).
 
     Parameters
@@ -203,126 +179,6 @@ class LocalMap:
         motion.compute_s = time.perf_counter() - t0
         self.compute_s.append(motion.compute_s)
         return motion
-
-    def _step_spacetime(self, position, observed, t: float) -> Motion:
-        """One cycle of the space-time local search (:mod:`potplan.spacetime`, ours):
-        sub-goals and window potentials as in 6.2.3, the local A* replaced by a search
-        over (cell, time step) against the observed obstacles' predicted motion."""
-        if not self.subgoals or math.dist(position, self.goal) <= 1e-9:
-            return self._step(position, [])  # "failed" or "arrived"
-        while self.index < len(self.subgoals) - 1 and \
-                math.dist(position, self.subgoals[self.index]) <= self.arrive_tol:
-            self.index += 1
-        hulls, still = self._moving_hulls(observed, t)
-        if still:  # a sub-goal taken by an obstacle standing on it is moved (6.2.3)
-            self._free_subgoal(self._checker(still))
-        search, spec, template = self._window_search(position, still)
-        for hull in hulls:
-            search.add(hull)
-        cost = self._cost_to_go(spec, template, search, still)
-        plan = search.plan(position, cost)
-        if plan.safe_steps < search.steps and any(h.accel or h.unknown_speed for h in hulls):
-            # nothing safe for the whole horizon under the grown prediction: a plan safe
-            # for the whole horizon under the plain constant-velocity one, if there is
-            grown = search.occ.copy()
-            search.occ[:] = False
-            search._hulls = []
-            for hull in hulls:
-                search.add(dataclasses.replace(hull, accel=0.0, unknown_speed=0.0))
-            relaxed = search.plan(position, cost)
-            if relaxed.safe_steps == search.steps:
-                plan = relaxed
-            else:
-                search.occ[:] = grown
-        waypoint = plan.waypoint
-        goal_cell = search.cell_of(self.goal)
-        if len(plan.cells) > 1 and tuple(plan.cells[1]) == goal_cell and \
-                math.dist(position, self.goal) <= self.speed_mps * self.period_s + 1e-9:
-            waypoint = self.goal
-        if waypoint != position and not self._static_checker.segment_free(position, waypoint):
-            waypoint = position
-        # a replan: the plan is not the last one continued (the robot drove its first move)
-        points = [tuple(p) for p in plan.points]
-        replanned = points[:-1] != self._last_plan[1:len(points)] or len(points) < 2
-        self.replans += int(replanned)
-        self._last_plan = points
-        target = self.subgoals[self.index]
-        if plan.safe_steps == 0:
-            waypoint = search.flee(position, hulls, cost)
-            if waypoint != position and not self._static_checker.segment_free(position,
-                                                                              waypoint):
-                waypoint = position
-        self.local_path = [waypoint]
-        status = "move" if waypoint != position else "wait"
-        reason = "" if plan.safe_steps else "no step is predicted safe: fleeing"
-        if status == "wait":
-            reason = "waiting: no safe move now" if plan.safe_steps else \
-                "no step is predicted safe and no move gains clearance"
-        return Motion(waypoint, status, target, self.index, replanned=replanned,
-                      local_path=[tuple(p) for p in plan.points], reason=reason)
-
-    def _moving_hulls(self, observed, t: float):
-        """Each observation's C-space region with its estimated motion; and the polygons
-        of those that stand still or are seen for the first time (they also enter the
-        window's potentials and may move a sub-goal)."""
-        hulls, still = [], []
-        cap = self.config.prediction_max_accel_mps2
-        for o in observed:
-            poly = np.asarray(o.polygon, dtype=float)
-            v, accel = self.predictor.estimate(o.ident, poly.mean(axis=0), t, o.velocity)
-            known = v is not None
-            v = v if known else np.zeros(2)
-            hull = MovingHull(cspace_support(poly, self.geometry.robot), v, min(accel, cap),
-                              0.0 if known else self.speed_mps)
-            hulls.append(hull)
-            if float(np.linalg.norm(v)) <= 1e-6:  # standing, or not known yet to move
-                still.append(poly)
-        return hulls, still
-
-    def _window_search(self, position, still):
-        """The window around the position, its reach over the horizon and the sub-goal,
-        aligned with the global grid; the static map (and what stands still) filled."""
-        geo, h = self.geometry, self.resolution
-        tau = max(self.period_s, h / self.speed_mps)
-        steps = max(1, math.ceil(self.config.prediction_horizon_s / tau))
-        reach = self.speed_mps * tau * steps + self.window_margin
-        target = self.subgoals[self.index]
-        p = np.asarray(position, dtype=float)
-        lo = np.maximum(np.minimum(p - reach, target), geo.lo)
-        hi = np.minimum(np.maximum(p + reach, target), geo.hi)
-        lo = np.asarray(geo.lo) + np.floor((lo - np.asarray(geo.lo)) / h) * h
-        nb = neighbourhood(self.directions, self.dim)
-        spec = GridSpec.covering(tuple(lo), tuple(hi), h, nb.radius)
-        regions = [r for r, (a, b) in zip(self._static_regions, self._static_boxes)
-                   if np.all(b >= lo) and np.all(a <= hi)]
-        if still:
-            moved = PlanningGeometry(tuple(still), geo.robot, geo.lo, geo.hi)
-            regions += obstacle_regions(modify_obstacles(moved), self.config.hull)
-        template = fill_obstacles(spec, regions)
-        pad = spec.pad
-        free = template[pad:-pad, pad:-pad] != OBSTACLE
-        cells = max(1, int(math.floor(self.speed_mps * tau / h + 1e-9)))
-        search = SpaceTimeSearch(spec.lo, h, free, position, steps, tau, cells,
-                                 self.config.prediction_max_margin_m)
-        return search, spec, template
-
-    def _cost_to_go(self, spec, template, search, still) -> np.ndarray:
-        """Wavefront potentials (6.2.2.1) to the sub-goal in the window, in moves, with a
-        small Euclidean tie-break; the Euclidean distance alone where the wave does not
-        reach (the sub-goal walled in by obstacles standing still)."""
-        target = self.subgoals[self.index]
-        xs, ys = spec.centers(0), spec.centers(1)
-        euclid = np.hypot(xs[:, None] - target[0], ys[None, :] - target[1]) / self.resolution
-        field_ = PotentialField(spec, self.directions, template)
-        cell = spec.cell_of(target)
-        if not search.free[cell]:
-            return euclid
-        field_.potentials(spec.flat(cell))
-        pot = field_.potential_grid().astype(float)
-        ok = (pot != OBSTACLE) & (pot < INFINITE)
-        if not ok.any():
-            return euclid
-        return np.where(ok, pot + 1e-3 * euclid, 1e6 + euclid)
 
     def _escape(self, position, predicted, now) -> Motion | None:
         """A step out of the predicted regions when the robot stands inside one: the free

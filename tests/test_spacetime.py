@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from shapely.geometry import Polygon, box
+from shapely.geometry import box
 
 from baselines import registry
 from benchmarks.harness.dynamic import run_dynamic
