@@ -101,6 +101,7 @@ class LocalMap(SpaceTimeSteps):
     def __init__(self, geometry: PlanningGeometry, config: PotentialAStarConfig | None = None,
                  window_margin: float = 1.0, arrive_tol: float | None = None,
                  speed_mps: float = 1.0, period_s: float = 0.1):
+        geometry = geometry.as_polygons()  # the window fills take polygons only
         self.geometry = geometry
         self.speed_mps, self.period_s = float(speed_mps), float(period_s)
         self.config = config if config is not None else PotentialAStarConfig()

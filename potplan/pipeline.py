@@ -56,6 +56,7 @@ Choices the paper leaves open, made here:
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 
@@ -82,6 +83,9 @@ class PlanningGeometry:
     lo, hi : workspace bounds of the reference point.
     cell_hint : preferred cell side (the cell size of an occupancy-grid layer aligned
         with ``lo``), used when the planner's resolution is left automatic.
+    layers : occupancy grids (:class:`potplan.layers.OccupancyLayer`, 2D), grown by
+        raster operations on the planner's grid when aligned with it, else taken as
+        their blocked rectangles.
     """
 
     obstacles: tuple
@@ -89,6 +93,7 @@ class PlanningGeometry:
     lo: tuple
     hi: tuple
     cell_hint: float | None = None
+    layers: tuple = ()
 
     def __post_init__(self):
         dim = len(self.lo)
@@ -99,10 +104,23 @@ class PlanningGeometry:
         for i, o in enumerate(self.obstacles):
             if np.asarray(o).ndim != 2 or np.asarray(o).shape[1] != dim:
                 raise ValueError(f"obstacle {i} must be an (n, {dim}) point array")
+        if self.layers and dim != 2:
+            raise ValueError("occupancy layers are 2D")
 
     @property
     def dim(self) -> int:
         return len(self.lo)
+
+    def polygons(self) -> tuple:
+        """Every static obstacle as a point set: the polygons and each layer's blocked
+        cells merged into rectangles (for consumers that need polygons)."""
+        return tuple(self.obstacles) + tuple(r for lay in self.layers for r in lay.rectangles())
+
+    def as_polygons(self) -> PlanningGeometry:
+        """The same map with its layers as rectangles (no raster layers)."""
+        if not self.layers:
+            return self
+        return dataclasses.replace(self, obstacles=self.polygons(), layers=())
 
 
 # -- steps 2 and 3 --
@@ -179,12 +197,32 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
     grown obstacles.
     """
+    from .layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
+
     nb = neighbourhood(directions, geometry.dim)
     spec = GridSpec.covering(geometry.lo, geometry.hi, resolution, nb.radius)
     check_cells(spec, max_cells)
-    grown = modify_obstacles(geometry)
+    aligned = [(lay, off) for lay in geometry.layers
+               if (off := lay.aligned_with(spec.lo, spec.resolution)) is not None]
+    others = [lay for lay in geometry.layers if all(lay is not a for a, _ in aligned)]
+    polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons()
+    grown = modify_obstacles(polygons)
     template = fill_obstacles(spec, obstacle_regions(grown, hull), should_stop)
     checker = GeometryChecker([p for ps in grown for p in ps], geometry.lo, geometry.hi)
+    if not aligned:
+        return PotentialField(spec, directions, template), checker
+    blocked = np.zeros(spec.shape, dtype=bool)
+    for lay, (oi, oj) in aligned:  # the layer's cells on the planner's grid (clipped)
+        src = lay.blocked[max(0, -oi):, max(0, -oj):]
+        i0, j0 = max(0, oi), max(0, oj)
+        w, h = min(src.shape[0], spec.shape[0] - i0), min(src.shape[1], spec.shape[1] - j0)
+        if w > 0 and h > 0:
+            blocked[i0:i0 + w, j0:j0 + h] |= src[:w, :h]
+    raster = grow_layer(blocked, footprint_kernel(geometry.robot, spec.resolution))
+    pad = spec.pad
+    template[pad:-pad, pad:-pad][raster] = OBSTACLE
+    checker = AllCheckers([checker, RasterChecker(blocked, spec.lo, spec.resolution,
+                                                  geometry.robot)])
     return PotentialField(spec, directions, template), checker
 
 

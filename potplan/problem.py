@@ -91,7 +91,7 @@ class Problem:
     @property
     def obstacles(self) -> tuple[np.ndarray, ...]:
         """The static obstacles' point sets (grid layers as their blocked rectangles)."""
-        return tuple(self.geometry.obstacles)
+        return tuple(self.geometry.polygons())
 
     @property
     def robot(self) -> np.ndarray:

@@ -74,7 +74,7 @@ class Observer:
         """The static obstacles as one shape (built on the first line-of-sight test)."""
         if not self._walls_built:
             statics = [ShapelyPolygon(p) for p in
-                       self.scene.planning_geometry(moving=False).obstacles]
+                       self.scene.planning_geometry(moving=False).polygons()]
             self._walls = shapely.union_all(statics) if statics else None
             self._walls_built = True
         return self._walls

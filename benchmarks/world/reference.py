@@ -40,7 +40,7 @@ _CACHE: dict[int, Reference] = {}
 def cspace_union(scene: Scene):
     """Union of the exact C-space obstacles of the static 2D obstacles and grid cells."""
     geo = scene.planning_geometry(moving=False)
-    grown = [grow_polygon(o, geo.robot) for o in geo.obstacles]
+    grown = [grow_polygon(o, geo.robot) for o in geo.polygons()]
     return shapely.union_all(grown) if grown else shapely.Polygon()
 
 

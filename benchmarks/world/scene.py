@@ -383,22 +383,26 @@ class Scene:
     def planning_geometry(self, t: float = 0.0, *, moving: bool = True):
         """The paper's planner inputs (:class:`potplan.PlanningGeometry`) for this scene.
 
-        Grid layers become their merged blocked rectangles; moving obstacles are taken
-        at time ``t`` (left out with ``moving=False``).
+        A grid layer becomes a :class:`potplan.layers.OccupancyLayer` (grown by raster
+        operations on an aligned planner grid; :meth:`PlanningGeometry.polygons` gives
+        its merged blocked rectangles); moving obstacles are taken at time ``t`` (left
+        out with ``moving=False``).
         """
+        from potplan.layers import OccupancyLayer
         from potplan.pipeline import PlanningGeometry
 
         obstacles = [shape_points(o) for o in self.obstacles]
-        hint = None
+        hint, layers = None, ()
         if self.grid is not None:
-            for x0, y0, x1, y1 in grid_rectangles(self.grid):
-                obstacles.append(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
+            layers = (OccupancyLayer(self.grid.blocked()[::-1].T, tuple(self.grid.origin),
+                                     self.grid.cell_size),)
             if tuple(self.grid.origin) == tuple(self.workspace.min):
                 hint = self.grid.cell_size
         if moving:
             obstacles += [m.points_at(t) for m in self.moving_obstacles]
         return PlanningGeometry(tuple(obstacles), self.robot.points(),
-                                tuple(self.workspace.min), tuple(self.workspace.max), hint)
+                                tuple(self.workspace.min), tuple(self.workspace.max), hint,
+                                layers)
 
 
 def scene_to_dict(scene: Scene) -> dict:

@@ -1,0 +1,258 @@
+"""Occupancy-grid layers grown by raster operations.
+
+The paper's inputs are polygons (6.2.1.1); a map given as an occupancy grid (a MovingAI
+map, a ``grid:`` block) is a union of blocked cells.  Treated as polygons, each cell (or
+merged rectangle) would be grown, hulled and scan-line filled on its own (6.2.2.2 to
+6.2.2.4): thousands of tiny polygons.  On the planner's own grid the same steps are raster
+operations, exact for a layer aligned with that grid:
+
+- **Modify the obstacles (6.2.2.2)**: the Minkowski sum of the blocked cells with the
+  reflected robot is the *dilation* of the layer by the robot's *footprint kernel*: the
+  cell offsets ``d`` whose centre lies in the grown box of a blocked cell
+  (:func:`footprint_kernel`), so a cell is marked exactly when its centre lies
+  in (or on the boundary of) the true C-space obstacle, as the scan-line fill marks a
+  polygon (tested cell for cell against the polygon pipeline).
+- **Convex hull (6.2.2.3)**: not applied to a layer; its cells are already the exact
+  obstacle, and hulling a grid map would close its corridors.  (Polygon obstacles are
+  still hulled as the paper says.)
+- **Scan-line fill (6.2.2.4)**: the dilated raster *is* the filled grid.
+
+The exact check of segments (:class:`RasterChecker`) tests the region the robot sweeps
+along a segment against the blocked cells' boxes (separating axes), as the polygon
+checker does against the grown polygons.  A layer that is not
+aligned with the planner's grid is handed to the polygon pipeline as its merged
+rectangles instead (:meth:`OccupancyLayer.rectangles`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import shapely
+import shapely.geometry.polygon
+
+__all__ = ["AllCheckers", "OccupancyLayer", "RasterChecker", "footprint_kernel", "grow_layer"]
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyLayer:
+    """A 2D occupancy grid: ``blocked[i, j]`` is the cell ``[lo + (i, j) * cell,
+    lo + (i + 1, j + 1) * cell]`` (first index along x, second along y)."""
+
+    blocked: np.ndarray
+    lo: tuple
+    cell: float
+
+    def __post_init__(self):
+        b = np.asarray(self.blocked, dtype=bool)
+        if b.ndim != 2:
+            raise ValueError("an occupancy layer is a 2D boolean array")
+        object.__setattr__(self, "blocked", b)
+        object.__setattr__(self, "lo", (float(self.lo[0]), float(self.lo[1])))
+        if not self.cell > 0:
+            raise ValueError("an occupancy layer's cell size must be > 0")
+
+    def aligned_with(self, lo, resolution: float) -> tuple[int, int] | None:
+        """The layer's offset in cells on a grid at ``lo`` with cells of ``resolution``,
+        or None when the cells do not coincide."""
+        if abs(resolution - self.cell) > 1e-9 * self.cell:
+            return None
+        off = [(self.lo[k] - lo[k]) / self.cell for k in range(2)]
+        if any(abs(o - round(o)) > 1e-6 for o in off):
+            return None
+        return int(round(off[0])), int(round(off[1]))
+
+    def rectangles(self) -> list[np.ndarray]:
+        """The blocked cells as few rectangles (runs along x, stacked along y): polygons
+        for consumers that need them (range sensors, the visibility-graph reference)."""
+        out = []
+        b = self.blocked
+        h = self.cell
+        open_runs: dict[tuple[int, int], int] = {}
+        for j in range(b.shape[1] + 1):
+            runs = set(_runs(b[:, j])) if j < b.shape[1] else set()
+            for run in list(open_runs):
+                if run not in runs:
+                    j0 = open_runs.pop(run)
+                    out.append(self._rect(run[0], run[1], j0, j))
+            for run in runs:
+                open_runs.setdefault(run, j)
+        assert not open_runs
+        return [np.array(r) for r in out] if h > 0 else []
+
+    def _rect(self, i0, i1, j0, j1):
+        x0, y0 = self.lo[0] + i0 * self.cell, self.lo[1] + j0 * self.cell
+        x1, y1 = self.lo[0] + i1 * self.cell, self.lo[1] + j1 * self.cell
+        return [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+
+
+def _runs(column: np.ndarray) -> list[tuple[int, int]]:
+    """Half-open index runs of True values."""
+    padded = np.concatenate([[False], column, [False]]).astype(np.int8)
+    edges = np.flatnonzero(np.diff(padded))
+    return list(zip(edges[::2].tolist(), edges[1::2].tolist()))
+
+
+def footprint_kernel(robot, cell: float) -> np.ndarray:
+    """Offsets ``(di, dj)`` (in cells) of the cells whose *centre* lies in (or on) the
+    of a blocked cell's C-space obstacle, the cell box grown by the reflected robot
+    ``-R`` (6.2.2.2): the same cells the scan-line fill (6.2.2.4) marks for that
+    obstacle as a polygon."""
+    pts = -np.asarray(robot, dtype=float)[:, :2]
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * cell / 2
+    cspace = shapely.MultiPoint((pts[:, None, :] + corners[None, :, :]).reshape(-1, 2))
+    cspace = cspace.convex_hull  # box (+) -R (of the robot's hull: a superset if concave)
+    minx, miny, maxx, maxy = cspace.bounds
+    ri = range(math.floor(minx / cell) - 1, math.ceil(maxx / cell) + 2)
+    rj = range(math.floor(miny / cell) - 1, math.ceil(maxy / cell) + 2)
+    cand = np.array([(i, j) for i in ri for j in rj], dtype=np.int64)
+    inside = shapely.contains_xy(cspace.buffer(1e-9 * cell), cand[:, 0] * cell,
+                                 cand[:, 1] * cell)
+    return cand[inside]
+
+
+@numba.njit(cache=True)
+def _dilate_rows(src, out, dj, lo, hi):
+    """``out[t, j] |= any(src[t - hi .. t - lo, j - dj])`` for each kernel row
+    ``(dj[r], lo[r], hi[r])``, by prefix sums along the first axis."""
+    nx, ny = src.shape
+    prefix = np.zeros(nx + 1, dtype=np.int64)
+    for r in range(dj.shape[0]):
+        for j in range(ny):
+            s = j - dj[r]
+            if s < 0 or s >= ny:
+                continue
+            for k in range(nx):
+                prefix[k + 1] = prefix[k] + src[k, s]
+            if prefix[nx] == 0:
+                continue
+            for t in range(nx):
+                first, last = max(0, t - hi[r]), min(nx - 1, t - lo[r])
+                if first <= last and prefix[last + 1] - prefix[first] > 0:
+                    out[t, j] = True
+
+
+def grow_layer(blocked: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """The dilation of ``blocked`` (bool [i, j]) by ``kernel`` offsets: ``out[c]`` when
+    ``c - d`` is blocked for some ``d`` in the kernel."""
+    src = np.ascontiguousarray(blocked, dtype=np.uint8)
+    out = np.zeros(blocked.shape, dtype=np.bool_)
+    if len(kernel) == 0:
+        return out
+    rows_dj, rows_lo, rows_hi = [], [], []
+    for dj in np.unique(kernel[:, 1]):
+        di = np.sort(kernel[kernel[:, 1] == dj, 0])
+        for a, b in _runs_of_ints(di):
+            rows_dj.append(dj)
+            rows_lo.append(a)
+            rows_hi.append(b)
+    _dilate_rows(src, out, np.array(rows_dj, dtype=np.int64),
+                 np.array(rows_lo, dtype=np.int64), np.array(rows_hi, dtype=np.int64))
+    return out
+
+
+def _runs_of_ints(values: np.ndarray) -> list[tuple[int, int]]:
+    """Closed intervals of consecutive integers in sorted ``values``."""
+    out, start = [], None
+    for k, v in enumerate(values.tolist()):
+        if start is None:
+            start = v
+        if k + 1 == len(values) or values[k + 1] != v + 1:
+            out.append((start, v))
+            start = None
+    return out
+
+
+@numba.njit(cache=True)
+def _hits(blocked, x0, y0, h, poly, tol):
+    """Some blocked cell's box and the convex polygon ``poly`` (ccw) overlap by more than
+    ``tol`` on every separating axis (the axes and the polygon's edge normals)."""
+    nx, ny = blocked.shape
+    pminx, pmaxx = poly[:, 0].min(), poly[:, 0].max()
+    pminy, pmaxy = poly[:, 1].min(), poly[:, 1].max()
+    i0 = max(0, int(math.floor((pminx - x0) / h)))
+    i1 = min(nx - 1, int(math.floor((pmaxx - x0) / h)))
+    j0 = max(0, int(math.floor((pminy - y0) / h)))
+    j1 = min(ny - 1, int(math.floor((pmaxy - y0) / h)))
+    m = poly.shape[0]
+    for i in range(i0, i1 + 1):
+        bx0, bx1 = x0 + i * h, x0 + (i + 1) * h
+        if bx1 <= pminx + tol or bx0 >= pmaxx - tol:
+            continue
+        for j in range(j0, j1 + 1):
+            if not blocked[i, j]:
+                continue
+            by0, by1 = y0 + j * h, y0 + (j + 1) * h
+            if by1 <= pminy + tol or by0 >= pmaxy - tol:
+                continue
+            separated = False
+            for e in range(m):
+                ax, ay = poly[e, 0], poly[e, 1]
+                bx, by = poly[(e + 1) % m, 0], poly[(e + 1) % m, 1]
+                nxv, nyv = by - ay, ax - bx  # outward normal of a ccw edge
+                norm = math.sqrt(nxv * nxv + nyv * nyv)
+                if norm == 0.0:
+                    continue
+                nxv, nyv = nxv / norm, nyv / norm
+                edge = nxv * ax + nyv * ay
+                low = min(nxv * bx0, nxv * bx1) + min(nyv * by0, nyv * by1)
+                if low >= edge - tol:
+                    separated = True
+                    break
+            if not separated:
+                return True
+    return False
+
+
+class RasterChecker:
+    """Exact state and segment tests of the robot against the blocked cells of a layer
+    on the planner's grid: the region the (convex hull of the) robot sweeps along the
+    segment, hull(R + a, R + b), must not overlap any blocked cell's box by more than
+    ``tol`` (touching is free, as for :class:`potplan.pipeline.GeometryChecker`).
+    Positions outside the raster's extent are refused."""
+
+    def __init__(self, blocked: np.ndarray, lo, cell: float, robot, tol: float = 1e-9):
+        self.blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
+        self.lo = (float(lo[0]), float(lo[1]))
+        self.hi = (self.lo[0] + cell * blocked.shape[0], self.lo[1] + cell * blocked.shape[1])
+        self.cell, self.tol = float(cell), float(tol)
+        self.robot = np.asarray(robot, dtype=float)[:, :2]
+        self.segment_checks = 0
+
+    def state_free(self, q) -> bool:
+        return self.segment_free(q, q)
+
+    def segment_free(self, a, b) -> bool:
+        self.segment_checks += 1
+        for q in (a, b):
+            if not (self.lo[0] - 1e-12 <= q[0] <= self.hi[0] + 1e-12 and
+                    self.lo[1] - 1e-12 <= q[1] <= self.hi[1] + 1e-12):
+                return False
+        pts = np.vstack([self.robot + np.asarray(a[:2], float),
+                         self.robot + np.asarray(b[:2], float)])
+        hull = shapely.convex_hull(shapely.multipoints(pts))
+        if hull.geom_type != "Polygon":
+            hull = hull.buffer(1e-12)
+        ring = np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords)[:-1]
+        return not _hits(self.blocked, self.lo[0], self.lo[1], self.cell,
+                         np.ascontiguousarray(ring), self.tol)
+
+
+class AllCheckers:
+    """Free only where every checker says free (polygon pieces and raster layers)."""
+
+    def __init__(self, checkers):
+        self.checkers = list(checkers)
+
+    @property
+    def segment_checks(self) -> int:
+        return max((c.segment_checks for c in self.checkers), default=0)
+
+    def state_free(self, q) -> bool:
+        return all(c.state_free(q) for c in self.checkers)
+
+    def segment_free(self, a, b) -> bool:
+        return all(c.segment_free(a, b) for c in self.checkers)

@@ -1,0 +1,67 @@
+"""Occupancy layers grown by raster operations (potplan.layers): the same cells and the
+same exact verdicts as the paper's polygon pipeline on the layer's cells."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from potplan import PlanningGeometry
+from potplan.layers import OccupancyLayer, RasterChecker
+from potplan.pipeline import GeometryChecker, field_from_geometry, modify_obstacles
+
+ROBOTS = {"square": np.array([[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]]),
+          "wide": np.array([[-1.3, -0.2], [1.1, -0.2], [1.1, 0.3], [-1.3, 0.3]]),
+          "triangle": np.array([[-0.6, -0.5], [0.9, -0.4], [0.1, 0.8]])}
+
+
+def layer(seed=0, n=24):
+    blocked = np.random.default_rng(seed).random((n, n)) < 0.15
+    return OccupancyLayer(blocked, (0.0, 0.0), 1.0)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_the_raster_growth_marks_the_cells_the_polygon_pipeline_fills(robot):
+    lay = layer()
+    n = lay.blocked.shape[0]
+    raster = PlanningGeometry((), ROBOTS[robot], (0.0, 0.0), (n, n), 1.0, (lay,))
+    polys = raster.as_polygons()
+    f_raster, _ = field_from_geometry(raster, 1.0, 8, "exact")
+    f_poly, _ = field_from_geometry(polys, 1.0, 8, "exact")
+    assert np.array_equal(f_raster.blocked_mask, f_poly.blocked_mask)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_the_raster_checker_agrees_with_the_exact_polygon_checker(robot):
+    lay = layer(1)
+    n = lay.blocked.shape[0]
+    geo = PlanningGeometry(tuple(lay.rectangles()), ROBOTS[robot], (0.0, 0.0), (n, n))
+    exact = GeometryChecker([p for ps in modify_obstacles(geo) for p in ps], (0, 0), (n, n))
+    raster = RasterChecker(lay.blocked, (0.0, 0.0), 1.0, ROBOTS[robot])
+    rng = np.random.default_rng(2)
+    for _ in range(400):
+        a = rng.uniform(0, n, 2)
+        b = a + rng.normal(0, 2.0, 2)
+        if not (np.all(b >= 0) and np.all(b <= n)):
+            continue
+        assert raster.segment_free(a, b) == exact.segment_free(a, b), (a, b)
+        assert raster.state_free(a) == exact.state_free(a)
+
+
+def test_rectangles_cover_exactly_the_blocked_cells():
+    lay = layer(3)
+    covered = np.zeros_like(lay.blocked)
+    for r in lay.rectangles():
+        (x0, y0), (x1, y1) = r.min(axis=0).astype(int), r.max(axis=0).astype(int)
+        assert not covered[x0:x1, y0:y1].any()  # no overlaps
+        covered[x0:x1, y0:y1] = True
+    assert np.array_equal(covered, lay.blocked)
+
+
+def test_a_layer_off_the_planner_grid_goes_through_the_polygon_pipeline():
+    lay = OccupancyLayer(np.eye(8, dtype=bool), (0.25, 0.0), 1.0)
+    assert lay.aligned_with((0.0, 0.0), 1.0) is None
+    assert lay.aligned_with((0.25, 0.0), 1.0) == (0, 0)
+    geo = PlanningGeometry((), ROBOTS["square"], (0.0, 0.0), (9.0, 9.0), None, (lay,))
+    f, checker = field_from_geometry(geo, 1.0, 8)
+    assert f.blocked_mask.any() and not checker.state_free((1.0, 1.5))
