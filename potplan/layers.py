@@ -70,8 +70,7 @@ class OccupancyLayer:
         for consumers that need them (range sensors, the visibility-graph reference)."""
         out = []
         b = self.blocked
-        h = self.cell
-        open_runs: dict[tuple[int, int], int] = {}
+        open_runs: dict[tuple[int, int], int] = {}  # run along x -> its first row
         for j in range(b.shape[1] + 1):
             runs = set(_runs(b[:, j])) if j < b.shape[1] else set()
             for run in list(open_runs):
@@ -80,8 +79,7 @@ class OccupancyLayer:
                     out.append(self._rect(run[0], run[1], j0, j))
             for run in runs:
                 open_runs.setdefault(run, j)
-        assert not open_runs
-        return [np.array(r) for r in out] if h > 0 else []
+        return [np.array(r) for r in out]
 
     def _rect(self, i0, i1, j0, j1):
         x0, y0 = self.lo[0] + i0 * self.cell, self.lo[1] + j0 * self.cell
@@ -143,26 +141,16 @@ def grow_layer(blocked: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     if len(kernel) == 0:
         return out
     rows_dj, rows_lo, rows_hi = [], [], []
+    first = int(kernel[:, 0].min())
     for dj in np.unique(kernel[:, 1]):
-        di = np.sort(kernel[kernel[:, 1] == dj, 0])
-        for a, b in _runs_of_ints(di):
+        row = np.zeros(int(kernel[:, 0].max()) - first + 1, dtype=bool)
+        row[kernel[kernel[:, 1] == dj, 0] - first] = True
+        for a, b in _runs(row):  # half-open runs of the row's offsets
             rows_dj.append(dj)
-            rows_lo.append(a)
-            rows_hi.append(b)
+            rows_lo.append(a + first)
+            rows_hi.append(b - 1 + first)
     _dilate_rows(src, out, np.array(rows_dj, dtype=np.int64),
                  np.array(rows_lo, dtype=np.int64), np.array(rows_hi, dtype=np.int64))
-    return out
-
-
-def _runs_of_ints(values: np.ndarray) -> list[tuple[int, int]]:
-    """Closed intervals of consecutive integers in sorted ``values``."""
-    out, start = [], None
-    for k, v in enumerate(values.tolist()):
-        if start is None:
-            start = v
-        if k + 1 == len(values) or values[k + 1] != v + 1:
-            out.append((start, v))
-            start = None
     return out
 
 
@@ -246,13 +234,11 @@ class AllCheckers:
 
     def __init__(self, checkers):
         self.checkers = list(checkers)
-
-    @property
-    def segment_checks(self) -> int:
-        return max((c.segment_checks for c in self.checkers), default=0)
+        self.segment_checks = 0
 
     def state_free(self, q) -> bool:
-        return all(c.state_free(q) for c in self.checkers)
+        return self.segment_free(q, q)
 
     def segment_free(self, a, b) -> bool:
+        self.segment_checks += 1
         return all(c.segment_free(a, b) for c in self.checkers)

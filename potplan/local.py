@@ -139,8 +139,7 @@ class LocalMap(SpaceTimeSteps):
         nb = neighbourhood(self.directions, self.dim)
         spec = GridSpec.covering(geo.lo, geo.hi, self.resolution, nb.radius)
         field_ = PotentialField(spec, self.directions, fill_obstacles(spec, self._static_regions))
-        checker = GeometryChecker(self._static_pieces, geo.lo, geo.hi)
-        result = find_path(field_, start, goal, checker, mode=self.config.mode,
+        result = find_path(field_, start, goal, self._static_checker, mode=self.config.mode,
                            max_repairs=self.config.max_repairs)
         self.start, self.goal = tuple(start), tuple(goal)
         if not result.solved:
@@ -241,11 +240,11 @@ class LocalMap(SpaceTimeSteps):
                       replanned=replanned, local_path=list(self.local_path))
 
     def _checker(self, sensed) -> GeometryChecker:
+        if not sensed:
+            return self._static_checker
         geo = self.geometry
-        pieces = list(self._static_pieces)
-        if sensed:
-            moved = PlanningGeometry(tuple(sensed), geo.robot, geo.lo, geo.hi)
-            pieces += [p for ps in modify_obstacles(moved) for p in ps]
+        moved = PlanningGeometry(tuple(sensed), geo.robot, geo.lo, geo.hi)
+        pieces = list(self._static_pieces) + [p for ps in modify_obstacles(moved) for p in ps]
         return GeometryChecker(pieces, geo.lo, geo.hi)
 
     def _local_path_free(self, position, checker) -> bool:
@@ -295,21 +294,29 @@ class LocalMap(SpaceTimeSteps):
         geo = self.geometry
         lo = np.maximum(np.minimum(position, subgoal) - self.window_margin, geo.lo)
         hi = np.minimum(np.maximum(position, subgoal) + self.window_margin, geo.hi)
-        # align the window with the global grid so cells coincide
+        spec, template = self._window_fill(lo, hi, sensed)
+        field_ = PotentialField(spec, self.directions, template)
         h = self.resolution
-        lo = np.asarray(geo.lo) + np.floor((lo - np.asarray(geo.lo)) / h) * h
+        window_checker = _Windowed(checker, spec.lo,
+                                   np.asarray(spec.lo) + np.asarray(spec.shape) * h)
+        result = find_path(field_, position, subgoal, window_checker, mode=self.config.mode,
+                           max_repairs=self.config.max_repairs)
+        return result.path if result.solved else None
+
+    def _window_fill(self, lo, hi, extra):
+        """The window ``[lo, hi]`` aligned with the global grid (so cells coincide), and
+        its scan-line fill (6.2.2.4) of the static regions it overlaps plus ``extra``
+        obstacles grown and hulled (6.2.2.2-6.2.2.3)."""
+        geo, h = self.geometry, self.resolution
+        lo = np.asarray(geo.lo) + np.floor((np.asarray(lo) - np.asarray(geo.lo)) / h) * h
         nb = neighbourhood(self.directions, self.dim)
         spec = GridSpec.covering(tuple(lo), tuple(hi), h, nb.radius)
         regions = [r for r, (a, b) in zip(self._static_regions, self._static_boxes)
                    if np.all(b >= lo) and np.all(a <= hi)]
-        if sensed:
-            moved = PlanningGeometry(tuple(sensed), geo.robot, geo.lo, geo.hi)
+        if extra:
+            moved = PlanningGeometry(tuple(extra), geo.robot, geo.lo, geo.hi)
             regions += obstacle_regions(modify_obstacles(moved), self.config.hull)
-        field_ = PotentialField(spec, self.directions, fill_obstacles(spec, regions))
-        window_checker = _Windowed(checker, lo, np.asarray(spec.lo) + np.asarray(spec.shape) * h)
-        result = find_path(field_, position, subgoal, window_checker, mode=self.config.mode,
-                           max_repairs=self.config.max_repairs)
-        return result.path if result.solved else None
+        return spec, fill_obstacles(spec, regions)
 
     def _next_waypoint(self, position):
         """The first local-path vertex ahead of the robot (dropping those it reached or

@@ -13,14 +13,9 @@ import math
 
 import numpy as np
 
-from .grid import GridSpec, neighbourhood
 from .motion import Motion
 from .pipeline import (
-    PlanningGeometry,
     PotentialField,
-    fill_obstacles,
-    modify_obstacles,
-    obstacle_regions,
 )
 from .potentials import INFINITE, OBSTACLE
 from .spacetime import MovingHull, SpaceTimeSearch, cspace_support
@@ -45,26 +40,18 @@ class SpaceTimeSteps:
         if still:  # a sub-goal taken by an obstacle standing on it is moved (6.2.3)
             self._free_subgoal(self._checker(still))
         search, spec, template = self._window_search(position, still)
-        for hull in hulls:
-            search.add(hull)
+        search.mark(hulls)
         cost = self._cost_to_go(spec, template, search, still)
         plan = search.plan(position, cost)
         if plan.safe_steps < search.steps and any(h.accel or h.unknown_speed for h in hulls):
             # nothing safe for the whole horizon under the grown prediction: a plan safe
             # for the whole horizon under the plain constant-velocity one, if there is
-            grown = search.occ.copy()
-            search.occ[:] = False
-            search._hulls = []
-            for hull in hulls:
-                search.add(dataclasses.replace(hull, accel=0.0, unknown_speed=0.0))
+            search.mark([dataclasses.replace(h, accel=0.0, unknown_speed=0.0) for h in hulls])
             relaxed = search.plan(position, cost)
             if relaxed.safe_steps == search.steps:
                 plan = relaxed
-            else:
-                search.occ[:] = grown
-        waypoint = plan.waypoint
-        goal_cell = search.cell_of(self.goal)
-        if len(plan.cells) > 1 and tuple(plan.cells[1]) == goal_cell and \
+        waypoint = plan.waypoint if plan.safe_steps else search.flee(position, cost)
+        if len(plan.cells) > 1 and tuple(plan.cells[1]) == search.cell_of(self.goal) and \
                 math.dist(position, self.goal) <= self.speed_mps * self.period_s + 1e-9:
             waypoint = self.goal
         if waypoint != position and not self._static_checker.segment_free(position, waypoint):
@@ -75,11 +62,6 @@ class SpaceTimeSteps:
         self.replans += int(replanned)
         self._last_plan = points
         target = self.subgoals[self.index]
-        if plan.safe_steps == 0:
-            waypoint = search.flee(position, hulls, cost)
-            if waypoint != position and not self._static_checker.segment_free(position,
-                                                                              waypoint):
-                waypoint = position
         self.local_path = [waypoint]
         status = "move" if waypoint != position else "wait"
         reason = "" if plan.safe_steps else "no step is predicted safe: fleeing"
@@ -87,7 +69,7 @@ class SpaceTimeSteps:
             reason = "waiting: no safe move now" if plan.safe_steps else \
                 "no step is predicted safe and no move gains clearance"
         return Motion(waypoint, status, target, self.index, replanned=replanned,
-                      local_path=[tuple(p) for p in plan.points], reason=reason)
+                      local_path=points, reason=reason)
 
     def _moving_hulls(self, observed, t: float):
         """Each observation's C-space region with its estimated motion; and the polygons
@@ -118,15 +100,7 @@ class SpaceTimeSteps:
         p = np.asarray(position, dtype=float)
         lo = np.maximum(np.minimum(p - reach, target), geo.lo)
         hi = np.minimum(np.maximum(p + reach, target), geo.hi)
-        lo = np.asarray(geo.lo) + np.floor((lo - np.asarray(geo.lo)) / h) * h
-        nb = neighbourhood(self.directions, self.dim)
-        spec = GridSpec.covering(tuple(lo), tuple(hi), h, nb.radius)
-        regions = [r for r, (a, b) in zip(self._static_regions, self._static_boxes)
-                   if np.all(b >= lo) and np.all(a <= hi)]
-        if still:
-            moved = PlanningGeometry(tuple(still), geo.robot, geo.lo, geo.hi)
-            regions += obstacle_regions(modify_obstacles(moved), self.config.hull)
-        template = fill_obstacles(spec, regions)
+        spec, template = self._window_fill(lo, hi, still)
         pad = spec.pad
         free = template[pad:-pad, pad:-pad] != OBSTACLE
         cells = max(1, int(math.floor(self.speed_mps * tau / h + 1e-9)))

@@ -65,6 +65,7 @@ import numpy as np
 from .astar import AStarSearch
 from .geometry import convex_hull_2d, convex_hull_3d, convex_pieces, minkowski_sum_convex, reflect
 from .grid import GridSpec, neighbourhood
+from .layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
 from .potentials import OBSTACLE, UNREACHED, Wavefront, new_potential_array
 from .scanline import fill_convex_3d, fill_polygon
 
@@ -197,8 +198,6 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
     grown obstacles.
     """
-    from .layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
-
     nb = neighbourhood(directions, geometry.dim)
     spec = GridSpec.covering(geometry.lo, geometry.hi, resolution, nb.radius)
     check_cells(spec, max_cells)

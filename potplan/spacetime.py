@@ -71,10 +71,6 @@ class MovingHull:
     accel: float = 0.0
     unknown_speed: float = 0.0
 
-    @property
-    def moving(self) -> bool:
-        return bool(np.linalg.norm(self.velocity) > 1e-6 or self.unknown_speed > 0)
-
 
 def cspace_support(polygon, robot) -> np.ndarray:
     """Support offsets along :data:`NORMALS` of ``polygon`` grown by the reflected
@@ -238,6 +234,13 @@ class SpaceTimeSearch:
         self._hulls: list[MovingHull] = []
         self.occ = np.zeros((self.steps + self.stand_steps,) + free.shape, dtype=np.bool_)
 
+    def mark(self, hulls) -> None:
+        """Mark the predicted occupancy of exactly these obstacles (clearing any earlier)."""
+        self.occ[:] = False
+        self._hulls = []
+        for ob in hulls:
+            self.add(ob)
+
     def add(self, ob: MovingHull) -> None:
         """Mark the obstacle's predicted occupancy of every step (step 1 above)."""
         self._hulls.append(ob)
@@ -265,26 +268,23 @@ class SpaceTimeSearch:
             np.minimum(out, d, out=out)
         return out
 
-    def flee(self, position, hulls, cost: np.ndarray) -> tuple:
+    def flee(self, position, cost: np.ndarray) -> tuple:
         """The move for when no step is predicted safe: of the moves the static map
         allows from the robot's cell, the one whose end is farthest outside every
-        obstacle's region predicted one step ahead (the support-function distance
-        ``max_f (n_f . x - b_f)``), the cheaper one on ties; the position if none."""
-        si, sj = self.cell_of(position)
+        obstacle's region predicted one step ahead (:meth:`clearance`), the cheaper one
+        on ties; the position if none."""
+        si, sj = self.start
         nx, ny = self.free.shape
+        clear = self.clearance(1)
         best, choice = None, tuple(float(x) for x in position)
         for (dx, dy) in self.moves:
             i, j = si + dx, sj + dy
             if not (0 <= i < nx and 0 <= j < ny and self.free[i, j]):
                 continue
-            c = np.asarray(self.center((i, j)))
-            clear = min((float(np.max(NORMALS @ c - (h.support + NORMALS @ (h.velocity *
-                                                                            self.tau))))
-                         for h in hulls), default=math.inf)
-            key = (round(clear, 6), -float(cost[i, j]))
+            key = (round(float(clear[i, j]), 6), -float(cost[i, j]))
             if best is None or key > best:
                 best = key
-                choice = c if (dx, dy) != (0, 0) else tuple(float(x) for x in position)
+                choice = self.center((i, j)) if (dx, dy) != (0, 0) else choice
         return tuple(float(x) for x in choice)
 
     def cell_of(self, q) -> tuple[int, int]:

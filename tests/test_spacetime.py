@@ -112,7 +112,7 @@ def test_when_nothing_is_safe_the_robot_flees_away_from_the_obstacle():
     s.add(hull)
     plan = s.plan((1.525, 1.525), np.zeros((60, 60)))
     assert plan.safe_steps < s.steps
-    q = s.flee((1.525, 1.525), [hull], np.zeros((60, 60)))
+    q = s.flee((1.525, 1.525), np.zeros((60, 60)))
     assert q[0] < 1.525  # away from an obstacle coming from +x
 
 

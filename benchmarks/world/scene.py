@@ -223,6 +223,12 @@ class Grid:
         blocked = np.array([[c in BLOCKED_CHARS for c in r] for r in self.rows], dtype=bool)
         return blocked.reshape(len(self.rows), -1)
 
+    def layer(self):
+        """The grid as a :class:`potplan.layers.OccupancyLayer` (x-major, y up)."""
+        from potplan.layers import OccupancyLayer
+
+        return OccupancyLayer(self.blocked()[::-1].T, tuple(self.origin), self.cell_size)
+
     def cell_center(self, col: int, row: int) -> Vec:
         h = len(self.rows)
         s = self.cell_size
@@ -238,40 +244,10 @@ class Grid:
 
 
 def grid_rectangles(grid: Grid) -> list[tuple[float, float, float, float]]:
-    """Blocked cells merged into few rectangles ``(x0, y0, x1, y1)``.
-
-    Runs of blocked cells in each row are merged, then identical runs of consecutive
-    rows are stacked; the union of the rectangles is exactly the blocked cells.
-    """
-    blocked = grid.blocked()
-    h, w = blocked.shape
-    s = grid.cell_size
-    ox, oy = grid.origin
-    open_runs: dict[tuple[int, int], int] = {}  # (c0, c1) -> first row
-    rects = []
-
-    def close(c0, c1, r0, r1):  # rows r0..r1-1 (top-down), cols c0..c1-1
-        rects.append((ox + c0 * s, oy + (h - r1) * s, ox + c1 * s, oy + (h - r0) * s))
-
-    for r in range(h + 1):
-        runs = set()
-        if r < h:
-            row = blocked[r]
-            c = 0
-            while c < w:
-                if row[c]:
-                    c0 = c
-                    while c < w and row[c]:
-                        c += 1
-                    runs.add((c0, c))
-                else:
-                    c += 1
-        for run in list(open_runs):
-            if run not in runs:
-                close(run[0], run[1], open_runs.pop(run), r)
-        for run in runs:
-            open_runs.setdefault(run, r)
-    return rects
+    """Blocked cells merged into few rectangles ``(x0, y0, x1, y1)`` whose union is
+    exactly the blocked cells (:meth:`potplan.layers.OccupancyLayer.rectangles`)."""
+    return [(float(r[0, 0]), float(r[0, 1]), float(r[2, 0]), float(r[2, 1]))
+            for r in grid.layer().rectangles()]
 
 
 TRAJECTORY_MODES = ("hold", "loop", "pingpong")
@@ -388,14 +364,12 @@ class Scene:
         its merged blocked rectangles); moving obstacles are taken at time ``t`` (left
         out with ``moving=False``).
         """
-        from potplan.layers import OccupancyLayer
         from potplan.pipeline import PlanningGeometry
 
         obstacles = [shape_points(o) for o in self.obstacles]
         hint, layers = None, ()
         if self.grid is not None:
-            layers = (OccupancyLayer(self.grid.blocked()[::-1].T, tuple(self.grid.origin),
-                                     self.grid.cell_size),)
+            layers = (self.grid.layer(),)
             if tuple(self.grid.origin) == tuple(self.workspace.min):
                 hint = self.grid.cell_size
         if moving:
