@@ -50,11 +50,17 @@ def register_builtins() -> None:
         register(f"{name}+simplify", make, OmplPlannerConfig(),
                  desc + ", then OMPL's path simplifier", kind=SAMPLING, tags={"sampling"},
                  simplify=True, deterministic=det)
+    _register_potplan()
+    _register_reactive_and_local()
 
+
+def _register_potplan() -> None:
+    """The paper's planner and its variants (each a config of one factory)."""
     register("potplan", _POTPLAN, PotentialAStarConfig(),
              "Gupta & Jaiswal 2013: grown obstacles, convex hulls, scan-line fill, wavefront, A*",
              kind=GRID, tags={"paper"})
-    register("potplan-local-paper", _POTPLAN, PotentialAStarConfig(prediction_horizon_s=0.0),
+    register("potplan-local-paper", _POTPLAN,
+             PotentialAStarConfig(prediction_horizon_s=0.0, potentials="wavefront"),
              "potplan with the paper's sub-goal local map as written (6.2.3): plans on the "
              "current snapshot of the moving obstacles, no motion prediction", kind=GRID,
              tags={"paper-variant", "paper-local-map"})
@@ -65,13 +71,17 @@ def register_builtins() -> None:
     register("potplan-exact", _POTPLAN, PotentialAStarConfig(hull="exact"),
              "potplan with the exact Minkowski sum instead of the convex hull", kind=GRID,
              tags={"paper-variant"})
-    register("potplan-descent", _POTPLAN, PotentialAStarConfig(mode="descent"),
+    register("potplan-descent", _POTPLAN,
+             PotentialAStarConfig(mode="descent", potentials="wavefront"),
              "potplan moving by the paper's descent rule (lower potential, F_P/F_S repulsion)",
              kind=GRID, tags={"paper-variant"})
     register("potplan+smooth", _POTPLAN, PotentialAStarConfig(hull="exact", smooth=True),
              "potplan (exact sum) with certified any-angle shortcutting", kind=GRID,
              tags={"paper-variant"})
 
+
+def _register_reactive_and_local() -> None:
+    """The paper's comparison planners that drive with a sensor, and DWA."""
     register("bug2", _R + "make_bug2", BugConfig(variant="bug2"),
              "Bug2 (Lumelsky & Stepanov 1987): m-line hit-and-leave", kind=REACTIVE,
              tags={"hit-and-leave", "traditional"}, dims=(2,))

@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from .potentials import INFINITE, move_allowed
+from .potentials import NO_RADIUS, OUTSIDE, UNREACHED, move_allowed
 
 START_DIR = 48  # parent code of the start cell; real directions are 0..47
 CLOSED = 64  # added to a parent code when the cell is expanded
@@ -107,7 +107,31 @@ def lp_bound(p, m, cost, cover):
 
 
 @numba.njit(cache=True)
-def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover):
+def _line_offset(n, start_xyz, goal_xyz, strides, pshape):
+    """Distance of cell ``n`` from the start-goal line, scaled into [0, 1/2)."""
+    dim = strides.shape[0]
+    uu = 0.0
+    pu = 0.0
+    pp = 0.0
+    for k in range(dim):
+        u = goal_xyz[k] - start_xyz[k]
+        q = (n // strides[k]) % pshape[k] - start_xyz[k]
+        uu += u * u
+        pu += q * u
+        pp += q * q
+    d2 = pp - (pu * pu / uu if uu > 0 else 0.0)
+    return math.sqrt(max(d2, 0.0)) / (2.0 * (pshape.sum() + 1.0))
+
+
+@numba.njit(cache=True)
+def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover, exact, radius,
+               start_xyz):
+    if exact:  # distances in the wave's units (DistanceWave): the potential, capped
+        v = np.int64(pot[n])
+        h = float(radius if v > radius else v)
+        if goal >= 0:  # among equal f, prefer cells near the straight line (< 1 unit)
+            h += _line_offset(n, start_xyz, goal_xyz, strides, pshape)
+        return h
     if goal < 0:  # several goal cells (potential 0): the potential's bound alone
         return lp_bound(float(pot[n]), 0.0, cost, cover)
     d2 = 0.0
@@ -123,11 +147,12 @@ def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover):
 @numba.njit(cache=True)
 def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz, strides,
                  pshape, offsets, lengths, tstart, tcells, blocked, use_blocked, mcost,
-                 mcover, budget):
+                 mcover, exact, radius, start_xyz, budget):
     """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded, cell).
 
     ``goal`` is the goal cell, or -1 for "any cell of potential 0" (several goals);
-    ``cell`` is the goal cell reached when status is FOUND.
+    ``cell`` is the goal cell reached when status is FOUND.  ``exact`` and ``radius``:
+    the kind of potentials, as in :meth:`AStarSearch.search`.
     """
     ndirs = offsets.shape[0]
     done = 0
@@ -145,13 +170,15 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
         for d in range(ndirs):
             n = c + offsets[d]
             pn = pot[n]
-            if pn < 0 or pn >= INFINITE or parent[n] >= CLOSED:
+            if pn < 0 or pn == OUTSIDE or parent[n] >= CLOSED:
+                continue
+            if pn == UNREACHED and radius == NO_RADIUS:  # a complete wave never got here
                 continue
             if use_blocked and (blocked[c] >> np.uint64(d)) & np.uint64(1):
                 continue
             if not move_allowed(pot, c, d, tstart, tcells):
                 continue
-            ng = gc + lengths[d]
+            ng = g[c] + lengths[d]
             if ng < g[n]:
                 if parent[n] == UNSEEN:
                     if nseen < seen.shape[0]:
@@ -161,7 +188,7 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                 parent[n] = d
                 hsize = _push(hf, hg, hi, hsize,
                               ng + _heuristic(pot, n, goal, goal_xyz, strides, pshape, mcost,
-                                              mcover),
+                                              mcover, exact, radius, start_xyz),
                               ng, n)
     return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done, -1
 
@@ -248,11 +275,26 @@ class AStarSearch:
         self.parent[start] = UNSEEN
 
     def search(self, pot: np.ndarray, start: int, goal: int, should_stop=None,
-               budget: int = 1 << 17):
+               budget: int = 1 << 17, costs=None, radius: int = NO_RADIUS):
         """Shortest path of flat cells from ``start`` to ``goal``.
 
         ``goal`` is one flat cell, or -1 for the nearest of several goal cells (every
         cell whose potential is 0: the wavefront was seeded from all of them).
+
+        ``costs=None``: ``pot`` is the paper's wavefront (moves), ``g`` the Euclidean
+        length and the heuristic the least length of that many moves (:func:`lp_bound`).
+        ``costs`` given: ``pot`` holds distances of a
+        :class:`~potplan.distance.DistanceWave` and ``costs`` are its integer step
+        costs (exact integer arithmetic, so ``f`` is constant along every shortest
+        path), the heuristic is ``min(pot, radius)`` plus a fraction below one unit
+        that grows with the distance from the straight start-goal line, and cells the
+        incomplete wave has not settled (at or above ``radius``) may be entered.  The
+        fraction keeps the order of the integer ``f`` values (the path stays a shortest
+        one) and makes A* follow, among the shortest paths, the one nearest the straight
+        line, which shortcuts best (``smooth``); it costs a band of expansions along
+        that line (on a 1024^2 random grid 2,600 expansions for a 1,250-cell path, where
+        ties broken by ``g`` alone expand 1,250 but leave a path that shortcuts up to 2%
+        longer).
 
         Returns
         -------
@@ -268,6 +310,9 @@ class AStarSearch:
         goal_xyz = np.array([(max(goal, 0) // s) % p for s, p in zip(self.strides,
                                                                      self.pshape)],
                             dtype=np.float64)
+        start_xyz = np.array([(start // s) % p for s, p in zip(self.strides, self.pshape)],
+                             dtype=np.float64)
+        lengths = self.lengths if costs is None else np.asarray(costs, dtype=np.float64)
         self.g[start] = 0.0
         self.parent[start] = START_DIR
         hsize = _push(self.hf, self.hg, self.hi, 0, 0.0, 0.0, start)
@@ -278,8 +323,8 @@ class AStarSearch:
                 status, hsize, nseen, done, reached = astar_kernel(
                     pot, self.g, self.parent, self.seen, nseen, self.hf, self.hg, self.hi,
                     hsize, goal, goal_xyz, self.strides, self.pshape, self.offsets,
-                    self.lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
-                    self.mcost, self.mcover, budget)
+                    lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
+                    self.mcost, self.mcover, costs is not None, radius, start_xyz, budget)
                 self.expanded += done
                 if status == FOUND:
                     return self._path(start, reached)
@@ -315,18 +360,19 @@ class AStarSearch:
 
 def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tcells,
             w_visited: float = 0.5, w_surround: float = 0.25, max_steps: int | None = None,
-            blocked=None):
+            blocked=None, scale: int = 1):
     """The paper's motion rule: step to the best neighbour of lower potential.
 
     Each candidate neighbour ``n`` is scored ``potential(n) + w_visited * visits(n) +
     w_surround * worse(n)``, where ``visits`` counts earlier visits (F_P) and ``worse``
     is the fraction of ``n``'s neighbours with infinite potential or a potential above
     the current cell's (F_S); obstacles (F_O) are never entered and the goal's pull
-    (F_G) is the potential itself.  Returns the path as (cell, direction) pairs, or None
+    (F_G) is the potential itself, in cells (``potential / scale``: moves for the
+    paper's wavefront).  Returns the path as (cell, direction) pairs, or None
     when the robot is stuck (no admissible neighbour) or exceeds ``max_steps`` (a loop).
     """
     if max_steps is None:
-        max_steps = 4 * int(pot[start]) + 16
+        max_steps = 4 * int(pot[start]) // scale + 16
     visits: dict[int, int] = {start: 1}
     path = [(start, -1)]
     c = start
@@ -339,7 +385,7 @@ def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tc
         for d in range(ndirs):
             n = c + int(offsets[d])
             pn = int(pot[n])
-            if pn < 0 or pn >= INFINITE:
+            if pn < 0 or pn >= UNREACHED:
                 continue
             if blocked is not None and (int(blocked[c]) >> d) & 1:
                 continue
@@ -348,9 +394,9 @@ def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tc
             worse = 0
             for e in range(ndirs):
                 pe = int(pot[n + int(offsets[e])])
-                if pe < 0 or pe >= INFINITE or pe > pc:
+                if pe < 0 or pe >= UNREACHED or pe > pc:
                     worse += 1
-            score = pn + w_visited * visits.get(n, 0) + w_surround * worse / ndirs
+            score = pn / scale + w_visited * visits.get(n, 0) + w_surround * worse / ndirs
             if score < best or (score == best and lengths[d] < lengths[best_d]):
                 best, best_d = score, d
         if best_d < 0:

@@ -10,6 +10,7 @@ from dataclasses import asdict, dataclass
 
 from .grid import directions_for_angle
 from .pipeline import HULLS, MODES
+from .potentials import Potentials
 
 
 class LocalSearch(enum.Enum):
@@ -34,6 +35,11 @@ class PotentialAStarConfig:
     hull : "convex" (paper 6.2.2.3) or "exact" (true Minkowski sum; keeps concave gaps).
     mode : "astar" (shortest path for the neighbour set) or "descent" (the paper's
         lower-potential motion rule with F_P and F_S repulsion).
+    potentials : :class:`potplan.potentials.Potentials`: "exact" (default, our
+        extension: the exact length of the shortest allowed path to the goal, so A*
+        expands essentially only the path, and the wave stops once the start is
+        settled) or "wavefront" (the paper's 6.2.2.1: the number of moves).  Both give
+        A* the same shortest path length.
     smooth : shortcut the grid path with certified straight segments (any-angle).
     max_repairs : moves that may be forbidden after failing the exact check.
     max_cells : refuse grids with more cells (memory: about 15 bytes a cell).
@@ -64,6 +70,7 @@ class PotentialAStarConfig:
     angle_resolution_deg: float | None = None
     hull: str = "convex"
     mode: str = "astar"
+    potentials: Potentials = Potentials.EXACT
     smooth: bool = False
     max_repairs: int = 200
     max_cells: int = 16_000_000
@@ -95,6 +102,8 @@ class PotentialAStarConfig:
             raise ValueError("subgoal_spacing must be > 0")
         if self.max_goal_samples < 1:
             raise ValueError("max_goal_samples must be >= 1")
+        if isinstance(self.potentials, str):
+            object.__setattr__(self, "potentials", Potentials(self.potentials))
         if isinstance(self.local_search, str):
             object.__setattr__(self, "local_search", LocalSearch(self.local_search))
         if not (self.prediction_max_accel_mps2 >= 0 and self.prediction_max_margin_m >= 0):
@@ -115,4 +124,5 @@ class PotentialAStarConfig:
     def to_dict(self) -> dict:
         out = asdict(self)
         out["local_search"] = self.local_search.value
+        out["potentials"] = self.potentials.value
         return out

@@ -16,9 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .astar import descent
-from .grid import GridSpec
 from .pipeline import MODES, PotentialField
-from .potentials import INFINITE
 
 
 @dataclass
@@ -38,7 +36,7 @@ class FindPathResult:
     expanded: int = 0
     wave_expanded: int = 0
     repairs: int = 0
-    start_potential: int | None = None
+    start_potential: float | None = None  # in cells (moves for the paper's wavefront)
 
     @property
     def solved(self) -> bool:
@@ -68,18 +66,22 @@ def _join(field_: PotentialField, q, checker, usable) -> int | None:
 
 
 def compress(points: list) -> list:
-    """Drop intermediate points of straight runs (same direction), keeping the ends."""
+    """Drop intermediate points of straight runs (same direction), keeping the ends.
+
+    >>> compress([(0, 0), (1, 0), (2, 0), (2, 1), (2, 2), (1, 1)])
+    [(0, 0), (2, 0), (2, 2), (1, 1)]
+    """
     if len(points) <= 2:
         return list(points)
-    out = [points[0]]
-    for i in range(1, len(points) - 1):
-        a, b, c = np.asarray(out[-1]), np.asarray(points[i]), np.asarray(points[i + 1])
-        u, v = b - a, c - b
-        cross = np.linalg.norm(np.cross(u, v)) if len(u) == 3 else abs(u[0] * v[1] - u[1] * v[0])
-        if cross > 1e-12 * max(1.0, np.linalg.norm(u) * np.linalg.norm(v)) or u @ v < 0:
-            out.append(points[i])
-    out.append(points[-1])
-    return out
+    p = np.asarray(points, dtype=float)
+    u, v = p[1:-1] - p[:-2], p[2:] - p[1:-1]
+    if p.shape[1] == 3:
+        cross = np.linalg.norm(np.cross(u, v), axis=1)
+    else:
+        cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+    scale = np.maximum(1.0, np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+    turn = (cross > 1e-12 * scale) | (np.einsum("ij,ij->i", u, v) < 0)
+    return [points[i] for i in np.flatnonzero(np.r_[True, turn, True])]
 
 
 def shortcut(points: list, checker) -> list:
@@ -129,30 +131,35 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     if isinstance(goal_of_cell, FindPathResult):
         return goal_of_cell
     goal_cell = next(iter(goal_of_cell)) if len(goal_of_cell) == 1 else -1  # -1: any goal
+    # the wave stops once the cells the start may join are settled (exact potentials;
+    # the descent rule reads potentials all the way, so it waits for the whole wave)
+    until = () if mode == "descent" else _candidates(field_, start)
     try:
-        pot = field_.potentials(tuple(goal_of_cell), should_stop)
+        pot = field_.potentials(tuple(goal_of_cell), should_stop, until)
     except TimeoutError as e:
         return FindPathResult("timeout", str(e))
-    start_cell = _join(field_, start, checker, lambda c: 0 <= pot[c] < INFINITE)
+    start_cell = _join(field_, start, checker, field_.settled)
     if start_cell is None:
         own = spec.flat(spec.cell_of(start))
         value = int(pot[own])
         why = ("negative (inside a grown obstacle at this resolution)" if value < 0
                else "infinite (the goal cannot be reached from the start)")
         return FindPathResult("no_path", f"potential at the start is {why}",
-                              wave_expanded=field_.wave_expanded, start_potential=value)
-    result = FindPathResult("no_path", start_potential=int(pot[start_cell]),
+                              wave_expanded=field_.wave_expanded,
+                              start_potential=-1.0 if value < 0 else math.inf)
+    result = FindPathResult("no_path", start_potential=int(pot[start_cell]) / field_.scale,
                             wave_expanded=field_.wave_expanded)
     search = field_.search
     search.clear_blocks()
     try:
         for _ in range(max_repairs + 1):
             if mode == "astar":
-                cells = search.search(pot, start_cell, goal_cell, should_stop)
+                cells = field_.shortest_cells(start_cell, goal_cell, should_stop)
             else:
                 cells = descent(pot, start_cell, goal_cell, field_.offsets, field_.lengths,
                                 field_.tstart, field_.tcells, *descent_weights,
-                                blocked=search.blocked if search.use_blocked else None)
+                                blocked=search.blocked if search.use_blocked else None,
+                                scale=field_.scale)
             result.expanded += search.expanded if mode == "astar" else len(cells or ())
             if cells is None:
                 result.reason = ("no path between the start and goal cells" if mode == "astar"
@@ -162,11 +169,11 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
                     result.reason += f" after forbidding {result.repairs} moves that failed " \
                                      "the exact check"
                 return result
-            bad = _first_bad_move(cells, spec, checker)
+            centres = [tuple(q) for q in spec.centers_of_flat([c for c, _ in cells]).tolist()]
+            bad = _first_bad_move(cells, centres, checker)
             if bad is None:
                 reached = goal_of_cell[cells[-1][0]]
-                points = [start] + [spec.center_of(spec.unflat(c)) for c, _ in cells] + [reached]
-                points = _dedupe(points)
+                points = _dedupe([start] + centres + [reached])
                 points = shortcut(points, checker) if smooth else compress(points)
                 result.status, result.path, result.cells = "exact", points, len(cells)
                 return result
@@ -210,27 +217,24 @@ def _goal_cells(field_: PotentialField, goals: list[tuple], checker):
                           (f" (all {len(goals)} goals)" if several else ""))
 
 
-def _first_bad_move(cells, spec: GridSpec, checker):
+def _first_bad_move(cells, centres, checker):
     """(cell, direction) of the first move whose segment fails the exact check.
 
     Straight runs (consecutive moves in one direction) are checked as one segment; only
     a failing run is checked move by move.
     """
-    i = 0
-    n = len(cells)
-    while i < n - 1:
-        j = i + 1
-        while j + 1 < n and cells[j + 1][1] == cells[i + 1][1]:
-            j += 1
-        a = spec.center_of(spec.unflat(cells[i][0]))
-        b = spec.center_of(spec.unflat(cells[j][0]))
-        if not checker.segment_free(a, b):
-            for k in range(i, j):
-                if not checker.segment_free(spec.center_of(spec.unflat(cells[k][0])),
-                                            spec.center_of(spec.unflat(cells[k + 1][0]))):
-                    return cells[k][0], cells[k + 1][1]
-            return cells[i][0], cells[i + 1][1]  # the run fails only as a whole: be safe
-        i = j
+    if len(cells) < 2:
+        return None
+    dirs = np.array([d for _, d in cells[1:]])
+    starts = np.flatnonzero(np.r_[True, dirs[1:] != dirs[:-1]])  # first move of each run
+    ends = np.r_[starts[1:], len(dirs)]
+    for a, b in zip(starts.tolist(), ends.tolist()):  # moves a..b-1: cells a -> b
+        if checker.segment_free(centres[a], centres[b]):
+            continue
+        for k in range(a, b):
+            if not checker.segment_free(centres[k], centres[k + 1]):
+                return cells[k][0], cells[k + 1][1]
+        return cells[a][0], cells[a + 1][1]  # the run fails only as a whole: be safe
     return None
 
 

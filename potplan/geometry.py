@@ -2,21 +2,35 @@
 
 Gupta & Jaiswal (2013) grow every obstacle by the robot's shape (paper 6.2.2.2) and
 then take the convex hull of each grown obstacle (paper 6.2.2.3).  This module holds
-those two steps for 2D and 3D point sets, written with numpy only so that the planner
-does not depend on a computational-geometry library for its core steps, plus the
-convex decomposition of a simple polygon that the exact (non-hull) option and the
-collision world both need.
+those two steps for 2D and 3D point sets, plus the convex decomposition of a simple
+polygon that the exact (non-hull) option and the collision world both need.
+
+Hulls come from qhull in 3D (``scipy.spatial``) and, in 2D, from one sort and one
+compiled monotone-chain pass over many point sets at once (:func:`convex_hulls_2d`);
+:func:`convex_hull_2d` is the same chain for one small point set.  The batch functions
+(:func:`convex_hulls_2d`, :func:`minkowski_sums_2d`, :func:`halfspaces_2d`,
+:func:`triangles_2d`) take and give ragged sets as (points, owner index), so the
+planner's hot path has no per-obstacle Python loop.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import shapely
+from scipy.spatial import ConvexHull, QhullError
 from shapely.geometry import Polygon
 
 __all__ = [
     "convex_hull_2d",
     "convex_hull_3d",
+    "convex_hulls_2d",
+    "halfspaces_2d",
+    "hull_3d",
+    "minkowski_sums_2d",
+    "ragged",
+    "split",
+    "triangles_2d",
     "convex_pieces",
     "is_convex",
     "minimum_width_2d",
@@ -66,18 +80,16 @@ def convex_hull_2d(points) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
-def convex_hull_3d(points, eps: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
-    """Convex hull of 3D points as vertices and outward-facing triangles.
+def convex_hull_3d(points) -> tuple[np.ndarray, np.ndarray]:
+    """Convex hull of 3D points as vertices and outward-facing triangles (paper 6.2.2.3).
 
-    Incremental hull (each point removes the faces it sees and is joined to the
-    horizon), adequate for the small point sets of obstacles and robots.
+    Computed by qhull (``scipy.spatial.ConvexHull``, Barber, Dobkin & Huhdanpaa 1996),
+    its triangles oriented counter-clockwise seen from outside.
 
     Parameters
     ----------
     points : array_like, shape (n, 3)
         At least four points that are not coplanar.
-    eps : float
-        Relative tolerance for "a point sees a face".
 
     Returns
     -------
@@ -98,54 +110,160 @@ def convex_hull_3d(points, eps: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
     >>> len(v), len(f)
     (8, 12)
     """
-    pts = np.unique(np.asarray(points, dtype=float).reshape(-1, 3), axis=0)
+    v, f, _ = hull_3d(points)
+    return v, f
+
+
+def hull_3d(points) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    """:func:`convex_hull_3d` plus the hull's facets as half-spaces ``n.x <= d``
+    (unit outward normals, one per facet: qhull merges coplanar triangles' planes)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
     if len(pts) < 4:
         raise ValueError("a 3D hull needs at least 4 points that are not coplanar")
-    scale = max(float(np.ptp(pts, axis=0).max()), 1.0)
-    tol = eps * scale
-    # initial tetrahedron from extreme, non-degenerate points
-    i0 = int(np.argmin(pts[:, 0]))
-    i1 = int(np.argmax(np.linalg.norm(pts - pts[i0], axis=1)))
-    d01 = pts[i1] - pts[i0]
-    if np.linalg.norm(d01) <= tol:
-        raise ValueError("the points coincide")
-    i2 = int(np.argmax(np.linalg.norm(np.cross(pts - pts[i0], d01), axis=1)))
-    n012 = np.cross(d01, pts[i2] - pts[i0])
-    if np.linalg.norm(n012) <= tol * scale:
-        raise ValueError("the points are collinear")
-    vols = (pts - pts[i0]) @ n012
-    i3 = int(np.argmax(np.abs(vols)))
-    if abs(vols[i3]) <= tol * scale * scale:
-        raise ValueError("the points are coplanar")
-    faces = [(i0, i1, i2), (i0, i2, i3), (i0, i3, i1), (i1, i3, i2)]
-    if vols[i3] > 0:  # orient outward: i3 must be behind (i0, i1, i2)
-        faces = [(a, c, b) for a, b, c in faces]
+    try:
+        hull = ConvexHull(pts)
+    except QhullError as e:
+        raise ValueError(f"the points are coplanar, collinear or coincide ({e.__class__.__name__})"
+                         ) from None
+    faces = hull.simplices.copy()
+    a, b, c = pts[faces[:, 0]], pts[faces[:, 1]], pts[faces[:, 2]]
+    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), hull.equations[:, :3]) < 0
+    faces[inward] = faces[inward][:, [0, 2, 1]]
+    used = np.unique(faces)
+    remap = np.full(len(pts), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    planes = np.unique(np.round(hull.equations, 12), axis=0)
+    return pts[used], remap[faces], (planes[:, :3], -planes[:, 3])
 
-    def planes(fs):
-        f = np.asarray(fs, dtype=np.int64).reshape(-1, 3)
-        a, b, c = pts[f[:, 0]], pts[f[:, 1]], pts[f[:, 2]]
-        n = np.cross(b - a, c - a)
-        n /= np.linalg.norm(n, axis=1, keepdims=True)
-        return n, np.einsum("ij,ij->i", n, a)
 
-    normals, offsets = planes(faces)
-    for k in range(len(pts)):
-        if k in (i0, i1, i2, i3):
-            continue
-        seen = normals @ pts[k] - offsets > tol
-        if not seen.any():
-            continue
-        visible = [f for f, v in zip(faces, seen) if v]
-        edges = {e for a, b, c in visible for e in ((a, b), (b, c), (c, a))}
-        horizon = [e for e in edges if (e[1], e[0]) not in edges]
-        new = [(a, b, k) for a, b in horizon]
-        faces = [f for f, v in zip(faces, seen) if not v] + new
-        nn, no = planes(new)
-        normals = np.vstack([normals[~seen], nn])
-        offsets = np.concatenate([offsets[~seen], no])
-    used = sorted({i for f in faces for i in f})
-    remap = {old: new for new, old in enumerate(used)}
-    return pts[used], np.array([[remap[i] for i in f] for f in faces], dtype=np.int64)
+def ragged(point_sets) -> tuple[np.ndarray, np.ndarray]:
+    """A list of (n_i, d) point arrays as one (sum n_i, d) array and its owner index."""
+    sets = [np.asarray(p, dtype=float) for p in point_sets]
+    if not sets:
+        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
+    owner = np.repeat(np.arange(len(sets)), [len(p) for p in sets])
+    return np.concatenate(sets), owner
+
+
+def split(points: np.ndarray, owner: np.ndarray, count: int) -> list[np.ndarray]:
+    """The inverse of :func:`ragged` (``owner`` sorted)."""
+    if count == 0:
+        return []
+    cuts = np.searchsorted(owner, np.arange(1, count))
+    return np.split(points, cuts)
+
+
+def convex_hulls_2d(points: np.ndarray, owner: np.ndarray, count: int):
+    """Convex hulls of ``count`` 2D point sets given as (points, owner index), in one
+    compiled pass (one sort, then Andrew's monotone chain per set); returns (vertices,
+    owner) with each hull counter-clockwise from its lowest-x point, not closed, without
+    repeated or collinear vertices.  A set whose hull has no area gives fewer than three
+    vertices.
+
+    Examples
+    --------
+    >>> v, o = convex_hulls_2d(np.array([[0, 0], [2, 0], [1, 1], [0, 2.0], [5, 5], [6, 5],
+    ...                                  [5, 6]]), np.array([0, 0, 0, 0, 1, 1, 1]), 2)
+    >>> o.tolist(), [shapely.Polygon(h).area for h in split(v, o, 2)]
+    ([0, 0, 0, 1, 1, 1], [2.0, 0.5])
+    """
+    if count == 0 or len(points) == 0:
+        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
+    pts = np.asarray(points, dtype=float)
+    owner = np.asarray(owner, dtype=np.int64)
+    order = np.lexsort((pts[:, 1], pts[:, 0], owner))
+    pts, owner = pts[order], owner[order]
+    fresh = np.r_[True, (owner[1:] != owner[:-1]) | np.any(pts[1:] != pts[:-1], axis=1)]
+    pts, owner = pts[fresh], owner[fresh]
+    starts = np.searchsorted(owner, np.arange(count + 1)).astype(np.int64)
+    out = np.empty((2 * len(pts) + 1, 2))
+    out_owner = np.empty(2 * len(pts) + 1, dtype=np.int64)
+    m = _monotone_chains(pts, starts, out, out_owner)
+    return out[:m], out_owner[:m]
+
+
+@numba.njit(cache=True)
+def _monotone_chains(pts, starts, out, out_owner):
+    """Andrew's monotone chain on each sorted, duplicate-free group; returns the count."""
+    m = 0
+    for g in range(starts.shape[0] - 1):
+        a, b = starts[g], starts[g + 1]
+        base = m
+        if b - a <= 2:
+            for i in range(a, b):
+                out[m] = pts[i]
+                m += 1
+        else:
+            for i in range(a, b):  # lower hull
+                while m >= base + 2 and _cross(out[m - 2], out[m - 1], pts[i]) <= 0:
+                    m -= 1
+                out[m] = pts[i]
+                m += 1
+            t = m + 1
+            for i in range(b - 2, a - 1, -1):  # upper hull
+                while m >= t and _cross(out[m - 2], out[m - 1], pts[i]) <= 0:
+                    m -= 1
+                out[m] = pts[i]
+                m += 1
+            m -= 1  # the last point is the first
+        out_owner[base:m] = g
+    return m
+
+
+@numba.njit(cache=True)
+def _cross(o, a, b):
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def minkowski_sums_2d(points: np.ndarray, owner: np.ndarray, count: int, robot_pieces):
+    """``P (+) R`` for every convex piece ``P`` (ragged) and every convex robot piece
+    ``R`` (paper 6.2.2.2): all pairwise vertex sums in one numpy operation, hulled in
+    one GEOS call.  Returns (vertices, owner) with owner ``i * len(robot_pieces) + j``
+    for piece ``i`` and robot piece ``j``."""
+    sums, owners = [np.zeros((0, 2))], [np.zeros(0, dtype=np.int64)]
+    nr = len(robot_pieces)
+    for j, r in enumerate(robot_pieces):  # the robot's few pieces, not the obstacles
+        r = np.asarray(r, dtype=float)
+        sums.append((points[:, None, :] + r[None, :, :]).reshape(-1, 2))
+        owners.append(np.repeat(owner * nr + j, len(r)))
+    return convex_hulls_2d(np.concatenate(sums), np.concatenate(owners), count * nr)
+
+
+def halfspaces_2d(vertices: np.ndarray, owner: np.ndarray):
+    """Unit outward normals ``n`` and offsets ``d`` of every edge of counter-clockwise
+    convex polygons given as (vertices, owner); ``polygon = {x : n.x <= d}``.  Returns
+    (normals, offsets, owner of each edge); polygons without area give no edges."""
+    if len(vertices) == 0:
+        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=np.int64)
+    nxt = np.arange(1, len(vertices) + 1)
+    last = np.r_[owner[1:] != owner[:-1], True]
+    first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+    nxt[last] = first
+    e = vertices[nxt] - vertices
+    n = np.c_[e[:, 1], -e[:, 0]]
+    norm = np.linalg.norm(n, axis=1)
+    sizes = np.bincount(owner, minlength=int(owner.max()) + 1 if len(owner) else 0)
+    keep = (norm > 0) & (sizes[owner] >= 3)
+    n = n[keep] / norm[keep, None]
+    return n, np.einsum("ij,ij->i", n, vertices[keep]), owner[keep]
+
+
+def triangles_2d(points: np.ndarray, owner: np.ndarray, count: int):
+    """Constrained Delaunay triangles of ``count`` simple polygons (ragged, not closed),
+    in one vectorised GEOS call: returns (vertices, triangle index, polygon of each
+    triangle), every triangle counter-clockwise with three vertices.  Their union is
+    each polygon exactly (the convex pieces of the vectorised growth)."""
+    if count == 0:
+        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    polys = shapely.polygons(shapely.linearrings(points, indices=owner))
+    parts, poly = shapely.get_parts(shapely.constrained_delaunay_triangles(polys),
+                                    return_index=True)
+    solid = shapely.area(parts) > 0
+    parts = shapely.orient_polygons(parts[solid], exterior_cw=False)
+    poly = poly[solid]
+    coords, tri = shapely.get_coordinates(shapely.get_exterior_ring(parts), return_index=True)
+    keep = np.r_[tri[1:] == tri[:-1], False]  # drop each ring's closing vertex
+    return coords[keep], tri[keep], poly
 
 
 def reflect(points) -> np.ndarray:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 
 import numpy as np
 
@@ -173,7 +173,7 @@ class GridSpec:
     def dim(self) -> int:
         return len(self.shape)
 
-    @property
+    @cached_property
     def padded_shape(self) -> tuple[int, ...]:
         return tuple(s + 2 * self.pad for s in self.shape)
 
@@ -181,7 +181,7 @@ class GridSpec:
     def cells(self) -> int:
         return int(np.prod(self.shape))
 
-    @property
+    @cached_property
     def strides(self) -> tuple[int, ...]:
         """Flat-index step per axis in the padded array (C order)."""
         ps = self.padded_shape
@@ -205,6 +205,11 @@ class GridSpec:
     def flat(self, cell) -> int:
         """Flat index in the padded array of an unpadded cell index."""
         return int(sum((c + self.pad) * s for c, s in zip(cell, self.strides)))
+
+    def centers_of_flat(self, indices) -> np.ndarray:
+        """World centres (n, dim) of padded flat indices (vectorised ``center_of(unflat)``)."""
+        idx = np.unravel_index(np.asarray(indices, dtype=np.int64), self.padded_shape)
+        return np.asarray(self.lo) + (np.stack(idx, axis=1) - self.pad + 0.5) * self.resolution
 
     def unflat(self, index: int) -> tuple[int, ...]:
         out = []

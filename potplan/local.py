@@ -138,7 +138,8 @@ class LocalMap(SpaceTimeSteps):
         geo = self.geometry
         nb = neighbourhood(self.directions, self.dim)
         spec = GridSpec.covering(geo.lo, geo.hi, self.resolution, nb.radius)
-        field_ = PotentialField(spec, self.directions, fill_obstacles(spec, self._static_regions))
+        field_ = PotentialField(spec, self.directions, fill_obstacles(spec, self._static_regions),
+                                self.config.potentials)
         result = find_path(field_, start, goal, self._static_checker, mode=self.config.mode,
                            max_repairs=self.config.max_repairs)
         self.start, self.goal = tuple(start), tuple(goal)
@@ -295,7 +296,7 @@ class LocalMap(SpaceTimeSteps):
         lo = np.maximum(np.minimum(position, subgoal) - self.window_margin, geo.lo)
         hi = np.minimum(np.maximum(position, subgoal) + self.window_margin, geo.hi)
         spec, template = self._window_fill(lo, hi, sensed)
-        field_ = PotentialField(spec, self.directions, template)
+        field_ = PotentialField(spec, self.directions, template, self.config.potentials)
         h = self.resolution
         window_checker = _Windowed(checker, spec.lo,
                                    np.asarray(spec.lo) + np.asarray(spec.shape) * h)

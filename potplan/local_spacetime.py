@@ -17,7 +17,7 @@ from .motion import Motion
 from .pipeline import (
     PotentialField,
 )
-from .potentials import INFINITE, OBSTACLE
+from .potentials import INFINITE, OBSTACLE, Potentials
 from .spacetime import MovingHull, SpaceTimeSearch, cspace_support
 
 __all__ = ["SpaceTimeSteps"]
@@ -115,7 +115,7 @@ class SpaceTimeSteps:
         target = self.subgoals[self.index]
         xs, ys = spec.centers(0), spec.centers(1)
         euclid = np.hypot(xs[:, None] - target[0], ys[None, :] - target[1]) / self.resolution
-        field_ = PotentialField(spec, self.directions, template)
+        field_ = PotentialField(spec, self.directions, template, Potentials.WAVEFRONT)
         cell = spec.cell_of(target)
         if not search.free[cell]:
             return euclid

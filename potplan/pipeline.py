@@ -3,12 +3,18 @@
 1. Inputs (6.2.1.1): obstacles as point sets, the robot polygon, the workspace
    rectangle (box in 3D), the angle resolution -> :class:`PlanningGeometry`.
 2. Modify obstacles (6.2.2.2): Minkowski sum with the reflected robot
-   -> :func:`modify_obstacles`.
-3. Convex hull of each modified obstacle (6.2.2.3) -> :func:`obstacle_regions` with
-   ``hull="convex"`` (the paper's choice) or ``hull="exact"`` (the union of convex
+   -> :func:`potplan.grown.modify_obstacles` (vectorised over the whole map).
+3. Convex hull of each modified obstacle (6.2.2.3) -> :func:`potplan.grown.obstacle_regions`
+   with ``hull="convex"`` (the paper's choice) or ``hull="exact"`` (the union of convex
    pieces; the hull closes concave traps).
 4. Scan-line fill (6.2.2.4): obstacle cells get potential -1 -> :func:`fill_obstacles`.
-5. Potentials (6.2.2.1, 6.2.2.4): goal 0, increasing outward -> :class:`PotentialField`.
+   Occupancy-grid layers (:mod:`potplan.layers`) take steps 2-4 as raster operations on
+   an aligned planner grid: the blocked cells dilated by the robot's footprint kernel are
+   exactly the cells the scan-line fill of each cell's grown square would mark (each
+   blocked cell is a convex obstacle, so its hull is itself).
+5. Potentials (6.2.2.1, 6.2.2.4): goal 0, increasing outward -> :class:`PotentialField`
+   (:mod:`potplan.field`): exact path lengths by default (:mod:`potplan.distance`), the
+   paper's move counts with ``potentials="wavefront"``.
 6. Failure when the potential at start or goal is infinite or negative ("Procedure Find
    Path") -> :func:`potplan.findpath.find_path` returns a
    :class:`~potplan.findpath.FindPathResult` with the reason.
@@ -57,19 +63,21 @@ Choices the paper leaves open, made here:
 from __future__ import annotations
 
 import dataclasses
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from .astar import AStarSearch
-from .geometry import convex_hull_2d, convex_hull_3d, convex_pieces, minkowski_sum_convex, reflect
+from .field import PotentialField
 from .grid import GridSpec, neighbourhood
+from .grown import HULLS, GeometryChecker, GrownObstacles, modify_obstacles, obstacle_regions
 from .layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
-from .potentials import OBSTACLE, UNREACHED, Wavefront, new_potential_array
-from .scanline import fill_convex_3d, fill_polygon
+from .potentials import OBSTACLE, Potentials, new_potential_array
+from .scanline import fill_convex_3d, fill_polygons
 
-HULLS = ("convex", "exact")
+__all__ = ["HULLS", "MODES", "GeometryChecker", "GrownObstacles", "PlanningGeometry",
+           "PotentialField", "default_resolution", "field_from_geometry", "fill_obstacles",
+           "modify_obstacles", "obstacle_regions"]
+
 MODES = ("astar", "descent")
 
 
@@ -124,38 +132,7 @@ class PlanningGeometry:
         return dataclasses.replace(self, obstacles=self.polygons(), layers=())
 
 
-# -- steps 2 and 3 --
-def modify_obstacles(geometry: PlanningGeometry) -> list[list[np.ndarray]]:
-    """Grow every obstacle by the robot's shape (paper 6.2.2.2).
-
-    Returns, per obstacle, the convex pieces of ``O (+) (-R)``: the Minkowski sums of
-    each convex piece of the obstacle with each convex piece of the reflected robot.
-    Their union is exactly the set of reference-point positions where the robot
-    overlaps the obstacle.
-    """
-    if geometry.dim == 2:
-        robot_pieces = [reflect(p) for p in convex_pieces(np.asarray(geometry.robot, float))]
-        out = []
-        for obs in geometry.obstacles:
-            out.append([minkowski_sum_convex(o, r) for o in convex_pieces(np.asarray(obs, float))
-                        for r in robot_pieces])
-        return out
-    robot = reflect(convex_hull_3d(geometry.robot)[0])
-    return [[minkowski_sum_convex(convex_hull_3d(obs)[0], robot)] for obs in geometry.obstacles]
-
-
-def obstacle_regions(grown: list[list[np.ndarray]], hull: str = "convex") -> list[np.ndarray]:
-    """The regions to fill: the convex hull of each grown obstacle (paper 6.2.2.3), or
-    with ``hull="exact"`` the grown obstacle's convex pieces themselves."""
-    if hull not in HULLS:
-        raise ValueError(f"hull must be one of {HULLS}, got {hull!r}")
-    if hull == "exact":
-        return [p for pieces in grown for p in pieces]
-    out = []
-    for pieces in grown:
-        pts = np.vstack(pieces)
-        out.append(convex_hull_2d(pts) if pts.shape[1] == 2 else convex_hull_3d(pts)[0])
-    return out
+# -- steps 2 and 3: potplan.grown (modify_obstacles, obstacle_regions) --
 
 
 # -- step 4 --
@@ -163,16 +140,18 @@ def fill_obstacles(spec: GridSpec, regions: list[np.ndarray], should_stop=None) 
     """Scan-line fill of every region (paper 6.2.2.4) into a fresh padded potential array:
     obstacle cells -1, other inside cells "infinity", padding "infinity" (6.2.2.1).
 
-    Raises TimeoutError when ``should_stop()`` becomes true between two regions.
+    Raises TimeoutError when ``should_stop()`` becomes true between two slices of
+    regions (2D: 4096 polygons a compiled call; 3D: one convex region at a time).
     """
     pot = new_potential_array(spec.padded_shape, spec.pad)
-    for region in regions:
+    step = 4096 if spec.dim == 2 else 1
+    for k in range(0, len(regions), step):
         if should_stop is not None and should_stop():
             raise TimeoutError("stopped while filling obstacles")
         if spec.dim == 2:
-            fill_polygon(pot, region, spec.lo, spec.resolution, spec.pad)
+            fill_polygons(pot, regions[k:k + step], spec.lo, spec.resolution, spec.pad)
         else:
-            fill_convex_3d(pot, region, spec.lo, spec.resolution, spec.pad)
+            fill_convex_3d(pot, regions[k], spec.lo, spec.resolution, spec.pad)
     return pot
 
 
@@ -192,7 +171,8 @@ def check_cells(spec: GridSpec, max_cells: int | None) -> None:
 
 
 def field_from_geometry(geometry: PlanningGeometry, resolution: float, directions: int,
-                        hull: str = "convex", should_stop=None, max_cells: int | None = None):
+                        hull: str = "convex", should_stop=None, max_cells: int | None = None,
+                        potentials: Potentials = Potentials.EXACT):
     """Steps 2-4 on the paper's inputs: grow, hull (or exact pieces), scan-line fill.
 
     Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
@@ -207,9 +187,9 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons()
     grown = modify_obstacles(polygons)
     template = fill_obstacles(spec, obstacle_regions(grown, hull), should_stop)
-    checker = GeometryChecker([p for ps in grown for p in ps], geometry.lo, geometry.hi)
+    checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:
-        return PotentialField(spec, directions, template), checker
+        return PotentialField(spec, directions, template, potentials), checker
     blocked = np.zeros(spec.shape, dtype=bool)
     for lay, (oi, oj) in aligned:  # the layer's cells on the planner's grid (clipped)
         src = lay.blocked[max(0, -oi):, max(0, -oj):]
@@ -222,168 +202,4 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     template[pad:-pad, pad:-pad][raster] = OBSTACLE
     checker = AllCheckers([checker, RasterChecker(blocked, spec.lo, spec.resolution,
                                                   geometry.robot)])
-    return PotentialField(spec, directions, template), checker
-
-
-# -- exact segment checks --
-class GeometryChecker:
-    """Exact state and segment tests against convex C-space pieces (Cyrus-Beck clipping).
-
-    A segment collides when it enters a piece's interior by more than ``tol``; touching
-    a boundary is free.  Segments must also stay in the workspace box.
-    """
-
-    def __init__(self, pieces: list[np.ndarray], lo, hi, tol: float = 1e-9):
-        self.lo = np.asarray(lo, dtype=float)
-        self.hi = np.asarray(hi, dtype=float)
-        self.tol = tol
-        normals, offsets, owner = [], [], []
-        for k, p in enumerate(pieces):
-            n, d = _halfspaces(p)
-            normals.append(n)
-            offsets.append(d)
-            owner.append(np.full(len(d), k))
-        self.count = len(pieces)
-        dim = len(self.lo)
-        self.normals = np.vstack(normals) if normals else np.zeros((0, dim))
-        self.offsets = np.concatenate(offsets) if offsets else np.zeros(0)
-        self.owner = np.concatenate(owner) if owner else np.zeros(0, dtype=int)
-        self.segment_checks = 0
-
-    def in_bounds(self, q) -> bool:
-        q = np.asarray(q, dtype=float)
-        return bool(np.all(q >= self.lo - 1e-12) and np.all(q <= self.hi + 1e-12))
-
-    def state_free(self, q) -> bool:
-        return self.segment_free(q, q)
-
-    def segment_free(self, a, b) -> bool:
-        self.segment_checks += 1
-        a = np.asarray(a, dtype=float)
-        b = np.asarray(b, dtype=float)
-        if not (self.in_bounds(a) and self.in_bounds(b)):
-            return False
-        if self.count == 0:
-            return True
-        # n.(a + t(b-a)) <= d - tol for the interior: num + t*den <= 0
-        num = self.normals @ a - self.offsets + self.tol
-        den = self.normals @ (b - a)
-        t_enter = np.zeros(self.count)
-        t_exit = np.ones(self.count)
-        par = np.abs(den) < 1e-15
-        outside_par = par & (num > 0)
-        dead = np.zeros(self.count, dtype=bool)
-        np.logical_or.at(dead, self.owner[outside_par], True)
-        t = np.where(par, 0.0, -num / np.where(par, 1.0, den))
-        entering = (~par) & (den < 0)
-        exiting = (~par) & (den > 0)
-        np.maximum.at(t_enter, self.owner[entering], t[entering])
-        np.minimum.at(t_exit, self.owner[exiting], t[exiting])
-        hit = (~dead) & (t_enter < t_exit)
-        return not bool(hit.any())
-
-
-def _halfspaces(piece: np.ndarray):
-    """Outward normals ``n`` and offsets ``d`` with ``piece = {x : n.x <= d}``."""
-    if piece.shape[1] == 2:
-        h = convex_hull_2d(piece)  # counter-clockwise
-        e = np.roll(h, -1, axis=0) - h
-        n = np.c_[e[:, 1], -e[:, 0]]
-        n /= np.linalg.norm(n, axis=1, keepdims=True)
-        return n, np.einsum("ij,ij->i", n, h)
-    v, f = convex_hull_3d(piece)
-    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    return n, np.einsum("ij,ij->i", n, v[f[:, 0]])
-
-
-# -- step 5: the potential field --
-class PotentialField:
-    """Obstacle grid plus the wavefront potentials for the current goal cell.
-
-    Keeps the obstacle mask (1 byte a cell) and one potential array (4 bytes) for the
-    last goal, so further queries to that goal reuse the potentials.
-    """
-
-    def __init__(self, spec: GridSpec, directions: int, template: np.ndarray):
-        self.spec = spec
-        self.nb = neighbourhood(directions, spec.dim)
-        if spec.pad < self.nb.radius:
-            raise ValueError("grid padding is smaller than the neighbourhood radius")
-        self.offsets = spec.offsets_flat(self.nb)
-        self.tstart, self.tcells = spec.touched_flat(self.nb)
-        self.lengths = np.asarray(self.nb.lengths)
-        self.blocked_mask = (template == OBSTACLE).reshape(-1)
-        self.outside_mask = None
-        self.padded_shape = spec.padded_shape
-        self.goal_cell: int | None = None
-        self.pot: np.ndarray | None = None
-        self.wave_expanded = 0
-        self.wave_time_s = 0.0
-        reverse = [self.nb.offsets.index(tuple(-x for x in v)) for v in self.nb.offsets]
-        self.search = AStarSearch(self.padded_shape, self.offsets, self.lengths, self.tstart,
-                                  self.tcells, reverse, self.nb.offsets)
-
-    @classmethod
-    def from_occupancy(cls, occupied: np.ndarray, directions: int = 8,
-                       lo=None, resolution: float = 1.0) -> PotentialField:
-        """A field over a boolean occupancy array indexed ``[x, y(, z)]`` (True blocked)."""
-        occupied = np.asarray(occupied, dtype=bool)
-        dim = occupied.ndim
-        nb = neighbourhood(directions, dim)
-        lo = tuple(0.0 for _ in range(dim)) if lo is None else tuple(lo)
-        spec = GridSpec(lo, float(resolution), occupied.shape, nb.radius)
-        template = new_potential_array(spec.padded_shape, spec.pad)
-        inner = tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)
-        template[inner][occupied] = OBSTACLE
-        return cls(spec, directions, template)
-
-    def fresh_potentials(self) -> np.ndarray:
-        pot = new_potential_array(self.padded_shape, self.spec.pad).reshape(-1)
-        pot[self.blocked_mask] = OBSTACLE
-        return pot
-
-    def potentials(self, goal, should_stop=None) -> np.ndarray:
-        """Flat potentials with ``goal`` at 0 (computed once per goal cell).
-
-        ``goal`` is one flat cell or a tuple of them (a wavefront seeded from several
-        goals: each cell's potential counts the moves to the nearest goal).
-
-        Raises
-        ------
-        TimeoutError
-            If ``should_stop()`` becomes true first.
-        """
-        cells = sorted({int(g) for g in np.atleast_1d(goal)})
-        goal = cells[0] if len(cells) == 1 else tuple(cells)
-        if self.goal_cell == goal and self.pot is not None:
-            return self.pot
-        t0 = time.perf_counter()
-        self.pot = None
-        pot = self.fresh_potentials()
-        if np.any(pot[np.atleast_1d(goal)] != UNREACHED):
-            raise ValueError("the goal cell is not a free cell inside the workspace")
-        wave = Wavefront(pot, goal, self.offsets, self.tstart, self.tcells)
-        if not wave.run(should_stop):
-            raise TimeoutError("wavefront stopped by the termination condition")
-        self.pot, self.goal_cell = pot, goal
-        self.wave_expanded = wave.expanded
-        self.wave_time_s = time.perf_counter() - t0
-        return pot
-
-    def potential_grid(self) -> np.ndarray | None:
-        """Potentials of the inside cells, indexed [x, y(, z)] (None before a query)."""
-        if self.pot is None:
-            return None
-        p = self.spec.pad
-        arr = self.pot.reshape(self.padded_shape)
-        return arr[tuple(slice(p, s - p) for s in self.padded_shape)]
-
-    def bytes_per_cell(self) -> float:
-        """Memory held per inside cell by the field and its A* (measured from arrays)."""
-        s = self.search
-        held = self.blocked_mask.nbytes + s.g.nbytes + s.parent.nbytes + s.seen.nbytes
-        held += s.hf.nbytes + s.hg.nbytes + s.hi.nbytes + s.blocked.nbytes
-        if self.pot is not None:
-            held += self.pot.nbytes
-        return held / self.spec.cells
+    return PotentialField(spec, directions, template, potentials), checker

@@ -16,12 +16,17 @@ Two ways to get the obstacle grid:
 Planner data: call ``planner.fill_planner_data(ob.PlannerData(si))`` from Python (see
 :meth:`PotentialAStar.fill_planner_data` for why it is not ``getPlannerData``).
 
-OMPL contract (``base/Planner.h``): ``setup()`` only warms the compiled kernels; the grid
-is built by the first ``solve()`` (so its cost is part of that query's time) and kept.
-``solve(ptc)`` polls ``ptc`` between slices of the wavefront, of A* and of the path
-repair, and returns TIMEOUT when it fires.  A second ``solve()`` to the same goal cell
-reuses the potential field (only A* runs); another goal recomputes the potentials on the
-same grid.  ``clear()`` drops the grid and the potentials.  Failure statuses follow the
+OMPL contract (``base/Planner.h``): a planner belongs to one ``SpaceInformation``, so to
+one map.  ``setup()`` only warms the compiled kernels; the grid (grown obstacles,
+scan-line fill, or the cells classified by ``si``) is built by the first ``solve()`` (its
+cost is part of that query's time) and kept for every later query: another ``solve()``,
+or a new ``ob.ProblemDefinition`` on the same ``si`` (``setProblemDefinition``).  A
+query to the same goal cell reuses the potentials (the wave only resumes when the new
+start lies beyond what it settled; then A* runs); another goal recomputes the
+potentials on the same grid.  ``clear()`` (also called by ``SimpleSetup.clear()``) drops
+the grid and the potentials: call it when the map changes (another validity checker or
+geometry).  ``solve(ptc)`` polls ``ptc`` between slices of the wave, of A* and of the
+path repair, and returns TIMEOUT when it fires.  Failure statuses follow the
 paper's failure cases: INVALID_START / INVALID_GOAL for states in collision or out of
 bounds (and a goal whose potential is negative at this resolution), INFEASIBLE when the
 start's potential is infinite or negative (no path on the grid), ABORT when no path
@@ -45,8 +50,10 @@ from ompl import geometric as og
 
 from .config import PotentialAStarConfig
 from .findpath import FindPathResult, find_path
+from .geometry import convex_hulls_2d
 from .grid import GridSpec, neighbourhood
 from .pipeline import (
+    GeometryChecker,
     PlanningGeometry,
     PotentialField,
     check_cells,
@@ -54,7 +61,7 @@ from .pipeline import (
     field_from_geometry,
     fill_obstacles,
 )
-from .potentials import OBSTACLE, new_potential_array
+from .potentials import OBSTACLE, Potentials, new_potential_array
 from .problem import FailureCode
 
 _FAILURE_CODES = {
@@ -109,15 +116,20 @@ def warm_up() -> None:
         return
     occ = np.zeros((6, 5), dtype=bool)
     occ[2, 1:4] = True
-    for d in (4, 8):
-        f = PotentialField.from_occupancy(occ, d)
-        goal = f.spec.flat((5, 4))
-        pot = f.potentials(goal)
-        f.search.search(pot, f.spec.flat((0, 0)), goal)
-    f3 = PotentialField.from_occupancy(np.zeros((3, 3, 3), dtype=bool), 26)
-    g3 = f3.spec.flat((2, 2, 2))
-    f3.search.search(f3.potentials(g3), f3.spec.flat((0, 0, 0)), g3)
+    for kind in Potentials:
+        for d in (4, 8):
+            f = PotentialField.from_occupancy(occ, d, potentials=kind)
+            goal = f.spec.flat((5, 4))
+            f.potentials(goal, until=[f.spec.flat((0, 0))])
+            f.shortest_cells(f.spec.flat((0, 0)), goal)
+        f3 = PotentialField.from_occupancy(np.zeros((3, 3, 3), dtype=bool), 26, potentials=kind)
+        g3 = f3.spec.flat((2, 2, 2))
+        f3.potentials(g3)
+        f3.shortest_cells(f3.spec.flat((0, 0, 0)), g3)
     fill_obstacles(GridSpec((0.0, 0.0), 1.0, (6, 6), 1), [np.array([[1.0, 1], [4, 1], [2, 4]])])
+    convex_hulls_2d(np.array([[0.0, 0.0], [1, 0], [0, 1]]), np.zeros(3, dtype=np.int64), 1)
+    GeometryChecker([np.array([[1.0, 1], [4, 1], [2, 4]])], (0, 0), (6, 6)).segment_free(
+        (0.5, 0.5), (5.5, 5.5))
     _WARM = True
 
 
@@ -207,7 +219,6 @@ class PotentialAStar(ob.Planner):
                 return self._fail("abort", str(e))
             grid_s = time.perf_counter() - t0
         t1 = time.perf_counter()
-        wave_before = self._field.wave_time_s
         cfg = self.config
         result = find_path(self._field, start, goal, self._checker, mode=cfg.mode,
                            smooth=cfg.smooth, max_repairs=cfg.max_repairs,
@@ -215,7 +226,7 @@ class PotentialAStar(ob.Planner):
                            descent_weights=(cfg.descent_visited_weight,
                                             cfg.descent_surround_weight))
         t2 = time.perf_counter()
-        wave = self._field.wave_time_s if self._field.wave_time_s != wave_before else 0.0
+        wave = self._field.wave_time_s
         self.timings = {"grid_s": grid_s, "wave_s": wave, "search_s": t2 - t1 - wave}
         if not result.solved and cfg.hull == "convex" and "negative" in result.reason:
             result.reason += ("; with hull='convex' the convex hull of a grown obstacle can "
@@ -312,7 +323,7 @@ class PotentialAStar(ob.Planner):
         if geo is not None:
             self._field, self._checker = field_from_geometry(
                 geo, self.resolution_for(geo.lo, geo.hi), directions, self.config.hull,
-                should_stop, self.config.max_cells)
+                should_stop, self.config.max_cells, self.config.potentials)
             return
         lo, hi = bounds_of(si)
         spec = GridSpec.covering(lo, hi, self.resolution_for(lo, hi),
@@ -320,7 +331,7 @@ class PotentialAStar(ob.Planner):
         check_cells(spec, self.config.max_cells)
         template = self._template_from_checker(si, spec, should_stop)
         self._checker = SpaceInformationChecker(si)
-        self._field = PotentialField(spec, directions, template)
+        self._field = PotentialField(spec, directions, template, self.config.potentials)
 
     @staticmethod
     def _template_from_checker(si, spec: GridSpec, should_stop=None) -> np.ndarray:

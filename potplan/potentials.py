@@ -1,5 +1,12 @@
 """Wavefront potentials from the goal (paper 6.2.2.1 and 6.2.2.4).
 
+Two kinds (:class:`Potentials`): the paper's integer wavefront (:class:`Wavefront`, the
+number of moves from the goal) and, our extension and the default of the planner, the
+exact length of the shortest allowed path to the goal
+(:class:`potplan.distance.DistanceWave`).  Both are
+a wave from the goal that assigns every reached cell its potential in increasing order
+"from the goal to the start", as the paper describes.
+
 The paper's assumptions, in order: every point inside the area starts at "infinity"
 (a finite but very large value); points outside the area are infinity; points inside an
 obstacle are -1; the goal is 0; every other point gets a potential "in increasing order
@@ -18,6 +25,8 @@ resume, so the OMPL planner can poll its termination condition between slices.
 
 from __future__ import annotations
 
+import enum
+
 import numba
 import numpy as np
 
@@ -26,6 +35,19 @@ OUTSIDE = np.int32(2**31 - 1)
 UNREACHED = np.int32(2**31 - 2)
 #: smallest value that means "infinite potential"
 INFINITE = UNREACHED
+#: the radius of a complete wave: no cap on the potentials A* reads (potplan.distance)
+NO_RADIUS = 2**62
+
+
+class Potentials(enum.Enum):
+    """What a cell's potential counts (``PotentialAStarConfig.potentials``)."""
+
+    #: our extension (default): the length of the shortest allowed path to the goal, in
+    #: units of 1/scale cell (:class:`potplan.distance.DistanceWave`); A* on it expands
+    #: essentially only the path's cells, and the wave may stop once the start is settled
+    EXACT = "exact"
+    #: the paper's wavefront (6.2.2.1): the number of moves to the goal (:class:`Wavefront`)
+    WAVEFRONT = "wavefront"
 
 
 def new_potential_array(padded_shape, pad: int) -> np.ndarray:

@@ -113,6 +113,25 @@ def to_cell_coords(points, lo, resolution: float) -> np.ndarray:
     return np.where(np.abs(u - r) <= _EPS, r, u)
 
 
+@numba.njit(cache=True)
+def fill_polygons_cells(arr, verts, starts, pad, nx, ny, value):
+    """:func:`fill_polygon_cells` for many polygons: rows ``starts[k]:starts[k+1]``."""
+    for k in range(starts.shape[0] - 1):
+        if starts[k + 1] - starts[k] >= 3:
+            fill_polygon_cells(arr, verts[starts[k]:starts[k + 1]], pad, nx, ny, value)
+
+
+def fill_polygons(pot: np.ndarray, polygons, lo, resolution: float, pad: int) -> None:
+    """Fill many simple 2D polygons (world coordinates) in one compiled call."""
+    polygons = [np.asarray(q, dtype=float)[:, :2] for q in polygons]
+    if not polygons:
+        return
+    starts = np.r_[0, np.cumsum([len(q) for q in polygons])].astype(np.int64)
+    verts = np.ascontiguousarray(to_cell_coords(np.concatenate(polygons), lo, resolution))
+    nx, ny = pot.shape[0] - 2 * pad, pot.shape[1] - 2 * pad
+    fill_polygons_cells(pot, verts, starts, pad, nx, ny, OBSTACLE)
+
+
 def fill_polygon(pot: np.ndarray, polygon, lo, resolution: float, pad: int) -> None:
     """Fill a simple 2D polygon (world coordinates) into the padded potential array."""
     verts = to_cell_coords(np.asarray(polygon, dtype=float)[:, :2], lo, resolution)

@@ -24,7 +24,7 @@ LONG_FUNCTIONS = {
     "benchmarks.report.figures.set_plots", "baselines.reactive.ReactivePlanner.solve",
     "potplan.astar.astar_kernel", "benchmarks.report.render.document",
     "benchmarks.harness.isolation.run_many", "potplan.local.LocalMap._step",
-    "potplan.geometry.convex_hull_3d",
+    "potplan.distance.octile_kernel",
 }
 
 

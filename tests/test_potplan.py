@@ -24,7 +24,7 @@ from potplan.pipeline import (
     modify_obstacles,
     obstacle_regions,
 )
-from potplan.potentials import OBSTACLE, OUTSIDE, UNREACHED
+from potplan.potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, Potentials
 from tests.conftest import BASE_2D, SCENES
 
 # -- neighbour sets (6.2.1.1 (iv), 6.2.2.4) --
@@ -50,10 +50,11 @@ def test_moves_keep_every_touched_cell_free():
     assert len(n3.touched[n3.offsets.index((1, 1, 1))]) == 6
 
 
-def test_no_corner_cutting_in_the_wave():
+@pytest.mark.parametrize("kind", list(Potentials))
+def test_no_corner_cutting_in_the_wave(kind):
     occ = np.zeros((3, 3), dtype=bool)
     occ[1, 0] = occ[0, 1] = True  # (0,0) and (1,1) are diagonal, both orthogonals blocked
-    f = PotentialField.from_occupancy(occ, 8)
+    f = PotentialField.from_occupancy(occ, 8, potentials=kind)
     pot = f.potentials(f.spec.flat((1, 1)))
     assert pot[f.spec.flat((0, 0))] == UNREACHED
 
@@ -93,7 +94,7 @@ def test_potentials_follow_the_paper(directions):
     rng = np.random.default_rng(directions)
     occ = rng.random((30, 20)) < 0.25
     occ[0, 0] = occ[29, 19] = False
-    f = PotentialField.from_occupancy(occ, directions)
+    f = PotentialField.from_occupancy(occ, directions, potentials=Potentials.WAVEFRONT)
     goal = f.spec.flat((29, 19))
     pot = f.potentials(goal)
     grid = pot.reshape(f.spec.padded_shape)
@@ -106,6 +107,85 @@ def test_potentials_follow_the_paper(directions):
         lower = [pot[c + o] for d, o in enumerate(f.offsets)
                  if pot[c + o] == pot[c] - 1 and _allowed(pot, c, d, f)]
         assert lower, c
+
+
+def dijkstra_all(occ, goal, directions):
+    """Reference: every cell's shortest allowed path length to ``goal`` (no corner cutting)."""
+    nb = neighbourhood(directions, occ.ndim)
+    shape = occ.shape
+
+    def free(c):
+        return all(0 <= c[k] < shape[k] for k in range(len(c))) and not occ[c]
+
+    dist = {goal: 0.0}
+    todo = [(0.0, goal)]
+    while todo:
+        d, c = heapq.heappop(todo)
+        if d > dist[c]:
+            continue
+        for v, length, touched in zip(nb.offsets, nb.lengths, nb.touched):
+            n = tuple(a + b for a, b in zip(c, v))
+            if not free(n) or not all(free(tuple(a + b for a, b in zip(c, t))) for t in touched):
+                continue
+            if d + length < dist.get(n, math.inf):
+                dist[n] = d + length
+                heapq.heappush(todo, (d + length, n))
+    return dist
+
+
+@pytest.mark.parametrize("directions,shape", [(8, (30, 20)), (16, (30, 20)), (26, (8, 7, 6))])
+def test_exact_potentials_are_the_shortest_path_length_rounded_down(directions, shape):
+    rng = np.random.default_rng(directions)
+    occ = rng.random(shape) < 0.25
+    goal = tuple(s - 1 for s in shape)
+    occ[goal] = False
+    f = PotentialField.from_occupancy(occ, directions)
+    pot = f.potentials(f.spec.flat(goal))
+    want = dijkstra_all(occ, goal, directions)
+    moves = max(want.values()) / min(f.lengths)
+    for idx in np.ndindex(*shape):
+        got = int(pot[f.spec.flat(idx)])
+        if occ[idx]:
+            assert got == OBSTACLE
+        elif idx not in want:
+            assert got == UNREACHED
+        else:  # every step cost is rounded down to 1/scale cell: at most one unit a move
+            assert want[idx] - moves / f.scale <= got / f.scale <= want[idx] + 1e-12, idx
+    assert f.radius == NO_RADIUS
+
+
+def test_exact_wave_stops_once_the_start_is_settled_and_resumes_farther_out():
+    occ = np.zeros((200, 50), dtype=bool)
+    f = PotentialField.from_occupancy(occ, 8)
+    goal = f.spec.flat((0, 0))
+    near, far = f.spec.flat((20, 5)), f.spec.flat((199, 49))
+    f.potentials(goal, until=[near])
+    first = f.wave_expanded
+    assert f.settled(near) and not f.settled(far)
+    assert first < occ.size / 5  # the wave stopped about 20 cells out, not at the far end
+    assert f.pot[near] / f.scale == pytest.approx(15 + 5 * math.sqrt(2), abs=1e-3)
+    path = f.shortest_cells(near, goal)
+    assert len(path) == 21 and f.search.expanded == 21  # A* expands only the path
+    f.potentials(goal, until=[far])  # the same goal: the wave resumes, not restarts
+    assert f.settled(far) and first + f.wave_expanded <= occ.size
+    assert f.potentials(goal, until=[near]) is f.pot and f.wave_expanded == 0
+
+
+def test_astar_on_an_unfinished_wave_is_still_optimal():
+    rng = np.random.default_rng(5)
+    occ = rng.random((60, 60)) < 0.3
+    occ[0, 0] = occ[30, 30] = False
+    f = PotentialField.from_occupancy(occ, 8)
+    goal, start = f.spec.flat((30, 30)), f.spec.flat((0, 0))
+    full = PotentialField.from_occupancy(occ, 8, potentials=Potentials.WAVEFRONT)
+    full.potentials(goal)
+    want = full.shortest_cells(start, goal)
+    f.potentials(goal, until=[start])
+    got = f.shortest_cells(start, goal)
+    assert (want is None) == (got is None)
+    if want is not None:
+        assert sum(f.lengths[d] for _, d in got[1:]) == pytest.approx(
+            sum(f.lengths[d] for _, d in want[1:]), rel=1e-12)
 
 
 def _allowed(pot, c, d, f):
@@ -145,16 +225,17 @@ def dijkstra(occ, start, goal, directions):
 @pytest.mark.parametrize("directions,shape", [(4, (25, 18)), (8, (25, 18)), (16, (25, 18)),
                                               (6, (9, 8, 7)), (18, (9, 8, 7)),
                                               (26, (9, 8, 7))])
-def test_astar_is_optimal_for_its_neighbour_set(directions, shape):
+@pytest.mark.parametrize("kind", list(Potentials))
+def test_astar_is_optimal_for_its_neighbour_set(directions, shape, kind):
     rng = np.random.default_rng(len(shape) * 100 + directions)
     for _ in range(12):
         occ = rng.random(shape) < 0.3
         start = tuple(int(rng.integers(s)) for s in shape)
         goal = tuple(int(rng.integers(s)) for s in shape)
         occ[start] = occ[goal] = False
-        f = PotentialField.from_occupancy(occ, directions)
-        pot = f.potentials(f.spec.flat(goal))
-        path = f.search.search(pot, f.spec.flat(start), f.spec.flat(goal))
+        f = PotentialField.from_occupancy(occ, directions, potentials=kind)
+        f.potentials(f.spec.flat(goal), until=[f.spec.flat(start)])
+        path = f.shortest_cells(f.spec.flat(start), f.spec.flat(goal))
         want = dijkstra(occ, start, goal, directions)
         if want is None:
             assert path is None
@@ -292,6 +373,32 @@ def test_multi_query_reuses_the_potentials_and_clear_drops_them():
     assert status_name(ss.solve(5.0)) == "exact_solution"
 
 
+def test_a_new_problem_definition_on_the_same_space_reuses_the_map():
+    # OMPL's contract: the planner belongs to one SpaceInformation; a new problem
+    # definition is a new query on the same map, so the grown and filled grid is kept
+    ss, si = plain_problem()
+    p = PotentialAStar(si, PotentialAStarConfig(resolution=0.1))
+    ss.setPlanner(p)
+    ss.solve(5.0)
+    grid = p.field
+    far = (0.3, 0.3)  # farther from the goal than the first start: the wave resumes
+    for start, goal in [(far, (9.0, 1.0)), ((1.0, 1.0), (9.0, 9.0))]:
+        pdef = ob.ProblemDefinition(si)
+        a, b = si.allocState(), si.allocState()
+        a[0], a[1] = start
+        b[0], b[1] = goal
+        pdef.setStartAndGoalStates(a, b)
+        p.setProblemDefinition(pdef)
+        assert status_name(p.solve(ob.timedPlannerTerminationCondition(5.0))) == \
+            "exact_solution"
+        assert p.field is grid and p.timings["grid_s"] == 0.0
+        assert p.counters["wave_expanded"] > 0  # resumed (same goal) or new goal
+        path = pdef.getSolutionPath()
+        assert (path.getState(0)[0], path.getState(0)[1]) == start
+    p.clear()
+    assert p.field is None
+
+
 def test_planner_data_exports_the_path():
     ss, si = plain_problem()
     p = PotentialAStar(si, PotentialAStarConfig(resolution=0.1))
@@ -394,3 +501,29 @@ def test_find_path_directly():
     r = find_path(f, (0.5, 0.5), (19.5, 0.5), Free())
     assert r.solved and r.path[0] == (0.5, 0.5) and r.path[-1] == (19.5, 0.5)
     assert max(y for _, y in r.path) >= 15.5
+
+
+def test_vectorised_growth_equals_each_obstacles_own_minkowski_sum():
+    # the whole map grown in one batch (convex obstacles as themselves, the U decomposed)
+    # must be, obstacle by obstacle, the exact sum of geometry.grow_polygon, for a
+    # non-convex robot too; the paper's hull of each is the hull of that sum
+    import shapely
+
+    from potplan.geometry import grow_polygon
+
+    rng = np.random.default_rng(3)
+    boxes = [np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]])
+             for x, y, w, h in rng.uniform([0, 0, 0.1, 0.1], [9, 9, 1, 1], (20, 4))]
+    tri = np.array([[1.0, 1.0], [2.0, 1.2], [1.4, 2.0]])
+    obstacles = boxes[:10] + [U, tri[::-1]] + boxes[10:]  # one clockwise triangle
+    l_robot = np.array([[-0.2, -0.2], [0.3, -0.2], [0.3, -0.05], [-0.05, -0.05],
+                        [-0.05, 0.3], [-0.2, 0.3]])
+    geo = PlanningGeometry(tuple(obstacles), l_robot, (0, 0), (10, 10))
+    grown = modify_obstacles(geo)
+    hulls = obstacle_regions(grown, "convex")
+    assert len(grown) == len(obstacles) == len(hulls)
+    for obs, pieces, hull in zip(obstacles, grown, hulls):
+        got = shapely.union_all([shapely.Polygon(p) for p in pieces])
+        want = grow_polygon(obs, l_robot, exact=True)
+        assert got.symmetric_difference(want).area < 1e-9
+        assert shapely.Polygon(hull).symmetric_difference(want.convex_hull).area < 1e-9

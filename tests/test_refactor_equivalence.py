@@ -5,6 +5,12 @@ harness computed them before the refactor (commit bc45b46; see resources/README.
 The same runs (same scene, planner, seed, generous time limit) through today's harness
 must give the same status and the very same path, for every planner that repeats under
 one seed.
+
+Since then one change of results was deliberate: issue 11 gave potplan's A* exact
+distance potentials (``potentials="exact"``), so among the grid's shortest paths it
+follows another one.  For the planners on them (:data:`EXACT_POTENTIALS`) the status
+and the grid path's length must stay; a smoothed path must be no longer than before
+plus the grid's rounding.
 """
 
 from __future__ import annotations
@@ -18,6 +24,8 @@ from benchmarks.harness.records import RunSpec, RunStatus, run_seed
 from benchmarks.world.scenesets import resolve
 from tests.conftest import SCENES
 from tests.resources.make_basic_golden import TIME_LIMIT_S, path_sha
+
+EXACT_POTENTIALS = {"potplan", "potplan-exact", "potplan+smooth"}
 
 GOLDEN = json.loads((Path(__file__).parent / "resources" /
                      "basic_sweep_before_refactor.json").read_text())
@@ -39,6 +47,13 @@ def test_basic_sweep_gives_the_same_records_as_before_the_refactor():
         r = records[(g["scene"], g["planner"])]
         now = (r.status.value, len(r.path), path_sha(r.path))
         before = (g["status"], g["states"], g["path_sha"])
+        if g["planner"] in EXACT_POTENTIALS:
+            assert r.status.value == g["status"], (g["scene"], g["planner"])
+            if r.status is RunStatus.SOLVED and "smooth" in g["planner"]:
+                assert r.length_m <= g["length_m"] * (1 + 1e-3), (g["scene"], r.length_m)
+            elif r.status is RunStatus.SOLVED:
+                assert abs(r.length_m - g["length_m"]) <= 1e-6 * g["length_m"], g["scene"]
+            continue
         if now != before:
             differences.append(f"{g['scene']} {g['planner']}: before {before}, now {now}")
         elif r.status is RunStatus.SOLVED:

@@ -1,0 +1,207 @@
+"""Step 5 of the paper's planner: the potential field over the filled grid (6.2.2.1,
+6.2.2.4), and the A* that searches it (6.2.2.5).
+
+:class:`PotentialField` holds the obstacle mask of a filled grid and the potentials to
+the current goal, computed by one of the two waves of :mod:`potplan.potentials`: the
+exact path-metric distance (default, our extension; resumable and stopped as soon as the
+query's start is settled) or the paper's integer wavefront.  Further queries to the same
+goal reuse the potentials (and resume the wave when their start lies farther out).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numba
+import numpy as np
+
+from .astar import AStarSearch
+from .distance import DistanceWave
+from .grid import GridSpec, neighbourhood
+from .potentials import (
+    NO_RADIUS,
+    OBSTACLE,
+    OUTSIDE,
+    UNREACHED,
+    Potentials,
+    Wavefront,
+    new_potential_array,
+)
+
+
+@numba.njit(cache=True)
+def _reset(pot, blocked):
+    """Every cell UNREACHED or OBSTACLE (the padding is set by the caller)."""
+    for i in range(pot.shape[0]):
+        pot[i] = OBSTACLE if blocked[i] else UNREACHED
+
+
+class PotentialField:
+    """Obstacle grid plus the potentials for the current goal.
+
+    Parameters
+    ----------
+    spec : GridSpec
+    directions : neighbour set (:func:`potplan.grid.neighbourhood`)
+    template : padded potential array of the filled grid (OBSTACLE, OUTSIDE, UNREACHED)
+    potentials : :class:`Potentials`, what a cell's potential counts
+
+    Keeps the obstacle mask (1 byte a cell), one potential array (4 bytes) and the A*
+    arrays (about 10 bytes) between queries.
+
+    Attributes
+    ----------
+    wave_expanded : cells the wave settled for the last query (0 when it reused them)
+    wave_time_s : seconds the wave took in the last query
+    """
+
+    def __init__(self, spec: GridSpec, directions: int, template: np.ndarray,
+                 potentials: Potentials = Potentials.EXACT):
+        self.spec = spec
+        self.kind = Potentials(potentials)
+        self.nb = neighbourhood(directions, spec.dim)
+        if spec.pad < self.nb.radius:
+            raise ValueError("grid padding is smaller than the neighbourhood radius")
+        self.offsets = spec.offsets_flat(self.nb)
+        self.tstart, self.tcells = spec.touched_flat(self.nb)
+        self.lengths = np.asarray(self.nb.lengths)
+        self.blocked_mask = (template == OBSTACLE).reshape(-1)
+        self.padded_shape = spec.padded_shape
+        self.goal_cell = None
+        self.pot: np.ndarray | None = None
+        self._wave = None
+        self.wave_expanded = 0
+        self.wave_time_s = 0.0
+        reverse = [self.nb.offsets.index(tuple(-x for x in v)) for v in self.nb.offsets]
+        self.search = AStarSearch(self.padded_shape, self.offsets, self.lengths, self.tstart,
+                                  self.tcells, reverse, self.nb.offsets)
+
+    @classmethod
+    def from_occupancy(cls, occupied: np.ndarray, directions: int = 8, lo=None,
+                       resolution: float = 1.0,
+                       potentials: Potentials = Potentials.EXACT) -> PotentialField:
+        """A field over a boolean occupancy array indexed ``[x, y(, z)]`` (True blocked)."""
+        occupied = np.asarray(occupied, dtype=bool)
+        dim = occupied.ndim
+        nb = neighbourhood(directions, dim)
+        lo = tuple(0.0 for _ in range(dim)) if lo is None else tuple(lo)
+        spec = GridSpec(lo, float(resolution), occupied.shape, nb.radius)
+        template = new_potential_array(spec.padded_shape, spec.pad)
+        inner = tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)
+        template[inner][occupied] = OBSTACLE
+        return cls(spec, directions, template, potentials)
+
+    # -- the potentials ----------------------------------------------------------------
+    @property
+    def scale(self) -> int:
+        """Potential units per cell (1 for the paper's wavefront: moves)."""
+        return self._wave.scale if isinstance(self._wave, DistanceWave) else 1
+
+    @property
+    def radius(self) -> int:
+        """Potentials below this are final; cells not settled yet are at least this far
+        (NO_RADIUS once the wave is complete)."""
+        return self._wave.radius if isinstance(self._wave, DistanceWave) else NO_RADIUS
+
+    def settled(self, cell: int) -> bool:
+        """The cell has its final, finite potential."""
+        v = int(self.pot[cell])
+        return 0 <= v < UNREACHED and v < self.radius
+
+    def fresh_potentials(self) -> np.ndarray:
+        """The filled grid before any wave: obstacles -1, padding and free cells infinite."""
+        pot = np.empty(self.blocked_mask.size, np.int32)
+        _reset(pot, self.blocked_mask)
+        grid = pot.reshape(self.padded_shape)
+        p = self.spec.pad
+        for axis in range(self.spec.dim):
+            index = [slice(None)] * self.spec.dim
+            index[axis] = slice(0, p)
+            grid[tuple(index)] = OUTSIDE
+            index[axis] = slice(grid.shape[axis] - p, None)
+            grid[tuple(index)] = OUTSIDE
+        return pot
+
+    def potentials(self, goal, should_stop=None, until=()) -> np.ndarray:
+        """Flat potentials with ``goal`` at 0.
+
+        ``goal`` is one flat cell or a tuple of them (a wave seeded from several goals:
+        each cell's potential is that of the nearest goal).  The wave runs once per goal
+        and, for exact distances, only until every cell of ``until`` is settled (all
+        cells when ``until`` is empty); a later call for the same goal resumes it.
+
+        Raises
+        ------
+        TimeoutError
+            If ``should_stop()`` becomes true first.
+        ValueError
+            If a goal cell is not a free cell inside the workspace.
+        """
+        cells = sorted({int(g) for g in np.atleast_1d(goal)})
+        goal = cells[0] if len(cells) == 1 else tuple(cells)
+        t0 = time.perf_counter()
+        if self.goal_cell != goal or self._wave is None:
+            self._wave = None
+            pot = self.fresh_potentials()
+            if np.any(pot[np.atleast_1d(goal)] != UNREACHED):
+                self.pot = None
+                raise ValueError("the goal cell is not a free cell inside the workspace")
+            self.pot, self.goal_cell = pot, goal
+            if self.kind is Potentials.EXACT:
+                self._wave = DistanceWave(pot, goal, self.offsets, self.tstart, self.tcells,
+                                          self.lengths, self.padded_shape)
+            else:
+                self._wave = Wavefront(pot, goal, self.offsets, self.tstart, self.tcells)
+        before = self._wave.expanded
+        if isinstance(self._wave, DistanceWave):
+            finished = self._wave.run(until, should_stop)
+        else:
+            finished = self._wave.done or self._wave.run(should_stop)
+        self.wave_expanded = self._wave.expanded - before
+        self.wave_time_s = time.perf_counter() - t0 if self.wave_expanded else 0.0
+        if not finished:
+            raise TimeoutError("wavefront stopped by the termination condition")
+        return self.pot
+
+    def drop_potentials(self) -> None:
+        """Forget the potentials (the next query recomputes them from scratch)."""
+        self.pot, self._wave, self.goal_cell = None, None, None
+
+    def shortest_cells(self, start: int, goal: int, should_stop=None):
+        """A* from ``start`` to ``goal`` (-1: any goal cell) over the current potentials
+        (:meth:`potplan.astar.AStarSearch.search`)."""
+        exact = isinstance(self._wave, DistanceWave)
+        return self.search.search(self.pot, start, goal, should_stop,
+                                  costs=self._wave.costs if exact else None, radius=self.radius)
+
+    def potential_grid(self) -> np.ndarray | None:
+        """Potentials of the inside cells, indexed [x, y(, z)] (None before a query)."""
+        if self.pot is None:
+            return None
+        p = self.spec.pad
+        arr = self.pot.reshape(self.padded_shape)
+        return arr[tuple(slice(p, s - p) for s in self.padded_shape)]
+
+    def distance_grid(self) -> np.ndarray | None:
+        """Potentials of the inside cells in cells (moves for the paper's wavefront),
+        NaN where unreached or blocked, indexed [x, y(, z)]."""
+        grid = self.potential_grid()
+        if grid is None:
+            return None
+        out = grid.astype(float) / self.scale
+        out[(grid < 0) | (grid >= min(self.radius, int(UNREACHED)))] = np.nan
+        return out
+
+    def bytes_per_cell(self) -> float:
+        """Memory held per inside cell by the field and its A* (measured from arrays)."""
+        s = self.search
+        held = self.blocked_mask.nbytes + s.g.nbytes + s.parent.nbytes + s.seen.nbytes
+        held += s.hf.nbytes + s.hg.nbytes + s.hi.nbytes + s.blocked.nbytes
+        if self.pot is not None:
+            held += self.pot.nbytes
+        w = self._wave
+        for name in ("ring_c", "ring_d", "queue"):
+            arr = getattr(w, name, None)
+            if arr is not None:
+                held += arr.nbytes
+        return held / self.spec.cells

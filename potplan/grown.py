@@ -1,0 +1,229 @@
+"""Steps 2 and 3 of the paper's planner: grown obstacles and their convex hulls (Gupta &
+Jaiswal 2013, 6.2.2.2-6.2.2.3), and the exact tests against them.
+
+:func:`modify_obstacles` grows every obstacle by the reflected robot (the Minkowski sum
+``O (+) (-R)``, the positions of the robot's reference point at which the robot overlaps
+the obstacle), piece by convex piece; :func:`obstacle_regions` takes the convex hull of
+each grown obstacle (the paper's step) or keeps the exact pieces.  In 2D the whole map is
+grown in a few vectorised calls (pairwise vertex sums in numpy, hulls in one GEOS call,
+see :mod:`potplan.geometry`): the result is a :class:`GrownObstacles` of ragged arrays,
+with a per-obstacle view for the code that wants lists.  In 3D every obstacle is a convex
+point set whose sum is one qhull call.
+
+:class:`GeometryChecker` tests states and segments exactly against the grown pieces
+(Cyrus-Beck clipping against their half-spaces).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numba
+import numpy as np
+
+from .geometry import (
+    convex_hulls_2d,
+    convex_pieces,
+    halfspaces_2d,
+    hull_3d,
+    minkowski_sums_2d,
+    ragged,
+    reflect,
+    split,
+    triangles_2d,
+)
+
+HULLS = ("convex", "exact")
+
+
+class GrownObstacles(Sequence):
+    """The grown obstacles of a map: convex pieces as ragged arrays.
+
+    vertices : (N, d) vertices of every piece (2D: counter-clockwise hull vertices)
+    piece : (N,) the piece each vertex belongs to (sorted)
+    obstacle : (P,) the obstacle each piece grew from
+
+    As a sequence it is, per obstacle, the list of its pieces' vertex arrays.
+    """
+
+    def __init__(self, vertices: np.ndarray, piece: np.ndarray, obstacle: np.ndarray,
+                 count: int):
+        self.vertices, self.piece, self.obstacle, self.count = vertices, piece, obstacle, count
+        self._pieces: list[np.ndarray] | None = None
+
+    def pieces(self) -> list[np.ndarray]:
+        """Every piece's vertices, in piece order."""
+        if self._pieces is None:
+            self._pieces = split(self.vertices, self.piece, len(self.obstacle))
+        return self._pieces
+
+    def __len__(self) -> int:
+        return self.count
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(self.count))]
+        if not -self.count <= i < self.count:
+            raise IndexError(i)
+        pieces = self.pieces()
+        return [pieces[k] for k in np.flatnonzero(self.obstacle == i % self.count)]
+
+
+def convex_mask(vertices: np.ndarray, owner: np.ndarray, count: int,
+                tol: float = 1e-12) -> np.ndarray:
+    """Which of ``count`` simple polygons (ragged, not closed) turn one way only."""
+    if count == 0:
+        return np.zeros(0, dtype=bool)
+    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+    nxt = np.arange(1, len(vertices) + 1)
+    nxt[np.r_[starts[1:] - 1, len(vertices) - 1]] = starts
+    e = vertices[nxt] - vertices
+    f = e[nxt]
+    cross = e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0]
+    return (np.minimum.reduceat(cross, starts) >= -tol) | \
+        (np.maximum.reduceat(cross, starts) <= tol)
+
+
+def modify_obstacles(geometry) -> GrownObstacles:
+    """Grow every obstacle by the robot's shape (paper 6.2.2.2).
+
+    Per obstacle, the convex pieces of ``O (+) (-R)``: the Minkowski sums of each convex
+    piece of the obstacle with each convex piece of the reflected robot.  Their union is
+    exactly the set of reference-point positions where the robot overlaps the obstacle.
+    Convex obstacles (all of a grid's rectangles) are their own single piece; the
+    non-convex ones are split into their constrained Delaunay triangles
+    (:func:`potplan.geometry.triangles_2d`, one GEOS call for all of them; the robot, a
+    single polygon, by :func:`potplan.geometry.convex_pieces`).
+    """
+    if geometry.dim == 3:
+        return _grow_3d(geometry)
+    robot_pieces = [reflect(p) for p in convex_pieces(np.asarray(geometry.robot, float))]
+    n = len(geometry.obstacles)
+    if n == 0:
+        return GrownObstacles(np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64), 0)
+    verts, owner = ragged(geometry.obstacles)
+    convex = convex_mask(verts, owner, n)
+    keep = convex[owner]
+    kept = np.flatnonzero(convex)
+    rank = np.cumsum(convex) - 1  # piece index of each convex obstacle
+    concave = np.flatnonzero(~convex)
+    # the non-convex obstacles: their triangles, all in one call
+    cmask = ~keep
+    cidx = np.searchsorted(concave, owner[cmask])
+    tv, tt, tp = triangles_2d(verts[cmask], cidx, len(concave))
+    pv = np.concatenate([verts[keep], tv])
+    po = np.concatenate([rank[owner[keep]], tt + len(kept)])
+    piece_obstacle = np.concatenate([kept, concave[tp]]).astype(np.int64)
+    sv, so = minkowski_sums_2d(pv, po, len(piece_obstacle), robot_pieces)
+    return GrownObstacles(sv, so, np.repeat(piece_obstacle, len(robot_pieces)), n)
+
+
+def _grow_3d(geometry) -> GrownObstacles:
+    robot = reflect(hull_3d(geometry.robot)[0])
+    pieces = []
+    for obs in geometry.obstacles:  # a qhull call per convex obstacle
+        o = hull_3d(obs)[0]
+        pieces.append(hull_3d((o[:, None, :] + robot[None, :, :]).reshape(-1, 3))[0])
+    verts, owner = ragged(pieces) if pieces else (np.zeros((0, 3)), np.zeros(0, np.int64))
+    return GrownObstacles(verts, owner, np.arange(len(pieces)), len(pieces))
+
+
+def obstacle_regions(grown: GrownObstacles, hull: str = "convex") -> list[np.ndarray]:
+    """The regions to fill: the convex hull of each grown obstacle (paper 6.2.2.3), or
+    with ``hull="exact"`` the grown obstacle's convex pieces themselves."""
+    if hull not in HULLS:
+        raise ValueError(f"hull must be one of {HULLS}, got {hull!r}")
+    if hull == "exact" or len(grown.obstacle) == grown.count:  # one piece each: its hull
+        return list(grown.pieces())
+    if grown.vertices.shape[1] == 3:
+        return [hull_3d(np.vstack(ps))[0] for ps in grown]
+    owner = grown.obstacle[grown.piece]
+    order = np.argsort(owner, kind="stable")
+    v, o = convex_hulls_2d(grown.vertices[order], owner[order], grown.count)
+    return split(v, o, grown.count)
+
+
+class GeometryChecker:
+    """Exact state and segment tests against convex C-space pieces (Cyrus-Beck clipping).
+
+    ``pieces`` is a :class:`GrownObstacles` or a list of convex point sets.  A segment
+    collides when it enters a piece's interior by more than ``tol``; touching a boundary
+    is free.  Segments must also stay in the workspace box.
+    """
+
+    def __init__(self, pieces, lo, hi, tol: float = 1e-9):
+        self.lo = np.asarray(lo, dtype=float)
+        self.hi = np.asarray(hi, dtype=float)
+        self.tol = tol
+        dim = len(self.lo)
+        self.normals, self.offsets, self.owner = _halfspaces(pieces, dim)
+        self.normals = np.ascontiguousarray(self.normals, dtype=float)
+        self.count = int(self.owner.max()) + 1 if len(self.owner) else 0
+        # owner is sorted: the rows of piece k are starts[k]:starts[k + 1]
+        self.starts = np.searchsorted(self.owner, np.arange(self.count + 1)).astype(np.int64)
+        self.segment_checks = 0
+
+    def in_bounds(self, q) -> bool:
+        q = np.asarray(q, dtype=float)
+        return bool(np.all(q >= self.lo - 1e-12) and np.all(q <= self.hi + 1e-12))
+
+    def state_free(self, q) -> bool:
+        return self.segment_free(q, q)
+
+    def segment_free(self, a, b) -> bool:
+        self.segment_checks += 1
+        return _segment_free(self.normals, self.offsets, self.starts, self.lo, self.hi,
+                             np.asarray(a, dtype=float), np.asarray(b, dtype=float), self.tol)
+
+
+@numba.njit(cache=True)
+def _segment_free(normals, offsets, starts, lo, hi, a, b, tol):
+    """Cyrus-Beck: the segment stays in the box and enters no piece's interior deeper
+    than ``tol`` (the pieces' half-spaces are rows ``starts[k]:starts[k+1]``)."""
+    dim = a.shape[0]
+    for k in range(dim):
+        if min(a[k], b[k]) < lo[k] - 1e-12 or max(a[k], b[k]) > hi[k] + 1e-12:
+            return False
+    for p in range(starts.shape[0] - 1):
+        t0, t1 = 0.0, 1.0
+        for r in range(starts[p], starts[p + 1]):
+            num = -offsets[r] + tol  # n.(a + t(b - a)) - d + tol <= 0 inside
+            den = 0.0
+            for k in range(dim):
+                num += normals[r, k] * a[k]
+                den += normals[r, k] * (b[k] - a[k])
+            if abs(den) < 1e-15:
+                if num > 0:
+                    t0, t1 = 1.0, 0.0  # parallel and outside: misses this piece
+                    break
+                continue
+            t = -num / den
+            if den < 0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+            if t0 >= t1:
+                break
+        if t0 < t1:
+            return False
+    return True
+
+
+def _halfspaces(pieces, dim: int):
+    """Normals, offsets and owner piece of every face of every piece
+    (``piece = {x : n.x <= d}``)."""
+    if isinstance(pieces, GrownObstacles) and dim == 2:
+        return halfspaces_2d(pieces.vertices, pieces.piece)
+    pieces = list(pieces.pieces() if isinstance(pieces, GrownObstacles) else pieces)
+    if not pieces:
+        return np.zeros((0, dim)), np.zeros(0), np.zeros(0, dtype=np.int64)
+    if dim == 2:
+        v, o = ragged(pieces)
+        return halfspaces_2d(*convex_hulls_2d(v, o, len(pieces)))
+    normals, offsets, owner = [], [], []
+    for k, p in enumerate(pieces):
+        n, d = hull_3d(p)[2]
+        normals.append(n)
+        offsets.append(d)
+        owner.append(np.full(len(d), k))
+    return np.vstack(normals), np.concatenate(offsets), np.concatenate(owner)
