@@ -175,6 +175,20 @@ class GeometryChecker:
         return _segment_free(self.normals, self.offsets, self.starts, self.lo, self.hi,
                              np.asarray(a, dtype=float), np.asarray(b, dtype=float), self.tol)
 
+    def states_free(self, points) -> np.ndarray:
+        """:meth:`state_free` for every row of ``points`` (n, dim), in one compiled call."""
+        pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, len(self.lo)))
+        return _states_free(self.normals, self.offsets, self.starts, self.lo, self.hi, pts,
+                            self.tol)
+
+
+@numba.njit(cache=True)
+def _states_free(normals, offsets, starts, lo, hi, points, tol):
+    out = np.empty(points.shape[0], dtype=np.bool_)
+    for i in range(points.shape[0]):
+        out[i] = _segment_free(normals, offsets, starts, lo, hi, points[i], points[i], tol)
+    return out
+
 
 @numba.njit(cache=True)
 def _segment_free(normals, offsets, starts, lo, hi, a, b, tol):

@@ -34,6 +34,8 @@ import numpy as np
 import shapely
 import shapely.geometry.polygon
 
+from .geometry import convex_hull_2d
+
 __all__ = ["AllCheckers", "OccupancyLayer", "RasterChecker", "footprint_kernel", "grow_layer"]
 
 
@@ -195,6 +197,63 @@ def _hits(blocked, x0, y0, h, poly, tol):
     return False
 
 
+@numba.njit(cache=True)
+def _states_free(blocked, x0, y0, bx0, by0, bx1, by1, h, hull, points, tol):
+    """The convex robot ``hull`` (ccw, around the reference point) placed at each point
+    overlaps no blocked cell by more than ``tol`` (separating axes: the box's axes, then
+    the hull's edge normals, precomputed once)."""
+    nx, ny = blocked.shape
+    m = hull.shape[0]
+    normals = np.zeros((m, 2))
+    edge = np.zeros(m)
+    for e in range(m):
+        ax, ay = hull[e, 0], hull[e, 1]
+        bx, by = hull[(e + 1) % m, 0], hull[(e + 1) % m, 1]
+        nxv, nyv = by - ay, ax - bx  # outward normal of a ccw edge
+        norm = math.sqrt(nxv * nxv + nyv * nyv)
+        if norm > 0.0:
+            normals[e, 0], normals[e, 1] = nxv / norm, nyv / norm
+            edge[e] = normals[e, 0] * ax + normals[e, 1] * ay
+        else:
+            edge[e] = np.inf  # a repeated vertex separates nothing
+    lox, hix = hull[:, 0].min(), hull[:, 0].max()
+    loy, hiy = hull[:, 1].min(), hull[:, 1].max()
+    out = np.empty(points.shape[0], dtype=np.bool_)
+    for p in range(points.shape[0]):
+        qx, qy = points[p, 0], points[p, 1]
+        out[p] = bx0 - 1e-12 <= qx <= bx1 + 1e-12 and by0 - 1e-12 <= qy <= by1 + 1e-12
+        if not out[p]:
+            continue
+        pminx, pmaxx, pminy, pmaxy = lox + qx, hix + qx, loy + qy, hiy + qy
+        i0 = max(0, int(math.floor((pminx - x0) / h)))
+        i1 = min(nx - 1, int(math.floor((pmaxx - x0) / h)))
+        j0 = max(0, int(math.floor((pminy - y0) / h)))
+        j1 = min(ny - 1, int(math.floor((pmaxy - y0) / h)))
+        for i in range(i0, i1 + 1):
+            cx0, cx1 = x0 + i * h, x0 + (i + 1) * h
+            if cx1 <= pminx + tol or cx0 >= pmaxx - tol:
+                continue
+            for j in range(j0, j1 + 1):
+                if not blocked[i, j]:
+                    continue
+                cy0, cy1 = y0 + j * h, y0 + (j + 1) * h
+                if cy1 <= pminy + tol or cy0 >= pmaxy - tol:
+                    continue
+                separated = False
+                for e in range(m):
+                    nxv, nyv = normals[e, 0], normals[e, 1]
+                    low = min(nxv * cx0, nxv * cx1) + min(nyv * cy0, nyv * cy1)
+                    if low >= edge[e] + nxv * qx + nyv * qy - tol:
+                        separated = True
+                        break
+                if not separated:
+                    out[p] = False
+                    break
+            if not out[p]:
+                break
+    return out
+
+
 class RasterChecker:
     """Exact state and segment tests of the robot against the blocked cells of a layer
     on the planner's grid: the region the (convex hull of the) robot sweeps along the
@@ -202,16 +261,26 @@ class RasterChecker:
     ``tol`` (touching is free, as for :class:`potplan.pipeline.GeometryChecker`).
     Positions outside the raster's extent are refused."""
 
-    def __init__(self, blocked: np.ndarray, lo, cell: float, robot, tol: float = 1e-9):
+    def __init__(self, blocked: np.ndarray, lo, cell: float, robot, tol: float = 1e-9,
+                 bounded: bool = True):
         self.blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
         self.lo = (float(lo[0]), float(lo[1]))
         self.hi = (self.lo[0] + cell * blocked.shape[0], self.lo[1] + cell * blocked.shape[1])
+        # unbounded: outside the raster there is nothing blocked (bounds checked elsewhere)
+        self._box = (self.lo + self.hi) if bounded else (-np.inf, -np.inf, np.inf, np.inf)
         self.cell, self.tol = float(cell), float(tol)
         self.robot = np.asarray(robot, dtype=float)[:, :2]
+        self._hull = np.ascontiguousarray(convex_hull_2d(self.robot))  # ccw
         self.segment_checks = 0
 
     def state_free(self, q) -> bool:
         return self.segment_free(q, q)
+
+    def states_free(self, points) -> np.ndarray:
+        """:meth:`state_free` for every row of ``points`` (n, 2), in one compiled call."""
+        pts = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
+        return _states_free(self.blocked, self.lo[0], self.lo[1], *self._box, self.cell,
+                            self._hull, pts, self.tol)
 
     def segment_free(self, a, b) -> bool:
         self.segment_checks += 1
@@ -242,3 +311,11 @@ class AllCheckers:
     def segment_free(self, a, b) -> bool:
         self.segment_checks += 1
         return all(c.segment_free(a, b) for c in self.checkers)
+
+    def states_free(self, points) -> np.ndarray:
+        """:meth:`state_free` for every row of ``points``, one batch call per checker."""
+        pts = np.asarray(points, dtype=float)
+        out = np.ones(len(pts), dtype=bool)
+        for c in self.checkers:
+            out &= c.states_free(pts)
+        return out

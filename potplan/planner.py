@@ -335,11 +335,27 @@ class PotentialAStar(ob.Planner):
 
     @staticmethod
     def _template_from_checker(si, spec: GridSpec, should_stop=None) -> np.ndarray:
-        """Cells whose centre ``si`` calls invalid get potential -1."""
+        """Cells whose centre ``si`` calls invalid get potential -1.
+
+        When the problem's validity checker has a batch method ``valid_many(points)``
+        (an (n, dim) array of states -> n booleans; the suite's own checker has one),
+        the grid is classified in slices of 2**16 cells, one call each (``ptc`` polled
+        between slices); otherwise cell by cell through ``si.isValid``.
+        """
         template = new_potential_array(spec.padded_shape, spec.pad)
-        st = si.allocState()
         axes = [spec.centers(k) for k in range(spec.dim)]
         inner = template[tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)]
+        batch = getattr(si.getStateValidityChecker(), "valid_many", None)
+        if batch is not None:
+            grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, spec.dim)
+            free = np.empty(len(grid), dtype=bool)
+            for k in range(0, len(grid), 1 << 16):
+                if should_stop is not None and should_stop():
+                    raise TimeoutError("stopped while classifying cells")
+                free[k:k + (1 << 16)] = batch(grid[k:k + (1 << 16)])
+            inner[~free.reshape(spec.shape)] = OBSTACLE
+            return template
+        st = si.allocState()
         for n, idx in enumerate(np.ndindex(*spec.shape)):
             if n % 4096 == 0 and should_stop is not None and should_stop():
                 raise TimeoutError("stopped while classifying cells")

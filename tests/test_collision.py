@@ -79,6 +79,21 @@ def test_batched_validity_matches_single(world):
     assert list(world.valid_many(q)) == [world.is_valid(p) for p in q]
 
 
+def test_batched_validity_is_exact_for_a_non_convex_robot_and_a_partial_grid(world):
+    # the batch answers the static map with potplan's compiled tests (grown polygons, the
+    # grid's blocked cells piece by piece of the non-convex robot), not with fcl: it must
+    # agree with the shapely truth wherever the robot does not just touch an obstacle
+    q = np.random.default_rng(1).uniform(-0.5, 10.5, (5000, 2))
+    free, margin, _ = truth_many(world, q)
+    inside = np.all((q >= 0) & (q <= 10), axis=1)
+    batch = world.valid_many(q)
+    clear = margin >= 1e-6
+    assert (batch[clear] == (free & inside)[clear]).all()
+    assert (~batch[~inside]).all()
+    view = world.with_obstacles([np.array([[1.0, 1], [2, 1], [2, 2], [1, 2]])])
+    assert not view.valid_many([[1.5, 1.5]])[0] and world.valid_many([[1.5, 1.5]])[0]
+
+
 def test_out_of_bounds_is_invalid(world):
     assert not world.is_valid((-0.01, 5.0)) and not world.is_valid((5.0, 10.5))
 

@@ -373,6 +373,33 @@ def test_multi_query_reuses_the_potentials_and_clear_drops_them():
     assert status_name(ss.solve(5.0)) == "exact_solution"
 
 
+def test_generic_mode_fills_the_grid_with_the_checkers_batch_method():
+    # without geometry potplan classifies cell centres by the validity checker; the
+    # suite's checker offers valid_many, which must give the very grid of the per-cell
+    # fallback (a checker without the method) and be called instead of isValid
+    scene = parse_scene({**WORLD_SCENE, "obstacles": WORLD_SCENE["obstacles"] + [
+        {"polygon": [[1, 6], [3, 6], [2, 8]]}]}, "t")
+    fields = []
+    for batch in (True, False):
+        ss = make_setup(scene)
+        si = ss.getSpaceInformation()
+        calls = []
+        if batch:
+            inner = ss.validity_checker.valid_many
+            ss.validity_checker.valid_many = \
+                lambda pts, calls=calls, inner=inner: calls.append(len(pts)) or inner(pts)
+        else:
+            world = ss.world
+            ss.setStateValidityChecker(lambda st, w=world: w.is_valid((st[0], st[1])))
+        p = PotentialAStar(si, PotentialAStarConfig(resolution=0.1))
+        ss.setPlanner(p)
+        assert status_name(ss.solve(5.0)) == "exact_solution"
+        assert CollisionWorld(scene).path_valid(path_states(ss.getSolutionPath(), 2))
+        assert (sum(calls) == p.field.spec.cells) if batch else not calls
+        fields.append(p.field.blocked_mask)
+    assert (fields[0] == fields[1]).all()
+
+
 def test_a_new_problem_definition_on_the_same_space_reuses_the_map():
     # OMPL's contract: the planner belongs to one SpaceInformation; a new problem
     # definition is a new query on the same map, so the grown and filled grid is kept

@@ -17,6 +17,7 @@ linear piece of the obstacle's trajectory.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 
 import fcl
@@ -111,6 +112,7 @@ class CollisionWorld:
         self._manager.registerObjects(self._static)
         self._manager.setup()
         self._extra: list[fcl.CollisionObject] = []  # fixed obstacles of a snapshot view
+        self._batch = None  # potplan's compiled checkers for valid_many, built on demand
 
         # robot pieces, as vertex arrays around the reference point and as fcl objects
         if self.dim == 2:
@@ -216,9 +218,35 @@ class CollisionWorld:
         return True
 
     def valid_many(self, states, t: float = 0.0) -> np.ndarray:
-        """``is_valid`` for each row of ``states`` (shape (n, dim))."""
+        """``is_valid`` for each row of ``states`` (shape (n, dim)).
+
+        Without moving or snapshot obstacles the static map is answered in one compiled
+        batch by potplan's exact tests (:meth:`batch_checker`: the robot's convex pieces
+        against the obstacles' Minkowski sums and, piece by piece, against the grid
+        layer's blocked cells); they agree with fcl's answers except exactly on contact,
+        where fcl calls touching a collision and the batch calls it free.  Otherwise
+        each state is asked of fcl.
+        """
         states = np.asarray(states, dtype=float).reshape(-1, self.dim)
+        if not self._moving and not self._extra:
+            self.state_checks += len(states)
+            return self.batch_checker().states_free(states)
         return np.fromiter((self.is_valid(q, t) for q in states), dtype=bool, count=len(states))
+
+    def batch_checker(self):
+        """potplan's exact state tests of this world's static map (built once)."""
+        if self._batch is None:
+            from potplan.layers import AllCheckers, RasterChecker
+            from potplan.pipeline import GeometryChecker, modify_obstacles
+
+            geo = self.scene.planning_geometry(moving=False)
+            polygons = dataclasses.replace(geo, layers=())
+            checkers = [GeometryChecker(modify_obstacles(polygons), geo.lo, geo.hi)]
+            for lay in geo.layers:  # exact for a non-convex robot: each convex piece
+                checkers += [RasterChecker(lay.blocked, lay.lo, lay.cell, piece, bounded=False)
+                             for piece in self.robot_pieces]
+            self._batch = AllCheckers(checkers)
+        return self._batch
 
     def first_collision(self, q, t: float = 0.0) -> str | None:
         """Label of an obstacle the robot at ``q`` overlaps (for messages), else None."""

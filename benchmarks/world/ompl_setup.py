@@ -1,7 +1,8 @@
 """Build OMPL problems from scenes: ``make_setup(scene) -> og.SimpleSetup``.
 
 The state space is ``RealVectorStateSpace(2 or 3)`` bounded by the workspace; the
-validity checker is the scene's :class:`~benchmarks.collision.CollisionWorld`; the
+validity checker (:class:`SceneValidityChecker`) asks the scene's
+:class:`~benchmarks.collision.CollisionWorld`, and offers a batch ``valid_many``; the
 state-validity-checking resolution is set so that sampling a segment steps more finely
 than the thinnest C-space obstacle of the scene (so no obstacle can be stepped over).
 
@@ -62,6 +63,29 @@ class ExactMotionValidator(ob.MotionValidator):
                                             [s2[i] for i in range(d)], self._t)
 
 
+class SceneValidityChecker(ob.StateValidityChecker):
+    """OMPL validity checker of a scene: the robot at the state is free in the collision
+    world, moving obstacles frozen at time ``t``.
+
+    Besides OMPL's ``isValid`` it offers the batch method planners may look for,
+    ``valid_many(points) -> bool array`` over an (n, dim) array of states
+    (:meth:`CollisionWorld.valid_many`); potplan's generic mode fills its grid with one
+    such call.
+    """
+
+    def __init__(self, si, world: CollisionWorld, t: float = 0.0):
+        super().__init__(si)
+        self._world = world
+        self._dim = world.dim
+        self._t = float(t)
+
+    def isValid(self, state) -> bool:  # noqa: N802 (OMPL's name)
+        return self._world.is_valid(state_to_tuple(state, self._dim), self._t)
+
+    def valid_many(self, points):
+        return self._world.valid_many(points, self._t)
+
+
 def state_to_tuple(state, dim: int) -> tuple[float, ...]:
     return tuple(float(state[i]) for i in range(dim))
 
@@ -108,11 +132,9 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
     world = world if world is not None else CollisionWorld(scene)
     ss.scene, ss.world = scene, world
 
-    def is_valid(state) -> bool:
-        return world.is_valid(state_to_tuple(state, dim), t)
-
-    ss.setStateValidityChecker(is_valid)
     si = ss.getSpaceInformation()
+    ss.validity_checker = SceneValidityChecker(si, world, t)
+    ss.setStateValidityChecker(ss.validity_checker)
     step = motion_step(world)
     extent = si.getMaximumExtent()
     if math.isfinite(step) and step > 0:
