@@ -285,17 +285,50 @@ class RasterChecker:
     def segment_free(self, a, b) -> bool:
         self.segment_checks += 1
         for q in (a, b):
-            if not (self.lo[0] - 1e-12 <= q[0] <= self.hi[0] + 1e-12 and
-                    self.lo[1] - 1e-12 <= q[1] <= self.hi[1] + 1e-12):
+            if not (self._box[0] - 1e-12 <= q[0] <= self._box[2] + 1e-12 and
+                    self._box[1] - 1e-12 <= q[1] <= self._box[3] + 1e-12):
                 return False
-        pts = np.vstack([self.robot + np.asarray(a[:2], float),
-                         self.robot + np.asarray(b[:2], float)])
-        hull = shapely.convex_hull(shapely.multipoints(pts))
-        if hull.geom_type != "Polygon":
-            hull = hull.buffer(1e-12)
-        ring = np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords)[:-1]
-        return not _hits(self.blocked, self.lo[0], self.lo[1], self.cell,
-                         np.ascontiguousarray(ring), self.tol)
+        return not _swept_hits(self.blocked, self.lo[0], self.lo[1], self.cell, self._hull,
+                               float(a[0]), float(a[1]), float(b[0]), float(b[1]), self.tol)
+
+
+@numba.njit(cache=True)
+def _swept_hits(blocked, x0, y0, h, hull, ax, ay, bx, by, tol):
+    """The region the convex ``hull`` sweeps from ``a`` to ``b``, hull(R + a, R + b),
+    overlaps a blocked cell (the hull of the 2m translated vertices by a monotone chain,
+    then :func:`_hits`)."""
+    m = hull.shape[0]
+    pts = np.empty((2 * m, 2))
+    for k in range(m):
+        pts[k, 0], pts[k, 1] = hull[k, 0] + ax, hull[k, 1] + ay
+        pts[m + k, 0], pts[m + k, 1] = hull[k, 0] + bx, hull[k, 1] + by
+    by_y = np.argsort(pts[:, 1])
+    srt = pts[by_y[np.argsort(pts[by_y, 0], kind="mergesort")]]  # by x, then y
+    out = np.empty((4 * m + 1, 2))
+    n = 0
+    for i in range(2 * m):  # lower hull
+        while n >= 2 and _turn(out[n - 2], out[n - 1], srt[i]) <= 0:
+            n -= 1
+        out[n] = srt[i]
+        n += 1
+    t = n + 1
+    for i in range(2 * m - 2, -1, -1):  # upper hull
+        while n >= t and _turn(out[n - 2], out[n - 1], srt[i]) <= 0:
+            n -= 1
+        out[n] = srt[i]
+        n += 1
+    n -= 1
+    if n < 3:  # no area (a robot without area): its bounding box, conservatively
+        lo_x, hi_x = pts[:, 0].min() - 1e-12, pts[:, 0].max() + 1e-12
+        lo_y, hi_y = pts[:, 1].min() - 1e-12, pts[:, 1].max() + 1e-12
+        box = np.array([[lo_x, lo_y], [hi_x, lo_y], [hi_x, hi_y], [lo_x, hi_y]])
+        return _hits(blocked, x0, y0, h, box, tol)
+    return _hits(blocked, x0, y0, h, out[:n].copy(), tol)
+
+
+@numba.njit(cache=True)
+def _turn(o, a, b):
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
 class AllCheckers:
