@@ -70,23 +70,24 @@ class OccupancyLayer:
     def rectangles(self) -> list[np.ndarray]:
         """The blocked cells as few rectangles (runs along x, stacked along y): polygons
         for consumers that need them (range sensors, the visibility-graph reference)."""
-        out = []
+        b = self.rectangle_bounds()
+        corners = np.stack([b[:, [0, 1]], b[:, [2, 1]], b[:, [2, 3]], b[:, [0, 3]]], axis=1)
+        return list(corners)
+
+    def rectangle_bounds(self) -> np.ndarray:
+        """:meth:`rectangles` as an (n, 4) array of ``(x0, y0, x1, y1)``."""
         b = self.blocked
+        cells = []  # (i0, i1, j0, j1)
         open_runs: dict[tuple[int, int], int] = {}  # run along x -> its first row
         for j in range(b.shape[1] + 1):
             runs = set(_runs(b[:, j])) if j < b.shape[1] else set()
-            for run in list(open_runs):
-                if run not in runs:
-                    j0 = open_runs.pop(run)
-                    out.append(self._rect(run[0], run[1], j0, j))
+            for run in [r for r in open_runs if r not in runs]:
+                cells.append((run[0], run[1], open_runs.pop(run), j))
             for run in runs:
                 open_runs.setdefault(run, j)
-        return [np.array(r) for r in out]
-
-    def _rect(self, i0, i1, j0, j1):
-        x0, y0 = self.lo[0] + i0 * self.cell, self.lo[1] + j0 * self.cell
-        x1, y1 = self.lo[0] + i1 * self.cell, self.lo[1] + j1 * self.cell
-        return [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+        c = np.asarray(cells, dtype=float).reshape(-1, 4)
+        x0, y0, h = self.lo[0], self.lo[1], self.cell
+        return np.c_[x0 + c[:, 0] * h, y0 + c[:, 2] * h, x0 + c[:, 1] * h, y0 + c[:, 3] * h]
 
 
 def _runs(column: np.ndarray) -> list[tuple[int, int]]:

@@ -65,3 +65,26 @@ def test_a_layer_off_the_planner_grid_goes_through_the_polygon_pipeline():
     geo = PlanningGeometry((), ROBOTS["square"], (0.0, 0.0), (9.0, 9.0), None, (lay,))
     f, checker = field_from_geometry(geo, 1.0, 8)
     assert f.blocked_mask.any() and not checker.state_free((1.0, 1.5))
+
+
+def test_a_grid_layer_is_drawn_as_one_image_and_one_contour():
+    from matplotlib.figure import Figure
+
+    from benchmarks.world.draw import draw_scene
+    from benchmarks.world.loader import parse_scene
+
+    rows = ["".join("@" if c else "." for c in r)
+            for r in np.random.default_rng(0).random((60, 80)) < 0.2]
+    rows[-1] = "." + rows[-1][1:]
+    rows[0] = rows[0][:-1] + "."
+    scene = parse_scene({"name": "g", "workspace": {"min": [0, 0], "max": [80, 60]},
+                         "robot": {"polygon": [[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4],
+                                               [-0.4, 0.4]]},
+                         "start": [0.5, 0.5], "goal": [79.5, 59.5],
+                         "grid": {"origin": [0, 0], "cell_size": 1.0, "rows": rows}}, "g")
+    ax = Figure().subplots()
+    draw_scene(ax, scene)
+    assert len(ax.images) == 1 and ax.images[0].get_array().shape == (60, 80)
+    assert (~ax.images[0].get_array().mask).sum() == sum(r.count("@") for r in rows)
+    assert len(ax.collections) == 1  # the C-space outline: one contour set
+    assert len(ax.patches) < 10  # the workspace frame and the robot at start and goal

@@ -35,6 +35,26 @@ Z_HALF = 1.0  # half-height of the prisms that stand in for 2D shapes
 _SOLVER = fcl.GJKSolverType.GST_INDEP
 
 
+def static_batch_checker(scene: Scene, tol: float = 1e-9):
+    """Exact, compiled state tests of the robot against a scene's static map, with
+    ``states_free(points)``: potplan's :class:`~potplan.pipeline.GeometryChecker` of the
+    obstacles' Minkowski sums and, for a grid layer, a
+    :class:`~potplan.layers.RasterChecker` per convex piece of the robot (so a
+    non-convex robot is exact).  A state collides when the robot enters an obstacle by
+    more than ``tol``: touching is free with the default (fcl calls it a collision); a
+    negative ``tol`` asks for a clearance of ``-tol``."""
+    from potplan.layers import AllCheckers, RasterChecker
+    from potplan.pipeline import GeometryChecker, modify_obstacles
+
+    geo = scene.planning_geometry(moving=False)
+    checkers = [GeometryChecker(modify_obstacles(dataclasses.replace(geo, layers=())),
+                                geo.lo, geo.hi, tol=tol)]
+    pieces = convex_pieces(geo.robot) if geo.layers else []
+    checkers += [RasterChecker(lay.blocked, lay.lo, lay.cell, piece, tol=tol, bounded=False)
+                 for lay in geo.layers for piece in pieces]
+    return AllCheckers(checkers)
+
+
 def _request() -> fcl.CollisionRequest:
     return fcl.CollisionRequest(gjk_solver_type=_SOLVER)
 
@@ -105,9 +125,9 @@ class CollisionWorld:
             for geom, width in self._shape_geometries(shape):
                 self._add_static(geom, f"obstacles[{i}]", width)
         if scene.grid is not None:
-            for x0, y0, x1, y1 in grid_rectangles(scene.grid):
-                rect = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-                self._add_static(prism(rect), "the grid layer", scene.grid.cell_size)
+            for x0, y0, x1, y1 in grid_rectangles(scene.grid):  # fcl boxes: cheap to build
+                box = ("box", np.array([x0, y0, -Z_HALF]), np.array([x1, y1, Z_HALF]))
+                self._add_static(box, "the grid layer", scene.grid.cell_size)
         self._manager = fcl.DynamicAABBTreeCollisionManager()
         self._manager.registerObjects(self._static)
         self._manager.setup()
@@ -234,22 +254,16 @@ class CollisionWorld:
         return np.fromiter((self.is_valid(q, t) for q in states), dtype=bool, count=len(states))
 
     def batch_checker(self):
-        """potplan's exact state tests of this world's static map (built once)."""
+        """potplan's exact state tests of this world's static map (built once,
+        :func:`static_batch_checker`)."""
         if self._batch is None:
-            from potplan.layers import AllCheckers, RasterChecker
-            from potplan.pipeline import GeometryChecker, modify_obstacles
-
-            geo = self.scene.planning_geometry(moving=False)
-            polygons = dataclasses.replace(geo, layers=())
-            checkers = [GeometryChecker(modify_obstacles(polygons), geo.lo, geo.hi)]
-            for lay in geo.layers:  # exact for a non-convex robot: each convex piece
-                checkers += [RasterChecker(lay.blocked, lay.lo, lay.cell, piece, bounded=False)
-                             for piece in self.robot_pieces]
-            self._batch = AllCheckers(checkers)
+            self._batch = static_batch_checker(self.scene)
         return self._batch
 
     def first_collision(self, q, t: float = 0.0) -> str | None:
         """Label of an obstacle the robot at ``q`` overlaps (for messages), else None."""
+        if self.in_bounds(q) and self.is_valid(q, t):
+            return None  # the broad phase says free: no obstacle to name
         for obj in self._robot:
             self._place(obj, q)
             for label, sobj in zip(self._labels, self._static):

@@ -4,13 +4,15 @@ report).  Object-oriented matplotlib (``Figure``): importing this selects no bac
 from __future__ import annotations
 
 import numpy as np
+import shapely
+from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon as MplPolygon
 from matplotlib.patches import Rectangle
 
 from potplan.geometry import convex_hull_2d
 
-from .scene import Scene, grid_rectangles, shape_points
+from .scene import Scene, shape_points
 
 OBSTACLE_COLOR = "#555555"
 CSPACE = "#1f77b4"
@@ -18,10 +20,13 @@ MOVING = "#ff7f0e"
 
 
 def cspace_outlines(scene: Scene):
-    """Outlines of the union of the C-space obstacles of the static 2D obstacles."""
-    from .reference import cspace_union
+    """Outlines of the union of the C-space obstacles of the static 2D polygon obstacles
+    (a grid layer's are drawn by :func:`draw_grid`)."""
+    from potplan.geometry import grow_polygon
 
-    union = cspace_union(scene)
+    robot = scene.robot.points()
+    grown = [grow_polygon(shape_points(o), robot) for o in scene.obstacles]
+    union = shapely.union_all(grown) if grown else shapely.Polygon()
     for g in getattr(union, "geoms", [union]):
         if g.geom_type == "Polygon" and not g.is_empty:
             yield np.asarray(g.exterior.coords)
@@ -36,8 +41,7 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
     ax.add_patch(Rectangle(lo[:2], hi[0] - lo[0], hi[1] - lo[1], fill=False, lw=1.2,
                            ec="black"))
     if scene.grid is not None:
-        for x0, y0, x1, y1 in grid_rectangles(scene.grid):
-            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc=OBSTACLE_COLOR, ec="none"))
+        draw_grid(ax, scene.grid, scene.robot.points() if cspace and scene.dim == 2 else None)
     for shape in scene.obstacles:
         pts = shape_points(shape)
         if scene.dim == 3:
@@ -71,6 +75,30 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
     ax.set_title(scene.name + (" (top view)" if scene.dim == 3 else ""), fontsize=9)
+
+
+def draw_grid(ax, grid, robot=None) -> None:
+    """A grid layer as one image; with ``robot``, its C-space obstacle's outline as one
+    contour: the cells whose centre lies in the union of the blocked cells grown by the
+    robot (:func:`potplan.layers.grow_layer`, exact at cell centres; the outline is drawn
+    through cell centres, so it is accurate to half a cell)."""
+    from potplan.layers import footprint_kernel, grow_layer
+
+    layer = grid.layer()
+    blocked = layer.blocked  # [x, y]
+    (ox, oy), s = layer.lo, layer.cell
+    nx, ny = blocked.shape
+    extent = (ox, ox + nx * s, oy, oy + ny * s)
+    ax.imshow(np.ma.masked_where(~blocked.T, blocked.T), origin="lower", extent=extent,
+              cmap=ListedColormap([OBSTACLE_COLOR]), interpolation="nearest", aspect="auto")
+    if robot is None or not blocked.any():
+        return
+    grown = grow_layer(blocked, footprint_kernel(robot, s))
+    if grown.all():
+        return
+    xs, ys = ox + (np.arange(nx) + 0.5) * s, oy + (np.arange(ny) + 0.5) * s
+    ax.contour(xs, ys, grown.T.astype(np.float32), levels=[0.5], colors=CSPACE,
+               linewidths=0.7, linestyles="--")
 
 
 def draw_path(ax, states, color: str = "tab:purple", label: str | None = None) -> None:

@@ -246,8 +246,7 @@ class Grid:
 def grid_rectangles(grid: Grid) -> list[tuple[float, float, float, float]]:
     """Blocked cells merged into few rectangles ``(x0, y0, x1, y1)`` whose union is
     exactly the blocked cells (:meth:`potplan.layers.OccupancyLayer.rectangles`)."""
-    return [(float(r[0, 0]), float(r[0, 1]), float(r[2, 0]), float(r[2, 1]))
-            for r in grid.layer().rectangles()]
+    return [tuple(r) for r in grid.layer().rectangle_bounds().tolist()]
 
 
 TRAJECTORY_MODES = ("hold", "loop", "pingpong")
