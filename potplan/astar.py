@@ -108,7 +108,8 @@ def lp_bound(p, m, cost, cover):
 
 @numba.njit(cache=True)
 def _line_offset(n, start_xyz, goal_xyz, strides, pshape):
-    """Distance of cell ``n`` from the start-goal line, scaled into [0, 1/2)."""
+    """Distance of cell ``n`` from the start-goal line, scaled into [0, 1/2) by the
+    factor stored after the start's coordinates (``1 / (2 * (sum(pshape) + 1))``)."""
     dim = strides.shape[0]
     uu = 0.0
     pu = 0.0
@@ -120,7 +121,7 @@ def _line_offset(n, start_xyz, goal_xyz, strides, pshape):
         pu += q * u
         pp += q * q
     d2 = pp - (pu * pu / uu if uu > 0 else 0.0)
-    return math.sqrt(max(d2, 0.0)) / (2.0 * (pshape.sum() + 1.0))
+    return math.sqrt(max(d2, 0.0)) * start_xyz[dim]  # start_xyz[dim]: the scale factor
 
 
 @numba.njit(cache=True)
@@ -310,7 +311,8 @@ class AStarSearch:
         goal_xyz = np.array([(max(goal, 0) // s) % p for s, p in zip(self.strides,
                                                                      self.pshape)],
                             dtype=np.float64)
-        start_xyz = np.array([(start // s) % p for s, p in zip(self.strides, self.pshape)],
+        start_xyz = np.array([(start // s) % p for s, p in zip(self.strides, self.pshape)]
+                             + [1.0 / (2.0 * (float(self.pshape.sum()) + 1.0))],
                              dtype=np.float64)
         lengths = self.lengths if costs is None else np.asarray(costs, dtype=np.float64)
         self.g[start] = 0.0

@@ -10,6 +10,7 @@ described in :mod:`potplan.pipeline`).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -43,14 +44,17 @@ class FindPathResult:
         return self.status == "exact"
 
 
+_BLOCK = {d: [tuple(int(x) for x in off) for off in itertools.product((-1, 0, 1), repeat=d)]
+          for d in (2, 3)}
+
+
 def _candidates(field_: PotentialField, q) -> list[int]:
     """Flat cells to join a state to: its own cell, then its neighbours by distance."""
     spec = field_.spec
     own = spec.cell_of(q)
     cells = []
-    for off in np.array(np.meshgrid(*[[-1, 0, 1]] * spec.dim, indexing="ij")).reshape(
-            spec.dim, -1).T:
-        c = tuple(int(own[k] + off[k]) for k in range(spec.dim))
+    for off in _BLOCK[spec.dim]:
+        c = tuple(o + d for o, d in zip(own, off))
         if all(0 <= c[k] < spec.shape[k] for k in range(spec.dim)):
             cells.append(c)
     cells.sort(key=lambda c: (c != own, math.dist(spec.center_of(c), q)))
