@@ -28,6 +28,7 @@ __all__ = [
     "halfspaces_2d",
     "hull_3d",
     "minkowski_sums_2d",
+    "box_bounds",
     "ragged",
     "split",
     "triangles_2d",
@@ -134,6 +135,26 @@ def hull_3d(points) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarra
     remap[used] = np.arange(len(used))
     planes = np.unique(np.round(hull.equations, 12), axis=0)
     return pts[used], remap[faces], (planes[:, :3], -planes[:, 3])
+
+
+def box_bounds(points, tol: float = 1e-12):
+    """``(lo, hi)`` when the points are exactly the corners of an axis-aligned box (every
+    coordinate at its axis's minimum or maximum, every corner present), else None.
+
+    >>> box_bounds([[x, y, z] for x in (0, 2) for y in (0, 1) for z in (0, 3)])
+    ([0.0, 0.0, 0.0], [2.0, 1.0, 3.0])
+    >>> box_bounds([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]) is None
+    True
+    """
+    p = np.asarray(points, dtype=float)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    at_lo, at_hi = np.abs(p - lo) <= tol, np.abs(p - hi) <= tol
+    if not np.all(at_lo | at_hi) or np.any(hi - lo <= tol):
+        return None
+    corners = {tuple(row) for row in at_hi.astype(int).tolist()}
+    if len(corners) != 2 ** p.shape[1]:
+        return None
+    return lo.tolist(), hi.tolist()
 
 
 def ragged(point_sets) -> tuple[np.ndarray, np.ndarray]:

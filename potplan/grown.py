@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from .geometry import (
+    box_bounds,
     convex_hulls_2d,
     convex_pieces,
     halfspaces_2d,
@@ -47,8 +48,10 @@ class GrownObstacles(Sequence):
     """
 
     def __init__(self, vertices: np.ndarray, piece: np.ndarray, obstacle: np.ndarray,
-                 count: int):
+                 count: int, planes=None):
         self.vertices, self.piece, self.obstacle, self.count = vertices, piece, obstacle, count
+        #: 3D: the pieces' facets (normals, offsets, owner piece), known from the growth
+        self.planes = planes
         self._pieces: list[np.ndarray] | None = None
 
     def pieces(self) -> list[np.ndarray]:
@@ -119,13 +122,31 @@ def modify_obstacles(geometry) -> GrownObstacles:
 
 
 def _grow_3d(geometry) -> GrownObstacles:
+    """Each convex obstacle plus the reflected robot.  Two axis-aligned boxes (the usual
+    3D obstacle and robot) sum to a box, computed for all of them at once with its six
+    facets; any other pair is one qhull call on the pairwise vertex sums."""
     robot = reflect(hull_3d(geometry.robot)[0])
-    pieces = []
-    for obs in geometry.obstacles:  # a qhull call per convex obstacle
-        o = hull_3d(obs)[0]
-        pieces.append(hull_3d((o[:, None, :] + robot[None, :, :]).reshape(-1, 3))[0])
-    verts, owner = ragged(pieces) if pieces else (np.zeros((0, 3)), np.zeros(0, np.int64))
-    return GrownObstacles(verts, owner, np.arange(len(pieces)), len(pieces))
+    rbox = box_bounds(robot)
+    count = len(geometry.obstacles)
+    pieces, normals, offsets, owner = [None] * count, [], [], []
+    boxes = [box_bounds(o) for o in geometry.obstacles] if rbox else [None] * count
+    for i, (obs, b) in enumerate(zip(geometry.obstacles, boxes)):
+        if b is not None:
+            lo, hi = np.add(b[0], rbox[0]), np.add(b[1], rbox[1])
+            pieces[i] = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                  for z in (lo[2], hi[2])])
+            n, d = np.vstack([-np.eye(3), np.eye(3)]), np.r_[-lo, hi]
+        else:  # a qhull call per other convex obstacle
+            o = hull_3d(obs)[0]
+            pieces[i], _, (n, d) = hull_3d((o[:, None, :] + robot[None, :, :]).reshape(-1, 3))
+        normals.append(n)
+        offsets.append(d)
+        owner.append(np.full(len(d), i))
+    if not pieces:
+        return GrownObstacles(np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros(0, np.int64), 0)
+    verts, own = ragged(pieces)
+    planes = (np.vstack(normals), np.concatenate(offsets), np.concatenate(owner))
+    return GrownObstacles(verts, own, np.arange(count), count, planes)
 
 
 def obstacle_regions(grown: GrownObstacles, hull: str = "convex") -> list[np.ndarray]:
@@ -228,6 +249,8 @@ def _halfspaces(pieces, dim: int):
     (``piece = {x : n.x <= d}``)."""
     if isinstance(pieces, GrownObstacles) and dim == 2:
         return halfspaces_2d(pieces.vertices, pieces.piece)
+    if isinstance(pieces, GrownObstacles) and pieces.planes is not None:
+        return pieces.planes
     pieces = list(pieces.pieces() if isinstance(pieces, GrownObstacles) else pieces)
     if not pieces:
         return np.zeros((0, dim)), np.zeros(0), np.zeros(0, dtype=np.int64)

@@ -28,7 +28,7 @@ import math
 import numba
 import numpy as np
 
-from .geometry import convex_hull_3d
+from .geometry import box_bounds, convex_hull_3d
 from .potentials import OBSTACLE
 
 _EPS = 1e-9
@@ -207,8 +207,29 @@ def fill_convex_layers(pot, v, edges, k0, k1, pad, nx, ny, value):
             fill_polygon_cells(pot[:, :, pad + k], hull[:h].copy(), pad, nx, ny, value)
 
 
+def fill_box_3d(pot: np.ndarray, lo_box, hi_box, lo, resolution: float, pad: int) -> None:
+    """Fill an axis-aligned box: the cells whose centre lies in it (closed, to 1e-9 of a
+    cell, as the layer-by-layer fill of :func:`fill_convex_3d` marks them)."""
+    a = to_cell_coords(np.asarray(lo_box, dtype=float), lo, resolution)
+    b = to_cell_coords(np.asarray(hi_box, dtype=float), lo, resolution)
+    inner = tuple(s - 2 * pad for s in pot.shape)
+    index = []
+    for k in range(3):
+        i0 = max(0, math.ceil(a[k] - _EPS))
+        i1 = min(inner[k] - 1, math.floor(b[k] + _EPS))
+        if i1 < i0:
+            return
+        index.append(slice(pad + i0, pad + i1 + 1))
+    pot[tuple(index)] = OBSTACLE
+
+
 def fill_convex_3d(pot: np.ndarray, points, lo, resolution: float, pad: int) -> None:
-    """Fill a convex 3D point set's hull layer by layer (one scan-line fill per layer)."""
+    """Fill a convex 3D point set's hull layer by layer (one scan-line fill per layer);
+    an axis-aligned box directly (:func:`fill_box_3d`, the same cells)."""
+    box = box_bounds(points)
+    if box is not None:
+        fill_box_3d(pot, *box, lo, resolution, pad)
+        return
     v, f = convex_hull_3d(points)
     cv = np.ascontiguousarray(to_cell_coords(v, lo, resolution))
     nx, ny, nz = (s - 2 * pad for s in pot.shape)

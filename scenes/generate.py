@@ -508,6 +508,16 @@ def three_d(rng) -> list[Scene]:
         c = rng.uniform([2.0, 2.0, 1.0], [8.0, 8.0, 4.0])
         pts = c + rng.normal(0, 0.5, (8, 3))
         blobs.append(ConvexShape(tuple(tuple(round(float(v), 4) for v in p) for p in pts)))
+    big = Workspace((0.0, 0.0, 0.0), (20.0, 20.0, 10.0))
+    start, goal = (0.8, 0.8, 0.8), (19.2, 19.2, 9.2)
+    crowd = []
+    while len(crowd) < 150:  # random boxes, none on the start or the goal
+        c = rng.uniform([0.0, 0.0, 0.0], [20.0, 20.0, 10.0])
+        h = rng.uniform(0.25, 1.0, 3)
+        if any(np.all(np.abs(c - np.asarray(q)) < h + 0.6) for q in (start, goal)):
+            continue
+        lo, hi = np.maximum(c - h, 0.0), np.minimum(c + h, [20.0, 20.0, 10.0])
+        crowd.append(box(*np.round(lo, 3), *np.round(hi, 3)))
     return [
         s3("open", "an empty volume", []),
         s3("wall-window", "a wall with a window near the ceiling",
@@ -516,6 +526,8 @@ def three_d(rng) -> list[Scene]:
            start=(0.8, 0.8, 2.5), goal=(9.2, 9.2, 2.5)),
         s3("floating", "12 random floating boxes", floating),
         s3("blobs", "8 random convex point sets", blobs),
+        scene("3d", "boxes150", "150 random boxes in a 20x20x10 m volume, corner to corner",
+              crowd, robot=ROBOT3, start=start, goal=goal, ws=big, sensor=None),
     ]
 
 

@@ -107,3 +107,46 @@ def test_3d_convex_point_set_layers():
     got = (pot[pad:-pad, pad:-pad, pad:-pad] == OBSTACLE).reshape(-1)
     decided = margin > 1e-7
     assert np.array_equal(got[decided], inside[decided])
+
+
+def test_a_box_is_filled_with_the_cells_the_layer_by_layer_fill_marks():
+    # axis-aligned boxes (the usual 3D obstacle) are filled by slices; the cells must be
+    # those the paper's scan-line fill of the box's layers marks, boundaries included
+    from potplan.geometry import convex_hull_3d
+    from potplan.potentials import new_potential_array
+    from potplan.scanline import _edges, fill_box_3d, fill_convex_layers, to_cell_coords
+
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        lo = np.round(rng.uniform(-1, 6, 3), 1)  # on and off the cell boundaries
+        hi = lo + np.round(rng.uniform(0.1, 3, 3), 1)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        a = new_potential_array((10, 9, 8), 1)
+        fill_box_3d(a, lo, hi, (0, 0, 0), 0.5, 1)
+        b = new_potential_array((10, 9, 8), 1)
+        v, f = convex_hull_3d(corners)
+        cv = np.ascontiguousarray(to_cell_coords(v, (0, 0, 0), 0.5))
+        k0 = max(0, int(np.ceil(cv[:, 2].min() - 1e-9)))
+        k1 = min(5, int(np.floor(cv[:, 2].max() + 1e-9)))
+        if k0 <= k1:
+            fill_convex_layers(b, cv, _edges(f), k0, k1, 1, 8, 7, OBSTACLE)
+        assert (a == b).all(), (lo, hi)
+
+
+def test_grown_boxes_are_the_minkowski_sum_of_the_boxes():
+    from potplan.grown import modify_obstacles
+    from potplan.pipeline import PlanningGeometry
+
+    cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 2) for z in (0, 3.0)])
+    robot = np.array([[x, y, z] for x in (-0.1, 0.3) for y in (-0.2, 0.2) for z in (0, 0.5)])
+    blob = np.array([[5, 5, 1], [6, 5, 1], [5, 6, 1], [5, 5, 2.0]])
+    grown = modify_obstacles(PlanningGeometry((cube, blob), robot, (0, 0, 0), (9, 9, 9)))
+    (box,), (tet,) = grown
+    assert np.allclose(box.min(axis=0), [-0.3, -0.2, -0.5])
+    assert np.allclose(box.max(axis=0), [1.1, 2.2, 3.0])
+    n, d, owner = grown.planes
+    inside = np.array([0.5, 1.0, 1.0])
+    assert np.all(n[owner == 0] @ inside <= d[owner == 0])
+    assert np.all(n[owner == 0] @ [1.2, 1.0, 1.0] <= d[owner == 0]) is np.False_
+    assert len(tet) > 4 and np.all(n[owner == 1] @ np.array([5.2, 5.2, 1.2]) <= d[owner == 1])
