@@ -42,7 +42,8 @@ class PotentialAStarConfig:
         A* the same shortest path length.
     smooth : shortcut the grid path with certified straight segments (any-angle).
     max_repairs : moves that may be forbidden after failing the exact check.
-    max_cells : refuse grids with more cells (memory: about 15 bytes a cell).
+    max_cells : refuse grids with more cells (memory: about 15 bytes a cell; the default
+        2**26 is an 8192 x 8192 grid, about 1 GB).
     descent_visited_weight, descent_surround_weight : F_P and F_S weights of ``descent``.
     subgoal_spacing : distance between sub-goals of the local map (potplan.local); None:
         one fifth of the square root of the workspace area.
@@ -73,7 +74,7 @@ class PotentialAStarConfig:
     potentials: Potentials = Potentials.EXACT
     smooth: bool = False
     max_repairs: int = 200
-    max_cells: int = 16_000_000
+    max_cells: int = 2**26
     descent_visited_weight: float = 0.5
     descent_surround_weight: float = 0.25
     subgoal_spacing: float | None = None

@@ -18,14 +18,14 @@ class LoadLimits:
     """Resource limits applied while loading.
 
     max_file_bytes : a scene or .map/.scen file larger than this is refused unread
-        (default 8 MiB).
+        (default 64 MiB: a 4096 x 4096 map is 16 MiB).
     max_grid_cells : a grid layer with more cells than this is refused before its
-        rows are read (default 16 million cells: about 256 MB for the planner's
-        16-byte-per-cell working arrays).
+        rows are read (default 2**26, an 8192 x 8192 grid: about 1 GB for potplan's
+        15-byte-per-cell working arrays).
     """
 
-    max_file_bytes: int = 8 * 1024 * 1024
-    max_grid_cells: int = 16_000_000
+    max_file_bytes: int = 64 * 1024 * 1024
+    max_grid_cells: int = 2**26
 
 
 DEFAULT_LIMITS = LoadLimits()

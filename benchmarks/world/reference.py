@@ -9,6 +9,10 @@
 - MovingAI scenarios: the scenario's optimal octile length.  Kind ``"scenario"``.
 - 3D scenes: potplan's 26-direction grid path at a fine resolution, shortcut with
   certified segments; an upper bound, kind ``"approximate"``.
+- 2D scenes with a grid layer of more than :data:`MAX_VISIBILITY_CELLS` cells and no
+  scenario length: none (NaN, kind ``"none"``): the visibility graph of thousands of
+  grown cells is quadratic in their vertices (hours at 1024^2), and a reference from a
+  grid planner would not be independent of potplan.
 
 ``math.inf`` means the goal cannot be reached.  Results are cached per scene content.
 """
@@ -30,11 +34,13 @@ from .scene import Scene
 @dataclass(frozen=True)
 class Reference:
     length: float
-    kind: str  # "exact", "scenario", "approximate"
+    kind: str  # "exact", "scenario", "approximate", "none"
     path: tuple = ()
 
 
 _CACHE: dict[int, Reference] = {}
+#: the largest grid layer (cells) whose visibility-graph reference is computed
+MAX_VISIBILITY_CELLS = 128 * 128
 
 
 def cspace_union(scene: Scene):
@@ -107,6 +113,9 @@ def reference(scene: Scene) -> Reference:
     if scene.reference_length is not None:
         ref = Reference(scene.reference_length if scene.reference_length > 0 or
                         scene.start == scene.goal else math.inf, "scenario")
+    elif scene.dim == 2 and scene.grid is not None and \
+            len(scene.grid.rows) * len(scene.grid.rows[0]) > MAX_VISIBILITY_CELLS:
+        ref = Reference(math.nan, "none")
     elif scene.dim == 2:
         lo, hi = scene.workspace.min, scene.workspace.max
         length, path = visibility_shortest_path(cspace_union(scene), shapely.box(*lo, *hi),
