@@ -5,17 +5,14 @@ then take the convex hull of each grown obstacle (paper 6.2.2.3).  This module h
 those two steps for 2D and 3D point sets, plus the convex decomposition of a simple
 polygon that the exact (non-hull) option and the collision world both need.
 
-Hulls come from qhull in 3D (``scipy.spatial``) and, in 2D, from one sort and one
-compiled monotone-chain pass over many point sets at once (:func:`convex_hulls_2d`);
-:func:`convex_hull_2d` is the same chain for one small point set.  The batch functions
-(:func:`convex_hulls_2d`, :func:`minkowski_sums_2d`, :func:`halfspaces_2d`,
-:func:`triangles_2d`) take and give ragged sets as (points, owner index), so the
-planner's hot path has no per-obstacle Python loop.
+Hulls come from qhull in 3D (``scipy.spatial``); :func:`convex_hull_2d` is a monotone
+chain for one small point set.  The batch versions for many 2D point sets at once (one
+sort and one compiled pass; Minkowski sums, half-spaces, triangulation) are in
+:mod:`potplan.ragged`, so the planner's hot path has no per-obstacle Python loop.
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import shapely
 from scipy.spatial import ConvexHull, QhullError
@@ -24,14 +21,8 @@ from shapely.geometry import Polygon
 __all__ = [
     "convex_hull_2d",
     "convex_hull_3d",
-    "convex_hulls_2d",
-    "halfspaces_2d",
     "hull_3d",
-    "minkowski_sums_2d",
     "box_bounds",
-    "ragged",
-    "split",
-    "triangles_2d",
     "convex_pieces",
     "is_convex",
     "minimum_width_2d",
@@ -155,136 +146,6 @@ def box_bounds(points, tol: float = 1e-12):
     if len(corners) != 2 ** p.shape[1]:
         return None
     return lo.tolist(), hi.tolist()
-
-
-def ragged(point_sets) -> tuple[np.ndarray, np.ndarray]:
-    """A list of (n_i, d) point arrays as one (sum n_i, d) array and its owner index."""
-    sets = [np.asarray(p, dtype=float) for p in point_sets]
-    if not sets:
-        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
-    owner = np.repeat(np.arange(len(sets)), [len(p) for p in sets])
-    return np.concatenate(sets), owner
-
-
-def split(points: np.ndarray, owner: np.ndarray, count: int) -> list[np.ndarray]:
-    """The inverse of :func:`ragged` (``owner`` sorted)."""
-    if count == 0:
-        return []
-    cuts = np.searchsorted(owner, np.arange(1, count))
-    return np.split(points, cuts)
-
-
-def convex_hulls_2d(points: np.ndarray, owner: np.ndarray, count: int):
-    """Convex hulls of ``count`` 2D point sets given as (points, owner index), in one
-    compiled pass (one sort, then Andrew's monotone chain per set); returns (vertices,
-    owner) with each hull counter-clockwise from its lowest-x point, not closed, without
-    repeated or collinear vertices.  A set whose hull has no area gives fewer than three
-    vertices.
-
-    Examples
-    --------
-    >>> v, o = convex_hulls_2d(np.array([[0, 0], [2, 0], [1, 1], [0, 2.0], [5, 5], [6, 5],
-    ...                                  [5, 6]]), np.array([0, 0, 0, 0, 1, 1, 1]), 2)
-    >>> o.tolist(), [shapely.Polygon(h).area for h in split(v, o, 2)]
-    ([0, 0, 0, 1, 1, 1], [2.0, 0.5])
-    """
-    if count == 0 or len(points) == 0:
-        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
-    pts = np.asarray(points, dtype=float)
-    owner = np.asarray(owner, dtype=np.int64)
-    order = np.lexsort((pts[:, 1], pts[:, 0], owner))
-    pts, owner = pts[order], owner[order]
-    fresh = np.r_[True, (owner[1:] != owner[:-1]) | np.any(pts[1:] != pts[:-1], axis=1)]
-    pts, owner = pts[fresh], owner[fresh]
-    starts = np.searchsorted(owner, np.arange(count + 1)).astype(np.int64)
-    out = np.empty((2 * len(pts) + 1, 2))
-    out_owner = np.empty(2 * len(pts) + 1, dtype=np.int64)
-    m = _monotone_chains(pts, starts, out, out_owner)
-    return out[:m], out_owner[:m]
-
-
-@numba.njit(cache=True)
-def _monotone_chains(pts, starts, out, out_owner):
-    """Andrew's monotone chain on each sorted, duplicate-free group; returns the count."""
-    m = 0
-    for g in range(starts.shape[0] - 1):
-        a, b = starts[g], starts[g + 1]
-        base = m
-        if b - a <= 2:
-            for i in range(a, b):
-                out[m] = pts[i]
-                m += 1
-        else:
-            for i in range(a, b):  # lower hull
-                while m >= base + 2 and _cross(out[m - 2], out[m - 1], pts[i]) <= 0:
-                    m -= 1
-                out[m] = pts[i]
-                m += 1
-            t = m + 1
-            for i in range(b - 2, a - 1, -1):  # upper hull
-                while m >= t and _cross(out[m - 2], out[m - 1], pts[i]) <= 0:
-                    m -= 1
-                out[m] = pts[i]
-                m += 1
-            m -= 1  # the last point is the first
-        out_owner[base:m] = g
-    return m
-
-
-@numba.njit(cache=True)
-def _cross(o, a, b):
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-
-def minkowski_sums_2d(points: np.ndarray, owner: np.ndarray, count: int, robot_pieces):
-    """``P (+) R`` for every convex piece ``P`` (ragged) and every convex robot piece
-    ``R`` (paper 6.2.2.2): all pairwise vertex sums in one numpy operation, hulled in
-    one GEOS call.  Returns (vertices, owner) with owner ``i * len(robot_pieces) + j``
-    for piece ``i`` and robot piece ``j``."""
-    sums, owners = [np.zeros((0, 2))], [np.zeros(0, dtype=np.int64)]
-    nr = len(robot_pieces)
-    for j, r in enumerate(robot_pieces):  # the robot's few pieces, not the obstacles
-        r = np.asarray(r, dtype=float)
-        sums.append((points[:, None, :] + r[None, :, :]).reshape(-1, 2))
-        owners.append(np.repeat(owner * nr + j, len(r)))
-    return convex_hulls_2d(np.concatenate(sums), np.concatenate(owners), count * nr)
-
-
-def halfspaces_2d(vertices: np.ndarray, owner: np.ndarray):
-    """Unit outward normals ``n`` and offsets ``d`` of every edge of counter-clockwise
-    convex polygons given as (vertices, owner); ``polygon = {x : n.x <= d}``.  Returns
-    (normals, offsets, owner of each edge); polygons without area give no edges."""
-    if len(vertices) == 0:
-        return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=np.int64)
-    nxt = np.arange(1, len(vertices) + 1)
-    last = np.r_[owner[1:] != owner[:-1], True]
-    first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-    nxt[last] = first
-    e = vertices[nxt] - vertices
-    n = np.c_[e[:, 1], -e[:, 0]]
-    norm = np.linalg.norm(n, axis=1)
-    sizes = np.bincount(owner, minlength=int(owner.max()) + 1 if len(owner) else 0)
-    keep = (norm > 0) & (sizes[owner] >= 3)
-    n = n[keep] / norm[keep, None]
-    return n, np.einsum("ij,ij->i", n, vertices[keep]), owner[keep]
-
-
-def triangles_2d(points: np.ndarray, owner: np.ndarray, count: int):
-    """Constrained Delaunay triangles of ``count`` simple polygons (ragged, not closed),
-    in one vectorised GEOS call: returns (vertices, triangle index, polygon of each
-    triangle), every triangle counter-clockwise with three vertices.  Their union is
-    each polygon exactly (the convex pieces of the vectorised growth)."""
-    if count == 0:
-        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
-    polys = shapely.polygons(shapely.linearrings(points, indices=owner))
-    parts, poly = shapely.get_parts(shapely.constrained_delaunay_triangles(polys),
-                                    return_index=True)
-    solid = shapely.area(parts) > 0
-    parts = shapely.orient_polygons(parts[solid], exterior_cw=False)
-    poly = poly[solid]
-    coords, tri = shapely.get_coordinates(shapely.get_exterior_ring(parts), return_index=True)
-    keep = np.r_[tri[1:] == tri[:-1], False]  # drop each ring's closing vertex
-    return coords[keep], tri[keep], poly
 
 
 def reflect(points) -> np.ndarray:

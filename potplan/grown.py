@@ -21,18 +21,8 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from .geometry import (
-    box_bounds,
-    convex_hulls_2d,
-    convex_pieces,
-    halfspaces_2d,
-    hull_3d,
-    minkowski_sums_2d,
-    ragged,
-    reflect,
-    split,
-    triangles_2d,
-)
+from .geometry import box_bounds, convex_pieces, hull_3d, reflect
+from .ragged import convex_hulls_2d, halfspaces_2d, minkowski_sums_2d, ragged, split, triangles_2d
 
 HULLS = ("convex", "exact")
 

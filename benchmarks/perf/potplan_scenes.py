@@ -1,0 +1,75 @@
+"""potplan against RRTConnect on scene files, side by side in one run: median solve time,
+ratio and path length per scene.
+
+    python benchmarks/perf/potplan_scenes.py [SCENE ...] [--repeat 7]
+
+Default scenes: the 3D volume with 150 random boxes (``scenes/3d/boxes150.yaml``) and one
+scene of each static 2D set the issue names (basic, cluttered, thick).  Each planner runs
+through OMPL's ``solve`` on a fresh ``SimpleSetup`` per run, in this process (kernels
+warmed first), with the suite's exact motion validator, as ``benchmark run`` sets them up
+(but without its per-run child process, whose start-up costs are the harness's).  The
+lengths are OMPL's path lengths; RRTConnect is random, so its median over the runs
+(seeds 1..repeat) is shown.  Targets (issue 11): 3D <= 2x RRTConnect's time with potplan's
+shorter path kept; 2D <= 1.0x.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+from ompl import base as ob
+from ompl import util as ou
+
+from baselines import registry
+from benchmarks.world.loader import load_scene
+from benchmarks.world.ompl_setup import make_setup
+from benchmarks.world.problem import scene_problem
+from potplan.planner import warm_up
+
+ROOT = Path(__file__).resolve().parents[2] / "scenes"
+DEFAULT = ["3d/boxes150.yaml", "basic/boxes.yaml", "basic/open.yaml", "cluttered/dense-1.yaml",
+           "cluttered/sparse-1.yaml", "thick/wide-block.yaml"]
+
+
+def solve_times(scene, name: str, repeat: int):
+    spec = registry.get(name)
+    problem = scene_problem(scene)
+    times, lengths = [], []
+    for k in range(repeat):
+        ou.RNG.setSeed(k + 1)
+        ss = make_setup(scene)
+        ss.setPlanner(spec.make(ss.getSpaceInformation(), problem, spec.config))
+        ss.setup()
+        t0 = time.perf_counter()
+        ss.solve(ob.timedPlannerTerminationCondition(10.0))
+        times.append(time.perf_counter() - t0)
+        if ss.haveExactSolutionPath():
+            lengths.append(ss.getSolutionPath().length())
+    length = statistics.median(lengths) if lengths else float("nan")
+    return statistics.median(times), length, len(lengths)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenes", nargs="*", default=DEFAULT)
+    ap.add_argument("--repeat", type=int, default=7)
+    args = ap.parse_args(argv)
+    ou.setLogLevel(ou.LOG_WARN)
+    warm_up()
+    print(f"{'scene':26s} {'potplan ms':>11s} {'rrtconnect ms':>14s} {'ratio':>7s} "
+          f"{'potplan m':>10s} {'rrtconnect m':>13s} {'solved':>9s}")
+    for name in args.scenes:
+        path = Path(name) if Path(name).exists() else ROOT / name
+        scene = load_scene(path)
+        tp, lp, sp = solve_times(scene, "potplan", args.repeat)
+        tr, lr, sr = solve_times(scene, "rrtconnect", args.repeat)
+        print(f"{name:26s} {tp * 1e3:11.2f} {tr * 1e3:14.2f} {tp / tr:6.2f}x "
+              f"{lp:10.2f} {lr:13.2f} {sp:>4d}/{sr:<4d}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
