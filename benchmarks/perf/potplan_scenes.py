@@ -8,9 +8,9 @@ scene of each static 2D set the issue names (basic, cluttered, thick).  Each pla
 through OMPL's ``solve`` on a fresh ``SimpleSetup`` per run, in this process (kernels
 warmed first), with the suite's exact motion validator, as ``benchmark run`` sets them up
 (but without its per-run child process, whose start-up costs are the harness's).  The
-lengths are OMPL's path lengths; RRTConnect is random, so its median over the runs
-(seeds 1..repeat) is shown.  Targets (issue 11): 3D <= 2x RRTConnect's time with potplan's
-shorter path kept; 2D <= 1.0x.
+lengths are OMPL's path lengths; RRTConnect is random (OMPL's generator seeded once with
+1), so its median over the runs is shown.  Targets (issue 11): 3D <= 2x RRTConnect's
+time with potplan's shorter path kept; 2D <= 1.0x.
 """
 
 from __future__ import annotations
@@ -38,8 +38,7 @@ def solve_times(scene, name: str, repeat: int):
     spec = registry.get(name)
     problem = scene_problem(scene)
     times, lengths = [], []
-    for k in range(repeat):
-        ou.RNG.setSeed(k + 1)
+    for _ in range(repeat):
         ss = make_setup(scene)
         ss.setPlanner(spec.make(ss.getSpaceInformation(), problem, spec.config))
         ss.setup()
@@ -58,6 +57,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args(argv)
     ou.setLogLevel(ou.LOG_WARN)
+    ou.RNG.setSeed(1)  # once, before OMPL samples anything: the runs are reproducible
     warm_up()
     print(f"{'scene':26s} {'potplan ms':>11s} {'rrtconnect ms':>14s} {'ratio':>7s} "
           f"{'potplan m':>10s} {'rrtconnect m':>13s} {'solved':>9s}")
