@@ -259,7 +259,7 @@ class RasterChecker:
     """Exact state and segment tests of the robot against the blocked cells of a layer
     on the planner's grid: the region the (convex hull of the) robot sweeps along the
     segment, hull(R + a, R + b), must not overlap any blocked cell's box by more than
-    ``tol`` (touching is free, as for :class:`potplan.pipeline.GeometryChecker`).
+    ``tol`` (touching is free, as for :class:`potplan.grown.GeometryChecker`).
     Positions outside the raster's extent are refused."""
 
     def __init__(self, blocked: np.ndarray, lo, cell: float, robot, tol: float = 1e-9,

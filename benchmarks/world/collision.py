@@ -37,7 +37,7 @@ _SOLVER = fcl.GJKSolverType.GST_INDEP
 
 def static_batch_checker(scene: Scene, tol: float = 1e-9):
     """Exact, compiled state tests of the robot against a scene's static map, with
-    ``states_free(points)``: potplan's :class:`~potplan.pipeline.GeometryChecker` of the
+    ``states_free(points)``: potplan's :class:`~potplan.grown.GeometryChecker` of the
     obstacles' Minkowski sums and, for a grid layer, a
     :class:`~potplan.layers.RasterChecker` per convex piece of the robot (so a
     non-convex robot is exact).  A state collides when the robot enters an obstacle by
