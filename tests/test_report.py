@@ -13,7 +13,7 @@ from baselines import registry
 from benchmarks.harness.records import RunRecord, RunStatus
 from benchmarks.harness.store import ResultStore
 from benchmarks.report import write_report
-from benchmarks.report.analysis import judge_claims, table_rows
+from benchmarks.report.analysis import compare, judge_claims, table_rows
 from potplan.problem import FailureCode
 from tests.conftest import REPO, SCENES
 
@@ -65,7 +65,19 @@ def test_tables_say_over_how_many_runs():
                        rec("b", "s", index=0)])
     assert [r.planner for r in rows] == ["b", "a"]  # sorted by success, then time
     a = rows[1]
-    assert a.runs == 2 and a.solved == 1 and a.n_ratio == 1 and a.n_time == 2
+    # times over solved runs only: the failed run's time is not a speed
+    assert a.runs == 2 and a.solved == 1 and a.n_ratio == 1 and a.n_time == 1
+
+
+def test_pairwise_tests_run_only_where_the_samples_can_reach_significance():
+    small = [rec(p, "s", index=i) for p in "ab" for i in range(3)]
+    assert all("sample too small" in c.verdict and math.isnan(c.p) for c in compare(small))
+    big = [rec("a", "s", index=i) for i in range(6)] + \
+        [rec("b", "s", "failed", time_s=0.001, index=i) for i in range(6)]
+    by = {c.metric: c for c in compare(big)}
+    assert by["success"].verdict == "a succeeds more"
+    # b's failures are fast, but a failed run's time is no speed: no time sample for b
+    assert by["time"].verdict.startswith("sample too small")
 
 
 def test_report_is_self_contained_and_escaped(tmp_path):
@@ -87,7 +99,7 @@ def test_report_is_self_contained_and_escaped(tmp_path):
                           for s in p.srcs)
     assert not re.search(r"(src|href)=['\"]https?://", html)
     for needle in ("Provenance", "The paper's claims", "git commit", "Pairwise comparisons",
-                   "Wilson 95%", "over all runs"):
+                   "Wilson 95%", "over solved runs only"):
         assert needle in html, needle
     md = (out / "report.md").read_text()
     assert "## The paper's claims" in md and "| potplan |" in md

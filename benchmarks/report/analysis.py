@@ -34,7 +34,7 @@ from potplan.problem import FailureCode
 
 from ..harness.records import RunRecord
 from ..harness.store import ResultStore
-from .stats import fisher_exact, holm, mann_whitney, pairs, wilson
+from .stats import fisher_exact, holm, mann_whitney, pairs, too_small, wilson
 
 ALPHA = 0.05
 #: the roles the claims use (registry tags carried by each record)
@@ -90,7 +90,7 @@ def table_rows(records: list[RunRecord]) -> list[Row]:
     rows = []
     for planner, rs in by.items():
         ok = [r for r in rs if r.succeeded]
-        times = [r.time_s for r in rs if math.isfinite(r.time_s)]
+        times = [r.time_s for r in ok if math.isfinite(r.time_s)]  # solved runs only
         ratios = [r.length_ratio for r in ok if math.isfinite(r.length_ratio)]
         clear = [r.clearance_min_m for r in ok if math.isfinite(r.clearance_min_m)]
         certified = sum(r.certified for r in rs if r.solved)
@@ -122,7 +122,9 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
     names = sorted(by)
     out = []
     metrics = {  # metric -> (values of a planner's runs, word for the smaller one)
-        "time": (lambda rs: [r.time_s for r in rs if math.isfinite(r.time_s)], "faster"),
+        # times of successful runs only: a failure's (often short) time is no speed
+        "time": (lambda rs: [r.time_s for r in rs if r.succeeded and math.isfinite(r.time_s)],
+                 "faster"),
         "length ratio": (lambda rs: [r.length_ratio for r in rs if r.succeeded and
                                      math.isfinite(r.length_ratio)], "shorter"),
     }
@@ -130,10 +132,14 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
         raw = []
         for a, b in pairs(names):
             xa, xb = get(by[a]), get(by[b])
-            raw.append((a, b, mann_whitney(xa, xb), median(xa), median(xb)))
-        adj = holm([p for _, _, p, _, _ in raw])
-        for (a, b, p, ma, mb), ph in zip(raw, adj):
-            if math.isnan(p):
+            small = too_small("mann-whitney", len(xa), len(xb))
+            p = math.nan if small else mann_whitney(xa, xb)
+            raw.append((a, b, p, median(xa), median(xb), small))
+        adj = holm([x[2] for x in raw])
+        for (a, b, p, ma, mb, small), ph in zip(raw, adj):
+            if small:
+                verdict = f"sample too small for a test ({small})"
+            elif math.isnan(p):
                 verdict = "not enough data"
             elif ph < ALPHA:
                 verdict = f"{a if ma < mb else b} {word}"
@@ -144,12 +150,16 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
     for a, b in pairs(names):
         sa = sum(r.succeeded for r in by[a])
         sb = sum(r.succeeded for r in by[b])
-        raw.append((a, b, fisher_exact(sa, len(by[a]) - sa, sb, len(by[b]) - sb),
-                    sa / len(by[a]), sb / len(by[b])))
+        small = too_small("fisher", len(by[a]), len(by[b]))
+        p = math.nan if small else fisher_exact(sa, len(by[a]) - sa, sb, len(by[b]) - sb)
+        raw.append((a, b, p, sa / len(by[a]), sb / len(by[b]), small))
     adj = holm([x[2] for x in raw])
-    for (a, b, p, ra, rb), ph in zip(raw, adj):
-        verdict = (f"{a if ra > rb else b} succeeds more" if ph < ALPHA
-                   else "no significant difference")
+    for (a, b, p, ra, rb, small), ph in zip(raw, adj):
+        if small:
+            verdict = f"sample too small for a test ({small})"
+        else:
+            verdict = (f"{a if ra > rb else b} succeeds more" if ph < ALPHA
+                       else "no significant difference")
         out.append(Comparison("success", a, b, p, ph, verdict))
     return out
 

@@ -82,8 +82,10 @@ def document(model: ReportModel, thumbnails: bool = True) -> list:
     doc += [Heading(2, "Scene sets"),
             Text("Planners are sorted by success rate, then median time. Success counts "
                  "certified solutions only (a path that collides under the exact swept check "
-                 "is a failure). Times are over all runs; length ratio (to the optimal "
-                 "reference) and clearance over solved runs; n says how many.")]
+                 "is a failure). Times, length ratio (to the optimal reference) and clearance "
+                 "are over solved runs only (a failed run's time is no speed); n says how "
+                 "many. Pairwise tests are run only where the samples can reach p < 0.05; "
+                 "elsewhere the row says the sample is too small.")]
     for s in model.sets:
         doc += [Heading(3, s.name), _set_table(s)]
         doc += [Image(title, uri) for title, uri in set_plots(s.records, s.order)]

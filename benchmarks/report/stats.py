@@ -1,8 +1,13 @@
-"""Small, dependency-free statistics for the report (tested against known values).
+"""Statistics for the report: glue over ``scipy.stats`` (the field's library).
 
-Wilson score interval for a proportion; Mann-Whitney U test (two-sided, normal
-approximation with tie correction and continuity correction, exact enumeration for small
-samples without ties); Fisher's exact test (two-sided, 2x2); Holm's step-down correction.
+Wilson score interval for a proportion (``binomtest(...).proportion_ci``), the
+Mann-Whitney U test (``mannwhitneyu``, two-sided, scipy's exact method for small samples
+without ties, else the normal approximation with tie correction), Wilcoxon's signed-rank
+test for paired samples (``wilcoxon``), Fisher's exact test (``fisher_exact``), and
+Holm's step-down correction on top (scipy has Benjamini-Hochberg, not Holm).
+
+A test whose samples are too small to ever reach the significance level is not run:
+:func:`too_small` says why, and the report prints that sentence instead of a p-value.
 """
 
 from __future__ import annotations
@@ -10,9 +15,13 @@ from __future__ import annotations
 import math
 from itertools import combinations
 
+from scipy import stats
 
-def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """95% Wilson score interval of a success proportion (0, 0 for n = 0 -> (0, 1)).
+ALPHA = 0.05
+
+
+def wilson(successes: int, n: int) -> tuple[float, float]:
+    """95% Wilson score interval of a success proportion ((0, 1) for n = 0).
 
     Examples
     --------
@@ -21,15 +30,8 @@ def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float,
     """
     if n == 0:
         return 0.0, 1.0
-    p = successes / n
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    return max(0.0, centre - half), min(1.0, centre + half)
-
-
-def _norm_sf(z: float) -> float:
-    return 0.5 * math.erfc(z / math.sqrt(2))
+    ci = stats.binomtest(int(successes), int(n)).proportion_ci(method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def mann_whitney(x, y) -> float:
@@ -41,58 +43,30 @@ def mann_whitney(x, y) -> float:
     0.0079
     """
     x, y = list(x), list(y)
-    n1, n2 = len(x), len(y)
-    if n1 == 0 or n2 == 0:
+    if not x or not y:
         return math.nan
-    allv = sorted((v, g) for g, vs in ((0, x), (1, y)) for v in vs)
-    ranks = [0.0] * len(allv)
-    i = 0
-    ties = 0.0
-    while i < len(allv):
-        j = i
-        while j + 1 < len(allv) and allv[j + 1][0] == allv[i][0]:
-            j += 1
-        r = (i + j) / 2 + 1
-        for k in range(i, j + 1):
-            ranks[k] = r
-        t = j - i + 1
-        ties += t ** 3 - t
-        i = j + 1
-    r1 = sum(r for r, (_, g) in zip(ranks, allv) if g == 0)
-    u1 = r1 - n1 * (n1 + 1) / 2
-    u = min(u1, n1 * n2 - u1)
-    if ties == 0 and n1 * n2 <= 400 and math.comb(n1 + n2, n1) <= 5_000_000:
-        return _exact_u(n1, n2, u)
-    n = n1 + n2
-    sigma = math.sqrt(n1 * n2 / 12 * ((n + 1) - ties / (n * (n - 1))))
-    if sigma == 0:
+    if len(set(x) | set(y)) == 1:
+        return 1.0  # every value equal: no evidence of a difference
+    return float(stats.mannwhitneyu(x, y, alternative="two-sided").pvalue)
+
+
+def wilcoxon_paired(x, y) -> float:
+    """Two-sided p-value of Wilcoxon's signed-rank test on paired samples (1.0 when every
+    pair is equal, nan for no pairs).
+
+    Examples
+    --------
+    >>> round(wilcoxon_paired([1, 2, 3, 4, 5, 6], [2, 3, 4, 5, 6, 8]), 4)
+    0.0312
+    """
+    x, y = list(x), list(y)
+    if len(x) != len(y):
+        raise ValueError("paired samples must have the same length")
+    if not x:
+        return math.nan
+    if all(a == b for a, b in zip(x, y)):
         return 1.0
-    z = (abs(u1 - n1 * n2 / 2) - 0.5) / sigma
-    return min(1.0, 2 * _norm_sf(max(z, 0.0)))
-
-
-def _exact_u(n1: int, n2: int, u: float) -> float:
-    """P(U <= u) * 2 under H0, by counting rank-sum arrangements (no ties)."""
-    # number of ways to get each U value: dynamic programming over (n1, n2)
-    counts = {(0, 0): {0: 1}}
-
-    def dist(a, b):
-        if (a, b) in counts:
-            return counts[(a, b)]
-        out: dict[int, int] = {}
-        if a > 0:
-            for k, v in dist(a - 1, b).items():
-                out[k + b] = out.get(k + b, 0) + v
-        if b > 0:
-            for k, v in dist(a, b - 1).items():
-                out[k] = out.get(k, 0) + v
-        counts[(a, b)] = out
-        return out
-
-    d = dist(n1, n2)
-    total = sum(d.values())
-    below = sum(v for k, v in d.items() if k <= u)
-    return min(1.0, 2 * below / total)
+    return float(stats.wilcoxon(x, y, alternative="two-sided").pvalue)
 
 
 def fisher_exact(a: int, b: int, c: int, d: int) -> float:
@@ -103,15 +77,34 @@ def fisher_exact(a: int, b: int, c: int, d: int) -> float:
     >>> round(fisher_exact(5, 0, 0, 5), 4)
     0.0079
     """
-    n1, n2, m = a + b, c + d, a + c
-    n = n1 + n2
+    return float(stats.fisher_exact([[a, b], [c, d]], alternative="two-sided").pvalue)
 
-    def prob(k):
-        return math.comb(n1, k) * math.comb(n2, m - k) / math.comb(n, m)
 
-    lo, hi = max(0, m - n2), min(n1, m)
-    p0 = prob(a)
-    return min(1.0, sum(p for k in range(lo, hi + 1) if (p := prob(k)) <= p0 * (1 + 1e-9)))
+def too_small(test: str, n1: int, n2: int = 0, alpha: float = ALPHA) -> str | None:
+    """Why ``test`` ("mann-whitney", "wilcoxon", "fisher") cannot reach ``alpha`` with
+    these sample sizes (its smallest possible p-value is larger), else None.
+
+    Examples
+    --------
+    >>> too_small("mann-whitney", 3, 3)
+    'n = 3 and 3: the smallest p-value Mann-Whitney can give is 0.1, above 0.05'
+    >>> too_small("mann-whitney", 5, 5) is None
+    True
+    """
+    if test == "mann-whitney":
+        best, name = (2 / math.comb(n1 + n2, n1) if n1 and n2 else 1.0), "Mann-Whitney"
+        sizes = f"n = {n1} and {n2}"
+    elif test == "wilcoxon":
+        best, name, sizes = (2 / 2 ** n1 if n1 else 1.0), "Wilcoxon", f"{n1} pairs"
+    elif test == "fisher":
+        # the most extreme 2x2 table with these group sizes (all successes on one side)
+        best = fisher_exact(n1, 0, 0, n2) if n1 and n2 else 1.0
+        name, sizes = "Fisher", f"n = {n1} and {n2}"
+    else:
+        raise ValueError(f"unknown test {test!r}")
+    if best <= alpha:
+        return None
+    return f"{sizes}: the smallest p-value {name} can give is {best:.3g}, above {alpha:g}"
 
 
 def holm(pvalues: list[float]) -> list[float]:
@@ -119,7 +112,7 @@ def holm(pvalues: list[float]) -> list[float]:
 
     Examples
     --------
-    >>> holm([0.01, 0.04, 0.03])
+    >>> [round(p, 6) for p in holm([0.01, 0.04, 0.03])]
     [0.03, 0.06, 0.06]
     """
     idx = [i for i, p in enumerate(pvalues) if not math.isnan(p)]
