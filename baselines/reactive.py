@@ -19,6 +19,7 @@ fires); every ``solve`` is a fresh run from the current start (nothing is cached
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -170,13 +171,20 @@ class ReactivePlanner(ob.Planner):
         ctrl = self.make_controller(start, goal, rng)
         a, b = si.allocState(), si.allocState()
 
+        world_s = 0.0  # the simulator's share: sensing and motion checks
+
         def free(p, r) -> bool:
+            nonlocal world_s
+            t = time.perf_counter()
             a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
-            return bool(si.satisfiesBounds(b) and si.checkMotion(a, b))
+            ok = bool(si.satisfiesBounds(b) and si.checkMotion(a, b))
+            world_s += time.perf_counter() - t
+            return ok
 
         run = Run([start])
         q, heading = start, angle_to(start, goal)
         status = None
+        t_loop = time.perf_counter()
         for run.steps in range(1, self.config.max_steps + 1):
             if ptc():
                 run.reason, run.code = "stopped by the termination condition", FailureCode.TIMEOUT
@@ -186,7 +194,9 @@ class ReactivePlanner(ob.Planner):
                 run.trajectory.append(goal)
                 status = ob.PlannerStatus.EXACT_SOLUTION
                 break
+            t_sense = time.perf_counter()
             reading = sensor.read(q, heading)
+            world_s += time.perf_counter() - t_sense
             try:
                 moved = control_step(ctrl, q, heading, reading, free)
                 if moved is None:
@@ -204,7 +214,11 @@ class ReactivePlanner(ob.Planner):
             status = ob.PlannerStatus.ABORT
         self.trajectory = run.trajectory
         self.last_reason, self.last_reason_code = run.reason, run.code
-        self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **ctrl.counters}
+        total = time.perf_counter() - t_loop
+        # compute_s: the controller's own deciding (the loop without the simulator's
+        # sensing and motion checks); world_s: the simulator's cost
+        self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **ctrl.counters,
+                         "compute_s": max(0.0, total - world_s), "world_s": world_s}
         return report_drive(self, si, status, run.trajectory, goal)
 
 

@@ -60,6 +60,21 @@ def test_claims_follow_the_data():
     assert {c.section: c.verdict for c in judge_claims([])}["6.3.5"] == "not tested"
 
 
+def test_speed_claims_compare_compute_not_the_simulation():
+    # HIMM's wall time is its whole simulated drive; its own deciding is faster than
+    # potplan's solve here: like for like, "potplan is faster than HIMM" must fail
+    himm = [rec("himm", "basic", time_s=0.5 + 0.01 * i, index=i) for i in range(8)]
+    for i, r in enumerate(himm):
+        r.compute_s = 0.001 + 0.0001 * i
+    fast = [rec("potplan", "basic", time_s=0.01 + 0.001 * i, index=i) for i in range(8)]
+    claim = {c.section: c for c in judge_claims(himm + fast)}["6.3.3"]
+    assert claim.verdict == "not supported" and "compute time" in claim.test
+    # failed runs' (short) times are no speed: potplan's failures do not make it faster
+    failed = [rec("potplan", "basic", "failed", time_s=0.0001, index=i) for i in range(8)]
+    himm2 = [rec("himm", "basic", time_s=0.005 + 0.0001 * i, index=i) for i in range(8)]
+    assert {c.section: c.verdict for c in judge_claims(himm2 + failed)}["6.3.3"] != "supported"
+
+
 def test_tables_say_over_how_many_runs():
     rows = table_rows([rec("a", "s", index=0), rec("a", "s", "failed", index=1),
                        rec("b", "s", index=0)])

@@ -126,3 +126,20 @@ def test_store_survives_a_cut_line(tmp_path):
     assert store.path.read_text().count(rec.run_id) == 2  # stored twice ...
     assert [r.run_id for r in store.records()] == [rec.run_id]  # ... read once
     assert store.done_ids() == {rec.run_id}
+
+
+def test_records_separate_compute_travel_and_time_to_goal():
+    # like for like: an offline planner's compute is its solve; a reactive planner's is
+    # its controller calls only (the simulator's sensing and motion checks are the
+    # world's cost, counted apart); travel is the certified path at 1 m/s
+    recs = {r.planner: r for r in run_many([spec("potplan", 0, 5.0), spec("bug2", 0, 5.0)],
+                                            jobs=2)}
+    pp, bug = recs["potplan"], recs["bug2"]
+    for r in (pp, bug):
+        assert r.status.value == "solved", r.message
+        assert r.travel_s == pytest.approx(r.length_m)
+        assert r.time_to_goal_s == pytest.approx(r.compute_s + r.travel_s)
+    assert pp.compute_s == pp.time_s
+    assert 0 < bug.compute_s < bug.time_s
+    assert bug.counters["world_s"] > 0
+    assert bug.compute_s + bug.counters["world_s"] <= bug.time_s

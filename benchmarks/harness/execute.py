@@ -161,7 +161,8 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
                    "collision_cycles": list(res.collision_cycles),
                    "cycle_plans": res.cycle_plans, "subgoals": [list(g) for g in res.subgoals],
                    "stopped_fraction": res.stopped_s / res.sim_time_s if res.sim_time_s else 0.0,
-                   "perception": res.perception, **res.cycle_stats(cfg.control_period_s)}
+                   "perception": res.perception, **res.cycle_stats(cfg.control_period_s),
+                   "compute_s": float(sum(res.cycles)), "travel_s": res.sim_time_s}
     if scene.dim == 2:  # the space-time oracle of the same speed and period
         from ..world.oracle import earliest_arrival
 
@@ -191,6 +192,7 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
             rec.clearance_min_m, rec.clearance_mean_m = m.clearance_min_m, m.clearance_mean_m
             rec.smoothness, rec.turning_rad = m.smoothness, m.turning_rad
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
+        _set_times(rec, out)
     else:
         rec.dynamic = True
         for k, v in out.dynamic.items():
@@ -202,10 +204,27 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
         if rec.certified:
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
             rec.arrival_ratio = _ratio(rec.sim_time_s, rec.oracle_arrival_s)
+            rec.time_to_goal_s = rec.sim_time_s  # computing and driving interleave
     rec.status, code = _status(rec, out)
     rec.reason_code = code.value
     rec.peak_memory_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return rec
+
+
+#: the robot's speed limit for travel times of static runs (the dynamic runs' default)
+SPEED_MPS = 1.0
+
+
+def _set_times(rec: RunRecord, out: Outcome) -> None:
+    """Like-for-like times of a static run: ``compute_s`` is what the planner spent
+    deciding (a reactive planner reports the sum of its controller calls, without the
+    simulated sensing and collision checks, in ``counters["compute_s"]``; an offline
+    planner's is its solve), ``travel_s`` the drive along the certified path at
+    :data:`SPEED_MPS`, ``time_to_goal_s`` both in sequence."""
+    rec.compute_s = float(out.counters.get("compute_s", out.time_s))
+    if rec.certified and math.isfinite(rec.length_m):
+        rec.travel_s = rec.length_m / SPEED_MPS
+        rec.time_to_goal_s = rec.compute_s + rec.travel_s
 
 
 def _status(rec: RunRecord, out: Outcome) -> tuple[RunStatus, FailureCode]:

@@ -115,6 +115,10 @@ class RunRecord:
     certified: bool = False
     time_s: float = math.nan
     cpu_s: float = math.nan
+    # like-for-like times (issue 12): the planner's own deciding, the drive, and both
+    compute_s: float = math.nan  # offline: the solve; reactive: its controller calls only
+    travel_s: float = math.nan  # driving the path at the robot's speed limit (simulated)
+    time_to_goal_s: float = math.nan  # plan then drive (offline, reactive); interleaved
     peak_memory_mb: float = math.nan
     length_m: float = math.nan
     reference_length_m: float = math.nan

@@ -313,31 +313,45 @@ def realtime_claim(dyn) -> Claim:
     return Claim("6.3.4", text, rule, figures, verdict)
 
 
+def _compute_times(records) -> list[float]:
+    """Compute times (``compute_s``: the planner's own deciding, without a reactive
+    planner's simulated sensing and collision checks) of the solved runs; records from
+    before that field use their solve time."""
+    out = []
+    for r in records:
+        if r.succeeded:
+            t = r.compute_s if math.isfinite(r.compute_s) else r.time_s
+            if math.isfinite(t):
+                out.append(t)
+    return out
+
+
 def _faster_claim(records, role, section, text) -> Claim:
-    """The paper's planner against each planner playing ``role``, on planning time."""
+    """The paper's planner against each planner playing ``role``, on compute time of
+    solved runs (like for like: neither side's time includes the simulator)."""
     mine = _names(planners_with(records, PAPER))
-    m = [r.time_s for r in _of(records, role=PAPER) if math.isfinite(r.time_s)]
+    m = _compute_times(_of(records, role=PAPER))
     present = [o for o in planners_with(records, role) if o not in planners_with(records, PAPER)]
     if not m or not present:
-        return Claim(section, text, f"planning time, the paper's planner vs role `{role}`",
+        return Claim(section, text, f"compute time, the paper's planner vs role `{role}`",
                      "-", "not tested")
-    raw = [mann_whitney(m, [r.time_s for r in _of(records, o) if math.isfinite(r.time_s)])
-           for o in present]
+    raw = [mann_whitney(m, _compute_times(_of(records, o))) for o in present]
     adj = holm(raw)
     faster, slower = [], []
     for o, p in zip(present, adj):
-        mo = median([r.time_s for r in _of(records, o)])
+        mo = median(_compute_times(_of(records, o)))
         if p < ALPHA and median(m) < mo:
             faster.append(o)
         elif p < ALPHA:
             slower.append(o)
     verdict = ("supported" if len(faster) == len(present) else
                "not supported" if not faster else "mixed")
-    figures = (f"median time {median(m) * 1e3:.1f} ms over {len(m)} static runs; significantly "
-               f"faster than: {', '.join(faster) or 'none'}; slower than: "
-               f"{', '.join(slower) or 'none'} (Mann-Whitney, Holm)")
-    return Claim(section, text, f"planning time on static scenes, {mine} vs "
-                 f"{', '.join(present)}", figures, verdict)
+    figures = (f"median compute time {median(m) * 1e3:.1f} ms over {len(m)} solved static "
+               f"runs; significantly faster than: {', '.join(faster) or 'none'}; slower "
+               f"than: {', '.join(slower) or 'none'} (Mann-Whitney, Holm)")
+    return Claim(section, text, f"compute time (compute_s: the planner's own deciding, a "
+                 f"reactive planner's simulated sensing and collision checks excluded) of "
+                 f"solved static runs, {mine} vs {', '.join(present)}", figures, verdict)
 
 
 
