@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from scipy.spatial import ConvexHull, QhullError
 from shapely.geometry import Polygon
 
 __all__ = [
@@ -109,6 +108,8 @@ def convex_hull_3d(points) -> tuple[np.ndarray, np.ndarray]:
 def hull_3d(points) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """:func:`convex_hull_3d` plus the hull's facets as half-spaces ``n.x <= d``
     (unit outward normals, one per facet: qhull merges coplanar triangles' planes)."""
+    from scipy.spatial import ConvexHull, QhullError  # 3D only: not on every import
+
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
     if len(pts) < 4:
         raise ValueError("a 3D hull needs at least 4 points that are not coplanar")

@@ -15,8 +15,6 @@ from __future__ import annotations
 import math
 from itertools import combinations
 
-from scipy import stats
-
 ALPHA = 0.05
 
 
@@ -30,6 +28,8 @@ def wilson(successes: int, n: int) -> tuple[float, float]:
     """
     if n == 0:
         return 0.0, 1.0
+    from scipy import stats  # imported on use: every CLI command imports this module
+
     ci = stats.binomtest(int(successes), int(n)).proportion_ci(method="wilson")
     return float(ci.low), float(ci.high)
 
@@ -47,6 +47,8 @@ def mann_whitney(x, y) -> float:
         return math.nan
     if len(set(x) | set(y)) == 1:
         return 1.0  # every value equal: no evidence of a difference
+    from scipy import stats
+
     return float(stats.mannwhitneyu(x, y, alternative="two-sided").pvalue)
 
 
@@ -66,6 +68,8 @@ def wilcoxon_paired(x, y) -> float:
         return math.nan
     if all(a == b for a, b in zip(x, y)):
         return 1.0
+    from scipy import stats
+
     return float(stats.wilcoxon(x, y, alternative="two-sided").pvalue)
 
 
@@ -77,6 +81,8 @@ def fisher_exact(a: int, b: int, c: int, d: int) -> float:
     >>> round(fisher_exact(5, 0, 0, 5), 4)
     0.0079
     """
+    from scipy import stats
+
     return float(stats.fisher_exact([[a, b], [c, d]], alternative="two-sided").pvalue)
 
 

@@ -374,14 +374,14 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
 def _check_endpoints(r: FieldReader, scene: Scene) -> None:
     """Start and goal must be free for the robot's full shape (at t=0 for moving ones).
 
-    Without moving obstacles the static map is asked of potplan's compiled exact tests
+    A grid scene without moving obstacles is asked of potplan's compiled exact tests
     first (cheap on a large grid), requiring a clearance of 1e-9; only an end point
     that fails them builds the fcl world, which decides (touching is a collision there)
     and names what it hits.
     """
     from .collision import CollisionWorld, static_batch_checker
 
-    if not scene.moving_obstacles:
+    if scene.grid is not None and not scene.moving_obstacles:  # fcl is slow to build there
         ends = np.array([scene.start, scene.goal], dtype=float)
         if static_batch_checker(scene, tol=-1e-9).states_free(ends).all():
             return
