@@ -32,7 +32,7 @@ def test_hull_2d_matches_shapely(pts):
     assert Polygon(h).exterior.is_ccw
 
 
-@settings(max_examples=50)
+@settings(max_examples=50, deadline=None)  # the first example imports scipy
 @given(st.lists(st.tuples(*[st.integers(-20, 20)] * 3), min_size=4, max_size=30, unique=True))
 def test_hull_3d_contains_points_and_is_closed(pts):
     pts = np.asarray(pts, float)
