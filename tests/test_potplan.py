@@ -152,6 +152,9 @@ def test_exact_potentials_are_the_shortest_path_length_rounded_down(directions, 
         else:  # every step cost is rounded down to 1/scale cell: at most one unit a move
             assert want[idx] - moves / f.scale <= got / f.scale <= want[idx] + 1e-12, idx
     assert f.radius == NO_RADIUS
+    cells = f.distance_grid()  # in cells, NaN where blocked or unreached
+    assert np.isnan(cells[occ]).all() and cells[goal] == 0.0
+    assert np.nanmax(cells) == pytest.approx(max(want.values()), rel=1e-4)
 
 
 def test_exact_wave_stops_once_the_start_is_settled_and_resumes_farther_out():

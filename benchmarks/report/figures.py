@@ -167,7 +167,6 @@ def _heat_map(ax, scene) -> None:
     """potplan's potential field (to the goal) under the paths."""
     try:
         from potplan.pipeline import field_from_geometry
-        from potplan.potentials import INFINITE
 
         geo = scene.planning_geometry(moving=False)
         res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 100
@@ -177,8 +176,7 @@ def _heat_map(ax, scene) -> None:
         if f.blocked_mask[goal]:
             return
         f.potentials(goal)
-        grid = f.potential_grid().astype(float)
-        grid[(grid < 0) | (grid >= INFINITE)] = np.nan
+        grid = f.distance_grid()  # cells to the goal, NaN where blocked or unreached
         ax.imshow(grid.T, origin="lower", cmap="viridis", alpha=0.35,
                   extent=(geo.lo[0], geo.lo[0] + spec.shape[0] * spec.resolution,
                           geo.lo[1], geo.lo[1] + spec.shape[1] * spec.resolution))
