@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,6 +38,7 @@ class FindPathResult:
     expanded: int = 0
     wave_expanded: int = 0
     repairs: int = 0
+    certify_s: float = 0.0  # seconds in the exact checks of the grid paths (and repairs)
     start_potential: float | None = None  # in cells (moves for the paper's wavefront)
 
     @property
@@ -174,7 +176,9 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
                                      "the exact check"
                 return result
             centres = [tuple(q) for q in spec.centers_of_flat([c for c, _ in cells]).tolist()]
+            t_check = time.perf_counter()
             bad = _first_bad_move(cells, centres, checker)
+            result.certify_s += time.perf_counter() - t_check
             if bad is None:
                 reached = goal_of_cell[cells[-1][0]]
                 points = _dedupe([start] + centres + [reached])

@@ -163,7 +163,9 @@ class PotentialAStar(ob.Planner):
     last_result : FindPathResult or None
         Status, reason and counters (cells, expanded, repairs) of the last solve.
     timings : dict
-        Seconds spent building the grid, on the wavefront and on the search.
+        Seconds of the last solve spent building the grid (``grid_s``: growth and fill),
+        on the wave (``wave_s``), on the search (``search_s``: A*, the joins, the path's
+        points) and on certifying the grid paths (``certify_s``).
 
     Examples
     --------
@@ -240,7 +242,9 @@ class PotentialAStar(ob.Planner):
                                             cfg.descent_surround_weight))
         t2 = time.perf_counter()
         wave = self._field.wave_time_s
-        self.timings = {"grid_s": grid_s, "wave_s": wave, "search_s": t2 - t1 - wave}
+        certify = result.certify_s
+        self.timings = {"grid_s": grid_s, "wave_s": wave, "search_s": t2 - t1 - wave - certify,
+                        "certify_s": certify}
         if not result.solved and cfg.hull == "convex" and "negative" in result.reason:
             result.reason += ("; with hull='convex' the convex hull of a grown obstacle can "
                               "cover a concave pocket (paper 6.2.2.3), hull='exact' keeps it open")
@@ -393,10 +397,13 @@ class PotentialAStar(ob.Planner):
     # -- conveniences for users and reports -------------------------------------------------
     @property
     def counters(self) -> dict:
-        """Work done by the last solve: grid cells, wave and A* expansions, repairs, and
-        the exact segment checks the planner made itself."""
+        """Work done by the last solve: grid cells, wave and A* expansions, repairs, the
+        exact segment checks the planner made itself, and where its time went
+        (:attr:`timings`: growing and filling the grid, the wave, the search with the
+        joins and the path's points, the exact checks of the grid paths)."""
         r = self.last_result
         out = {"cells": self._field.spec.cells if self._field is not None else 0}
+        out.update(self.timings)
         if r is not None:
             out.update(expanded=r.expanded, wave_expanded=r.wave_expanded, repairs=r.repairs)
         if self._checker is not None:

@@ -229,3 +229,24 @@ def test_scene_families_are_plotted_against_their_parameter():
     loaded = [(sc, [rec("potplan", "dynamic-families", index=k)]) for k, sc in enumerate(crossers)]
     assert family_plot(loaded, ["potplan"]).startswith("data:image/png;base64,")
     assert family_plot([(load_scene(SCENES / "basic" / "wall.yaml"), [])], ["potplan"]) is None
+
+
+def test_the_time_split_claim_can_come_out_each_way():
+    def runs(set_name, split, n=4):
+        out = []
+        for i in range(n):
+            r = rec("potplan", set_name, index=i)
+            r.counters = dict(zip(("grid_s", "wave_s", "search_s", "certify_s"), split))
+            out.append(r)
+        return out
+
+    def verdict(records):
+        return {c.section: c for c in judge_claims(records)}["7 (time split)"]
+
+    search_heavy, wave_heavy = (0.1, 0.1, 0.7, 0.1), (0.1, 0.6, 0.2, 0.1)
+    assert verdict(runs("basic", search_heavy) + runs("thick", search_heavy)).verdict == \
+        "supported"
+    assert verdict(runs("basic", search_heavy) + runs("thick", wave_heavy)).verdict == "mixed"
+    c = verdict(runs("basic", wave_heavy))
+    assert c.verdict == "not supported" and "wave 60%" in c.figures
+    assert verdict([rec("potplan", "basic")]).verdict == "not tested"  # no timings
