@@ -35,19 +35,13 @@ from potplan.problem import FailureCode
 from ..harness.records import RunRecord
 from ..harness.store import ResultStore
 from .stats import fisher_exact, holm, mann_whitney, pairs, too_small, wilson
+from .time_split import time_split_claim
+from .verdict import Claim, fmt
 
 ALPHA = 0.05
 #: the roles the claims use (registry tags carried by each record)
 PAPER, PAPER_HIT_AND_LEAVE, CERTAINTY_GRID, TRADITIONAL = (
     "paper", "paper-hit-and-leave", "certainty-grid", "traditional")
-
-
-def fmt(x, digits=3, pct=False) -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "-"
-    if pct:
-        return f"{100 * x:.0f}%"
-    return f"{x:.{digits}f}"
 
 
 def median(xs):
@@ -165,15 +159,6 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
 
 
 # -- the paper's claims --
-@dataclass
-class Claim:
-    section: str
-    text: str
-    test: str
-    figures: str
-    verdict: str
-
-
 def _of(records, planner=None, sets=None, dynamic=None, role=None):
     return [r for r in records if (planner is None or r.planner == planner)
             and (role is None or role in r.tags)
@@ -256,44 +241,6 @@ def judge_claims(records: list[RunRecord]) -> list[Claim]:
                                 "the traditional algorithms."))
     claims.append(time_split_claim(_of(static, role=PAPER)))
     return claims
-
-
-STAGES = (("grid_s", "growth and fill"), ("wave_s", "wave"), ("search_s", "A* search"),
-          ("certify_s", "certification"))
-
-
-def time_split_claim(runs) -> Claim:
-    """Section 7 about itself: "most part of the total time consumed is by the A* search".
-
-    From the paper's planner's own timings in each solved static run's counters: per set,
-    the share of the summed time each stage took.  Supported when the search takes more
-    than half in every set, not supported when it takes at most half in every set, mixed
-    otherwise.
-    """
-    text = "Most part of the total time consumed is by the A* search."
-    rule = ("share of the paper's planner's solve time spent in A* search (its timings: "
-            "growth and fill, wave, search, certification), per set over solved static "
-            "runs: supported if above 50% in every set, not supported if at most 50% in "
-            "every set, else mixed")
-    by_set: dict[str, dict[str, float]] = defaultdict(lambda: defaultdict(float))
-    for r in runs:
-        if r.succeeded and all(k in r.counters for k, _ in STAGES):
-            for k, _ in STAGES:
-                by_set[r.set_name][k] += float(r.counters[k])
-    shares = {}
-    for set_name, sums in sorted(by_set.items()):
-        total = sum(sums.values())
-        if total > 0:
-            shares[set_name] = {k: sums[k] / total for k, _ in STAGES}
-    if not shares:
-        return Claim("7 (time split)", text, rule, "no solved run with timings", "not tested")
-    search = [sh["search_s"] for sh in shares.values()]
-    verdict = ("supported" if all(x > 0.5 for x in search) else
-               "not supported" if all(x <= 0.5 for x in search) else "mixed")
-    figures = "; ".join(
-        f"{name}: " + ", ".join(f"{label} {fmt(sh[k], pct=True)}" for k, label in STAGES)
-        for name, sh in shares.items())
-    return Claim("7 (time split)", text, rule, figures, verdict)
 
 
 def realtime_claim(dyn) -> Claim:
