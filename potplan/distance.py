@@ -248,6 +248,7 @@ class DistanceWave:
         self.row = row if len(shape) == 2 and set(np.asarray(offsets).tolist()) == eight \
             and len(offsets) == 8 else 0  # the unrolled 2D 8-neighbour kernel
         self.restarts = 0
+        self.expanded = 0  # cells expanded, over restarts too (a restart redoes them)
         self._start_over()
 
     def _start_over(self) -> None:
@@ -269,7 +270,6 @@ class DistanceWave:
         self.ring_d[0, :len(self.goals)] = 0
         self.sizes[0] = len(self.goals)
         self.k = 0
-        self.expanded = 0
         self.done = False
 
     @property
