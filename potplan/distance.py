@@ -95,12 +95,12 @@ def distance_kernel(pot, ring_c, ring_d, sizes, k, shift, costs, offsets, tstart
             if pn == OBSTACLE or pn == OUTSIDE:
                 continue
             nd = dc + costs[d]
+            if nd > DISTANCE_LIMIT:  # before the comparison: UNREACHED is below it
+                return OVERFLOW, k, done
             if nd >= pn:
                 continue
             if not move_allowed(pot, c, d, tstart, tcells):
                 continue
-            if nd > DISTANCE_LIMIT:
-                return OVERFLOW, k, done
             pot[n] = nd
             j = (nd >> shift) & mask
             ring_c[j, sizes[j]] = n
@@ -158,13 +158,13 @@ def octile_kernel(pot, ring_c, ring_d, sizes, k, shift, straight, diagonal, row,
             else:
                 free3 = free
             nd = dc + straight
+            if nd > DISTANCE_LIMIT:  # before the comparison: UNREACHED is below it
+                return OVERFLOW, k, done
             if free and nd < pn:
                 j = (nd >> shift) & mask
                 if sizes[j] >= cap:
                     sizes[b] += 1  # put the cell back: it is expanded again after GROW
                     return GROW, k, done - 1
-                if nd > DISTANCE_LIMIT:
-                    return OVERFLOW, k, done
                 pot[n] = nd
                 ring_c[j, sizes[j]] = n
                 ring_d[j, sizes[j]] = nd
@@ -177,14 +177,14 @@ def octile_kernel(pot, ring_c, ring_d, sizes, k, shift, straight, diagonal, row,
             n = c + ortho[q] + ortho[(q + 1) % 4]
             pn = pot[n]
             nd = dc + diagonal
+            if nd > DISTANCE_LIMIT:
+                return OVERFLOW, k, done
             if pn == OBSTACLE or pn == OUTSIDE or nd >= pn:
                 continue
             j = (nd >> shift) & mask
             if sizes[j] >= cap:
                 sizes[b] += 1
                 return GROW, k, done - 1
-            if nd > DISTANCE_LIMIT:
-                return OVERFLOW, k, done
             pot[n] = nd
             ring_c[j, sizes[j]] = n
             ring_d[j, sizes[j]] = nd

@@ -557,3 +557,20 @@ def test_vectorised_growth_equals_each_obstacles_own_minkowski_sum():
         want = grow_polygon(obs, l_robot, exact=True)
         assert got.symmetric_difference(want).area < 1e-9
         assert shapely.Polygon(hull).symmetric_difference(want.convex_hull).area < 1e-9
+
+
+@pytest.mark.parametrize("directions", [8, 4])  # the unrolled and the general kernel
+def test_a_distance_that_would_overflow_restarts_the_wave_at_a_coarser_scale(directions):
+    # a far cell must never be left UNREACHED because its distance passed the limit
+    from potplan.distance import DistanceWave
+
+    occ = np.zeros((40, 3), dtype=bool)
+    f = PotentialField.from_occupancy(occ, directions)
+    pot = f.fresh_potentials()
+    w = DistanceWave(pot, f.spec.flat((0, 0)), f.offsets, f.tstart, f.tcells, f.lengths,
+                     f.padded_shape)
+    w.scale = 2**27  # 39 cells at this scale pass the int32 limit of the potentials
+    w._start_over()
+    assert w.run()
+    assert w.restarts == 1 and w.scale == 2**23 and w.expanded > occ.size
+    assert pot[f.spec.flat((39, 0))] / w.scale == pytest.approx(39.0)
