@@ -38,6 +38,19 @@ def _targets_settled(pot, targets, radius):
 
 
 @numba.njit(cache=True)
+def _next_bucket(pot, sizes, k, shift, targets):
+    """Bucket ``k`` is done: EXHAUSTED when every bucket is empty (the wave is complete),
+    else bucket ``k + 1`` begins: SETTLED if every target is now final, else RUNNING."""
+    for j in range(sizes.shape[0]):
+        if sizes[j] > 0:
+            k += 1
+            if _targets_settled(pot, targets, (k + 1) << shift):
+                return SETTLED, k
+            return RUNNING, k
+    return EXHAUSTED, k
+
+
+@numba.njit(cache=True)
 def distance_kernel(pot, ring_c, ring_d, sizes, k, shift, costs, offsets, tstart, tcells,
                     targets, budget):
     """Dijkstra over the flat potential array with a ring of buckets; returns
@@ -67,16 +80,9 @@ def distance_kernel(pot, ring_c, ring_d, sizes, k, shift, costs, offsets, tstart
     while True:
         b = k & mask
         if sizes[b] == 0:
-            empty = True
-            for j in range(nb):
-                if sizes[j] > 0:
-                    empty = False
-                    break
-            if empty:
-                return EXHAUSTED, k, done
-            k += 1
-            if _targets_settled(pot, targets, (k + 1) << shift):
-                return SETTLED, k, done
+            status, k = _next_bucket(pot, sizes, k, shift, targets)
+            if status != RUNNING:
+                return status, k, done
             continue
         if done >= budget:
             return RUNNING, k, done
@@ -125,16 +131,9 @@ def octile_kernel(pot, ring_c, ring_d, sizes, k, shift, straight, diagonal, row,
     while True:
         b = k & mask
         if sizes[b] == 0:
-            empty = True
-            for j in range(nb):
-                if sizes[j] > 0:
-                    empty = False
-                    break
-            if empty:
-                return EXHAUSTED, k, done
-            k += 1
-            if _targets_settled(pot, targets, (k + 1) << shift):
-                return SETTLED, k, done
+            status, k = _next_bucket(pot, sizes, k, shift, targets)
+            if status != RUNNING:
+                return status, k, done
             continue
         if done >= budget:
             return RUNNING, k, done

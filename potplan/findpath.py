@@ -63,9 +63,9 @@ def _candidates(field_: PotentialField, q) -> list[int]:
     return [spec.flat(c) for c in cells]
 
 
-def _join(field_: PotentialField, q, checker, usable) -> int | None:
+def _join(field_: PotentialField, q, checker, usable, candidates=None) -> int | None:
     """The cell a state joins the grid at: certified segment, usable potential."""
-    for c in _candidates(field_, q):
+    for c in _candidates(field_, q) if candidates is None else candidates:
         if usable(c) and checker.segment_free(q, field_.spec.center_of(field_.spec.unflat(c))):
             return c
     return None
@@ -139,12 +139,13 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     goal_cell = next(iter(goal_of_cell)) if len(goal_of_cell) == 1 else -1  # -1: any goal
     # the wave stops once the cells the start may join are settled (exact potentials;
     # the descent rule reads potentials all the way, so it waits for the whole wave)
-    until = () if mode == "descent" else _candidates(field_, start)
+    joins = _candidates(field_, start)
+    until = () if mode == "descent" else joins
     try:
         pot = field_.potentials(tuple(goal_of_cell), should_stop, until)
     except TimeoutError as e:
         return FindPathResult("timeout", str(e))
-    start_cell = _join(field_, start, checker, field_.settled)
+    start_cell = _join(field_, start, checker, field_.settled, joins)
     if start_cell is None:
         own = spec.flat(spec.cell_of(start))
         value = int(pot[own])

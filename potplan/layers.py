@@ -158,39 +158,51 @@ def grow_layer(blocked: np.ndarray, kernel: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _hits(blocked, x0, y0, h, poly, tol):
-    """Some blocked cell's box and the convex polygon ``poly`` (ccw) overlap by more than
-    ``tol`` on every separating axis (the axes and the polygon's edge normals)."""
+def _edge_planes(poly):
+    """Unit outward normals of a ccw convex polygon's edges and their offsets ``n.v``
+    (a repeated vertex gets an offset of infinity: it separates nothing)."""
+    m = poly.shape[0]
+    normals = np.zeros((m, 2))
+    edge = np.zeros(m)
+    for e in range(m):
+        ax, ay = poly[e, 0], poly[e, 1]
+        bx, by = poly[(e + 1) % m, 0], poly[(e + 1) % m, 1]
+        nxv, nyv = by - ay, ax - bx  # outward normal of a ccw edge
+        norm = math.sqrt(nxv * nxv + nyv * nyv)
+        if norm > 0.0:
+            normals[e, 0], normals[e, 1] = nxv / norm, nyv / norm
+            edge[e] = normals[e, 0] * ax + normals[e, 1] * ay
+        else:
+            edge[e] = np.inf
+    return normals, edge
+
+
+@numba.njit(cache=True)
+def _cells_hit(blocked, x0, y0, h, normals, edge, box, qx, qy, tol):
+    """The convex polygon of ``normals``/``edge`` and bounding ``box`` (lo x, hi x, lo y,
+    hi y), translated by ``(qx, qy)``, overlaps some blocked cell's box by more than
+    ``tol`` on every separating axis (the box's axes, then the polygon's normals)."""
     nx, ny = blocked.shape
-    pminx, pmaxx = poly[:, 0].min(), poly[:, 0].max()
-    pminy, pmaxy = poly[:, 1].min(), poly[:, 1].max()
+    pminx, pmaxx, pminy, pmaxy = box[0] + qx, box[1] + qx, box[2] + qy, box[3] + qy
     i0 = max(0, int(math.floor((pminx - x0) / h)))
     i1 = min(nx - 1, int(math.floor((pmaxx - x0) / h)))
     j0 = max(0, int(math.floor((pminy - y0) / h)))
     j1 = min(ny - 1, int(math.floor((pmaxy - y0) / h)))
-    m = poly.shape[0]
     for i in range(i0, i1 + 1):
-        bx0, bx1 = x0 + i * h, x0 + (i + 1) * h
-        if bx1 <= pminx + tol or bx0 >= pmaxx - tol:
+        cx0, cx1 = x0 + i * h, x0 + (i + 1) * h
+        if cx1 <= pminx + tol or cx0 >= pmaxx - tol:
             continue
         for j in range(j0, j1 + 1):
             if not blocked[i, j]:
                 continue
-            by0, by1 = y0 + j * h, y0 + (j + 1) * h
-            if by1 <= pminy + tol or by0 >= pmaxy - tol:
+            cy0, cy1 = y0 + j * h, y0 + (j + 1) * h
+            if cy1 <= pminy + tol or cy0 >= pmaxy - tol:
                 continue
             separated = False
-            for e in range(m):
-                ax, ay = poly[e, 0], poly[e, 1]
-                bx, by = poly[(e + 1) % m, 0], poly[(e + 1) % m, 1]
-                nxv, nyv = by - ay, ax - bx  # outward normal of a ccw edge
-                norm = math.sqrt(nxv * nxv + nyv * nyv)
-                if norm == 0.0:
-                    continue
-                nxv, nyv = nxv / norm, nyv / norm
-                edge = nxv * ax + nyv * ay
-                low = min(nxv * bx0, nxv * bx1) + min(nyv * by0, nyv * by1)
-                if low >= edge - tol:
+            for e in range(normals.shape[0]):
+                nxv, nyv = normals[e, 0], normals[e, 1]
+                low = min(nxv * cx0, nxv * cx1) + min(nyv * cy0, nyv * cy1)
+                if low >= edge[e] + nxv * qx + nyv * qy - tol:
                     separated = True
                     break
             if not separated:
@@ -199,59 +211,30 @@ def _hits(blocked, x0, y0, h, poly, tol):
 
 
 @numba.njit(cache=True)
+def _bounds(poly):
+    return np.array([poly[:, 0].min(), poly[:, 0].max(), poly[:, 1].min(), poly[:, 1].max()])
+
+
+@numba.njit(cache=True)
+def _hits(blocked, x0, y0, h, poly, tol):
+    """Some blocked cell's box and the convex polygon ``poly`` (ccw) overlap by more than
+    ``tol`` on every separating axis (the axes and the polygon's edge normals)."""
+    normals, edge = _edge_planes(poly)
+    return _cells_hit(blocked, x0, y0, h, normals, edge, _bounds(poly), 0.0, 0.0, tol)
+
+
+@numba.njit(cache=True)
 def _states_free(blocked, x0, y0, bx0, by0, bx1, by1, h, hull, points, tol):
     """The convex robot ``hull`` (ccw, around the reference point) placed at each point
-    overlaps no blocked cell by more than ``tol`` (separating axes: the box's axes, then
-    the hull's edge normals, precomputed once)."""
-    nx, ny = blocked.shape
-    m = hull.shape[0]
-    normals = np.zeros((m, 2))
-    edge = np.zeros(m)
-    for e in range(m):
-        ax, ay = hull[e, 0], hull[e, 1]
-        bx, by = hull[(e + 1) % m, 0], hull[(e + 1) % m, 1]
-        nxv, nyv = by - ay, ax - bx  # outward normal of a ccw edge
-        norm = math.sqrt(nxv * nxv + nyv * nyv)
-        if norm > 0.0:
-            normals[e, 0], normals[e, 1] = nxv / norm, nyv / norm
-            edge[e] = normals[e, 0] * ax + normals[e, 1] * ay
-        else:
-            edge[e] = np.inf  # a repeated vertex separates nothing
-    lox, hix = hull[:, 0].min(), hull[:, 0].max()
-    loy, hiy = hull[:, 1].min(), hull[:, 1].max()
+    overlaps no blocked cell by more than ``tol`` (its planes computed once)."""
+    normals, edge = _edge_planes(hull)
+    box = _bounds(hull)
     out = np.empty(points.shape[0], dtype=np.bool_)
     for p in range(points.shape[0]):
         qx, qy = points[p, 0], points[p, 1]
-        out[p] = bx0 - 1e-12 <= qx <= bx1 + 1e-12 and by0 - 1e-12 <= qy <= by1 + 1e-12
-        if not out[p]:
-            continue
-        pminx, pmaxx, pminy, pmaxy = lox + qx, hix + qx, loy + qy, hiy + qy
-        i0 = max(0, int(math.floor((pminx - x0) / h)))
-        i1 = min(nx - 1, int(math.floor((pmaxx - x0) / h)))
-        j0 = max(0, int(math.floor((pminy - y0) / h)))
-        j1 = min(ny - 1, int(math.floor((pmaxy - y0) / h)))
-        for i in range(i0, i1 + 1):
-            cx0, cx1 = x0 + i * h, x0 + (i + 1) * h
-            if cx1 <= pminx + tol or cx0 >= pmaxx - tol:
-                continue
-            for j in range(j0, j1 + 1):
-                if not blocked[i, j]:
-                    continue
-                cy0, cy1 = y0 + j * h, y0 + (j + 1) * h
-                if cy1 <= pminy + tol or cy0 >= pmaxy - tol:
-                    continue
-                separated = False
-                for e in range(m):
-                    nxv, nyv = normals[e, 0], normals[e, 1]
-                    low = min(nxv * cx0, nxv * cx1) + min(nyv * cy0, nyv * cy1)
-                    if low >= edge[e] + nxv * qx + nyv * qy - tol:
-                        separated = True
-                        break
-                if not separated:
-                    out[p] = False
-                    break
-            if not out[p]:
-                break
+        inside = bx0 - 1e-12 <= qx <= bx1 + 1e-12 and by0 - 1e-12 <= qy <= by1 + 1e-12
+        out[p] = inside and not _cells_hit(blocked, x0, y0, h, normals, edge, box, qx, qy,
+                                           tol)
     return out
 
 

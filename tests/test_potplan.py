@@ -200,29 +200,9 @@ def _allowed(pot, c, d, f):
 
 
 def dijkstra(occ, start, goal, directions):
-    """Reference: Dijkstra over the same moves, no corner cutting."""
-    nb = neighbourhood(directions, occ.ndim)
-    shape = occ.shape
-
-    def free(c):
-        return all(0 <= c[k] < shape[k] for k in range(len(c))) and not occ[c]
-
-    dist = {start: 0.0}
-    todo = [(0.0, start)]
-    while todo:
-        d, c = heapq.heappop(todo)
-        if c == goal:
-            return d
-        if d > dist[c]:
-            continue
-        for v, length, touched in zip(nb.offsets, nb.lengths, nb.touched):
-            n = tuple(a + b for a, b in zip(c, v))
-            if not free(n) or not all(free(tuple(a + b for a, b in zip(c, t))) for t in touched):
-                continue
-            if d + length < dist.get(n, math.inf):
-                dist[n] = d + length
-                heapq.heappush(todo, (d + length, n))
-    return None
+    """Reference: the shortest allowed path length from start to goal, or None (the
+    moves are symmetric, so it is the goal's Dijkstra distance of the start)."""
+    return dijkstra_all(occ, goal, directions).get(start)
 
 
 @pytest.mark.parametrize("directions,shape", [(4, (25, 18)), (8, (25, 18)), (16, (25, 18)),
