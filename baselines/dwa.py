@@ -50,7 +50,7 @@ from ompl import base as ob
 from potplan.predict import MotionPredictor
 from potplan.problem import FailureCode
 
-from .reactive import report_drive
+from .reactive import DriveBudget, report_drive
 
 
 @dataclass(frozen=True)
@@ -198,6 +198,11 @@ class DwaPlanner(ob.Planner):
         self.last_reason = ""
         self.last_reason_code = FailureCode.NONE
         self.counters: dict[str, int] = {}
+        self.compute_limit_s = math.inf
+
+    def set_compute_limit(self, seconds: float) -> None:
+        """Bound the controller's own compute (see :class:`baselines.reactive.DriveBudget`)."""
+        self.compute_limit_s = float(seconds)
 
     def controller(self, start, goal, free_motion=None) -> DwaController:
         p = self.problem
@@ -221,10 +226,11 @@ class DwaPlanner(ob.Planner):
                                     else ob.PlannerStatus.INVALID_GOAL)
         start, goal = (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
         a, b = si.allocState(), si.allocState()
+        budget = DriveBudget(self.compute_limit_s)
 
-        def free(p, r) -> bool:
+        def free(p, r) -> bool:  # the simulator's motion check: the world's time
             a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
-            return bool(si.satisfiesBounds(b) and si.checkMotion(a, b))
+            return bool(budget.world(si.satisfiesBounds, b) and budget.world(si.checkMotion, a, b))
 
         ctrl = self.controller(start, goal, free if self.problem is None else None)
         q, traj, status = start, [start], None
@@ -232,10 +238,9 @@ class DwaPlanner(ob.Planner):
         steps = 0
         while steps < self.config.max_steps:
             steps += 1
-            if ptc():
-                status, self.last_reason = ob.PlannerStatus.TIMEOUT, "stopped by the " \
-                    "termination condition"
-                self.last_reason_code = FailureCode.TIMEOUT
+            stop = budget.stop(ptc)
+            if stop is not None:
+                status, (self.last_reason, self.last_reason_code) = ob.PlannerStatus.TIMEOUT, stop
                 break
             if math.dist(q, goal) <= self.config.goal_tolerance and free(q, goal):
                 traj.append(goal)
@@ -255,7 +260,7 @@ class DwaPlanner(ob.Planner):
             status, self.last_reason = ob.PlannerStatus.ABORT, "out of steps"
             self.last_reason_code = FailureCode.OUT_OF_STEPS
         self.trajectory = traj
-        self.counters = {"steps": steps}
+        self.counters = {"steps": steps, **budget.counters()}
         return report_drive(self, si, status, traj, goal)
 
 

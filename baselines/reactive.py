@@ -79,6 +79,52 @@ def wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
+class DriveBudget:
+    """The two budgets of a simulated drive (:class:`ReactivePlanner`, DWA).
+
+    ``ptc`` bounds the whole drive's wall time, the simulator's sensing and motion checks
+    included; ``compute_limit_s`` (our harness sets it with
+    ``planner.set_compute_limit``; unlimited by default, so plain OMPL code sees only its
+    ptc) bounds the controller's own deciding, the loop's time without the simulator's
+    share.  A benchmark compares planners on compute, so a slow simulator must not end a
+    reactive planner's run at the planning time limit: the harness gives the ptc a
+    separate, larger simulation budget, and a drive the ptc stops is marked
+    ``FailureCode.SIM_BUDGET`` (the simulator ran out, not the planner).
+    """
+
+    def __init__(self, compute_limit_s: float = math.inf):
+        self.compute_limit_s = compute_limit_s
+        self.world_s = 0.0
+        self._t0 = time.perf_counter()
+
+    def world(self, fn, *args):
+        """Call the simulator's ``fn(*args)``, its time counted as the world's."""
+        t = time.perf_counter()
+        try:
+            return fn(*args)
+        finally:
+            self.world_s += time.perf_counter() - t
+
+    @property
+    def compute_s(self) -> float:
+        return max(0.0, time.perf_counter() - self._t0 - self.world_s)
+
+    def stop(self, ptc) -> tuple[str, FailureCode] | None:
+        """Why the drive must stop now, or None."""
+        if self.compute_s > self.compute_limit_s:
+            return (f"compute budget of {self.compute_limit_s:g} s spent before reaching "
+                    f"the goal", FailureCode.TIMEOUT)
+        if ptc():
+            if math.isfinite(self.compute_limit_s):
+                return ("simulation budget spent (the termination condition fired) with "
+                        f"{self.compute_s:.3g} s of compute used", FailureCode.SIM_BUDGET)
+            return "stopped by the termination condition", FailureCode.TIMEOUT
+        return None
+
+    def counters(self) -> dict[str, float]:
+        return {"compute_s": self.compute_s, "world_s": self.world_s}
+
+
 class Controller:
     """Interface of a reactive controller (one instance per run)."""
 
@@ -133,6 +179,11 @@ class ReactivePlanner(ob.Planner):
         self.last_reason = ""
         self.last_reason_code = FailureCode.NONE
         self.counters: dict[str, int] = {}
+        self.compute_limit_s = math.inf
+
+    def set_compute_limit(self, seconds: float) -> None:
+        """Bound the controller's own compute (see :class:`DriveBudget`)."""
+        self.compute_limit_s = float(seconds)
 
     def clear(self):
         super().clear()
@@ -168,35 +219,27 @@ class ReactivePlanner(ob.Planner):
         start, goal = (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
         rng = np.random.default_rng(self.config.seed)
         sensor = RangeSensor(self.sensor_config, self._caster(si), rng)
+        budget = DriveBudget(self.compute_limit_s)  # the controller's set-up is compute
         ctrl = self.make_controller(start, goal, rng)
         a, b = si.allocState(), si.allocState()
 
-        world_s = 0.0  # the simulator's share: sensing and motion checks
-
         def free(p, r) -> bool:
-            nonlocal world_s
-            t = time.perf_counter()
             a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
-            ok = bool(si.satisfiesBounds(b) and si.checkMotion(a, b))
-            world_s += time.perf_counter() - t
-            return ok
+            return bool(budget.world(si.satisfiesBounds, b) and budget.world(si.checkMotion, a, b))
 
         run = Run([start])
         q, heading = start, angle_to(start, goal)
         status = None
-        t_loop = time.perf_counter()
         for run.steps in range(1, self.config.max_steps + 1):
-            if ptc():
-                run.reason, run.code = "stopped by the termination condition", FailureCode.TIMEOUT
-                status = ob.PlannerStatus.TIMEOUT
+            stop = budget.stop(ptc)
+            if stop is not None:
+                (run.reason, run.code), status = stop, ob.PlannerStatus.TIMEOUT
                 break
             if math.dist(q, goal) <= self.config.goal_tolerance and free(q, goal):
                 run.trajectory.append(goal)
                 status = ob.PlannerStatus.EXACT_SOLUTION
                 break
-            t_sense = time.perf_counter()
-            reading = sensor.read(q, heading)
-            world_s += time.perf_counter() - t_sense
+            reading = budget.world(sensor.read, q, heading)
             try:
                 moved = control_step(ctrl, q, heading, reading, free)
                 if moved is None:
@@ -214,11 +257,10 @@ class ReactivePlanner(ob.Planner):
             status = ob.PlannerStatus.ABORT
         self.trajectory = run.trajectory
         self.last_reason, self.last_reason_code = run.reason, run.code
-        total = time.perf_counter() - t_loop
         # compute_s: the controller's own deciding (the loop without the simulator's
         # sensing and motion checks); world_s: the simulator's cost
         self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **ctrl.counters,
-                         "compute_s": max(0.0, total - world_s), "world_s": world_s}
+                         **budget.counters()}
         return report_drive(self, si, status, run.trajectory, goal)
 
 

@@ -121,6 +121,12 @@ class PlannerSpec:
     expected_failures: tuple[str, ...] = ()
     source: str = "user"
 
+    @property
+    def simulated(self) -> bool:
+        """Whether a run of this planner is a simulated drive (reactive, local): its wall
+        time includes the simulator, so the harness gives it a separate budget."""
+        return self.kind in (PlannerKind.REACTIVE, PlannerKind.LOCAL)
+
     def config_dict(self, config=None) -> dict:
         config = self.config if config is None else config
         if config is None:

@@ -179,6 +179,7 @@ class FailureCode(str, enum.Enum):
     GOAL_UNREACHABLE = "goal_unreachable"  #: a complete method's verdict (Bug1, Bug2)
     OUT_OF_STEPS = "out_of_steps"
     TIMEOUT = "timeout"  #: the run's time limit
+    SIM_BUDGET = "sim_budget"  #: a simulated drive's wall budget ran out, not its compute
     COLLISION = "collision"  #: the path collides under the harness's exact swept check
     SIM_TIME = "sim_time"  #: dynamic: not at the goal within the simulated time
     ERROR = "error"  #: the planner raised

@@ -20,7 +20,7 @@ MAX_FUNCTION_LINES = 70  # "about 60"
 #: functions that are one algorithm's loop (or one table of options), allowed to be long
 LONG_FUNCTIONS = {
     "benchmarks.world.loader.parse_scene", "benchmarks.harness.dynamic.run_dynamic",
-    "potplan.findpath.find_path", "benchmarks.report.analysis.judge_claims",
+    "potplan.findpath.find_path", "benchmarks.report.claims.thick_claim",
     "benchmarks.report.figures.set_plots", "baselines.reactive.ReactivePlanner.solve",
     "potplan.astar.astar_kernel", "benchmarks.report.render.document",
     "benchmarks.harness.isolation.run_many", "potplan.local.LocalMap._step",

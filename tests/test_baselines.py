@@ -254,3 +254,44 @@ def test_many_queries_in_one_process():
         ss.setStartAndGoalStates(a, b)
         assert status_name(ss.solve(2.0)) == "exact_solution"
         assert abs(ss.getSolutionPath().getState(0)[0] - (1.0 + 0.01 * k)) < 1e-12
+
+
+# -- the two budgets of a simulated drive (evidence issue: like-for-like compute) --
+
+
+def test_a_drive_is_bounded_by_its_own_compute_and_by_a_separate_simulation_budget():
+    sc = scene(CONVEX)
+    ss = make_setup(sc)
+    obstacles, radius, sensor = problem_inputs(scene_problem(sc))
+    p = BugPlanner(ss.getSpaceInformation(), BugConfig(variant="bug1"), obstacles, radius, sensor)
+    ss.setPlanner(p)
+    p.set_compute_limit(1e-9)  # nothing left to decide with: the compute budget ends it
+    assert status_name(ss.solve(30.0)) == "timeout"
+    assert p.last_reason_code is FailureCode.TIMEOUT and "compute budget" in p.last_reason
+    p.set_compute_limit(30.0)  # ample compute, but the simulation budget (ptc) runs out
+    assert status_name(ss.solve(1e-6)) == "timeout"
+    assert p.last_reason_code is FailureCode.SIM_BUDGET
+    p.set_compute_limit(math.inf)  # plain OMPL use: the ptc is the only limit
+    assert status_name(ss.solve(1e-6)) == "timeout"
+    assert p.last_reason_code is FailureCode.TIMEOUT
+    assert status_name(ss.solve(30.0)) == "exact_solution"
+    c = p.counters  # the simulator's sensing and checks are the world's time, not compute
+    assert c["world_s"] > 0 and c["compute_s"] > 0
+
+
+def test_the_harness_gives_simulated_drives_a_separate_budget(tmp_path):
+    from benchmarks.harness.execute import execute
+    from benchmarks.harness.records import RunSpec, RunStatus
+
+    src = str(SCENES / CONVEX)
+    tight = execute(RunSpec(src, "bug1", 0, 1, 1e-9, 4096, "thick", CONVEX, sim_limit_s=30.0))
+    assert tight.status is RunStatus.TIMEOUT and "compute budget" in tight.message
+    ok = execute(RunSpec(src, "bug1", 0, 1, 5.0, 4096, "thick", CONVEX, sim_limit_s=30.0))
+    assert ok.status is RunStatus.SOLVED and ok.sim_limit_s == 30.0
+    assert 0 < ok.compute_s < ok.time_s  # the simulator's share is not the planner's
+    dwa = execute(RunSpec(src, "dwa", 0, 1, 5.0, 4096, "thick", CONVEX, sim_limit_s=30.0))
+    assert 0 < dwa.compute_s < dwa.time_s and dwa.counters["world_s"] > 0
+    # the run id names the separate budget: a sweep with another budget is another sweep
+    a = RunSpec(src, "bug1", 0, 1, 5.0, 4096, "thick", CONVEX)
+    assert a.run_id != RunSpec(src, "bug1", 0, 1, 5.0, 4096, "thick", CONVEX,
+                               sim_limit_s=30.0).run_id

@@ -42,37 +42,87 @@ def rec(planner, set_name, status="solved", time_s=0.01, ratio=1.05, message="",
                      message=message, reason_code=code)
 
 
-def test_claims_follow_the_data():
-    good = [rec("potplan", "thick", index=i) for i in range(6)]
-    stuck = [rec("bug-sensor", "thick", "failed", message="back at the hit point",
-                 code=FailureCode.THICKER_THAN_SENSOR_RANGE.value, index=i) for i in range(6)]
-    verdict = {c.section: c.verdict for c in judge_claims(good + stuck)}
-    assert verdict["3.1, 6.3.1"] == "supported"
-    figures = {c.section: c.figures for c in judge_claims(good + stuck)}["3.1, 6.3.1"]
-    assert "6 detected as 'thicker than the sensor range'" in figures  # by code, not by text
-    flipped = [rec("potplan", "thick", "failed", index=i) for i in range(6)] + \
-        [rec("bug-sensor", "thick", index=i) for i in range(6)]
-    assert {c.section: c.verdict for c in judge_claims(flipped)}["3.1, 6.3.1"] == "not supported"
-    slow = [rec("himm", "basic", time_s=0.5 + 0.01 * i, index=i) for i in range(8)]
-    fast = [rec("potplan", "basic", time_s=0.01 + 0.001 * i, index=i) for i in range(8)]
-    v = {c.section: c.verdict for c in judge_claims(slow + fast)}
-    assert v["6.3.3"] == "supported" and v["3.2, 6.3.2"] == "not tested"
-    assert {c.section: c.verdict for c in judge_claims([])}["6.3.5"] == "not tested"
+def verdicts(records) -> dict:
+    return {c.section: c for c in judge_claims(records)}
+
+
+def runs(planner, set_name, n, solved, time_s=0.01, **kw):
+    """n runs (indices 0..n-1), the first ``solved`` of them solved, times rising."""
+    return [rec(planner, set_name, "solved" if i < solved else "failed",
+                time_s=time_s * (1 + 0.01 * i), index=i, **kw) for i in range(n)]
+
+
+def test_the_thick_obstacle_claim_is_judged_against_each_hit_and_leave_planner():
+    stuck = dict(code=FailureCode.THICKER_THAN_SENSOR_RANGE.value)
+    pp = runs("potplan", "thick", 10, 10)
+    # Bug1 and Bug2 solve thick scenes: the general claim is contradicted even though the
+    # variant built to fail (bug-sensor) fails
+    mixed = verdicts(pp + runs("bug-sensor", "thick", 10, 0, **stuck) +
+                     runs("bug1", "thick", 10, 10) + runs("bug2", "thick", 10, 9))["3.1, 6.3.1"]
+    assert mixed.verdict == "mixed"
+    assert "Holds against: bug-sensor" in mixed.figures
+    assert "10 detected as 'thicker than the sensor range'" in mixed.figures  # by code
+    everyone = verdicts(pp + runs("bug-sensor", "thick", 10, 0, **stuck) +
+                        runs("bug1", "thick", 10, 1) + runs("bug2", "thick", 10, 2))
+    assert everyone["3.1, 6.3.1"].verdict == "supported"
+    nobody = verdicts(pp + runs("bug1", "thick", 10, 10) + runs("bug2", "thick", 10, 10))
+    assert nobody["3.1, 6.3.1"].verdict == "not supported"
+    few = verdicts(runs("potplan", "thick", 2, 2) + runs("bug1", "thick", 2, 0))["3.1, 6.3.1"]
+    assert few.verdict == "not tested" and "sample too small" in few.figures
+    assert verdicts([])["3.1, 6.3.1"].verdict == "not tested"
+
+
+def test_speed_claims_pair_compute_on_commonly_solved_runs_and_need_success_too():
+    pp = runs("potplan", "basic", 10, 10, time_s=0.01)
+    himm_slow = runs("himm", "basic", 10, 10, time_s=0.5)
+    assert verdicts(pp + himm_slow)["6.3.3"].verdict == "supported"
+    claim = verdicts(pp + runs("himm", "basic", 10, 10, time_s=0.001))["6.3.3"]
+    assert claim.verdict == "not supported" and "Wilcoxon" in claim.test
+    # faster on what both solved, but solving far less: not "faster"
+    weak = runs("potplan", "basic", 10, 2, time_s=0.01) + runs("himm", "basic", 10, 10,
+                                                                time_s=0.5)
+    assert verdicts(weak)["6.3.3"].verdict != "supported"
+    # 7: against every traditional planner, per planner
+    seven = verdicts(pp + runs("bug1", "basic", 10, 10, time_s=0.5) +
+                     runs("bug2", "basic", 10, 10, time_s=0.001))["7"]
+    assert seven.verdict == "mixed" and "bug1:" in seven.figures and "bug2:" in seven.figures
+    # too few commonly solved runs: the test is not run, and no verdict is drawn
+    assert verdicts(runs("potplan", "basic", 3, 3) + runs("himm", "basic", 3, 3, time_s=1.0)
+                    )["6.3.3"].verdict == "not tested"
 
 
 def test_speed_claims_compare_compute_not_the_simulation():
     # HIMM's wall time is its whole simulated drive; its own deciding is faster than
     # potplan's solve here: like for like, "potplan is faster than HIMM" must fail
-    himm = [rec("himm", "basic", time_s=0.5 + 0.01 * i, index=i) for i in range(8)]
+    himm = runs("himm", "basic", 8, 8, time_s=0.5)
     for i, r in enumerate(himm):
         r.compute_s = 0.001 + 0.0001 * i
-    fast = [rec("potplan", "basic", time_s=0.01 + 0.001 * i, index=i) for i in range(8)]
-    claim = {c.section: c for c in judge_claims(himm + fast)}["6.3.3"]
-    assert claim.verdict == "not supported" and "compute time" in claim.test
+    claim = verdicts(himm + runs("potplan", "basic", 8, 8))["6.3.3"]
+    assert claim.verdict == "not supported" and "compute" in claim.test
     # failed runs' (short) times are no speed: potplan's failures do not make it faster
-    failed = [rec("potplan", "basic", "failed", time_s=0.0001, index=i) for i in range(8)]
-    himm2 = [rec("himm", "basic", time_s=0.005 + 0.0001 * i, index=i) for i in range(8)]
-    assert {c.section: c.verdict for c in judge_claims(himm2 + failed)}["6.3.3"] != "supported"
+    failed = runs("potplan", "basic", 8, 0, time_s=0.0001)
+    assert verdicts(runs("himm", "basic", 8, 8, time_s=0.005) + failed)["6.3.3"].verdict != \
+        "supported"
+    assert verdicts([])["3.2, 6.3.2"].verdict == "not tested"
+
+
+def test_the_shortest_path_claim_is_judged_on_the_grid_graph_optimum():
+    def grid(ratios):
+        out = runs("potplan", "movingai", len(ratios), len(ratios))
+        for r, x in zip(out, ratios):
+            r.reference_kind, r.length_ratio = "scenario", x
+        return out
+
+    plane = runs("potplan", "basic", 6, 6, ratio=1.06)
+    for r in plane:
+        r.reference_kind = "exact"
+    c = verdicts(grid([1.0, 1.000004, 1.0]) + plane)["6.3.5"]
+    # 6% over the continuous optimum is within an 8-direction grid's bound: not judged
+    assert c.verdict == "supported" and "1.060" in c.figures and "1.082" in c.figures
+    assert verdicts(grid([1.0, 1.02, 1.0]))["6.3.5"].verdict == "mixed"
+    assert verdicts(grid([1.03, 1.02]))["6.3.5"].verdict == "not supported"
+    assert verdicts(plane)["6.3.5"].verdict == "not tested"  # no grid optimum known
+    assert verdicts([])["6.3.5"].verdict == "not tested"
 
 
 def test_tables_say_over_how_many_runs():

@@ -32,6 +32,7 @@ from ._common import load_plugins, plugin_argument, positive_float
 DEFAULT_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic")
 DEFAULT_TIME_LIMIT = 0.5
 DEFAULT_RUNS = 1
+DEFAULT_SIM_LIMIT = 20.0
 
 
 def add_parser(sub, name: str) -> None:
@@ -55,6 +56,11 @@ def add_parser(sub, name: str) -> None:
                         f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT})")
     p.add_argument("--dynamic-time-limit", type=positive_float, default=20.0,
                    help="wall-time limit of one dynamic-scene execution (default 20)")
+    p.add_argument("--sim-time-limit", type=positive_float, default=DEFAULT_SIM_LIMIT,
+                   help="wall-time budget of a reactive or local planner's simulated drive on "
+                        "a static scene; --time-limit then bounds its own compute (controller "
+                        f"calls), so a slow simulator is not its failure (default "
+                        f"{DEFAULT_SIM_LIMIT:g})")
     p.add_argument("--perception", choices=[m.value for m in Perception], default="sensor",
                    help="what map-based planners (potplan, OMPL replanners) observe of moving "
                         "obstacles: 'sensor' (within the scene sensor's range and line of "
@@ -111,10 +117,11 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
             if scene.dim not in spec.dims:
                 continue  # e.g. planar reactive planners on 3D scenes: not applicable
             limit = args.dynamic_time_limit if scene.is_dynamic else args.time_limit
+            sim = args.sim_time_limit if spec.simulated and not scene.is_dynamic else 0.0
             for i in range(args.runs):
                 specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
                                      limit, args.memory_limit, src.set_name, key, chash,
-                                     identity["configs"][name], args.perception))
+                                     identity["configs"][name], args.perception, sim))
     return specs
 
 
@@ -223,6 +230,7 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     done = store.done_ids()
     sweep = {"seed": args.seed, "runs": args.runs, "time_limit_s": args.time_limit,
              "dynamic_time_limit_s": args.dynamic_time_limit,
+             "sim_time_limit_s": args.sim_time_limit,
              "memory_limit_mb": args.memory_limit, "perception": args.perception,
              "planners": planners, "plugins": plugins,
              "scene_ids": [s.id for s, _ in sources], **identity}

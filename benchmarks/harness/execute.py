@@ -120,8 +120,14 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
     ss.setup()
     world = ss.world
     checks0 = world.state_checks, world.segment_checks
+    limit = spec.time_limit_s
+    if spec.sim_limit_s and hasattr(planner, "set_compute_limit"):
+        # a simulated drive: the time limit bounds its own compute, the simulation budget
+        # its wall time (baselines.reactive.DriveBudget)
+        planner.set_compute_limit(spec.time_limit_s)
+        limit = spec.wall_limit_s
     t0, c0 = time.perf_counter(), time.process_time()
-    status = OmplStatus.of(ss.solve(ob.timedPlannerTerminationCondition(spec.time_limit_s)))
+    status = OmplStatus.of(ss.solve(ob.timedPlannerTerminationCondition(limit)))
     exact = ss.haveExactSolutionPath()
     if exact and planner_spec.simplify:
         ss.simplifySolution()
@@ -234,8 +240,9 @@ def _status(rec: RunRecord, out: Outcome) -> tuple[RunStatus, FailureCode]:
         if out.dynamic is None:
             rec.message = "the planner's solution collides under the exact swept check"
         return RunStatus.FAILED, FailureCode.COLLISION
-    if out.timed_out:
-        return RunStatus.TIMEOUT, FailureCode.TIMEOUT
+    if out.timed_out:  # by the compute limit, or by a simulated drive's wall budget
+        sim = out.reason_code is FailureCode.SIM_BUDGET
+        return RunStatus.TIMEOUT, FailureCode.SIM_BUDGET if sim else FailureCode.TIMEOUT
     if out.reason_code is not None and out.reason_code is not FailureCode.NONE:
         return RunStatus.FAILED, out.reason_code
     return RunStatus.FAILED, _code_of_status(out.ompl_status)

@@ -78,7 +78,7 @@ def _finish(child: _Child, killed: bool) -> RunRecord:
     if killed:
         return RunRecord.for_spec(spec, RunStatus.TIMEOUT,
                                   f"killed {time.monotonic() - child.started:.1f} s after start "
-                                  f"(time limit {spec.time_limit_s:g} s plus grace)",
+                                  f"(wall limit {spec.wall_limit_s:g} s plus grace)",
                                   FailureCode.TIMEOUT.value)
     if data.strip():
         try:
@@ -116,7 +116,7 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
                 c = _start(pending.pop(0))
                 running[c.fd] = c
             now = time.monotonic()
-            deadline = min(c.started + c.spec.time_limit_s + grace_s for c in running.values())
+            deadline = min(c.started + c.spec.wall_limit_s + grace_s for c in running.values())
             ready, _, _ = select.select(list(running), [], [], max(0.0, deadline - now))
             for fd in ready:
                 c = running[fd]
@@ -128,7 +128,7 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
                     done(c, killed=False)
             now = time.monotonic()
             for fd, c in list(running.items()):
-                if now > c.started + c.spec.time_limit_s + grace_s:
+                if now > c.started + c.spec.wall_limit_s + grace_s:
                     os.kill(c.pid, signal.SIGKILL)
                     del running[fd]
                     done(c, killed=True)

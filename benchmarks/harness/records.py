@@ -66,6 +66,9 @@ class RunSpec:
     config_hash : hash of the planner's config as registered.
     perception : what map-based planners observe of moving obstacles in a dynamic scene
         (:class:`potplan.problem.Perception` value; part of the run id).
+    sim_limit_s : a simulated drive's wall budget (reactive and local planners on static
+        scenes), separate from ``time_limit_s``, which then bounds the controller's own
+        compute; 0 means no separate budget.  Part of the run id when set.
     """
 
     scene: str
@@ -79,13 +82,21 @@ class RunSpec:
     scene_hash: str = ""
     config_hash: str = ""
     perception: str = "sensor"
+    sim_limit_s: float = 0.0
+
+    @property
+    def wall_limit_s(self) -> float:
+        """The run's wall-time limit: the larger of its two budgets."""
+        return max(self.time_limit_s, self.sim_limit_s)
 
     @property
     def run_id(self) -> str:
-        key = "|".join(str(x) for x in (
-            self.scene_key or self.scene, self.scene_hash, self.planner, self.config_hash,
-            self.index, self.seed, repr(float(self.time_limit_s)), self.memory_limit_mb,
-            self.perception, __version__, SCHEMA_VERSION))
+        parts = [self.scene_key or self.scene, self.scene_hash, self.planner, self.config_hash,
+                 self.index, self.seed, repr(float(self.time_limit_s)), self.memory_limit_mb,
+                 self.perception, __version__, SCHEMA_VERSION]
+        if self.sim_limit_s:
+            parts.append(f"sim={float(self.sim_limit_s)!r}")
+        key = "|".join(str(x) for x in parts)
         h = hashlib.sha256(key.encode()).hexdigest()[:12]
         stem = Path((self.scene_key or self.scene).split("#")[0]).stem
         line = (self.scene_key or self.scene).partition("#")[2]
@@ -132,6 +143,7 @@ class RunRecord:
     state_checks: int = 0
     motion_checks: int = 0
     time_limit_s: float = math.nan
+    sim_limit_s: float = 0.0  # a simulated drive's separate wall budget (0: none)
     memory_limit_mb: int = 0
     dynamic: bool = False
     perception: str = ""
@@ -163,7 +175,8 @@ class RunRecord:
         return cls(spec.run_id, spec.scene, spec.set_name, spec.planner, spec.index, spec.seed,
                    RunStatus(status), scene_key=spec.scene_key, scene_hash=spec.scene_hash,
                    config_hash=spec.config_hash, message=message, reason_code=str(reason_code),
-                   time_limit_s=spec.time_limit_s, memory_limit_mb=spec.memory_limit_mb)
+                   time_limit_s=spec.time_limit_s, sim_limit_s=spec.sim_limit_s,
+                   memory_limit_mb=spec.memory_limit_mb)
 
     @property
     def succeeded(self) -> bool:

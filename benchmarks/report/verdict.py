@@ -1,10 +1,17 @@
-"""What a claim rule returns (:class:`Claim`) and how the report prints a number
-(:func:`fmt`), shared by the claim modules."""
+"""What a claim rule returns (:class:`Claim`), how the report prints a number
+(:func:`fmt`), and the selections the claim modules share (by role: the registry tags
+each run's planner, and the records carry the tags)."""
 
 from __future__ import annotations
 
 import math
+import statistics
 from dataclasses import dataclass
+
+ALPHA = 0.05
+#: the roles the claims use (registry tags carried by each record)
+PAPER, PAPER_HIT_AND_LEAVE, HIT_AND_LEAVE, CERTAINTY_GRID, TRADITIONAL = (
+    "paper", "paper-hit-and-leave", "hit-and-leave", "certainty-grid", "traditional")
 
 
 def fmt(x, digits=3, pct=False) -> str:
@@ -15,6 +22,11 @@ def fmt(x, digits=3, pct=False) -> str:
     return f"{x:.{digits}f}"
 
 
+def median(xs):
+    xs = [x for x in xs if x is not None and math.isfinite(x)]
+    return statistics.median(xs) if xs else math.nan
+
+
 @dataclass
 class Claim:
     section: str
@@ -22,3 +34,35 @@ class Claim:
     test: str
     figures: str
     verdict: str
+
+
+def of(records, planner=None, sets=None, dynamic=None, role=None):
+    """The records of one planner / sets / kind of scene / role (None: any)."""
+    return [r for r in records if (planner is None or r.planner == planner)
+            and (role is None or role in r.tags)
+            and (sets is None or r.set_name in sets)
+            and (dynamic is None or r.dynamic == dynamic)]
+
+
+def planners_with(records, role: str) -> list[str]:
+    """Names of the planners in ``records`` that play ``role``, sorted."""
+    return sorted({r.planner for r in records if role in r.tags})
+
+
+def names(planners: list[str]) -> str:
+    return ", ".join(planners) or "-"
+
+
+def rate(rs):
+    return sum(r.succeeded for r in rs) / len(rs) if rs else math.nan
+
+
+def tally(rs) -> str:
+    """``solved/runs`` of some runs."""
+    return f"{sum(r.succeeded for r in rs)}/{len(rs)}"
+
+
+def verdict_of(holds: list[bool]) -> str:
+    """supported if the rule holds against every opponent, not supported if against none,
+    mixed otherwise (the claims that compare the paper's planner with several)."""
+    return ("supported" if all(holds) else "not supported" if not any(holds) else "mixed")
