@@ -59,7 +59,14 @@ def rect(x0, y0, x1, y1) -> RectangleShape:
 
 
 def poly(pts) -> PolygonShape:
-    return PolygonShape(tuple((round(float(x), 4), round(float(y), 4)) for x, y in pts))
+    out = []
+    for x, y in pts:  # rounded to 0.1 mm; a vertex that rounds onto its predecessor goes
+        q = (round(float(x), 4), round(float(y), 4))
+        if not out or q != out[-1]:
+            out.append(q)
+    if len(out) > 1 and out[-1] == out[0]:
+        out.pop()
+    return PolygonShape(tuple(out))
 
 
 def scene(set_name, name, description, obstacles=(), *, robot=SQUARE, start=(0.8, 5.0),
@@ -531,6 +538,191 @@ def three_d(rng) -> list[Scene]:
     ]
 
 
+# -- difficulty families (evidence issue): parameters in the tags ------------------------
+#: the family members the quick preset runs (tag ``quick``): the first seed of each
+#: parameter value, except in the clutter and bugtrap families (none: the quick sweep's
+#: time budget; their hand-made scenes run); ``--preset full`` runs every member
+QUICK = "quick"
+
+
+def _member(set_name, family, params: dict, seed: int, desc, obstacles, quick=None,
+            **kw) -> Scene:
+    """A family scene, named and tagged by its parameters (``family:F``, ``name:value``);
+    tagged ``quick`` when ``quick`` (default: the first seed)."""
+    tags = [f"family:{family}"] + [f"{k}:{v}" for k, v in params.items()]
+    if (seed == 0) if quick is None else quick:
+        tags.append(QUICK)
+    stem = "-".join(f"{k}{v}" for k, v in params.items())
+    return scene(set_name, f"{family}-{stem}-s{seed}", desc, obstacles,
+                 tags=tuple(tags) + tuple(kw.pop("tags", ())), **kw)
+
+
+def clutter_family(rng) -> list[Scene]:
+    """5 to 80 random polygons, 10 seeds each; even seeds convex, odd star-shaped."""
+    out = []
+    for count in (5, 10, 20, 40, 80):
+        for seed in range(10):
+            shape = "convex" if seed % 2 == 0 else "star"
+            while True:
+                obstacles = []
+                while len(obstacles) < count:
+                    c = rng.uniform(0.5, 9.5, 2)
+                    if min(np.hypot(*(c - (0.8, 0.8))), np.hypot(*(c - (9.2, 9.2)))) < 1.0:
+                        continue
+                    p = _polygon(rng, c, float(rng.uniform(0.2, 0.5)), shape == "convex")
+                    if shapely.Polygon(p.vertices).is_valid:
+                        obstacles.append(p)
+                s = _member("cluttered", "clutter", {"obstacles": count}, seed,
+                            f"{count} random {shape} polygons", obstacles, quick=False,
+                            start=(0.8, 0.8),
+                            goal=(9.2, 9.2), tags=(shape,))
+                if connected_2d(s):
+                    out.append(s)
+                    break
+    return out
+
+
+def _polygon(rng, center, radius, convex: bool) -> PolygonShape:
+    n = int(rng.integers(5, 10))
+    ang = np.sort(rng.uniform(0, 2 * math.pi, n))
+    r = np.full(n, radius) if convex else radius * rng.uniform(0.35, 1.0, n)
+    pts = np.c_[center[0] + r * np.cos(ang), center[1] + r * np.sin(ang)]
+    return poly(convex_hull_2d(pts) if convex else pts)
+
+
+def narrow_family(rng) -> list[Scene]:
+    """A passage through a wall, 1.05x to 3x the robot's width, square and L robots,
+    5 seeds (the passage's height and the wall's thickness)."""
+    out = []
+    for robot_name, robot, width in (("square", SQUARE, 0.4), ("l", L_ROBOT, 0.5)):
+        for factor in (1.05, 1.2, 1.5, 2.0, 3.0):
+            for seed in range(5):
+                gap, y = width * factor, float(rng.uniform(3.0, 7.0))
+                t = float(rng.uniform(0.5, 2.5))
+                walls = [rect(5 - t / 2, 0.0, 5 + t / 2, round(y - gap / 2, 4)),
+                         rect(5 - t / 2, round(y + gap / 2, 4), 5 + t / 2, 10.0)]
+                out.append(_member("narrow", "passage", {"width": factor, "robot": robot_name},
+                                   seed,
+                                   f"a {t:.2f} m long passage {gap:.3f} m wide ({factor}x the "
+                                   f"{robot_name} robot's width)", walls, robot=robot,
+                                   start=(1.0, 2.0), goal=(9.0, 8.0)))
+    return out
+
+
+def bugtrap_family(rng) -> list[Scene]:
+    """A U open toward the start on the straight line: depth 1.5 to 6 m, mouth 0.6 to
+    2.4 m, 2 seeds (the U's height on the line)."""
+    out = []
+    for depth in (1.5, 2.5, 3.5, 4.5, 6.0):
+        for mouth in (0.6, 1.2, 2.4):
+            for seed in range(2):
+                t, y = 0.3, 5.0 + float(rng.uniform(-0.2, 0.2)) * mouth
+                u = u_shape(8.0 - depth, y - mouth / 2 - t, 8.0, y + mouth / 2 + t, t, "left")
+                out.append(_member("bugtrap", "trap", {"depth": depth, "mouth": mouth}, seed,
+                                   f"a U {depth} m deep with a {mouth} m mouth toward the "
+                                   "start", [u], quick=False))
+    return out
+
+
+def thick_family(rng) -> list[Scene]:
+    """One block across the line, 0.5x to 4x the 1 m sensor range thick, 6 seeds (its
+    height and position across the line)."""
+    out = []
+    for ratio in (0.5, 1.0, 2.0, 3.0, 4.0):
+        for seed in range(6):
+            h, y = float(rng.uniform(3.0, 7.0)), float(rng.uniform(4.0, 6.0))
+            x0, x1 = 5.0 - ratio / 2, 5.0 + ratio / 2
+            block = rect(x0, round(max(0.8, y - h / 2), 4), x1, round(min(9.2, y + h / 2), 4))
+            out.append(_member("thick", "block", {"thickness": ratio}, seed,
+                               f"a block {ratio}x the sensor range thick across the line",
+                               [block], sensor=THICK_SENSOR))
+    return out
+
+
+def maze_family(rng) -> list[Scene]:
+    """Perfect mazes of 4x4 to 16x16 cells, 5 seeds each."""
+    out = []
+    for n in (4, 6, 8, 10, 12, 14, 16):
+        c = 10.0 / n
+        for seed in range(5):
+            out.append(_member("maze", "maze", {"cells": n}, seed, f"perfect maze of {n}x{n} "
+                               f"cells ({c:.3f} m), walls 0.15 m", maze_walls(rng, n),
+                               start=(c / 2, c / 2), goal=(10 - c / 2, 10 - c / 2)))
+    return out
+
+
+def scale_family(rng) -> list[Scene]:
+    """The same density (20 convex polygons covering the same share of the area) in
+    square workspaces of 10 m to 1 km, the robot's size fixed: how cost grows with size."""
+    out = []
+    for size in (10, 30, 100, 300, 1000):
+        k = size / 10.0
+        for seed in range(2):
+            while True:  # a layout connected at 10 m stays connected scaled up (the gaps grow)
+                base = []
+                while len(base) < 20:
+                    c = rng.uniform(0.5, 9.5, 2)
+                    if min(np.hypot(*(c - (0.8, 0.8))), np.hypot(*(c - (9.2, 9.2)))) < 1.3:
+                        continue
+                    base.append(_polygon(rng, c, float(rng.uniform(0.35, 0.8)), True))
+                if connected_2d(scene("scale", "probe", "", base, start=(0.8, 0.8),
+                                      goal=(9.2, 9.2))):
+                    break
+            obstacles = [poly(np.asarray(p.vertices) * k) for p in base]
+            out.append(_member("scale", "scale", {"size_m": size}, seed, f"20 convex polygons "
+                               f"in a {size} m square", obstacles, start=(0.8 * k, 0.8 * k),
+                               goal=(9.2 * k, 9.2 * k),
+                               ws=Workspace((0.0, 0.0), (float(size), float(size)))))
+    return out
+
+
+def three_d_family(rng) -> list[Scene]:
+    """5 to 80 random boxes in the 10x10x5 m volume, 6 seeds each, connected for the
+    robot (checked on a 0.1 m grid of the analytically grown boxes)."""
+    out = []
+    start, goal = (0.8, 0.8, 0.8), (9.2, 9.2, 4.2)
+    for count in (5, 10, 20, 40, 80):
+        for seed in range(6):
+            while True:
+                boxes = []
+                while len(boxes) < count:
+                    c = rng.uniform([0.0, 0.0, 0.0], [10.0, 10.0, 5.0])
+                    h = rng.uniform(0.2, 0.6, 3)
+                    if any(np.all(np.abs(c - np.asarray(q)) < h + 0.5) for q in (start, goal)):
+                        continue
+                    lo = np.maximum(c - h, 0.0)
+                    hi = np.minimum(c + h, [10.0, 10.0, 5.0])
+                    boxes.append(box(*np.round(lo, 3), *np.round(hi, 3)))
+                s = _member("3d", "boxes", {"boxes": count}, seed, f"{count} random boxes",
+                            boxes, robot=ROBOT3, start=start, goal=goal, ws=WS3, sensor=None)
+                if connected_3d(s):
+                    out.append(s)
+                    break
+    return out
+
+
+def connected_3d(s: Scene, step: float = 0.1) -> bool:
+    """Start and goal connected on a grid of free C-space (box obstacles, box robot)."""
+    from scipy import ndimage
+
+    lo, hi = np.asarray(s.workspace.min), np.asarray(s.workspace.max)
+    axes = [np.arange(a, b + 1e-9, step) for a, b in zip(lo, hi)]
+    free = np.ones([len(a) for a in axes], bool)
+    r_lo, r_hi = np.asarray(s.robot.shape.min), np.asarray(s.robot.shape.max)
+    for o in s.obstacles:
+        a, b = np.asarray(o.min) - r_hi, np.asarray(o.max) - r_lo
+        sl = tuple(slice(int(np.searchsorted(ax, x0, "left")),
+                         int(np.searchsorted(ax, x1, "right"))) for ax, x0, x1 in zip(axes, a, b))
+        free[sl] = False
+    labels, _ = ndimage.label(free)
+    cell = [tuple(int(round((q[d] - lo[d]) / step)) for d in range(3)) for q in (s.start, s.goal)]
+    return bool(labels[cell[0]] and labels[cell[0]] == labels[cell[1]])
+
+
+FAMILIES = {"cluttered": clutter_family, "narrow": narrow_family, "bugtrap": bugtrap_family,
+            "thick": thick_family, "maze": maze_family, "3d": three_d_family,
+            "scale": scale_family}
+
 SETS = {
     "basic": basic,
     "cluttered": cluttered,
@@ -541,6 +733,7 @@ SETS = {
     "dynamic": dynamic,
     "3d": three_d,
     "dynamic-families": dynamic_families,
+    "scale": lambda rng: [],  # only its family
 }
 
 
@@ -550,7 +743,8 @@ def generate() -> dict[str, dict[str, str]]:
     for k, (set_name, make) in enumerate(SETS.items()):
         rng = np.random.default_rng([SEED, k])
         files = {}
-        for s in make(rng):
+        family = FAMILIES.get(set_name, lambda rng: [])
+        for s in make(rng) + family(np.random.default_rng([SEED, k, 1])):
             text = "# generated by scenes/generate.py; edit the generator, not this file\n"
             text += dump_scene(s)
             # validate exactly as a user's file would be

@@ -26,12 +26,19 @@ from ..harness.records import SCHEMA_VERSION, RunSpec, run_seed
 from ..harness.store import ResultStore, SweepLock
 from ..report.analysis import summary_rows
 from ..world.scene import content_hash
-from ..world.scenesets import resolve
+from ..world.scenesets import resolve, set_names
 from ._common import load_plugins, plugin_argument, positive_float
+from .presets import (
+    QUICK_SETS,
+    Preset,
+    SceneFilter,
+    default_runs,
+    default_sets,
+    expected_duration_s,
+    is_named_file,
+)
 
-DEFAULT_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic")
 DEFAULT_TIME_LIMIT = 0.5
-DEFAULT_RUNS = 1
 DEFAULT_SIM_LIMIT = 20.0
 
 
@@ -45,12 +52,18 @@ def add_parser(sub, name: str) -> None:
                     "with --resume) runs only what is missing. At the end: per-run tables "
                     "(CSV, parquet), OMPL-format logs per scene, and a summary.")
     p.add_argument("scenes", nargs="*", metavar="SCENES_OR_SETS",
-                   help=f"scene files, folders or set names (default: {' '.join(DEFAULT_SETS)})")
+                   help="scene files, folders or set names (default: the preset's sets; "
+                        f"quick: {' '.join(QUICK_SETS)}; full: every set)")
+    p.add_argument("--preset", choices=[x.value for x in Preset], default=Preset.QUICK.value,
+                   help="quick (default, about 3 minutes): the quick sets, and of each "
+                        "difficulty family its members tagged 'quick', 1 run; full: every "
+                        "set and family member, 3 runs per planner and scene, its expected "
+                        "duration printed first")
     p.add_argument("--planners", default="all",
                    help="comma-separated registered names, or 'all' (default all)")
-    p.add_argument("--runs", type=int, default=DEFAULT_RUNS,
-                   help=f"runs per planner and scene, each with its own seed (default "
-                        f"{DEFAULT_RUNS})")
+    p.add_argument("--runs", type=int, default=None,
+                   help="runs per planner and scene, each with its own seed (default: 1 "
+                        "with --preset quick, 3 with full)")
     p.add_argument("--time-limit", type=positive_float, default=DEFAULT_TIME_LIMIT,
                    help=f"planning time limit per run in seconds; dynamic scenes get "
                         f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT})")
@@ -90,10 +103,13 @@ def planner_names(arg: str) -> list[str]:
     return names
 
 
-def collect_scenes(args_scenes) -> tuple[list, list[str]]:
-    """Scene sources that load, and one problem line per file that does not."""
+def collect_scenes(args_scenes, preset: Preset = Preset.QUICK) -> tuple[list, list[str]]:
+    """Scene sources that load and the preset keeps (:mod:`benchmarks.cli.presets`), and
+    one problem line per file that does not load."""
     sources, problems, seen = [], [], set()
-    for arg in args_scenes or DEFAULT_SETS:
+    keep = SceneFilter(preset)
+    for arg in args_scenes or default_sets(preset, set_names()):
+        named = is_named_file(arg)
         for src in resolve(arg):
             if src.id in seen:
                 continue
@@ -103,7 +119,8 @@ def collect_scenes(args_scenes) -> tuple[list, list[str]]:
             except SceneError as e:
                 problems.extend(str(p) for p in e.problems)
                 continue
-            sources.append((src, scene))
+            if keep.keeps(src, scene, named):
+                sources.append((src, scene))
     return sources, problems
 
 
@@ -207,6 +224,9 @@ def prepare_out(path: str) -> Path:
 
 
 def run(args) -> int:
+    args.preset = Preset(args.preset)
+    if args.runs is None:
+        args.runs = default_runs(args.preset)
     if args.runs < 1 or args.jobs < 1 or args.memory_limit < 64:
         raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
     plugins = load_plugins(args.plugin)
@@ -217,7 +237,7 @@ def run(args) -> int:
 
 
 def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
-    sources, problems = collect_scenes(args.scenes)
+    sources, problems = collect_scenes(args.scenes, args.preset)
     for line in problems:
         print(line, file=sys.stderr)
     (out / "problems.txt").write_text("".join(p + "\n" for p in problems), encoding="utf-8")
@@ -228,7 +248,8 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         store.path.unlink()
     check_resumable(out, identity)
     done = store.done_ids()
-    sweep = {"seed": args.seed, "runs": args.runs, "time_limit_s": args.time_limit,
+    sweep = {"seed": args.seed, "runs": args.runs, "preset": args.preset.value,
+             "time_limit_s": args.time_limit,
              "dynamic_time_limit_s": args.dynamic_time_limit,
              "sim_time_limit_s": args.sim_time_limit,
              "memory_limit_mb": args.memory_limit, "perception": args.perception,
@@ -239,6 +260,12 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     todo = [s for s in specs if s.run_id not in done]
     if done and not args.quiet:
         print(f"resuming: {len(specs) - len(todo)} of {len(specs)} runs already in {store.path}")
+    if not args.quiet:
+        typical, bound = expected_duration_s(
+            todo, {n: registry.get(n).kind.value for n in planners}, args.jobs)
+        print(f"preset {args.preset.value}: {len(todo)} runs on {len(sources)} scenes, "
+              f"expected about {typical / 60:.1f} min on {args.jobs} workers (at most "
+              f"{bound / 60:.0f} min if every run used its whole limit)")
     # references are computed once here, before forking, so every worker inherits them
     from ..world.oracle import earliest_arrival
     from ..world.reference import reference

@@ -271,5 +271,24 @@ def scene_animation(scene, records: list[RunRecord], order: list[str]) -> str | 
     if not drives:
         return None
     period = next(r.control_period_s for r in paper[:1] + others[:1])
-    data = gif_bytes(scene, drives, period, scene.name)
+    data = gif_bytes(scene, drives, period, scene.name, max_frames=40)
     return "data:image/gif;base64," + base64.b64encode(data).decode()
+
+
+def _scene_figures(job) -> tuple[str, str | None]:
+    scene, rs, order = job
+    anim = (scene_animation(scene, rs, order) if scene.is_dynamic and scene.dim == 2
+            else None)
+    return scene_thumbnail(scene, rs, order), anim
+
+
+def scene_figures(loaded, order: list[str], jobs: int = 1) -> list[tuple[str, str | None]]:
+    """(thumbnail, animation or None) of each loaded scene, drawn in up to ``jobs`` forked
+    processes (matplotlib draws in one thread; the scenes are independent)."""
+    work = [(scene, rs, order) for scene, rs in loaded]
+    if jobs <= 1 or len(work) < 2:
+        return [_scene_figures(w) for w in work]
+    import multiprocessing
+
+    with multiprocessing.get_context("fork").Pool(min(jobs, len(work))) as pool:
+        return pool.map(_scene_figures, work, chunksize=1)

@@ -65,9 +65,9 @@ class Gallery:
     images: list  # of Image
 
 
-def document(model: ReportModel, thumbnails: bool = True) -> list:
-    """The report as blocks, in reading order."""
-    from .figures import family_plot, scene_animation, scene_thumbnail, scenes_of, set_plots
+def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list:
+    """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes."""
+    from .figures import family_plot, scene_figures, scenes_of, set_plots
 
     doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
                  Table(["what", "value"],
@@ -106,11 +106,11 @@ def document(model: ReportModel, thumbnails: bool = True) -> list:
             doc.append(Image("Success rate against each scene family's parameters (the "
                              "family's other parameters pooled)", families))
         if thumbnails:
-            doc.append(Gallery([Image(scene.name, scene_thumbnail(scene, rs, s.order))
-                                for scene, rs in loaded]))
-            animations = [Image(scene.name, uri) for scene, rs in loaded
-                          if scene.is_dynamic and scene.dim == 2
-                          and (uri := scene_animation(scene, rs, s.order)) is not None]
+            drawn = scene_figures(loaded, s.order, jobs)
+            doc.append(Gallery([Image(scene.name, thumb)
+                                for (scene, _), (thumb, _) in zip(loaded, drawn)]))
+            animations = [Image(scene.name, anim) for (scene, _), (_, anim) in zip(loaded, drawn)
+                          if anim is not None]
             if animations:
                 doc += [Text("Replays: the paper's planner and the set's best other planner "
                              "driving each scene at once (red crosses: colliding control "
@@ -215,13 +215,19 @@ def to_markdown(doc: list) -> str:
     return "\n".join(line for b in doc for line in _md_block(b)).rstrip() + "\n"
 
 
-def write_report(folder, output=None, thumbnails: bool = True) -> tuple[Path, Path]:
-    """Write ``report.html`` and ``report.md`` for a results folder; returns both paths."""
+def write_report(folder, output=None, thumbnails: bool = True,
+                 jobs: int | None = None) -> tuple[Path, Path]:
+    """Write ``report.html`` and ``report.md`` for a results folder; returns both paths.
+    Per-scene drawings are made in ``jobs`` processes (default: up to 2, the CPU count if
+    lower); the documents do not depend on it."""
+    import os
+
+    jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     folder = Path(folder)
     records, meta = load(folder)
     html_path = Path(output) if output else folder / "report.html"
     md_path = html_path.with_suffix(".md")
-    doc = document(analyse(records, meta), thumbnails)
+    doc = document(analyse(records, meta), thumbnails, jobs)
     html_path.write_text(to_html(doc), encoding="utf-8")
     md_path.write_text(to_markdown(doc), encoding="utf-8")
     return html_path, md_path

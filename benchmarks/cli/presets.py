@@ -1,0 +1,85 @@
+"""Sweep presets of ``benchmark run``: what runs when no scene is named, and how often.
+
+- ``quick`` (the default; about 2 to 3 minutes on 2 cores): the sets basic, cluttered,
+  thick, bugtrap, dynamic and movingai, one run per planner and scene; of each
+  difficulty family (scenes tagged ``family:F``) only the members tagged ``quick`` (the
+  first seed of each parameter value; none of the clutter and bugtrap families, whose
+  hand-made scenes run; see ``scenes/generate.py``); of a MovingAI set the first
+  scenario of each bucket of each map.
+- ``full``: every shipped set and every family member, :data:`FULL_RUNS` runs per
+  planner and scene (enough for a success interval of about +-10 points per planner and
+  set: a Wilson interval at n >= 90 is at most +-10 points wide), with its expected
+  duration printed before it starts.
+
+A preset filters sets and folders only: a scene file named on the command line always
+runs.
+"""
+
+from __future__ import annotations
+
+import enum
+from pathlib import Path
+
+QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai")
+FULL_RUNS = 3
+#: a run's typical wall time by planner kind (s, measured on the quick sweep on 2 cores);
+#: the duration estimate takes the smaller of this and the run's wall limit
+TYPICAL_S = {"grid": 0.15, "sampling": 0.45, "reactive": 0.6, "local": 0.8}
+#: per run: forking the worker, loading and certifying (s)
+OVERHEAD_S = 0.08
+
+
+class Preset(str, enum.Enum):
+    QUICK = "quick"
+    FULL = "full"
+
+
+def default_sets(preset: Preset, all_sets: list[str]) -> list[str]:
+    """The sets a sweep runs when none is named."""
+    if preset is Preset.FULL:
+        return list(all_sets)
+    return [s for s in QUICK_SETS if s in all_sets]
+
+
+def default_runs(preset: Preset) -> int:
+    return FULL_RUNS if preset is Preset.FULL else 1
+
+
+class SceneFilter:
+    """Which scenes of the sets a preset runs: a family member outside the quick subset,
+    or a MovingAI scenario after its bucket's first, is skipped by ``quick`` unless its
+    file was named."""
+
+    def __init__(self, preset: Preset):
+        self.preset = preset
+        self._buckets: set[tuple] = set()
+
+    def keeps(self, src, scene, named_file: bool) -> bool:
+        if self.preset is Preset.FULL or named_file:
+            return True
+        tags = {str(t) for t in scene.tags}
+        if any(t.startswith("family:") for t in tags):
+            return "quick" in tags
+        if "#" in src.id:  # a MovingAI scenario: ".../MAP.scen#LINE", named MAP-bB-lLINE
+            bucket = (src.id.split("#")[0], scene.name.rsplit("-", 2)[-2])
+            if bucket in self._buckets:
+                return False
+            self._buckets.add(bucket)
+        return True
+
+
+def is_named_file(arg: str) -> bool:
+    return "#" in arg or Path(arg).is_file()
+
+
+def expected_duration_s(specs, kinds: dict[str, str], jobs: int) -> tuple[float, float]:
+    """(expected, upper bound) wall time of a sweep in seconds on ``jobs`` workers: each
+    run's typical time by its planner's kind (:data:`TYPICAL_S`), capped at its wall
+    limit; the bound lets every run use its whole limit."""
+    typical = bound = 0.0
+    for s in specs:
+        limit = s.wall_limit_s
+        typical += min(limit, TYPICAL_S.get(kinds.get(s.planner, ""), limit)) + OVERHEAD_S
+        bound += limit + OVERHEAD_S
+    jobs = max(1, jobs)
+    return typical / jobs, bound / jobs
