@@ -2,17 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from pathlib import Path
 
+import numpy as np
 import pytest
 import shapely
 from ompl import base as ob
 
 from baselines import registry
+from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.ompl_setup import make_setup, path_states
 from benchmarks.world.problem import scene_problem
 from benchmarks.world.reference import reference, visibility_shortest_path
+from benchmarks.world.reference3d import visibility_upper_bound
 from benchmarks.world.scenesets import resolve
 from tests.conftest import BASE_2D, SCENES
 
@@ -66,11 +71,58 @@ def test_no_certified_path_is_shorter_than_the_reference(source):
         assert ss.getSolutionPath().length() >= ref - 1e-6, name
 
 
-def test_3d_reference_is_approximate_and_at_least_the_straight_line():
+def test_3d_reference_is_a_certified_upper_bound_above_the_straight_line():
     scene = resolve(str(SCENES / "3d" / "pillars.yaml"))[0].load()
     r = reference(scene)
-    assert r.kind == "approximate"
-    assert r.length >= math.dist(scene.start, scene.goal) - 1e-9 and math.isfinite(r.length)
+    assert r.kind == "visibility-3d" and math.isfinite(r.length)
+    assert r.lower == pytest.approx(math.dist(scene.start, scene.goal))
+    assert r.length >= r.lower and CollisionWorld(scene).path_valid(list(r.path))
+
+
+def test_3d_reference_finds_the_optimum_over_a_wall():
+    from benchmarks.world.scene import BoxShape
+
+    base = resolve(str(SCENES / "3d" / "open.yaml"))[0].load()
+    wall = BoxShape((4.8, 0.0, 0.0), (5.2, 10.0, 3.5))  # the robot (0.4 m cube) must go over
+    scene = dataclasses.replace(base, obstacles=(wall,))
+    # over the C-space wall's top edges (x 4.6 and 5.4, z 3.7): a known optimum
+    want = 2 * math.hypot(4.6 - 0.8, 3.7 - 2.5) + 0.8
+    length, path = visibility_upper_bound(scene)
+    assert length == pytest.approx(want, rel=1e-4) and length >= want - 1e-9
+    assert CollisionWorld(scene).path_valid([np.asarray(p) for p in path])
+
+
+def test_3d_reference_shares_no_code_with_potplan():
+    import ast
+
+    import benchmarks.world.reference3d as mod
+
+    tree = ast.parse(Path(mod.__file__).read_text())
+    imported = {n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)} | {
+        a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    assert not any(m.split(".")[0] == "potplan" for m in imported)
+
+
+@pytest.mark.parametrize("planner", ["potplan+smooth", "rrtconnect+simplify"])
+def test_no_certified_3d_path_is_shorter_than_the_reference(planner):
+    spec = registry.get(planner)
+    for src in resolve("3d", SCENES):
+        scene = src.load()
+        if any(str(t).startswith("family:") for t in scene.tags) and "quick" not in scene.tags:
+            continue
+        ref = reference(scene)
+        ss = make_setup(scene)
+        ss.setPlanner(spec.make(ss.getSpaceInformation(), scene_problem(scene)))
+        if not ss.solve(2.0) or not ss.haveExactSolutionPath():
+            continue
+        if spec.simplify:
+            ss.simplifySolution()
+        states = path_states(ss.getSolutionPath(), 3)
+        if not ss.world.path_valid(states):
+            continue  # not certified: not a path
+        length = float(np.linalg.norm(np.diff(np.asarray(states), axis=0), axis=1).sum())
+        assert length >= ref.length * (1 - 1e-6), (src.key, length, ref.length)
+        assert length >= ref.lower - 1e-9
 
 
 def test_movingai_reference_is_the_scenario_optimum():

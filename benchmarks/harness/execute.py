@@ -261,6 +261,7 @@ def _set_reference(rec: RunRecord, scene) -> None:
 
     ref = reference(scene)
     rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
+    rec.reference_lower_m = ref.lower
 
 
 def _ratio(length: float, ref: float) -> float:

@@ -134,6 +134,7 @@ class RunRecord:
     length_m: float = math.nan
     reference_length_m: float = math.nan
     reference_kind: str = ""
+    reference_lower_m: float = math.nan  # a lower bound, where the reference is an upper one
     length_ratio: float = math.nan
     clearance_min_m: float = math.nan
     clearance_mean_m: float = math.nan

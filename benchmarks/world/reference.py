@@ -7,8 +7,12 @@
   boundary, so it is the shortest path in the visibility graph of those points
   (Lozano-Perez & Wesley 1979).  Kind ``"exact"``.
 - MovingAI scenarios: the scenario's optimal octile length.  Kind ``"scenario"``.
-- 3D scenes: potplan's 26-direction grid path at a fine resolution, shortcut with
-  certified segments; an upper bound, kind ``"approximate"``.
+- 3D scenes: an upper bound independent of potplan, kind ``"visibility-3d"``: the
+  refined shortest path through a visibility graph on points subdividing the C-space
+  obstacles' edges, certified by the exact swept check (:mod:`.reference3d`), with the
+  straight-line distance as the lower bound (``Reference.lower``).  (Until the evidence
+  issue this was potplan's own grid path at a finer resolution: neither independent nor
+  a bound.)
 - 2D scenes with a grid layer of more than :data:`MAX_VISIBILITY_CELLS` cells and no
   scenario length: none (NaN, kind ``"none"``): the visibility graph of thousands of
   grown cells is quadratic in their vertices (hours at 1024^2), and a reference from a
@@ -34,8 +38,9 @@ from .scene import Scene
 @dataclass(frozen=True)
 class Reference:
     length: float
-    kind: str  # "exact", "scenario", "approximate", "none"
+    kind: str  # "exact", "scenario", "visibility-3d" (an upper bound), "none"
     path: tuple = ()
+    lower: float = math.nan  # a lower bound where the reference is only an upper one
 
 
 _CACHE: dict[int, Reference] = {}
@@ -122,21 +127,20 @@ def reference(scene: Scene) -> Reference:
                                                 scene.start, scene.goal)
         ref = Reference(length, "exact", path)
     else:
-        ref = _approximate_3d(scene)
+        ref = _bounds_3d(scene)
     _CACHE[key] = ref
     return ref
 
 
-def _approximate_3d(scene: Scene) -> Reference:
-    from potplan import find_path
-    from potplan.pipeline import default_resolution, field_from_geometry
+def _bounds_3d(scene: Scene) -> Reference:
+    """The 3D upper bound (certified) and the straight-line lower bound."""
+    from .collision import CollisionWorld
+    from .reference3d import visibility_upper_bound
 
-    geo = scene.planning_geometry(moving=False)
-    res = default_resolution(geo.lo, geo.hi) / 2  # twice as fine as potplan's default
-    field_, checker = field_from_geometry(geo, res, 26, "exact")
-    result = find_path(field_, scene.start, scene.goal, checker, smooth=True)
-    if not result.solved:
-        return Reference(math.inf, "approximate")
-    pts = np.asarray(result.path)
-    return Reference(float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()), "approximate",
-                     tuple(map(tuple, result.path)))
+    lower = float(np.linalg.norm(np.subtract(scene.goal, scene.start)))
+    length, path = visibility_upper_bound(scene)
+    if not math.isfinite(length):  # the finite graph missed a way: no proof there is none
+        return Reference(math.nan, "none", (), lower)
+    if not CollisionWorld(scene).path_valid([np.asarray(p) for p in path]):
+        return Reference(math.nan, "none", (), lower)  # never a bound that is no path
+    return Reference(length, "visibility-3d", path, lower)
