@@ -17,7 +17,6 @@ import argparse
 import dataclasses
 import math
 import sys
-from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -93,20 +92,10 @@ def connected_2d(s: Scene, step: float = 0.05) -> bool:
     a, b = cell(s.start), cell(s.goal)
     if not (free[a] and free[b]):
         return False
-    seen = np.zeros_like(free)
-    seen[a] = True
-    todo = deque([a])
-    while todo:
-        i, j = todo.popleft()
-        if (i, j) == b:
-            return True
-        for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            n = (i + di, j + dj)
-            if 0 <= n[0] < free.shape[0] and 0 <= n[1] < free.shape[1] and free[n] \
-                    and not seen[n]:
-                seen[n] = True
-                todo.append(n)
-    return False
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(free)  # 4-connected components of the free cells
+    return bool(labels[a] == labels[b])
 
 
 # -- basic --------------------------------------------------------------------------------
@@ -750,7 +739,8 @@ def generate() -> dict[str, dict[str, str]]:
             # validate exactly as a user's file would be
             import yaml
 
-            parse_scene(yaml.safe_load(text), f"{set_name}/{s.name}.yaml")
+            parse_scene(yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)),
+                        f"{set_name}/{s.name}.yaml")
             assert scene_to_dict(s)["name"] == s.name
             files[s.name.removeprefix(set_name + "-") + ".yaml"] = text
         out[set_name] = files

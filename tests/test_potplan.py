@@ -461,8 +461,15 @@ def test_config_is_validated():
 
 # -- shipped scenes: certified or honest failure --
 
+def _hand_made_or_quick(src) -> bool:
+    text = src.path.read_text(encoding="utf-8")
+    return "family:" not in text or "quick]" in text
+
+
+#: the hand-made scenes and each family's quick members (every family member would be
+#: minutes of planning; the families differ from these only in their parameter)
 SHIPPED_2D = [s for name in ("basic", "cluttered", "maze", "narrow", "bugtrap", "thick")
-              for s in resolve(name, SCENES)]
+              for s in resolve(name, SCENES) if _hand_made_or_quick(s)]
 
 
 @pytest.mark.parametrize("source", SHIPPED_2D, ids=lambda s: f"{s.set_name}/{s.path.stem}")
@@ -475,8 +482,10 @@ def test_shipped_scene_paths_are_certified_by_the_collision_world(source):
     status = status_name(ss.solve(10.0))
     if status == "exact_solution":
         assert ss.world.path_valid(path_states(ss.getSolutionPath(), 2))
-    else:  # only the passage narrower than a cell may fail, and it says why
-        assert scene.name == "narrow-gap-1.05" and p.last_result.reason
+    else:  # only a passage narrower than a cell may fail, and it says why
+        assert scene.name in ("narrow-gap-1.05", "narrow-passage-width1.05-robotsquare-s0",
+                              "narrow-passage-width1.05-robotl-s0"), scene.name
+        assert p.last_result.reason
 
 
 def test_3d_scene():

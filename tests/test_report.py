@@ -300,3 +300,30 @@ def test_the_time_split_claim_can_come_out_each_way():
     c = verdict(runs("basic", wave_heavy))
     assert c.verdict == "not supported" and "wave 60%" in c.figures
     assert verdict([rec("potplan", "basic")]).verdict == "not tested"  # no timings
+
+
+def test_which_planner_when_names_the_best_and_says_when_the_data_cannot_tell():
+    from benchmarks.report.when import which_planner_when
+
+    class Scene:  # a family member: what which_planner_when needs of a scene
+        def __init__(self, x):
+            self.x = x
+
+    def params(scene):
+        return [("block", "thickness", scene.x)]
+
+    thin, thick = Scene(0.5), Scene(4.0)
+    loaded = [(thin, runs("potplan", "thick", 10, 10) + runs("bug1", "thick", 10, 10,
+                                                              time_s=0.5)),
+              (thick, runs("potplan", "thick", 10, 10) + runs("bug1", "thick", 10, 0))]
+    for _, rs in loaded:
+        for r in rs:
+            r.time_to_goal_s = r.time_s
+    rows = {w.value: w for w in which_planner_when(loaded, params)}
+    assert rows[4.0].best == "potplan" and "significantly more than bug1" in rows[4.0].evidence
+    assert rows[0.5].best == "potplan" and "significantly faster" in rows[0.5].evidence
+    # the same success and times drawn from one distribution: no winner the data supports
+    tie = [(thin, runs("potplan", "thick", 10, 10) + runs("bug1", "thick", 10, 10))]
+    assert "no significant difference" in which_planner_when(tie, params)[0].evidence
+    few = [(thin, runs("potplan", "thick", 2, 2) + runs("bug1", "thick", 2, 0))]
+    assert "sample too small" in which_planner_when(few, params)[0].evidence

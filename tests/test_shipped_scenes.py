@@ -13,15 +13,32 @@ from benchmarks.world.scenesets import resolve, set_description, set_names
 from tests.conftest import REPO, SCENES
 
 SETS = ["basic", "cluttered", "maze", "narrow", "bugtrap", "thick", "dynamic", "3d", "movingai",
-        "dynamic-families"]
-YAML_FILES = sorted(SCENES.rglob("*.yaml"))
+        "dynamic-families", "scale"]
+#: the evidence issue: at least this many scenes in each set with a difficulty family
+FAMILY_SETS = {"cluttered": 30, "narrow": 30, "bugtrap": 30, "thick": 30, "maze": 30, "3d": 30}
+#: the hand-made scenes and each family's quick members round-trip one by one; the
+#: generator test parses every generated scene (it validates each as a user's file)
+YAML_FILES = sorted(p for p in SCENES.rglob("*.yaml")
+                    if "family:" not in (text := p.read_text(encoding="utf-8"))
+                    or "quick]" in text or "dynamic-families" in str(p))
 
 
 def test_every_set_exists_with_enough_scenes_and_a_readme_line():
     assert set(SETS) <= set(set_names(SCENES))
     for name in SETS:
-        assert len(resolve(name, SCENES)) >= 5, name
+        assert len(resolve(name, SCENES)) >= FAMILY_SETS.get(name, 5), name
         assert set_description(name, SCENES), name
+
+
+def test_family_scenes_carry_their_difficulty_parameter():
+    from benchmarks.report.figures import family_parameters
+
+    for name in FAMILY_SETS:
+        scenes = [src.load() for src in resolve(name, SCENES)]
+        members = [s for s in scenes if family_parameters(s)]
+        assert len(members) >= 25, name
+        values = {x for s in members for (_, _, x) in family_parameters(s)}
+        assert len(values) >= 3, name  # a parameter that varies
 
 
 @pytest.mark.parametrize("path", YAML_FILES, ids=lambda p: f"{p.parent.name}/{p.name}")

@@ -202,9 +202,10 @@ def family_parameters(scene) -> list[tuple[str, str, float]]:
 
 
 def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
-    """Success rate against each parameter of each scene family (one panel per family
-    and parameter, the family's other parameters pooled; a line per planner, the first
-    ``most`` planners of ``order``); None without families."""
+    """Against each parameter of each scene family (the family's other parameters
+    pooled), one line per planner (the first ``most`` of ``order``): the success rate
+    with its Wilson 95% band (upper panel) and the median compute time of solved runs
+    (lower panel, log scale); None without families."""
     points = defaultdict(lambda: defaultdict(list))  # (family, name) -> (planner, x) -> runs
     for scene, rs in loaded:
         for family, name, x in family_parameters(scene):
@@ -214,29 +215,50 @@ def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
         return None
     fams = sorted(points)
     cols = min(4, len(fams))
-    rows = math.ceil(len(fams) / cols)
-    fig = Figure(figsize=(3.6 * cols, 2.8 * rows + 0.6))
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
-    for ax, (family, name) in zip(axes, fams):
-        cell = points[(family, name)]
-        for k, p in reversed(list(enumerate(order[:most]))):  # the leader drawn on top
-            xs = sorted(x for (q, x) in cell if q == p)
-            if xs:
-                ax.plot(xs, [_rate(cell[(p, x)]) for x in xs], "o-", ms=4 if k else 5,
-                        lw=2.2 if k == 0 else 1, color=COLORS[k % len(COLORS)], label=p,
-                        zorder=10 - k)
-        ax.set_title(f"{family}: {name}", fontsize=9)
-        ax.set_xlabel(name, fontsize=8)
-        ax.set_ylim(-0.05, 1.05)
-        ax.tick_params(labelsize=7)
-    for ax in axes[len(fams):]:
-        ax.set_visible(False)
-    axes[0].set_ylabel("success rate", fontsize=8)
-    handles, labels = axes[0].get_legend_handles_labels()
-    handles, labels = handles[::-1], labels[::-1]
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=7)
-    fig.subplots_adjust(bottom=0.18 if rows == 1 else 0.1, hspace=0.5)
+    groups = math.ceil(len(fams) / cols)
+    fig = Figure(figsize=(3.6 * cols, 5.0 * groups + 0.6))
+    grid = np.atleast_2d(fig.subplots(2 * groups, cols, squeeze=False))
+    for i, (family, name) in enumerate(fams):
+        top, bottom = grid[2 * (i // cols), i % cols], grid[2 * (i // cols) + 1, i % cols]
+        _family_panels(top, bottom, points[(family, name)], order[:most])
+        top.set_title(f"{family}: {name}", fontsize=9)
+        bottom.set_xlabel(name, fontsize=8)
+    for i in range(len(fams), groups * cols):
+        grid[2 * (i // cols), i % cols].set_visible(False)
+        grid[2 * (i // cols) + 1, i % cols].set_visible(False)
+    grid[0, 0].set_ylabel("success rate (95% band)", fontsize=8)
+    grid[1, 0].set_ylabel("median compute (s)", fontsize=8)
+    handles, labels = grid[0, 0].get_legend_handles_labels()
+    fig.legend(handles[::-1], labels[::-1], loc="lower center", ncol=min(len(labels), 8),
+               fontsize=7)
+    fig.subplots_adjust(bottom=0.12 if groups == 1 else 0.07, hspace=0.45)
     return _png(fig)
+
+
+def _family_panels(top, bottom, cell, order) -> None:
+    from .stats import wilson
+
+    for k, p in reversed(list(enumerate(order))):  # the leader drawn on top
+        xs = sorted(x for (q, x) in cell if q == p)
+        if not xs:
+            continue
+        color, lw = COLORS[k % len(COLORS)], 2.2 if k == 0 else 1
+        runs = [cell[(p, x)] for x in xs]
+        top.plot(xs, [_rate(rs) for rs in runs], "o-", ms=4, lw=lw, color=color, label=p,
+                 zorder=10 - k)
+        band = [wilson(sum(r.succeeded for r in rs), len(rs)) for rs in runs]
+        top.fill_between(xs, [b[0] for b in band], [b[1] for b in band], color=color,
+                         alpha=0.08, lw=0)
+        times = [median([r.compute_s if math.isfinite(r.compute_s) else r.time_s
+                         for r in rs if r.succeeded]) for rs in runs]
+        shown = [(x, t) for x, t in zip(xs, times) if math.isfinite(t) and t > 0]
+        if shown:
+            bottom.plot(*zip(*shown), "o-", ms=3, lw=lw, color=color, zorder=10 - k)
+    top.set_ylim(-0.05, 1.05)
+    if any(line.get_xydata().size for line in bottom.get_lines()):
+        bottom.set_yscale("log")
+    for ax in (top, bottom):
+        ax.tick_params(labelsize=7)
 
 
 def scenes_of(records):

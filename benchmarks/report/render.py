@@ -67,7 +67,7 @@ class Gallery:
 
 def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list:
     """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes."""
-    from .figures import family_plot, scene_figures, scenes_of, set_plots
+    from .figures import scene_figures, scenes_of, set_plots
 
     doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
                  Table(["what", "value"],
@@ -79,6 +79,8 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list
             Table(["section", "claim", "test and rule", "measured", "verdict"],
                   [[c.section, c.text, c.test, c.figures, c.verdict] for c in model.claims],
                   left={1, 2, 3}, verdict_column=4)]
+    loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
+    doc += _which_planner_when(model, loaded)
     doc += [Heading(2, "Scene sets"),
             Text("Planners are sorted by success rate, then median time. Success counts "
                  "certified solutions only (a path that collides under the exact swept check "
@@ -100,22 +102,46 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list
             doc.append(Details("Failed runs by reason", [
                 Table(["planner", "status", "reason code", "reason", "runs"],
                       [list(f) for f in s.failures], left={3})]))
-        loaded = list(scenes_of(s.records))
-        families = family_plot(loaded, s.order)
-        if families is not None:
-            doc.append(Image("Success rate against each scene family's parameters (the "
-                             "family's other parameters pooled)", families))
         if thumbnails:
-            drawn = scene_figures(loaded, s.order, jobs)
+            drawn = scene_figures(loaded[s.name], s.order, jobs)
             doc.append(Gallery([Image(scene.name, thumb)
-                                for (scene, _), (thumb, _) in zip(loaded, drawn)]))
-            animations = [Image(scene.name, anim) for (scene, _), (_, anim) in zip(loaded, drawn)
+                                for (scene, _), (thumb, _) in zip(loaded[s.name], drawn)]))
+            animations = [Image(scene.name, anim)
+                          for (scene, _), (_, anim) in zip(loaded[s.name], drawn)
                           if anim is not None]
             if animations:
                 doc += [Text("Replays: the paper's planner and the set's best other planner "
                              "driving each scene at once (red crosses: colliding control "
                              "cycles)."), Gallery(animations)]
     return doc
+
+
+def _which_planner_when(model, loaded) -> list:
+    """The section after the claims: per family and parameter value, the best planner by
+    :data:`benchmarks.report.when.RULE`, and the family plots."""
+    from .figures import family_parameters, family_plot
+    from .when import RULE, which_planner_when
+
+    rows, plots = [], []
+    for s in model.sets:
+        for w in which_planner_when(loaded[s.name], family_parameters):
+            ci = f"{fmt(w.success_ci[0], pct=True)}-{fmt(w.success_ci[1], pct=True)}"
+            rows.append([s.name, w.family, w.parameter, f"{w.value:g}", w.best,
+                         fmt(w.success, pct=True), ci, fmt(w.time_to_goal_s, 3), w.evidence,
+                         w.runs])
+        uri = family_plot(loaded[s.name], s.order)
+        if uri is not None:
+            plots.append(Image(f"{s.name}: success rate and median compute time against each "
+                               "family parameter (the family's other parameters pooled)", uri))
+    out = [Heading(2, "Which planner, when")]
+    if not rows:
+        return out + [Text("No scene of a difficulty family in this sweep (families: "
+                           "`benchmark run --preset full`, or a family's scenes by name).")]
+    return out + [Text(f"Per scene family and parameter value, the best planner by this rule: "
+                       f"{RULE}. Success intervals are Wilson 95%."),
+                  Table(["set", "family", "parameter", "value", "best", "success", "95% CI",
+                         "median time to goal (s)", "against the runner-up", "runs"], rows,
+                        left={8}), *plots]
 
 
 def _set_table(s) -> Table:

@@ -41,6 +41,7 @@ from .scene import (
 SCENE_FORMAT_VERSION = 1
 # the C implementation of PyYAML's safe loader when available (same rules, faster)
 _SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_SAFE_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 
 
@@ -425,5 +426,5 @@ def load_scene(path, limits: LoadLimits = DEFAULT_LIMITS) -> Scene:
 
 def dump_scene(scene: Scene) -> str:
     """The scene as YAML text; ``parse_scene(yaml.safe_load(dump_scene(s)))`` equals ``s``."""
-    return yaml.safe_dump(scene_to_dict(scene), sort_keys=False, default_flow_style=None,
-                          width=100)
+    return yaml.dump(scene_to_dict(scene), Dumper=_SAFE_DUMPER, sort_keys=False,
+                     default_flow_style=None, width=100)
