@@ -212,3 +212,18 @@ def test_path_valid_and_counters(world):
     assert world.path_valid([(0.5, 0.5), (0.5, 9.5), (3.5, 9.5)])
     assert not world.path_valid([(0.5, 0.5), (9.5, 9.5)])
     assert world.segment_checks >= before + 3
+
+
+def test_the_swept_hull_of_the_certifier_equals_the_reference_monotone_chain():
+    from benchmarks.world.collision import small_hull_2d
+    from potplan.geometry import convex_hull_2d
+
+    rng = np.random.default_rng(0)
+    for k in range(3000):
+        pts = rng.normal(size=(int(rng.integers(1, 20)), 2))
+        if k % 3 == 0:
+            pts = np.round(pts, 1)  # repeated and collinear points
+        if k % 5 == 0:
+            pts = np.vstack([pts, pts + [1.0, 0.0]])  # a piece and its translate
+        a, b = np.asarray(small_hull_2d(pts)), convex_hull_2d(pts)
+        assert a.shape == b.shape and np.allclose(a, b)

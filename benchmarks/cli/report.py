@@ -23,7 +23,7 @@ def add_parser(sub, name: str) -> None:
 
 def run(args) -> int:
     folder = Path(args.folder)
-    if not (folder / "runs.jsonl").exists():
+    if not (folder / "runs.jsonl").exists() and not (folder / "runs.jsonl.gz").exists():
         raise UsageError(f"{folder}: no runs.jsonl (run `benchmark run --out {folder}` first)")
     html, md = write_report(folder, args.output, thumbnails=not args.no_thumbnails)
     print(f"wrote {html} and {md}")

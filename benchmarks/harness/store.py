@@ -41,8 +41,14 @@ class ResultStore:
         """
         if not self.path.exists():
             return []
+        if self.path.suffix == ".gz":  # a shipped, compressed store (reports/example)
+            import gzip
+
+            text = gzip.decompress(self.path.read_bytes()).decode("utf-8")
+        else:
+            text = self.path.read_text(encoding="utf-8")
         out = []
-        for n, line in enumerate(self.path.read_text(encoding="utf-8").splitlines(), 1):
+        for n, line in enumerate(text.splitlines(), 1):
             if not line.strip():
                 continue
             try:

@@ -174,7 +174,10 @@ class ReportModel:
 def load(folder) -> tuple[list[RunRecord], dict]:
     """The records (once per run id) and provenance of a results folder."""
     folder = Path(folder)
-    records = ResultStore(folder / "runs.jsonl").records()
+    path = folder / "runs.jsonl"
+    if not path.exists() and path.with_suffix(".jsonl.gz").exists():
+        path = path.with_suffix(".jsonl.gz")  # a shipped example: the runs compressed
+    records = ResultStore(path).records()
     meta_path = folder / "meta.json"
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     wanted = meta.get("planners")

@@ -11,6 +11,7 @@ import base64
 import io
 import math
 from collections import defaultdict
+from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -262,14 +263,19 @@ def _family_panels(top, bottom, cell, order) -> None:
 
 
 def scenes_of(records):
-    """(scene, its records) for every scene of the records that still loads."""
+    """(scene, its records) for every scene of the records that still loads, in the order
+    of the scene keys.  A scene is loaded from where the sweep read it or, when that path
+    is gone (results moved to another machine, a shipped example), by its key under the
+    scenes folder."""
     from ..errors import SceneError
-    from ..world.scenesets import SceneSource
+    from ..world.scenesets import SceneSource, scenes_root
 
     by = defaultdict(list)
     for r in records:
-        by[r.scene].append(r)
-    for scene_id, rs in sorted(by.items()):
+        by[(r.scene_key or r.scene, r.scene)].append(r)
+    for (key, scene_id), rs in sorted(by.items()):
+        if not Path(scene_id.split("#")[0]).exists() and key != scene_id:
+            scene_id = str(scenes_root() / key)
         try:
             scene = SceneSource.from_id(scene_id).load()
         except (SceneError, OSError, ValueError):

@@ -63,10 +63,14 @@ class Details:
 @dataclass
 class Gallery:
     images: list  # of Image
+    caption: str = ""  # a figure's words stay with it (the Markdown has no figures)
 
 
-def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list:
-    """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes."""
+def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
+             figures: bool = True) -> list:
+    """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes.
+    Without ``figures`` no figure is drawn (the Markdown report, which has none, is the
+    same either way)."""
     from .figures import scene_figures, scenes_of, set_plots
 
     doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
@@ -80,7 +84,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list
                   [[c.section, c.text, c.test, c.figures, c.verdict] for c in model.claims],
                   left={1, 2, 3}, verdict_column=4)]
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
-    doc += _which_planner_when(model, loaded)
+    doc += _which_planner_when(model, loaded, figures)
     doc += [Heading(2, "Scene sets"),
             Text("Planners are sorted by success rate, then median time. Success counts "
                  "certified solutions only (a path that collides under the exact swept check "
@@ -90,7 +94,8 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list
                  "elsewhere the row says the sample is too small.")]
     for s in model.sets:
         doc += [Heading(3, s.name), _set_table(s)]
-        doc += [Image(title, uri) for title, uri in set_plots(s.records, s.order)]
+        if figures:
+            doc += [Image(title, uri) for title, uri in set_plots(s.records, s.order)]
         sig = [c for c in s.comparisons if c.p_holm < ALPHA]
         doc.append(Details(
             f"Pairwise comparisons ({len(sig)} significant of {len(s.comparisons)}; "
@@ -102,7 +107,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list
             doc.append(Details("Failed runs by reason", [
                 Table(["planner", "status", "reason code", "reason", "runs"],
                       [list(f) for f in s.failures], left={3})]))
-        if thumbnails:
+        if thumbnails and figures:
             drawn = scene_figures(loaded[s.name], s.order, jobs)
             doc.append(Gallery([Image(scene.name, thumb)
                                 for (scene, _), (thumb, _) in zip(loaded[s.name], drawn)]))
@@ -110,13 +115,13 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1) -> list
                           for (scene, _), (_, anim) in zip(loaded[s.name], drawn)
                           if anim is not None]
             if animations:
-                doc += [Text("Replays: the paper's planner and the set's best other planner "
-                             "driving each scene at once (red crosses: colliding control "
-                             "cycles)."), Gallery(animations)]
+                doc.append(Gallery(animations, "Replays: the paper's planner and the set's "
+                                   "best other planner driving each scene at once (red "
+                                   "crosses: colliding control cycles)."))
     return doc
 
 
-def _which_planner_when(model, loaded) -> list:
+def _which_planner_when(model, loaded, figures: bool = True) -> list:
     """The section after the claims: per family and parameter value, the best planner by
     :data:`benchmarks.report.when.RULE`, and the family plots."""
     from .figures import family_parameters, family_plot
@@ -129,7 +134,7 @@ def _which_planner_when(model, loaded) -> list:
             rows.append([s.name, w.family, w.parameter, f"{w.value:g}", w.best,
                          fmt(w.success, pct=True), ci, fmt(w.time_to_goal_s, 3), w.evidence,
                          w.runs])
-        uri = family_plot(loaded[s.name], s.order)
+        uri = family_plot(loaded[s.name], s.order) if figures else None
         if uri is not None:
             plots.append(Image(f"{s.name}: success rate and median compute time against each "
                                "family parameter (the family's other parameters pooled)", uri))
@@ -194,7 +199,8 @@ def _html_block(b) -> str:
     if isinstance(b, Image):
         return f"<h4>{_esc(b.title)}</h4><img alt='{_attr(b.title)}' src='{_attr(b.uri)}'>"
     if isinstance(b, Gallery):
-        return "<div class='thumbs'>" + "".join(
+        caption = f"<p>{_esc(b.caption)}</p>" if b.caption else ""
+        return caption + "<div class='thumbs'>" + "".join(
             f"<img alt='{_attr(i.title)}' src='{_attr(i.uri)}'>" for i in b.images) + "</div>"
     if isinstance(b, Details):
         return (f"<details><summary>{_esc(b.summary)}</summary>"
@@ -239,6 +245,13 @@ def _md_block(b) -> list[str]:
 
 def to_markdown(doc: list) -> str:
     return "\n".join(line for b in doc for line in _md_block(b)).rstrip() + "\n"
+
+
+def markdown_report(folder) -> str:
+    """The Markdown report of a results folder, without drawing anything (what
+    :func:`write_report` writes as ``report.md``)."""
+    records, meta = load(Path(folder))
+    return to_markdown(document(analyse(records, meta), figures=False))
 
 
 def write_report(folder, output=None, thumbnails: bool = True,
