@@ -327,3 +327,25 @@ def test_which_planner_when_names_the_best_and_says_when_the_data_cannot_tell():
     assert "no significant difference" in which_planner_when(tie, params)[0].evidence
     few = [(thin, runs("potplan", "thick", 2, 2) + runs("bug1", "thick", 2, 0))]
     assert "sample too small" in which_planner_when(few, params)[0].evidence
+
+
+def test_the_shipped_example_report_regenerates_from_its_runs(monkeypatch):
+    # reports/example ships its runs (runs.jsonl.gz) and meta.json; the report is a
+    # function of them (the date shown is the sweep's): bash reports/make_example.sh
+    # rewrites all of it at the current commit
+    from benchmarks.report.render import markdown_report
+
+    monkeypatch.setenv("POTPLAN_SCENES", str(SCENES))
+    example = REPO / "reports" / "example"
+    assert (example / "runs.jsonl.gz").exists() and (example / "meta.json").exists()
+    assert markdown_report(example) == (example / "report.md").read_text(encoding="utf-8"), \
+        "reports/example is stale: run bash reports/make_example.sh"
+
+
+def test_the_html_report_is_a_function_of_the_runs(tmp_path):
+    store = ResultStore(tmp_path / "runs.jsonl")
+    for r in runs("potplan", "basic", 6, 5) + runs("bug1", "basic", 6, 3):
+        store.append(r)
+    a, _ = write_report(tmp_path, tmp_path / "a.html")
+    b, _ = write_report(tmp_path, tmp_path / "b.html", jobs=1)
+    assert a.read_bytes() == b.read_bytes()

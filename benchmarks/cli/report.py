@@ -25,6 +25,12 @@ def run(args) -> int:
     folder = Path(args.folder)
     if not (folder / "runs.jsonl").exists() and not (folder / "runs.jsonl.gz").exists():
         raise UsageError(f"{folder}: no runs.jsonl (run `benchmark run --out {folder}` first)")
+    if args.output:
+        parent = Path(args.output).parent
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise UsageError(f"-o {args.output}: cannot create {parent} ({e.strerror})") from None
     html, md = write_report(folder, args.output, thumbnails=not args.no_thumbnails)
     print(f"wrote {html} and {md}")
     return 0

@@ -172,6 +172,10 @@ def check_resumable(out: Path, identity: dict) -> None:
                          f"{more}; use --fresh to discard it, or another --out")
 
 
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
+
+
 class Progress:
     """A bar with ETA on a terminal, plain lines otherwise, nothing with --quiet."""
 
@@ -264,8 +268,8 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         typical, bound = expected_duration_s(
             todo, {n: registry.get(n).kind.value for n in planners}, args.jobs)
         print(f"preset {args.preset.value}: {len(todo)} runs on {len(sources)} scenes, "
-              f"expected about {typical / 60:.1f} min on {args.jobs} workers (at most "
-              f"{bound / 60:.0f} min if every run used its whole limit)")
+              f"expected about {_duration(typical)} on {args.jobs} workers (at most "
+              f"{_duration(bound)} if every run used its whole limit)")
     # references are computed once here, before forking, so every worker inherits them
     from ..world.oracle import earliest_arrival
     from ..world.reference import reference

@@ -190,10 +190,15 @@ def provenance_rows(meta: dict, runs: int) -> list[tuple[str, object]]:
     return [("suite version", meta.get("suite_version")), ("git commit", meta.get("git_commit")),
             ("versions", ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items())),
             ("machine", ", ".join(f"{k}: {v}" for k, v in meta.get("machine", {}).items())),
-            ("command", meta.get("command")), ("seed", meta.get("seed")),
+            ("command", meta.get("command")), ("preset", meta.get("preset", "-")),
+            ("seed", meta.get("seed")),
             ("runs per planner and scene", meta.get("runs")),
             ("time limit", f"{meta.get('time_limit_s')} s (dynamic executions "
-                           f"{meta.get('dynamic_time_limit_s')} s)"),
+                           f"{meta.get('dynamic_time_limit_s')} s); simulated drives on "
+                           f"static scenes (reactive, local planners): "
+                           + (f"{meta['sim_time_limit_s']} s of wall time, the time limit "
+                              f"bounding their own compute" if meta.get("sim_time_limit_s")
+                              else "the time limit bounds their whole drive")),
             ("memory limit", f"{meta.get('memory_limit_mb')} MB"), ("date", meta.get("date")),
             ("plugins", ", ".join(meta.get("plugins", [])) or "none"),
             ("runs in this report", runs)]

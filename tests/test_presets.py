@@ -1,0 +1,75 @@
+"""Sweep presets (evidence issue): quick runs a documented subset, full runs everything,
+and the expected duration is stated before a sweep starts."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from benchmarks.cli.presets import (
+    FULL_RUNS,
+    QUICK_SETS,
+    Preset,
+    SceneFilter,
+    default_runs,
+    default_sets,
+    expected_duration_s,
+)
+from benchmarks.cli.run import collect_scenes
+from benchmarks.harness.records import RunSpec
+from benchmarks.world.scenesets import resolve, set_names
+from tests.conftest import REPO, SCENES
+
+
+def _keys(sources):
+    return {src.key for src, _ in sources}
+
+
+def test_quick_runs_the_hand_made_scenes_and_the_quick_family_members(monkeypatch):
+    monkeypatch.setenv("POTPLAN_SCENES", str(SCENES))
+    quick, problems = collect_scenes(["thick", "movingai"], Preset.QUICK)
+    full, _ = collect_scenes(["thick", "movingai"], Preset.FULL)
+    assert not problems
+    keys = _keys(quick)
+    assert "thick/block.yaml" in keys and "thick/block-thickness4.0-s0.yaml" in keys
+    assert "thick/block-thickness4.0-s1.yaml" not in keys
+    assert len([k for k in keys if k.startswith("thick/")]) == 10  # 5 hand-made + 5 quick
+    # of MovingAI, the first scenario of each bucket of each map
+    assert len([k for k in keys if k.startswith("movingai/")]) == 4
+    assert _keys(full) > keys and len(full) == len(resolve("thick", SCENES)) + 40
+    # a named file always runs, whatever the preset
+    named, _ = collect_scenes([str(SCENES / "thick" / "block-thickness4.0-s1.yaml")])
+    assert len(named) == 1
+
+
+def test_presets_choose_sets_and_runs():
+    everything = set_names(SCENES)
+    assert default_sets(Preset.QUICK, everything) == list(QUICK_SETS)
+    assert default_sets(Preset.FULL, everything) == everything
+    assert (default_runs(Preset.QUICK), default_runs(Preset.FULL)) == (1, FULL_RUNS)
+    f = SceneFilter(Preset.FULL)
+    src, scene = next(iter(resolve("thick", SCENES))), None
+    assert f.keeps(src, scene, named_file=False)  # full keeps all without looking
+
+
+def test_expected_duration_is_bounded_by_every_run_using_its_limit():
+    specs = [RunSpec("a.yaml", "potplan", 0, 1, 0.5), RunSpec("a.yaml", "bug1", 0, 1, 0.5,
+                                                              sim_limit_s=20.0)]
+    typical, bound = expected_duration_s(specs, {"potplan": "grid", "bug1": "reactive"}, 2)
+    assert 0 < typical < bound
+    assert bound == pytest.approx((0.5 + 20.0 + 2 * 0.08) / 2)  # wall limits, 2 workers
+
+
+def test_a_sweep_states_its_preset_and_expected_duration_and_prints_no_warnings(tmp_path):
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    res = subprocess.run(
+        [sys.executable, "-m", "benchmarks", "run", str(SCENES / "maze" / "4x4.yaml"),
+         str(SCENES / "narrow" / "gap-1.50.yaml"), str(SCENES / "3d" / "open.yaml"),
+         "--planners", "potplan,rrtconnect,bug1", "--out", str(tmp_path / "r")],
+        cwd=REPO, env=env, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr
+    assert "preset quick: 8 runs on 3 scenes, expected about" in res.stdout
+    assert "Warning" not in res.stderr and "warning" not in res.stdout.lower(), res.stderr
