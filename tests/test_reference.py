@@ -129,4 +129,24 @@ def test_movingai_reference_is_the_scenario_optimum():
     src = resolve(f"{SCENES / 'movingai' / 'arena.map.scen'}#30")[0]
     scene = src.load()
     r = reference(scene)
-    assert r.kind == "scenario" and r.length == scene.reference_length
+    # the continuous optimum, with the grid graph's (octile) optimum beside it
+    assert r.kind == "exact" and r.grid_optimum == scene.reference_length
+    assert r.length <= r.grid_optimum + 1e-9
+
+
+def test_no_certified_path_of_the_example_sweep_beats_its_reference():
+    # every planner of the shipped example (reports/example, the quick preset): a
+    # certified path shorter than an exact optimum would mean a wrong reference or a
+    # wrong certificate
+    from benchmarks.harness.store import ResultStore
+    from tests.conftest import REPO
+
+    records = ResultStore(REPO / "reports" / "example" / "runs.jsonl.gz").records()
+    checked = 0
+    for r in records:
+        if r.certified and math.isfinite(r.reference_length_m) and not r.dynamic:
+            assert r.length_m >= r.reference_length_m * (1 - 1e-6), (r.run_id, r.reference_kind)
+            if math.isfinite(r.reference_lower_m):
+                assert r.length_m >= r.reference_lower_m - 1e-9
+            checked += 1
+    assert checked > 400

@@ -110,7 +110,7 @@ def test_the_shortest_path_claim_is_judged_on_the_grid_graph_optimum():
     def grid(ratios):
         out = runs("potplan", "movingai", len(ratios), len(ratios))
         for r, x in zip(out, ratios):
-            r.reference_kind, r.length_ratio = "scenario", x
+            r.grid_optimum_m, r.length_m = 10.0, 10.0 * x
         return out
 
     plane = runs("potplan", "basic", 6, 6, ratio=1.06)
@@ -142,7 +142,7 @@ def test_pairwise_tests_run_only_where_the_samples_can_reach_significance():
     by = {c.metric: c for c in compare(big)}
     assert by["success"].verdict == "a succeeds more"
     # b's failures are fast, but a failed run's time is no speed: no time sample for b
-    assert by["time"].verdict.startswith("sample too small")
+    assert by["compute time"].verdict.startswith("sample too small")
 
 
 def test_report_is_self_contained_and_escaped(tmp_path):
@@ -203,8 +203,8 @@ def test_pairwise_comparisons_rank_only_significant_differences():
     slow = [rec("b", "s", time_s=1.0 + 0.01 * i, index=i) for i in range(10)]
     same = [rec("c", "s", time_s=0.0105 + 0.001 * i, index=i) for i in range(10)]
     by = {(c.metric, c.a, c.b): c for c in compare(fast + slow + same)}
-    assert by[("time", "a", "b")].verdict == "a faster"
-    assert by[("time", "a", "c")].verdict == "no significant difference"
+    assert by[("compute time", "a", "b")].verdict == "a faster"
+    assert by[("compute time", "a", "c")].verdict == "no significant difference"
     assert by[("success", "a", "b")].verdict == "no significant difference"
     assert all(c.p_holm >= c.p for c in by.values() if math.isfinite(c.p))
 

@@ -206,7 +206,7 @@ class Progress:
 
 
 def print_summary(records) -> None:
-    print(f"{'set':10s} {'planner':20s} {'runs':>5s} {'success':>8s} {'median s':>9s} "
+    print(f"{'set':10s} {'planner':20s} {'runs':>5s} {'success':>8s} {'compute s':>9s} "
           f"{'len ratio':>10s} {'(n)':>5s}")
     for set_name, row in summary_rows(records):
         t, ratio = row.median_time, row.median_ratio

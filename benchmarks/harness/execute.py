@@ -261,7 +261,7 @@ def _set_reference(rec: RunRecord, scene) -> None:
 
     ref = reference(scene)
     rec.reference_length_m, rec.reference_kind = ref.length, ref.kind
-    rec.reference_lower_m = ref.lower
+    rec.reference_lower_m, rec.grid_optimum_m = ref.lower, ref.grid_optimum
 
 
 def _ratio(length: float, ref: float) -> float:

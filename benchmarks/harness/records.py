@@ -135,6 +135,7 @@ class RunRecord:
     reference_length_m: float = math.nan
     reference_kind: str = ""
     reference_lower_m: float = math.nan  # a lower bound, where the reference is an upper one
+    grid_optimum_m: float = math.nan  # MovingAI: the 8-connected grid graph's optimum
     length_ratio: float = math.nan
     clearance_min_m: float = math.nan
     clearance_mean_m: float = math.nan

@@ -6,9 +6,12 @@ the same model as HTML and as Markdown.  Nothing here draws or formats a page.
 
 Rules, stated once and used everywhere:
 
-- Planners in a table are sorted by success rate (descending), then median time of all
-  runs (ascending).
-- Pairwise comparisons per scene set: Mann-Whitney U on times (all runs) and on length
+- Planners in a table are sorted by success rate (descending), then median compute time
+  of solved runs (ascending).  Times, stated by name: ``compute_s`` (the planner's own
+  deciding; a reactive planner's simulated sensing and collision checks excluded),
+  ``time_to_goal_s`` (compute, then drive the path at the robot's speed) over solved
+  runs, and the wall time of failed runs (time to failure) separately, never mixed.
+- Pairwise comparisons per scene set: Mann-Whitney U on compute times and on length
   ratios (solved runs), Fisher's exact test on success; p-values Holm-corrected over all
   pairs of the set for each metric; a difference is reported only when the corrected
   p < 0.05, otherwise "no significant difference".
@@ -58,10 +61,18 @@ class Row:
     n_ratio: int
     median_clearance: float
     n_clearance: int
+    median_goal: float = math.nan  # time to goal of solved runs
+    median_failure: float = math.nan  # wall time of failed runs (time to failure)
+    n_failure: int = 0
 
     @property
     def success(self) -> float:
         return self.solved / self.runs if self.runs else math.nan
+
+
+def compute_time(r) -> float:
+    """A run's compute time; records from before that field use their solve time."""
+    return r.compute_s if math.isfinite(r.compute_s) else r.time_s
 
 
 def table_rows(records: list[RunRecord]) -> list[Row]:
@@ -71,7 +82,8 @@ def table_rows(records: list[RunRecord]) -> list[Row]:
     rows = []
     for planner, rs in by.items():
         ok = [r for r in rs if r.succeeded]
-        times = [r.time_s for r in ok if math.isfinite(r.time_s)]  # solved runs only
+        times = [compute_time(r) for r in ok if math.isfinite(compute_time(r))]  # solved runs only
+        failed = [r.time_s for r in rs if not r.succeeded and math.isfinite(r.time_s)]
         ratios = [r.length_ratio for r in ok if math.isfinite(r.length_ratio)]
         clear = [r.clearance_min_m for r in ok if math.isfinite(r.clearance_min_m)]
         certified = sum(r.certified for r in rs if r.solved)
@@ -79,7 +91,8 @@ def table_rows(records: list[RunRecord]) -> list[Row]:
         rows.append(Row(planner, len(rs), len(ok),
                         certified / claimed if claimed else math.nan,
                         wilson(len(ok), len(rs)), median(times), iqr(times), len(times),
-                        median(ratios), len(ratios), median(clear), len(clear)))
+                        median(ratios), len(ratios), median(clear), len(clear),
+                        median([r.time_to_goal_s for r in ok]), median(failed), len(failed)))
     rows.sort(key=lambda r: (-r.success, r.median_time if math.isfinite(r.median_time)
                              else math.inf, r.planner))
     return rows
@@ -103,9 +116,9 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
     names = sorted(by)
     out = []
     metrics = {  # metric -> (values of a planner's runs, word for the smaller one)
-        # times of successful runs only: a failure's (often short) time is no speed
-        "time": (lambda rs: [r.time_s for r in rs if r.succeeded and math.isfinite(r.time_s)],
-                 "faster"),
+        # compute times of successful runs only: a failure's (often short) time is no speed
+        "compute time": (lambda rs: [compute_time(r) for r in rs if r.succeeded
+                                     and math.isfinite(compute_time(r))], "faster"),
         "length ratio": (lambda rs: [r.length_ratio for r in rs if r.succeeded and
                                      math.isfinite(r.length_ratio)], "shorter"),
     }

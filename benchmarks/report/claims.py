@@ -189,10 +189,10 @@ def faster_claim(records, role, section, text) -> Claim:
 # -- 6.3.5: the shortest path among the available paths --
 def shortest_claim(static) -> Claim:
     """6.3.5, "A* finds the shortest path among the available paths", tested where the
-    available paths are known independently: on MovingAI scenarios (reference kind
-    ``scenario``) the optimum of the 8-connected grid graph is the scenario's octile
-    length, and the paper's planner's certified path must equal it (within the files'
-    5-digit precision).  Supported if every solved run does, not supported if none
+    available paths are known independently: on MovingAI scenarios the optimum of the
+    8-connected grid graph is the scenario's octile length (``grid_optimum_m``), and the
+    paper's planner's certified path must equal it (within the files' 5-digit
+    precision).  Supported if every solved run does, not supported if none
     does, mixed otherwise.  The ratio to the continuous optimum (reference ``exact``) is
     reported beside it, with the grid's known bound (:data:`OCTILE_BOUND`): a grid path
     is not the shortest path in the plane, and that is not what the paper claims.
@@ -204,19 +204,20 @@ def shortest_claim(static) -> Claim:
             "ratio to the continuous optimum is reported, not judged (an 8-direction grid "
             f"path may be up to {100 * (OCTILE_BOUND - 1):.1f}% longer per straight stretch)")
     mine = [r for r in of(static, role=PAPER) if r.succeeded]
-    grid = [r for r in mine if r.reference_kind == "scenario" and math.isfinite(r.length_ratio)]
+    grid = [r for r in mine if math.isfinite(r.grid_optimum_m) and r.grid_optimum_m > 0
+            and math.isfinite(r.length_m)]
     plane = [r.length_ratio for r in mine if r.reference_kind == "exact"
              and math.isfinite(r.length_ratio)]
     by_planner = defaultdict(list)
     for r in grid:
-        by_planner[r.planner].append(r.length_ratio)
+        by_planner[r.planner].append(r.length_m / r.grid_optimum_m)
     plane_text = (f"ratio to the continuous optimum: median {fmt(median(plane))}, max "
                   f"{fmt(max(plane, default=math.nan))} over {len(plane)} solved runs "
                   f"(grid bound {OCTILE_BOUND:.3f} per straight stretch)")
     if not grid:
         return Claim("6.3.5", text, rule, "no solved MovingAI scenario of the paper's planner; "
                      + plane_text, "not tested")
-    equal = [x <= 1 + SCENARIO_TOLERANCE for x in (r.length_ratio for r in grid)]
+    equal = [x <= 1 + SCENARIO_TOLERANCE for xs in by_planner.values() for x in xs]
     figures = "; ".join(
         f"{p}: {sum(x <= 1 + SCENARIO_TOLERANCE for x in xs)}/{len(xs)} solved scenarios at "
         f"the grid optimum (worst ratio {max(xs):.6f})" for p, xs in sorted(by_planner.items()))

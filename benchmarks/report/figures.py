@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..harness.records import RunRecord
-from .analysis import median
+from .analysis import compute_time, median
 from .stats import wilson
 
 COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
@@ -67,16 +67,17 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     fig = Figure(figsize=(7, 4))
     ax = fig.subplots()
     for k, p in enumerate(order):
-        ts = sorted(r.time_s for r in by[p] if r.succeeded)
+        ts = sorted(compute_time(r) for r in by[p] if r.succeeded)
         if ts:
             ax.step([0] + ts, np.arange(len(ts) + 1) / len(by[p]), where="post",
                     color=COLORS[k % len(COLORS)], label=p)
     ax.set_xscale("symlog", linthresh=1e-3)
-    ax.set_xlabel("time [s]")
+    ax.set_xlabel("compute time [s] (a reactive planner's simulation excluded)")
     ax.set_ylabel("fraction of runs solved")
     if ax.get_lines():
         ax.legend(fontsize=6, ncol=2)
-    out.append(("Solved runs against time (cumulative, as Planner Arena draws it)", _png(fig)))
+    out.append(("Solved runs against compute time (cumulative, as Planner Arena draws it)",
+                _png(fig)))
     sizes = scene_sizes(records)
     if len(set(sizes.values())) >= 3:
         fig = Figure(figsize=(7, 4))
@@ -84,8 +85,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
         for k, p in enumerate(order):
             pts = defaultdict(list)
             for r in by[p]:
-                if r.scene in sizes and math.isfinite(r.time_s):
-                    pts[sizes[r.scene]].append(r.time_s)
+                if r.scene in sizes and r.succeeded and math.isfinite(compute_time(r)):
+                    pts[sizes[r.scene]].append(compute_time(r))
             if len(pts) >= 2:
                 xs = sorted(pts)
                 ax.plot(xs, [median(pts[x]) for x in xs], "o-", ms=3, lw=1,
@@ -93,10 +94,10 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("scene size: obstacle vertices + blocked grid cells")
-        ax.set_ylabel("median time [s]")
+        ax.set_ylabel("median compute time of solved runs [s]")
         if ax.get_lines():
             ax.legend(fontsize=6, ncol=2)
-        out.append(("Time against scene size", _png(fig)))
+        out.append(("Compute time against scene size", _png(fig)))
     if any(r.dynamic for r in records):
         fig = Figure(figsize=(12, max(3, 0.28 * len(order) + 1)))
         axes = fig.subplots(1, 2)

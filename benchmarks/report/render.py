@@ -86,10 +86,13 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
     doc += _which_planner_when(model, loaded, figures)
     doc += [Heading(2, "Scene sets"),
-            Text("Planners are sorted by success rate, then median time. Success counts "
-                 "certified solutions only (a path that collides under the exact swept check "
-                 "is a failure). Times, length ratio (to the optimal reference) and clearance "
-                 "are over solved runs only (a failed run's time is no speed); n says how "
+            Text("Planners are sorted by success rate, then median compute time. Success "
+                 "counts certified solutions only (a path that collides under the exact swept "
+                 "check is a failure). Compute time is the planner's own deciding (a reactive "
+                 "planner's simulated sensing and collision checks are the world's, not its); "
+                 "time to goal adds driving the path at 1 m/s. Compute, time to goal, length "
+                 "ratio (to the reference) and clearance are over solved runs only; the wall "
+                 "time of failed runs (time to failure) is its own column; n says how "
                  "many. Pairwise tests are run only where the samples can reach p < 0.05; "
                  "elsewhere the row says the sample is too small.")]
     for s in model.sets:
@@ -155,10 +158,12 @@ def _set_table(s) -> Table:
         ci = f"{fmt(r.success_ci[0], pct=True)}-{fmt(r.success_ci[1], pct=True)}"
         rows.append([r.planner, r.runs, fmt(r.success, pct=True), ci,
                      fmt(r.certified_rate, pct=True), fmt(r.median_time, 4),
-                     fmt(r.iqr_time, 4), fmt(r.median_ratio), r.n_ratio,
-                     fmt(r.median_clearance), r.n_clearance])
+                     fmt(r.iqr_time, 4), fmt(r.median_goal, 2), fmt(r.median_ratio), r.n_ratio,
+                     fmt(r.median_clearance), fmt(r.median_failure, 3), r.n_failure])
     return Table(["planner", "runs", "success", "Wilson 95% CI", "certified / claimed",
-                  "median time s", "IQR s", "length ratio", "n", "min clearance m", "n"], rows)
+                  "median compute s (solved)", "IQR s", "median time to goal s (solved)",
+                  "length ratio", "n", "min clearance m", "median time to failure s",
+                  "failed"], rows)
 
 
 # -- HTML --

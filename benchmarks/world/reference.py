@@ -6,7 +6,12 @@
   straight segments between the start, the goal and vertices of the free space's
   boundary, so it is the shortest path in the visibility graph of those points
   (Lozano-Perez & Wesley 1979).  Kind ``"exact"``.
-- MovingAI scenarios: the scenario's optimal octile length.  Kind ``"scenario"``.
+- MovingAI scenarios: the exact shortest path as above (the map's blocked cells are
+  the obstacles) when the map has at most :data:`MAX_VISIBILITY_CELLS` cells, kind
+  ``"exact"``; the scenario's optimal octile length, the optimum of the 8-connected grid
+  graph (an any-angle path is shorter), is kept beside it as ``grid_optimum``.  On
+  larger maps the octile length is the reference, kind ``"scenario"``: a bound for grid
+  planners only.
 - 3D scenes: an upper bound independent of potplan, kind ``"visibility-3d"``: the
   refined shortest path through a visibility graph on points subdividing the C-space
   obstacles' edges, certified by the exact swept check (:mod:`.reference3d`), with the
@@ -41,6 +46,7 @@ class Reference:
     kind: str  # "exact", "scenario", "visibility-3d" (an upper bound), "none"
     path: tuple = ()
     lower: float = math.nan  # a lower bound where the reference is only an upper one
+    grid_optimum: float = math.nan  # MovingAI: the 8-connected grid graph's optimum
 
 
 _CACHE: dict[int, Reference] = {}
@@ -115,11 +121,19 @@ def reference(scene: Scene) -> Reference:
     key = hash(scene)  # scenes are frozen values: equal scenes share one reference
     if key in _CACHE:
         return _CACHE[key]
+    large_grid = scene.dim == 2 and scene.grid is not None and \
+        len(scene.grid.rows) * len(scene.grid.rows[0]) > MAX_VISIBILITY_CELLS
     if scene.reference_length is not None:
-        ref = Reference(scene.reference_length if scene.reference_length > 0 or
-                        scene.start == scene.goal else math.inf, "scenario")
-    elif scene.dim == 2 and scene.grid is not None and \
-            len(scene.grid.rows) * len(scene.grid.rows[0]) > MAX_VISIBILITY_CELLS:
+        octile = (scene.reference_length if scene.reference_length > 0 or
+                  scene.start == scene.goal else math.inf)
+        if large_grid or not math.isfinite(octile):
+            ref = Reference(octile, "scenario", grid_optimum=octile)
+        else:
+            lo, hi = scene.workspace.min, scene.workspace.max
+            length, path = visibility_shortest_path(cspace_union(scene), shapely.box(*lo, *hi),
+                                                    scene.start, scene.goal)
+            ref = Reference(length, "exact", path, grid_optimum=octile)
+    elif large_grid:
         ref = Reference(math.nan, "none")
     elif scene.dim == 2:
         lo, hi = scene.workspace.min, scene.workspace.max
