@@ -22,11 +22,14 @@ from pathlib import Path
 
 QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai")
 FULL_RUNS = 3
-#: a run's typical wall time by planner kind (s, measured on the quick sweep on 2 cores);
-#: the duration estimate takes the smaller of this and the run's wall limit
-TYPICAL_S = {"grid": 0.15, "sampling": 0.45, "reactive": 0.6, "local": 0.8}
+#: a run's mean wall time by planner kind, on static and on dynamic scenes (s; measured
+#: on the quick sweep of reports/example on 2 cores); the duration estimate takes the
+#: smaller of this and the run's wall limit
+TYPICAL_S = {("grid", False): 0.03, ("sampling", False): 0.25, ("reactive", False): 0.3,
+             ("local", False): 0.5, ("grid", True): 0.6, ("sampling", True): 0.9,
+             ("reactive", True): 0.85, ("local", True): 0.5}
 #: per run: forking the worker, loading and certifying (s)
-OVERHEAD_S = 0.08
+OVERHEAD_S = 0.07
 
 
 class Preset(str, enum.Enum):
@@ -72,14 +75,17 @@ def is_named_file(arg: str) -> bool:
     return "#" in arg or Path(arg).is_file()
 
 
-def expected_duration_s(specs, kinds: dict[str, str], jobs: int) -> tuple[float, float]:
+def expected_duration_s(specs, kinds: dict[str, str], jobs: int,
+                        dynamic: frozenset = frozenset()) -> tuple[float, float]:
     """(expected, upper bound) wall time of a sweep in seconds on ``jobs`` workers: each
-    run's typical time by its planner's kind (:data:`TYPICAL_S`), capped at its wall
-    limit; the bound lets every run use its whole limit."""
+    run's typical time by its planner's kind and whether its scene (id) is in ``dynamic``
+    (:data:`TYPICAL_S`), capped at its wall limit; the bound lets every run use its whole
+    limit."""
     typical = bound = 0.0
     for s in specs:
         limit = s.wall_limit_s
-        typical += min(limit, TYPICAL_S.get(kinds.get(s.planner, ""), limit)) + OVERHEAD_S
+        guess = TYPICAL_S.get((kinds.get(s.planner, ""), s.scene in dynamic), limit)
+        typical += min(limit, guess) + OVERHEAD_S
         bound += limit + OVERHEAD_S
     jobs = max(1, jobs)
     return typical / jobs, bound / jobs

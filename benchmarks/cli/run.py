@@ -266,7 +266,8 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         print(f"resuming: {len(specs) - len(todo)} of {len(specs)} runs already in {store.path}")
     if not args.quiet:
         typical, bound = expected_duration_s(
-            todo, {n: registry.get(n).kind.value for n in planners}, args.jobs)
+            todo, {n: registry.get(n).kind.value for n in planners}, args.jobs,
+            frozenset(src.id for src, scene in sources if scene.is_dynamic))
         print(f"preset {args.preset.value}: {len(todo)} runs on {len(sources)} scenes, "
               f"expected about {_duration(typical)} on {args.jobs} workers (at most "
               f"{_duration(bound)} if every run used its whole limit)")
