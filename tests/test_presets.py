@@ -11,6 +11,7 @@ import pytest
 
 from benchmarks.cli.presets import (
     FULL_RUNS,
+    OVERHEAD_S,
     QUICK_SETS,
     Preset,
     SceneFilter,
@@ -60,7 +61,7 @@ def test_expected_duration_is_bounded_by_every_run_using_its_limit():
                                                               sim_limit_s=20.0)]
     typical, bound = expected_duration_s(specs, {"potplan": "grid", "bug1": "reactive"}, 2)
     assert 0 < typical < bound
-    assert bound == pytest.approx((0.5 + 20.0 + 2 * 0.08) / 2)  # wall limits, 2 workers
+    assert bound == pytest.approx((0.5 + 20.0 + 2 * OVERHEAD_S) / 2)  # wall limits, 2 workers
 
 
 def test_a_sweep_states_its_preset_and_expected_duration_and_prints_no_warnings(tmp_path):
