@@ -3,6 +3,7 @@ and the expected duration is stated before a sweep starts."""
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -13,11 +14,13 @@ from benchmarks.cli.presets import (
     FULL_RUNS,
     OVERHEAD_S,
     QUICK_SETS,
+    TARGET_RUNS,
     Preset,
     SceneFilter,
-    default_runs,
     default_sets,
     expected_duration_s,
+    runs_per_scene,
+    uses_seed,
 )
 from benchmarks.cli.run import collect_scenes
 from benchmarks.harness.records import RunSpec
@@ -50,7 +53,18 @@ def test_presets_choose_sets_and_runs():
     everything = set_names(SCENES)
     assert default_sets(Preset.QUICK, everything) == list(QUICK_SETS)
     assert default_sets(Preset.FULL, everything) == everything
-    assert (default_runs(Preset.QUICK), default_runs(Preset.FULL)) == (1, FULL_RUNS)
+    # full: runs whose result depends on the seed are repeated up to TARGET_RUNS per set;
+    # others once (a repeat of a seed-independent planner would only fake precision)
+    assert runs_per_scene(Preset.QUICK, True, 7) == 1
+    assert runs_per_scene(Preset.FULL, True, 7) == math.ceil(TARGET_RUNS / 7)
+    assert runs_per_scene(Preset.FULL, True, 56) == FULL_RUNS
+    assert runs_per_scene(Preset.FULL, False, 7) == 1
+    from baselines import registry
+    from benchmarks.world.loader import load_scene
+
+    wall = load_scene(SCENES / "basic" / "wall.yaml")
+    assert uses_seed(registry.get("rrt"), wall) and not uses_seed(registry.get("potplan"), wall)
+    assert not uses_seed(registry.get("bug1"), wall)  # noise-free sensor: nothing drawn
     f = SceneFilter(Preset.FULL)
     src, scene = next(iter(resolve("thick", SCENES))), None
     assert f.keeps(src, scene, named_file=False)  # full keeps all without looking

@@ -6,10 +6,13 @@
   first seed of each parameter value; none of the clutter and bugtrap families, whose
   hand-made scenes run; see ``scenes/generate.py``); of a MovingAI set the first
   scenario of each bucket of each map.
-- ``full``: every shipped set and every family member, :data:`FULL_RUNS` runs per
-  planner and scene (enough for a success interval of about +-10 points per planner and
-  set: a Wilson interval at n >= 90 is at most +-10 points wide), with its expected
-  duration printed before it starts.
+- ``full``: every shipped set and every family member, with its expected duration
+  printed before it starts.  Runs per scene: a run whose result depends on its seed
+  (:func:`uses_seed`: OMPL's sampling planners; reactive and local planners under a
+  noisy sensor) gets enough for :data:`TARGET_RUNS` runs per set (a Wilson 95% interval
+  at n = 96 is at most +-10 points wide), at least :data:`FULL_RUNS`; any other gets 1
+  (another seed repeats the same path: repeated runs would only fake precision, so its
+  interval is as narrow as the set's number of scenes allows, stated by its n).
 
 A preset filters sets and folders only: a scene file named on the command line always
 runs.
@@ -18,10 +21,12 @@ runs.
 from __future__ import annotations
 
 import enum
+import math
 from pathlib import Path
 
 QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai")
 FULL_RUNS = 3
+TARGET_RUNS = 96
 #: a run's mean wall time by planner kind, on static and on dynamic scenes (s; measured
 #: on the quick sweep of reports/example on 2 cores); the duration estimate takes the
 #: smaller of this and the run's wall limit
@@ -44,8 +49,21 @@ def default_sets(preset: Preset, all_sets: list[str]) -> list[str]:
     return [s for s in QUICK_SETS if s in all_sets]
 
 
-def default_runs(preset: Preset) -> int:
-    return FULL_RUNS if preset is Preset.FULL else 1
+def uses_seed(spec, scene) -> bool:
+    """Whether a run's result depends on its seed: a sampling planner's always; a
+    reactive or local planner's under a noisy sensor (its noise is seeded); potplan's
+    never (it draws nothing at random)."""
+    if spec.kind.value == "sampling":
+        return True
+    noisy = scene.sensor is not None and scene.sensor.noise_sigma > 0
+    return spec.simulated and noisy
+
+
+def runs_per_scene(preset: Preset, seeded: bool, scenes_in_set: int) -> int:
+    """Runs of one planner per scene when ``--runs`` is not given (see the module)."""
+    if preset is not Preset.FULL or not seeded:
+        return 1
+    return max(FULL_RUNS, math.ceil(TARGET_RUNS / max(1, scenes_in_set)))
 
 
 class SceneFilter:

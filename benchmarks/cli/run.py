@@ -13,6 +13,7 @@ import math
 import os
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 from baselines import registry
@@ -32,10 +33,11 @@ from .presets import (
     QUICK_SETS,
     Preset,
     SceneFilter,
-    default_runs,
     default_sets,
     expected_duration_s,
     is_named_file,
+    runs_per_scene,
+    uses_seed,
 )
 
 DEFAULT_TIME_LIMIT = 0.5
@@ -57,13 +59,14 @@ def add_parser(sub, name: str) -> None:
     p.add_argument("--preset", choices=[x.value for x in Preset], default=Preset.QUICK.value,
                    help="quick (default, about 3 minutes): the quick sets, and of each "
                         "difficulty family its members tagged 'quick', 1 run; full: every "
-                        "set and family member, 3 runs per planner and scene, its expected "
-                        "duration printed first")
+                        "set and family member, seeded runs repeated for 96 per set, its "
+                        "expected duration printed first")
     p.add_argument("--planners", default="all",
                    help="comma-separated registered names, or 'all' (default all)")
     p.add_argument("--runs", type=int, default=None,
-                   help="runs per planner and scene, each with its own seed (default: 1 "
-                        "with --preset quick, 3 with full)")
+                   help="runs per planner and scene, each with its own seed (default: 1; "
+                        "with --preset full, runs whose result depends on the seed get enough "
+                        "for 96 per set, at least 3)")
     p.add_argument("--time-limit", type=positive_float, default=DEFAULT_TIME_LIMIT,
                    help=f"planning time limit per run in seconds; dynamic scenes get "
                         f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT})")
@@ -127,6 +130,7 @@ def collect_scenes(args_scenes, preset: Preset = Preset.QUICK) -> tuple[list, li
 def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
     """Every run of the sweep; scene and config hashes from :func:`sweep_identity`."""
     specs = []
+    per_set = Counter(src.set_name for src, _ in sources)
     for src, scene in sources:
         key, chash = src.key, identity["scenes"][src.key]
         for name in planners:
@@ -135,7 +139,9 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
                 continue  # e.g. planar reactive planners on 3D scenes: not applicable
             limit = args.dynamic_time_limit if scene.is_dynamic else args.time_limit
             sim = args.sim_time_limit if spec.simulated and not scene.is_dynamic else 0.0
-            for i in range(args.runs):
+            runs = args.runs or runs_per_scene(args.preset, uses_seed(spec, scene),
+                                               per_set[src.set_name])
+            for i in range(runs):
                 specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
                                      limit, args.memory_limit, src.set_name, key, chash,
                                      identity["configs"][name], args.perception, sim))
@@ -229,9 +235,7 @@ def prepare_out(path: str) -> Path:
 
 def run(args) -> int:
     args.preset = Preset(args.preset)
-    if args.runs is None:
-        args.runs = default_runs(args.preset)
-    if args.runs < 1 or args.jobs < 1 or args.memory_limit < 64:
+    if (args.runs is not None and args.runs < 1) or args.jobs < 1 or args.memory_limit < 64:
         raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
     plugins = load_plugins(args.plugin)
     planners = planner_names(args.planners)
@@ -252,7 +256,10 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         store.path.unlink()
     check_resumable(out, identity)
     done = store.done_ids()
-    sweep = {"seed": args.seed, "runs": args.runs, "preset": args.preset.value,
+    runs = args.runs if args.runs is not None else (
+        "full preset: 1, or enough for 96 per set where the seed matters"
+        if args.preset is Preset.FULL else 1)
+    sweep = {"seed": args.seed, "runs": runs, "preset": args.preset.value,
              "time_limit_s": args.time_limit,
              "dynamic_time_limit_s": args.dynamic_time_limit,
              "sim_time_limit_s": args.sim_time_limit,
