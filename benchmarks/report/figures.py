@@ -304,20 +304,30 @@ def scene_animation(scene, records: list[RunRecord], order: list[str]) -> str | 
     return "data:image/gif;base64," + base64.b64encode(data).decode()
 
 
-def _scene_figures(job) -> tuple[str, str | None]:
-    scene, rs, order = job
-    anim = (scene_animation(scene, rs, order) if scene.is_dynamic and scene.dim == 2
-            else None)
-    return scene_thumbnail(scene, rs, order), anim
+_TASKS: list = []  # the drawing tasks a forked worker of draw_many runs (by index)
 
 
-def scene_figures(loaded, order: list[str], jobs: int = 1) -> list[tuple[str, str | None]]:
-    """(thumbnail, animation or None) of each loaded scene, drawn in up to ``jobs`` forked
-    processes (matplotlib draws in one thread; the scenes are independent)."""
-    work = [(scene, rs, order) for scene, rs in loaded]
-    if jobs <= 1 or len(work) < 2:
-        return [_scene_figures(w) for w in work]
+def _run_task(i: int):
+    return _TASKS[i]()
+
+
+def draw_many(tasks: list, jobs: int = 1, heavy=()) -> list:
+    """The results of zero-argument drawing tasks, in order, drawn in up to ``jobs``
+    forked processes (matplotlib draws in one thread; the figures are independent).  The
+    tasks whose indices are in ``heavy`` are started first, so the workers end together."""
+    global _TASKS
+    if jobs <= 1 or len(tasks) < 2:
+        return [t() for t in tasks]
     import multiprocessing
 
-    with multiprocessing.get_context("fork").Pool(min(jobs, len(work))) as pool:
-        return pool.map(_scene_figures, work, chunksize=1)
+    order = sorted(range(len(tasks)), key=lambda i: (i not in set(heavy), i))
+    _TASKS = list(tasks)  # inherited by the forked workers: nothing is pickled but indices
+    try:
+        with multiprocessing.get_context("fork").Pool(min(jobs, len(tasks))) as pool:
+            done = pool.map(_run_task, order, chunksize=1)
+    finally:
+        _TASKS = []
+    out = [None] * len(tasks)
+    for i, result in zip(order, done):
+        out[i] = result
+    return out

@@ -71,7 +71,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes.
     Without ``figures`` no figure is drawn (the Markdown report, which has none, is the
     same either way)."""
-    from .figures import scene_figures, scenes_of, set_plots
+    from .figures import scenes_of
 
     doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
                  Table(["what", "value"],
@@ -84,7 +84,8 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                   [[c.section, c.text, c.test, c.figures, c.verdict] for c in model.claims],
                   left={1, 2, 3}, verdict_column=4)]
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
-    doc += _which_planner_when(model, loaded, figures)
+    figs = _draw_figures(model, loaded, thumbnails, jobs) if figures else {}
+    doc += _which_planner_when(model, loaded, figs)
     doc += [Heading(2, "Scene sets"),
             Text("Planners are sorted by success rate, then median compute time. Success "
                  "counts certified solutions only (a path that collides under the exact swept "
@@ -97,8 +98,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                  "elsewhere the row says the sample is too small.")]
     for s in model.sets:
         doc += [Heading(3, s.name), _set_table(s)]
-        if figures:
-            doc += [Image(title, uri) for title, uri in set_plots(s.records, s.order)]
+        doc += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
         sig = [c for c in s.comparisons if c.p_holm < ALPHA]
         doc.append(Details(
             f"Pairwise comparisons ({len(sig)} significant of {len(s.comparisons)}; "
@@ -110,13 +110,11 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
             doc.append(Details("Failed runs by reason", [
                 Table(["planner", "status", "reason code", "reason", "runs"],
                       [list(f) for f in s.failures], left={3})]))
-        if thumbnails and figures:
-            drawn = scene_figures(loaded[s.name], s.order, jobs)
-            doc.append(Gallery([Image(scene.name, thumb)
-                                for (scene, _), (thumb, _) in zip(loaded[s.name], drawn)]))
-            animations = [Image(scene.name, anim)
-                          for (scene, _), (_, anim) in zip(loaded[s.name], drawn)
-                          if anim is not None]
+        if ("thumbs", s.name) in figs:
+            doc.append(Gallery([Image(scene.name, figs[("thumbs", s.name)][k])
+                                for k, (scene, _) in enumerate(loaded[s.name])]))
+            animations = [Image(scene.name, anim) for k, (scene, _) in enumerate(loaded[s.name])
+                          if (anim := figs[("anims", s.name)][k]) is not None]
             if animations:
                 doc.append(Gallery(animations, "Replays: the paper's planner and the set's "
                                    "best other planner driving each scene at once (red "
@@ -124,10 +122,44 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     return doc
 
 
-def _which_planner_when(model, loaded, figures: bool = True) -> list:
+def _draw_figures(model, loaded, thumbnails: bool, jobs: int) -> dict:
+    """Every figure of the report, drawn in ``jobs`` processes at once: per set its plots
+    (``("set", name)``), family plot (``("family", name)``) and, with ``thumbnails``, a
+    thumbnail and a replay (or None) per scene (``("thumbs", name)``, ``("anims", name)``)."""
+    from functools import partial
+
+    from .figures import draw_many, family_plot, scene_animation, scene_thumbnail, set_plots
+
+    keys, tasks, heavy = [], [], []
+    for s in model.sets:
+        keys += [("set", s.name, 0), ("family", s.name, 0)]
+        tasks += [partial(set_plots, s.records, s.order),
+                  partial(family_plot, loaded[s.name], s.order)]
+        for k, (scene, rs) in enumerate(loaded[s.name] if thumbnails else []):
+            keys.append(("thumbs", s.name, k))
+            tasks.append(partial(scene_thumbnail, scene, rs, s.order))
+            if scene.is_dynamic and scene.dim == 2:
+                heavy.append(len(tasks))
+                keys.append(("anims", s.name, k))
+                tasks.append(partial(scene_animation, scene, rs, s.order))
+    out: dict = {}
+    for (kind, name, k), result in zip(keys, draw_many(tasks, jobs, heavy)):
+        if kind in ("set", "family"):
+            out[(kind, name)] = result
+        else:
+            out.setdefault((kind, name), {})[k] = result
+    for s in model.sets:  # every scene of a set has an entry (None: no replay)
+        if thumbnails:
+            out.setdefault(("anims", s.name), {})
+            for k in range(len(loaded[s.name])):
+                out[("anims", s.name)].setdefault(k, None)
+    return out
+
+
+def _which_planner_when(model, loaded, figs: dict) -> list:
     """The section after the claims: per family and parameter value, the best planner by
-    :data:`benchmarks.report.when.RULE`, and the family plots."""
-    from .figures import family_parameters, family_plot
+    :data:`benchmarks.report.when.RULE`, and the family plots (from ``figs``)."""
+    from .figures import family_parameters
     from .when import RULE, which_planner_when
 
     rows, plots = [], []
@@ -137,7 +169,7 @@ def _which_planner_when(model, loaded, figures: bool = True) -> list:
             rows.append([s.name, w.family, w.parameter, f"{w.value:g}", w.best,
                          fmt(w.success, pct=True), ci, fmt(w.time_to_goal_s, 3), w.evidence,
                          w.runs])
-        uri = family_plot(loaded[s.name], s.order) if figures else None
+        uri = figs.get(("family", s.name))
         if uri is not None:
             plots.append(Image(f"{s.name}: success rate and median compute time against each "
                                "family parameter (the family's other parameters pooled)", uri))

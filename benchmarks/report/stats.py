@@ -12,6 +12,7 @@ A test whose samples are too small to ever reach the significance level is not r
 
 from __future__ import annotations
 
+import functools
 import math
 from itertools import combinations
 
@@ -103,14 +104,20 @@ def too_small(test: str, n1: int, n2: int = 0, alpha: float = ALPHA) -> str | No
     elif test == "wilcoxon":
         best, name, sizes = (2 / 2 ** n1 if n1 else 1.0), "Wilcoxon", f"{n1} pairs"
     elif test == "fisher":
-        # the most extreme 2x2 table with these group sizes (all successes on one side)
-        best = fisher_exact(n1, 0, 0, n2) if n1 and n2 else 1.0
+        best = _fisher_best(n1, n2)
         name, sizes = "Fisher", f"n = {n1} and {n2}"
     else:
         raise ValueError(f"unknown test {test!r}")
     if best <= alpha:
         return None
     return f"{sizes}: the smallest p-value {name} can give is {best:.3g}, above {alpha:g}"
+
+
+@functools.lru_cache(maxsize=4096)
+def _fisher_best(n1: int, n2: int) -> float:
+    """Fisher's smallest p-value with these group sizes: the most extreme 2x2 table (all
+    successes on one side)."""
+    return fisher_exact(n1, 0, 0, n2) if n1 and n2 else 1.0
 
 
 def holm(pvalues: list[float]) -> list[float]:

@@ -61,6 +61,8 @@ def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = 
         if len(drives) > 1:
             ax.legend(loc="upper left", fontsize=6)
         ax.set_title(f"{title}  t = {k * period_s:.1f} s", fontsize=8)
+        ax.set_xticks([])  # no axis ticks in a replay: most of a frame's drawing time
+        ax.set_yticks([])
 
     anim = FuncAnimation(fig, draw, frames=frames)
     anim.save(str(out), writer=PillowWriter(fps=max(1, round(fps / stride))), dpi=dpi)
