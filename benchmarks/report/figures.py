@@ -218,7 +218,7 @@ def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
     fams = sorted(points)
     cols = min(4, len(fams))
     groups = math.ceil(len(fams) / cols)
-    fig = Figure(figsize=(3.6 * cols, 5.0 * groups + 0.6))
+    fig = Figure(figsize=(max(7.0, 3.6 * cols), 5.0 * groups + 0.6))
     grid = np.atleast_2d(fig.subplots(2 * groups, cols, squeeze=False))
     for i, (family, name) in enumerate(fams):
         top, bottom = grid[2 * (i // cols), i % cols], grid[2 * (i // cols) + 1, i % cols]
