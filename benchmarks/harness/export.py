@@ -163,7 +163,7 @@ def write_ompl_logs(records, out: Path, meta: dict) -> list[Path]:
                  f"{meta.get('seed', 0)} is the random seed",
                  f"{meta.get('time_limit_s', 0)} seconds per run",
                  f"{meta.get('memory_limit_mb', 0)} MB per run",
-                 f"{meta.get('runs', 1)} runs per planner",
+                 f"{max(len(v) for v in planners.values())} runs per planner",
                  f"{sum(r.time_s for r in recs if math.isfinite(r.time_s))} seconds spent to "
                  "collect the data",
                  "1 enum type", "status|" + "|".join(s.label for s in OmplStatus),
