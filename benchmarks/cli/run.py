@@ -21,8 +21,9 @@ from potplan.problem import Perception
 
 from ..errors import SceneError, UsageError
 from ..harness.execute import remember_scene
-from ..harness.export import provenance, write_meta, write_ompl_logs, write_tables
+from ..harness.export import provenance, write_meta, write_tables
 from ..harness.isolation import run_many
+from ..harness.ompl_logs import write_ompl_logs
 from ..harness.records import SCHEMA_VERSION, RunSpec, run_seed
 from ..harness.store import ResultStore, SweepLock
 from ..report.analysis import summary_rows

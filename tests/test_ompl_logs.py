@@ -1,0 +1,81 @@
+"""The OMPL-format logs, through OMPL's own ``ompl_benchmark_statistics`` into a Planner
+Arena database: it must never call a colliding or uncertified run solved."""
+
+from __future__ import annotations
+
+import math
+import sqlite3
+import subprocess
+import sys
+from pathlib import Path
+
+from benchmarks.harness.ompl_logs import log_status, write_ompl_logs
+from benchmarks.harness.records import RunRecord, RunStatus
+from benchmarks.world.ompl_setup import OmplStatus
+from potplan.problem import FailureCode
+
+
+def _rec(planner, scene, index, status, *, solved=False, certified=False, dynamic=False,
+         ompl="", code="", collisions=0, limit=0.5, seed=7):
+    r = RunRecord(f"{planner}-{scene}-{index}", scene, "s", planner, index, seed,
+                  RunStatus(status), solved=solved, certified=certified, dynamic=dynamic,
+                  ompl_status=ompl, reason_code=code, collisions=collisions,
+                  time_s=0.1, time_limit_s=limit, length_m=1.0 if certified else math.nan,
+                  path=[[0.0, 0.0], [1.0, 0.0]])
+    r.config = {"range": 1.0, "seed": seed, "goal_bias": None}
+    return r
+
+
+def _records():
+    static, dynamic = "/x/wall.yaml", "/x/crosser.yaml"
+    return [
+        _rec("rrt", static, 0, "solved", solved=True, certified=True, ompl="exact_solution"),
+        # the planner claimed an exact solution that collides under the exact swept check
+        _rec("rrt", static, 1, "failed", solved=True, ompl="exact_solution",
+             code=FailureCode.COLLISION.value),
+        _rec("bug1", static, 0, "timeout", code=FailureCode.SIM_BUDGET.value, seed=11),
+        _rec("bug1", static, 1, "crash", code=FailureCode.CRASH.value, seed=12),
+        # dynamic: reached the goal but collided on the way; and a clean arrival
+        _rec("potplan", dynamic, 0, "failed", solved=True, dynamic=True, collisions=3,
+             code=FailureCode.COLLISION.value, limit=20.0),
+        _rec("potplan", dynamic, 1, "solved", solved=True, certified=True, dynamic=True,
+             limit=20.0),
+        _rec("rrt", dynamic, 0, "timeout", dynamic=True, limit=20.0),
+    ]
+
+
+def test_log_status_is_a_real_ompl_status_for_every_run():
+    got = [log_status(r) for r in _records()]
+    assert got == [OmplStatus.EXACT_SOLUTION, OmplStatus.ABORT, OmplStatus.TIMEOUT,
+                   OmplStatus.CRASH, OmplStatus.ABORT, OmplStatus.EXACT_SOLUTION,
+                   OmplStatus.TIMEOUT]
+
+
+def test_a_planner_arena_database_says_solved_only_for_certified_runs(tmp_path):
+    records = _records()
+    meta = {"planners": ["potplan", "rrt", "bug1"], "time_limit_s": 0.5, "seed": 1,
+            "memory_limit_mb": 4096, "date": "2026-12-15T00:00:00", "suite_version": "t"}
+    logs = write_ompl_logs(records, tmp_path, meta)
+    stats = Path(sys.executable).parent / "ompl_benchmark_statistics"
+    db = tmp_path / "arena.db"
+    res = subprocess.run([str(stats), *map(str, logs), "-d", str(db)], capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    with sqlite3.connect(db) as conn:
+        rows = conn.execute("SELECT runs.solved, runs.status, plannerConfigs.name FROM runs "
+                            "JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id").fetchall()
+        configs = conn.execute("SELECT name, settings FROM plannerConfigs").fetchall()
+        limits = dict(conn.execute("SELECT name, timelimit FROM experiments").fetchall())
+    assert sorted(s for s, _, _ in rows) == sorted(int(r.succeeded) for r in records)
+    assert sum(s for s, _, _ in rows) == 2  # the colliding "solutions" are not solved
+    assert {st for _, st, _ in rows} <= {s.code for s in OmplStatus} and \
+        all(st != OmplStatus.UNKNOWN.code for _, st, _ in rows)
+    # one configuration per planner: the seed is a run attribute, None no setting
+    assert len({n for n, _ in configs}) == len(configs) == 3
+    assert all("seed" not in (s or "") and "None" not in (s or "") for _, s in configs)
+    assert limits == {"wall": 0.5, "crosser": 20.0}
+    # planners in the sweep's order in every log
+    for log in logs:
+        text = log.read_text().splitlines()
+        names = [ln for ln in text if ln in ("potplan", "rrt", "bug1")]
+        assert names == [p for p in meta["planners"] if p in names]
