@@ -79,3 +79,53 @@ def test_a_planner_arena_database_says_solved_only_for_certified_runs(tmp_path):
         text = log.read_text().splitlines()
         names = [ln for ln in text if ln in ("potplan", "rrt", "bug1")]
         assert names == [p for p in meta["planners"] if p in names]
+
+
+def _bench(*args, **kw):
+    from tests.conftest import REPO
+
+    return subprocess.Popen([sys.executable, "-m", "benchmarks", *args], cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_benchmark_arena_builds_the_database_and_serves_planner_arena(tmp_path):
+    import signal
+    import time
+    import urllib.request
+
+    write_ompl_logs(_records(), tmp_path, {"planners": ["potplan", "rrt", "bug1"]})
+    out, err = _bench("arena", str(tmp_path), "--db-only").communicate(timeout=120)
+    assert "wrote" in out and (tmp_path / "arena.db").exists(), err
+    with sqlite3.connect(tmp_path / "arena.db") as conn:
+        assert conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == len(_records())
+    empty = _bench("arena", str(tmp_path / "none"), "--db-only")
+    assert empty.wait(timeout=60) == 2 and "no ompl/*.log" in empty.communicate()[1]
+    port = _free_port()
+    proc = _bench("arena", str(tmp_path), "--port", str(port))
+    try:
+        deadline, status = time.monotonic() + 90, None
+        while time.monotonic() < deadline and status is None:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5) as resp:
+                    status = resp.status
+            except OSError:
+                time.sleep(0.5)
+        assert status == 200
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        out, _ = proc.communicate(timeout=30)
+    assert f"Planner Arena on http://127.0.0.1:{port}/" in out
+    time.sleep(0.5)
+    try:  # the server went with the command
+        urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2)
+        raise AssertionError("Planner Arena still serving after the command ended")
+    except OSError:
+        pass

@@ -15,12 +15,12 @@ import sys
 
 from .. import __version__
 from ..errors import PotplanError, SceneError
-from . import check, plan, replay, report, show
+from . import arena, check, plan, replay, report, show
 from . import list as list_cmd
 from . import run as run_cmd
 
 COMMANDS = {"run": run_cmd, "report": report, "list": list_cmd, "replay": replay,
-            "check": check, "show": show, "plan": plan}
+            "check": check, "show": show, "plan": plan, "arena": arena}
 
 
 def build_parser() -> argparse.ArgumentParser:
