@@ -225,12 +225,8 @@ class DwaPlanner(ob.Planner):
             return ob.PlannerStatus(ob.PlannerStatus.INVALID_START if s is None
                                     else ob.PlannerStatus.INVALID_GOAL)
         start, goal = (float(s[0]), float(s[1])), (float(g[0]), float(g[1]))
-        a, b = si.allocState(), si.allocState()
         budget = DriveBudget(self.compute_limit_s)
-
-        def free(p, r) -> bool:  # the simulator's motion check: the world's time
-            a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
-            return bool(budget.world(si.satisfiesBounds, b) and budget.world(si.checkMotion, a, b))
+        free = budget.motion_check(si)  # the simulator's motion check: the world's time
 
         ctrl = self.controller(start, goal, free if self.problem is None else None)
         q, traj, status = start, [start], None

@@ -105,6 +105,17 @@ class DriveBudget:
         finally:
             self.world_s += time.perf_counter() - t
 
+    def motion_check(self, si):
+        """``free(p, r)``: the simulator's check of a step from ``p`` to ``r`` (in bounds,
+        and ``si``'s motion validator), its time counted as the world's."""
+        a, b = si.allocState(), si.allocState()
+
+        def free(p, r) -> bool:
+            a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
+            return bool(self.world(si.satisfiesBounds, b) and self.world(si.checkMotion, a, b))
+
+        return free
+
     @property
     def compute_s(self) -> float:
         return max(0.0, time.perf_counter() - self._t0 - self.world_s)
@@ -221,11 +232,7 @@ class ReactivePlanner(ob.Planner):
         sensor = RangeSensor(self.sensor_config, self._caster(si), rng)
         budget = DriveBudget(self.compute_limit_s)  # the controller's set-up is compute
         ctrl = self.make_controller(start, goal, rng)
-        a, b = si.allocState(), si.allocState()
-
-        def free(p, r) -> bool:
-            a[0], a[1], b[0], b[1] = p[0], p[1], r[0], r[1]
-            return bool(budget.world(si.satisfiesBounds, b) and budget.world(si.checkMotion, a, b))
+        free = budget.motion_check(si)
 
         run = Run([start])
         q, heading = start, angle_to(start, goal)

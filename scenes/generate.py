@@ -121,18 +121,31 @@ def basic(rng) -> list[Scene]:
 
 
 # -- cluttered ----------------------------------------------------------------------------
-def random_polygon(rng, center, radius) -> PolygonShape:
-    """Convex (half) or star-shaped non-convex (half) polygon around ``center``."""
+def random_polygon(rng, center, radius, convex: bool | None = None) -> PolygonShape:
+    """A polygon of 5 to 9 vertices around ``center``: convex (on a circle) or star-shaped
+    non-convex; ``convex=None`` draws which, half and half."""
     n = int(rng.integers(5, 10))
     ang = np.sort(rng.uniform(0, 2 * math.pi, n))
-    if rng.random() < 0.5:
-        r = np.full(n, radius)
-        pts = np.c_[center[0] + r * np.cos(ang), center[1] + r * np.sin(ang)]
-        pts = convex_hull_2d(pts)
-    else:
-        r = radius * rng.uniform(0.35, 1.0, n)
-        pts = np.c_[center[0] + r * np.cos(ang), center[1] + r * np.sin(ang)]
-    return poly(pts)
+    if convex is None:
+        convex = bool(rng.random() < 0.5)
+    r = np.full(n, radius) if convex else radius * rng.uniform(0.35, 1.0, n)
+    pts = np.c_[center[0] + r * np.cos(ang), center[1] + r * np.sin(ang)]
+    return poly(convex_hull_2d(pts) if convex else pts)
+
+
+def scatter_polygons(rng, count: int, radii: tuple, clearance: float,
+                     convex: bool | None = None) -> list[PolygonShape]:
+    """``count`` valid random polygons in the 10 m square, none centred within
+    ``clearance`` of the corners (0.8, 0.8) and (9.2, 9.2) where start and goal lie."""
+    obstacles: list = []
+    while len(obstacles) < count:
+        c = rng.uniform(0.5, 9.5, 2)
+        if min(np.hypot(*(c - (0.8, 0.8))), np.hypot(*(c - (9.2, 9.2)))) < clearance:
+            continue
+        p = random_polygon(rng, c, float(rng.uniform(*radii)), convex)
+        if shapely.Polygon(p.vertices).is_valid:
+            obstacles.append(p)
+    return obstacles
 
 
 def cluttered(rng) -> list[Scene]:
@@ -140,14 +153,7 @@ def cluttered(rng) -> list[Scene]:
     for density, count in (("sparse", 10), ("medium", 20), ("dense", 32)):
         for k in range(2):
             while True:
-                obstacles = []
-                while len(obstacles) < count:
-                    c = rng.uniform(0.5, 9.5, 2)
-                    if min(np.hypot(*(c - (0.8, 0.8))), np.hypot(*(c - (9.2, 9.2)))) < 1.3:
-                        continue
-                    p = random_polygon(rng, c, float(rng.uniform(0.35, 0.8)))
-                    if shapely.Polygon(p.vertices).is_valid:
-                        obstacles.append(p)
+                obstacles = scatter_polygons(rng, count, (0.35, 0.8), 1.3)
                 s = scene("cluttered", f"{density}-{k + 1}",
                           f"{count} random polygons (convex and star-shaped), {density}",
                           obstacles, start=(0.8, 0.8), goal=(9.2, 9.2), tags=(density,))
@@ -553,14 +559,7 @@ def clutter_family(rng) -> list[Scene]:
         for seed in range(10):
             shape = "convex" if seed % 2 == 0 else "star"
             while True:
-                obstacles = []
-                while len(obstacles) < count:
-                    c = rng.uniform(0.5, 9.5, 2)
-                    if min(np.hypot(*(c - (0.8, 0.8))), np.hypot(*(c - (9.2, 9.2)))) < 1.0:
-                        continue
-                    p = _polygon(rng, c, float(rng.uniform(0.2, 0.5)), shape == "convex")
-                    if shapely.Polygon(p.vertices).is_valid:
-                        obstacles.append(p)
+                obstacles = scatter_polygons(rng, count, (0.2, 0.5), 1.0, shape == "convex")
                 s = _member("cluttered", "clutter", {"obstacles": count}, seed,
                             f"{count} random {shape} polygons", obstacles, quick=False,
                             start=(0.8, 0.8),
@@ -569,14 +568,6 @@ def clutter_family(rng) -> list[Scene]:
                     out.append(s)
                     break
     return out
-
-
-def _polygon(rng, center, radius, convex: bool) -> PolygonShape:
-    n = int(rng.integers(5, 10))
-    ang = np.sort(rng.uniform(0, 2 * math.pi, n))
-    r = np.full(n, radius) if convex else radius * rng.uniform(0.35, 1.0, n)
-    pts = np.c_[center[0] + r * np.cos(ang), center[1] + r * np.sin(ang)]
-    return poly(convex_hull_2d(pts) if convex else pts)
 
 
 def narrow_family(rng) -> list[Scene]:
@@ -648,12 +639,7 @@ def scale_family(rng) -> list[Scene]:
         k = size / 10.0
         for seed in range(2):
             while True:  # a layout connected at 10 m stays connected scaled up (the gaps grow)
-                base = []
-                while len(base) < 20:
-                    c = rng.uniform(0.5, 9.5, 2)
-                    if min(np.hypot(*(c - (0.8, 0.8))), np.hypot(*(c - (9.2, 9.2)))) < 1.3:
-                        continue
-                    base.append(_polygon(rng, c, float(rng.uniform(0.35, 0.8)), True))
+                base = scatter_polygons(rng, 20, (0.35, 0.8), 1.3, convex=True)
                 if connected_2d(scene("scale", "probe", "", base, start=(0.8, 0.8),
                                       goal=(9.2, 9.2))):
                     break

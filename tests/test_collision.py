@@ -214,8 +214,25 @@ def test_path_valid_and_counters(world):
     assert world.segment_checks >= before + 3
 
 
+def _reference_hull(points) -> np.ndarray:
+    """The monotone chain on numpy rows, as convex_hull_2d was before it ran on floats."""
+    pts = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)
+    if len(pts) <= 2:
+        return pts
+
+    def chain(seq):
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) -
+                                     (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    return np.array(chain(pts)[:-1] + chain(pts[::-1])[:-1])
+
+
 def test_the_swept_hull_of_the_certifier_equals_the_reference_monotone_chain():
-    from benchmarks.world.collision import small_hull_2d
     from potplan.geometry import convex_hull_2d
 
     rng = np.random.default_rng(0)
@@ -225,5 +242,5 @@ def test_the_swept_hull_of_the_certifier_equals_the_reference_monotone_chain():
             pts = np.round(pts, 1)  # repeated and collinear points
         if k % 5 == 0:
             pts = np.vstack([pts, pts + [1.0, 0.0]])  # a piece and its translate
-        a, b = np.asarray(small_hull_2d(pts)), convex_hull_2d(pts)
+        a, b = convex_hull_2d(pts), _reference_hull(pts)
         assert a.shape == b.shape and np.allclose(a, b)

@@ -47,8 +47,9 @@ def statistics_script() -> str:
     return found
 
 
-def build_database(folder: Path) -> Path:
-    """``folder/arena.db`` from ``folder/ompl/*.log`` (rebuilt from scratch)."""
+def build_database(folder: Path) -> tuple[Path, int]:
+    """``folder/arena.db`` from ``folder/ompl/*.log`` (rebuilt from scratch), and the
+    number of logs."""
     logs = sorted((folder / "ompl").glob("*.log"))
     if not logs:
         raise UsageError(f"{folder}: no ompl/*.log (run `benchmark run --out {folder}` first)")
@@ -59,13 +60,13 @@ def build_database(folder: Path) -> Path:
     if res.returncode != 0 or not db.exists():
         last = (res.stderr.strip().splitlines() or ["no message"])[-1]
         raise UsageError(f"{folder}/ompl: ompl_benchmark_statistics failed: {last}")
-    return db
+    return db, len(logs)
 
 
 def run(args) -> int:
     folder = Path(args.folder)
-    db = build_database(folder)
-    print(f"wrote {db} ({len(list((folder / 'ompl').glob('*.log')))} logs)")
+    db, n_logs = build_database(folder)
+    print(f"wrote {db} ({n_logs} logs)")
     if args.db_only:
         return 0
     try:

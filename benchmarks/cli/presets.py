@@ -24,6 +24,8 @@ import enum
 import math
 from pathlib import Path
 
+from baselines.registry import PlannerKind
+
 QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai")
 FULL_RUNS = 3
 TARGET_RUNS = 96
@@ -53,7 +55,7 @@ def uses_seed(spec, scene) -> bool:
     """Whether a run's result depends on its seed: a sampling planner's always; a
     reactive or local planner's under a noisy sensor (its noise is seeded); potplan's
     never (it draws nothing at random)."""
-    if spec.kind.value == "sampling":
+    if spec.kind is PlannerKind.SAMPLING:
         return True
     noisy = scene.sensor is not None and scene.sensor.noise_sigma > 0
     return spec.simulated and noisy

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import UsageError
+from ..harness.store import runs_path
 from ..report import write_report
 
 
@@ -23,7 +24,7 @@ def add_parser(sub, name: str) -> None:
 
 def run(args) -> int:
     folder = Path(args.folder)
-    if not (folder / "runs.jsonl").exists() and not (folder / "runs.jsonl.gz").exists():
+    if runs_path(folder) is None:
         raise UsageError(f"{folder}: no runs.jsonl (run `benchmark run --out {folder}` first)")
     if args.output:
         parent = Path(args.output).parent

@@ -257,10 +257,7 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         store.path.unlink()
     check_resumable(out, identity)
     done = store.done_ids()
-    runs = args.runs if args.runs is not None else (
-        "full preset: 1, or enough for 96 per set where the seed matters"
-        if args.preset is Preset.FULL else 1)
-    sweep = {"seed": args.seed, "runs": runs, "preset": args.preset.value,
+    sweep = {"seed": args.seed, "runs": args.runs, "preset": args.preset.value,
              "time_limit_s": args.time_limit,
              "dynamic_time_limit_s": args.dynamic_time_limit,
              "sim_time_limit_s": args.sim_time_limit,

@@ -110,4 +110,3 @@ def write_meta(out: Path, meta: dict) -> None:
     tmp = out / "meta.json.tmp"
     tmp.write_text(json.dumps(meta, indent=2, sort_keys=True), encoding="utf-8")
     os.replace(tmp, out / "meta.json")
-

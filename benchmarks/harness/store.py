@@ -21,6 +21,15 @@ from ..errors import UsageError
 from .records import RunRecord, SchemaError, dedupe
 
 
+def runs_path(folder) -> Path | None:
+    """Where a results folder's runs are: ``runs.jsonl``, else a shipped, compressed
+    ``runs.jsonl.gz`` (reports/example); None when it has neither."""
+    for name in ("runs.jsonl", "runs.jsonl.gz"):
+        if (Path(folder) / name).exists():
+            return Path(folder) / name
+    return None
+
+
 class ResultStore:
     """Append-only JSON-lines store of run records (one line per finished run)."""
 

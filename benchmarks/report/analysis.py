@@ -30,13 +30,13 @@ from pathlib import Path
 import numpy as np
 
 from ..harness.records import RunRecord
-from ..harness.store import ResultStore
+from ..harness.store import ResultStore, runs_path
 from .claims import judge_claims
-from .stats import fisher_exact, holm, mann_whitney, pairs, too_small, wilson
-from .verdict import ALPHA, fmt, median
+from .stats import holm, mann_whitney, pairs, too_small, wilson
+from .verdict import ALPHA, compute_time, fisher_runs, fmt, median
 
-__all__ = ["ALPHA", "analyse", "compare", "fmt", "judge_claims", "load", "median",
-           "table_rows"]
+__all__ = ["ALPHA", "analyse", "compare", "compute_time", "fmt", "judge_claims", "load",
+           "median", "table_rows"]
 
 
 def iqr(xs):
@@ -68,11 +68,6 @@ class Row:
     @property
     def success(self) -> float:
         return self.solved / self.runs if self.runs else math.nan
-
-
-def compute_time(r) -> float:
-    """A run's compute time; records from before that field use their solve time."""
-    return r.compute_s if math.isfinite(r.compute_s) else r.time_s
 
 
 def table_rows(records: list[RunRecord]) -> list[Row]:
@@ -144,8 +139,7 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
     for a, b in pairs(names):
         sa = sum(r.succeeded for r in by[a])
         sb = sum(r.succeeded for r in by[b])
-        small = too_small("fisher", len(by[a]), len(by[b]))
-        p = math.nan if small else fisher_exact(sa, len(by[a]) - sa, sb, len(by[b]) - sb)
+        p, small = fisher_runs(by[a], by[b])
         raw.append((a, b, p, sa / len(by[a]), sb / len(by[b]), small))
     adj = holm([x[2] for x in raw])
     for (a, b, p, ra, rb, small), ph in zip(raw, adj):
@@ -187,10 +181,7 @@ class ReportModel:
 def load(folder) -> tuple[list[RunRecord], dict]:
     """The records (once per run id) and provenance of a results folder."""
     folder = Path(folder)
-    path = folder / "runs.jsonl"
-    if not path.exists() and path.with_suffix(".jsonl.gz").exists():
-        path = path.with_suffix(".jsonl.gz")  # a shipped example: the runs compressed
-    records = ResultStore(path).records()
+    records = ResultStore(runs_path(folder) or folder / "runs.jsonl").records()
     meta_path = folder / "meta.json"
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     wanted = meta.get("planners")
@@ -199,13 +190,21 @@ def load(folder) -> tuple[list[RunRecord], dict]:
     return records, meta
 
 
+def _runs_text(meta: dict):
+    """``--runs`` as given, else the preset's rule (``meta["runs"]`` is None then)."""
+    if meta.get("runs") is not None or "preset" not in meta:
+        return meta.get("runs")
+    return ("1, or enough for 96 per set where the seed matters" if meta["preset"] == "full"
+            else 1)
+
+
 def provenance_rows(meta: dict, runs: int) -> list[tuple[str, object]]:
     return [("suite version", meta.get("suite_version")), ("git commit", meta.get("git_commit")),
             ("versions", ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items())),
             ("machine", ", ".join(f"{k}: {v}" for k, v in meta.get("machine", {}).items())),
             ("command", meta.get("command")), ("preset", meta.get("preset", "-")),
             ("seed", meta.get("seed")),
-            ("runs per planner and scene", meta.get("runs")),
+            ("runs per planner and scene", _runs_text(meta)),
             ("time limit", f"{meta.get('time_limit_s')} s (dynamic executions "
                            f"{meta.get('dynamic_time_limit_s')} s); simulated drives on "
                            f"static scenes (reactive, local planners): "

@@ -16,7 +16,7 @@ from collections import defaultdict
 from potplan.problem import FailureCode
 
 from .realtime import realtime_claim
-from .stats import fisher_exact, holm, too_small, wilcoxon_paired
+from .stats import holm, too_small, wilcoxon_paired
 from .time_split import time_split_claim
 from .verdict import (
     ALPHA,
@@ -25,6 +25,8 @@ from .verdict import (
     PAPER,
     TRADITIONAL,
     Claim,
+    compute_time,
+    fisher_runs,
     fmt,
     median,
     names,
@@ -66,16 +68,6 @@ def _opponents(records, role) -> list[str]:
     return [o for o in planners_with(records, role) if o not in mine]
 
 
-def _fisher(mine, other) -> tuple[float, str | None]:
-    """Fisher's p on success of two groups of runs, or (nan, why the test cannot reach
-    significance)."""
-    small = too_small("fisher", len(mine), len(other))
-    if small:
-        return math.nan, small
-    sm, so = sum(r.succeeded for r in mine), sum(r.succeeded for r in other)
-    return fisher_exact(sm, len(mine) - sm, so, len(other) - so), None
-
-
 # -- 3.1 / 6.3.1 --
 def thick_claim(thick) -> Claim:
     """3.1 / 6.3.1 on the ``thick`` set, against *each* hit-and-leave planner.
@@ -97,7 +89,7 @@ def thick_claim(thick) -> Claim:
     if not mine or not opponents:
         return Claim("3.1, 6.3.1", text, rule, "needs runs of the paper's planner and of a "
                      "hit-and-leave planner on the thick set", "not tested")
-    tests = [_fisher(mine, of(thick, o)) for o in opponents]
+    tests = [fisher_runs(mine, of(thick, o)) for o in opponents]
     adj = holm([p for p, _ in tests])
     holds, parts = [], []
     thicker = FailureCode.THICKER_THAN_SENSOR_RANGE.value
@@ -124,7 +116,7 @@ def _paired_compute(mine, theirs) -> tuple[list[float], list[float]]:
     def by_run(rs):
         out = {}
         for r in rs:
-            t = r.compute_s if math.isfinite(r.compute_s) else r.time_s
+            t = compute_time(r)
             if r.succeeded and math.isfinite(t):
                 out[(r.scene_key or r.scene, r.index)] = t
         return out
@@ -165,7 +157,7 @@ def faster_claim(records, role, section, text) -> Claim:
         x, y = _paired_compute(a, b)
         small_w = too_small("wilcoxon", len(x))
         p_w = math.nan if small_w else wilcoxon_paired(x, y)
-        p_f, _ = _fisher(a, b)
+        p_f, _ = fisher_runs(a, b)
         rows.append((o, a, b, x, y, p_w, small_w, p_f))
     adj_w, adj_f = holm([r[5] for r in rows]), holm([r[7] for r in rows])
     holds, parts = [], []

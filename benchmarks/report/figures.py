@@ -17,8 +17,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..harness.records import RunRecord
-from .analysis import compute_time, median
 from .stats import wilson
+from .verdict import compute_time, median
 
 COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
           "#7f7f7f", "#bcbd22", "#17becf", "#393b79", "#637939", "#8c6d31", "#843c39",
@@ -238,8 +238,6 @@ def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
 
 
 def _family_panels(top, bottom, cell, order) -> None:
-    from .stats import wilson
-
     for k, p in reversed(list(enumerate(order))):  # the leader drawn on top
         xs = sorted(x for (q, x) in cell if q == p)
         if not xs:
@@ -251,8 +249,7 @@ def _family_panels(top, bottom, cell, order) -> None:
         band = [wilson(sum(r.succeeded for r in rs), len(rs)) for rs in runs]
         top.fill_between(xs, [b[0] for b in band], [b[1] for b in band], color=color,
                          alpha=0.08, lw=0)
-        times = [median([r.compute_s if math.isfinite(r.compute_s) else r.time_s
-                         for r in rs if r.succeeded]) for rs in runs]
+        times = [median([compute_time(r) for r in rs if r.succeeded]) for rs in runs]
         shown = [(x, t) for x, t in zip(xs, times) if math.isfinite(t) and t > 0]
         if shown:
             bottom.plot(*zip(*shown), "o-", ms=3, lw=lw, color=color, zorder=10 - k)
@@ -320,7 +317,8 @@ def draw_many(tasks: list, jobs: int = 1, heavy=()) -> list:
         return [t() for t in tasks]
     import multiprocessing
 
-    order = sorted(range(len(tasks)), key=lambda i: (i not in set(heavy), i))
+    first = set(heavy)
+    order = sorted(range(len(tasks)), key=lambda i: (i not in first, i))
     _TASKS = list(tasks)  # inherited by the forked workers: nothing is pickled but indices
     try:
         with multiprocessing.get_context("fork").Pool(min(jobs, len(tasks))) as pool:

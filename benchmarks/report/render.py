@@ -110,11 +110,12 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
             doc.append(Details("Failed runs by reason", [
                 Table(["planner", "status", "reason code", "reason", "runs"],
                       [list(f) for f in s.failures], left={3})]))
-        if ("thumbs", s.name) in figs:
-            doc.append(Gallery([Image(scene.name, figs[("thumbs", s.name)][k])
-                                for k, (scene, _) in enumerate(loaded[s.name])]))
-            animations = [Image(scene.name, anim) for k, (scene, _) in enumerate(loaded[s.name])
-                          if (anim := figs[("anims", s.name)][k]) is not None]
+        if thumbnails and figures:
+            scenes = [scene for scene, _ in loaded[s.name]]
+            doc.append(Gallery([Image(sc.name, figs[("thumb", s.name, k)])
+                                for k, sc in enumerate(scenes)]))
+            animations = [Image(sc.name, anim) for k, sc in enumerate(scenes)
+                          if (anim := figs.get(("replay", s.name, k))) is not None]
             if animations:
                 doc.append(Gallery(animations, "Replays: the paper's planner and the set's "
                                    "best other planner driving each scene at once (red "
@@ -123,37 +124,27 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
 
 
 def _draw_figures(model, loaded, thumbnails: bool, jobs: int) -> dict:
-    """Every figure of the report, drawn in ``jobs`` processes at once: per set its plots
-    (``("set", name)``), family plot (``("family", name)``) and, with ``thumbnails``, a
-    thumbnail and a replay (or None) per scene (``("thumbs", name)``, ``("anims", name)``)."""
+    """Every figure of the report, drawn in ``jobs`` processes at once, by key: per set
+    its plots ``("set", name)`` and family plot ``("family", name)``; with
+    ``thumbnails`` per scene k a thumbnail ``("thumb", name, k)`` and, for a 2D dynamic
+    scene, a replay ``("replay", name, k)`` (None when no drive was recorded)."""
     from functools import partial
 
     from .figures import draw_many, family_plot, scene_animation, scene_thumbnail, set_plots
 
     keys, tasks, heavy = [], [], []
     for s in model.sets:
-        keys += [("set", s.name, 0), ("family", s.name, 0)]
+        keys += [("set", s.name), ("family", s.name)]
         tasks += [partial(set_plots, s.records, s.order),
                   partial(family_plot, loaded[s.name], s.order)]
         for k, (scene, rs) in enumerate(loaded[s.name] if thumbnails else []):
-            keys.append(("thumbs", s.name, k))
+            keys.append(("thumb", s.name, k))
             tasks.append(partial(scene_thumbnail, scene, rs, s.order))
             if scene.is_dynamic and scene.dim == 2:
                 heavy.append(len(tasks))
-                keys.append(("anims", s.name, k))
+                keys.append(("replay", s.name, k))
                 tasks.append(partial(scene_animation, scene, rs, s.order))
-    out: dict = {}
-    for (kind, name, k), result in zip(keys, draw_many(tasks, jobs, heavy)):
-        if kind in ("set", "family"):
-            out[(kind, name)] = result
-        else:
-            out.setdefault((kind, name), {})[k] = result
-    for s in model.sets:  # every scene of a set has an entry (None: no replay)
-        if thumbnails:
-            out.setdefault(("anims", s.name), {})
-            for k in range(len(loaded[s.name])):
-                out[("anims", s.name)].setdefault(k, None)
-    return out
+    return dict(zip(keys, draw_many(tasks, jobs, heavy)))
 
 
 def _which_planner_when(model, loaded, figs: dict) -> list:

@@ -1,5 +1,6 @@
 """What a claim rule returns (:class:`Claim`), how the report prints a number
-(:func:`fmt`), and the selections the claim modules share (by role: the registry tags
+(:func:`fmt`), a run's compute time and Fisher's test on two groups of runs, and the
+selections the claim modules share (by role: the registry tags
 each run's planner, and the records carry the tags)."""
 
 from __future__ import annotations
@@ -8,7 +9,9 @@ import math
 import statistics
 from dataclasses import dataclass
 
-ALPHA = 0.05
+from .stats import ALPHA as ALPHA  # re-exported: the claim modules import it from here
+from .stats import fisher_exact, too_small
+
 #: the roles the claims use (registry tags carried by each record)
 PAPER, PAPER_HIT_AND_LEAVE, HIT_AND_LEAVE, CERTAINTY_GRID, TRADITIONAL = (
     "paper", "paper-hit-and-leave", "hit-and-leave", "certainty-grid", "traditional")
@@ -20,6 +23,21 @@ def fmt(x, digits=3, pct=False) -> str:
     if pct:
         return f"{100 * x:.0f}%"
     return f"{x:.{digits}f}"
+
+
+def compute_time(r) -> float:
+    """A run's compute time; records from before that field use their solve time."""
+    return r.compute_s if math.isfinite(r.compute_s) else r.time_s
+
+
+def fisher_runs(a, b) -> tuple[float, str | None]:
+    """Fisher's exact p on the successes of two groups of runs, or (nan, why the test
+    cannot reach significance with these group sizes)."""
+    small = too_small("fisher", len(a), len(b))
+    if small:
+        return math.nan, small
+    sa, sb = sum(r.succeeded for r in a), sum(r.succeeded for r in b)
+    return fisher_exact(sa, len(a) - sa, sb, len(b) - sb), None
 
 
 def median(xs):

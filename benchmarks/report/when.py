@@ -16,8 +16,8 @@ import math
 from collections import defaultdict
 from dataclasses import dataclass
 
-from .stats import fisher_exact, mann_whitney, too_small, wilson
-from .verdict import ALPHA, median
+from .stats import mann_whitney, too_small, wilson
+from .verdict import ALPHA, compute_time, fisher_runs, median
 
 RULE = ("highest success rate, ties broken by the lower median time to goal of solved "
         "runs; 'significant' if Fisher's exact test on success (or, at equal success, "
@@ -39,10 +39,7 @@ class WhenRow:
 
 
 def _time_to_goal(r) -> float:
-    t = r.time_to_goal_s
-    if not math.isfinite(t):
-        t = r.compute_s if math.isfinite(r.compute_s) else r.time_s
-    return t
+    return r.time_to_goal_s if math.isfinite(r.time_to_goal_s) else compute_time(r)
 
 
 def _rank_key(planner, rs):
@@ -54,10 +51,9 @@ def _rank_key(planner, rs):
 def _evidence(a, ra, b, rb) -> str:
     sa, sb = sum(r.succeeded for r in ra), sum(r.succeeded for r in rb)
     if sa * len(rb) != sb * len(ra):  # different rates: Fisher on success
-        small = too_small("fisher", len(ra), len(rb))
+        p, small = fisher_runs(ra, rb)
         if small:
             return f"sample too small for a test ({small})"
-        p = fisher_exact(sa, len(ra) - sa, sb, len(rb) - sb)
         return (f"succeeds significantly more than {b} (Fisher p = {p:.3g})" if p < ALPHA
                 else f"no significant difference from {b} (Fisher p = {p:.3g})")
     xa = [_time_to_goal(r) for r in ra if r.succeeded]

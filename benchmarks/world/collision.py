@@ -23,7 +23,7 @@ import math
 import fcl
 import numpy as np
 
-from potplan.geometry import convex_hull_3d, convex_pieces, minimum_width_2d
+from potplan.geometry import convex_hull_2d, convex_hull_3d, convex_pieces, minimum_width_2d
 
 from .scene import BoxShape, Scene, grid_rectangles, shape_polygon
 
@@ -91,27 +91,6 @@ def prism(vertices2d) -> fcl.Convex:
     pts[:n, :2], pts[n:, :2] = v, v
     pts[:n, 2], pts[n:, 2] = -Z_HALF, Z_HALF
     return fcl.Convex(pts, n + 2, _prism_faces(n))
-
-
-def small_hull_2d(points) -> list[tuple[float, float]]:
-    """Convex hull of a few 2D points, counter-clockwise from the lowest-x point, without
-    repeated or collinear vertices (Andrew's monotone chain on Python floats: for the
-    8 to 20 points of a swept robot piece this beats any array call)."""
-    pts = sorted(set(map(tuple, np.asarray(points, dtype=float).tolist())))
-    if len(pts) <= 2:
-        return pts
-
-    def half(seq):
-        out: list = []
-        for p in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) -
-                                     (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(pts), half(reversed(pts))
-    return lower[:-1] + upper[:-1]
 
 
 def convex3d(points) -> fcl.Convex:
@@ -312,9 +291,9 @@ class CollisionWorld:
     def _swept(self, piece: np.ndarray, a, b) -> fcl.CollisionObject:
         pts = np.vstack([piece + a, piece + b])
         if self.dim == 2:
-            hull = small_hull_2d(pts)
+            hull = convex_hull_2d(pts)
             if len(hull) < 3:  # a degenerate piece cannot happen; keep fcl safe anyway
-                hull = small_hull_2d(np.vstack([pts, pts + 1e-12]))
+                hull = convex_hull_2d(np.vstack([pts, pts + 1e-12]))
             return fcl.CollisionObject(prism(hull), fcl.Transform())
         return fcl.CollisionObject(convex3d(pts), fcl.Transform())
 

@@ -129,21 +129,23 @@ def reference(scene: Scene) -> Reference:
         if large_grid or not math.isfinite(octile):
             ref = Reference(octile, "scenario", grid_optimum=octile)
         else:
-            lo, hi = scene.workspace.min, scene.workspace.max
-            length, path = visibility_shortest_path(cspace_union(scene), shapely.box(*lo, *hi),
-                                                    scene.start, scene.goal)
-            ref = Reference(length, "exact", path, grid_optimum=octile)
+            ref = _exact_2d(scene, grid_optimum=octile)
     elif large_grid:
         ref = Reference(math.nan, "none")
     elif scene.dim == 2:
-        lo, hi = scene.workspace.min, scene.workspace.max
-        length, path = visibility_shortest_path(cspace_union(scene), shapely.box(*lo, *hi),
-                                                scene.start, scene.goal)
-        ref = Reference(length, "exact", path)
+        ref = _exact_2d(scene)
     else:
         ref = _bounds_3d(scene)
     _CACHE[key] = ref
     return ref
+
+
+def _exact_2d(scene: Scene, grid_optimum: float = math.nan) -> Reference:
+    """The exact shortest path among the 2D C-space obstacles (visibility graph)."""
+    lo, hi = scene.workspace.min, scene.workspace.max
+    length, path = visibility_shortest_path(cspace_union(scene), shapely.box(*lo, *hi),
+                                            scene.start, scene.goal)
+    return Reference(length, "exact", path, grid_optimum=grid_optimum)
 
 
 def _bounds_3d(scene: Scene) -> Reference:
