@@ -12,7 +12,13 @@ reported.  The registrations are in :mod:`baselines.builtin`.
 Each planner is OMPL's own class with two read-only properties added by a Python
 subclass (no OMPL method is overridden, so the C++ planner runs exactly as in OMPL):
 ``last_reason`` reads the problem definition after a solve, ``counters`` the size of
-the planner's graph (``PlannerData`` vertices).
+the planner's graph (``PlannerData`` vertices).  A third, ``progress_properties``, names
+the planner's progress properties as OMPL's ``Benchmark`` logs them (``"best cost REAL"``,
+``"iterations INTEGER"``, ...) with a function reading each: the Python bindings cannot
+return OMPL's own ``getPlannerProgressProperties`` map, so the same values are read
+through the bound accessors (``bestCost``, ``numIterations``, ``milestoneCount``,
+``edgeCount``).  OMPL 2.0.1's BIT* calls its cost ``best cost DOUBLE``; it is logged as
+``REAL`` here so that every anytime planner's best cost is one Planner Arena column.
 """
 
 from __future__ import annotations
@@ -60,11 +66,36 @@ def _counters(self) -> dict:
     return {"vertices": int(data.numVertices())}
 
 
+def _best_cost(planner) -> float:
+    return float(planner.bestCost().value())
+
+
+#: progress properties per OMPL class: (OMPL's "name TYPE", reader)
+_PROGRESS = {
+    og.RRTstar: (("best cost REAL", _best_cost),
+                 ("iterations INTEGER", lambda p: p.numIterations())),
+    og.BITstar: (("best cost REAL", _best_cost),
+                 ("iterations INTEGER", lambda p: p.numIterations())),
+    og.PRM: (("milestone count INTEGER", lambda p: p.milestoneCount()),
+             ("edge count INTEGER", lambda p: p.edgeCount())),
+}
+
+
+def _progress_properties_of(base):
+    def progress_properties(self) -> dict:
+        """OMPL's progress properties of this planner: ``"name TYPE"`` -> reader."""
+        return {name: (lambda f=f: f(self)) for name, f in _PROGRESS.get(base, ())}
+
+    return property(progress_properties)
+
+
 def _reporting(cls):
     # nanobind types take one base: the protocol's properties go into the class dict
     return type(cls.__name__, (cls,), {
-        "__doc__": f"OMPL's {cls.__name__} with the suite's last_reason and counters.",
-        "last_reason": property(_last_reason), "counters": property(_counters)})
+        "__doc__": f"OMPL's {cls.__name__} with the suite's last_reason, counters and "
+                   "progress properties.",
+        "last_reason": property(_last_reason), "counters": property(_counters),
+        "progress_properties": _progress_properties_of(cls)})
 
 
 RRT, RRTConnect, RRTstar, PRM, BITstar = (

@@ -295,3 +295,22 @@ def test_the_harness_gives_simulated_drives_a_separate_budget(tmp_path):
     a = RunSpec(src, "bug1", 0, 1, 5.0, 4096, "thick", CONVEX)
     assert a.run_id != RunSpec(src, "bug1", 0, 1, 5.0, 4096, "thick", CONVEX,
                                sim_limit_s=30.0).run_id
+
+
+def test_anytime_planners_record_ompl_progress_and_simplify_entries_their_raw_path():
+    from benchmarks.harness.execute import execute
+    from benchmarks.harness.records import RunSpec
+
+    src = str(SCENES / "basic" / "wall.yaml")
+    star = execute(RunSpec(src, "rrtstar", 0, 3, 0.4, 4096, "basic"))
+    assert star.succeeded and len(star.progress) >= 2
+    times = [s["time REAL"] for s in star.progress]
+    costs = [s["best cost REAL"] for s in star.progress if math.isfinite(s["best cost REAL"])]
+    assert all(b - a >= 0.049 for a, b in zip(times, times[1:]))  # OMPL's 0.05 s period
+    assert costs == sorted(costs, reverse=True)  # an anytime planner's best cost only falls
+    assert star.length_m <= costs[-1] + 1e-9  # its final path is its best
+    assert not math.isfinite(star.simplification_s)
+    simp = execute(RunSpec(src, "rrtconnect+simplify", 0, 3, 0.4, 4096, "basic"))
+    assert simp.succeeded and simp.progress == []  # RRT-Connect has no progress properties
+    assert 0 < simp.simplification_s < simp.time_s
+    assert simp.raw_length_m >= simp.length_m - 1e-9  # the simplifier only shortens

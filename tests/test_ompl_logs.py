@@ -129,3 +129,62 @@ def test_benchmark_arena_builds_the_database_and_serves_planner_arena(tmp_path):
         raise AssertionError("Planner Arena still serving after the command ended")
     except OSError:
         pass
+
+
+def _anytime(index, certified):
+    r = _rec("rrtstar+simplify", "/x/clutter-obstacles10-s0.yaml", index,
+             "solved" if certified else "failed", solved=True, certified=certified,
+             ompl="exact_solution", code="" if certified else FailureCode.COLLISION.value)
+    r.time_s, r.simplification_s, r.raw_length_m = 0.6, 0.1, 1.4
+    r.progress = [{"time REAL": 0.05 * k, "best cost REAL": 2.0 - 0.1 * k,
+                   "iterations INTEGER": 100.0 * k} for k in (1, 2, 3)]
+    return r
+
+
+def test_anytime_progress_simplification_and_experiment_properties_reach_the_database(
+        tmp_path):
+    from types import SimpleNamespace
+
+    records = [_anytime(0, True), _anytime(1, False),
+               _rec("rrt", "/x/clutter-obstacles10-s0.yaml", 0, "solved", solved=True,
+                    certified=True, ompl="exact_solution"),
+               _rec("rrt", "/x/clutter-obstacles20-s0.yaml", 0, "failed")]
+    for r in records:
+        r.set_name = "cluttered"
+    scenes = {"/x/clutter-obstacles10-s0.yaml": SimpleNamespace(
+                  name="c10", tags=["cluttered", "family:clutter", "obstacles:10", "convex"]),
+              "/x/clutter-obstacles20-s0.yaml": SimpleNamespace(
+                  name="c20", tags=["cluttered", "family:clutter", "obstacles:20", "star"])}
+    logs = write_ompl_logs(records, tmp_path, {"planners": ["rrtstar+simplify", "rrt"]}, scenes)
+    stats = Path(sys.executable).parent / "ompl_benchmark_statistics"
+    db = tmp_path / "arena.db"
+    res = subprocess.run([str(stats), *map(str, logs), "-d", str(db)], capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    with sqlite3.connect(db) as conn:
+        exps = conn.execute("SELECT name, scene_set, obstacles, scene FROM experiments "
+                            "ORDER BY obstacles").fetchall()
+        runs = conn.execute(
+            "SELECT p.name, r.solved, r.time, r.simplification_time, r.solution_length, "
+            "r.simplified_solution_length FROM runs r JOIN plannerConfigs p "
+            "ON p.id = r.plannerid ORDER BY r.id").fetchall()
+        progress = conn.execute("SELECT runid, time, best_cost, iterations FROM progress "
+                                "ORDER BY runid, time").fetchall()
+    # one problem for the family, its members told apart by their parameters
+    assert exps == [("cluttered-clutter", "cluttered", 10, "clutter-obstacles10-s0"),
+                    ("cluttered-clutter", "cluttered", 20, "clutter-obstacles20-s0")]
+    simplified = [r for r in runs if r[0] == "rrtstar+simplify"]
+    assert [r[1] for r in simplified] == [1, 0]
+    # OMPL's convention: time without the simplifier, lengths before and after it;
+    # nothing of the colliding run's path is logged as a solution length
+    assert simplified[0][2:] == (0.5, 0.1, 1.4, 1.0)
+    assert simplified[1][4] is None and simplified[1][5] is None
+    assert all(r[3] is None for r in runs if r[0] == "rrt")
+    by_run = {}
+    for runid, t, cost, iters in progress:
+        by_run.setdefault(runid, []).append((round(t, 6), cost, iters))
+    first, second = sorted(by_run)
+    assert [c for _, c, _ in by_run[first]] == [1.9, 1.8, 1.7]
+    assert [i for _, _, i in by_run[first]] == [100, 200, 300]
+    # the uncertified run keeps its iterations but no best cost
+    assert [c for _, c, _ in by_run[second]] == [None] * 3 and len(by_run) == 2

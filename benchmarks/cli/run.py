@@ -299,7 +299,7 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     wanted = {s.run_id for s in specs}
     records = [r for r in store.records() if r.run_id in wanted]
     write_tables(records, out, meta)
-    write_ompl_logs(records, out, meta)
+    write_ompl_logs(records, out, meta, {src.id: scene for src, scene in sources})
     from ..report import write_report
 
     html_path, _ = write_report(out)

@@ -70,6 +70,9 @@ class Outcome:
     motion_checks: int = 0
     dynamic: dict | None = None  # collisions, replans, sim time, cycles (dynamic runs)
     world: object = None  # the collision world the path is certified in (static runs)
+    progress: list = field(default_factory=list)  # anytime planners: OMPL's progress samples
+    raw_path: list = field(default_factory=list)  # +simplify: the planner's path before it
+    simplification_s: float = math.nan
 
 
 def execute(spec: RunSpec) -> RunRecord:
@@ -113,6 +116,7 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
 
     from ..world.ompl_setup import make_setup, path_states
     from ..world.problem import scene_problem
+    from .anytime import sampler_for
 
     ss = make_setup(scene)
     planner = planner_spec.make(ss.getSpaceInformation(), scene_problem(scene), config)
@@ -127,11 +131,17 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
         planner.set_compute_limit(spec.time_limit_s)
         limit = spec.wall_limit_s
     t0, c0 = time.perf_counter(), time.process_time()
-    status = OmplStatus.of(ss.solve(ob.timedPlannerTerminationCondition(limit)))
+    with sampler_for(planner) as progress:
+        status = OmplStatus.of(ss.solve(ob.timedPlannerTerminationCondition(limit)))
     exact = ss.haveExactSolutionPath()
-    if exact and planner_spec.simplify:
+    raw, t_simplify = [], math.nan
+    if exact and planner_spec.simplify:  # as OMPL's Benchmark: time it apart from the solve
+        raw = path_states(ss.getSolutionPath(), scene.dim)
+        t1 = time.perf_counter()
         ss.simplifySolution()
-    out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
+        t_simplify = time.perf_counter() - t1
+    out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0,
+                  progress=progress.samples, raw_path=raw, simplification_s=t_simplify)
     out.state_checks = world.state_checks - checks0[0]
     out.motion_checks = world.segment_checks - checks0[1]
     out.ompl_status, out.reached, out.timed_out = status, exact, status is OmplStatus.TIMEOUT
@@ -198,6 +208,7 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
             rec.clearance_min_m, rec.clearance_mean_m = m.clearance_min_m, m.clearance_mean_m
             rec.smoothness, rec.turning_rad = m.smoothness, m.turning_rad
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
+        _set_simplification(rec, out)
         _set_times(rec, out)
     else:
         rec.dynamic = True
@@ -219,6 +230,18 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
 
 #: the robot's speed limit for travel times of static runs (the dynamic runs' default)
 SPEED_MPS = 1.0
+
+
+def _set_simplification(rec: RunRecord, out: Outcome) -> None:
+    """A ``+simplify`` run: the simplifier's time, and the planner's own path before it
+    (its length only if that path is certified too, so no uncertified length is logged
+    as OMPL's "solution length"); progress samples of anytime planners."""
+    from .metrics import path_length
+
+    rec.progress = [dict(s) for s in out.progress]
+    rec.simplification_s = out.simplification_s
+    if len(out.raw_path) >= 2 and out.world is not None and out.world.path_valid(out.raw_path):
+        rec.raw_length_m = path_length(out.raw_path)
 
 
 def _set_times(rec: RunRecord, out: Outcome) -> None:

@@ -14,17 +14,34 @@ What the logs say, so that a Planner Arena database never contradicts our report
   settings; planners appear in one fixed order in every log (the sweep's order).
 - The seed and the reference length are not plottable run attributes (they are in
   ``runs.csv``; the length ratio to the reference is).
+- ``+simplify`` entries log what OMPL's ``Benchmark`` logs with ``simplify`` on: ``time``
+  is the solve, ``simplification time`` the simplifier, ``solution length`` the
+  planner's path before simplification (only if that path is certified too) and the
+  ``simplified solution ...`` attributes the certified final path; Planner Arena's
+  "include results after simplification" then shows both.  The raw path's clearance,
+  smoothness and segments are not measured (left empty).
+- Anytime planners (RRT*, BIT*; PRM's roadmap size) carry OMPL's progress properties,
+  sampled every 0.05 s (:mod:`benchmarks.harness.anytime`); a run's ``best cost`` is
+  written only when its final path is certified.
+- Experiment properties (Planner Arena's "problem parameters"): the members of a scene
+  family are one experiment (``<set>-<family>``) whose logs differ in the family's
+  parameters (``obstacles INTEGER = 20``, ``robot TEXT = square``) and ``scene``; the
+  scenarios of one MovingAI map are one experiment with ``bucket`` and ``line``; every
+  experiment states ``scene_set``.  Other scenes are an experiment each.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from potplan.problem import FailureCode
 
 from ..world.ompl_setup import OmplStatus
+from .anytime import TIME
 from .records import RunStatus
 
 
@@ -87,6 +104,35 @@ RUN_PROPERTIES = [
     ("replans", "INTEGER", lambda r: r.replans),
     ("cycle time p95", "REAL", lambda r: r.cycle_p95_s),
 ]
+
+def _solution(attr: str):
+    return lambda r: getattr(r, attr) if r.succeeded else math.nan
+
+
+#: a ``+simplify`` entry's properties: OMPL's time and length before simplification,
+#: then the simplified path's (our certified one)
+_RAW = {"time": lambda r: r.time_s - r.simplification_s,
+        "solution length": _solution("raw_length_m"),
+        "solution clearance": lambda r: math.nan, "mean clearance": lambda r: math.nan,
+        "solution smoothness": lambda r: math.nan, "turning angle": lambda r: math.nan,
+        "solution segments": lambda r: None}
+SIMPLIFIED_PROPERTIES = [
+    ("simplification time", "REAL", lambda r: r.simplification_s),
+    ("simplified solution length", "REAL", _solution("length_m")),
+    ("simplified solution clearance", "REAL", _solution("clearance_min_m")),
+    ("simplified solution smoothness", "REAL", _solution("smoothness")),
+    ("simplified solution segments", "INTEGER", lambda r: r.segments if r.succeeded else None),
+    ("simplified correct solution", "BOOLEAN", lambda r: r.certified),
+]
+
+
+def run_properties(simplify: bool) -> list:
+    """The run properties a planner's block lists (more for ``+simplify`` entries)."""
+    if not simplify:
+        return RUN_PROPERTIES
+    return [(n, t, _RAW.get(n, f)) for n, t, f in RUN_PROPERTIES] + SIMPLIFIED_PROPERTIES
+
+
 #: config keys that are run attributes, not settings
 _NOT_SETTINGS = {"seed"}
 
@@ -97,11 +143,59 @@ def settings(config: dict) -> list[tuple[str, object]]:
             if k not in _NOT_SETTINGS and v is not None]
 
 
-def _header(name: str, scene: str, recs, meta: dict, planners: dict) -> list[str]:
+@dataclass
+class Experiment:
+    """What one log is to Planner Arena: an experiment name (logs of one name are one
+    "problem") and its properties, ``(name, SQL type, value)``."""
+
+    name: str
+    properties: list = field(default_factory=list)
+
+
+_MOVINGAI = re.compile(r"-b(\d+)-l(\d+)$")
+_IDENT = re.compile(r"[a-z][a-z0-9_]*$")
+#: names Planner Arena's database already uses, or SQL words (property names are columns)
+_TAKEN = {"id", "name", "totaltime", "timelimit", "memorylimit", "runcount", "version",
+          "hostname", "cpuinfo", "date", "seed", "setup", "set", "index", "order", "group"}
+
+
+def experiment_of(scene_id: str, set_name: str, scene=None) -> Experiment:
+    """The experiment a scene's log belongs to (see the module's docstring)."""
+    stem = Path(scene_id.split("#")[0]).stem
+    props = [("scene_set", "TEXT", set_name or "none")]
+    tags = [str(t) for t in getattr(scene, "tags", ())]
+    family = next((t.split(":", 1)[1] for t in tags if t.startswith("family:")), None)
+    movingai = _MOVINGAI.search(getattr(scene, "name", "") or "")
+    if family is not None:
+        for t in tags:
+            key, sep, value = t.partition(":")
+            if sep and key != "family" and _IDENT.match(key) and key not in _TAKEN:
+                props.append((key, *_typed(value)))
+        props.append(("scene", "TEXT", stem))
+        return Experiment(f"{set_name}-{family}", props)
+    if movingai is not None:
+        props += [("bucket", "INTEGER", int(movingai.group(1))),
+                  ("line", "INTEGER", int(movingai.group(2)))]
+        return Experiment(Path(scene_id.split("#")[0]).name.split(".")[0], props)
+    name = stem + (f"-l{scene_id.split('#')[1]}" if "#" in scene_id else "")
+    return Experiment(name, props)
+
+
+def _typed(value: str) -> tuple[str, object]:
+    for kind, cast in (("INTEGER", int), ("REAL", float)):
+        try:
+            return kind, cast(value)
+        except ValueError:
+            continue
+    return "TEXT", value.replace("=", "-")
+
+
+def _header(exp: Experiment, scene: str, recs, meta: dict, planners: dict) -> list[str]:
     limits = sorted({r.time_limit_s for r in recs if math.isfinite(r.time_limit_s)})
     limit = limits[-1] if limits else meta.get("time_limit_s", 0)
     return [f"potplan version {meta.get('suite_version', '')}",
-            f"Experiment {name}", "0 experiment properties",
+            f"Experiment {exp.name}", f"{len(exp.properties)} experiment properties",
+            *(f"{n} {t} = {v}" for n, t, v in exp.properties),
             f"Running on {meta.get('machine', {}).get('hostname', 'unknown')}",
             f"Starting at {meta.get('date', '')[:19].replace('T', ' ')}",
             "<<<|", f"scene {scene}", "|>>>",
@@ -116,8 +210,42 @@ def _header(name: str, scene: str, recs, meta: dict, planners: dict) -> list[str
             f"{len(planners)} planners"]
 
 
-def write_ompl_logs(records, out: Path, meta: dict) -> list[Path]:
-    """One OMPL benchmark log per scene (the format ``ompl_benchmark_statistics`` reads)."""
+def _simplifies(planner: str, recs) -> bool:
+    from baselines import registry
+
+    try:
+        return registry.get(planner).simplify
+    except registry.RegistryError:  # a plugin's planner no longer registered
+        return any(math.isfinite(r.simplification_s) for r in recs)
+
+
+def _progress(recs) -> list[str]:
+    """A planner block's progress section (OMPL's format), or nothing without samples."""
+    names = sorted({k for r in recs for s in r.progress for k in s} - {TIME})
+    if not names:
+        return []
+    lines = [f"{len(names) + 1} progress properties", TIME, *names, f"{len(recs)} runs"]
+    for r in recs:
+        keep = [n for n in names if r.succeeded or not n.startswith("best cost")]
+        lines.append("".join(
+            ",".join(_fmt(s.get(n, math.nan)) if n in keep or n == TIME else ""
+                     for n in (TIME, *names)) + ",;" for s in r.progress))
+    return lines
+
+
+def _planner_block(pname: str, prs) -> list[str]:
+    cfg = settings(prs[0].config)
+    props = run_properties(_simplifies(pname, prs))
+    lines = [pname, f"{len(cfg)} common properties", *(f"{k} = {v}" for k, v in cfg),
+             f"{len(props)} properties for each run", *(f"{n} {t}" for n, t, _ in props),
+             f"{len(prs)} runs"]
+    lines += ["; ".join(_fmt(f(r)) for _, _, f in props) + "; " for r in prs]
+    return lines + _progress(prs) + ["."]
+
+
+def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) -> list[Path]:
+    """One OMPL benchmark log per scene (the format ``ompl_benchmark_statistics`` reads);
+    ``scenes`` (scene id -> loaded scene) gives the experiments their properties."""
     folder = out / "ompl"
     folder.mkdir(exist_ok=True)
     by_scene: dict[str, list] = {}
@@ -127,21 +255,15 @@ def write_ompl_logs(records, out: Path, meta: dict) -> list[Path]:
     written = []
     for scene, recs in sorted(by_scene.items()):
         planners: dict[str, list] = {}
-        for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner)):
+        for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner,
+                                             r.index)):
             planners.setdefault(r.planner, []).append(r)
+        exp = experiment_of(scene, recs[0].set_name, (scenes or {}).get(scene))
+        lines = _header(exp, scene, recs, meta, planners)
+        for pname, prs in planners.items():
+            lines += _planner_block(pname, prs)
         name = Path(scene.split("#")[0]).stem + (f"-l{scene.split('#')[1]}" if "#" in scene
                                                  else "")
-        lines = _header(name, scene, recs, meta, planners)
-        for pname, prs in planners.items():
-            cfg = settings(prs[0].config)
-            lines += [pname, f"{len(cfg)} common properties"]
-            lines += [f"{k} = {v}" for k, v in cfg]
-            lines.append(f"{len(RUN_PROPERTIES)} properties for each run")
-            lines += [f"{n} {t}" for n, t, _ in RUN_PROPERTIES]
-            lines.append(f"{len(prs)} runs")
-            for r in sorted(prs, key=lambda r: r.index):
-                lines.append("; ".join(_fmt(f(r)) for _, _, f in RUN_PROPERTIES) + "; ")
-            lines.append(".")
         path = folder / f"{name}.log"
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
         written.append(path)

@@ -165,6 +165,9 @@ class RunRecord:
     cycle_p95_s: float = math.nan
     cycle_max_s: float = math.nan
     over_period_fraction: float = math.nan
+    simplification_s: float = math.nan  # +simplify: OMPL's simplifier (inside time_s)
+    raw_length_m: float = math.nan  # +simplify: the planner's certified path before it
+    progress: list = field(default_factory=list)  # anytime: OMPL's progress samples
     message: str = ""
     config: dict = field(default_factory=dict)
     counters: dict = field(default_factory=dict)
