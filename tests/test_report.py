@@ -21,13 +21,17 @@ from tests.conftest import REPO, SCENES
 class Collector(HTMLParser):
     def __init__(self):
         super().__init__()
-        self.srcs, self.tags = [], []
+        self.srcs, self.hrefs, self.ids, self.tags = [], [], set(), []
 
     def handle_starttag(self, tag, attrs):
         self.tags.append(tag)
         for k, v in attrs:
-            if k in ("src", "href"):
+            if k == "src":
                 self.srcs.append(v)
+            elif k == "href":
+                self.hrefs.append(v)
+            elif k == "id":
+                self.ids.add(v)
 
 
 def rec(planner, set_name, status="solved", time_s=0.01, ratio=1.05, message="", code="",
@@ -160,9 +164,15 @@ def test_report_is_self_contained_and_escaped(tmp_path):
     assert "<script" not in html.lower()
     p = Collector()
     p.feed(html)
-    assert p.srcs and all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,"))
-                          for s in p.srcs)
+    assert p.srcs and all(s.startswith(("data:image/png;base64,", "data:image/gif;base64,",
+                                        "data:image/svg+xml;base64,")) for s in p.srcs)
     assert not re.search(r"(src|href)=['\"]https?://", html)
+    # every link is an anchor of this page or a data file next to it
+    anchors = [h[1:] for h in p.hrefs if h.startswith("#")]
+    assert anchors and set(anchors) <= p.ids
+    files = [h for h in p.hrefs if not h.startswith("#")]
+    assert {"runs.jsonl", "runs.csv", "runs.parquet", "meta.json", "ompl/"} <= set(files)
+    assert all((out / h).exists() for h in files)
     for needle in ("Provenance", "The paper's claims", "git commit", "Pairwise comparisons",
                    "Wilson 95%", "over solved runs only"):
         assert needle in html, needle
@@ -277,7 +287,7 @@ def test_scene_families_are_plotted_against_their_parameter():
                                               ("crossers", "speed", 0.3)]
     assert family_parameters(load_scene(SCENES / "basic" / "wall.yaml")) == []
     loaded = [(sc, [rec("potplan", "dynamic-families", index=k)]) for k, sc in enumerate(crossers)]
-    assert family_plot(loaded, ["potplan"]).startswith("data:image/png;base64,")
+    assert family_plot(loaded, ["potplan"]).startswith("data:image/svg+xml;base64,")
     assert family_plot([(load_scene(SCENES / "basic" / "wall.yaml"), [])], ["potplan"]) is None
 
 
@@ -346,6 +356,9 @@ def test_the_html_report_is_a_function_of_the_runs(tmp_path):
     store = ResultStore(tmp_path / "runs.jsonl")
     for r in runs("potplan", "basic", 6, 5) + runs("bug1", "basic", 6, 3):
         store.append(r)
-    a, _ = write_report(tmp_path, tmp_path / "a.html")
-    b, _ = write_report(tmp_path, tmp_path / "b.html", jobs=1)
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    a, _ = write_report(tmp_path, tmp_path / "a" / "report.html")
+    b, _ = write_report(tmp_path, tmp_path / "b" / "report.html", jobs=1)
     assert a.read_bytes() == b.read_bytes()
+    assert "href='../runs.jsonl'" in a.read_text()  # links are relative to the report

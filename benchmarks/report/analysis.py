@@ -32,7 +32,7 @@ import numpy as np
 from ..harness.records import RunRecord
 from ..harness.store import ResultStore, runs_path
 from .claims import judge_claims
-from .stats import holm, mann_whitney, pairs, too_small, wilson
+from .stats import holm, mann_whitney, pairs, smallest_p, too_small, wilson
 from .verdict import ALPHA, compute_time, fisher_runs, fmt, median
 
 __all__ = ["ALPHA", "analyse", "compare", "compute_time", "fmt", "judge_claims", "load",
@@ -102,6 +102,29 @@ class Comparison:
     p: float
     p_holm: float
     verdict: str
+    n_a: int = 0
+    n_b: int = 0
+    tested: bool = True  # False: the samples cannot reach significance, no test run
+
+
+#: the test behind each compared metric
+TESTS = {"compute time": "mann-whitney", "length ratio": "mann-whitney", "success": "fisher"}
+
+
+def holm_reach(comparisons) -> list[tuple[str, int, float, tuple[int, int]]]:
+    """Per metric: (metric, tests run, the smallest Holm-adjusted p any data could give,
+    (smallest, largest) sample).  Holm multiplies the smallest p by the number of tests,
+    so with many pairs and few runs no difference can be significant at all."""
+    out = []
+    for metric, test in TESTS.items():
+        cs = [c for c in comparisons if c.metric == metric]
+        run = [c for c in cs if c.tested]
+        sizes = [n for c in cs for n in (c.n_a, c.n_b)]
+        best = min((smallest_p(test, c.n_a, c.n_b) for c in run), default=1.0)
+        if cs:
+            out.append((metric, len(run), min(1.0, best * len(run)) if run else 1.0,
+                        (min(sizes), max(sizes))))
+    return out
 
 
 def compare(records: list[RunRecord]) -> list[Comparison]:
@@ -123,9 +146,9 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
             xa, xb = get(by[a]), get(by[b])
             small = too_small("mann-whitney", len(xa), len(xb))
             p = math.nan if small else mann_whitney(xa, xb)
-            raw.append((a, b, p, median(xa), median(xb), small))
+            raw.append((a, b, p, median(xa), median(xb), small, len(xa), len(xb)))
         adj = holm([x[2] for x in raw])
-        for (a, b, p, ma, mb, small), ph in zip(raw, adj):
+        for (a, b, p, ma, mb, small, na, nb), ph in zip(raw, adj):
             if small:
                 verdict = f"sample too small for a test ({small})"
             elif math.isnan(p):
@@ -134,7 +157,7 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
                 verdict = f"{a if ma < mb else b} {word}"
             else:
                 verdict = "no significant difference"
-            out.append(Comparison(metric, a, b, p, ph, verdict))
+            out.append(Comparison(metric, a, b, p, ph, verdict, na, nb, not small))
     raw = []
     for a, b in pairs(names):
         sa = sum(r.succeeded for r in by[a])
@@ -148,7 +171,8 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
         else:
             verdict = (f"{a if ra > rb else b} succeeds more" if ph < ALPHA
                        else "no significant difference")
-        out.append(Comparison("success", a, b, p, ph, verdict))
+        out.append(Comparison("success", a, b, p, ph, verdict, len(by[a]), len(by[b]),
+                              not small))
     return out
 
 
@@ -161,7 +185,7 @@ class SetSection:
     records: list
     rows: list  # of Row, in table order
     comparisons: list  # of Comparison
-    failures: list  # of (planner, status, reason code, message, runs)
+    failures: list  # of (planner, status, reason code, message, runs, scenes)
 
     @property
     def order(self) -> list[str]:
@@ -216,13 +240,23 @@ def provenance_rows(meta: dict, runs: int) -> list[tuple[str, object]]:
             ("runs in this report", runs)]
 
 
+def scene_label(scene_id: str) -> str:
+    """A scene's short name: its file's stem, and ``#line`` for a MovingAI scenario."""
+    path, _, line = scene_id.partition("#")
+    return Path(path).stem + (f"#{line}" if line else "")
+
+
 def failures_by_reason(records) -> list[tuple]:
-    """(planner, status, reason code, message, runs) of the failed runs, sorted."""
-    counts: dict[tuple, int] = defaultdict(int)
+    """(planner, status, reason code, message, runs, scenes) of the failed runs, sorted;
+    scenes names each scene with its count of such runs."""
+    scenes: dict[tuple, dict[str, int]] = defaultdict(lambda: defaultdict(int))
     for r in records:
         if not r.succeeded:
-            counts[(r.planner, r.status.value, r.reason_code, r.message[:90])] += 1
-    return [(*k, n) for k, n in sorted(counts.items())]
+            scenes[(r.planner, r.status.value, r.reason_code, r.message[:90])][
+                scene_label(r.scene)] += 1
+    return [(*k, sum(c.values()), ", ".join(f"{s} ({n})" if n > 1 else s
+                                            for s, n in sorted(c.items())))
+            for k, c in sorted(scenes.items())]
 
 
 def analyse(records: list[RunRecord], meta: dict) -> ReportModel:

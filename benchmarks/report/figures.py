@@ -1,14 +1,15 @@
-"""The report's figures: per-set plots and per-scene thumbnails, as PNG data URIs.
+"""The report's per-set figures, as SVG data URIs (per-scene drawings:
+:mod:`benchmarks.report.thumbnails`).
 
 Drawn with matplotlib's object-oriented API (``matplotlib.figure.Figure``), so no
 backend is selected and nothing global changes when a report is written from a
-library call; the CLI picks the Agg backend in its entry point.
+library call; the CLI picks the Agg backend in its entry point.  A plot with a line per
+planner is small multiples, one panel per planner group, colours distinct within a
+panel (:mod:`benchmarks.report.styles`); plots with one row per planner name the rows.
 """
 
 from __future__ import annotations
 
-import base64
-import io
 import math
 from collections import defaultdict
 from pathlib import Path
@@ -18,33 +19,26 @@ from matplotlib.figure import Figure
 
 from ..harness.records import RunRecord
 from .stats import wilson
+from .styles import panel_styles, planner_groups, svg_uri
 from .verdict import compute_time, median
-
-COLORS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
-          "#7f7f7f", "#bcbd22", "#17becf", "#393b79", "#637939", "#8c6d31", "#843c39",
-          "#7b4173", "#3182bd", "#e6550d", "#31a354", "#756bb1", "#636363"]
 
 
 def _rate(rs) -> float:
     return sum(r.succeeded for r in rs) / len(rs) if rs else math.nan
 
 
-def _png(fig) -> str:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80, bbox_inches="tight")
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode()
-
-
 def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str]]:
-    """(title, PNG data URI) of each plot of one scene set, planners in ``order``."""
+    """(title, SVG data URI) of each plot of one scene set, planners in ``order``."""
     out = []
     by = {p: [r for r in records if r.planner == p] for p in order}
     fig = Figure(figsize=(15, max(3, 0.28 * len(order) + 1)))
     axes = fig.subplots(1, 3)
-    times = [[r.time_s for r in by[p] if math.isfinite(r.time_s)] or [math.nan] for p in order]
+    times = [[compute_time(r) for r in by[p] if r.succeeded and
+              math.isfinite(compute_time(r)) and compute_time(r) > 0] or [math.nan]
+             for p in order]
     axes[0].boxplot(times, orientation="horizontal", tick_labels=order)
     axes[0].set_xscale("log")
-    axes[0].set_xlabel("time [s] (all runs)")
+    axes[0].set_xlabel("compute time [s] (solved runs)")
     ratios = [[r.length_ratio for r in by[p] if r.succeeded and
                math.isfinite(r.length_ratio)] or [math.nan] for p in order]
     axes[1].boxplot(ratios, orientation="horizontal", tick_labels=order)
@@ -63,41 +57,43 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     axes[2].set_xlabel("success rate (Wilson 95%)")
     for ax in axes:
         ax.invert_yaxis()
-    out.append(("Time, length ratio and success per planner", _png(fig)))
-    fig = Figure(figsize=(7, 4))
-    ax = fig.subplots()
-    for k, p in enumerate(order):
-        ts = sorted(compute_time(r) for r in by[p] if r.succeeded)
-        if ts:
-            ax.step([0] + ts, np.arange(len(ts) + 1) / len(by[p]), where="post",
-                    color=COLORS[k % len(COLORS)], label=p)
-    ax.set_xscale("symlog", linthresh=1e-3)
-    ax.set_xlabel("compute time [s] (a reactive planner's simulation excluded)")
-    ax.set_ylabel("fraction of runs solved")
-    if ax.get_lines():
-        ax.legend(fontsize=6, ncol=2)
-    out.append(("Solved runs against compute time (cumulative, as Planner Arena draws it)",
-                _png(fig)))
+    for ax in axes:
+        ax.tick_params(labelsize=8)
+        ax.grid(axis="x", alpha=0.3)
+    out.append(("Compute time, length ratio and success per planner", svg_uri(fig)))
+    groups = planner_groups(order, records)
+    fig, axes = _group_axes(groups, sharey=True)
+    for ax, (title, planners) in zip(axes, groups):
+        styles = panel_styles(planners)
+        for p in planners:
+            ts = sorted(compute_time(r) for r in by[p] if r.succeeded)
+            if ts:
+                ax.step([0] + ts, np.arange(len(ts) + 1) / len(by[p]), where="post",
+                        label=p, lw=1.4, **styles[p].kw)
+        ax.set_xscale("symlog", linthresh=1e-3)
+        _panel(ax, title, "compute time [s]")
+    axes[0].set_ylabel("fraction of runs solved")
+    out.append(("Solved runs against compute time (cumulative, as Planner Arena draws it; "
+                "a reactive planner's simulated sensing excluded)", svg_uri(fig)))
     sizes = scene_sizes(records)
     if len(set(sizes.values())) >= 3:
-        fig = Figure(figsize=(7, 4))
-        ax = fig.subplots()
-        for k, p in enumerate(order):
-            pts = defaultdict(list)
-            for r in by[p]:
-                if r.scene in sizes and r.succeeded and math.isfinite(compute_time(r)):
-                    pts[sizes[r.scene]].append(compute_time(r))
-            if len(pts) >= 2:
-                xs = sorted(pts)
-                ax.plot(xs, [median(pts[x]) for x in xs], "o-", ms=3, lw=1,
-                        color=COLORS[k % len(COLORS)], label=p)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("scene size: obstacle vertices + blocked grid cells")
-        ax.set_ylabel("median compute time of solved runs [s]")
-        if ax.get_lines():
-            ax.legend(fontsize=6, ncol=2)
-        out.append(("Compute time against scene size", _png(fig)))
+        fig, axes = _group_axes(groups, sharey=True)
+        for ax, (title, planners) in zip(axes, groups):
+            styles = panel_styles(planners)
+            for p in planners:
+                pts = defaultdict(list)
+                for r in by[p]:
+                    if r.scene in sizes and r.succeeded and math.isfinite(compute_time(r)):
+                        pts[sizes[r.scene]].append(compute_time(r))
+                if len(pts) >= 2:
+                    xs = sorted(pts)
+                    ax.plot(xs, [median(pts[x]) for x in xs], marker="o", ms=3, lw=1.2,
+                            label=p, **styles[p].kw)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            _panel(ax, title, "scene size: obstacle vertices + blocked cells")
+        axes[0].set_ylabel("median compute time, solved runs [s]")
+        out.append(("Compute time against scene size", svg_uri(fig)))
     if any(r.dynamic for r in records):
         fig = Figure(figsize=(12, max(3, 0.28 * len(order) + 1)))
         axes = fig.subplots(1, 2)
@@ -120,8 +116,29 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
             axes[1].legend(fontsize=7)
         for ax in axes:
             ax.invert_yaxis()
-        out.append(("Collisions and compute time per control cycle", _png(fig)))
+        out.append(("Collisions and compute time per control cycle", svg_uri(fig)))
     return out
+
+
+def _group_axes(groups, sharey: bool = False):
+    """A figure with one panel per planner group, up to four in a row."""
+    cols = min(4, max(1, len(groups)))
+    rows = math.ceil(max(1, len(groups)) / cols)
+    fig = Figure(figsize=(3.8 * cols, 3.4 * rows + 0.9))
+    axes = list(np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharey=sharey).ravel()))
+    for ax in axes[len(groups):]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def _panel(ax, title: str, xlabel: str) -> None:
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel(xlabel, fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2,
+                  frameon=False)
 
 
 def scene_sizes(records: list[RunRecord]) -> dict[str, int]:
@@ -135,57 +152,6 @@ def scene_sizes(records: list[RunRecord]) -> dict[str, int]:
             n += int(scene.grid.blocked().sum())
         out[scene.path if scene.path else scene.name] = n
     return out
-
-
-def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
-    """One scene with every planner's path over potplan's potential field."""
-    from ..world.draw import draw_scene
-
-    fig = Figure(figsize=(4.2, 4.2 * min(2.0, max(0.4, float(
-        (scene.workspace.max[1] - scene.workspace.min[1]) /
-        (scene.workspace.max[0] - scene.workspace.min[0]))))))
-    ax = fig.subplots()
-    if scene.dim == 2:
-        _heat_map(ax, scene)
-    draw_scene(ax, scene)
-    for k, p in enumerate(order):
-        rs = [r for r in records if r.planner == p and r.path]
-        if not rs:
-            continue
-        r = rs[0]
-        pts = np.asarray(r.path, dtype=float)
-        color = COLORS[k % len(COLORS)]
-        ax.plot(pts[:, 0], pts[:, 1], "-", lw=1.0, color=color,
-                label=p + ("" if r.succeeded else f" ({r.status.value})"))
-        if not r.succeeded:
-            ax.plot(pts[-1, 0], pts[-1, 1], "x", color=color, ms=7, mew=2)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=5, loc="upper left", bbox_to_anchor=(1.0, 1.0))
-    ax.set_title(scene.name, fontsize=8)
-    return _png(fig)
-
-
-def _heat_map(ax, scene) -> None:
-    """potplan's potential field (to the goal) under the paths."""
-    try:
-        from potplan.pipeline import field_from_geometry
-
-        geo = scene.planning_geometry(moving=False)
-        res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 100
-        f, _ = field_from_geometry(geo, geo.cell_hint or res, 8)
-        spec = f.spec
-        goal = spec.flat(spec.cell_of(scene.goal))
-        if f.blocked_mask[goal]:
-            return
-        f.potentials(goal)
-        grid = f.distance_grid()  # cells to the goal, NaN where blocked or unreached
-        ax.imshow(grid.T, origin="lower", cmap="viridis", alpha=0.35,
-                  extent=(geo.lo[0], geo.lo[0] + spec.shape[0] * spec.resolution,
-                          geo.lo[1], geo.lo[1] + spec.shape[1] * spec.resolution))
-    except Exception:  # noqa: BLE001 - a thumbnail without a heat map is still a thumbnail
-        return
-
-
 
 
 def family_parameters(scene) -> list[tuple[str, str, float]]:
@@ -234,15 +200,16 @@ def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
     fig.legend(handles[::-1], labels[::-1], loc="lower center", ncol=min(len(labels), 8),
                fontsize=7)
     fig.subplots_adjust(bottom=0.12 if groups == 1 else 0.07, hspace=0.45)
-    return _png(fig)
+    return svg_uri(fig)
 
 
 def _family_panels(top, bottom, cell, order) -> None:
+    styles = panel_styles(order)
     for k, p in reversed(list(enumerate(order))):  # the leader drawn on top
         xs = sorted(x for (q, x) in cell if q == p)
         if not xs:
             continue
-        color, lw = COLORS[k % len(COLORS)], 2.2 if k == 0 else 1
+        color, lw = styles[p].color, 2.2 if k == 0 else 1
         runs = [cell[(p, x)] for x in xs]
         top.plot(xs, [_rate(rs) for rs in runs], "o-", ms=4, lw=lw, color=color, label=p,
                  zorder=10 - k)
@@ -279,26 +246,6 @@ def scenes_of(records):
         except (SceneError, OSError, ValueError):
             continue
         yield scene, rs
-
-
-def scene_animation(scene, records: list[RunRecord], order: list[str]) -> str | None:
-    """A small GIF (data URI) of a dynamic scene: the paper's planner and the best other
-    planner of the set (the first in ``order``, the table's order), both driving at once;
-    None when neither has a recorded drive."""
-    from ..world.animate import Drive, gif_bytes
-
-    paper = [r for r in records if "paper" in r.tags and r.cycle_positions]
-    best = next((p for p in order if all("paper" not in r.tags for r in records
-                                         if r.planner == p)), None)
-    others = [r for r in records if r.planner == best and r.cycle_positions]
-    drives = [Drive(f"{r.planner} ({r.status.value})", r.cycle_positions, r.collision_cycles,
-                    r.cycle_plans, r.subgoals)
-              for r in paper[:1] + others[:1]]
-    if not drives:
-        return None
-    period = next(r.control_period_s for r in paper[:1] + others[:1])
-    data = gif_bytes(scene, drives, period, scene.name, max_frames=40)
-    return "data:image/gif;base64," + base64.b64encode(data).decode()
 
 
 _TASKS: list = []  # the drawing tasks a forked worker of draw_many runs (by index)

@@ -1,126 +1,122 @@
-"""Write a :class:`~benchmarks.report.analysis.ReportModel` as HTML and as Markdown.
+"""Assemble a :class:`~benchmarks.report.analysis.ReportModel` into one document
+(blocks of :mod:`benchmarks.report.blocks`) and write it as HTML and as Markdown.
 
-The model becomes one document, a list of blocks (:class:`Heading`, :class:`Text`,
-:class:`Table`, :class:`Image`, :class:`Details`), and two renderers write that same
-document: :func:`to_html` (self-contained: images embedded as data URIs, no network;
-every text from scenes, configs and messages HTML-escaped) and :func:`to_markdown`
-(the same headings, text and tables; images are left out).  So the two files never say
-different things.
+Reading order: a summary line and the table of contents; the paper's claims; which
+planner wins where; per scene set its table, figures, per-scene table, pairwise tests
+(with a caution wherever the sample is too small for them) and failures by reason with
+their scenes; the glossary of planners and columns; the data files and how to open them
+in Planner Arena; the provenance.  Both files are written from the same blocks, so they
+never say different things.
 """
 
 from __future__ import annotations
 
-import html
-from dataclasses import dataclass, field
+import os
 from pathlib import Path
 
 from .analysis import ALPHA, ReportModel, analyse, fmt, load
-
-CSS = """body{font-family:sans-serif;margin:2em;max-width:1300px;color:#222}
-table{border-collapse:collapse;margin:0.6em 0;font-size:13px}
-td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}
-th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}
-td.l,th.l{text-align:left}
-.supported{color:#1a7f37;font-weight:bold}.not{color:#b42318;font-weight:bold}
-.mixed{color:#9a6700;font-weight:bold}.untested{color:#666}
-img{max-width:100%}.thumbs img{width:380px;margin:4px}
-code{background:#f4f4f4;padding:0 3px}"""
-
-VERDICT_CLASS = {"supported": "supported", "not supported": "not", "mixed": "mixed"}
-
-
-@dataclass
-class Heading:
-    level: int
-    text: str
-
-
-@dataclass
-class Text:
-    text: str
-
-
-@dataclass
-class Table:
-    columns: list[str]
-    rows: list[list]
-    left: set = field(default_factory=set)  # indices of left-aligned (text) columns
-    verdict_column: int | None = None  # a column whose cells are claim verdicts
-
-
-@dataclass
-class Image:
-    title: str
-    uri: str
-
-
-@dataclass
-class Details:
-    summary: str
-    body: list
-
-
-@dataclass
-class Gallery:
-    images: list  # of Image
-    caption: str = ""  # a figure's words stay with it (the Markdown has no figures)
+from .blocks import (
+    Contents,
+    Details,
+    Gallery,
+    Heading,
+    Image,
+    Table,
+    Text,
+    number_headings,
+    to_html,
+    to_markdown,
+)
+from .sections import (
+    DATA_FILES,
+    data_section,
+    glossary,
+    pairwise_caution,
+    per_scene_table,
+    set_table,
+    small_sample_caution,
+)
 
 
 def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
-             figures: bool = True) -> list:
+             figures: bool = True, files: list | None = None) -> list:
     """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes.
     Without ``figures`` no figure is drawn (the Markdown report, which has none, is the
-    same either way)."""
+    same either way).  ``files``: (name, relative address) of the data files to link."""
     from .figures import scenes_of
 
-    doc: list = [Heading(1, "potplan benchmark report"), Heading(2, "Provenance"),
-                 Table(["what", "value"],
-                       [[k, v if v is not None else "-"] for k, v in model.provenance],
-                       left={1})]
+    planners = list(dict.fromkeys(p for s in model.sets for p in s.order))
+    doc: list = [Heading(1, "potplan benchmark report"),
+                 Text(f"{model.runs} runs of {len(planners)} planners on "
+                      f"{sum(len({r.scene for r in s.records}) for s in model.sets)} scenes in "
+                      f"{len(model.sets)} scene sets. Success is certified success "
+                      f"throughout: a colliding or unfinished path is a failure."),
+                 Contents()]
+    claims = [[c.section, c.text, c.test, c.figures, c.verdict] for c in model.claims]
     doc += [Heading(2, "The paper's claims"),
             Text("Gupta & Jaiswal (IJCA 70(5), 2013), Sections 6.3.1-6.3.5 and 7. Each verdict "
-                 "is derived from the runs below by the rule stated in its row."),
-            Table(["section", "claim", "test and rule", "measured", "verdict"],
-                  [[c.section, c.text, c.test, c.figures, c.verdict] for c in model.claims],
+                 "is derived from the runs below by the rule stated in its row; 'not tested' "
+                 "means the runs cannot decide it."),
+            *_present(small_sample_caution(claims, "claims")),
+            Table(["section", "claim", "test and rule", "measured", "verdict"], claims,
                   left={1, 2, 3}, verdict_column=4)]
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
     figs = _draw_figures(model, loaded, thumbnails, jobs) if figures else {}
     doc += _which_planner_when(model, loaded, figs)
     doc += [Heading(2, "Scene sets"),
-            Text("Planners are sorted by success rate, then median compute time. Success "
-                 "counts certified solutions only (a path that collides under the exact swept "
-                 "check is a failure). Compute time is the planner's own deciding (a reactive "
-                 "planner's simulated sensing and collision checks are the world's, not its); "
-                 "time to goal adds driving the path at 1 m/s. Compute, time to goal, length "
-                 "ratio (to the reference) and clearance are over solved runs only; the wall "
-                 "time of failed runs (time to failure) is its own column; n says how "
-                 "many. Pairwise tests are run only where the samples can reach p < 0.05; "
-                 "elsewhere the row says the sample is too small.")]
+            Text("Planners are sorted by success rate, then median compute time. Compute, "
+                 "time to goal, length ratio and clearance are over solved runs only (a "
+                 "planner that never succeeded has none); the wall time of failed runs is its "
+                 "own column. The columns are explained in the glossary at the end. Pairwise "
+                 "tests are run only where the samples can reach p < 0.05.")]
     for s in model.sets:
-        doc += [Heading(3, s.name), _set_table(s)]
-        doc += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
-        sig = [c for c in s.comparisons if c.p_holm < ALPHA]
-        doc.append(Details(
-            f"Pairwise comparisons ({len(sig)} significant of {len(s.comparisons)}; "
-            f"Holm-corrected p < {ALPHA})",
-            [Table(["metric", "A", "B", "p", "p (Holm)", "result"],
-                   [[c.metric, c.a, c.b, fmt(c.p, 4), fmt(c.p_holm, 4), c.verdict]
-                    for c in s.comparisons], left={5})]))
-        if s.failures:
-            doc.append(Details("Failed runs by reason", [
-                Table(["planner", "status", "reason code", "reason", "runs"],
-                      [list(f) for f in s.failures], left={3})]))
-        if thumbnails and figures:
-            scenes = [scene for scene, _ in loaded[s.name]]
-            doc.append(Gallery([Image(sc.name, figs[("thumb", s.name, k)])
-                                for k, sc in enumerate(scenes)]))
-            animations = [Image(sc.name, anim) for k, sc in enumerate(scenes)
-                          if (anim := figs.get(("replay", s.name, k))) is not None]
-            if animations:
-                doc.append(Gallery(animations, "Replays: the paper's planner and the set's "
-                                   "best other planner driving each scene at once (red "
-                                   "crosses: colliding control cycles)."))
-    return doc
+        doc += _set_section(s, loaded, figs, thumbnails and figures)
+    doc += [Heading(2, "Planners and columns"),
+            *glossary([r for s in model.sets for r in s.records], planners)]
+    doc += [Heading(2, "Data files and Planner Arena"), *data_section(files or [])]
+    doc += [Heading(2, "Provenance"),
+            Table(["what", "value"],
+                  [[k, v if v is not None else "-"] for k, v in model.provenance], left={1})]
+    return number_headings(doc)
+
+
+def _present(block) -> list:
+    return [] if block is None else [block]
+
+
+def _set_section(s, loaded, figs, drawings: bool) -> list:
+    """One scene set: table, figures, per-scene table, pairwise tests, failures, drawings."""
+    out = [Heading(3, s.name), set_table(s)]
+    out += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
+    out.append(Details(f"Per scene: solved of runs (median compute time of solved runs), "
+                       f"{len({r.scene for r in s.records})} scenes",
+                       [per_scene_table(s.records, s.order)]))
+    sig = [c for c in s.comparisons if c.p_holm < ALPHA]
+    out += _present(pairwise_caution(s))
+    out.append(Details(
+        f"Pairwise comparisons ({len(sig)} significant of {len(s.comparisons)}; "
+        f"Holm-corrected p < {ALPHA})",
+        [Table(["metric", "A", "B", "n A", "n B", "p", "p (Holm)", "result"],
+               [[c.metric, c.a, c.b, c.n_a, c.n_b, fmt(c.p, 4), fmt(c.p_holm, 4), c.verdict]
+                for c in s.comparisons], left={7})]))
+    if s.failures:
+        out.append(Details("Failed runs by reason, with their scenes", [
+            Table(["planner", "status", "reason code", "reason", "runs", "scenes (runs)"],
+                  [list(f) for f in s.failures], left={3, 5})]))
+    if drawings:
+        scenes = [scene for scene, _ in loaded[s.name]]
+        out.append(Gallery([Image(sc.name, figs[("thumb", s.name, k)])
+                            for k, sc in enumerate(scenes)],
+                           "Each scene, one panel per planner group: every planner's first "
+                           "path (a cross marks where a failed one ended), over potplan's "
+                           "potential field."))
+        animations = [Image(sc.name, anim) for k, sc in enumerate(scenes)
+                      if (anim := figs.get(("replay", s.name, k))) is not None]
+        if animations:
+            out.append(Gallery(animations, "Replays: the paper's planner and the set's best "
+                               "other planner driving each scene at once (red crosses: "
+                               "colliding control cycles)."))
+    return out
 
 
 def _draw_figures(model, loaded, thumbnails: bool, jobs: int) -> dict:
@@ -130,7 +126,8 @@ def _draw_figures(model, loaded, thumbnails: bool, jobs: int) -> dict:
     scene, a replay ``("replay", name, k)`` (None when no drive was recorded)."""
     from functools import partial
 
-    from .figures import draw_many, family_plot, scene_animation, scene_thumbnail, set_plots
+    from .figures import draw_many, family_plot, set_plots
+    from .thumbnails import scene_animation, scene_thumbnail
 
     keys, tasks, heavy = [], [], []
     for s in model.sets:
@@ -170,116 +167,30 @@ def _which_planner_when(model, loaded, figs: dict) -> list:
                            "`benchmark run --preset full`, or a family's scenes by name).")]
     return out + [Text(f"Per scene family and parameter value, the best planner by this rule: "
                        f"{RULE}. Success intervals are Wilson 95%."),
+                  *_present(small_sample_caution(rows, "family rows")),
                   Table(["set", "family", "parameter", "value", "best", "success", "95% CI",
                          "median time to goal (s)", "against the runner-up", "runs"], rows,
                         left={8}), *plots]
 
 
-def _set_table(s) -> Table:
-    rows = []
-    for r in s.rows:
-        ci = f"{fmt(r.success_ci[0], pct=True)}-{fmt(r.success_ci[1], pct=True)}"
-        rows.append([r.planner, r.runs, fmt(r.success, pct=True), ci,
-                     fmt(r.certified_rate, pct=True), fmt(r.median_time, 4),
-                     fmt(r.iqr_time, 4), fmt(r.median_goal, 2), fmt(r.median_ratio), r.n_ratio,
-                     fmt(r.median_clearance), fmt(r.median_failure, 3), r.n_failure])
-    return Table(["planner", "runs", "success", "Wilson 95% CI", "certified / claimed",
-                  "median compute s (solved)", "IQR s", "median time to goal s (solved)",
-                  "length ratio", "n", "min clearance m", "median time to failure s",
-                  "failed"], rows)
-
-
-# -- HTML --
-def _esc(x) -> str:
-    """Text content (quotes stay readable)."""
-    return html.escape(str(x), quote=False)
-
-
-def _attr(x) -> str:
-    """An attribute value (every quote escaped)."""
-    return html.escape(str(x), quote=True)
-
-
-def _html_table(t: Table) -> str:
-    head = "".join(f"<th class='l'>{_esc(c)}</th>" if k in t.left else f"<th>{_esc(c)}</th>"
-                   for k, c in enumerate(t.columns))
-    body = []
-    for row in t.rows:
-        cells = []
-        for k, v in enumerate(row):
-            if k == t.verdict_column:
-                cells.append(f"<td class='{VERDICT_CLASS.get(v, 'untested')}'>{_esc(v)}</td>")
-            elif k in t.left:
-                cells.append(f"<td class='l'>{_esc(v)}</td>")
-            else:
-                cells.append(f"<td>{_esc(v)}</td>")
-        body.append("<tr>" + "".join(cells) + "</tr>")
-    return f"<table><tr>{head}</tr>" + "".join(body) + "</table>"
-
-
-def _html_block(b) -> str:
-    if isinstance(b, Heading):
-        return f"<h{b.level}>{_esc(b.text)}</h{b.level}>"
-    if isinstance(b, Text):
-        return f"<p>{_esc(b.text)}</p>"
-    if isinstance(b, Table):
-        return _html_table(b)
-    if isinstance(b, Image):
-        return f"<h4>{_esc(b.title)}</h4><img alt='{_attr(b.title)}' src='{_attr(b.uri)}'>"
-    if isinstance(b, Gallery):
-        caption = f"<p>{_esc(b.caption)}</p>" if b.caption else ""
-        return caption + "<div class='thumbs'>" + "".join(
-            f"<img alt='{_attr(i.title)}' src='{_attr(i.uri)}'>" for i in b.images) + "</div>"
-    if isinstance(b, Details):
-        return (f"<details><summary>{_esc(b.summary)}</summary>"
-                + "".join(_html_block(x) for x in b.body) + "</details>")
-    raise TypeError(f"unknown block {type(b).__name__}")
-
-
-def to_html(doc: list) -> str:
-    return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-            f"<title>potplan benchmark report</title><style>{CSS}</style></head><body>\n"
-            + "\n".join(_html_block(b) for b in doc) + "\n</body></html>")
-
-
-# -- Markdown --
-def _md_cell(v) -> str:
-    return str(v).replace("|", "\\|").replace("\n", " ")
-
-
-def _md_table(t: Table) -> list[str]:
-    lines = ["| " + " | ".join(_md_cell(c) for c in t.columns) + " |",
-             "|" + "---|" * len(t.columns)]
-    for row in t.rows:
-        cells = [f"**{_md_cell(v)}**" if k == t.verdict_column else _md_cell(v)
-                 for k, v in enumerate(row)]
-        lines.append("| " + " | ".join(cells) + " |")
-    return lines + [""]
-
-
-def _md_block(b) -> list[str]:
-    if isinstance(b, Heading):
-        return ["#" * b.level + " " + b.text, ""]
-    if isinstance(b, Text):
-        return [b.text, ""]
-    if isinstance(b, Table):
-        return _md_table(b)
-    if isinstance(b, (Image, Gallery)):
-        return []  # figures are in the HTML report
-    if isinstance(b, Details):
-        return [f"**{b.summary}**", ""] + [x for blk in b.body for x in _md_block(blk)]
-    raise TypeError(f"unknown block {type(b).__name__}")
-
-
-def to_markdown(doc: list) -> str:
-    return "\n".join(line for b in doc for line in _md_block(b)).rstrip() + "\n"
+def data_files(folder: Path, report: Path) -> list[tuple[str, str]]:
+    """(name, address relative to the report) of the data files in ``folder``."""
+    out = []
+    for name, _ in DATA_FILES:
+        path = report.with_suffix(".md") if name == "report.md" else folder / name
+        if name == "report.md" or path.exists():
+            rel = os.path.relpath(path, report.parent).replace(os.sep, "/")
+            out.append((name, rel + ("/" if path.is_dir() else "")))
+    return out
 
 
 def markdown_report(folder) -> str:
     """The Markdown report of a results folder, without drawing anything (what
     :func:`write_report` writes as ``report.md``)."""
-    records, meta = load(Path(folder))
-    return to_markdown(document(analyse(records, meta), figures=False))
+    folder = Path(folder)
+    records, meta = load(folder)
+    return to_markdown(document(analyse(records, meta), figures=False,
+                                files=data_files(folder, folder / "report.html")))
 
 
 def write_report(folder, output=None, thumbnails: bool = True,
@@ -287,14 +198,13 @@ def write_report(folder, output=None, thumbnails: bool = True,
     """Write ``report.html`` and ``report.md`` for a results folder; returns both paths.
     Per-scene drawings are made in ``jobs`` processes (default: up to 2, the CPU count if
     lower); the documents do not depend on it."""
-    import os
-
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     folder = Path(folder)
     records, meta = load(folder)
     html_path = Path(output) if output else folder / "report.html"
     md_path = html_path.with_suffix(".md")
-    doc = document(analyse(records, meta), thumbnails, jobs)
+    doc = document(analyse(records, meta), thumbnails, jobs,
+                   files=data_files(folder, html_path))
     html_path.write_text(to_html(doc), encoding="utf-8")
     md_path.write_text(to_markdown(doc), encoding="utf-8")
     return html_path, md_path

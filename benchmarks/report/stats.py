@@ -87,6 +87,29 @@ def fisher_exact(a: int, b: int, c: int, d: int) -> float:
     return float(stats.fisher_exact([[a, b], [c, d]], alternative="two-sided").pvalue)
 
 
+def smallest_p(test: str, n1: int, n2: int = 0) -> float:
+    """The smallest p-value ``test`` ("mann-whitney", "wilcoxon", "fisher") can give
+    with these sample sizes (two-sided), whatever the data.
+
+    Examples
+    --------
+    >>> smallest_p("mann-whitney", 3, 3)
+    0.1
+    >>> smallest_p("wilcoxon", 5)
+    0.0625
+    """
+    if test == "mann-whitney":
+        return 2 / math.comb(n1 + n2, n1) if n1 and n2 else 1.0
+    if test == "wilcoxon":
+        return 2 / 2 ** n1 if n1 else 1.0
+    if test == "fisher":
+        return _fisher_best(n1, n2)
+    raise ValueError(f"unknown test {test!r}")
+
+
+_NAMES = {"mann-whitney": "Mann-Whitney", "wilcoxon": "Wilcoxon", "fisher": "Fisher"}
+
+
 def too_small(test: str, n1: int, n2: int = 0, alpha: float = ALPHA) -> str | None:
     """Why ``test`` ("mann-whitney", "wilcoxon", "fisher") cannot reach ``alpha`` with
     these sample sizes (its smallest possible p-value is larger), else None.
@@ -98,19 +121,11 @@ def too_small(test: str, n1: int, n2: int = 0, alpha: float = ALPHA) -> str | No
     >>> too_small("mann-whitney", 5, 5) is None
     True
     """
-    if test == "mann-whitney":
-        best, name = (2 / math.comb(n1 + n2, n1) if n1 and n2 else 1.0), "Mann-Whitney"
-        sizes = f"n = {n1} and {n2}"
-    elif test == "wilcoxon":
-        best, name, sizes = (2 / 2 ** n1 if n1 else 1.0), "Wilcoxon", f"{n1} pairs"
-    elif test == "fisher":
-        best = _fisher_best(n1, n2)
-        name, sizes = "Fisher", f"n = {n1} and {n2}"
-    else:
-        raise ValueError(f"unknown test {test!r}")
+    best = smallest_p(test, n1, n2)
     if best <= alpha:
         return None
-    return f"{sizes}: the smallest p-value {name} can give is {best:.3g}, above {alpha:g}"
+    sizes = f"{n1} pairs" if test == "wilcoxon" else f"n = {n1} and {n2}"
+    return f"{sizes}: the smallest p-value {_NAMES[test]} can give is {best:.3g}, above {alpha:g}"
 
 
 @functools.lru_cache(maxsize=4096)
