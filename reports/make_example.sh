@@ -11,11 +11,12 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$python" -m benchmarks run --out "$out" -q
 mkdir -p reports/example
-rm -f reports/example/runs.jsonl.gz reports/example/meta.json
+rm -rf reports/example/runs.jsonl.gz reports/example/meta.json reports/example/ompl
 gzip -9n -c "$out/runs.jsonl" > reports/example/runs.jsonl.gz
 cp "$out/meta.json" reports/example/meta.json
+cp -r "$out/ompl" reports/example/ompl  # `benchmark arena reports/example` opens them
 "$python" -m benchmarks report reports/example
 if command -v chromium >/dev/null; then
   bash reports/screenshot.sh reports/example/report.html reports/example/first-screen.png
 fi
-echo "reports/example/: runs.jsonl.gz ($(zcat reports/example/runs.jsonl.gz | wc -l) runs), meta.json, report.html, report.md"
+echo "reports/example/: runs.jsonl.gz ($(zcat reports/example/runs.jsonl.gz | wc -l) runs), meta.json, ompl/, report.html, report.md"

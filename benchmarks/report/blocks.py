@@ -191,7 +191,7 @@ def _html_block(b) -> str:
         caption = f"<p>{_esc(b.caption)}</p>" if b.caption else ""
         return caption + "<div class='thumbs'>" + "".join(
             f"<figure><figcaption>{_esc(i.title)}</figcaption><img alt='{_attr(i.title)}' "
-            f"src='{_attr(i.uri)}' loading='lazy'></figure>" for i in b.images) + "</div>"
+            f"src='{_attr(i.uri)}'></figure>" for i in b.images) + "</div>"
     if isinstance(b, Details):
         return (f"<details><summary>{_esc(b.summary)}</summary>"
                 + "".join(_html_block(x) for x in b.body) + "</details>")

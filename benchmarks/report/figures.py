@@ -171,9 +171,9 @@ def family_parameters(scene) -> list[tuple[str, str, float]]:
 
 def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
     """Against each parameter of each scene family (the family's other parameters
-    pooled), one line per planner (the first ``most`` of ``order``): the success rate
-    with its Wilson 95% band (upper panel) and the median compute time of solved runs
-    (lower panel, log scale); None without families."""
+    pooled), one line per planner (the first ``most`` of ``order``): the success rate,
+    with the Wilson 95% band of the first planner (upper panel), and the median compute
+    time of solved runs (lower panel, log scale); None without families."""
     points = defaultdict(lambda: defaultdict(list))  # (family, name) -> (planner, x) -> runs
     for scene, rs in loaded:
         for family, name, x in family_parameters(scene):
@@ -194,7 +194,7 @@ def family_plot(loaded, order: list[str], most: int = 8) -> str | None:
     for i in range(len(fams), groups * cols):
         grid[2 * (i // cols), i % cols].set_visible(False)
         grid[2 * (i // cols) + 1, i % cols].set_visible(False)
-    grid[0, 0].set_ylabel("success rate (95% band)", fontsize=8)
+    grid[0, 0].set_ylabel("success rate (band: first planner, 95%)", fontsize=8)
     grid[1, 0].set_ylabel("median compute (s)", fontsize=8)
     handles, labels = grid[0, 0].get_legend_handles_labels()
     fig.legend(handles[::-1], labels[::-1], loc="lower center", ncol=min(len(labels), 8),
@@ -213,9 +213,10 @@ def _family_panels(top, bottom, cell, order) -> None:
         runs = [cell[(p, x)] for x in xs]
         top.plot(xs, [_rate(rs) for rs in runs], "o-", ms=4, lw=lw, color=color, label=p,
                  zorder=10 - k)
-        band = [wilson(sum(r.succeeded for r in rs), len(rs)) for rs in runs]
-        top.fill_between(xs, [b[0] for b in band], [b[1] for b in band], color=color,
-                         alpha=0.08, lw=0)
+        if k == 0:  # one band, the leader's: eight overlapping bands read as one blot
+            band = [wilson(sum(r.succeeded for r in rs), len(rs)) for rs in runs]
+            top.fill_between(xs, [b[0] for b in band], [b[1] for b in band], color=color,
+                             alpha=0.15, lw=0)
         times = [median([compute_time(r) for r in rs if r.succeeded]) for rs in runs]
         shown = [(x, t) for x, t in zip(xs, times) if math.isfinite(t) and t > 0]
         if shown:
