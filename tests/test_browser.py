@@ -57,9 +57,10 @@ def test_every_contents_link_lands_on_its_heading(page):
         found = page.evaluate("id => { const e = document.getElementById(id); "
                               "return e ? e.tagName : null }", href[1:])
         assert found in ("H2", "H3"), href
-    page.click(f"nav.toc a[href='{links[-1]}']")
+    middle = links[len(links) // 2]  # far from both ends of the page
+    page.click(f"nav.toc a[href='{middle}']")
     top = page.evaluate("id => document.getElementById(id).getBoundingClientRect().top",
-                        links[-1][1:])
+                        middle[1:])
     assert abs(top) < 50  # the browser scrolled to it
 
 

@@ -73,7 +73,7 @@ def test_a_planner_arena_database_says_solved_only_for_certified_runs(tmp_path):
     # one configuration per planner: the seed is a run attribute, None no setting
     assert len({n for n, _ in configs}) == len(configs) == 3
     assert all("seed" not in (s or "") and "None" not in (s or "") for _, s in configs)
-    assert limits == {"wall": 0.5, "crosser": 20.0}
+    assert limits == {"s-wall": 0.5, "s-crosser": 20.0}
     # planners in the sweep's order in every log
     for log in logs:
         text = log.read_text().splitlines()
@@ -152,9 +152,11 @@ def test_anytime_progress_simplification_and_experiment_properties_reach_the_dat
     for r in records:
         r.set_name = "cluttered"
     scenes = {"/x/clutter-obstacles10-s0.yaml": SimpleNamespace(
-                  name="c10", tags=["cluttered", "family:clutter", "obstacles:10", "convex"]),
+                  name="c10", tags=["cluttered", "family:clutter", "obstacles:10", "convex",
+                                    "robot:square"]),
               "/x/clutter-obstacles20-s0.yaml": SimpleNamespace(
-                  name="c20", tags=["cluttered", "family:clutter", "obstacles:20", "star"])}
+                  name="c20", tags=["cluttered", "family:clutter", "obstacles:20", "star",
+                                    "robot:square"])}
     logs = write_ompl_logs(records, tmp_path, {"planners": ["rrtstar+simplify", "rrt"]}, scenes)
     stats = Path(sys.executable).parent / "ompl_benchmark_statistics"
     db = tmp_path / "arena.db"
@@ -162,8 +164,9 @@ def test_anytime_progress_simplification_and_experiment_properties_reach_the_dat
                          text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     with sqlite3.connect(db) as conn:
-        exps = conn.execute("SELECT name, scene_set, obstacles, scene FROM experiments "
+        exps = conn.execute("SELECT name, obstacles, scene FROM experiments "
                             "ORDER BY obstacles").fetchall()
+        columns = {c[1] for c in conn.execute("PRAGMA table_info(experiments)")}
         runs = conn.execute(
             "SELECT p.name, r.solved, r.time, r.simplification_time, r.solution_length, "
             "r.simplified_solution_length FROM runs r JOIN plannerConfigs p "
@@ -171,8 +174,11 @@ def test_anytime_progress_simplification_and_experiment_properties_reach_the_dat
         progress = conn.execute("SELECT runid, time, best_cost, iterations FROM progress "
                                 "ORDER BY runid, time").fetchall()
     # one problem for the family, its members told apart by their parameters
-    assert exps == [("cluttered-clutter", "cluttered", 10, "clutter-obstacles10-s0"),
-                    ("cluttered-clutter", "cluttered", 20, "clutter-obstacles20-s0")]
+    assert exps == [("cluttered-clutter", 10, "clutter-obstacles10-s0"),
+                    ("cluttered-clutter", 20, "clutter-obstacles20-s0")]
+    # a parameter with one value in its problem is left out (Planner Arena's Progress
+    # tab fails on one): both members have the same robot
+    assert "robot" not in columns and "obstacles" in columns
     simplified = [r for r in runs if r[0] == "rrtstar+simplify"]
     assert [r[1] for r in simplified] == [1, 0]
     # OMPL's convention: time without the simplifier, lengths before and after it;

@@ -362,3 +362,37 @@ def test_the_html_report_is_a_function_of_the_runs(tmp_path):
     b, _ = write_report(tmp_path, tmp_path / "b" / "report.html", jobs=1)
     assert a.read_bytes() == b.read_bytes()
     assert "href='../runs.jsonl'" in a.read_text()  # links are relative to the report
+
+
+def test_no_two_planners_of_one_panel_look_alike():
+    from benchmarks.report.styles import panel_styles, planner_groups
+
+    order = registry.names()
+    records = [rec(p, "basic") for p in order]
+    for r in records:
+        r.kind = registry.get(r.planner).kind.value
+    groups = planner_groups(order, records)
+    assert sorted(p for _, ps in groups for p in ps) == sorted(order)  # each drawn once
+    assert all(len(ps) <= 8 for _, ps in groups)  # a panel's planners have 8 colours
+    for _, ps in groups:
+        styles = panel_styles(ps)
+        assert len({s.color for s in styles.values()}) == len(ps)
+    many = panel_styles([f"p{k}" for k in range(20)])  # a plugin-heavy group: style cycles
+    assert len({(s.color, s.linestyle) for s in many.values()}) == 20
+    assert dict(groups)["OMPL's planners + path simplifier"] == [
+        p for p in order if registry.get(p).simplify]
+
+
+def test_a_caution_says_when_holm_over_many_pairs_leaves_nothing_to_find():
+    from benchmarks.report.analysis import SetSection, compare, table_rows
+    from benchmarks.report.sections import pairwise_caution
+
+    planners = ["potplan", "rrt", "bug1", "prm", "rrtstar", "bitstar", "himm", "apf"]
+    few = [r for k, p in enumerate(planners) for r in runs(p, "basic", 5, 5 - k % 2)]
+    s = SetSection("basic", few, table_rows(few), compare(few), [])
+    caution = pairwise_caution(s)
+    assert caution is not None and "no pairwise difference can be significant" in caution.text
+    assert "28 comparisons" in caution.text  # 8 planners: 28 pairs per metric
+    many = [r for p in planners[:2] for r in runs(p, "basic", 40, 40 if p == "potplan" else 5)]
+    s = SetSection("basic", many, table_rows(many), compare(many), [])
+    assert pairwise_caution(s) is None  # 40 runs each: a difference can be found

@@ -26,8 +26,11 @@ What the logs say, so that a Planner Arena database never contradicts our report
 - Experiment properties (Planner Arena's "problem parameters"): the members of a scene
   family are one experiment (``<set>-<family>``) whose logs differ in the family's
   parameters (``obstacles INTEGER = 20``, ``robot TEXT = square``) and ``scene``; the
-  scenarios of one MovingAI map are one experiment with ``bucket`` and ``line``; every
-  experiment states ``scene_set``.  Other scenes are an experiment each.
+  scenarios of one MovingAI map are one experiment (``<set>-<map>``) with ``bucket`` and
+  ``line``.  Other scenes are an experiment each (``<set>-<scene>``).  A property is
+  written only where it varies among an experiment's logs: Planner Arena 1.0.1's
+  Progress tab filters its progress table on a parameter with a single value, a column
+  that table lacks, and fails.
 """
 
 from __future__ import annotations
@@ -162,7 +165,8 @@ _TAKEN = {"id", "name", "totaltime", "timelimit", "memorylimit", "runcount", "ve
 def experiment_of(scene_id: str, set_name: str, scene=None) -> Experiment:
     """The experiment a scene's log belongs to (see the module's docstring)."""
     stem = Path(scene_id.split("#")[0]).stem
-    props = [("scene_set", "TEXT", set_name or "none")]
+    prefix = f"{set_name}-" if set_name else ""
+    props = []
     tags = [str(t) for t in getattr(scene, "tags", ())]
     family = next((t.split(":", 1)[1] for t in tags if t.startswith("family:")), None)
     movingai = _MOVINGAI.search(getattr(scene, "name", "") or "")
@@ -172,13 +176,23 @@ def experiment_of(scene_id: str, set_name: str, scene=None) -> Experiment:
             if sep and key != "family" and _IDENT.match(key) and key not in _TAKEN:
                 props.append((key, *_typed(value)))
         props.append(("scene", "TEXT", stem))
-        return Experiment(f"{set_name}-{family}", props)
+        return Experiment(prefix + family, props)
     if movingai is not None:
         props += [("bucket", "INTEGER", int(movingai.group(1))),
                   ("line", "INTEGER", int(movingai.group(2)))]
-        return Experiment(Path(scene_id.split("#")[0]).name.split(".")[0], props)
+        return Experiment(prefix + Path(scene_id.split("#")[0]).name.split(".")[0], props)
     name = stem + (f"-l{scene_id.split('#')[1]}" if "#" in scene_id else "")
-    return Experiment(name, props)
+    return Experiment(prefix + name, props)
+
+
+def varying(experiments: list[Experiment]) -> list[Experiment]:
+    """The experiments with only the properties that vary among the logs of one name."""
+    values: dict[tuple[str, str], set] = {}
+    for e in experiments:
+        for n, _, v in e.properties:
+            values.setdefault((e.name, n), set()).add(v)
+    return [Experiment(e.name, [(n, t, v) for n, t, v in e.properties
+                                if len(values[(e.name, n)]) > 1]) for e in experiments]
 
 
 def _typed(value: str) -> tuple[str, object]:
@@ -253,12 +267,15 @@ def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) 
         by_scene.setdefault(r.scene, []).append(r)
     order = {p: k for k, p in enumerate(meta.get("planners") or [])}
     written = []
-    for scene, recs in sorted(by_scene.items()):
+    names = sorted(by_scene)
+    experiments = varying([experiment_of(n, by_scene[n][0].set_name, (scenes or {}).get(n))
+                           for n in names])
+    for scene, exp in zip(names, experiments):
+        recs = by_scene[scene]
         planners: dict[str, list] = {}
         for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner,
                                              r.index)):
             planners.setdefault(r.planner, []).append(r)
-        exp = experiment_of(scene, recs[0].set_name, (scenes or {}).get(scene))
         lines = _header(exp, scene, recs, meta, planners)
         for pname, prs in planners.items():
             lines += _planner_block(pname, prs)
