@@ -128,7 +128,7 @@ def small_sample_caution(rows: list, what: str) -> Warning | None:
 #: the files of a results folder a reader may want, with what each is
 DATA_FILES = [
     ("runs.jsonl", "every run's full record, one JSON object per line (the store)"),
-    ("runs.jsonl.gz", "the same, compressed"),
+    ("runs.jsonl.gz", "every run's full record, gzip-compressed (benchmark report reads it)"),
     ("runs.csv", "one row per run, for spreadsheets and pandas"),
     ("runs.parquet", "the same as a typed Parquet table"),
     ("meta.json", "the sweep's provenance: command, versions, machine, limits, seed"),
