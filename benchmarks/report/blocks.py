@@ -235,8 +235,9 @@ def _md_block(b) -> list[str]:
         return _md_table(b)
     if isinstance(b, (Image, Gallery)):
         return []  # figures are in the HTML report
-    if isinstance(b, Details):
-        return [f"**{b.summary}**", ""] + [x for blk in b.body for x in _md_block(blk)]
+    if isinstance(b, Details):  # one with nothing but figures is left out, as they are
+        body = [x for blk in b.body for x in _md_block(blk)]
+        return [f"**{b.summary}**", ""] + body if body else []
     if isinstance(b, Contents):
         return ["**Contents**", ""] + [f"{'  ' * (lv - 2)}- [{text}](#{anchor})"
                                        for lv, text, anchor in b.entries] + [""]

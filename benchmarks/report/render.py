@@ -103,19 +103,21 @@ def _set_section(s, loaded, figs, drawings: bool) -> list:
         out.append(Details("Failed runs by reason, with their scenes", [
             Table(["planner", "status", "reason code", "reason", "runs", "scenes (runs)"],
                   [list(f) for f in s.failures], left={3, 5})]))
-    if drawings:
+    if drawings:  # folded: a drawing per scene would make the page its drawings
         scenes = [scene for scene, _ in loaded[s.name]]
-        out.append(Gallery([Image(sc.name, figs[("thumb", s.name, k)])
-                            for k, sc in enumerate(scenes)],
-                           "Each scene, one panel per planner group: every planner's first "
-                           "path (a cross marks where a failed one ended), over potplan's "
-                           "potential field."))
+        body = [Gallery([Image(sc.name, figs[("thumb", s.name, k)])
+                         for k, sc in enumerate(scenes)],
+                        "Each scene, one panel per planner group: every planner's first path "
+                        "(a cross marks where a failed one ended), over potplan's potential "
+                        "field.")]
         animations = [Image(sc.name, anim) for k, sc in enumerate(scenes)
                       if (anim := figs.get(("replay", s.name, k))) is not None]
         if animations:
-            out.append(Gallery(animations, "Replays: the paper's planner and the set's best "
-                               "other planner driving each scene at once (red crosses: "
-                               "colliding control cycles)."))
+            body.append(Gallery(animations, "Replays: the paper's planner and the set's best "
+                                "other planner driving each scene at once (red crosses: "
+                                "colliding control cycles)."))
+        out.append(Details(f"Drawings: the paths on each of the {len(scenes)} scenes"
+                           + (" and replays of the drives" if animations else ""), body))
     return out
 
 
