@@ -54,7 +54,8 @@ from .reactive import (
 class BugConfig(DriveConfig):
     """Bug parameters (plus :class:`~baselines.reactive.DriveConfig`).
 
-    variant : "bug2", "bug1" or "sensor" (the paper's sensor-limited hit-and-leave).
+    variant : "bug2", "bug1", "sensor" (the paper's sensor-limited hit-and-leave) or
+        "wall" (wall following, :class:`WallFollowController`).
     clearance : distance kept between the robot's circumscribed circle and the boundary.
     turn : "left" or "right" at a hit point (Bug1/Bug2); the paper's variant chooses at
         random from ``seed``.
@@ -69,8 +70,9 @@ class BugConfig(DriveConfig):
 
     def __post_init__(self):
         super().__post_init__()
-        if self.variant not in ("bug1", "bug2", "sensor"):
-            raise ValueError(f"variant must be bug1, bug2 or sensor, got {self.variant!r}")
+        if self.variant not in ("bug1", "bug2", "sensor", "wall"):
+            raise ValueError(f"variant must be bug1, bug2, sensor or wall, got "
+                             f"{self.variant!r}")
         if self.turn not in ("left", "right"):
             raise ValueError(f"turn must be left or right, got {self.turn!r}")
         if not self.clearance > 0:
@@ -222,3 +224,63 @@ class BugPlanner(ReactivePlanner):
     (Gupta & Jaiswal 2013, 6.1.4) as an OMPL planner.  See the module docstring."""
 
     controller_class = BugController
+
+
+class WallFollowController(BugController):
+    """Wall following (the paper's [3-5] as its Section 2 describes them): the robot
+    first moves to the nearest wall (the nearest echo; straight for the goal when it
+    senses none), then follows it with the bug planners' boundary follower
+    (:meth:`BugController.follow`, the same controller) until the course to the goal is
+    free again and it is closer to the goal than where it met this wall; then it heads
+    for the goal, and an obstacle in its way is a new wall to follow.  Coming back to
+    where it met a wall without leaving it is a failure (trapped), as is following one
+    wall for ``max_boundary_length``.
+
+    Deviation: the papers [3-5] are not in our library; the rule above is the paper's
+    description of them.  "Closer than where it met the wall" is ours: without it the
+    robot leaves the wall at once whenever the goal lies away from the wall and
+    returns to it forever.
+    """
+
+    def __init__(self, start, goal, config: BugConfig, rng, robot_radius, sensor):
+        super().__init__(start, goal, config, rng, robot_radius, sensor)
+        self.mode = "to_wall"
+        self.counters = {"hits": 0, "walls": 0}
+
+    def act(self, q, heading, reading) -> Act:
+        if self.mode == "to_wall":
+            theta, r = reading.nearest()
+            if r >= reading.max_range:  # no wall in sight: the course to the goal
+                self.mode = "to_goal"
+            elif r > self.d_follow + self.config.step:
+                self.prev = q
+                return Act([theta], min(self.config.step, r - self.d_follow))
+            else:
+                self.start_following(q)
+                self.counters["walls"] += 1
+                self.prev = q
+                return self.follow(q, heading, reading)
+        return super().act(q, heading, reading)
+
+    def should_leave(self, q, reading) -> bool:
+        closer = math.dist(q, self.goal) < math.dist(self.hit, self.goal) - self.config.step
+        return self.left_hit and closer and self.goal_way_free(q, reading)
+
+    def check_loop(self, q) -> None:
+        away = math.dist(q, self.hit)
+        tol = max(3 * self.config.step, 0.5 * self.d_follow)
+        if away > 2 * tol:
+            self.left_hit = True
+        if self.travelled > self.config.max_boundary_length:
+            raise ControllerFailure(f"followed one wall for {self.travelled:.1f} m without "
+                                    "the course to the goal coming free")
+        if self.left_hit and away <= tol:
+            raise ControllerFailure("wall following: back where it met the wall without the "
+                                    "course to the goal coming free", FailureCode.TRAPPED)
+
+
+class WallFollowPlanner(ReactivePlanner):
+    """Wall following (the paper's [3-5]) as an OMPL planner; see
+    :class:`WallFollowController`."""
+
+    controller_class = WallFollowController

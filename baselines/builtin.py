@@ -12,6 +12,8 @@ Tags name the roles the report's claim rules use:
 - ``hit-and-leave``: the hit-and-leave family (paper 6.1.4, [8]); ``paper-hit-and-leave``
   the variant the paper describes (leave point within sensor range);
 - ``certainty-grid``: histogram / certainty-grid planners (HIMM, paper 6.1.3, [9]);
+- ``edge-detection``: the edge-detection family (paper 2, 3.2, [6, 7]);
+- ``wall-following``: the wall-following family (paper 2, [3-5]);
 - ``potential-field``: Khatib-style artificial potential fields;
 - ``sampling``: OMPL's sampling-based planners;
 - ``traditional``: what claim 7 ("faster than the traditional algorithms") compares with.
@@ -24,6 +26,7 @@ from potplan import PotentialAStarConfig
 from .apf import ApfConfig
 from .bug import BugConfig
 from .dwa import DwaConfig
+from .edge import EdgeConfig
 from .himm import HimmConfig
 from .ompl_family import FAMILY, OmplPlannerConfig
 from .registry import PlannerKind, register
@@ -94,6 +97,14 @@ def _register_reactive_and_local() -> None:
              limitation="the paper's variant only leaves within sensor range of the hit point; "
                         "after a random turn toward a side joined to the workspace boundary the "
                         "far side is out of reach")
+    register("wall-follow", _R + "make_wall_follow", BugConfig(variant="wall"),
+             "wall following (the paper's [3-5] as its Section 2 describes them): to the "
+             "nearest wall, follow it until the course to the goal is free", kind=REACTIVE,
+             tags={"wall-following", "traditional"}, dims=(2,))
+    register("edge-detect", _R + "make_edge_detect", EdgeConfig(),
+             "edge detection (Borenstein & Koren 1988): stop, scan, pass the nearer edge of "
+             "the obstacle ahead", kind=REACTIVE, tags={"edge-detection", "traditional"},
+             dims=(2,))
     register("himm", _R + "make_himm_vfh", HimmConfig(steering="vfh"),
              "HIMM histogram grid + VFH steering (Borenstein & Koren 1991)", kind=REACTIVE,
              tags={"certainty-grid", "traditional"}, dims=(2,),

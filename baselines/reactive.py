@@ -4,7 +4,12 @@ A reactive planner here is a *controller* driving a simulated robot: each contro
 the robot reads its range sensor (:mod:`baselines.sensor`), the controller proposes
 headings in order of preference, and the robot moves one step along the first heading
 whose motion OMPL's motion validator accepts (the exact swept check in the benchmark),
-so the driven trajectory is collision-free by construction.  ``solve`` returns that
+so the driven trajectory is collision-free by construction.  With an unguarded sensor
+(``SensorConfig.guard`` False) the robot instead takes the first heading its own
+readings show free (:func:`sensed_free`: the robot's disc swept along the step clears
+every echo point), and the simulator then checks the step it took: a step into an
+obstacle the readings missed is a collision that ends the run (FailureCode.COLLISION),
+which is how a misreading becomes a collision (paper 3.2, 6.3.2).  ``solve`` returns that
 trajectory as a ``PathGeometric`` only when the robot reached the goal; a controller
 that is stuck, loops or runs out of steps ends the run with APPROXIMATE_SOLUTION (OMPL's
 status for a best path that does not reach the goal; the driven trajectory is added to
@@ -237,24 +242,35 @@ class ReactivePlanner(ob.Planner):
         run = Run([start])
         q, heading = start, angle_to(start, goal)
         status = None
+        guarded = self.sensor_config.guard
+        reading = None
         for run.steps in range(1, self.config.max_steps + 1):
             stop = budget.stop(ptc)
             if stop is not None:
                 (run.reason, run.code), status = stop, ob.PlannerStatus.TIMEOUT
                 break
-            if math.dist(q, goal) <= self.config.goal_tolerance and free(q, goal):
+            ok = free if guarded or reading is None else \
+                sensed_free(reading, q, self.robot_radius)
+            if math.dist(q, goal) <= self.config.goal_tolerance and ok(q, goal):
+                if not guarded and not free(q, goal):
+                    status = _collided(run, q, goal)
+                    break
                 run.trajectory.append(goal)
                 status = ob.PlannerStatus.EXACT_SOLUTION
                 break
             reading = budget.world(sensor.read, q, heading)
+            ok = free if guarded else sensed_free(reading, q, self.robot_radius)
             try:
-                moved = control_step(ctrl, q, heading, reading, free)
+                moved = control_step(ctrl, q, heading, reading, ok)
                 if moved is None:
                     raise ControllerFailure("stuck: no collision-free step in any proposed "
                                             "direction")
             except ControllerFailure as e:
                 run.reason, run.code = str(e), e.code
                 status = ob.PlannerStatus.ABORT
+                break
+            if not guarded and not free(q, moved[0]):
+                status = _collided(run, q, moved[0])
                 break
             q, heading = moved
             run.trajectory.append(q)
@@ -266,9 +282,39 @@ class ReactivePlanner(ob.Planner):
         self.last_reason, self.last_reason_code = run.reason, run.code
         # compute_s: the controller's own deciding (the loop without the simulator's
         # sensing and motion checks); world_s: the simulator's cost
-        self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **ctrl.counters,
-                         **budget.counters()}
+        self.counters = {"steps": run.steps, "sensor_reads": sensor.reads, **sensor.misreads,
+                         **ctrl.counters, **budget.counters()}
         return report_drive(self, si, status, run.trajectory, goal)
+
+
+def sensed_free(reading: Reading, q, radius: float, margin: float = 0.02):
+    """``free(p, r)`` judged on one reading alone: the robot's disc (``radius`` plus a
+    ``margin``) swept from ``p`` to ``r`` clears every echo point of the reading taken
+    at ``q``.  A beam that missed an obstacle (a dropout, a specular reflection, a gap
+    between beams) leaves that obstacle out."""
+    pts = reading.points(q)
+    need = radius + margin
+
+    def free(p, r) -> bool:
+        if not len(pts):
+            return True
+        a, b = np.asarray(p, dtype=float)[:2], np.asarray(r, dtype=float)[:2]
+        ab = b - a
+        L = float(ab @ ab)
+        t = np.clip(((pts - a) @ ab) / L, 0.0, 1.0) if L > 0 else np.zeros(len(pts))
+        closest = a + t[:, None] * ab
+        return bool(np.min(np.linalg.norm(pts - closest, axis=1)) > need)
+
+    return free
+
+
+def _collided(run: Run, q, n):
+    """End an unguarded drive whose step from ``q`` to ``n`` hit an obstacle."""
+    run.trajectory.append(tuple(n))
+    run.reason = (f"collision: the step from ({q[0]:.2f}, {q[1]:.2f}) hit an obstacle its "
+                  "readings did not show")
+    run.code = FailureCode.COLLISION
+    return ob.PlannerStatus.ABORT
 
 
 def report_drive(planner, si, status, trajectory, goal):

@@ -1,4 +1,5 @@
-"""Factories of the sensor-based baselines (bug, HIMM, APF) for the registry.
+"""Factories of the sensor-based baselines (bug, wall following, edge detection, HIMM,
+APF) for the registry.
 
 Each gets the task's static map and sensor from the :class:`potplan.problem.Problem`
 (:func:`baselines.reactive.problem_inputs`); on a bare OMPL problem (no Problem) it
@@ -9,7 +10,8 @@ casts its sensor rays with ``si``'s validity checker.  The registrations are in
 from __future__ import annotations
 
 from .apf import ApfPlanner
-from .bug import BugPlanner
+from .bug import BugPlanner, WallFollowPlanner
+from .edge import EdgePlanner
 from .himm import HimmPlanner
 from .reactive import problem_inputs
 
@@ -28,3 +30,5 @@ make_bug_sensor = _factory(BugPlanner, "BugSensor")
 make_himm_vfh = _factory(HimmPlanner, "HIMM-VFH")
 make_himm_vff = _factory(HimmPlanner, "HIMM-VFF")
 make_apf = _factory(ApfPlanner, "APF")
+make_wall_follow = _factory(WallFollowPlanner, "WallFollow")
+make_edge_detect = _factory(EdgePlanner, "EdgeDetect")

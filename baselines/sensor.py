@@ -4,8 +4,14 @@
 cone ``beam_width_deg`` wide, modelled by ``rays_per_beam`` rays across the cone; a
 beam reports the nearest echo of its rays within ``max_range`` (or ``max_range`` when
 nothing echoes), plus Gaussian noise of ``noise_sigma`` from the planner's own seeded
-generator, clipped to ``[0, max_range]``.  The sensor sits at the robot's reference
-point and measures distance to the obstacles themselves (not to the grown C-space).
+generator, clipped to ``[0, max_range]``.  Then each beam may misread, as sonars do
+(:class:`~potplan.problem.SensorConfig`), each with its rate and from the same
+generator: a *dropout* reads ``max_range`` (no echo); a *specular* reflection of a beam
+that echoed reads uniformly between twice its range and ``max_range``; a *crosstalk*
+ghost reads uniformly between 0 and the beam's range.  Every read draws the same
+numbers whatever happens, so a run's readings depend on its seed and path only.  The
+sensor sits at the robot's reference point and measures distance to the obstacles
+themselves (not to the grown C-space).
 
 Two ways to cast:
 
@@ -162,6 +168,7 @@ class RangeSensor:
         self.caster = caster
         self.rng = rng
         self.reads = 0
+        self.misreads = {"dropouts": 0, "speculars": 0, "ghosts": 0}
         c = config
         self._beam_offsets = 2 * math.pi * np.arange(c.beams) / c.beams
         w = math.radians(c.beam_width_deg)
@@ -176,4 +183,26 @@ class RangeSensor:
         d = self.caster.cast(q, rays, c.max_range, t).reshape(c.beams, -1).min(axis=1)
         if c.noise_sigma > 0:
             d = d + self.rng.normal(0.0, c.noise_sigma, d.shape)
-        return Reading(axes % (2 * math.pi), np.clip(d, 0.0, c.max_range), c.max_range)
+        d = np.clip(d, 0.0, c.max_range)
+        if c.dropout_rate or c.specular_rate or c.crosstalk_rate:
+            d = self._misread(d)
+        return Reading(axes % (2 * math.pi), d, c.max_range)
+
+    def _misread(self, d: np.ndarray) -> np.ndarray:
+        """The sonar's misreadings (module docstring), in a fixed order: dropout,
+        specular reflection, crosstalk ghost."""
+        c = self.config
+        m = c.max_range
+        u = self.rng.random((5, len(d)))
+        d = d.copy()
+        drop = u[0] < c.dropout_rate
+        d[drop] = m
+        spec = (u[1] < c.specular_rate) & (d < m)
+        lo = np.minimum(2 * d, m)
+        d[spec] = (lo + u[2] * (m - lo))[spec]
+        ghost = u[3] < c.crosstalk_rate
+        d[ghost] = (u[4] * d)[ghost]
+        self.misreads["dropouts"] += int(drop.sum())
+        self.misreads["speculars"] += int(spec.sum())
+        self.misreads["ghosts"] += int(ghost.sum())
+        return d

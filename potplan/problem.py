@@ -35,19 +35,48 @@ from .pipeline import PlanningGeometry
 
 @dataclass(frozen=True)
 class SensorConfig:
-    """Range sensor parameters (defaults: a ring of 16 sonars, 2 m, 15 degree cones)."""
+    """Range sensor parameters (defaults: a ring of 16 sonars, 2 m, 15 degree cones).
+
+    Besides Gaussian range noise (``noise_sigma``), the misreadings ultrasonic sensors
+    are known for, each per beam and reading with its rate (Borenstein & Koren 1988;
+    Kuc & Siegel 1987 on specular reflection):
+
+    dropout_rate : no echo returns: the beam reads ``max_range`` (the obstacle is unseen).
+    specular_rate : a beam that echoes is reflected away at a smooth surface and reads
+        far longer than the true range (up to ``max_range``).
+    crosstalk_rate : another sonar's ping returns early: a short reading (a ghost
+        obstacle) where the beam may see nothing.
+    guard : True (default): the simulator refuses a step that would collide (a bumper;
+        a reactive planner's drive is collision-free by construction and it tries its
+        next heading).  False: the robot moves on its readings alone, and a step into an
+        obstacle its readings did not show is a collision that ends the run (how a
+        misreading becomes a collision, paper 3.2 / 6.3.2).
+    """
 
     beams: int = 16
     max_range: float = 2.0
     beam_width_deg: float = 15.0
     noise_sigma: float = 0.0
     rays_per_beam: int = 5
+    dropout_rate: float = 0.0
+    specular_rate: float = 0.0
+    crosstalk_rate: float = 0.0
+    guard: bool = True
 
     def __post_init__(self):
         if self.beams < 1 or self.rays_per_beam < 1:
             raise ValueError("beams and rays_per_beam must be >= 1")
         if not self.max_range > 0 or not self.beam_width_deg > 0 or self.noise_sigma < 0:
             raise ValueError("max_range and beam_width_deg must be > 0, noise_sigma >= 0")
+        rates = (self.dropout_rate, self.specular_rate, self.crosstalk_rate)
+        if not all(0 <= r <= 1 for r in rates):
+            raise ValueError("dropout_rate, specular_rate and crosstalk_rate must be in [0, 1]")
+
+    @property
+    def faulty(self) -> bool:
+        """Whether readings can be wrong (noise or misreadings)."""
+        return self.noise_sigma > 0 or self.dropout_rate > 0 or self.specular_rate > 0 \
+            or self.crosstalk_rate > 0
 
 
 MovingShapes = Callable[[float], Sequence[np.ndarray]]

@@ -676,6 +676,47 @@ def three_d_family(rng) -> list[Scene]:
     return out
 
 
+#: the noisy family's sensor levels: (misread probability per beam in all, noise sigma
+#: m, dropout, specular, crosstalk rates); level 0 is the same unguarded robot with
+#: faultless readings, the control (ours: the issue asks for three noisy levels)
+NOISE_LEVELS = ((0.0, 0.0, 0.0, 0.0, 0.0), (0.05, 0.02, 0.02, 0.02, 0.01),
+                (0.12, 0.05, 0.05, 0.05, 0.02), (0.3, 0.1, 0.15, 0.1, 0.05))
+#: the layouts of the noisy family: (set, scene stem) from the generated sets; the
+#: first of each source set is in the quick preset
+NOISY_LAYOUTS = (("basic", ("wall", "open", "boxes", "diagonal", "discs", "l-robot",
+                            "triangle-robot")),
+                 ("cluttered", ("medium-1", "sparse-1", "sparse-2", "medium-2", "dense-1",
+                                "dense-2")),
+                 ("thick", ("block", "disc", "polygon", "two-blocks", "wide-block")))
+
+
+def noisy_family(rng) -> list[Scene]:
+    """The basic, cluttered and thick layouts under an ultrasonic sensor that misreads
+    (Gaussian noise, dropouts, specular reflections, crosstalk ghosts) and no bumper
+    (``guard: false``: the robot drives on its readings, so a misreading can become a
+    collision; paper 3.2 / 6.3.2), at four levels, the first faultless."""
+    del rng  # the layouts are the generated sets' own; the misreadings are per run
+    index = {name: k for k, name in enumerate(SETS)}
+    out = []
+    for set_name, stems in NOISY_LAYOUTS:
+        layouts = {sc.name.removeprefix(set_name + "-"): sc
+                   for sc in SETS[set_name](np.random.default_rng([SEED, index[set_name]]))}
+        for k, stem in enumerate(stems):
+            base = layouts[stem]
+            for total, sigma, drop, spec, ghost in NOISE_LEVELS:
+                sensor = dataclasses.replace(base.sensor, noise_sigma=sigma, dropout_rate=drop,
+                                             specular_rate=spec, crosstalk_rate=ghost,
+                                             guard=False)
+                tags = ("family:noisy", f"misreads:{total}", f"layout:{set_name}-{stem}") + \
+                    ((QUICK,) if k == 0 else ())
+                out.append(scene("noisy", f"{set_name}-{stem}-misreads{total}",
+                                 f"{base.description}; a sonar that misreads {total:.0%} of "
+                                 f"its beams (noise {sigma} m) and no bumper", base.obstacles,
+                                 robot=base.robot, start=base.start, goal=base.goal,
+                                 ws=base.workspace, sensor=sensor, tags=tags))
+    return out
+
+
 def connected_3d(s: Scene, step: float = 0.1) -> bool:
     """Start and goal connected on a grid of free C-space (box obstacles, box robot)."""
     from scipy import ndimage
@@ -696,7 +737,7 @@ def connected_3d(s: Scene, step: float = 0.1) -> bool:
 
 FAMILIES = {"cluttered": clutter_family, "narrow": narrow_family, "bugtrap": bugtrap_family,
             "thick": thick_family, "maze": maze_family, "3d": three_d_family,
-            "scale": scale_family}
+            "scale": scale_family, "noisy": noisy_family}
 
 SETS = {
     "basic": basic,
@@ -709,6 +750,7 @@ SETS = {
     "3d": three_d,
     "dynamic-families": dynamic_families,
     "scale": lambda rng: [],  # only its family
+    "noisy": lambda rng: [],  # only its family (layouts of basic, cluttered and thick)
 }
 
 

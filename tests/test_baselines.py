@@ -68,6 +68,56 @@ def test_noise_comes_from_the_seed_only():
     assert (a.ranges >= 0).all() and (a.ranges <= 5.0).all()
 
 
+def test_sonar_misreadings_have_their_rates_and_their_kinds_and_come_from_the_seed():
+    wall = [np.array([[2.0, -50], [3.0, -50], [3.0, 50], [2.0, 50]])]
+    caster = PolygonCaster(wall)
+    true = RangeSensor(SensorConfig(beams=1, beam_width_deg=1.0, max_range=5.0), caster,
+                       np.random.default_rng(0)).read((0.0, 0.0)).ranges[0]
+    assert true == pytest.approx(2.0)
+
+    def many(**rates):
+        s = RangeSensor(SensorConfig(beams=1, beam_width_deg=1.0, max_range=5.0, **rates),
+                        caster, np.random.default_rng(3))
+        return np.array([s.read((0.0, 0.0)).ranges[0] for _ in range(4000)]), s
+
+    d, s = many(dropout_rate=0.25)  # no echo: the wall is not there
+    assert set(np.round(d, 9)) == {2.0, 5.0} and np.mean(d == 5.0) == pytest.approx(0.25, abs=0.03)
+    assert s.misreads["dropouts"] == int((d == 5.0).sum())
+    d, _ = many(specular_rate=0.5)  # reflected away: far longer than the true range
+    long = d[d != 2.0]
+    assert (long >= 4.0 - 1e-9).all() and np.mean(d != 2.0) == pytest.approx(0.5, abs=0.03)
+    d, _ = many(crosstalk_rate=0.1)  # a ghost: shorter than the true range
+    assert (d <= 2.0 + 1e-9).all() and np.mean(d < 2.0) == pytest.approx(0.1, abs=0.02)
+    a, _ = many(dropout_rate=0.2, specular_rate=0.2, crosstalk_rate=0.2)
+    b, _ = many(dropout_rate=0.2, specular_rate=0.2, crosstalk_rate=0.2)
+    assert np.array_equal(a, b)  # the same seed, the same misreadings
+    with pytest.raises(ValueError):
+        SensorConfig(dropout_rate=1.5)
+
+
+def test_an_unguarded_robot_collides_where_its_readings_miss_the_obstacle(tmp_path):
+    from benchmarks.harness.execute import execute
+    from benchmarks.harness.records import RunSpec, RunStatus
+
+    text = (SCENES / "basic" / "wall.yaml").read_text()
+    scenes = {}
+    for name, block in (("guarded-blind", "{dropout_rate: 1.0}"),
+                        ("unguarded-blind", "{dropout_rate: 1.0, guard: false}"),
+                        ("unguarded-clean", "{guard: false}")):
+        f = tmp_path / f"{name}.yaml"
+        f.write_text(text.split("sensor:")[0].rstrip() + f"\nsensor: {block}\n")
+        scenes[name] = execute(RunSpec(str(f), "bug2", 0, 1, 5.0, 4096, "basic",
+                                       sim_limit_s=30.0))
+    # a blind robot behind a bumper never collides (the simulator refuses the step) ...
+    assert scenes["guarded-blind"].reason_code != FailureCode.COLLISION.value
+    # ... one that trusts its (empty) readings drives into the wall: a collision
+    blind = scenes["unguarded-blind"]
+    assert blind.status is RunStatus.FAILED and blind.reason_code == FailureCode.COLLISION.value
+    assert "collision" in blind.message and blind.counters["dropouts"] > 0
+    # with readings it can trust it reaches the goal on them alone
+    assert scenes["unguarded-clean"].status is RunStatus.SOLVED
+
+
 def test_beam_width_reports_the_nearest_echo_in_the_cone():
     wall = [np.array([[2.0, 0.3], [3.0, 0.3], [3.0, 5.0], [2.0, 5.0]])]  # off the axis
     narrow = RangeSensor(SensorConfig(beams=1, beam_width_deg=1.0), PolygonCaster(wall),
@@ -314,3 +364,41 @@ def test_anytime_planners_record_ompl_progress_and_simplify_entries_their_raw_pa
     assert simp.succeeded and simp.progress == []  # RRT-Connect has no progress properties
     assert 0 < simp.simplification_s < simp.time_s
     assert simp.raw_length_m >= simp.length_m - 1e-9  # the simplifier only shortens
+
+
+def test_edge_detection_stops_to_scan_and_its_stops_count_in_its_travel_time():
+    from benchmarks.harness.execute import SPEED_MPS, execute
+    from benchmarks.harness.records import RunSpec, RunStatus
+
+    src = str(SCENES / "basic" / "wall.yaml")
+    r = execute(RunSpec(src, "edge-detect", 0, 1, 5.0, 4096, "basic", sim_limit_s=30.0))
+    assert r.status is RunStatus.SOLVED
+    stops, stopped = r.counters["stops"], r.counters["stopped_s"]
+    assert stops >= 1 and stopped == pytest.approx(stops * 3 * 0.5)  # 3 scans of 0.5 s
+    assert r.travel_s == pytest.approx(r.length_m / SPEED_MPS + stopped)
+    free = execute(RunSpec(str(SCENES / "basic" / "open.yaml"), "edge-detect", 0, 1, 5.0,
+                           4096, "basic", sim_limit_s=30.0))
+    assert free.succeeded and free.counters["stops"] == 0  # nothing in the way: no stop
+
+
+def test_find_edges_names_both_ends_of_the_obstacle_ahead():
+    from baselines.edge import find_edges
+
+    a = np.radians(np.arange(0, 360, 22.5))
+    r = np.full(16, 4.0)
+    r[[14, 15, 0, 1, 2]] = [1.3, 1.1, 1.0, 1.1, 1.25]  # a wall ahead, five beams wide
+    (la, lr), (ra, rr) = find_edges(a, r, 4.0, 0.0, 0.5)
+    assert round(np.degrees(la)) == 45 and lr == 1.25
+    assert round(np.degrees(ra)) == 315 and rr == 1.3
+    assert find_edges(a, np.full(16, 1.0), 4.0, 0.0, 0.5) is None  # walled in: no edge
+    r[8] = 1.0  # another obstacle behind, not joined to the one ahead
+    assert find_edges(a, r, 4.0, 0.0, 0.5)[0][1] == 1.25
+
+
+def test_wall_following_goes_to_the_nearest_wall_first():
+    from benchmarks.harness.execute import execute
+    from benchmarks.harness.records import RunSpec, RunStatus
+
+    r = execute(RunSpec(str(SCENES / "basic" / "wall.yaml"), "wall-follow", 0, 1, 5.0, 4096,
+                        "basic", sim_limit_s=30.0))
+    assert r.status is RunStatus.SOLVED and r.counters["walls"] == 1

@@ -396,3 +396,34 @@ def test_a_caution_says_when_holm_over_many_pairs_leaves_nothing_to_find():
     many = [r for p in planners[:2] for r in runs(p, "basic", 40, 40 if p == "potplan" else 5)]
     s = SetSection("basic", many, table_rows(many), compare(many), [])
     assert pairwise_caution(s) is None  # 40 runs each: a difference can be found
+
+
+def _noisy(planner, level, n, collided=0, solved=None, **kw):
+    """n runs of ``planner`` on a noisy scene of misread share ``level``: the first
+    ``collided`` of them collisions, ``solved`` (default: the rest) solved."""
+    solved = n - collided if solved is None else solved
+    out = []
+    for i in range(n):
+        status = "solved" if collided <= i < collided + solved else "failed"
+        r = rec(planner, "noisy", status, index=i, scene=f"/x/noisy-{level}.yaml",
+                code="collision" if i < collided else "")
+        r.scene_tags = ["noisy", "family:noisy", f"misreads:{level}"]
+        out.append(r)
+    return out
+
+
+def test_the_misreading_claim_can_come_out_each_way():
+    claim = lambda rs: verdicts(rs)["3.2, 6.3.2"].verdict  # noqa: E731
+    immune = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12)
+    edge_collides = _noisy("edge-detect", 0.0, 12) + _noisy("edge-detect", 0.3, 12, collided=9)
+    assert claim(immune + edge_collides) == "supported"
+    # edge detection does not collide more: the contrast is not shown
+    assert claim(immune + _noisy("edge-detect", 0.0, 12) + _noisy("edge-detect", 0.3, 12)) \
+        == "mixed"
+    # the paper's planner collides once under misreadings: contradicted
+    hurt = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12, collided=1)
+    assert claim(hurt + edge_collides) == "not supported"
+    # ... or its success falls under misreadings without a collision
+    falls = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12, solved=2)
+    assert claim(falls + edge_collides) == "not supported"
+    assert claim(edge_collides) == "not tested"  # no runs of the paper's planner

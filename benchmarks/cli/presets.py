@@ -26,7 +26,7 @@ from pathlib import Path
 
 from baselines.registry import PlannerKind
 
-QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai")
+QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai", "noisy")
 FULL_RUNS = 3
 TARGET_RUNS = 96
 #: a run's mean wall time by planner kind, on static and on dynamic scenes (s; measured

@@ -99,6 +99,7 @@ def execute(spec: RunSpec) -> RunRecord:
         config = dataclasses.replace(config, seed=spec.seed)
     rec = RunRecord.for_spec(spec, RunStatus.FAILED)
     rec.kind, rec.tags = planner_spec.kind.value, sorted(planner_spec.tags)
+    rec.scene_tags = [str(t) for t in scene.tags]
     rec.config = planner_spec.config_dict(config)
     if scene.dim not in planner_spec.dims:
         rec.status, rec.reason_code = RunStatus.INVALID, FailureCode.INVALID_INPUT.value
@@ -249,10 +250,12 @@ def _set_times(rec: RunRecord, out: Outcome) -> None:
     deciding (a reactive planner reports the sum of its controller calls, without the
     simulated sensing and collision checks, in ``counters["compute_s"]``; an offline
     planner's is its solve), ``travel_s`` the drive along the certified path at
-    :data:`SPEED_MPS`, ``time_to_goal_s`` both in sequence."""
+    :data:`SPEED_MPS` plus any time the robot stood still to measure (a planner's
+    ``stopped_s`` counter), ``time_to_goal_s`` both in sequence."""
     rec.compute_s = float(out.counters.get("compute_s", out.time_s))
     if rec.certified and math.isfinite(rec.length_m):
-        rec.travel_s = rec.length_m / SPEED_MPS
+        # a planner that stops to measure (edge detection) stands still that long too
+        rec.travel_s = rec.length_m / SPEED_MPS + float(out.counters.get("stopped_s", 0.0))
         rec.time_to_goal_s = rec.compute_s + rec.travel_s
 
 

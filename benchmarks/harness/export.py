@@ -71,7 +71,8 @@ def provenance(argv: list[str], **sweep) -> dict:
     }
 
 
-TABLE_DROP = ("path", "cycle_positions", "collision_cycles", "cycle_plans", "subgoals")
+TABLE_DROP = ("path", "cycle_positions", "collision_cycles", "cycle_plans", "subgoals",
+              "progress")  # in runs.jsonl and the OMPL logs
 
 
 def table_rows(records, meta: dict) -> list[dict]:
@@ -82,6 +83,7 @@ def table_rows(records, meta: dict) -> list[dict]:
             d.pop(k, None)
         d["status"] = r.status.value
         d["tags"] = ",".join(r.tags)
+        d["scene_tags"] = ",".join(r.scene_tags)
         d["config"] = json.dumps(d["config"], sort_keys=True)
         d["counters"] = json.dumps(d["counters"], sort_keys=True)
         d["suite_version"] = meta.get("suite_version", "")

@@ -119,7 +119,8 @@ class RunRecord:
     scene_hash: str = ""
     config_hash: str = ""
     kind: str = ""
-    tags: list = field(default_factory=list)
+    tags: list = field(default_factory=list)  # the planner's registry tags (its roles)
+    scene_tags: list = field(default_factory=list)  # the scene's tags (family, parameters)
     ompl_status: str = ""
     reason_code: str = ""
     solved: bool = False

@@ -15,6 +15,7 @@ from collections import defaultdict
 
 from potplan.problem import FailureCode
 
+from .misreadings import misreading_claim
 from .realtime import realtime_claim
 from .stats import holm, too_small, wilcoxon_paired
 from .time_split import time_split_claim
@@ -51,8 +52,7 @@ def judge_claims(records) -> list:
     static = [r for r in records if not r.dynamic]
     return [
         thick_claim(of(records, sets={"thick"})),
-        Claim("3.2, 6.3.2", "No edge detection, so no collisions from sensor misreadings.",
-              "no edge-detection planner is in the suite", "-", "not tested"),
+        misreading_claim(records),
         faster_claim(static, CERTAINTY_GRID, "6.3.3", "Without a certainty grid to "
                      "maintain, the planner is faster than histogram-grid (HIMM) planning."),
         realtime_claim(of(records, dynamic=True)),

@@ -121,8 +121,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
 
 
 def _group_axes(groups, sharey: bool = False):
-    """A figure with one panel per planner group, up to four in a row."""
-    cols = min(4, max(1, len(groups)))
+    """A figure with one panel per planner group, up to three in a row."""
+    cols = min(3, max(1, len(groups)))
     rows = math.ceil(max(1, len(groups)) / cols)
     fig = Figure(figsize=(3.8 * cols, 3.4 * rows + 0.9))
     axes = list(np.atleast_1d(fig.subplots(rows, cols, squeeze=False, sharey=sharey).ravel()))

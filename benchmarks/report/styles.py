@@ -3,7 +3,9 @@
 A plot with twenty lines in twenty colours has pairs no reader tells apart, so figures
 that draw one line per planner are small multiples: one panel per planner group
 (:func:`planner_groups`: the paper's planner and its variants; OMPL's planners; OMPL's
-planners with the simplifier; the reactive and local planners; anything else), and
+planners with the simplifier; the sensor-based boundary followers (hit-and-leave, wall
+following, edge detection); the histogram, potential-field and local planners; anything
+else), and
 within a panel every planner has its own colour from :data:`PALETTE` (eight colours
 chosen to stay distinct, also for the common colour-vision deficiencies: Okabe & Ito's
 set with its yellow replaced by olive).  A group of more than eight cycles the line
@@ -30,7 +32,10 @@ PNG_DPI = 150
 
 #: group titles, in the order panels are drawn
 GROUPS = ("the paper's planner and its variants", "OMPL's sampling planners",
-          "OMPL's planners + path simplifier", "reactive and local planners", "other planners")
+          "OMPL's planners + path simplifier", "boundary followers (bug, wall, edge)",
+          "histogram, potential-field and local planners", "other planners")
+#: the roles of the boundary followers
+_FOLLOWERS = {"hit-and-leave", "wall-following", "edge-detection"}
 
 
 @dataclass(frozen=True)
@@ -52,8 +57,8 @@ def group_of(planner: str, kind: str, tags) -> str:
     if kind == "sampling":
         return GROUPS[2] if _simplifies(planner) else GROUPS[1]
     if kind in ("reactive", "local"):
-        return GROUPS[3]
-    return GROUPS[4]
+        return GROUPS[3] if tags & _FOLLOWERS else GROUPS[4]
+    return GROUPS[5]
 
 
 def _simplifies(planner: str) -> bool:

@@ -252,9 +252,13 @@ def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | Non
     return Trajectory(tuple(out), mode)
 
 
+_RATES = ("dropout_rate", "specular_rate", "crosstalk_rate")
+
+
 def _sensor(r: FieldReader, value) -> Sensor | None:
     m = r.mapping(value, "sensor", {"beams": False, "max_range": False,
-                                    "beam_width_deg": False, "noise_sigma": False})
+                                    "beam_width_deg": False, "noise_sigma": False,
+                                    "guard": False, **{k: False for k in _RATES}})
     if m is None:
         return None
     d = Sensor()
@@ -263,9 +267,20 @@ def _sensor(r: FieldReader, value) -> Sensor | None:
     width = r.number(m.get("beam_width_deg", d.beam_width_deg), "sensor.beam_width_deg",
                      positive=True)
     sigma = r.number(m.get("noise_sigma", d.noise_sigma), "sensor.noise_sigma", nonneg=True)
-    if None in (beams, rng, width, sigma):
+    rates = []
+    for k in _RATES:
+        v = r.number(m.get(k, 0.0), f"sensor.{k}", nonneg=True)
+        if v is not None and v > 1:
+            r.fail(f"sensor.{k}", f"is a probability, must be at most 1 (got {v:g})")
+            v = None
+        rates.append(v)
+    guard = m.get("guard", True)
+    if not isinstance(guard, bool):
+        r.fail("sensor.guard", f"expected true or false, got {type_name(guard)}")
         return None
-    return Sensor(beams, rng, width, sigma)
+    if None in (beams, rng, width, sigma, *rates):
+        return None
+    return Sensor(beams, rng, width, sigma, *rates, guard=guard)
 
 
 def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,

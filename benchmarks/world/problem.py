@@ -20,7 +20,9 @@ def sensor_config(scene: Scene) -> SensorConfig | None:
     s = scene.sensor
     if s is None:
         return None
-    return SensorConfig(s.beams, s.max_range, s.beam_width_deg, s.noise_sigma)
+    return SensorConfig(s.beams, s.max_range, s.beam_width_deg, s.noise_sigma,
+                        dropout_rate=s.dropout_rate, specular_rate=s.specular_rate,
+                        crosstalk_rate=s.crosstalk_rate, guard=s.guard)
 
 
 def scene_problem(scene: Scene, *, freeze_at: float | None = None) -> Problem:

@@ -311,21 +311,36 @@ class Sensor:
     """An ultrasonic-like range sensor for reactive planners.
 
     ``beams`` evenly spaced beams, each a cone of ``beam_width_deg`` reporting the
-    nearest obstacle within ``max_range``; Gaussian range noise of ``noise_sigma``.
+    nearest obstacle within ``max_range``; Gaussian range noise of ``noise_sigma``; and
+    per beam and reading the rates of the sonar's misreadings: no echo
+    (``dropout_rate``), a specular reflection reading long (``specular_rate``), a
+    crosstalk ghost reading short (``crosstalk_rate``); ``guard``: whether the simulator
+    refuses a colliding step (True) or the robot drives on its readings alone (False);
+    see :class:`potplan.problem.SensorConfig`.
     """
 
     beams: int = 16
     max_range: float = 2.0
     beam_width_deg: float = 15.0
     noise_sigma: float = 0.0
+    dropout_rate: float = 0.0
+    specular_rate: float = 0.0
+    crosstalk_rate: float = 0.0
+    guard: bool = True
 
     def to_dict(self) -> dict:
-        return {
+        out = {
             "beams": self.beams,
             "max_range": self.max_range,
             "beam_width_deg": self.beam_width_deg,
             "noise_sigma": self.noise_sigma,
         }
+        for k in ("dropout_rate", "specular_rate", "crosstalk_rate"):
+            if getattr(self, k):
+                out[k] = getattr(self, k)
+        if not self.guard:
+            out["guard"] = False
+        return out
 
 
 @dataclass(frozen=True)
