@@ -288,10 +288,12 @@ class ReactivePlanner(ob.Planner):
 
 
 def sensed_free(reading: Reading, q, radius: float, margin: float = 0.02):
-    """``free(p, r)`` judged on one reading alone: the robot's disc (``radius`` plus a
-    ``margin``) swept from ``p`` to ``r`` clears every echo point of the reading taken
-    at ``q``.  A beam that missed an obstacle (a dropout, a specular reflection, a gap
-    between beams) leaves that obstacle out."""
+    """``free(p, r)`` judged on one reading alone: the step is blocked by an echo point
+    that the robot's disc (``radius`` plus a ``margin``) swept from ``p`` to ``r`` comes
+    within, and that the step approaches (an echo already that near, which a robot in
+    free space cannot have unless it is a misreading such as a crosstalk ghost, does not
+    forbid moving away from it).  A beam that missed an obstacle (a dropout, a specular
+    reflection, a gap between beams) leaves that obstacle out."""
     pts = reading.points(q)
     need = radius + margin
 
@@ -302,8 +304,9 @@ def sensed_free(reading: Reading, q, radius: float, margin: float = 0.02):
         ab = b - a
         L = float(ab @ ab)
         t = np.clip(((pts - a) @ ab) / L, 0.0, 1.0) if L > 0 else np.zeros(len(pts))
-        closest = a + t[:, None] * ab
-        return bool(np.min(np.linalg.norm(pts - closest, axis=1)) > need)
+        near = np.linalg.norm(pts - (a + t[:, None] * ab), axis=1) <= need
+        closer = np.linalg.norm(pts - b, axis=1) < np.linalg.norm(pts - a, axis=1)
+        return not bool((near & closer).any())
 
     return free
 
