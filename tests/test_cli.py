@@ -29,7 +29,19 @@ def test_help(cmd):
 
 
 def test_check_shipped_scenes():
-    out = bench("check", "scenes", "--quiet")
+    """Every shipped scene validates; of the 60 dynamic-family scenes, whose space-time
+    oracle takes half a second each, the first member of each family (the others are
+    the same generator with other parameters; `benchmark check scenes/dynamic-families`
+    checks them all)."""
+    from tests.conftest import REPO
+
+    sets = [str(p) for p in sorted((REPO / "scenes").iterdir())
+            if p.is_dir() and p.name != "dynamic-families"]
+    firsts = {}
+    for f in sorted((REPO / "scenes" / "dynamic-families").glob("*.yaml")):
+        firsts.setdefault(f.stem.split("-")[0], str(f))
+    assert len(firsts) == 8
+    out = bench("check", *sets, *firsts.values(), "--quiet")
     assert out.returncode == 0, out.stderr
     out = bench("check", "scenes/basic")
     assert out.returncode == 0 and "checked 7 file(s): 7 ok, 0 with problems" in out.stdout
