@@ -6,8 +6,8 @@ headings in order of preference, and the robot moves one step along the first he
 whose motion OMPL's motion validator accepts (the exact swept check in the benchmark),
 so the driven trajectory is collision-free by construction.  With an unguarded sensor
 (``SensorConfig.guard`` False) the robot instead takes the first heading its own
-readings show free (:func:`sensed_free`: the robot's disc swept along the step clears
-every echo point), and the simulator then checks the step it took: a step into an
+readings show free (:func:`sensed_free`: the robot's disc swept along the step comes
+near no echo it approaches), and the simulator then checks the step it took: a step into an
 obstacle the readings missed is a collision that ends the run (FailureCode.COLLISION),
 which is how a misreading becomes a collision (paper 3.2, 6.3.2).  ``solve`` returns that
 trajectory as a ``PathGeometric`` only when the robot reached the goal; a controller
@@ -243,14 +243,14 @@ class ReactivePlanner(ob.Planner):
         q, heading = start, angle_to(start, goal)
         status = None
         guarded = self.sensor_config.guard
-        reading = None
+        reading, read_at = None, q  # the last reading and where it was taken
         for run.steps in range(1, self.config.max_steps + 1):
             stop = budget.stop(ptc)
             if stop is not None:
                 (run.reason, run.code), status = stop, ob.PlannerStatus.TIMEOUT
                 break
             ok = free if guarded or reading is None else \
-                sensed_free(reading, q, self.robot_radius)
+                sensed_free(reading, read_at, self.robot_radius)
             if math.dist(q, goal) <= self.config.goal_tolerance and ok(q, goal):
                 if not guarded and not free(q, goal):
                     status = _collided(run, q, goal)
@@ -258,7 +258,7 @@ class ReactivePlanner(ob.Planner):
                 run.trajectory.append(goal)
                 status = ob.PlannerStatus.EXACT_SOLUTION
                 break
-            reading = budget.world(sensor.read, q, heading)
+            reading, read_at = budget.world(sensor.read, q, heading), q
             ok = free if guarded else sensed_free(reading, q, self.robot_radius)
             try:
                 moved = control_step(ctrl, q, heading, reading, ok)
@@ -288,11 +288,11 @@ class ReactivePlanner(ob.Planner):
 
 
 def sensed_free(reading: Reading, q, radius: float, margin: float = 0.02):
-    """``free(p, r)`` judged on one reading alone: the step is blocked by an echo point
-    that the robot's disc (``radius`` plus a ``margin``) swept from ``p`` to ``r`` comes
-    within, and that the step approaches (an echo already that near, which a robot in
-    free space cannot have unless it is a misreading such as a crosstalk ghost, does not
-    forbid moving away from it).  A beam that missed an obstacle (a dropout, a specular
+    """``free(p, r)`` judged on one reading alone (taken at ``q``): the step is blocked by
+    an echo point that the robot's disc (``radius`` plus a ``margin``) swept from ``p``
+    to ``r`` comes within, and that the step approaches (an echo already that near,
+    which a robot in free space cannot have unless it is a misreading such as a
+    crosstalk ghost, does not forbid moving away from it).  A beam that missed an obstacle (a dropout, a specular
     reflection, a gap between beams) leaves that obstacle out."""
     pts = reading.points(q)
     need = radius + margin
