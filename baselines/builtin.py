@@ -14,6 +14,8 @@ Tags name the roles the report's claim rules use:
 - ``certainty-grid``: histogram / certainty-grid planners (HIMM, paper 6.1.3, [9]);
 - ``edge-detection``: the edge-detection family (paper 2, 3.2, [6, 7]);
 - ``wall-following``: the wall-following family (paper 2, [3-5]);
+- ``genetic``: evolved controllers (paper 6.1.2, [11, 12]), whose config names the
+  scenes they were trained on (``training_scenes``; the report splits their results);
 - ``potential-field``: Khatib-style artificial potential fields;
 - ``sampling``: OMPL's sampling-based planners;
 - ``traditional``: what claim 7 ("faster than the traditional algorithms") compares with.
@@ -27,6 +29,7 @@ from .apf import ApfConfig
 from .bug import BugConfig
 from .dwa import DwaConfig
 from .edge import EdgeConfig
+from .ga import GaConfig
 from .himm import HimmConfig
 from .ompl_family import FAMILY, OmplPlannerConfig
 from .registry import PlannerKind, register
@@ -105,6 +108,14 @@ def _register_reactive_and_local() -> None:
              "edge detection (Borenstein & Koren 1988): stop, scan, pass the nearer edge of "
              "the obstacle ahead", kind=REACTIVE, tags={"edge-detection", "traditional"},
              dims=(2,))
+    register("ga", _R + "make_ga", GaConfig(),
+             "genetic-algorithm step controller (paper 6.1.2; Goldberg 1989): an evolved "
+             "attitude per sonar feedback", kind=REACTIVE, tags={"genetic", "traditional"},
+             dims=(2,),
+             limitation="an evolved reactive controller (shipped chromosome: fitness 1.03 of "
+                        "1.5 on its four training scenes): it stalls in front of a long wall "
+                        "straight across the way to the goal",
+             expected_failures=("basic/triangle-robot.yaml", "basic/wall.yaml"))
     register("himm", _R + "make_himm_vfh", HimmConfig(steering="vfh"),
              "HIMM histogram grid + VFH steering (Borenstein & Koren 1991)", kind=REACTIVE,
              tags={"certainty-grid", "traditional"}, dims=(2,),

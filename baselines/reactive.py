@@ -292,8 +292,9 @@ def sensed_free(reading: Reading, q, radius: float, margin: float = 0.02):
     an echo point that the robot's disc (``radius`` plus a ``margin``) swept from ``p``
     to ``r`` comes within, and that the step approaches (an echo already that near,
     which a robot in free space cannot have unless it is a misreading such as a
-    crosstalk ghost, does not forbid moving away from it).  A beam that missed an obstacle (a dropout, a specular
-    reflection, a gap between beams) leaves that obstacle out."""
+    crosstalk ghost, does not forbid moving away from it).  A beam that missed an
+    obstacle (a dropout, a specular reflection, a gap between beams) leaves that
+    obstacle out."""
     pts = reading.points(q)
     need = radius + margin
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 from .apf import ApfPlanner
 from .bug import BugPlanner, WallFollowPlanner
 from .edge import EdgePlanner
+from .ga import GaPlanner
 from .himm import HimmPlanner
 from .reactive import problem_inputs
 
@@ -32,3 +33,4 @@ make_himm_vff = _factory(HimmPlanner, "HIMM-VFF")
 make_apf = _factory(ApfPlanner, "APF")
 make_wall_follow = _factory(WallFollowPlanner, "WallFollow")
 make_edge_detect = _factory(EdgePlanner, "EdgeDetect")
+make_ga = _factory(GaPlanner, "GA")

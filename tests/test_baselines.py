@@ -402,3 +402,43 @@ def test_wall_following_goes_to_the_nearest_wall_first():
     r = execute(RunSpec(str(SCENES / "basic" / "wall.yaml"), "wall-follow", 0, 1, 5.0, 4096,
                         "basic", sim_limit_s=30.0))
     assert r.status is RunStatus.SOLVED and r.counters["walls"] == 1
+
+
+def _ga_problems():
+    from baselines import ga
+    from benchmarks.world.problem import scene_problem
+
+    return [scene_problem(load_scene(SCENES / key)) for key in ga.TRAINING[:1]]
+
+
+def test_ga_training_is_reproducible_from_its_seed():
+    from baselines import ga
+
+    problems = _ga_problems()
+    a = ga.evolve(problems, seed=5, population=4, generations=2, max_steps=150)
+    b = ga.evolve(problems, seed=5, population=4, generations=2, max_steps=150)
+    assert a == b  # same seed, same chromosome and fitness
+    assert len(a[0]) == ga.N_FEEDBACK and all(0 <= g < len(ga.ATTITUDES_DEG) for g in a[0])
+    # the fitness reported is the chromosome's own
+    assert a[1] == pytest.approx(ga.drive(a[0], ga.arena_of(problems[0]), 150))
+
+
+def test_ga_chromosome_maps_each_feedback_to_an_attitude():
+    from baselines import ga
+
+    with pytest.raises(ValueError):
+        ga.GaConfig(genome=(0,) * 5)
+    with pytest.raises(ValueError):
+        ga.GaConfig(genome=(9,) * ga.N_FEEDBACK)
+    # a chromosome of "turn right" everywhere drives away from the goal: it cannot be a
+    # better fitness than the plain "go for the goal" on an open field
+    arena = ga.arena_of(_ga_problems()[0])
+    assert ga.drive((0,) * ga.N_FEEDBACK, arena) >= ga.drive((4,) * ga.N_FEEDBACK, arena)
+
+
+def test_the_shipped_ga_genome_is_what_its_command_wrote():
+    from baselines import ga, ga_genome
+
+    assert len(ga_genome.GENOME) == ga.N_FEEDBACK
+    assert "benchmark train-ga --seed" in ga_genome.__doc__
+    assert ga.GaConfig().genome == tuple(ga_genome.GENOME)

@@ -15,12 +15,13 @@ import sys
 
 from .. import __version__
 from ..errors import PotplanError, SceneError
-from . import arena, check, plan, replay, report, show
+from . import arena, check, plan, replay, report, show, train_ga
 from . import list as list_cmd
 from . import run as run_cmd
 
 COMMANDS = {"run": run_cmd, "report": report, "list": list_cmd, "replay": replay,
-            "check": check, "show": show, "plan": plan, "arena": arena}
+            "check": check, "show": show, "plan": plan, "arena": arena,
+            "train-ga": train_ga}
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -30,6 +30,7 @@ from .blocks import (
 from .sections import (
     DATA_FILES,
     data_section,
+    generalisation,
     glossary,
     pairwise_caution,
     per_scene_table,
@@ -63,6 +64,10 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
     figs = _draw_figures(model, loaded, thumbnails, jobs) if figures else {}
     doc += _which_planner_when(model, loaded, figs)
+    records = [r for s in model.sets for r in s.records]
+    split = generalisation(records)
+    if split:
+        doc += [Heading(2, "Trained planners: training and held-out scenes"), *split]
     doc += [Heading(2, "Scene sets"),
             Text("Planners are sorted by success rate, then median compute time. Compute, "
                  "time to goal, length ratio and clearance are over solved runs only (a "
@@ -71,8 +76,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                  "tests are run only where the samples can reach p < 0.05.")]
     for s in model.sets:
         doc += _set_section(s, loaded, figs, thumbnails and figures)
-    doc += [Heading(2, "Planners and columns"),
-            *glossary([r for s in model.sets for r in s.records], planners)]
+    doc += [Heading(2, "Planners and columns"), *glossary(records, planners)]
     doc += [Heading(2, "Data files and Planner Arena"), *data_section(files or [])]
     doc += [Heading(2, "Provenance"),
             Table(["what", "value"],

@@ -154,3 +154,29 @@ def data_section(files: list[tuple[str, str]]) -> list:
         "own claim is 'claimed solution'), the members of a scene family are one problem "
         "with their parameters as problem parameters, and RRT* and BIT* have progress data "
         "(best cost over time).")]
+
+
+def generalisation(records) -> list:
+    """For each planner trained on scenes (its config's ``training_scenes``): success on
+    those scenes and on every other scene, apart (an evolved controller's results on
+    its own training scenes say little about other scenes)."""
+    from .stats import wilson
+    from .verdict import fmt
+
+    rows = []
+    for p in sorted({r.planner for r in records if r.config.get("training_scenes")}):
+        rs = [r for r in records if r.planner == p]
+        train = set(rs[0].config["training_scenes"])
+        for label, part in (("training scenes", [r for r in rs if r.scene_key in train]),
+                            ("held-out scenes", [r for r in rs if r.scene_key not in train])):
+            ok = sum(r.succeeded for r in part)
+            lo, hi = wilson(ok, len(part))
+            rows.append([p, label, len({r.scene for r in part}), len(part),
+                         fmt(ok / len(part), pct=True) if part else "-",
+                         f"{fmt(lo, pct=True)}-{fmt(hi, pct=True)}" if part else "-"])
+    if not rows:
+        return []
+    return [Text("Planners evolved on training scenes, their success on those scenes and on "
+                 "all others (held out of their training) apart."),
+            Table(["planner", "scenes", "n scenes", "runs", "success", "95% CI"], rows,
+                  left={1})]
