@@ -27,8 +27,8 @@ As implemented, step by step:
   remaining / initial distance to the goal).  The training drive is a light simulator
   (the same sonar and controller; collisions of the robot's circumscribed disc against
   the obstacles by shapely) so that evolution takes minutes; at run time the harness's
-  exact checks apply.  The training scenes (:data:`TRAINING`) are held out of nothing
-  else; the report shows the GA's success on them and on every other scene apart.
+  exact checks apply.  The training scenes (:data:`TRAINING`) are in no preset's quick
+  selection; the report shows the GA's success on them and on every other scene apart.
 
 ``benchmark train-ga --seed S`` re-evolves the shipped chromosome
 (:mod:`baselines.ga_genome`, written by that command) deterministically.  (The issue
