@@ -192,15 +192,20 @@ class BugController(Controller):
                                     FailureCode.GOAL_UNREACHABLE)
         return False
 
-    def check_loop(self, q) -> None:
+    def back_at_hit(self, q, what: str = "obstacle") -> bool:
+        """Whether the robot, having left the hit point, is back at it; a failure once it
+        followed one ``what`` for ``max_boundary_length``."""
         away = math.dist(q, self.hit)
         tol = max(3 * self.config.step, 0.5 * self.d_follow)
         if away > 2 * tol:
             self.left_hit = True
         if self.travelled > self.config.max_boundary_length:
-            raise ControllerFailure(f"followed one obstacle for {self.travelled:.1f} m "
+            raise ControllerFailure(f"followed one {what} for {self.travelled:.1f} m "
                                     "without leaving it")
-        if self.left_hit and away <= tol:
+        return self.left_hit and away <= tol
+
+    def check_loop(self, q) -> None:
+        if self.back_at_hit(q):
             v = self.config.variant
             if v == "bug1" and not self.returning:
                 self.returning = True  # circumnavigated: now go to the closest point
@@ -220,10 +225,13 @@ class BugController(Controller):
 
 
 class BugPlanner(ReactivePlanner):
-    """Bug1 / Bug2 (Lumelsky & Stepanov 1987) and the paper's sensor-limited variant
-    (Gupta & Jaiswal 2013, 6.1.4) as an OMPL planner.  See the module docstring."""
+    """Bug1 / Bug2 (Lumelsky & Stepanov 1987), the paper's sensor-limited variant
+    (Gupta & Jaiswal 2013, 6.1.4) and wall following as an OMPL planner: the config's
+    ``variant`` picks the controller.  See the module docstring."""
 
-    controller_class = BugController
+    def make_controller(self, start, goal, rng) -> Controller:
+        cls = WallFollowController if self.config.variant == "wall" else BugController
+        return cls(start, goal, self.config, rng, self.robot_radius, self.sensor_config)
 
 
 class WallFollowController(BugController):
@@ -267,20 +275,7 @@ class WallFollowController(BugController):
         return self.left_hit and closer and self.goal_way_free(q, reading)
 
     def check_loop(self, q) -> None:
-        away = math.dist(q, self.hit)
-        tol = max(3 * self.config.step, 0.5 * self.d_follow)
-        if away > 2 * tol:
-            self.left_hit = True
-        if self.travelled > self.config.max_boundary_length:
-            raise ControllerFailure(f"followed one wall for {self.travelled:.1f} m without "
-                                    "the course to the goal coming free")
-        if self.left_hit and away <= tol:
+        if self.back_at_hit(q, "wall"):
             raise ControllerFailure("wall following: back where it met the wall without the "
                                     "course to the goal coming free", FailureCode.TRAPPED)
 
-
-class WallFollowPlanner(ReactivePlanner):
-    """Wall following (the paper's [3-5]) as an OMPL planner; see
-    :class:`WallFollowController`."""
-
-    controller_class = WallFollowController

@@ -179,26 +179,24 @@ def find_edges(angles: np.ndarray, ranges: np.ndarray, max_range: float, towards
     order = np.argsort(angles % (2 * math.pi))
     a, r = angles[order], ranges[order]
     k = int(np.argmin(np.abs((a - towards + math.pi) % (2 * math.pi) - math.pi)))
-    if r[k] >= max_range:
-        return None if (r < max_range).all() else ((a[k], r[k]), (a[k], r[k]))
+    if r[k] >= max_range:  # no echo toward it: the way past is that beam itself
+        return (a[k], r[k]), (a[k], r[k])
 
-    def joined(i, j):
-        return r[i] < max_range and r[j] < max_range and abs(r[i] - r[j]) < jump
-
-    left = k
-    for _ in range(n - 1):
-        nxt = (left + 1) % n
-        if not joined(left, nxt):
-            break
-        left = nxt
-    else:
+    def end(step: int) -> int | None:
+        """The last beam joined to k going ``step`` (+1 counter-clockwise), None when
+        the joined beams close the circle."""
+        i = k
+        for _ in range(n - 1):
+            nxt = (i + step) % n
+            if not (r[nxt] < max_range and abs(r[i] - r[nxt]) < jump):
+                return i
+            i = nxt
         return None
-    right = k
-    for _ in range(n - 1):
-        nxt = (right - 1) % n
-        if not joined(right, nxt):
-            break
-        right = nxt
+
+    left = end(1)
+    if left is None:
+        return None
+    right = end(-1)
     return (float(a[left]), float(r[left])), (float(a[right]), float(r[right]))
 
 

@@ -209,8 +209,13 @@ def evolve(problems, seed: int, population: int = 30, generations: int = 40,
     pop = rng.integers(0, n_att, (population, N_FEEDBACK))
     pop[0, :] = 0  # one plain "go for the goal" chromosome in the first generation
 
+    known: dict[tuple, float] = {}  # a drive is deterministic: elites are not re-driven
+
     def fitness(g):
-        return float(np.mean([drive(g, a, max_steps) for a in fields]))
+        key = tuple(int(x) for x in g)
+        if key not in known:
+            known[key] = float(np.mean([drive(key, a, max_steps) for a in fields]))
+        return known[key]
 
     fit = np.array([fitness(g) for g in pop])
     for gen in range(generations):

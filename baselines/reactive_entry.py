@@ -10,7 +10,7 @@ casts its sensor rays with ``si``'s validity checker.  The registrations are in
 from __future__ import annotations
 
 from .apf import ApfPlanner
-from .bug import BugPlanner, WallFollowPlanner
+from .bug import BugPlanner
 from .edge import EdgePlanner
 from .ga import GaPlanner
 from .himm import HimmPlanner
@@ -31,6 +31,6 @@ make_bug_sensor = _factory(BugPlanner, "BugSensor")
 make_himm_vfh = _factory(HimmPlanner, "HIMM-VFH")
 make_himm_vff = _factory(HimmPlanner, "HIMM-VFF")
 make_apf = _factory(ApfPlanner, "APF")
-make_wall_follow = _factory(WallFollowPlanner, "WallFollow")
+make_wall_follow = _factory(BugPlanner, "WallFollow")
 make_edge_detect = _factory(EdgePlanner, "EdgeDetect")
 make_ga = _factory(GaPlanner, "GA")

@@ -184,7 +184,7 @@ class RangeSensor:
         if c.noise_sigma > 0:
             d = d + self.rng.normal(0.0, c.noise_sigma, d.shape)
         d = np.clip(d, 0.0, c.max_range)
-        if c.dropout_rate or c.specular_rate or c.crosstalk_rate:
+        if c.misreads:
             d = self._misread(d)
         return Reading(axes % (2 * math.pi), d, c.max_range)
 
@@ -193,8 +193,7 @@ class RangeSensor:
         specular reflection, crosstalk ghost."""
         c = self.config
         m = c.max_range
-        u = self.rng.random((5, len(d)))
-        d = d.copy()
+        u = self.rng.random((5, len(d)))  # d is np.clip's fresh array: changed in place
         drop = u[0] < c.dropout_rate
         d[drop] = m
         spec = (u[1] < c.specular_rate) & (d < m)

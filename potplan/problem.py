@@ -73,10 +73,9 @@ class SensorConfig:
             raise ValueError("dropout_rate, specular_rate and crosstalk_rate must be in [0, 1]")
 
     @property
-    def faulty(self) -> bool:
-        """Whether readings can be wrong (noise or misreadings)."""
-        return self.noise_sigma > 0 or self.dropout_rate > 0 or self.specular_rate > 0 \
-            or self.crosstalk_rate > 0
+    def misreads(self) -> bool:
+        """Whether any misreading has a rate (noise aside)."""
+        return bool(self.dropout_rate or self.specular_rate or self.crosstalk_rate)
 
 
 MovingShapes = Callable[[float], Sequence[np.ndarray]]

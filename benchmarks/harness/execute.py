@@ -210,6 +210,7 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
             rec.smoothness, rec.turning_rad = m.smoothness, m.turning_rad
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
         _set_simplification(rec, out)
+        rec.progress = out.progress  # anytime planners: OMPL's progress samples
         _set_times(rec, out)
     else:
         rec.dynamic = True
@@ -236,10 +237,9 @@ SPEED_MPS = 1.0
 def _set_simplification(rec: RunRecord, out: Outcome) -> None:
     """A ``+simplify`` run: the simplifier's time, and the planner's own path before it
     (its length only if that path is certified too, so no uncertified length is logged
-    as OMPL's "solution length"); progress samples of anytime planners."""
+    as OMPL's "solution length")."""
     from .metrics import path_length
 
-    rec.progress = [dict(s) for s in out.progress]
     rec.simplification_s = out.simplification_s
     if len(out.raw_path) >= 2 and out.world is not None and out.world.path_valid(out.raw_path):
         rec.raw_length_m = path_length(out.raw_path)

@@ -162,6 +162,12 @@ _TAKEN = {"id", "name", "totaltime", "timelimit", "memorylimit", "runcount", "ve
           "hostname", "cpuinfo", "date", "seed", "setup", "set", "index", "order", "group"}
 
 
+def log_name(scene_id: str) -> str:
+    """A scene's log stem: its file's stem, ``-lLINE`` for a MovingAI scenario."""
+    path, _, line = scene_id.partition("#")
+    return Path(path).stem + (f"-l{line}" if line else "")
+
+
 def experiment_of(scene_id: str, set_name: str, scene=None) -> Experiment:
     """The experiment a scene's log belongs to (see the module's docstring)."""
     stem = Path(scene_id.split("#")[0]).stem
@@ -181,8 +187,7 @@ def experiment_of(scene_id: str, set_name: str, scene=None) -> Experiment:
         props += [("bucket", "INTEGER", int(movingai.group(1))),
                   ("line", "INTEGER", int(movingai.group(2)))]
         return Experiment(prefix + Path(scene_id.split("#")[0]).name.split(".")[0], props)
-    name = stem + (f"-l{scene_id.split('#')[1]}" if "#" in scene_id else "")
-    return Experiment(prefix + name, props)
+    return Experiment(prefix + log_name(scene_id), props)
 
 
 def varying(experiments: list[Experiment]) -> list[Experiment]:
@@ -239,11 +244,10 @@ def _progress(recs) -> list[str]:
     if not names:
         return []
     lines = [f"{len(names) + 1} progress properties", TIME, *names, f"{len(recs)} runs"]
-    for r in recs:
-        keep = [n for n in names if r.succeeded or not n.startswith("best cost")]
-        lines.append("".join(
-            ",".join(_fmt(s.get(n, math.nan)) if n in keep or n == TIME else ""
-                     for n in (TIME, *names)) + ",;" for s in r.progress))
+    for r in recs:  # an uncertified run's best cost is not a solution's cost
+        shown = [n for n in (TIME, *names) if r.succeeded or not n.startswith("best cost")]
+        lines.append("".join(",".join(_fmt(s.get(n, math.nan)) if n in shown else ""
+                                      for n in (TIME, *names)) + ",;" for s in r.progress))
     return lines
 
 
@@ -279,9 +283,7 @@ def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) 
         lines = _header(exp, scene, recs, meta, planners)
         for pname, prs in planners.items():
             lines += _planner_block(pname, prs)
-        name = Path(scene.split("#")[0]).stem + (f"-l{scene.split('#')[1]}" if "#" in scene
-                                                 else "")
-        path = folder / f"{name}.log"
+        path = folder / f"{log_name(scene)}.log"
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
         written.append(path)
     return written

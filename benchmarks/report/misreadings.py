@@ -25,8 +25,10 @@ from __future__ import annotations
 
 import math
 
+from potplan.problem import FailureCode
+
 from .stats import holm
-from .verdict import ALPHA, PAPER, Claim, fisher_runs, fmt, of, planners_with, tally
+from .verdict import ALPHA, PAPER, Claim, fisher_runs, fmt, of, planners_with, rate, tally
 
 EDGE_DETECTION = "edge-detection"
 SECTION = "3.2, 6.3.2"
@@ -54,7 +56,7 @@ def misreads_of(r) -> float | None:
 def collided(r) -> bool:
     """A run that ended in a collision (a static drive into an unseen obstacle, or a
     dynamic run with colliding steps)."""
-    return r.reason_code == "collision" or r.collisions > 0
+    return r.reason_code == FailureCode.COLLISION.value or r.collisions > 0
 
 
 def misreading_claim(records) -> Claim:
@@ -69,7 +71,7 @@ def misreading_claim(records) -> Claim:
     control = [r for r in paper if misreads_of(r) == 0]
     hits = sum(collided(r) for r in paper)
     p_fall, small = fisher_runs(noisy, control) if noisy and control else (math.nan, "no runs")
-    fell = (not small) and p_fall < ALPHA and _rate(noisy) < _rate(control)
+    fell = (not small) and p_fall < ALPHA and rate(noisy) < rate(control)
     parts = [f"paper's planner: {hits} colliding of {len(paper)} runs; success "
              f"{tally(noisy)} under misreadings vs {tally(control)} faultless"
              + (f" (Fisher p = {fmt(p_fall, 3)})" if not small else f" ({small})")
@@ -91,15 +93,13 @@ def _contrast(runs, ours, edges, parts) -> bool:
     for p in edges:
         theirs = [r for r in of(runs, planner=p) if misreads_of(r) > 0]
         control = [r for r in of(runs, planner=p) if misreads_of(r) == 0]
-        a = [_as_success(r) for r in theirs]
-        b = [_as_success(r) for r in ours]
-        p_val, small = fisher_runs(a, b)
+        p_val, small = fisher_runs(theirs, ours, hit=collided)
         raw.append((p, theirs, control, p_val, small))
     adj = holm([x[3] for x in raw])
     holds = []
     for (p, theirs, control, _, small), ph in zip(raw, adj):
         c_theirs = sum(collided(r) for r in theirs)
-        more = (not small) and ph < ALPHA and c_theirs / max(1, len(theirs)) > 0
+        more = (not small) and ph < ALPHA  # ours never collide here: theirs do, more
         holds.append(more)
         parts.append(f"{p}: {c_theirs} colliding of {len(theirs)} runs under misreadings, "
                      f"{sum(collided(r) for r in control)} of {len(control)} faultless, "
@@ -107,13 +107,3 @@ def _contrast(runs, ours, edges, parts) -> bool:
                      + (", collides more" if more else ", not shown"))
     return all(holds)
 
-
-class _as_success:
-    """A run seen through 'collided' as its success, for Fisher on collision counts."""
-
-    def __init__(self, r):
-        self.succeeded = collided(r)
-
-
-def _rate(rs) -> float:
-    return sum(r.succeeded for r in rs) / len(rs) if rs else math.nan

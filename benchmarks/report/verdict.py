@@ -30,13 +30,13 @@ def compute_time(r) -> float:
     return r.compute_s if math.isfinite(r.compute_s) else r.time_s
 
 
-def fisher_runs(a, b) -> tuple[float, str | None]:
-    """Fisher's exact p on the successes of two groups of runs, or (nan, why the test
-    cannot reach significance with these group sizes)."""
+def fisher_runs(a, b, hit=lambda r: r.succeeded) -> tuple[float, str | None]:
+    """Fisher's exact p on the runs of two groups for which ``hit`` holds (default: their
+    successes), or (nan, why the test cannot reach significance with these group sizes)."""
     small = too_small("fisher", len(a), len(b))
     if small:
         return math.nan, small
-    sa, sb = sum(r.succeeded for r in a), sum(r.succeeded for r in b)
+    sa, sb = sum(map(hit, a)), sum(map(hit, b))
     return fisher_exact(sa, len(a) - sa, sb, len(b) - sb), None
 
 

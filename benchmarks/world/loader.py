@@ -22,6 +22,7 @@ from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
 from .scene import (
     BLOCKED_CHARS,
     FREE_CHARS,
+    MISREAD_RATES,
     TRAJECTORY_MODES,
     BoxShape,
     CircleShape,
@@ -252,13 +253,10 @@ def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | Non
     return Trajectory(tuple(out), mode)
 
 
-_RATES = ("dropout_rate", "specular_rate", "crosstalk_rate")
-
-
 def _sensor(r: FieldReader, value) -> Sensor | None:
     m = r.mapping(value, "sensor", {"beams": False, "max_range": False,
                                     "beam_width_deg": False, "noise_sigma": False,
-                                    "guard": False, **{k: False for k in _RATES}})
+                                    "guard": False, **{k: False for k in MISREAD_RATES}})
     if m is None:
         return None
     d = Sensor()
@@ -268,7 +266,7 @@ def _sensor(r: FieldReader, value) -> Sensor | None:
                      positive=True)
     sigma = r.number(m.get("noise_sigma", d.noise_sigma), "sensor.noise_sigma", nonneg=True)
     rates = []
-    for k in _RATES:
+    for k in MISREAD_RATES:
         v = r.number(m.get(k, 0.0), f"sensor.{k}", nonneg=True)
         if v is not None and v > 1:
             r.fail(f"sensor.{k}", f"is a probability, must be at most 1 (got {v:g})")

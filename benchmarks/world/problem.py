@@ -10,6 +10,8 @@ polygons at time ``t``.
 
 from __future__ import annotations
 
+import dataclasses
+
 from potplan.problem import Problem, SensorConfig
 
 from .scene import Scene
@@ -20,9 +22,7 @@ def sensor_config(scene: Scene) -> SensorConfig | None:
     s = scene.sensor
     if s is None:
         return None
-    return SensorConfig(s.beams, s.max_range, s.beam_width_deg, s.noise_sigma,
-                        dropout_rate=s.dropout_rate, specular_rate=s.specular_rate,
-                        crosstalk_rate=s.crosstalk_rate, guard=s.guard)
+    return SensorConfig(**dataclasses.asdict(s))  # the same fields, and rays_per_beam
 
 
 def scene_problem(scene: Scene, *, freeze_at: float | None = None) -> Problem:

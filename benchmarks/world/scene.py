@@ -306,6 +306,10 @@ class MovingObstacle:
         return {"shape": self.shape.to_dict(), "trajectory": self.trajectory.to_dict()}
 
 
+#: the sonar's misreading rates (fields of :class:`Sensor`, keys of its YAML block)
+MISREAD_RATES = ("dropout_rate", "specular_rate", "crosstalk_rate")
+
+
 @dataclass(frozen=True)
 class Sensor:
     """An ultrasonic-like range sensor for reactive planners.
@@ -335,7 +339,7 @@ class Sensor:
             "beam_width_deg": self.beam_width_deg,
             "noise_sigma": self.noise_sigma,
         }
-        for k in ("dropout_rate", "specular_rate", "crosstalk_rate"):
+        for k in MISREAD_RATES:
             if getattr(self, k):
                 out[k] = getattr(self, k)
         if not self.guard:
