@@ -224,10 +224,17 @@ class Perception(str, enum.Enum):
         ``max_range`` and in line of sight (static obstacles block the view), as its
         current polygon with an identity (perfect data association) but no velocity.
     ORACLE : every moving obstacle's current polygon and velocity, at any distance.
+    SONAR : through the scene's range sensor (:class:`SensorConfig`: its beams, noise
+        and misreadings, seeded per run), as ultrasonic sonars perceive: each echo the
+        static map does not explain becomes a small obstacle (the part of the beam's cone
+        just behind the echo), with no identity across readings and no velocity; a
+        dropout or a specular reflection hides an obstacle, a crosstalk ghost shows one
+        where there is none (:mod:`benchmarks.harness.perception`).
     """
 
     SENSOR = "sensor"
     ORACLE = "oracle"
+    SONAR = "sonar"
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from benchmarks.world.scene import (
     shape_points,
 )
 from potplan.geometry import convex_hull_2d, grow_polygon
+from potplan.problem import Perception
 
 SEED = 20130501  # IJCA 70(5), May 2013
 ROOT = Path(__file__).resolve().parent
@@ -687,14 +688,18 @@ NOISY_LAYOUTS = (("basic", ("wall", "open", "boxes", "diagonal", "discs", "l-rob
                             "triangle-robot")),
                  ("cluttered", ("medium-1", "sparse-1", "sparse-2", "medium-2", "dense-1",
                                 "dense-2")),
-                 ("thick", ("block", "disc", "polygon", "two-blocks", "wide-block")))
+                 ("thick", ("block", "disc", "polygon", "two-blocks", "wide-block")),
+                 ("dynamic", ("one-crosser", "wall-and-crosser", "two-crossers", "circling",
+                              "traffic")))
 
 
 def noisy_family(rng) -> list[Scene]:
-    """The basic, cluttered and thick layouts under an ultrasonic sensor that misreads
-    (Gaussian noise, dropouts, specular reflections, crosstalk ghosts) and no bumper
-    (``guard: false``: the robot drives on its readings, so a misreading can become a
-    collision; paper 3.2 / 6.3.2), at four levels, the first faultless."""
+    """The basic, cluttered, thick and dynamic layouts under an ultrasonic sensor that
+    misreads (Gaussian noise, dropouts, specular reflections, crosstalk ghosts) and no
+    bumper (``guard: false``: the robot drives on its readings, so a misreading can become
+    a collision; paper 3.2 / 6.3.2), at four levels, the first faultless.  The map-based
+    planners observe the moving obstacles through the same sonar (``perception:
+    sonar``)."""
     del rng  # the layouts are the generated sets' own; the misreadings are per run
     index = {name: k for k, name in enumerate(SETS)}
     out = []
@@ -706,14 +711,15 @@ def noisy_family(rng) -> list[Scene]:
             for total, sigma, drop, spec, ghost in NOISE_LEVELS:
                 sensor = dataclasses.replace(base.sensor, noise_sigma=sigma, dropout_rate=drop,
                                              specular_rate=spec, crosstalk_rate=ghost,
-                                             guard=False)
+                                             guard=False, perception=Perception.SONAR)
                 tags = ("family:noisy", f"misreads:{total}", f"layout:{set_name}-{stem}") + \
                     ((QUICK,) if k == 0 else ())
                 out.append(scene("noisy", f"{set_name}-{stem}-misreads{total}",
                                  f"{base.description}; a sonar that misreads {total:.0%} of "
                                  f"its beams (noise {sigma} m) and no bumper", base.obstacles,
                                  robot=base.robot, start=base.start, goal=base.goal,
-                                 ws=base.workspace, sensor=sensor, tags=tags))
+                                 ws=base.workspace, sensor=sensor, tags=tags,
+                                 moving=base.moving_obstacles))
     return out
 
 

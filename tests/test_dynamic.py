@@ -3,6 +3,8 @@ sub-step, the perception model, timeouts, and potplan's motion prediction."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from ompl import base as ob
@@ -10,7 +12,7 @@ from ompl import base as ob
 from baselines import registry
 from baselines.registry import PlannerKind
 from benchmarks.harness.dynamic import DynamicConfig, DynamicEnd, certify_cycle, run_dynamic
-from benchmarks.harness.perception import Observer
+from benchmarks.harness.perception import Observer, SonarObserver, make_observer
 from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.problem import scene_problem
@@ -187,3 +189,44 @@ def test_replay_animates_a_dynamic_run_one_frame_per_cycle(tmp_path):
         assert im.n_frames == len(dyn["cycle_positions"])
     static = bench("replay", recs[False]["run_id"], "--out", str(out), "--animate", str(gif))
     assert static.returncode == 2 and "not a run among moving obstacles" in static.stderr
+
+
+def sonar(**sensor):
+    """A SONAR observer of ``crossing`` with a wall at x = 3 (the map knows the wall)."""
+    wall = {"rectangle": {"min": [3.0, 0.0], "max": [3.2, 10.0]}}
+    scene = crossing(obstacles=[wall], sensor={"max_range": 2.0, **sensor})
+    return make_observer(scene, Perception.SONAR, scene_problem(scene).sensor, seed=5)
+
+
+def test_the_sonar_shows_what_the_map_lacks_and_not_the_walls_it_has():
+    eye = sonar()
+    assert isinstance(eye, SonarObserver)
+    assert eye.observe((2.0, 5.0), 0.0) == []  # only the known wall 1 m away echoes
+    seen = eye.observe((1.0, 0.5), 1.7)  # the box's near face is at y = 0.9, 0.4 m ahead
+    assert seen and all(o.velocity is None for o in seen)
+    reach = np.linalg.norm(np.vstack([o.polygon for o in seen]) - [1.0, 0.5], axis=1)
+    assert reach.min() == pytest.approx(0.4, abs=0.01)  # from the echo on, not before
+    assert len({o.ident for o in eye.observe((1.0, 0.5), 1.8) + seen}) > len(seen)  # no ids
+
+
+def test_the_sonars_misreadings_hide_obstacles_and_invent_them():
+    assert sonar(dropout_rate=1.0).observe((1.0, 0.5), 1.7) == []  # no echo returns
+    ghosts = sonar(crosstalk_rate=1.0)
+    seen = ghosts.observe((7.0, 5.0), 0.0)  # nothing within 2 m, yet every beam echoes
+    assert len(seen) == 16 and ghosts.misreads["ghosts"] == 16
+
+
+def test_the_local_map_perceives_through_the_scenes_sonar():
+    """potplan avoids a crossing box it hears; deaf (every echo dropped), it is hit."""
+    from tests.conftest import SCENES
+
+    spec = registry.get("potplan")
+    source = SCENES / "noisy" / "dynamic-one-crosser-misreads0.0.yaml"
+    scene = parse_scene(__import__("yaml").safe_load(source.read_text()), str(source))
+    assert scene.sensor.perception is Perception.SONAR
+    deaf = dataclasses.replace(scene, sensor=dataclasses.replace(scene.sensor, dropout_rate=1.0))
+    hears, blind = (run_dynamic(s, scene_problem(s), spec, spec.config, 1, 60.0)
+                    for s in (scene, deaf))
+    assert hears.perception == blind.perception == "sonar"
+    assert hears.reached and hears.collisions == 0
+    assert blind.collisions > 0 and blind.misreads["dropouts"] > 0

@@ -102,6 +102,8 @@ CASES = [
         {"circle": {"center": [8, 2], "radius": -1}}), "obstacles[2].circle.radius", "> 0"),
     ("sensor beams not integer", lambda d: d.update(sensor={"beams": 2.5}), "sensor.beams",
      "expected an integer"),
+    ("unknown perception", lambda d: d.update(sensor={"perception": "radar"}),
+     "sensor.perception", "expected one of sensor, oracle, sonar"),
     ("3D robot in a 2D scene", lambda d: d.update(robot={"box": [1, 1, 1]}), "robot.box",
      "3D robot in a 2D scene"),
 ]
@@ -194,7 +196,8 @@ def test_round_trip_equal(tmp_path):
                            "trajectory": {"waypoints": [[0, 5, 1], [3, 5, 2], [6, 5, 1]],
                                           "mode": "loop"}}],
         grid={"origin": [0, 0], "cell_size": 0.5, "rows": ["....", "...@"]},
-        tags=["a", "b"], description="round trip", sensor={"beams": 4}))
+        tags=["a", "b"], description="round trip",
+        sensor={"beams": 4, "perception": "sonar", "guard": False}))
     a = load_scene(write(tmp_path, d, "a.yaml"))
     b = load_scene(write(tmp_path, dump_scene(a), "b.yaml"))
     assert a == b

@@ -398,16 +398,16 @@ def test_a_caution_says_when_holm_over_many_pairs_leaves_nothing_to_find():
     assert pairwise_caution(s) is None  # 40 runs each: a difference can be found
 
 
-def _noisy(planner, level, n, collided=0, solved=None, **kw):
-    """n runs of ``planner`` on a noisy scene of misread share ``level``: the first
-    ``collided`` of them collisions, ``solved`` (default: the rest) solved."""
+def _noisy(planner, level, n, collided=0, solved=None, layout="basic-wall", **kw):
+    """n runs of ``planner`` on the noisy scene of ``layout`` at misread share ``level``:
+    the first ``collided`` of them collisions, ``solved`` (default: the rest) solved."""
     solved = n - collided if solved is None else solved
     out = []
     for i in range(n):
         status = "solved" if collided <= i < collided + solved else "failed"
-        r = rec(planner, "noisy", status, index=i, scene=f"/x/noisy-{level}.yaml",
+        r = rec(planner, "noisy", status, index=i, scene=f"/x/{layout}-{level}.yaml",
                 code="collision" if i < collided else "")
-        r.scene_tags = ["noisy", "family:noisy", f"misreads:{level}"]
+        r.scene_tags = ["noisy", "family:noisy", f"misreads:{level}", f"layout:{layout}"]
         out.append(r)
     return out
 
@@ -427,3 +427,22 @@ def test_the_misreading_claim_can_come_out_each_way():
     falls = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12, solved=2)
     assert claim(falls + edge_collides) == "not supported"
     assert claim(edge_collides) == "not tested"  # no runs of the paper's planner
+
+
+def test_a_collision_the_faultless_control_also_has_is_not_laid_on_misreadings():
+    claim = lambda rs: verdicts(rs)["3.2, 6.3.2"].verdict  # noqa: E731
+    edge_collides = _noisy("edge-detect", 0.0, 12) + _noisy("edge-detect", 0.3, 12, collided=9)
+    # a moving obstacle hits the paper's planner on one layout with or without misreadings
+    crowded = dict(layout="dynamic-traffic")
+    moving = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12) + \
+        _noisy("potplan", 0.0, 2, collided=2, solved=0, **crowded) + \
+        _noisy("potplan", 0.3, 2, collided=2, solved=0, **crowded)
+    assert claim(moving + edge_collides) == "supported"
+    # on a layout where its faultless run is clean, one collision under misreadings counts
+    caused = moving + _noisy("potplan", 0.0, 2, layout="dynamic-one-crosser") + \
+        _noisy("potplan", 0.3, 2, collided=1, layout="dynamic-one-crosser")
+    assert claim(caused + edge_collides) == "not supported"
+    # edge detection's collisions that its own control shares are no contrast either
+    edge_moving = _noisy("edge-detect", 0.0, 12, collided=12) + \
+        _noisy("edge-detect", 0.3, 12, collided=9)
+    assert claim(moving + edge_moving) == "mixed"

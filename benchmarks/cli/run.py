@@ -81,8 +81,10 @@ def add_parser(sub, name: str) -> None:
     p.add_argument("--perception", choices=[m.value for m in Perception], default="sensor",
                    help="what map-based planners (potplan, OMPL replanners) observe of moving "
                         "obstacles: 'sensor' (within the scene sensor's range and line of "
-                        "sight, no velocity) or 'oracle' (all of them, with velocities); "
-                        "reactive planners always sense with their beams (default sensor)")
+                        "sight, no velocity), 'oracle' (all of them, with velocities) or "
+                        "'sonar' (the echoes of the scene's sonar ring, misreadings "
+                        "included); a scene's sensor.perception overrides it; reactive "
+                        "planners always sense with their beams (default sensor)")
     p.add_argument("--memory-limit", type=int, default=4096, metavar="MB",
                    help="address-space limit per run in MB (default 4096)")
     p.add_argument("--seed", type=int, default=1, help="sweep seed (default 1)")

@@ -15,7 +15,10 @@ run by its registry ``kind`` (:class:`baselines.registry.PlannerKind`):
   position when the path ahead is blocked by what it observes;
 - ``REACTIVE`` (bug, HIMM, APF) run their controllers on range-sensor readings taken at
   the current time, moving obstacles included (they see moving obstacles through their
-  beams; perception ``range-sensor`` in the record).
+  beams; perception ``range-sensor`` in the record).  A guarded sensor (the default)
+  refuses a step into an obstacle where it is now; an unguarded one
+  (``sensor.guard: false``) judges each step on the reading alone
+  (:func:`baselines.reactive.sensed_free`), so a misreading can become a collision.
 
 Certification: every sub-segment the robot drives is checked with the exact swept test
 against the static obstacles and against the moving obstacles' own motion over that
@@ -24,7 +27,8 @@ and the time it then stands still until the end of the cycle is checked the same
 robot hit while standing still failed to evade.  A cycle with any failing check counts
 as one collision.  A run succeeds when the robot reaches the goal without a collision.
 Compute time is measured per control cycle (less the time the simulator spends producing
-the perception model's observations; the reactive planners' simulated range readings are
+the perception model's observations, the sonar's included when map-based planners
+perceive through it (``sonar``); the reactive planners' simulated range readings are
 still inside it) and compared with the control period; the
 time the robot stands still is recorded (``stopped_s``), since the paper claims the robot
 need not stop.
@@ -46,7 +50,7 @@ from potplan.problem import FailureCode, Perception, Problem
 
 from ..world.collision import CollisionWorld
 from ..world.scene import Scene
-from .perception import Observer
+from .perception import Observer, make_observer
 
 
 @dataclass(frozen=True)
@@ -91,6 +95,7 @@ class DynamicResult:
     end: DynamicEnd = DynamicEnd.FAILED
     reason_code: FailureCode | None = None
     perception: str = ""
+    misreads: dict = field(default_factory=dict)  # SONAR: the observer's sonar misreadings
 
     def cycle_stats(self, period: float) -> dict:
         return cycle_statistics(self.cycles, period)
@@ -155,11 +160,12 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     """Drive one planner through a dynamic scene; see the module docstring."""
     cfg = cfg or DynamicConfig()
     world = CollisionWorld(scene)
-    sensor = scene.sensor.max_range if scene.sensor is not None else 2.0
-    observer = Observer(scene, cfg.perception, sensor)
+    perception = scene_perception(scene, cfg.perception)
+    observer = make_observer(scene, perception, problem.sensor, seed)
     res = DynamicResult(trajectory=[tuple(scene.start)], cycle_positions=[tuple(scene.start)])
     stepper, own_perception = _STEPPERS[planner_spec.kind]
-    res.perception = own_perception or cfg.perception.value
+    res.perception = own_perception or perception.value
+    res.misreads = observer.misreads
     step = stepper(scene, problem, planner_spec, config_obj, seed, world, cfg, res, observer)
     q = tuple(scene.start)
     t = 0.0
@@ -198,6 +204,13 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     if res.reached and res.collisions:
         res.message = f"reached the goal after {res.collisions} colliding control cycles"
     return res
+
+
+def scene_perception(scene: Scene, default: Perception) -> Perception:
+    """The perception of map-based planners in ``scene``: its sensor block's
+    ``perception`` when it names one, else the sweep's ``default``."""
+    named = scene.sensor.perception if scene.sensor is not None else None
+    return named if named is not None else Perception(default)
 
 
 def _thin(path, every: int = 4, most: int = 6) -> list:
@@ -255,7 +268,13 @@ def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, obse
 
 
 def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res, observer):
-    from baselines.reactive import ControllerFailure, angle_to, control_step, problem_inputs
+    from baselines.reactive import (
+        ControllerFailure,
+        angle_to,
+        control_step,
+        problem_inputs,
+        sensed_free,
+    )
     from baselines.sensor import PolygonCaster, RangeSensor
 
     from ..world.ompl_setup import make_setup
@@ -266,6 +285,8 @@ def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res, obser
     ss = make_setup(scene, world=world)
     planner = spec.make(ss.getSpaceInformation(), problem, config)
     sensor = RangeSensor(planner.sensor_config, PolygonCaster(*obstacles), rng)
+    res.misreads = sensor.misreads
+    guarded = planner.sensor_config.guard  # unguarded: steps judged on the reading alone
     ctrl = planner.make_controller(tuple(scene.start), tuple(scene.goal), rng)
     sub = max(1, round(cfg.speed_mps * cfg.control_period_s / config.step))
     state = {"heading": angle_to(scene.start, scene.goal)}
@@ -277,9 +298,10 @@ def _reactive_stepper(scene, problem, spec, config, seed, world, cfg, res, obser
                     world.segment_valid_at(q, scene.goal, t):
                 return pts + [tuple(scene.goal)]
             reading = sensor.read(q, state["heading"], t)
+            free = (lambda a, b: world.segment_valid_at(a, b, t)) if guarded else \
+                sensed_free(reading, q, planner.robot_radius)
             try:
-                moved = control_step(ctrl, q, state["heading"], reading,
-                                     lambda a, b: world.segment_valid_at(a, b, t))
+                moved = control_step(ctrl, q, state["heading"], reading, free)
             except ControllerFailure as e:
                 raise _Failed(str(e), e.code) from None
             if moved is None:

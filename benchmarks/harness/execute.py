@@ -171,6 +171,7 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
     out.reached, out.path, out.reason = res.reached, list(res.trajectory), res.message
     out.timed_out = res.end is DynamicEnd.WALL_TIME
     out.reason_code = res.reason_code
+    out.counters = dict(res.misreads)  # SONAR perception: the sonar's misreadings
     out.dynamic = {"collisions": res.collisions, "replans": res.replans,
                    "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
                    "stopped_s": res.stopped_s,

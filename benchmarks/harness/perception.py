@@ -7,13 +7,16 @@ allows.  ``SENSOR``: an obstacle is seen when some point of its polygon within
 crosses no static obstacle); candidate points are the vertices of the polygon's part
 inside the range disc and its nearest point, so a sliver seen only between two
 candidates can be missed (conservative toward "unseen").  ``ORACLE``: every obstacle,
-with its velocity (a central difference of its trajectory over 1 ms).  2D only: 3D
-scenes have no moving obstacles in the shipped sets, and in 3D every obstacle is
-reported as by ``ORACLE`` without velocity.
+with its velocity (a central difference of its trajectory over 1 ms).  ``SONAR``
+(:class:`SonarObserver`): the scene's range sensor, misreadings and all, read at the
+robot's position each cycle.  2D only: 3D scenes have no moving obstacles in the shipped
+sets, and in 3D every obstacle is reported as by ``ORACLE`` without velocity.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
 
 import numpy as np
@@ -22,9 +25,19 @@ from shapely.geometry import LineString, Point
 from shapely.geometry import Polygon as ShapelyPolygon
 from shapely.ops import nearest_points
 
-from potplan.problem import Observation, Perception
+from baselines.sensor import PolygonCaster, RangeSensor
+from potplan.problem import Observation, Perception, SensorConfig
 
 _DT = 1e-3  # central difference for the oracle's velocities
+
+
+def make_observer(scene, mode: Perception, sensor: SensorConfig | None, seed: int):
+    """The observer of ``scene`` under ``mode``; ``sensor`` (default: SensorConfig()) sets
+    the range of SENSOR and is the sonar of SONAR, whose misreadings come from ``seed``."""
+    sensor = sensor or SensorConfig()
+    if Perception(mode) is Perception.SONAR and scene.dim == 2:
+        return SonarObserver(scene, sensor, seed)
+    return Observer(scene, mode, sensor.max_range)
 
 
 class Observer:
@@ -36,6 +49,7 @@ class Observer:
         self.max_range = float(max_range)
         self._walls_built, self._walls = False, None
         self.spent_s = 0.0  # wall time spent simulating perception (not the planner's)
+        self.misreads: dict[str, int] = {}
 
     def observe(self, q, t: float) -> list[Observation]:
         t0 = time.perf_counter()
@@ -85,3 +99,76 @@ class Observer:
             return True
         sight = LineString([a, b])
         return not sight.crosses(walls) and not sight.within(walls)
+
+
+#: how deep behind an unexplained echo the sonar observer puts its obstacle (m)
+ECHO_DEPTH_M = 0.1
+
+
+class SonarObserver(Observer):
+    """Moving obstacles as a sonar ring perceives them (``Perception.SONAR``).
+
+    Each cycle the scene's :class:`~baselines.sensor.RangeSensor` reads from the robot's
+    position (its first beam along the last direction of travel, toward the goal at
+    first), against the static obstacles and the moving ones at time ``t``, with the
+    scene's noise and misreadings from the run's seed.  The robot knows the static map
+    (the paper's global map), so an echo the map explains (within ``tolerance`` of the
+    range the map alone gives on that beam: 5 cm or three noise sigmas) is a wall seen
+    again and observes nothing; an echo shorter than that is something the map does not
+    have, observed as the part of the beam's cone from the echo's range to
+    ``ECHO_DEPTH_M`` behind it.  A sonar tells no identities: each echo is a new
+    observation (so motion prediction has nothing to track) and no velocity.  A dropout
+    or a specular reflection off a moving obstacle hides it on that beam; a crosstalk
+    ghost is an obstacle where there is none.  The simulated reading and this
+    interpretation count as perception time, not the planner's compute.
+    """
+
+    def __init__(self, scene, sensor: SensorConfig, seed: int):
+        super().__init__(scene, Perception.SONAR, sensor.max_range)
+        statics = [np.asarray(p, float) for p in scene.planning_geometry(moving=False).polygons()]
+        moving = [mo.points_at for mo in scene.moving_obstacles]
+        self.sonar = RangeSensor(sensor, PolygonCaster(
+            statics, lambda t: [f(t) for f in moving]), np.random.default_rng([seed, 0x50AA]))
+        faultless = dataclasses.replace(sensor, noise_sigma=0.0, dropout_rate=0.0,
+                                        specular_rate=0.0, crosstalk_rate=0.0)
+        self.map_sonar = RangeSensor(faultless, PolygonCaster(statics), np.random.default_rng(0))
+        self.tolerance = max(0.05, 3 * sensor.noise_sigma)
+        self.half_width = math.radians(sensor.beam_width_deg) / 2
+        self.misreads = self.sonar.misreads
+        self._last, self._heading = None, None
+        self._next_ident = 0
+
+    def _observe(self, q, t: float) -> list[Observation]:
+        heading = self._heading_at(q)
+        reading = self.sonar.read(q, heading, t)
+        expected = self.map_sonar.read(q, heading, t).ranges
+        unexplained = reading.hits & (reading.ranges < expected - self.tolerance)
+        out = []
+        for angle, r in zip(reading.angles[unexplained], reading.ranges[unexplained]):
+            out.append(Observation(self._next_ident, echo_patch(q, angle, r, self.half_width)))
+            self._next_ident += 1
+        return out
+
+    def _heading_at(self, q) -> float:
+        q = (float(q[0]), float(q[1]))
+        if self._heading is None:
+            g = self.scene.goal
+            self._heading = math.atan2(g[1] - q[1], g[0] - q[0])
+        elif self._last is not None and math.dist(self._last, q) > 1e-9:
+            self._heading = math.atan2(q[1] - self._last[1], q[0] - self._last[0])
+        self._last = q
+        return self._heading
+
+
+def echo_patch(q, angle: float, r: float, half_width: float,
+               depth: float = ECHO_DEPTH_M) -> np.ndarray:
+    """The part of a beam's cone (axis ``angle``, half-width ``half_width``) from range
+    ``r`` to ``r + depth`` seen from ``q``: a polygon with three points on each arc.
+
+    >>> echo_patch((0.0, 0.0), 0.0, 1.0, 0.1).round(3)[:3].tolist()
+    [[0.995, -0.1], [1.0, 0.0], [0.995, 0.1]]
+    """
+    a = angle + np.array([-half_width, 0.0, half_width])
+    near = np.c_[np.cos(a), np.sin(a)] * max(r, 1e-3)
+    far = np.c_[np.cos(a[::-1]), np.sin(a[::-1])] * (max(r, 1e-3) + depth)
+    return np.asarray(q, float)[None, :2] + np.vstack([near, far])

@@ -15,7 +15,7 @@ from collections import defaultdict
 
 from potplan.problem import FailureCode
 
-from .misreadings import misreading_claim
+from .misreadings import misreading_claim, misreads_of
 from .realtime import realtime_claim
 from .stats import holm, too_small, wilcoxon_paired
 from .time_split import time_split_claim
@@ -48,14 +48,17 @@ _STUCK = {FailureCode.THICKER_THAN_SENSOR_RANGE.value, FailureCode.TRAPPED.value
 
 
 def judge_claims(records) -> list:
-    """Every claim of the paper the suite tests, in the paper's order."""
-    static = [r for r in records if not r.dynamic]
+    """Every claim of the paper the suite tests, in the paper's order.  The misreading
+    claim has the ``noisy`` set (a faulty sonar, no bumper) to itself: the others are
+    judged on the scenes with a faultless sensor."""
+    clean = [r for r in records if misreads_of(r) is None]
+    static = [r for r in clean if not r.dynamic]
     return [
-        thick_claim(of(records, sets={"thick"})),
+        thick_claim(of(clean, sets={"thick"})),
         misreading_claim(records),
         faster_claim(static, CERTAINTY_GRID, "6.3.3", "Without a certainty grid to "
                      "maintain, the planner is faster than histogram-grid (HIMM) planning."),
-        realtime_claim(of(records, dynamic=True)),
+        realtime_claim(of(clean, dynamic=True)),
         shortest_claim(static),
         faster_claim(static, TRADITIONAL, "7", "The algorithm is faster than the "
                      "traditional algorithms."),

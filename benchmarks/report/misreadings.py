@@ -5,17 +5,22 @@ problems faced due to inaccuracies."
 
 Judged on the ``noisy`` set (scenes tagged ``misreads:R``: a sonar misreading a share
 R of its beams, no bumper, so a misreading can become a collision; R = 0 is the
-faultless control), by this rule:
+faultless control of the same ``layout:``), with the map-based planners perceiving the
+moving obstacles through the same sonar (``perception: sonar``).  A collision *caused by
+misreadings* is one under misreadings (R > 0) on a layout where none of the same
+planner's faultless runs collides (on a layout without a faultless run every collision
+counts): in a dynamic scene the moving obstacles alone can make a planner collide, and
+the control takes those out.  The rule:
 
-- **not supported** if the paper's planner collides on any noisy run, or its success
-  under misreadings (R > 0) is significantly lower than on the control (Fisher, one
+- **not supported** if misreadings cause any collision of the paper's planner, or its
+  success under misreadings is significantly lower than on the control (Fisher, one
   test);
-- **supported** if it never collides, its success does not fall significantly, and
-  every edge-detection planner (role ``edge-detection``) collides significantly more
-  often than it under misreadings (Fisher per planner, Holm);
+- **supported** if not, and misreadings cause collisions of every edge-detection
+  planner (role ``edge-detection``) significantly more often than of the paper's planner
+  (Fisher per planner on runs under misreadings, Holm);
 - **mixed** otherwise: the paper's planner is unaffected but the contrast with edge
-  detection is not shown (edge detection does not collide significantly more, or the
-  samples are too small).
+  detection is not shown (its misreadings do not cause significantly more collisions, or
+  the samples are too small).
 
 The measured text states that the paper's planner plans offline on the map in a static
 scene and reads no sonar there, so its immunity on static scenes is by construction.
@@ -33,11 +38,14 @@ from .verdict import ALPHA, PAPER, Claim, fisher_runs, fmt, of, planners_with, r
 EDGE_DETECTION = "edge-detection"
 SECTION = "3.2, 6.3.2"
 TEXT = "No edge detection, so no collisions from sensor misreadings."
-RULE = ("on `noisy` (a sonar misreading a share R of its beams, no bumper; R = 0 the "
-        "control): not supported if the paper's planner collides, or its success under "
-        "misreadings is significantly lower than on the control (Fisher); supported if "
-        "not, and every planner of role `edge-detection` collides significantly more "
-        "often under misreadings (Fisher, Holm); else mixed")
+RULE = ("on `noisy` (a sonar misreading a share R of its beams, no bumper, moving "
+        "obstacles perceived through it; R = 0 the control of each layout): a collision "
+        "is caused by misreadings if it is under R > 0 on a layout where the planner's "
+        "faultless runs do not collide; not supported if misreadings cause a collision "
+        "of the paper's planner, or its success under misreadings is significantly lower "
+        "than on the control (Fisher); supported if not, and misreadings cause "
+        "collisions of every planner of role `edge-detection` significantly more often "
+        "(Fisher, Holm); else mixed")
 
 
 def misreads_of(r) -> float | None:
@@ -59,6 +67,23 @@ def collided(r) -> bool:
     return r.reason_code == FailureCode.COLLISION.value or r.collisions > 0
 
 
+def layout_of(r) -> str:
+    """The layout a noisy scene shares with its other misread levels (its ``layout:``
+    tag; the scene itself when it has none)."""
+    for t in r.scene_tags:
+        key, _, value = str(t).partition(":")
+        if key == "layout":
+            return value
+    return r.scene
+
+
+def caused_by_misreadings(runs):
+    """``hit(r)`` for one planner's runs: a collision under misreadings on a layout where
+    none of its faultless runs collides (module docstring)."""
+    fouled = {layout_of(r) for r in runs if misreads_of(r) == 0 and collided(r)}
+    return lambda r: misreads_of(r) > 0 and collided(r) and layout_of(r) not in fouled
+
+
 def misreading_claim(records) -> Claim:
     """The verdict on the runs whose scene states its misreads (the noisy set)."""
     runs = [r for r in records if misreads_of(r) is not None]
@@ -69,41 +94,47 @@ def misreading_claim(records) -> Claim:
                      "set (`benchmark run noisy`)", "not tested")
     noisy = [r for r in paper if misreads_of(r) > 0]
     control = [r for r in paper if misreads_of(r) == 0]
-    hits = sum(collided(r) for r in paper)
+    caused = caused_by_misreadings(paper)
+    hits = sum(map(caused, noisy))
     p_fall, small = fisher_runs(noisy, control) if noisy and control else (math.nan, "no runs")
     fell = (not small) and p_fall < ALPHA and rate(noisy) < rate(control)
-    parts = [f"paper's planner: {hits} colliding of {len(paper)} runs; success "
+    parts = [f"paper's planner: {hits} collisions caused by misreadings in {len(noisy)} runs "
+             f"under misreadings ({sum(map(collided, noisy))} colliding, "
+             f"{sum(map(collided, control))} of {len(control)} faultless); success "
              f"{tally(noisy)} under misreadings vs {tally(control)} faultless"
              + (f" (Fisher p = {fmt(p_fall, 3)})" if not small else f" ({small})")
              + "; it plans on the map in a static scene and reads no sonar there"]
     if hits or fell:
         return Claim(SECTION, TEXT, RULE, "; ".join(parts), "not supported")
-    contrast = _contrast(runs, noisy, edges, parts)
+    contrast = _contrast(runs, noisy, caused, edges, parts)
     return Claim(SECTION, TEXT, RULE, "; ".join(parts), "supported" if contrast else "mixed")
 
 
-def _contrast(runs, ours, edges, parts) -> bool:
-    """Whether every edge-detection planner collides significantly more often under
-    misreadings than the paper's planner (its runs under misreadings: ``ours``; Fisher
-    per planner, Holm); the figures go to ``parts``."""
+def _contrast(runs, ours, our_hit, edges, parts) -> bool:
+    """Whether misreadings cause collisions of every edge-detection planner significantly
+    more often than of the paper's planner (its runs under misreadings: ``ours``, its
+    predicate ``our_hit``; Fisher per planner, Holm); the figures go to ``parts``."""
     if not edges:
         parts.append("no planner of role `edge-detection` ran on the noisy set")
         return False
+    ours_hit = sum(map(our_hit, ours))
     raw = []
     for p in edges:
-        theirs = [r for r in of(runs, planner=p) if misreads_of(r) > 0]
-        control = [r for r in of(runs, planner=p) if misreads_of(r) == 0]
-        p_val, small = fisher_runs(theirs, ours, hit=collided)
-        raw.append((p, theirs, control, p_val, small))
-    adj = holm([x[3] for x in raw])
+        mine = of(runs, planner=p)
+        hit = caused_by_misreadings(mine)
+        theirs = [r for r in mine if misreads_of(r) > 0]
+        control = [r for r in mine if misreads_of(r) == 0]
+        p_val, small = fisher_runs(theirs, ours, hit=hit, hit_b=our_hit)
+        raw.append((p, theirs, control, hit, p_val, small))
+    adj = holm([x[4] for x in raw])
     holds = []
-    for (p, theirs, control, _, small), ph in zip(raw, adj):
-        c_theirs = sum(collided(r) for r in theirs)
-        more = (not small) and ph < ALPHA  # ours never collide here: theirs do, more
+    for (p, theirs, control, hit, _, small), ph in zip(raw, adj):
+        c_theirs = sum(map(hit, theirs))
+        more = (not small) and ph < ALPHA and c_theirs / len(theirs) > ours_hit / len(ours)
         holds.append(more)
-        parts.append(f"{p}: {c_theirs} colliding of {len(theirs)} runs under misreadings, "
-                     f"{sum(collided(r) for r in control)} of {len(control)} faultless, "
+        parts.append(f"{p}: {c_theirs} collisions caused by misreadings in {len(theirs)} runs "
+                     f"under misreadings ({sum(map(collided, theirs))} colliding, "
+                     f"{sum(map(collided, control))} of {len(control)} faultless), "
                      + (f"Holm p = {fmt(ph, 3)}" if not small else f"({small})")
-                     + (", collides more" if more else ", not shown"))
+                     + (", more" if more else ", not shown"))
     return all(holds)
-

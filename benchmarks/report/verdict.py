@@ -30,13 +30,14 @@ def compute_time(r) -> float:
     return r.compute_s if math.isfinite(r.compute_s) else r.time_s
 
 
-def fisher_runs(a, b, hit=lambda r: r.succeeded) -> tuple[float, str | None]:
+def fisher_runs(a, b, hit=lambda r: r.succeeded, hit_b=None) -> tuple[float, str | None]:
     """Fisher's exact p on the runs of two groups for which ``hit`` holds (default: their
-    successes), or (nan, why the test cannot reach significance with these group sizes)."""
+    successes; ``hit_b``, when given, for the second group), or (nan, why the test cannot
+    reach significance with these group sizes)."""
     small = too_small("fisher", len(a), len(b))
     if small:
         return math.nan, small
-    sa, sb = sum(map(hit, a)), sum(map(hit, b))
+    sa, sb = sum(map(hit, a)), sum(map(hit_b or hit, b))
     return fisher_exact(sa, len(a) - sa, sb, len(b) - sb), None
 
 

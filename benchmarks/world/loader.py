@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from potplan.problem import Perception
+
 from ..errors import FieldProblem, SceneError
 from .fields import AXES, FieldReader, join_field, simple_polygon, type_name
 from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
@@ -256,7 +258,8 @@ def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | Non
 def _sensor(r: FieldReader, value) -> Sensor | None:
     m = r.mapping(value, "sensor", {"beams": False, "max_range": False,
                                     "beam_width_deg": False, "noise_sigma": False,
-                                    "guard": False, **{k: False for k in MISREAD_RATES}})
+                                    "guard": False, "perception": False,
+                                    **{k: False for k in MISREAD_RATES}})
     if m is None:
         return None
     d = Sensor()
@@ -276,9 +279,16 @@ def _sensor(r: FieldReader, value) -> Sensor | None:
     if not isinstance(guard, bool):
         r.fail("sensor.guard", f"expected true or false, got {type_name(guard)}")
         return None
+    perception = m.get("perception")
+    if perception is not None:
+        names = [p.value for p in Perception]
+        if perception not in names:
+            r.fail("sensor.perception", f"expected one of {', '.join(names)}, got {perception!r}")
+            return None
+        perception = Perception(perception)
     if None in (beams, rng, width, sigma, *rates):
         return None
-    return Sensor(beams, rng, width, sigma, *rates, guard=guard)
+    return Sensor(beams, rng, width, sigma, *rates, guard=guard, perception=perception)
 
 
 def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,

@@ -22,7 +22,9 @@ def sensor_config(scene: Scene) -> SensorConfig | None:
     s = scene.sensor
     if s is None:
         return None
-    return SensorConfig(**dataclasses.asdict(s))  # the same fields, and rays_per_beam
+    fields = dataclasses.asdict(s)
+    del fields["perception"]  # the map planners' perception, not the sonar's build
+    return SensorConfig(**fields)  # the same fields, and rays_per_beam
 
 
 def scene_problem(scene: Scene, *, freeze_at: float | None = None) -> Problem:

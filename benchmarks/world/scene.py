@@ -22,6 +22,7 @@ import numpy as np
 from shapely.geometry import Polygon as ShapelyPolygon
 
 from potplan.geometry import convex_hull_2d, convex_hull_3d
+from potplan.problem import Perception
 
 Vec = tuple[float, ...]
 
@@ -320,7 +321,10 @@ class Sensor:
     (``dropout_rate``), a specular reflection reading long (``specular_rate``), a
     crosstalk ghost reading short (``crosstalk_rate``); ``guard``: whether the simulator
     refuses a colliding step (True) or the robot drives on its readings alone (False);
-    see :class:`potplan.problem.SensorConfig`.
+    see :class:`potplan.problem.SensorConfig`.  ``perception``: how map-based planners
+    observe moving obstacles in this scene (:class:`potplan.problem.Perception`; None:
+    the sweep's ``--perception``), e.g. ``sonar`` to feed potplan's local map through
+    this sensor.
     """
 
     beams: int = 16
@@ -331,6 +335,7 @@ class Sensor:
     specular_rate: float = 0.0
     crosstalk_rate: float = 0.0
     guard: bool = True
+    perception: Perception | None = None
 
     def to_dict(self) -> dict:
         out = {
@@ -344,6 +349,8 @@ class Sensor:
                 out[k] = getattr(self, k)
         if not self.guard:
             out["guard"] = False
+        if self.perception is not None:
+            out["perception"] = self.perception.value
         return out
 
 

@@ -25,4 +25,4 @@ obstacles:
 - rectangle:
     min: [6.0, 5.5]
     max: [7.0, 7.5]
-sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

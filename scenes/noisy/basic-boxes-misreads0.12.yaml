@@ -26,4 +26,4 @@ obstacles:
     min: [6.0, 5.5]
     max: [7.0, 7.5]
 sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.05, dropout_rate: 0.05, specular_rate: 0.05,
-  crosstalk_rate: 0.02, guard: false}
+  crosstalk_rate: 0.02, guard: false, perception: sonar}

@@ -22,4 +22,4 @@ obstacles:
 - rectangle:
     min: [6.0, 6.0]
     max: [7.5, 7.5]
-sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -24,4 +24,4 @@ obstacles:
     center: [6.5, 4.6]
     radius: 1.1
     tolerance: 0.01
-sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -22,4 +22,4 @@ obstacles:
     min: [4.7, 3.0]
     max: [5.3, 10.0]
 sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.1, dropout_rate: 0.15, specular_rate: 0.1,
-  crosstalk_rate: 0.05, guard: false}
+  crosstalk_rate: 0.05, guard: false, perception: sonar}

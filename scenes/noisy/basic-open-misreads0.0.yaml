@@ -15,4 +15,4 @@ robot:
 start: [0.8, 5.0]
 goal: [9.2, 5.0]
 obstacles: []
-sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

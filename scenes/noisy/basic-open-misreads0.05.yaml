@@ -16,4 +16,4 @@ start: [0.8, 5.0]
 goal: [9.2, 5.0]
 obstacles: []
 sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.02, dropout_rate: 0.02, specular_rate: 0.02,
-  crosstalk_rate: 0.01, guard: false}
+  crosstalk_rate: 0.01, guard: false, perception: sonar}

@@ -16,4 +16,4 @@ start: [0.8, 5.0]
 goal: [9.2, 5.0]
 obstacles: []
 sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.05, dropout_rate: 0.05, specular_rate: 0.05,
-  crosstalk_rate: 0.02, guard: false}
+  crosstalk_rate: 0.02, guard: false, perception: sonar}

@@ -21,4 +21,4 @@ obstacles:
 - rectangle:
     min: [7.0, 3.0]
     max: [8.0, 6.0]
-sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -19,4 +19,4 @@ obstacles:
 - rectangle:
     min: [4.8, 2.0]
     max: [5.2, 8.0]
-sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -20,4 +20,4 @@ obstacles:
     min: [4.8, 2.0]
     max: [5.2, 8.0]
 sensor: {beams: 16, max_range: 4.0, beam_width_deg: 15.0, noise_sigma: 0.1, dropout_rate: 0.15, specular_rate: 0.1,
-  crosstalk_rate: 0.05, guard: false}
+  crosstalk_rate: 0.05, guard: false, perception: sonar}

@@ -273,4 +273,4 @@ obstacles:
   - [9.3634, 7.648]
   - [9.1271, 7.8851]
   - [9.2146, 7.8912]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -274,4 +274,4 @@ obstacles:
   - [9.1271, 7.8851]
   - [9.2146, 7.8912]
 sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.05, dropout_rate: 0.05, specular_rate: 0.05,
-  crosstalk_rate: 0.02, guard: false}
+  crosstalk_rate: 0.02, guard: false, perception: sonar}

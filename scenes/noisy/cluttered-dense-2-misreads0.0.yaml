@@ -270,4 +270,4 @@ obstacles:
   - [8.0408, 9.2382]
   - [7.8642, 9.9155]
   - [7.6215, 10.0346]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

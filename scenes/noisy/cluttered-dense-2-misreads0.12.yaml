@@ -271,4 +271,4 @@ obstacles:
   - [7.8642, 9.9155]
   - [7.6215, 10.0346]
 sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.05, dropout_rate: 0.05, specular_rate: 0.05,
-  crosstalk_rate: 0.02, guard: false}
+  crosstalk_rate: 0.02, guard: false, perception: sonar}

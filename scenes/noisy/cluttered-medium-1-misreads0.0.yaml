@@ -183,4 +183,4 @@ obstacles:
   - [7.8124, 2.2353]
   - [7.561, 2.1833]
   - [7.7434, 1.29]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

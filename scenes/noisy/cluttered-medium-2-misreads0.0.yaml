@@ -167,4 +167,4 @@ obstacles:
   - [0.7707, 9.4716]
   - [0.8043, 9.2257]
   - [1.5421, 9.3391]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -168,4 +168,4 @@ obstacles:
   - [0.8043, 9.2257]
   - [1.5421, 9.3391]
 sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.02, dropout_rate: 0.02, specular_rate: 0.02,
-  crosstalk_rate: 0.01, guard: false}
+  crosstalk_rate: 0.01, guard: false, perception: sonar}

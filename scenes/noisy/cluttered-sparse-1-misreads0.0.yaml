@@ -95,4 +95,4 @@ obstacles:
   - [8.1304, 5.8728]
   - [8.2161, 5.3085]
   - [8.2949, 5.4043]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -96,4 +96,4 @@ obstacles:
   - [8.2161, 5.3085]
   - [8.2949, 5.4043]
 sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.1, dropout_rate: 0.15, specular_rate: 0.1,
-  crosstalk_rate: 0.05, guard: false}
+  crosstalk_rate: 0.05, guard: false, perception: sonar}

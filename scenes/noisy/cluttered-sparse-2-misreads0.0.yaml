@@ -103,4 +103,4 @@ obstacles:
   - [8.6755, 8.4503]
   - [8.3728, 8.3694]
   - [8.1712, 8.1911]
-sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 2.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

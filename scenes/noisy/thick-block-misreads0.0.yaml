@@ -19,4 +19,4 @@ obstacles:
 - rectangle:
     min: [3.0, 3.0]
     max: [7.0, 7.0]
-sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -20,4 +20,4 @@ obstacles:
     center: [5.0, 5.0]
     radius: 2.5
     tolerance: 0.01
-sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

@@ -21,4 +21,4 @@ obstacles:
     radius: 2.5
     tolerance: 0.01
 sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.02, dropout_rate: 0.02, specular_rate: 0.02,
-  crosstalk_rate: 0.01, guard: false}
+  crosstalk_rate: 0.01, guard: false, perception: sonar}

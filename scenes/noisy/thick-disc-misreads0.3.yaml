@@ -21,4 +21,4 @@ obstacles:
     radius: 2.5
     tolerance: 0.01
 sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.1, dropout_rate: 0.15, specular_rate: 0.1,
-  crosstalk_rate: 0.05, guard: false}
+  crosstalk_rate: 0.05, guard: false, perception: sonar}

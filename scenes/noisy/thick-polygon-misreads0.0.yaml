@@ -22,4 +22,4 @@ obstacles:
   - [7.5, 6.0]
   - [5.0, 8.5]
   - [2.5, 6.5]
-sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false}
+sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.0, guard: false, perception: sonar}

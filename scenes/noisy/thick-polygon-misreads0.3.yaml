@@ -23,4 +23,4 @@ obstacles:
   - [5.0, 8.5]
   - [2.5, 6.5]
 sensor: {beams: 16, max_range: 1.0, beam_width_deg: 15.0, noise_sigma: 0.1, dropout_rate: 0.15, specular_rate: 0.1,
-  crosstalk_rate: 0.05, guard: false}
+  crosstalk_rate: 0.05, guard: false, perception: sonar}
