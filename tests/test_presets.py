@@ -65,6 +65,14 @@ def test_presets_choose_sets_and_runs():
     wall = load_scene(SCENES / "basic" / "wall.yaml")
     assert uses_seed(registry.get("rrt"), wall) and not uses_seed(registry.get("potplan"), wall)
     assert not uses_seed(registry.get("bug1"), wall)  # noise-free sensor: nothing drawn
+    noisy = SCENES / "noisy"
+    static, moving = (load_scene(noisy / f"{n}-misreads0.12.yaml")
+                      for n in ("basic-wall", "dynamic-one-crosser"))
+    assert uses_seed(registry.get("bug1"), static)  # its misreadings are seeded
+    assert not uses_seed(registry.get("potplan"), static)  # on the map: reads no sonar
+    assert uses_seed(registry.get("potplan"), moving)  # hears the movers through it
+    faultless = load_scene(noisy / "dynamic-one-crosser-misreads0.0.yaml")
+    assert not uses_seed(registry.get("potplan"), faultless)
     f = SceneFilter(Preset.FULL)
     src, scene = next(iter(resolve("thick", SCENES))), None
     assert f.keeps(src, scene, named_file=False)  # full keeps all without looking

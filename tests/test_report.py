@@ -446,3 +446,15 @@ def test_a_collision_the_faultless_control_also_has_is_not_laid_on_misreadings()
     edge_moving = _noisy("edge-detect", 0.0, 12, collided=12) + \
         _noisy("edge-detect", 0.3, 12, collided=9)
     assert claim(moving + edge_moving) == "mixed"
+
+
+def test_a_set_with_moving_obstacles_says_how_each_planner_perceived_them():
+    from benchmarks.report.sections import perception_line
+
+    a, b, c = rec("potplan", "noisy"), rec("edge-detect", "noisy"), rec("bug2", "basic")
+    for r, model in ((a, "sonar"), (b, "range-sensor")):
+        r.dynamic, r.perception = True, model
+    text = perception_line([a, b, c]).text
+    assert "potplan: sonar (the echoes of the scene's sonar ring" in text
+    assert "edge-detect: range-sensor" in text and "bug2" not in text
+    assert perception_line([c]) is None  # no moving obstacles, nothing to say

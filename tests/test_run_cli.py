@@ -148,14 +148,21 @@ def test_progress_bar_with_eta_on_a_terminal(tmp_path):
     os.close(master)
     text = b"".join(chunks).decode(errors="replace")
     assert proc.returncode == 0
-    assert "\r[" in text and "ETA" in text and "2/2" in text
-    assert "[1/2] basic/" not in text  # no plain lines on a terminal
+    # one line redrawn in place: set, done/total, rate, ETA, unsolved so far
+    assert "\rbasic:" in text and "2/2 [" in text and "run/s" in text and "unsolved" in text
+    assert "[1/2] basic/" not in text and "runs/s, ETA" not in text  # no log lines
 
 
-def test_quiet_prints_nothing(tmp_path):
-    res = bench("run", SMALL[0], "--planners", "rrtconnect", "--out", str(tmp_path / "r"),
-                "--quiet")
-    assert res.returncode == 0 and res.stdout == ""
+def test_quiet_prints_only_the_summary_and_verbose_a_line_per_run(tmp_path):
+    res = bench("run", SMALL[0], "--planners", "rrtconnect,bug2", "--out",
+                str(tmp_path / "r"), "--quiet")
+    assert res.returncode == 0
+    lines = res.stdout.splitlines()
+    assert lines[0].startswith("set ") and "2 of 2 runs stored" in lines[-1]
+    assert "runs/s" not in res.stdout and "preset" not in res.stdout
+    res = bench("run", SMALL[0], "--planners", "rrtconnect,bug2", "--out",
+                str(tmp_path / "v"), "--verbose")
+    assert "[1/2] basic/" in res.stdout and "[2/2] basic/" in res.stdout
 
 
 def test_list():
@@ -163,3 +170,19 @@ def test_list():
     assert res.returncode == 0
     assert "potplan" in res.stdout and "bug-sensor" in res.stdout
     assert "thick" in res.stdout and "sensor range" in res.stdout
+
+
+def test_a_log_gets_a_status_line_every_few_percent_with_rate_eta_and_unsolved():
+    import io
+    from types import SimpleNamespace
+
+    from benchmarks.cli.progress import Progress
+
+    log = io.StringIO()  # not a terminal
+    progress = Progress(100, stream=log)
+    for i in range(100):
+        progress(SimpleNamespace(succeeded=i % 10 != 0, set_name="noisy"))
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 20 and lines[-1].startswith("[100/100] ")
+    assert "runs/s, ETA 0 s, 10 unsolved so far, set noisy" in lines[-1]
+    assert lines[0].startswith("[5/100] ") and "1 unsolved" in lines[0]

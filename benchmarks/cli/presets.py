@@ -9,10 +9,11 @@
 - ``full``: every shipped set and every family member, with its expected duration
   printed before it starts.  Runs per scene: a run whose result depends on its seed
   (:func:`uses_seed`: OMPL's sampling planners; reactive and local planners under a
-  noisy sensor) gets enough for :data:`TARGET_RUNS` runs per set (a Wilson 95% interval
-  at n = 96 is at most +-10 points wide), at least :data:`FULL_RUNS`; any other gets 1
-  (another seed repeats the same path: repeated runs would only fake precision, so its
-  interval is as narrow as the set's number of scenes allows, stated by its n).
+  faulty sensor; potplan hearing moving obstacles through a faulty sonar) gets enough
+  for :data:`TARGET_RUNS` runs per set (a Wilson 95% interval at n = 96 is at most +-10
+  points wide), at least :data:`FULL_RUNS`; any other gets 1 (another seed repeats the
+  same path: repeated runs would only fake precision, so its interval is as narrow as
+  the set's number of scenes allows, stated by its n).
 
 A preset filters sets and folders only: a scene file named on the command line always
 runs.
@@ -25,6 +26,9 @@ import math
 from pathlib import Path
 
 from baselines.registry import PlannerKind
+from potplan.problem import Perception
+
+from ..world.scene import MISREAD_RATES
 
 QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai", "noisy")
 FULL_RUNS = 3
@@ -51,14 +55,22 @@ def default_sets(preset: Preset, all_sets: list[str]) -> list[str]:
     return [s for s in QUICK_SETS if s in all_sets]
 
 
-def uses_seed(spec, scene) -> bool:
+def uses_seed(spec, scene, perception: Perception = Perception.SENSOR) -> bool:
     """Whether a run's result depends on its seed: a sampling planner's always; a
-    reactive or local planner's under a noisy sensor (its noise is seeded); potplan's
-    never (it draws nothing at random)."""
+    reactive or local planner's under a faulty sensor (noise or misreadings: seeded);
+    a map-based planner's (potplan) when it hears a dynamic scene's moving obstacles
+    through a faulty sonar (``perception`` sonar, the scene's own or the sweep's);
+    otherwise never (potplan draws nothing at random)."""
     if spec.kind is PlannerKind.SAMPLING:
         return True
-    noisy = scene.sensor is not None and scene.sensor.noise_sigma > 0
-    return spec.simulated and noisy
+    s = scene.sensor
+    faulty = s is not None and (s.noise_sigma > 0 or any(getattr(s, k) for k in MISREAD_RATES))
+    if not faulty:
+        return False
+    if spec.simulated:
+        return True
+    heard = s.perception if s.perception is not None else Perception(perception)
+    return scene.is_dynamic and heard is Perception.SONAR
 
 
 def runs_per_scene(preset: Preset, seeded: bool, scenes_in_set: int) -> int:

@@ -12,7 +12,6 @@ import json
 import math
 import os
 import sys
-import time
 from collections import Counter
 from pathlib import Path
 
@@ -40,6 +39,7 @@ from .presets import (
     runs_per_scene,
     uses_seed,
 )
+from .progress import Progress, eta_text
 
 DEFAULT_TIME_LIMIT = 0.5
 DEFAULT_SIM_LIMIT = 20.0
@@ -85,6 +85,11 @@ def add_parser(sub, name: str) -> None:
                         "'sonar' (the echoes of the scene's sonar ring, misreadings "
                         "included); a scene's sensor.perception overrides it; reactive "
                         "planners always sense with their beams (default sensor)")
+    p.add_argument("--cluster", metavar="local:N|tcp://HOST:PORT", default=None,
+                   help="run on Dask (pip install 'potplan[dask]'): local:N starts N "
+                        "single-threaded worker processes here, tcp://HOST:PORT connects to "
+                        "a running scheduler; each run still forks its own limited child "
+                        "inside its task (default: the forking runner, --jobs)")
     p.add_argument("--memory-limit", type=int, default=4096, metavar="MB",
                    help="address-space limit per run in MB (default 4096)")
     p.add_argument("--seed", type=int, default=1, help="sweep seed (default 1)")
@@ -96,7 +101,11 @@ def add_parser(sub, name: str) -> None:
                    help="continue a sweep in DIR (the default when DIR holds the same sweep)")
     p.add_argument("--fresh", action="store_true",
                    help="discard DIR's earlier results of this sweep and start over")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    p.add_argument("-q", "--quiet", action="store_true",
+                   help="no progress output: only the summary at the end")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="a line per finished run (default: one progress line on a terminal, "
+                        "a status line every few percent otherwise)")
     plugin_argument(p)
 
 
@@ -142,7 +151,7 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
                 continue  # e.g. planar reactive planners on 3D scenes: not applicable
             limit = args.dynamic_time_limit if scene.is_dynamic else args.time_limit
             sim = args.sim_time_limit if spec.simulated and not scene.is_dynamic else 0.0
-            runs = args.runs or runs_per_scene(args.preset, uses_seed(spec, scene),
+            runs = args.runs or runs_per_scene(args.preset, uses_seed(spec, scene, args.perception),
                                                per_set[src.set_name])
             for i in range(runs):
                 specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
@@ -181,39 +190,6 @@ def check_resumable(out: Path, identity: dict) -> None:
                          f"{more}; use --fresh to discard it, or another --out")
 
 
-def _duration(seconds: float) -> str:
-    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
-
-
-class Progress:
-    """A bar with ETA on a terminal, plain lines otherwise, nothing with --quiet."""
-
-    def __init__(self, total: int, quiet: bool):
-        self.total, self.done, self.quiet = total, 0, quiet
-        self.tty = sys.stdout.isatty()
-        self.t0 = time.monotonic()
-
-    def __call__(self, rec) -> None:
-        self.done += 1
-        if self.quiet:
-            return
-        elapsed = time.monotonic() - self.t0
-        eta = elapsed / self.done * (self.total - self.done)
-        if self.tty:
-            w = 30
-            filled = int(w * self.done / max(1, self.total))
-            sys.stdout.write(f"\r[{'#' * filled}{'.' * (w - filled)}] {self.done}/{self.total} "
-                             f"ETA {eta:5.0f} s  {rec.planner[:14]:14s} {rec.status.value:8s}")
-            if self.done == self.total:
-                sys.stdout.write("\n")
-            sys.stdout.flush()
-        else:
-            name = Path(rec.scene.split("#")[0]).stem + (
-                "#" + rec.scene.split("#")[1] if "#" in rec.scene else "")
-            print(f"[{self.done}/{self.total}] {rec.set_name}/{name} {rec.planner} #{rec.index} "
-                  f"{rec.status.value} {rec.time_s:.3f} s", flush=True)
-
-
 def print_summary(records) -> None:
     print(f"{'set':10s} {'planner':20s} {'runs':>5s} {'success':>8s} {'compute s':>9s} "
           f"{'len ratio':>10s} {'(n)':>5s}")
@@ -236,10 +212,35 @@ def prepare_out(path: str) -> Path:
     return out
 
 
+def _run_on_cluster(args, todo, scenes: dict, on_record) -> None:
+    """The sweep's runs as Dask tasks (``--cluster``); see
+    :mod:`benchmarks.harness.cluster`."""
+    from ..harness.cluster import Cluster, ClusterAddress, run_on_cluster
+
+    address = ClusterAddress.parse(args.cluster)
+    plugins = {}
+    for f in args.plugin:
+        try:
+            plugins[str(f)] = Path(f).read_text(encoding="utf-8")
+        except OSError as e:
+            raise UsageError(f"--plugin {f}: cannot read it ({e.strerror})") from None
+    with Cluster(address) as cluster:
+        if not args.quiet:
+            where = f"local cluster of {address.workers} workers" if address.workers \
+                else f"scheduler {address.scheduler}"
+            board = cluster.dashboard
+            print(f"running on a {where}" + (f"; dashboard: {board}" if board else ""))
+        run_on_cluster(cluster, todo, scenes, on_record, plugins)
+
+
 def run(args) -> int:
     args.preset = Preset(args.preset)
     if (args.runs is not None and args.runs < 1) or args.jobs < 1 or args.memory_limit < 64:
         raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
+    if args.cluster:
+        from ..harness.cluster import ClusterAddress
+
+        ClusterAddress.parse(args.cluster)  # a bad address is an error before any run
     plugins = load_plugins(args.plugin)
     planners = planner_names(args.planners)
     out = prepare_out(args.out)
@@ -276,8 +277,8 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
             todo, {n: registry.get(n).kind.value for n in planners}, args.jobs,
             frozenset(src.id for src, scene in sources if scene.is_dynamic))
         print(f"preset {args.preset.value}: {len(todo)} runs on {len(sources)} scenes, "
-              f"expected about {_duration(typical)} on {args.jobs} workers (at most "
-              f"{_duration(bound)} if every run used its whole limit)")
+              f"expected about {eta_text(typical)} on {args.jobs} workers (at most "
+              f"{eta_text(bound)} if every run used its whole limit)")
     # references are computed once here, before forking, so every worker inherits them
     from ..world.oracle import earliest_arrival
     from ..world.reference import reference
@@ -287,7 +288,7 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         if scene.is_dynamic and scene.dim == 2:
             earliest_arrival(scene)  # likewise the space-time oracle of a dynamic scene
         remember_scene(src.id, scene)
-    progress = Progress(len(todo), args.quiet)
+    progress = Progress(len(todo), args.quiet, args.verbose)
 
     def on_record(rec):
         store.append(rec)
@@ -295,9 +296,14 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
 
     interrupted = False
     try:
-        run_many(todo, jobs=args.jobs, on_record=on_record)
+        if args.cluster:
+            _run_on_cluster(args, todo, {src.id: scene for src, scene in sources}, on_record)
+        else:
+            run_many(todo, jobs=args.jobs, on_record=on_record)
     except KeyboardInterrupt:
         interrupted = True
+    finally:
+        progress.close()
     wanted = {s.run_id for s in specs}
     records = [r for r in store.records() if r.run_id in wanted]
     write_tables(records, out, meta)
@@ -305,10 +311,9 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     from ..report import write_report
 
     html_path, _ = write_report(out)
-    if not args.quiet:
-        print_summary(records)
-        print(f"{len(records)} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
-              f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
+    print_summary(records)
+    print(f"{len(records)} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
+          f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
     if interrupted:
         print("interrupted: run the same command again to finish the sweep", file=sys.stderr)
         return 130

@@ -84,6 +84,16 @@ def caused_by_misreadings(runs):
     return lambda r: misreads_of(r) > 0 and collided(r) and layout_of(r) not in fouled
 
 
+def split(runs, hit) -> str:
+    """``static a/n, dynamic b/m``: how many of ``runs`` ``hit`` holds for, by kind of scene."""
+    out = []
+    for name, dyn in (("static", False), ("dynamic", True)):
+        some = [r for r in runs if r.dynamic == dyn]
+        if some:
+            out.append(f"{name} {sum(map(hit, some))}/{len(some)}")
+    return ", ".join(out) or "no runs"
+
+
 def misreading_claim(records) -> Claim:
     """The verdict on the runs whose scene states its misreads (the noisy set)."""
     runs = [r for r in records if misreads_of(r) is not None]
@@ -99,15 +109,14 @@ def misreading_claim(records) -> Claim:
     p_fall, small = fisher_runs(noisy, control) if noisy and control else (math.nan, "no runs")
     fell = (not small) and p_fall < ALPHA and rate(noisy) < rate(control)
     parts = [f"paper's planner: {hits} collisions caused by misreadings in {len(noisy)} runs "
-             f"under misreadings ({sum(map(collided, noisy))} colliding, "
+             f"under misreadings ({split(noisy, caused)}; {sum(map(collided, noisy))} colliding, "
              f"{sum(map(collided, control))} of {len(control)} faultless); success "
              f"{tally(noisy)} under misreadings vs {tally(control)} faultless"
              + (f" (Fisher p = {fmt(p_fall, 3)})" if not small else f" ({small})")
              + "; it plans on the map in a static scene and reads no sonar there"]
-    if hits or fell:
-        return Claim(SECTION, TEXT, RULE, "; ".join(parts), "not supported")
-    contrast = _contrast(runs, noisy, caused, edges, parts)
-    return Claim(SECTION, TEXT, RULE, "; ".join(parts), "supported" if contrast else "mixed")
+    contrast = _contrast(runs, noisy, caused, edges, parts)  # its figures are shown anyway
+    verdict = "not supported" if hits or fell else "supported" if contrast else "mixed"
+    return Claim(SECTION, TEXT, RULE, "; ".join(parts), verdict)
 
 
 def _contrast(runs, ours, our_hit, edges, parts) -> bool:
@@ -133,7 +142,8 @@ def _contrast(runs, ours, our_hit, edges, parts) -> bool:
         more = (not small) and ph < ALPHA and c_theirs / len(theirs) > ours_hit / len(ours)
         holds.append(more)
         parts.append(f"{p}: {c_theirs} collisions caused by misreadings in {len(theirs)} runs "
-                     f"under misreadings ({sum(map(collided, theirs))} colliding, "
+                     f"under misreadings ({split(theirs, hit)}; "
+                     f"{sum(map(collided, theirs))} colliding, "
                      f"{sum(map(collided, control))} of {len(control)} faultless), "
                      + (f"Holm p = {fmt(ph, 3)}" if not small else f"({small})")
                      + (", more" if more else ", not shown"))

@@ -34,6 +34,7 @@ from .sections import (
     glossary,
     pairwise_caution,
     per_scene_table,
+    perception_line,
     set_table,
     small_sample_caution,
 )
@@ -90,7 +91,7 @@ def _present(block) -> list:
 
 def _set_section(s, loaded, figs, drawings: bool) -> list:
     """One scene set: table, figures, per-scene table, pairwise tests, failures, drawings."""
-    out = [Heading(3, s.name), set_table(s)]
+    out = [Heading(3, s.name), *_present(perception_line(s.records)), set_table(s)]
     out += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
     out.append(Details(f"Per scene: solved of runs (median compute time of solved runs), "
                        f"{len({r.scene for r in s.records})} scenes",

@@ -180,3 +180,24 @@ def generalisation(records) -> list:
                  "all others (held out of their training) apart."),
             Table(["planner", "scenes", "n scenes", "runs", "success", "95% CI"], rows,
                   left={1})]
+
+
+#: what each perception model named in a record means, for the reader
+PERCEPTION_WORDS = {"sensor": "their polygons while within sensor range and in sight",
+                    "oracle": "every polygon with its velocity",
+                    "sonar": "the echoes of the scene's sonar ring, misreadings included",
+                    "range-sensor": "their own range readings"}
+
+
+def perception_line(records) -> Text | None:
+    """How the planners of a set's dynamic runs perceived the moving obstacles (the
+    perception model each record names), or None without dynamic runs."""
+    by_model = defaultdict(set)
+    for r in records:
+        if r.dynamic and r.perception:
+            by_model[r.perception].add(r.planner)
+    if not by_model:
+        return None
+    parts = [f"{', '.join(sorted(ps))}: {m} ({PERCEPTION_WORDS.get(m, 'as named')})"
+             for m, ps in sorted(by_model.items())]
+    return Text("Moving obstacles were perceived as: " + "; ".join(parts) + ".")

@@ -256,10 +256,9 @@ def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | Non
 
 
 def _sensor(r: FieldReader, value) -> Sensor | None:
-    m = r.mapping(value, "sensor", {"beams": False, "max_range": False,
-                                    "beam_width_deg": False, "noise_sigma": False,
-                                    "guard": False, "perception": False,
-                                    **{k: False for k in MISREAD_RATES}})
+    m = r.mapping(value, "sensor", dict.fromkeys(("beams", "max_range", "beam_width_deg",
+                                                  "noise_sigma", "guard", "perception",
+                                                  *MISREAD_RATES), False))
     if m is None:
         return None
     d = Sensor()
@@ -279,16 +278,13 @@ def _sensor(r: FieldReader, value) -> Sensor | None:
     if not isinstance(guard, bool):
         r.fail("sensor.guard", f"expected true or false, got {type_name(guard)}")
         return None
+    names = [p.value for p in Perception]
     perception = m.get("perception")
-    if perception is not None:
-        names = [p.value for p in Perception]
-        if perception not in names:
-            r.fail("sensor.perception", f"expected one of {', '.join(names)}, got {perception!r}")
-            return None
-        perception = Perception(perception)
-    if None in (beams, rng, width, sigma, *rates):
+    if perception is not None and perception not in names:
+        r.fail("sensor.perception", f"expected one of {', '.join(names)}, got {perception!r}")
+    if None in (beams, rng, width, sigma, *rates) or perception not in (None, *names):
         return None
-    return Sensor(beams, rng, width, sigma, *rates, guard=guard, perception=perception)
+    return Sensor(beams, rng, width, sigma, *rates, guard, perception and Perception(perception))
 
 
 def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,

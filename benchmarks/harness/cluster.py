@@ -1,0 +1,202 @@
+"""Sweeps on a Dask cluster, with the same isolation as the local runner.
+
+``benchmark run --cluster local:N`` starts a ``dask.distributed.LocalCluster`` of N
+single-threaded worker processes; ``--cluster tcp://HOST:PORT`` connects to a running
+scheduler (``dask scheduler`` and ``dask worker tcp://HOST:8786 --nthreads 1 --nworkers
+N`` on any machines).  Dask is an extra (``pip install 'potplan[dask]'``); without
+``--cluster`` nothing here is imported.
+
+One Dask task per run (:func:`run_task`).  Dask has no per-task timeout and its memory
+monitor kills whole workers, so the task never runs a planner in the worker process: it
+forks the same isolated child as the local runner (:func:`benchmarks.harness.isolation.
+run_many` with one job: the time limit plus grace, the address-space limit, crash and
+memory kill recorded as locally).  Workers need no shared filesystem: a task carries
+the scene's content (the loaded :class:`~benchmarks.world.scene.Scene`, sent to the
+cluster once per scene) and the text of any ``--plugin`` file, and returns the record;
+the client stores each record as it arrives, so ``--resume``, the tables, the OMPL logs
+and the report are those of a local sweep.  Each task's key is its run id: a task that
+runs twice (its worker lost and the task retried elsewhere) is one key, and the client
+stores a run id once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import UsageError
+from .records import RunRecord, RunSpec
+
+#: how many times the scheduler reruns a task whose worker died (Dask's
+#: ``distributed.scheduler.allowed-failures`` is 3; a planner that kills its worker
+#: each time is then recorded as a crash, not retried for ever)
+ALLOWED_FAILURES = 3
+
+
+@dataclass(frozen=True)
+class ClusterAddress:
+    """Where to run: ``local`` with ``workers`` processes, or a scheduler's address."""
+
+    scheduler: str = ""  # tcp://HOST:PORT; empty for a local cluster
+    workers: int = 0
+
+    @classmethod
+    def parse(cls, text: str) -> ClusterAddress:
+        """``local:N`` or ``tcp://HOST:PORT`` (also ``tls://``); a one-line error else."""
+        if text.startswith("local:"):
+            n = text.removeprefix("local:")
+            if not n.isdigit() or int(n) < 1:
+                raise UsageError(f"--cluster {text}: local:N needs N >= 1 worker processes")
+            return cls(workers=int(n))
+        scheme, sep, rest = text.partition("://")
+        host, colon, port = rest.rpartition(":")
+        if not sep or scheme not in ("tcp", "tls") or not colon or not host or \
+                not port.isdigit():
+            raise UsageError(f"--cluster {text}: expected local:N or tcp://HOST:PORT")
+        return cls(scheduler=text)
+
+
+def _dask():
+    try:
+        import distributed
+    except ImportError:
+        raise UsageError("--cluster needs Dask: pip install 'potplan[dask]'") from None
+    return distributed
+
+
+class Cluster:
+    """A Dask client on a local or remote cluster; a context manager that closes what
+    it started (a local cluster) and only its client otherwise."""
+
+    def __init__(self, address: ClusterAddress):
+        distributed = _dask()
+        self.address = address
+        self._local = None
+        if address.workers:
+            import dask
+
+            dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES})
+            self._local = distributed.LocalCluster(
+                n_workers=address.workers, threads_per_worker=1, processes=True,
+                host="127.0.0.1", dashboard_address="127.0.0.1:0", memory_limit=0)
+            self.client = distributed.Client(self._local)
+        else:
+            try:
+                self.client = distributed.Client(address.scheduler, timeout="10s")
+            except OSError as e:
+                raise UsageError(f"--cluster {address.scheduler}: cannot reach the "
+                                 f"scheduler ({e})") from None
+
+    @property
+    def dashboard(self) -> str:
+        """The scheduler's dashboard address, or '' when it has none (Dask serves one
+        only where bokeh is installed)."""
+        services = self.client.scheduler_info().get("services", {})
+        return self.client.dashboard_link if "dashboard" in services else ""
+
+    def close(self) -> None:
+        self.client.close()
+        if self._local is not None:
+            self._local.close()
+
+    def __enter__(self) -> Cluster:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
+                   on_record: Callable[[RunRecord], None], plugins: dict[str, str] | None = None,
+                   grace_s: float = 2.0) -> int:
+    """Run ``specs`` on ``cluster``; ``scenes`` maps each spec's scene id to its loaded
+    scene.  Calls ``on_record`` once per run id as records arrive; returns how many."""
+    from distributed import as_completed
+
+    client = cluster.client
+    specs = list(specs)
+    used = {s.scene for s in specs}
+    # each scene is sent once, as a task that returns it (not scattered data: the
+    # scheduler keeps a task's inputs, so a scene whose worker died is rebuilt elsewhere)
+    shipped = {sid: client.submit(_scene_value, scenes[sid], key=f"scene-{k}", pure=False)
+               for k, sid in enumerate(sorted(used))}
+    plugins = dict(plugins or {})
+    by_key = {f"run-{spec.run_id}": spec for spec in specs}
+    futures = [client.submit(run_task, spec, shipped[spec.scene], plugins, grace_s,
+                             key=key, pure=False) for key, spec in by_key.items()]
+    stored: set[str] = set()
+    try:
+        for fut in as_completed(futures):
+            rec = _record_of(fut, by_key[fut.key])
+            if rec.run_id not in stored:  # a retried task is stored once
+                stored.add(rec.run_id)
+                on_record(rec)
+    finally:
+        client.cancel(futures)
+    return len(stored)
+
+
+def _record_of(fut, spec: RunSpec) -> RunRecord:
+    """The record a finished task returned; a task whose workers kept dying (Dask's
+    ``KilledWorker``) is the run's crash."""
+    from distributed import KilledWorker
+
+    from potplan.problem import FailureCode
+
+    from .records import RunStatus
+
+    try:
+        return RunRecord.from_json(fut.result())
+    except KilledWorker as e:
+        return RunRecord.for_spec(spec, RunStatus.CRASH, f"its Dask worker died "
+                                  f"{ALLOWED_FAILURES + 1} times ({e})", FailureCode.CRASH.value)
+
+
+# -- in the worker --------------------------------------------------------------------------
+def _scene_value(scene):
+    return scene
+
+
+_READY = {"preloaded": False, "plugins": set()}
+
+
+def run_task(spec: RunSpec, scene, plugins: dict[str, str], grace_s: float) -> str:
+    """One run inside a Dask worker: load plugins and warm up once per worker process,
+    then fork the run's isolated child exactly as the local runner does.  Returns the
+    record as JSON (what the local child sends through its pipe)."""
+    from ..world.oracle import earliest_arrival
+    from ..world.reference import reference
+    from .execute import preload, remember_scene
+    from .isolation import run_many
+
+    _load_plugins(plugins)
+    if not _READY["preloaded"]:
+        preload()
+        _READY["preloaded"] = True
+    reference(scene)  # cached in the worker: each forked child inherits it
+    if scene.is_dynamic and scene.dim == 2:
+        earliest_arrival(scene)
+    remember_scene(spec.scene, scene)
+    (rec,) = run_many([spec], jobs=1, grace_s=grace_s)
+    return rec.to_json()
+
+
+def _load_plugins(plugins: dict[str, str]) -> None:
+    """Write each plugin's text to this worker's temporary folder (once) and register it
+    as ``--plugin`` would: workers need no copy of the client's files."""
+    from baselines import registry
+
+    for name, text in sorted(plugins.items()):
+        digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+        if digest in _READY["plugins"]:
+            continue
+        folder = Path(tempfile.gettempdir()) / f"potplan-plugins-{os.getuid()}" / digest
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / Path(name).name
+        path.write_text(text, encoding="utf-8")
+        registry.load_plugin_file(path)
+        _READY["plugins"].add(digest)

@@ -1,0 +1,128 @@
+"""Sweeps on a Dask cluster (``--cluster``): the same records as the local runner, the
+same isolation inside each task, nothing lost when a worker dies.
+
+Each test starts its own ``LocalCluster(n_workers=2, threads_per_worker=1,
+processes=True)`` on 127.0.0.1 and closes it."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+import textwrap
+
+import pytest
+
+from baselines import registry
+from benchmarks.errors import UsageError
+from benchmarks.harness.isolation import run_many
+from benchmarks.harness.records import RunSpec, RunStatus, run_seed
+from benchmarks.world.scene import content_hash
+from benchmarks.world.scenesets import resolve
+from tests.conftest import SCENES
+
+distributed = pytest.importorskip("distributed", reason="the [dask] extra is not installed")
+
+from benchmarks.harness.cluster import (  # noqa: E402
+    Cluster,
+    ClusterAddress,
+    run_on_cluster,
+)
+
+#: a planner that ignores its termination condition (hangs), and one that is slow
+PLUGIN = textwrap.dedent('''
+    import time
+    from ompl import base as ob
+    from baselines.registry import PlannerKind, register
+
+    class Hang(ob.Planner):
+        def __init__(self, si):
+            super().__init__(si, "Hang")
+
+        def solve(self, ptc):
+            time.sleep(600)  # ignores ptc
+
+    class Slow(ob.Planner):
+        def __init__(self, si):
+            super().__init__(si, "Slow")
+
+        def solve(self, ptc):
+            time.sleep(0.4)
+            return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
+
+    register("t-hang", lambda si, problem, config: Hang(si), kind=PlannerKind.SAMPLING)
+    register("t-slow", lambda si, problem, config: Slow(si), kind=PlannerKind.SAMPLING)
+''')
+
+
+def specs_for(set_name, planners, time_limit=0.5):
+    out, scenes = [], {}
+    for src in resolve(set_name, SCENES):
+        scene = src.load()
+        scenes[src.id] = scene
+        for name in planners:
+            h = registry.get(name).config_hash() if name in registry.names() else "x"
+            out.append(RunSpec(src.id, name, 0, run_seed(1, src.key, name, 0), time_limit,
+                               4096, src.set_name, src.key, content_hash(scene), h))
+    return out, scenes
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with Cluster(ClusterAddress(workers=2)) as c:
+        yield c
+
+
+def collect(cluster, specs, scenes, **kw):
+    got = []
+    run_on_cluster(cluster, specs, scenes, got.append, **kw)
+    return got
+
+
+def test_the_cluster_address_is_local_n_or_a_scheduler():
+    assert ClusterAddress.parse("local:3") == ClusterAddress(workers=3)
+    assert ClusterAddress.parse("tcp://10.0.0.2:8786").scheduler == "tcp://10.0.0.2:8786"
+    for bad in ("local:0", "local:x", "10.0.0.2:8786", "tcp://:8786", "tcp://host"):
+        with pytest.raises(UsageError, match="--cluster"):
+            ClusterAddress.parse(bad)
+
+
+def test_a_basic_sweep_on_the_cluster_gives_the_local_runners_records(cluster):
+    # a limit no run comes near on a loaded machine: the same statuses are then certain
+    specs, scenes = specs_for("basic", ["potplan", "bug2", "rrtconnect"], time_limit=5.0)
+    from benchmarks.harness.execute import remember_scene
+
+    for sid, scene in scenes.items():
+        remember_scene(sid, scene)
+    local = {r.run_id: r for r in run_many(specs, jobs=2)}
+    remote = {r.run_id: r for r in collect(cluster, specs, scenes)}
+    assert set(remote) == set(local) == {s.run_id for s in specs}  # each run once
+    for rid, r in remote.items():
+        mine = local[rid]
+        assert (r.seed, r.status, r.planner, r.scene) == \
+            (mine.seed, mine.status, mine.planner, mine.scene)
+        if registry.get(r.planner).deterministic:
+            assert r.path == mine.path and r.length_m == mine.length_m
+
+
+def test_a_hung_planner_is_killed_at_its_limit_inside_its_task(cluster):
+    specs, scenes = specs_for("basic", ["t-hang"], time_limit=0.3)
+    (rec,) = collect(cluster, specs[:1], scenes, plugins={"hang.py": PLUGIN}, grace_s=0.5)
+    assert rec.status is RunStatus.TIMEOUT and "killed" in rec.message
+
+
+def test_a_worker_killed_mid_sweep_loses_no_run_and_doubles_none(cluster):
+    specs, scenes = specs_for("basic", ["t-slow"])
+    specs += [dataclasses.replace(s, index=1, seed=s.seed + 1) for s in specs]
+    pids = list(cluster.client.run(os.getpid).values())
+    got = []
+
+    def on_record(rec):
+        got.append(rec)
+        if len(got) == 2:  # mid-sweep: kill -9 one worker process
+            os.kill(pids[0], signal.SIGKILL)
+
+    run_on_cluster(cluster, specs, scenes, on_record, plugins={"slow.py": PLUGIN})
+    ids = [r.run_id for r in got]
+    assert sorted(ids) == sorted(s.run_id for s in specs) and len(ids) == len(set(ids))
+    assert {r.status for r in got} == {RunStatus.TIMEOUT}, [r.message for r in got]  # its own end
