@@ -159,6 +159,7 @@ class PlannerSpec:
 
 
 _REGISTRY: dict[str, PlannerSpec] = {}
+_VARIANTS: dict[str, PlannerSpec] = {}  # variants built by get(), not listed by names()
 _BUILTIN: set[str] = set()
 _state = {"loaded": False, "loading": None}  # loading: the source being loaded, if any
 
@@ -217,7 +218,8 @@ def unregister(name: str) -> None:
 
 
 def get(name: str) -> PlannerSpec:
-    """The spec registered under ``name``.
+    """The spec registered under ``name``, or of the variant ``name`` names
+    (``base[field=value;...]``, :mod:`baselines.variants`).
 
     Raises
     ------
@@ -225,6 +227,12 @@ def get(name: str) -> PlannerSpec:
         With a did-you-mean suggestion.
     """
     _ensure_loaded()
+    if name not in _REGISTRY and "[" in name:  # a variant: built from its name
+        from .variants import base_of, variant_spec
+
+        if name not in _VARIANTS:
+            _VARIANTS[name] = variant_spec(name, get(base_of(name)))
+        return _VARIANTS[name]
     try:
         return _REGISTRY[name]
     except KeyError:

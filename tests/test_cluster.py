@@ -89,7 +89,9 @@ def test_the_cluster_address_is_local_n_or_a_scheduler():
 
 def test_a_basic_sweep_on_the_cluster_gives_the_local_runners_records(cluster):
     # a limit no run comes near on a loaded machine: the same statuses are then certain
-    specs, scenes = specs_for("basic", ["potplan", "bug2", "rrtconnect"], time_limit=5.0)
+    # a variant too: each worker rebuilds it from its name
+    specs, scenes = specs_for("basic", ["potplan", "potplan[directions=16]", "bug2",
+                                        "rrtconnect"], time_limit=5.0)
     from benchmarks.harness.execute import remember_scene
 
     for sid, scene in scenes.items():

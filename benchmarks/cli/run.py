@@ -29,6 +29,7 @@ from ..report.analysis import summary_rows
 from ..world.scene import content_hash
 from ..world.scenesets import resolve, set_names
 from ._common import load_plugins, plugin_argument, positive_float
+from .planners import load_sweep, planner_names
 from .presets import (
     QUICK_SETS,
     Preset,
@@ -62,8 +63,14 @@ def add_parser(sub, name: str) -> None:
                         "difficulty family its members tagged 'quick', 1 run; full: every "
                         "set and family member, seeded runs repeated for 96 per set, its "
                         "expected duration printed first")
-    p.add_argument("--planners", default="all",
-                   help="comma-separated registered names, or 'all' (default all)")
+    p.add_argument("--planners", default=None,
+                   help="comma-separated registered names, or 'all' (default all); a "
+                        "parameter grid runs each combination as its own variant: "
+                        "'rrtconnect[range_fraction=0.1,0.2],potplan[resolution=0.05,0.1;"
+                        "directions=8,16]'")
+    p.add_argument("--sweep", metavar="FILE.yaml", default=None,
+                   help="planners (and optionally scenes) from a YAML sweep file: "
+                        "planners: {potplan: {resolution: [0.05, 0.1]}, bug2: {}}")
     p.add_argument("--runs", type=int, default=None,
                    help="runs per planner and scene, each with its own seed (default: 1; "
                         "with --preset full, runs whose result depends on the seed get enough "
@@ -107,15 +114,6 @@ def add_parser(sub, name: str) -> None:
                    help="a line per finished run (default: one progress line on a terminal, "
                         "a status line every few percent otherwise)")
     plugin_argument(p)
-
-
-def planner_names(arg: str) -> list[str]:
-    if arg == "all":
-        return registry.names()
-    names = [n.strip() for n in arg.split(",") if n.strip()]
-    for n in names:
-        registry.get(n)  # raises UnknownPlannerError with a suggestion
-    return names
 
 
 def collect_scenes(args_scenes, preset: Preset = Preset.QUICK) -> tuple[list, list[str]]:
@@ -191,13 +189,15 @@ def check_resumable(out: Path, identity: dict) -> None:
 
 
 def print_summary(records) -> None:
-    print(f"{'set':10s} {'planner':20s} {'runs':>5s} {'success':>8s} {'compute s':>9s} "
+    rows = summary_rows(records)
+    w = max([20] + [len(row.planner) for _, row in rows])
+    print(f"{'set':10s} {'planner':{w}s} {'runs':>5s} {'success':>8s} {'compute s':>9s} "
           f"{'len ratio':>10s} {'(n)':>5s}")
-    for set_name, row in summary_rows(records):
+    for set_name, row in rows:
         t, ratio = row.median_time, row.median_ratio
         tr = f"{t:9.3f}" if math.isfinite(t) else f"{'-':>9s}"
         rr = f"{ratio:10.3f}" if math.isfinite(ratio) else f"{'-':>10s}"
-        print(f"{set_name:10s} {row.planner:20s} {row.runs:5d} {row.success:8.0%} {tr} {rr} "
+        print(f"{set_name:10s} {row.planner:{w}s} {row.runs:5d} {row.success:8.0%} {tr} {rr} "
               f"{row.n_ratio:5d}")
 
 
@@ -242,7 +242,11 @@ def run(args) -> int:
 
         ClusterAddress.parse(args.cluster)  # a bad address is an error before any run
     plugins = load_plugins(args.plugin)
-    planners = planner_names(args.planners)
+    planners = planner_names(args.planners or ("" if args.sweep else "all"))
+    if args.sweep:
+        swept, scenes = load_sweep(args.sweep)
+        planners += [n for n in swept if n not in planners]
+        args.scenes = args.scenes or scenes
     out = prepare_out(args.out)
     with SweepLock(out):
         return _sweep(args, out, planners, plugins)

@@ -41,6 +41,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from baselines.variants import base_of, settings_of
 from potplan.problem import FailureCode
 
 from ..world.ompl_setup import OmplStatus
@@ -190,6 +191,14 @@ def experiment_of(scene_id: str, set_name: str, scene=None) -> Experiment:
     return Experiment(prefix + log_name(scene_id), props)
 
 
+def _with_settings(exp: Experiment, swept: tuple) -> Experiment:
+    """A variant's log: its planner settings are the experiment's properties, as OMPL's
+    ``Benchmark::addExperimentParameter`` records a swept parameter (Planner Arena filters
+    on them); the planner keeps its base name, so the values line up in one plot."""
+    extra = [(k if k not in _TAKEN else f"p_{k}", *_typed(v)) for k, v in swept]
+    return Experiment(exp.name, exp.properties + extra)
+
+
 def varying(experiments: list[Experiment]) -> list[Experiment]:
     """The experiments with only the properties that vary among the logs of one name."""
     values: dict[tuple[str, str], set] = {}
@@ -266,24 +275,26 @@ def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) 
     ``scenes`` (scene id -> loaded scene) gives the experiments their properties."""
     folder = out / "ompl"
     folder.mkdir(exist_ok=True)
-    by_scene: dict[str, list] = {}
+    by_log: dict[tuple, list] = {}  # (scene, a variant's settings): its runs
     for r in records:
-        by_scene.setdefault(r.scene, []).append(r)
+        by_log.setdefault((r.scene, tuple(settings_of(r.planner).items())), []).append(r)
     order = {p: k for k, p in enumerate(meta.get("planners") or [])}
     written = []
-    names = sorted(by_scene)
-    experiments = varying([experiment_of(n, by_scene[n][0].set_name, (scenes or {}).get(n))
-                           for n in names])
-    for scene, exp in zip(names, experiments):
-        recs = by_scene[scene]
+    keys = sorted(by_log)
+    experiments = varying([_with_settings(experiment_of(scene, by_log[scene, s][0].set_name,
+                                                        (scenes or {}).get(scene)), s)
+                           for scene, s in keys])
+    for (scene, swept), exp in zip(keys, experiments):
+        recs = by_log[scene, swept]
         planners: dict[str, list] = {}
         for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner,
                                              r.index)):
-            planners.setdefault(r.planner, []).append(r)
+            planners.setdefault(base_of(r.planner) if swept else r.planner, []).append(r)
         lines = _header(exp, scene, recs, meta, planners)
         for pname, prs in planners.items():
             lines += _planner_block(pname, prs)
-        path = folder / f"{log_name(scene)}.log"
+        tail = "".join(f"--{k}-{v}" for k, v in swept)
+        path = folder / f"{log_name(scene)}{re.sub(r'[^A-Za-z0-9_.=-]', '_', tail)}.log"
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
         written.append(path)
     return written

@@ -38,6 +38,7 @@ from .sections import (
     set_table,
     small_sample_caution,
 )
+from .sweeps import sweep_section
 
 
 def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
@@ -69,6 +70,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     split = generalisation(records)
     if split:
         doc += [Heading(2, "Trained planners: training and held-out scenes"), *split]
+    doc += sweep_section(records, figures)
     doc += [Heading(2, "Scene sets"),
             Text("Planners are sorted by success rate, then median compute time. Compute, "
                  "time to goal, length ratio and clearance are over solved runs only (a "
