@@ -142,7 +142,9 @@ def test_imports_point_down_the_layers(source, forbidden):
 
 
 def test_the_registry_is_a_leaf():
-    assert GRAPH["baselines.registry"] <= {"potplan.errors", "potplan"}
+    # variants (a planner's config with fields set, named by them) are part of it
+    assert GRAPH["baselines.registry"] <= {"potplan.errors", "potplan", "baselines.variants"}
+    assert GRAPH["baselines.variants"] <= {"potplan.errors", "potplan"}
 
 
 def test_the_layers_import():
