@@ -65,3 +65,56 @@ def test_scen_without_its_map(tmp_path):
     with pytest.raises(SceneError) as e:
         scenes_from_scen(tmp_path / "lost.map.scen")
     assert "referenced map lost.map not found" in str(e.value)
+
+
+def corpus(tmp_path):
+    """A folder of MovingAI pairs outside the scenes folder, as a user's corpus is."""
+    import shutil
+
+    folder = tmp_path / "corpus"
+    folder.mkdir(exist_ok=True)
+    for f in ("arena.map", "arena.map.scen", "rmtst01.map", "rmtst01.map.scen"):
+        shutil.copy(MAI / f, folder / f)
+    return folder
+
+
+def test_a_corpus_is_sampled_per_map_and_bucket_from_the_seed(tmp_path):
+    from benchmarks.world.scenesets import select_scenarios
+
+    found = resolve(str(corpus(tmp_path)))
+    assert len(found) == 160 + 470  # every scenario of both maps, no buckets.txt
+    picked = select_scenarios(found, frozenset({0, 1, 2}), sample=3, seed=7)
+    per = {}
+    for s in picked:
+        per.setdefault((s.path.name, s.bucket), []).append(s.line)
+    assert set(per) == {(m, b) for m in ("arena.map.scen", "rmtst01.map.scen") for b in (0, 1, 2)}
+    assert all(len(lines) == 3 and lines == sorted(lines) for lines in per.values())
+    assert select_scenarios(found, frozenset({0, 1, 2}), 3, 7) == picked  # the same seed
+    assert select_scenarios(found, frozenset({0, 1, 2}), 3, 8) != picked
+    one = resolve(str(corpus(tmp_path) / "arena.map.scen"))  # a .scen file: its scenarios
+    assert len(one) == 160 and one[5].load().name == f"arena-b{one[5].bucket}-l{one[5].line}"
+
+
+def test_benchmark_run_on_a_corpus_folder_keeps_map_bucket_and_line(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    from tests.conftest import REPO
+
+    out = tmp_path / "r"
+    res = subprocess.run([sys.executable, "-m", "benchmarks", "run", str(corpus(tmp_path)),
+                          "--sample", "1", "--buckets", "0-1", "--planners", "potplan",
+                          "--out", str(out), "-q"], cwd=REPO, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    recs = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert len(recs) == 4  # 2 maps x 2 buckets x 1
+    assert all(r["status"] == "solved" or "unreachable" in r["scene_tags"] for r in recs)
+    for r in recs:
+        tags = dict(t.split(":", 1) for t in r["scene_tags"] if ":" in t)
+        assert tags["map"] in ("arena", "rmtst01") and tags["bucket"] in ("0", "1")
+        assert r["scene"].endswith("#" + tags["line"])
+    bad = subprocess.run([sys.executable, "-m", "benchmarks", "run", str(corpus(tmp_path)),
+                          "--buckets", "4-1", "--out", str(out)], cwd=REPO,
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--buckets" in bad.stderr and "Traceback" not in bad.stderr

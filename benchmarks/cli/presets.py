@@ -85,8 +85,9 @@ class SceneFilter:
     or a MovingAI scenario after its bucket's first, is skipped by ``quick`` unless its
     file was named."""
 
-    def __init__(self, preset: Preset):
+    def __init__(self, preset: Preset, scenarios_chosen: bool = False):
         self.preset = preset
+        self.scenarios_chosen = scenarios_chosen  # --sample/--buckets chose them
         self._buckets: set[tuple] = set()
 
     def keeps(self, src, scene, named_file: bool) -> bool:
@@ -95,7 +96,8 @@ class SceneFilter:
         tags = {str(t) for t in scene.tags}
         if any(t.startswith("family:") for t in tags):
             return "quick" in tags
-        if "#" in src.id:  # a MovingAI scenario: ".../MAP.scen#LINE", named MAP-bB-lLINE
+        # a MovingAI scenario: ".../MAP.scen#LINE", named MAP-bB-lLINE
+        if "#" in src.id and not self.scenarios_chosen:
             bucket = (src.id.split("#")[0], scene.name.rsplit("-", 2)[-2])
             if bucket in self._buckets:
                 return False

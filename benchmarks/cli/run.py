@@ -8,6 +8,7 @@ already stored are skipped by run id.
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
@@ -27,7 +28,7 @@ from ..harness.records import SCHEMA_VERSION, RunSpec, run_seed
 from ..harness.store import ResultStore, SweepLock
 from ..report.analysis import summary_rows
 from ..world.scene import content_hash
-from ..world.scenesets import resolve, set_names
+from ..world.scenesets import resolve, select_scenarios, set_names
 from ._common import load_plugins, plugin_argument, positive_float
 from .planners import load_sweep, planner_names
 from .presets import (
@@ -43,6 +44,23 @@ from .presets import (
 from .progress import Progress, eta_text
 
 DEFAULT_TIME_LIMIT = 0.5
+
+
+def positive_int(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return int(text)
+
+
+def bucket_list(text: str) -> frozenset[int]:
+    """``0-4,10`` -> {0, 1, 2, 3, 4, 10}."""
+    out = set()
+    for part in text.split(","):
+        lo, dash, hi = part.strip().partition("-")
+        if not lo.isdigit() or (dash and not hi.isdigit()) or (dash and int(hi) < int(lo)):
+            raise argparse.ArgumentTypeError(f"expected buckets like 0-4,10, got {text!r}")
+        out.update(range(int(lo), int(hi if dash else lo) + 1))
+    return frozenset(out)
 DEFAULT_SIM_LIMIT = 20.0
 
 
@@ -92,6 +110,11 @@ def add_parser(sub, name: str) -> None:
                         "'sonar' (the echoes of the scene's sonar ring, misreadings "
                         "included); a scene's sensor.perception overrides it; reactive "
                         "planners always sense with their beams (default sensor)")
+    p.add_argument("--sample", type=positive_int, default=None, metavar="K",
+                   help="of each MovingAI map's bucket, K scenarios drawn from --seed "
+                        "(default: the preset's: quick the first of each bucket, full all)")
+    p.add_argument("--buckets", type=bucket_list, default=None, metavar="LIST",
+                   help="only these MovingAI buckets, e.g. 0-4,10 (default all)")
     p.add_argument("--cluster", metavar="local:N|tcp://HOST:PORT", default=None,
                    help="run on Dask (pip install 'potplan[dask]'): local:N starts N "
                         "single-threaded worker processes here, tcp://HOST:PORT connects to "
@@ -116,14 +139,17 @@ def add_parser(sub, name: str) -> None:
     plugin_argument(p)
 
 
-def collect_scenes(args_scenes, preset: Preset = Preset.QUICK) -> tuple[list, list[str]]:
+def collect_scenes(args_scenes, preset: Preset = Preset.QUICK,
+                   selection: dict | None = None) -> tuple[list, list[str]]:
     """Scene sources that load and the preset keeps (:mod:`benchmarks.cli.presets`), and
-    one problem line per file that does not load."""
+    one problem line per file that does not load.  ``selection`` (``buckets``, ``sample``,
+    ``seed``) picks MovingAI scenarios instead of the preset's rule."""
     sources, problems, seen = [], [], set()
-    keep = SceneFilter(preset)
+    keep = SceneFilter(preset, scenarios_chosen=bool(selection))
     for arg in args_scenes or default_sets(preset, set_names()):
         named = is_named_file(arg)
-        for src in resolve(arg):
+        found = resolve(arg)
+        for src in select_scenarios(found, **selection) if selection else found:
             if src.id in seen:
                 continue
             seen.add(src.id)
@@ -253,7 +279,10 @@ def run(args) -> int:
 
 
 def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
-    sources, problems = collect_scenes(args.scenes, args.preset)
+    selection = None
+    if args.buckets is not None or args.sample is not None:
+        selection = {"buckets": args.buckets, "sample": args.sample, "seed": args.seed}
+    sources, problems = collect_scenes(args.scenes, args.preset, selection)
     for line in problems:
         print(line, file=sys.stderr)
     (out / "problems.txt").write_text("".join(p + "\n" for p in problems), encoding="utf-8")

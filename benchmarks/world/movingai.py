@@ -148,7 +148,8 @@ def scenes_from_scen(scen_path, buckets=None, limits: LoadLimits = DEFAULT_LIMIT
             if rows[y][x] in BLOCKED_CHARS:
                 raise SceneError(FieldProblem(str(scen_path), where,
                                               f"{label} ({x}, {y}) is blocked"))
-        tags = ("movingai", stem) + (() if sc.reachable else ("unreachable",))
+        tags = ("movingai", stem, f"map:{stem}", f"bucket:{sc.bucket}",
+                f"line:{sc.line}") + (() if sc.reachable else ("unreachable",))
         scenes.append(Scene(
             name=f"{stem}-b{sc.bucket}-l{sc.line}",
             description=f"MovingAI {map_path.name} scenario line {sc.line} (bucket {sc.bucket})",

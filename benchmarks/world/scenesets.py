@@ -11,8 +11,9 @@ folder, a set name, or ``FILE.scen#LINE`` for one MovingAI scenario.
 from __future__ import annotations
 
 import difflib
+import functools
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import FieldProblem, SceneError, UnknownNameError
@@ -28,6 +29,7 @@ class SceneSource:
     path: Path
     line: int | None = None
     set_name: str = ""
+    bucket: int | None = field(default=None, compare=False)  # a MovingAI scenario's
 
     @classmethod
     def from_id(cls, scene_id: str, set_name: str = "") -> SceneSource:
@@ -49,13 +51,21 @@ class SceneSource:
     def load(self) -> Scene:
         if self.line is None:
             return load_scene(self.path)
-        from .movingai import scenes_from_scen
+        scene = _scenarios(str(self.path), self.path.stat().st_mtime_ns).get(self.line)
+        if scene is None:
+            raise SceneError(FieldProblem(str(self.path), f"line {self.line}",
+                                          "no scenario on that line"))
+        return scene
 
-        for s in scenes_from_scen(self.path):
-            if s.path.endswith(f"#{self.line}"):
-                return s
-        raise SceneError(FieldProblem(str(self.path), f"line {self.line}",
-                                      "no scenario on that line"))
+
+@functools.lru_cache(maxsize=4)
+def _scenarios(path: str, mtime_ns: int) -> dict[int, Scene]:
+    """Every scenario of a .scen file by line, its map read once (a corpus of thousands
+    of lines loads in one pass, not one pass per line); keyed by the file's mtime."""
+    from .movingai import scenes_from_scen
+
+    del mtime_ns  # part of the cache key only
+    return {int(s.path.rpartition("#")[2]): s for s in scenes_from_scen(path)}
 
 
 def set_names(root: Path | None = None) -> list[str]:
@@ -92,7 +102,7 @@ def sources_in_folder(folder: Path, set_name: str = "") -> list[SceneSource]:
 
         for sc in read_scen(scen):
             if buckets is None or sc.bucket in buckets:
-                out.append(SceneSource(scen, sc.line, set_name))
+                out.append(SceneSource(scen, sc.line, set_name, sc.bucket))
     return out
 
 
@@ -113,6 +123,10 @@ def resolve(arg: str, root: Path | None = None) -> list[SceneSource]:
         if not line.isdigit():
             raise UnknownNameError(f"{arg}: the part after '#' must be a line number")
         return [SceneSource(p, int(line), p.parent.name)]
+    if p.is_file() and p.suffix == ".scen":  # every scenario of one MovingAI file
+        from .movingai import read_scen
+
+        return [SceneSource(p, sc.line, p.parent.name, sc.bucket) for sc in read_scen(p)]
     if p.is_file():
         return [SceneSource(p, None, p.parent.name)]
     if p.is_dir():
@@ -144,3 +158,28 @@ def scene_key(scene_id: str, root: Path | None = None) -> str:
     base = (root or scenes_root()).resolve()
     key = p.relative_to(base).as_posix() if base in p.parents else p.as_posix()
     return key + sep + line
+
+
+def select_scenarios(sources: list[SceneSource], buckets: frozenset[int] | None = None,
+                     sample: int | None = None, seed: int = 0) -> list[SceneSource]:
+    """MovingAI scenarios of the given ``buckets`` only, and of each map's bucket at most
+    ``sample`` scenarios drawn without replacement from ``seed`` (each map and bucket
+    its own stream, so adding a map changes no other's sample); kept in file order.
+    Other sources pass unchanged."""
+    import zlib
+
+    import numpy as np
+
+    out, groups = [], {}
+    for src in sources:
+        if src.line is None or src.bucket is None:
+            out.append(src)
+        elif buckets is None or src.bucket in buckets:
+            groups.setdefault((src.key.partition("#")[0], src.bucket), []).append(src)
+    for (key, bucket), group in sorted(groups.items()):
+        if sample is not None and len(group) > sample:
+            rng = np.random.default_rng([seed, zlib.crc32(key.encode()), bucket])
+            keep = set(rng.choice(len(group), size=sample, replace=False).tolist())
+            group = [g for k, g in enumerate(group) if k in keep]
+        out += group
+    return out
