@@ -280,7 +280,21 @@ def test_records_stored_twice_are_read_once(tmp_path):
     rec = RunRecord("same-id", "s", "set", "rrt", 0, 1, RunStatus.SOLVED)
     store.append(rec)
     store.append(rec)
-    assert len(store.records()) == 1
+    assert len(store.records()) == 1 and store.done_ids() == {"same-id"}
+
+
+def test_a_lite_read_drops_only_the_per_step_lists_and_only_reads_the_ids_asked(tmp_path):
+    store = ResultStore(tmp_path / "runs.jsonl")
+    for k in range(3):
+        rec = RunRecord(f"id-{k}", "s", "set", "rrt", k, 1, RunStatus.SOLVED, length_m=2.5,
+                        path=[[0.0, 0.0], [1.0, 1.0]], cycle_positions=[[0.0, 0.0]],
+                        progress=[{"time REAL": 0.1}])
+        store.append(rec)
+    lite = store.records(lite=True)
+    assert [r.path for r in lite] == [[], [], []] and all(r.length_m == 2.5 for r in lite)
+    assert all(r.cycle_positions == [] and r.progress for r in lite)  # the logs use progress
+    (one,) = store.iter_records(only={"id-1"})
+    assert one.run_id == "id-1" and one.path == [[0.0, 0.0], [1.0, 1.0]]
 
 
 def test_resume_refuses_a_changed_config_and_fresh_starts_over(tmp_path):

@@ -338,7 +338,9 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     finally:
         progress.close()
     wanted = {s.run_id for s in specs}
-    records = [r for r in store.records() if r.run_id in wanted]
+    # the tables and logs need no paths: read without them (a 100,000-run sweep's paths
+    # are never all in memory; the report reads the few it draws)
+    records = [r for r in store.iter_records(lite=True) if r.run_id in wanted]
     write_tables(records, out, meta)
     write_ompl_logs(records, out, meta, {src.id: scene for src, scene in sources})
     from ..report import write_report

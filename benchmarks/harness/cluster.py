@@ -22,6 +22,7 @@ stores a run id once.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import os
 import tempfile
 from collections.abc import Callable, Iterable
@@ -35,6 +36,9 @@ from .records import RunRecord, RunSpec
 #: ``distributed.scheduler.allowed-failures`` is 3; a planner that kills its worker
 #: each time is then recorded as a crash, not retried for ever)
 ALLOWED_FAILURES = 3
+#: tasks in flight per worker: enough to keep every worker busy, few enough that a sweep
+#: of 100,000 runs is never all submitted (the client's memory stays flat)
+IN_FLIGHT_PER_WORKER = 8
 
 
 @dataclass(frozen=True)
@@ -126,17 +130,25 @@ def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
                for k, sid in enumerate(sorted(used))}
     plugins = dict(plugins or {})
     by_key = {f"run-{spec.run_id}": spec for spec in specs}
-    futures = [client.submit(run_task, spec, shipped[spec.scene], plugins, grace_s,
-                             key=key, pure=False) for key, spec in by_key.items()]
+    pending = iter(by_key.items())
+    window = max(IN_FLIGHT_PER_WORKER * max(1, len(client.scheduler_info()["workers"])), 64)
+
+    def submit(n):
+        return [client.submit(run_task, spec, shipped[spec.scene], plugins, grace_s,
+                              key=key, pure=False) for key, spec in itertools.islice(pending, n)]
+
     stored: set[str] = set()
+    running = as_completed(submit(window))
     try:
-        for fut in as_completed(futures):
+        for fut in running:
             rec = _record_of(fut, by_key[fut.key])
+            fut.release()
             if rec.run_id not in stored:  # a retried task is stored once
                 stored.add(rec.run_id)
                 on_record(rec)
+            running.update(submit(1))  # keep the window full, never all runs at once
     finally:
-        client.cancel(futures)
+        client.cancel(list(running.futures))
     return len(stored)
 
 

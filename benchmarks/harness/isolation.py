@@ -98,7 +98,8 @@ def _finish(child: _Child, killed: bool) -> RunRecord:
 
 def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list[RunRecord]:
     """Run specs in up to ``jobs`` concurrent isolated children; calls ``on_record(rec)``
-    as each finishes (in finishing order) and returns all records."""
+    as each finishes (in finishing order).  Returns all records when there is no
+    ``on_record`` (with one, none are kept: a long sweep's memory stays flat)."""
     preload()
     pending = list(specs)
     running: dict[int, _Child] = {}
@@ -106,8 +107,9 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
 
     def done(child, killed):
         rec = _finish(child, killed)
-        out.append(rec)
-        if on_record is not None:
+        if on_record is None:
+            out.append(rec)
+        else:
             on_record(rec)
 
     try:

@@ -157,10 +157,7 @@ class RunRecord:
     stopped_fraction: float = math.nan
     oracle_arrival_s: float = math.nan
     arrival_ratio: float = math.nan
-    cycle_positions: list = field(default_factory=list)  # dynamic: robot at t = k * period
     collision_cycles: list = field(default_factory=list)  # dynamic: cycles that collided
-    cycle_plans: list = field(default_factory=list)  # dynamic, GRID: local path per cycle
-    subgoals: list = field(default_factory=list)  # dynamic, GRID: the local map's sub-goals
     replans: int = 0
     cycle_mean_s: float = math.nan
     cycle_p95_s: float = math.nan
@@ -172,6 +169,10 @@ class RunRecord:
     message: str = ""
     config: dict = field(default_factory=dict)
     counters: dict = field(default_factory=dict)
+    # the per-step lists last (only drawings and replays use them; a lite read stops here)
+    cycle_positions: list = field(default_factory=list)  # dynamic: robot at t = k * period
+    cycle_plans: list = field(default_factory=list)  # dynamic, GRID: local path per cycle
+    subgoals: list = field(default_factory=list)  # dynamic, GRID: the local map's sub-goals
     path: list = field(default_factory=list)
 
     @classmethod
@@ -218,14 +219,3 @@ class RunRecord:
                               f"{', '.join(unknown)}")
         d["status"] = RunStatus(d["status"])
         return cls(**d)
-
-
-def dedupe(records) -> list[RunRecord]:
-    """One record per run id (the first stored), in store order."""
-    seen: set[str] = set()
-    out = []
-    for r in records:
-        if r.run_id not in seen:
-            seen.add(r.run_id)
-            out.append(r)
-    return out

@@ -18,7 +18,30 @@ import os
 from pathlib import Path
 
 from ..errors import UsageError
-from .records import RunRecord, SchemaError, dedupe
+from .records import RunRecord, SchemaError
+
+#: a record's per-step lists, which only drawings and replays use (a lite read drops them)
+HEAVY_FIELDS = ("path", "cycle_positions", "cycle_plans", "subgoals")
+_RUN_ID = '{"run_id":"'
+
+
+def _run_id_of(line: str) -> str | None:
+    """The run id at the head of a stored line (records are written with it first), or
+    None when the line does not start so (then the parsed record says)."""
+    if not line.startswith(_RUN_ID):
+        return None
+    end = line.find('"', len(_RUN_ID))
+    return line[len(_RUN_ID):end] if end > 0 else None
+
+
+def _without_heavy(line: str) -> str:
+    """A stored line cut before its per-step lists, which records write last (from
+    ``cycle_positions`` on; in a record of the older field order, only ``path``, its
+    last field, is cut), so a lite read never parses them."""
+    heavy = line.find(',"cycle_positions":')
+    if heavy < 0 or heavy < line.rfind(',"counters":'):
+        heavy = line.rfind(',"path":')
+    return line[:heavy] + "}" if heavy > 0 else line
 
 
 def runs_path(folder) -> Path | None:
@@ -37,10 +60,19 @@ class ResultStore:
         self.path = Path(path)
 
     def done_ids(self) -> set[str]:
-        return {r.run_id for r in self.records()}
+        """The stored run ids (read without parsing the records)."""
+        return {_run_id_of(line) or RunRecord.from_json(line).run_id
+                for line in self._lines() if line.strip()}
 
-    def records(self) -> list[RunRecord]:
-        """Every stored record, once per run id, in store order.
+    def records(self, lite: bool = False) -> list[RunRecord]:
+        """Every stored record, once per run id, in store order (see :meth:`iter_records`)."""
+        return list(self.iter_records(lite))
+
+    def iter_records(self, lite: bool = False, only: set[str] | None = None):
+        """The stored records one at a time, once per run id (the first stored), in store
+        order; with ``lite`` without the bulky per-step lists (:data:`HEAVY_FIELDS`: what
+        only drawings use), with ``only`` just those run ids.  The file is read line by
+        line: a sweep of 100,000 runs is never all in memory.
 
         Raises
         ------
@@ -48,25 +80,38 @@ class ResultStore:
             For a record written by another schema version (the message names the file
             and line).
         """
-        if not self.path.exists():
-            return []
-        if self.path.suffix == ".gz":  # a shipped, compressed store (reports/example)
-            import gzip
-
-            text = gzip.decompress(self.path.read_bytes()).decode("utf-8")
-        else:
-            text = self.path.read_text(encoding="utf-8")
-        out = []
-        for n, line in enumerate(text.splitlines(), 1):
+        seen: set[str] = set()
+        for n, line in enumerate(self._lines(), 1):
             if not line.strip():
                 continue
+            rid = _run_id_of(line)
+            if rid is not None and (rid in seen or (only is not None and rid not in only)):
+                continue
             try:
-                out.append(RunRecord.from_json(line))
+                rec = RunRecord.from_json(_without_heavy(line) if lite else line)
             except SchemaError as e:
                 raise SchemaError(f"{self.path}: line {n}: {e}") from None
             except (ValueError, TypeError, KeyError):
                 continue  # a line cut by a crash of the harness itself
-        return dedupe(out)
+            if rec.run_id in seen or (only is not None and rec.run_id not in only):
+                continue
+            seen.add(rec.run_id)
+            if lite:
+                for name in HEAVY_FIELDS:
+                    setattr(rec, name, [])
+            yield rec
+
+    def _lines(self):
+        if not self.path.exists():
+            return
+        if self.path.suffix == ".gz":  # a shipped, compressed store (reports/example)
+            import gzip
+
+            with gzip.open(self.path, "rt", encoding="utf-8") as f:
+                yield from f
+        else:
+            with open(self.path, encoding="utf-8") as f:
+                yield from f
 
     def append(self, rec: RunRecord) -> None:
         data = (rec.to_json() + "\n").encode()

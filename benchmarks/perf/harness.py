@@ -75,7 +75,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as d:
         store = ResultStore(Path(d) / "runs.jsonl")
         t0 = time.perf_counter()
-        recs = run_many(specs, jobs=1, on_record=store.append)
+        recs = []
+        run_many(specs, jobs=1, on_record=lambda r: (store.append(r), recs.append(r)))
         wall = time.perf_counter() - t0
     solve = statistics.mean(r.time_s for r in recs)
     per_run = wall / len(recs)

@@ -202,16 +202,30 @@ class ReportModel:
     runs: int
 
 
-def load(folder) -> tuple[list[RunRecord], dict]:
-    """The records (once per run id) and provenance of a results folder."""
+def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord], dict]:
+    """The records (once per run id) and provenance of a results folder.
+
+    With ``drawn_per_planner`` = k, every record is read without its per-step lists
+    (``HEAVY_FIELDS``: paths, drives) but the first k of each planner on each scene,
+    which the drawings use: the report of a sweep of 100,000 runs then holds their
+    numbers, not their paths."""
     folder = Path(folder)
-    records = ResultStore(runs_path(folder) or folder / "runs.jsonl").records()
+    store = ResultStore(runs_path(folder) or folder / "runs.jsonl")
     meta_path = folder / "meta.json"
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    wanted = meta.get("planners")
-    if wanted:
-        records = [r for r in records if r.planner in wanted]
-    return records, meta
+    wanted = set(meta.get("planners") or ())
+    keep = (lambda r: r.planner in wanted) if wanted else (lambda r: True)
+    if drawn_per_planner is None:
+        return [r for r in store.iter_records() if keep(r)], meta
+    records = [r for r in store.iter_records(lite=True) if keep(r)]
+    shown: dict[tuple, int] = defaultdict(int)
+    drawn = set()
+    for r in records:
+        if shown[r.scene, r.planner] < drawn_per_planner:
+            shown[r.scene, r.planner] += 1
+            drawn.add(r.run_id)
+    full = {r.run_id: r for r in store.iter_records(only=drawn)}
+    return [full.get(r.run_id, r) for r in records], meta
 
 
 def _runs_text(meta: dict):

@@ -197,9 +197,14 @@ def markdown_report(folder) -> str:
     """The Markdown report of a results folder, without drawing anything (what
     :func:`write_report` writes as ``report.md``)."""
     folder = Path(folder)
-    records, meta = load(folder)
+    records, meta = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
     return to_markdown(document(analyse(records, meta), figures=False,
                                 files=data_files(folder, folder / "report.html")))
+
+
+#: runs of each planner on each scene read with their paths and drives (the drawings
+#: show the first that has one); the others are read without them
+DRAWN_PER_PLANNER = 3
 
 
 def write_report(folder, output=None, thumbnails: bool = True,
@@ -209,7 +214,7 @@ def write_report(folder, output=None, thumbnails: bool = True,
     lower); the documents do not depend on it."""
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     folder = Path(folder)
-    records, meta = load(folder)
+    records, meta = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
     html_path = Path(output) if output else folder / "report.html"
     md_path = html_path.with_suffix(".md")
     doc = document(analyse(records, meta), thumbnails, jobs,
