@@ -458,3 +458,16 @@ def test_a_set_with_moving_obstacles_says_how_each_planner_perceived_them():
     assert "potplan: sonar (the echoes of the scene's sonar ring" in text
     assert "edge-detect: range-sensor" in text and "bug2" not in text
     assert perception_line([c]) is None  # no moving obstacles, nothing to say
+
+
+def test_the_solved_fraction_curve_is_exact_where_drawn_and_thinned_for_many_runs():
+    from benchmarks.report.figures import cdf_steps
+
+    assert cdf_steps([0.1, 0.2, 0.4], 4) == ([0.0, 0.1, 0.2, 0.4], [0.0, 0.25, 0.5, 0.75])
+    import numpy as np
+
+    ts = sorted(np.random.default_rng(0).exponential(1.0, 5000).tolist())
+    xs, ys = cdf_steps(ts, 10_000, most=100)
+    assert len(xs) == 101 and ys[-1] == 0.5 and xs[-1] == ts[-1]  # 5,000 of 10,000 solved
+    for x, y in zip(xs[1:], ys[1:]):  # each drawn step: the share solved within its time
+        assert y == sum(t <= x for t in ts) / 10_000

@@ -142,11 +142,13 @@ def compare(records: list[RunRecord]) -> list[Comparison]:
     }
     for metric, (get, word) in metrics.items():
         raw = []
+        values = {n: get(by[n]) for n in names}  # once per planner, not once per pair
+        mid = {n: median(v) for n, v in values.items()}
         for a, b in pairs(names):
-            xa, xb = get(by[a]), get(by[b])
+            xa, xb = values[a], values[b]
             small = too_small("mann-whitney", len(xa), len(xb))
             p = math.nan if small else mann_whitney(xa, xb)
-            raw.append((a, b, p, median(xa), median(xb), small, len(xa), len(xb)))
+            raw.append((a, b, p, mid[a], mid[b], small, len(xa), len(xb)))
         adj = holm([x[2] for x in raw])
         for (a, b, p, ma, mb, small, na, nb), ph in zip(raw, adj):
             if small:

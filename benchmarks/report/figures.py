@@ -27,6 +27,22 @@ def _rate(rs) -> float:
     return sum(r.succeeded for r in rs) / len(rs) if rs else math.nan
 
 
+#: box plots: the box the quartiles, the whiskers the 5th and 95th percentiles, no single
+#: markers beyond them (with thousands of runs they would be thousands of marks)
+BOX = {"whis": (5, 95), "showfliers": False}
+
+
+def cdf_steps(ts: list[float], n: int, most: int = 400) -> tuple[list, list]:
+    """The steps of the fraction of ``n`` runs solved within each time of the sorted
+    ``ts``: every step up to ``most`` of them, else ``most`` evenly spaced ones (the
+    curve at the resolution of a plot, not a vertex per run)."""
+    k = np.arange(len(ts) + 1)
+    if len(ts) > most:
+        k = np.unique(np.linspace(0, len(ts), most + 1).round().astype(int))
+    xs = [0.0] + [ts[i - 1] for i in k[1:]]
+    return xs, (k / max(1, n)).tolist()
+
+
 def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str]]:
     """(title, SVG data URI) of each plot of one scene set, planners in ``order``."""
     out = []
@@ -36,12 +52,12 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     times = [[compute_time(r) for r in by[p] if r.succeeded and
               math.isfinite(compute_time(r)) and compute_time(r) > 0] or [math.nan]
              for p in order]
-    axes[0].boxplot(times, orientation="horizontal", tick_labels=order)
+    axes[0].boxplot(times, orientation="horizontal", tick_labels=order, **BOX)
     axes[0].set_xscale("log")
     axes[0].set_xlabel("compute time [s] (solved runs)")
     ratios = [[r.length_ratio for r in by[p] if r.succeeded and
                math.isfinite(r.length_ratio)] or [math.nan] for p in order]
-    axes[1].boxplot(ratios, orientation="horizontal", tick_labels=order)
+    axes[1].boxplot(ratios, orientation="horizontal", tick_labels=order, **BOX)
     axes[1].set_xlabel("length / optimal (solved runs)")
     axes[1].set_yticklabels([])
     rates = [_rate(by[p]) for p in order]
@@ -60,7 +76,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     for ax in axes:
         ax.tick_params(labelsize=8)
         ax.grid(axis="x", alpha=0.3)
-    out.append(("Compute time, length ratio and success per planner", svg_uri(fig)))
+    out.append(("Compute time, length ratio and success per planner (boxes: quartiles and "
+                "median; whiskers: 5th and 95th percentiles)", svg_uri(fig)))
     groups = planner_groups(order, records)
     fig, axes = _group_axes(groups, sharey=True)
     for ax, (title, planners) in zip(axes, groups):
@@ -68,8 +85,8 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
         for p in planners:
             ts = sorted(compute_time(r) for r in by[p] if r.succeeded)
             if ts:
-                ax.step([0] + ts, np.arange(len(ts) + 1) / len(by[p]), where="post",
-                        label=p, lw=1.4, **styles[p].kw)
+                xs, ys = cdf_steps(ts, len(by[p]))
+                ax.step(xs, ys, where="post", label=p, lw=1.4, **styles[p].kw)
         ax.set_xscale("symlog", linthresh=1e-3)
         _panel(ax, title, "compute time [s]")
     axes[0].set_ylabel("fraction of runs solved")
@@ -104,7 +121,7 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
         axes[0].set_xlabel("colliding steps per run (mean)")
         p95 = [[r.cycle_p95_s * 1e3 for r in by[p] if math.isfinite(r.cycle_p95_s)]
                or [math.nan] for p in order]
-        axes[1].boxplot(p95, orientation="horizontal", tick_labels=order)
+        axes[1].boxplot(p95, orientation="horizontal", tick_labels=order, **BOX)
         periods = sorted({r.control_period_s * 1e3 for r in records
                           if r.dynamic and math.isfinite(r.control_period_s)})
         for k, period in enumerate(periods):
