@@ -295,6 +295,10 @@ def test_a_lite_read_drops_only_the_per_step_lists_and_only_reads_the_ids_asked(
     assert all(r.cycle_positions == [] and r.progress for r in lite)  # the logs use progress
     (one,) = store.iter_records(only={"id-1"})
     assert one.run_id == "id-1" and one.path == [[0.0, 0.0], [1.0, 1.0]]
+    cut = RunRecord("id-cut", "s", "set", "rrt", 9, 1, RunStatus.SOLVED, path=[[0.0, 0.0]] * 9)
+    with open(store.path, "a") as f:
+        f.write(cut.to_json()[:-30] + "\n")  # a harness killed while writing its path
+    assert "id-cut" not in store.done_ids() and len(store.records(lite=True)) == 3
 
 
 def test_resume_refuses_a_changed_config_and_fresh_starts_over(tmp_path):

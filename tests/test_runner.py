@@ -79,7 +79,8 @@ def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
              spec("t-hungry", time_limit=20.0, memory=room), spec("t-abort"),
              spec("rrtconnect")]
     store = ResultStore(tmp_path / "results.jsonl")
-    records = run_many(specs, jobs=2, grace_s=1.0, on_record=store.append)
+    assert run_many(specs, jobs=2, grace_s=1.0, on_record=store.append) == []  # streamed
+    records = store.records()
     by = {r.planner: r for r in records}
     assert by["t-raise"].status == "error" and "planner bug" in by["t-raise"].message
     assert by["t-sleep"].status == "timeout" and "killed" in by["t-sleep"].message

@@ -26,6 +26,22 @@ from pathlib import Path
 from .. import __version__
 from ..errors import PotplanError
 
+_FIELDS: dict[type, tuple[dict, dict]] = {}  # per record class: defaults, default factories
+
+
+def _fields_of(cls) -> tuple[dict, dict]:
+    """(field -> default, field -> default factory) of a dataclass, computed once."""
+    if cls not in _FIELDS:
+        plain, factories = {}, {}
+        for f in dataclasses.fields(cls):
+            if f.default_factory is not dataclasses.MISSING:
+                factories[f.name] = f.default_factory
+            else:
+                plain[f.name] = None if f.default is dataclasses.MISSING else f.default
+        _FIELDS[cls] = (plain, factories)
+    return _FIELDS[cls]
+
+
 #: version of the run-record schema (bump when a field changes meaning or is removed)
 SCHEMA_VERSION = 2
 
@@ -212,10 +228,19 @@ class RunRecord:
         if version != SCHEMA_VERSION:
             raise SchemaError(f"record {d.get('run_id', '?')} has schema version {version}, "
                               f"this suite reads {SCHEMA_VERSION}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(d) - names)
+        plain, factories = _fields_of(cls)
+        unknown = sorted(d.keys() - plain.keys() - factories.keys())
         if unknown:
             raise SchemaError(f"record {d.get('run_id', '?')} has unknown fields "
                               f"{', '.join(unknown)}")
+        missing = {"run_id", "scene", "set_name", "planner", "index", "seed", "status"} - d.keys()
+        if missing:
+            raise ValueError(f"a record without {', '.join(sorted(missing))}")
         d["status"] = RunStatus(d["status"])
-        return cls(**d)
+        # what __init__ would do, without its 70 keyword arguments (a 100,000-run store
+        # reads in seconds): the defaults, fresh lists and dicts, then the stored values
+        rec = object.__new__(cls)
+        rec.__dict__.update(plain)
+        rec.__dict__.update({k: f() for k, f in factories.items() if k not in d})
+        rec.__dict__.update(d)
+        return rec

@@ -60,9 +60,8 @@ class ResultStore:
         self.path = Path(path)
 
     def done_ids(self) -> set[str]:
-        """The stored run ids (read without parsing the records)."""
-        return {_run_id_of(line) or RunRecord.from_json(line).run_id
-                for line in self._lines() if line.strip()}
+        """The run ids of the records stored whole (a line cut by a crash is none)."""
+        return {r.run_id for r in self.iter_records(lite=True)}
 
     def records(self, lite: bool = False) -> list[RunRecord]:
         """Every stored record, once per run id, in store order (see :meth:`iter_records`)."""
@@ -87,6 +86,8 @@ class ResultStore:
             rid = _run_id_of(line)
             if rid is not None and (rid in seen or (only is not None and rid not in only)):
                 continue
+            if lite and not line.rstrip().endswith("}"):
+                continue  # cut by a crash: a lite read must not take its head for whole
             try:
                 rec = RunRecord.from_json(_without_heavy(line) if lite else line)
             except SchemaError as e:

@@ -266,6 +266,29 @@ def scenes_of(records):
         yield scene, rs
 
 
+#: scenes drawn per set: a corpus of thousands of scenarios gets a readable page and a
+#: report that does not take an hour
+DRAWN_SCENES = 8
+
+
+def scenes_to_draw(loaded: list, most: int = DRAWN_SCENES) -> list:
+    """The (scene, records) of ``loaded`` to draw: all of them up to ``most``, else the
+    ``most`` where the planners' success rates differ most (their variance; ties: the
+    earlier), in their order."""
+    if len(loaded) <= most:
+        return list(loaded)
+
+    def spread(item) -> float:
+        by = defaultdict(list)
+        for r in item[1]:
+            by[r.planner].append(r.succeeded)
+        rates = [sum(v) / len(v) for v in by.values()]
+        return float(np.var(rates)) if rates else 0.0
+
+    ranked = sorted(range(len(loaded)), key=lambda k: (-spread(loaded[k]), k))[:most]
+    return [loaded[k] for k in sorted(ranked)]
+
+
 _TASKS: list = []  # the drawing tasks a forked worker of draw_many runs (by index)
 
 

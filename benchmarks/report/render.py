@@ -46,7 +46,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes.
     Without ``figures`` no figure is drawn (the Markdown report, which has none, is the
     same either way).  ``files``: (name, relative address) of the data files to link."""
-    from .figures import scenes_of
+    from .figures import scenes_of, scenes_to_draw
 
     planners = list(dict.fromkeys(p for s in model.sets for p in s.order))
     doc: list = [Heading(1, "potplan benchmark report"),
@@ -64,7 +64,8 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
             Table(["section", "claim", "test and rule", "measured", "verdict"], claims,
                   left={1, 2, 3}, verdict_column=4)]
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
-    figs = _draw_figures(model, loaded, thumbnails, jobs) if figures else {}
+    drawn = {name: scenes_to_draw(items) for name, items in loaded.items()}
+    figs = _draw_figures(model, loaded, drawn, thumbnails, jobs) if figures else {}
     doc += _which_planner_when(model, loaded, figs)
     records = [r for s in model.sets for r in s.records]
     split = generalisation(records)
@@ -78,7 +79,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                  "own column. The columns are explained in the glossary at the end. Pairwise "
                  "tests are run only where the samples can reach p < 0.05.")]
     for s in model.sets:
-        doc += _set_section(s, loaded, figs, thumbnails and figures)
+        doc += _set_section(s, loaded, drawn, figs, thumbnails and figures)
     doc += [Heading(2, "Planners and columns"), *glossary(records, planners)]
     doc += [Heading(2, "Data files and Planner Arena"), *data_section(files or [])]
     doc += [Heading(2, "Provenance"),
@@ -91,7 +92,7 @@ def _present(block) -> list:
     return [] if block is None else [block]
 
 
-def _set_section(s, loaded, figs, drawings: bool) -> list:
+def _set_section(s, loaded, drawn, figs, drawings: bool) -> list:
     """One scene set: table, figures, per-scene table, pairwise tests, failures, drawings."""
     out = [Heading(3, s.name), *_present(perception_line(s.records)), set_table(s)]
     out += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
@@ -111,7 +112,8 @@ def _set_section(s, loaded, figs, drawings: bool) -> list:
             Table(["planner", "status", "reason code", "reason", "runs", "scenes (runs)"],
                   [list(f) for f in s.failures], left={3, 5})]))
     if drawings:  # folded: a drawing per scene would make the page its drawings
-        scenes = [scene for scene, _ in loaded[s.name]]
+        scenes = [scene for scene, _ in drawn[s.name]]
+        total = len(loaded[s.name])
         body = [Gallery([Image(sc.name, figs[("thumb", s.name, k)])
                          for k, sc in enumerate(scenes)],
                         "Each scene, one panel per planner group: every planner's first path "
@@ -123,12 +125,14 @@ def _set_section(s, loaded, figs, drawings: bool) -> list:
             body.append(Gallery(animations, "Replays: the paper's planner and the set's best "
                                 "other planner driving each scene at once (red crosses: "
                                 "colliding control cycles)."))
-        out.append(Details(f"Drawings: the paths on each of the {len(scenes)} scenes"
+        which = f"each of the {total} scenes" if len(scenes) == total else \
+            f"{len(scenes)} of the {total} scenes (those where the planners' success differs most)"
+        out.append(Details(f"Drawings: the paths on {which}"
                            + (" and replays of the drives" if animations else ""), body))
     return out
 
 
-def _draw_figures(model, loaded, thumbnails: bool, jobs: int) -> dict:
+def _draw_figures(model, loaded, drawn, thumbnails: bool, jobs: int) -> dict:
     """Every figure of the report, drawn in ``jobs`` processes at once, by key: per set
     its plots ``("set", name)`` and family plot ``("family", name)``; with
     ``thumbnails`` per scene k a thumbnail ``("thumb", name, k)`` and, for a 2D dynamic
@@ -143,7 +147,7 @@ def _draw_figures(model, loaded, thumbnails: bool, jobs: int) -> dict:
         keys += [("set", s.name), ("family", s.name)]
         tasks += [partial(set_plots, s.records, s.order),
                   partial(family_plot, loaded[s.name], s.order)]
-        for k, (scene, rs) in enumerate(loaded[s.name] if thumbnails else []):
+        for k, (scene, rs) in enumerate(drawn[s.name] if thumbnails else []):
             keys.append(("thumb", s.name, k))
             tasks.append(partial(scene_thumbnail, scene, rs, s.order))
             if scene.is_dynamic and scene.dim == 2:
