@@ -67,10 +67,11 @@ class ResultStore:
         """Every stored record, once per run id, in store order (see :meth:`iter_records`)."""
         return list(self.iter_records(lite))
 
-    def iter_records(self, lite: bool = False, only: set[str] | None = None):
+    def iter_records(self, lite: bool = False, only: set[str] | None = None, whole=None):
         """The stored records one at a time, once per run id (the first stored), in store
         order; with ``lite`` without the bulky per-step lists (:data:`HEAVY_FIELDS`: what
-        only drawings use), with ``only`` just those run ids.  The file is read line by
+        only drawings use) except for the records ``whole(record)`` asks for, with ``only``
+        just those run ids.  The file is read line by
         line: a sweep of 100,000 runs is never all in memory.
 
         Raises
@@ -97,7 +98,9 @@ class ResultStore:
             if rec.run_id in seen or (only is not None and rec.run_id not in only):
                 continue
             seen.add(rec.run_id)
-            if lite:
+            if lite and whole is not None and whole(rec):
+                rec = RunRecord.from_json(line)
+            elif lite:
                 for name in HEAVY_FIELDS:
                     setattr(rec, name, [])
             yield rec

@@ -219,15 +219,15 @@ def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord],
     keep = (lambda r: r.planner in wanted) if wanted else (lambda r: True)
     if drawn_per_planner is None:
         return [r for r in store.iter_records() if keep(r)], meta
-    records = [r for r in store.iter_records(lite=True) if keep(r)]
     shown: dict[tuple, int] = defaultdict(int)
-    drawn = set()
-    for r in records:
-        if shown[r.scene, r.planner] < drawn_per_planner:
-            shown[r.scene, r.planner] += 1
-            drawn.add(r.run_id)
-    full = {r.run_id: r for r in store.iter_records(only=drawn)}
-    return [full.get(r.run_id, r) for r in records], meta
+
+    def drawn(r) -> bool:  # the first k of a planner on a scene, in store order
+        if not keep(r) or shown[r.scene, r.planner] >= drawn_per_planner:
+            return False
+        shown[r.scene, r.planner] += 1
+        return True
+
+    return [r for r in store.iter_records(lite=True, whole=drawn) if keep(r)], meta
 
 
 def _runs_text(meta: dict):
