@@ -64,6 +64,20 @@ def bucket_list(text: str) -> frozenset[int]:
 DEFAULT_SIM_LIMIT = 20.0
 
 
+def _add_scale_options(p) -> None:
+    """The options for big sweeps: corpora sampling and the Dask engine."""
+    p.add_argument("--sample", type=positive_int, default=None, metavar="K",
+                   help="of each MovingAI map's bucket, K scenarios drawn from --seed "
+                        "(default: the preset's: quick the first of each bucket, full all)")
+    p.add_argument("--buckets", type=bucket_list, default=None, metavar="LIST",
+                   help="only these MovingAI buckets, e.g. 0-4,10 (default all)")
+    p.add_argument("--cluster", metavar="local:N|tcp://HOST:PORT", default=None,
+                   help="run on Dask (pip install 'potplan[dask]'): local:N starts N "
+                        "single-threaded worker processes here, tcp://HOST:PORT connects to "
+                        "a running scheduler; each run still forks its own limited child "
+                        "inside its task (default: the forking runner, --jobs)")
+
+
 def add_parser(sub, name: str) -> None:
     p = sub.add_parser(
         name, help="run planners on scene sets and store the results",
@@ -110,16 +124,7 @@ def add_parser(sub, name: str) -> None:
                         "'sonar' (the echoes of the scene's sonar ring, misreadings "
                         "included); a scene's sensor.perception overrides it; reactive "
                         "planners always sense with their beams (default sensor)")
-    p.add_argument("--sample", type=positive_int, default=None, metavar="K",
-                   help="of each MovingAI map's bucket, K scenarios drawn from --seed "
-                        "(default: the preset's: quick the first of each bucket, full all)")
-    p.add_argument("--buckets", type=bucket_list, default=None, metavar="LIST",
-                   help="only these MovingAI buckets, e.g. 0-4,10 (default all)")
-    p.add_argument("--cluster", metavar="local:N|tcp://HOST:PORT", default=None,
-                   help="run on Dask (pip install 'potplan[dask]'): local:N starts N "
-                        "single-threaded worker processes here, tcp://HOST:PORT connects to "
-                        "a running scheduler; each run still forks its own limited child "
-                        "inside its task (default: the forking runner, --jobs)")
+    _add_scale_options(p)
     p.add_argument("--memory-limit", type=int, default=4096, metavar="MB",
                    help="address-space limit per run in MB (default 4096)")
     p.add_argument("--seed", type=int, default=1, help="sweep seed (default 1)")
@@ -278,6 +283,22 @@ def run(args) -> int:
         return _sweep(args, out, planners, plugins)
 
 
+def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
+    """The sweep's tables, OMPL logs, report and summary from its stored runs."""
+    wanted = {s.run_id for s in specs}
+    # the tables and logs need no paths: read without them (a 100,000-run sweep's paths
+    # are never all in memory; the report reads the few it draws)
+    records = [r for r in store.iter_records(lite=True) if r.run_id in wanted]
+    write_tables(records, out, meta)
+    write_ompl_logs(records, out, meta, {src.id: scene for src, scene in sources})
+    from ..report import write_report
+
+    html_path, _ = write_report(out)
+    print_summary(records)
+    print(f"{len(records)} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
+          f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
+
+
 def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     selection = None
     if args.buckets is not None or args.sample is not None:
@@ -337,18 +358,7 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         interrupted = True
     finally:
         progress.close()
-    wanted = {s.run_id for s in specs}
-    # the tables and logs need no paths: read without them (a 100,000-run sweep's paths
-    # are never all in memory; the report reads the few it draws)
-    records = [r for r in store.iter_records(lite=True) if r.run_id in wanted]
-    write_tables(records, out, meta)
-    write_ompl_logs(records, out, meta, {src.id: scene for src, scene in sources})
-    from ..report import write_report
-
-    html_path, _ = write_report(out)
-    print_summary(records)
-    print(f"{len(records)} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
-          f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
+    _write_outputs(store, specs, out, meta, sources)
     if interrupted:
         print("interrupted: run the same command again to finish the sweep", file=sys.stderr)
         return 130
