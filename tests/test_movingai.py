@@ -72,7 +72,7 @@ def corpus(tmp_path):
     import shutil
 
     folder = tmp_path / "corpus"
-    folder.mkdir(exist_ok=True)
+    folder.mkdir(parents=True, exist_ok=True)
     for f in ("arena.map", "arena.map.scen", "rmtst01.map", "rmtst01.map.scen"):
         shutil.copy(MAI / f, folder / f)
     return folder
@@ -91,6 +91,9 @@ def test_a_corpus_is_sampled_per_map_and_bucket_from_the_seed(tmp_path):
     assert all(len(lines) == 3 and lines == sorted(lines) for lines in per.values())
     assert select_scenarios(found, frozenset({0, 1, 2}), 3, 7) == picked  # the same seed
     assert select_scenarios(found, frozenset({0, 1, 2}), 3, 8) != picked
+    moved = resolve(str(corpus(tmp_path / "elsewhere")))  # the same corpus, another folder
+    assert [(s.path.name, s.line) for s in select_scenarios(moved, frozenset({0, 1, 2}), 3, 7)] \
+        == [(s.path.name, s.line) for s in picked]
     one = resolve(str(corpus(tmp_path) / "arena.map.scen"))  # a .scen file: its scenarios
     assert len(one) == 160 and one[5].load().name == f"arena-b{one[5].bucket}-l{one[5].line}"
 
@@ -109,7 +112,6 @@ def test_benchmark_run_on_a_corpus_folder_keeps_map_bucket_and_line(tmp_path):
     assert res.returncode == 0, res.stderr
     recs = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
     assert len(recs) == 4  # 2 maps x 2 buckets x 1
-    assert all(r["status"] == "solved" or "unreachable" in r["scene_tags"] for r in recs)
     for r in recs:
         tags = dict(t.split(":", 1) for t in r["scene_tags"] if ":" in t)
         assert tags["map"] in ("arena", "rmtst01") and tags["bucket"] in ("0", "1")

@@ -164,7 +164,8 @@ def select_scenarios(sources: list[SceneSource], buckets: frozenset[int] | None 
                      sample: int | None = None, seed: int = 0) -> list[SceneSource]:
     """MovingAI scenarios of the given ``buckets`` only, and of each map's bucket at most
     ``sample`` scenarios drawn without replacement from ``seed`` (each map and bucket
-    its own stream, so adding a map changes no other's sample); kept in file order.
+    its own stream, keyed by the scenario file's name, so adding a map changes no other's
+    sample and the same corpus anywhere gives the same sample); kept in file order.
     Other sources pass unchanged."""
     import zlib
 
@@ -175,7 +176,7 @@ def select_scenarios(sources: list[SceneSource], buckets: frozenset[int] | None 
         if src.line is None or src.bucket is None:
             out.append(src)
         elif buckets is None or src.bucket in buckets:
-            groups.setdefault((src.key.partition("#")[0], src.bucket), []).append(src)
+            groups.setdefault((src.path.name, src.bucket), []).append(src)
     for (key, bucket), group in sorted(groups.items()):
         if sample is not None and len(group) > sample:
             rng = np.random.default_rng([seed, zlib.crc32(key.encode()), bucket])
