@@ -32,11 +32,15 @@ def test_check_shipped_scenes():
     """Every shipped scene validates; of the 60 dynamic-family scenes, whose space-time
     oracle takes half a second each, the first member of each family (the others are
     the same generator with other parameters; `benchmark check scenes/dynamic-families`
-    checks them all)."""
+    checks them all), and of the noisy set's dynamic layouts the faultless ones."""
     from tests.conftest import REPO
 
     sets = [str(p) for p in sorted((REPO / "scenes").iterdir())
-            if p.is_dir() and p.name != "dynamic-families"]
+            if p.is_dir() and p.name not in ("dynamic-families", "noisy")]
+    # the noisy set's dynamic layouts are the dynamic set's under another sensor, which
+    # the oracle does not read: their faultless members stand for them
+    sets += [str(f) for f in sorted((REPO / "scenes" / "noisy").glob("*.yaml"))
+             if not f.name.startswith("dynamic-") or f.name.endswith("misreads0.0.yaml")]
     firsts = {}
     for f in sorted((REPO / "scenes" / "dynamic-families").glob("*.yaml")):
         firsts.setdefault(f.stem.split("-")[0], str(f))

@@ -107,7 +107,7 @@ def test_benchmark_run_on_a_corpus_folder_keeps_map_bucket_and_line(tmp_path):
 
     out = tmp_path / "r"
     res = subprocess.run([sys.executable, "-m", "benchmarks", "run", str(corpus(tmp_path)),
-                          "--sample", "1", "--buckets", "0-1", "--planners", "potplan",
+                          "--sample", "1", "--buckets", "0,1", "--planners", "potplan",
                           "--out", str(out), "-q"], cwd=REPO, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     recs = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
