@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 
@@ -10,7 +11,7 @@ from ompl import base as ob
 
 from baselines import registry
 from benchmarks.harness.isolation import run_many
-from benchmarks.harness.records import RunSpec, run_seed
+from benchmarks.harness.records import RunRecord, RunSpec, run_seed
 from benchmarks.harness.store import ResultStore
 from tests.conftest import SCENES
 
@@ -84,6 +85,13 @@ def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
     by = {r.planner: r for r in records}
     assert by["t-raise"].status == "error" and "planner bug" in by["t-raise"].message
     assert by["t-sleep"].status == "timeout" and "killed" in by["t-sleep"].message
+    # a killed run still says whose run it was and on what: the claims select on these
+    killed = RunRecord.for_spec(dataclasses.replace(specs[1], scene_tags=("noisy",
+                                                                          "misreads:0.3")),
+                                "timeout")
+    assert killed.scene_tags == ["noisy", "misreads:0.3"] and killed.kind == "sampling"
+    assert RunRecord.for_spec(spec("potplan"), "timeout").tags == \
+        sorted(registry.get("potplan").tags)
     assert by["t-hungry"].status in ("memory", "crash"), by["t-hungry"]
     assert by["t-hungry"].status == "memory" or "signal" in by["t-hungry"].message
     assert by["t-abort"].status == "crash" and "SIGABRT" in by["t-abort"].message

@@ -185,7 +185,8 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
             for i in range(runs):
                 specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
                                      limit, args.memory_limit, src.set_name, key, chash,
-                                     identity["configs"][name], args.perception, sim))
+                                     identity["configs"][name], args.perception, sim,
+                                     tuple(str(t) for t in scene.tags)))
     return specs
 
 

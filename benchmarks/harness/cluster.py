@@ -25,6 +25,8 @@ import hashlib
 import itertools
 import os
 import tempfile
+import uuid
+import zlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -123,11 +125,13 @@ def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
 
     client = cluster.client
     specs = list(specs)
-    used = {s.scene for s in specs}
+    used = {s.scene: s.scene_hash for s in specs}
     # each scene is sent once, as a task that returns it (not scattered data: the
-    # scheduler keeps a task's inputs, so a scene whose worker died is rebuilt elsewhere)
-    shipped = {sid: client.submit(_scene_value, scenes[sid], key=f"scene-{k}", pure=False)
-               for k, sid in enumerate(sorted(used))}
+    # scheduler keeps a task's inputs, so a scene whose worker died is rebuilt elsewhere);
+    # its key names its content (scheduler keys are shared by every client of a cluster)
+    shipped = {sid: client.submit(_scene_value, scenes[sid], pure=False,
+                                  key=f"scene-{h or uuid.uuid4().hex}-{zlib.crc32(sid.encode())}")
+               for sid, h in sorted(used.items())}
     plugins = dict(plugins or {})
     by_key = {f"run-{spec.run_id}": spec for spec in specs}
     pending = iter(by_key.items())

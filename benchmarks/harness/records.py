@@ -99,6 +99,7 @@ class RunSpec:
     config_hash: str = ""
     perception: str = "sensor"
     sim_limit_s: float = 0.0
+    scene_tags: tuple = ()  # the scene's tags, for the records of runs that never ran
 
     @property
     def wall_limit_s(self) -> float:
@@ -194,12 +195,22 @@ class RunRecord:
     @classmethod
     def for_spec(cls, spec: RunSpec, status: RunStatus, message: str = "",
                  reason_code: str = "") -> RunRecord:
-        """A record of ``spec`` with nothing measured yet."""
+        """A record of ``spec`` with nothing measured yet, carrying its planner's kind and
+        roles and its scene's tags (a killed or crashed run is still the paper's planner's
+        run on a noisy scene, for the claims)."""
+        from baselines import registry
+
+        try:
+            planner = registry.get(spec.planner)
+            kind, tags = planner.kind.value, sorted(planner.tags)
+        except registry.RegistryError:  # e.g. a plugin's planner no longer loaded
+            kind, tags = "", []
         return cls(spec.run_id, spec.scene, spec.set_name, spec.planner, spec.index, spec.seed,
                    RunStatus(status), scene_key=spec.scene_key, scene_hash=spec.scene_hash,
                    config_hash=spec.config_hash, message=message, reason_code=str(reason_code),
                    time_limit_s=spec.time_limit_s, sim_limit_s=spec.sim_limit_s,
-                   memory_limit_mb=spec.memory_limit_mb)
+                   memory_limit_mb=spec.memory_limit_mb, kind=kind, tags=tags,
+                   scene_tags=[str(t) for t in spec.scene_tags])
 
     @property
     def succeeded(self) -> bool:
