@@ -21,7 +21,7 @@ from pathlib import Path
 import yaml
 
 from baselines import registry
-from baselines.variants import VariantError, expand, split_planners, variant_name
+from baselines.variants import VariantError, expand, split_planners
 
 from ..errors import UsageError
 
@@ -85,9 +85,9 @@ def _grid_names(path: str, base: str, grid) -> list[str]:
         f"{base}[{';'.join(f'{k}=' + ','.join(v) for k, v in text.items())}]"
     out = []
     try:
-        for name, settings in expand(item):
+        for name, _ in expand(item):
             registry.get(name)
-            out.append(variant_name(base, settings))
+            out.append(name)
     except VariantError as e:
         field = f"planners.{base}" + (f".{e.field}" if e.field else "")
         raise UsageError(f"{path}: {field}: {e.detail}") from None

@@ -28,7 +28,7 @@ from pathlib import Path
 from baselines.registry import PlannerKind
 from potplan.problem import Perception
 
-from ..world.scene import MISREAD_RATES
+from ..world.problem import scene_perception, sensor_config
 
 QUICK_SETS = ("basic", "cluttered", "thick", "bugtrap", "dynamic", "movingai", "noisy")
 FULL_RUNS = 3
@@ -63,14 +63,12 @@ def uses_seed(spec, scene, perception: Perception = Perception.SENSOR) -> bool:
     otherwise never (potplan draws nothing at random)."""
     if spec.kind is PlannerKind.SAMPLING:
         return True
-    s = scene.sensor
-    faulty = s is not None and (s.noise_sigma > 0 or any(getattr(s, k) for k in MISREAD_RATES))
-    if not faulty:
+    s = sensor_config(scene)
+    if s is None or not (s.noise_sigma > 0 or s.misreads):
         return False
     if spec.simulated:
         return True
-    heard = s.perception if s.perception is not None else Perception(perception)
-    return scene.is_dynamic and heard is Perception.SONAR
+    return scene.is_dynamic and scene_perception(scene, perception) is Perception.SONAR
 
 
 def runs_per_scene(preset: Preset, seeded: bool, scenes_in_set: int) -> int:

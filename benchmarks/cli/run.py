@@ -20,7 +20,7 @@ from baselines import registry
 from potplan.problem import Perception
 
 from ..errors import SceneError, UsageError
-from ..harness.execute import remember_scene
+from ..harness.execute import prepare_scene
 from ..harness.export import provenance, write_meta, write_tables
 from ..harness.isolation import run_many
 from ..harness.ompl_logs import write_ompl_logs
@@ -334,15 +334,8 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
         print(f"preset {args.preset.value}: {len(todo)} runs on {len(sources)} scenes, "
               f"expected about {eta_text(typical)} on {args.jobs} workers (at most "
               f"{eta_text(bound)} if every run used its whole limit)")
-    # references are computed once here, before forking, so every worker inherits them
-    from ..world.oracle import earliest_arrival
-    from ..world.reference import reference
-
-    for src, scene in sources:
-        reference(scene)
-        if scene.is_dynamic and scene.dim == 2:
-            earliest_arrival(scene)  # likewise the space-time oracle of a dynamic scene
-        remember_scene(src.id, scene)
+    for src, scene in sources:  # references and oracles once, before forking
+        prepare_scene(src.id, scene)
     progress = Progress(len(todo), args.quiet, args.verbose)
 
     def on_record(rec):

@@ -177,26 +177,19 @@ def _scene_value(scene):
     return scene
 
 
-_READY = {"preloaded": False, "plugins": set()}
+_LOADED_PLUGINS: set[str] = set()  # digests of the plugin texts this worker registered
 
 
 def run_task(spec: RunSpec, scene, plugins: dict[str, str], grace_s: float) -> str:
-    """One run inside a Dask worker: load plugins and warm up once per worker process,
-    then fork the run's isolated child exactly as the local runner does.  Returns the
+    """One run inside a Dask worker: load plugins once per worker process, prepare the
+    scene as the local runner does (cached in the worker), then fork the run's isolated
+    child through the local runner itself (which warms up before forking).  Returns the
     record as JSON (what the local child sends through its pipe)."""
-    from ..world.oracle import earliest_arrival
-    from ..world.reference import reference
-    from .execute import preload, remember_scene
+    from .execute import prepare_scene
     from .isolation import run_many
 
     _load_plugins(plugins)
-    if not _READY["preloaded"]:
-        preload()
-        _READY["preloaded"] = True
-    reference(scene)  # cached in the worker: each forked child inherits it
-    if scene.is_dynamic and scene.dim == 2:
-        earliest_arrival(scene)
-    remember_scene(spec.scene, scene)
+    prepare_scene(spec.scene, scene)
     (rec,) = run_many([spec], jobs=1, grace_s=grace_s)
     return rec.to_json()
 
@@ -208,11 +201,11 @@ def _load_plugins(plugins: dict[str, str]) -> None:
 
     for name, text in sorted(plugins.items()):
         digest = hashlib.sha256(text.encode()).hexdigest()[:16]
-        if digest in _READY["plugins"]:
+        if digest in _LOADED_PLUGINS:
             continue
         folder = Path(tempfile.gettempdir()) / f"potplan-plugins-{os.getuid()}" / digest
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / Path(name).name
         path.write_text(text, encoding="utf-8")
         registry.load_plugin_file(path)
-        _READY["plugins"].add(digest)
+        _LOADED_PLUGINS.add(digest)

@@ -49,6 +49,7 @@ from potplan.local import cycle_statistics
 from potplan.problem import FailureCode, Perception, Problem
 
 from ..world.collision import CollisionWorld
+from ..world.problem import scene_perception
 from ..world.scene import Scene
 from .perception import Observer, make_observer
 
@@ -204,13 +205,6 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     if res.reached and res.collisions:
         res.message = f"reached the goal after {res.collisions} colliding control cycles"
     return res
-
-
-def scene_perception(scene: Scene, default: Perception) -> Perception:
-    """The perception of map-based planners in ``scene``: its sensor block's
-    ``perception`` when it names one, else the sweep's ``default``."""
-    named = scene.sensor.perception if scene.sensor is not None else None
-    return named if named is not None else Perception(default)
 
 
 def _thin(path, every: int = 4, most: int = 6) -> list:

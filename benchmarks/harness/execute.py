@@ -36,6 +36,19 @@ def remember_scene(scene_id: str, scene) -> None:
     _SCENES[scene_id] = scene
 
 
+def prepare_scene(scene_id: str, scene) -> None:
+    """Before forking runs of ``scene``: compute its reference and, for a 2D dynamic
+    scene, its space-time oracle once (cached in this process, so every forked child
+    inherits them) and remember the scene."""
+    from ..world.oracle import earliest_arrival
+    from ..world.reference import reference
+
+    reference(scene)
+    if scene.is_dynamic and scene.dim == 2:
+        earliest_arrival(scene)
+    remember_scene(scene_id, scene)
+
+
 def preload() -> None:
     """Import and warm everything a run needs, in the parent, before any fork.
 

@@ -28,6 +28,8 @@ from shapely.ops import nearest_points
 from baselines.sensor import PolygonCaster, RangeSensor
 from potplan.problem import Observation, Perception, SensorConfig
 
+from ..world.scene import MISREAD_RATES
+
 _DT = 1e-3  # central difference for the oracle's velocities
 
 
@@ -129,8 +131,8 @@ class SonarObserver(Observer):
         moving = [mo.points_at for mo in scene.moving_obstacles]
         self.sonar = RangeSensor(sensor, PolygonCaster(
             statics, lambda t: [f(t) for f in moving]), np.random.default_rng([seed, 0x50AA]))
-        faultless = dataclasses.replace(sensor, noise_sigma=0.0, dropout_rate=0.0,
-                                        specular_rate=0.0, crosstalk_rate=0.0)
+        faultless = dataclasses.replace(sensor, noise_sigma=0.0,
+                                        **dict.fromkeys(MISREAD_RATES, 0.0))
         self.map_sonar = RangeSensor(faultless, PolygonCaster(statics), np.random.default_rng(0))
         self.tolerance = max(0.05, 3 * sensor.noise_sigma)
         self.half_width = math.radians(sensor.beam_width_deg) / 2

@@ -26,19 +26,22 @@ from pathlib import Path
 from .. import __version__
 from ..errors import PotplanError
 
-_FIELDS: dict[type, tuple[dict, dict]] = {}  # per record class: defaults, default factories
+_FIELDS: dict[type, tuple] = {}  # per record class: defaults, factories, required names
 
 
-def _fields_of(cls) -> tuple[dict, dict]:
-    """(field -> default, field -> default factory) of a dataclass, computed once."""
+def _fields_of(cls) -> tuple[dict, dict, frozenset]:
+    """(field -> default, field -> default factory, fields without either) of a
+    dataclass, computed once."""
     if cls not in _FIELDS:
-        plain, factories = {}, {}
+        plain, factories, required = {}, {}, set()
         for f in dataclasses.fields(cls):
             if f.default_factory is not dataclasses.MISSING:
                 factories[f.name] = f.default_factory
+            elif f.default is not dataclasses.MISSING:
+                plain[f.name] = f.default
             else:
-                plain[f.name] = None if f.default is dataclasses.MISSING else f.default
-        _FIELDS[cls] = (plain, factories)
+                required.add(f.name)
+        _FIELDS[cls] = (plain, factories, frozenset(required))
     return _FIELDS[cls]
 
 
@@ -239,12 +242,12 @@ class RunRecord:
         if version != SCHEMA_VERSION:
             raise SchemaError(f"record {d.get('run_id', '?')} has schema version {version}, "
                               f"this suite reads {SCHEMA_VERSION}")
-        plain, factories = _fields_of(cls)
-        unknown = sorted(d.keys() - plain.keys() - factories.keys())
+        plain, factories, required = _fields_of(cls)
+        unknown = sorted(d.keys() - plain.keys() - factories.keys() - required)
         if unknown:
             raise SchemaError(f"record {d.get('run_id', '?')} has unknown fields "
                               f"{', '.join(unknown)}")
-        missing = {"run_id", "scene", "set_name", "planner", "index", "seed", "status"} - d.keys()
+        missing = required - d.keys()
         if missing:
             raise ValueError(f"a record without {', '.join(sorted(missing))}")
         d["status"] = RunStatus(d["status"])

@@ -71,8 +71,8 @@ class ResultStore:
         """The stored records one at a time, once per run id (the first stored), in store
         order; with ``lite`` without the bulky per-step lists (:data:`HEAVY_FIELDS`: what
         only drawings use) except for the records ``whole(record)`` asks for, with ``only``
-        just those run ids.  The file is read line by
-        line: a sweep of 100,000 runs is never all in memory.
+        just those run ids.  The file is read line by line: a sweep of 100,000 runs is
+        never all in memory.
 
         Raises
         ------

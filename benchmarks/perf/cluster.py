@@ -21,11 +21,10 @@ import time
 from pathlib import Path
 
 from benchmarks.harness.cluster import Cluster, ClusterAddress, run_on_cluster
-from benchmarks.harness.execute import remember_scene
+from benchmarks.harness.execute import prepare_scene
 from benchmarks.harness.isolation import run_many
 from benchmarks.harness.records import RunSpec, run_seed
 from benchmarks.world.loader import load_scene
-from benchmarks.world.reference import reference
 from benchmarks.world.scenesets import scene_key
 
 ROOT = Path(__file__).resolve().parents[2] / "scenes"
@@ -69,10 +68,8 @@ def main(argv=None) -> int:
              ROOT / "thick" / "block.yaml"]
     scenes = {}
     for p in paths:
-        scene = load_scene(p)
-        reference(scene)
-        remember_scene(str(p), scene)
-        scenes[str(p)] = scene
+        scenes[str(p)] = load_scene(p)
+        prepare_scene(str(p), scenes[str(p)])
     specs = sweep(["bug2", "potplan-descent", "himm"], paths, args.runs)
     exec(compile(INSTANT, "instant", "exec"), {})  # the same planner in this process
     instant = sweep(["perf-instant"], [ROOT / "basic" / "wall.yaml"], args.instant)

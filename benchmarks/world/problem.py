@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from potplan.problem import Problem, SensorConfig
+from potplan.problem import Perception, Problem, SensorConfig
 
 from .scene import Scene
 
@@ -25,6 +25,13 @@ def sensor_config(scene: Scene) -> SensorConfig | None:
     fields = dataclasses.asdict(s)
     del fields["perception"]  # the map planners' perception, not the sonar's build
     return SensorConfig(**fields)  # the same fields, and rays_per_beam
+
+
+def scene_perception(scene: Scene, default: Perception) -> Perception:
+    """The perception of map-based planners in ``scene``: its sensor block's
+    ``perception`` when it names one, else the sweep's ``default``."""
+    named = scene.sensor.perception if scene.sensor is not None else None
+    return named if named is not None else Perception(default)
 
 
 def scene_problem(scene: Scene, *, freeze_at: float | None = None) -> Problem:
