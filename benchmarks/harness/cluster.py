@@ -41,6 +41,17 @@ ALLOWED_FAILURES = 3
 #: tasks in flight per worker: enough to keep every worker busy, few enough that a sweep
 #: of 100,000 runs is never all submitted (the client's memory stays flat)
 IN_FLIGHT_PER_WORKER = 8
+#: settings of the clusters we start (``local:N``): a worker only waits on its run's
+#: child, so Dask's own sampling is turned down -- its statistical profiler (every
+#: 10 ms), event-loop health tick (20 ms) and system monitor (500 ms) took ~10% of a core
+#: per worker on a 2-core machine, time the runs' children then lacked.  A remote
+#: cluster's workers take the same settings from their environment (README).
+LOCAL_SETTINGS = {
+    "distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "5s",
+}
 
 
 @dataclass(frozen=True)
@@ -85,7 +96,7 @@ class Cluster:
         if address.workers:
             import dask
 
-            dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES})
+            dask.config.set(LOCAL_SETTINGS)
             self._local = distributed.LocalCluster(
                 n_workers=address.workers, threads_per_worker=1, processes=True,
                 host="127.0.0.1", dashboard_address="127.0.0.1:0", memory_limit=0)

@@ -1,13 +1,16 @@
 """The Dask path against the forking runner, side by side in one run.
 
-    python benchmarks/perf/cluster.py [--runs 4] [--instant 60]
+    python benchmarks/perf/cluster.py [--runs 8] [--rounds 5] [--instant 60]
 
 Needs the ``[dask]`` extra.  Both measurements use the same specs through both paths:
 
 1. Throughput: a CPU-bound sweep (bug2, potplan-descent and HIMM on basic and thick
    scenes, fixed work per run) through ``run_many(jobs=2)`` (``--jobs 2``) and through a
-   ``LocalCluster`` of 2 single-threaded workers (``--cluster local:2``); prints runs
-   per second and the ratio (goal >= 0.9x).
+   ``LocalCluster`` of 2 single-threaded workers (``--cluster local:2``), in ``--rounds``
+   rounds whose order alternates (local first, then the cluster first, ...): on a
+   shared VM one round of a few seconds varies by +-20% with the machine's speed, so
+   one round each says little.  Prints each round's runs per second and ratio, and the
+   ratio of the total times (goal >= 0.9x).
 2. Overhead per run: a planner that returns at once, one run at a time (1 job; a
    1-worker cluster), so the difference of the wall times per run is what the Dask path
    adds: task submission, the scene and record round trip, the worker's fork
@@ -61,7 +64,8 @@ def timed(label, fn, n):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=4, help="runs per planner and scene")
+    ap.add_argument("--runs", type=int, default=8, help="runs per planner and scene")
+    ap.add_argument("--rounds", type=int, default=5, help="throughput rounds (order alternates)")
     ap.add_argument("--instant", type=int, default=60, help="runs of the instant planner")
     args = ap.parse_args(argv)
     paths = [ROOT / "basic" / "boxes.yaml", ROOT / "basic" / "wall.yaml",
@@ -81,9 +85,19 @@ def main(argv=None) -> int:
     with Cluster(ClusterAddress(workers=2)) as cluster:
         run_on_cluster(cluster, specs[:4], scenes, lambda r: None, plugins)  # warm workers
         run_many(specs[:4], jobs=2)
-        local = timed("--jobs 2        ", lambda: run_many(specs, jobs=2), len(specs))
-        dask = timed("--cluster local:2", on_cluster(cluster, specs), len(specs))
-    print(f"throughput ratio cluster / local: {local / dask:.2f}x (goal >= 0.9)")
+        local = dask = 0.0
+        for i in range(args.rounds):
+            print(f"round {i + 1}:")
+            paths = [("--jobs 2        ", lambda: run_many(specs, jobs=2), "local"),
+                     ("--cluster local:2", on_cluster(cluster, specs), "dask")]
+            walls = {}
+            for label, fn, name in (paths if i % 2 == 0 else paths[::-1]):
+                walls[name] = timed(f"  {label}", fn, len(specs))
+            print(f"  ratio {walls['local'] / walls['dask']:.2f}x")
+            local += walls["local"]
+            dask += walls["dask"]
+    print(f"throughput ratio cluster / local over {args.rounds} rounds (total times): "
+          f"{local / dask:.2f}x (goal >= 0.9)")
 
     with Cluster(ClusterAddress(workers=1)) as cluster:
         run_on_cluster(cluster, instant[:4], scenes, lambda r: None, plugins)
