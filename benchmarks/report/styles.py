@@ -90,18 +90,43 @@ def panel_styles(planners: list[str]) -> dict[str, Style]:
 
 
 def png_uri(fig, dpi: int = PNG_DPI, colors: int = 256) -> str:
-    """The figure as PNG, reduced to a palette of ``colors`` by an octree (lines keep
-    their exact colours; a smooth field under them becomes bands) and about a seventh
-    of the size."""
+    """The figure as PNG, cropped to its drawn contents as ``bbox_inches="tight"`` would
+    (pad ``savefig.pad_inches``), reduced to a palette of ``colors`` by an octree (lines
+    keep their exact colours; a smooth field under them becomes bands) and about a
+    seventh of the size."""
     from PIL import Image
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-    img = Image.open(io.BytesIO(buf.getvalue())).convert("RGB")
+    img = _tight_render(fig, dpi)
+    if img is None:  # drawn outside the figure: let matplotlib grow the canvas
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+        img = Image.open(io.BytesIO(buf.getvalue()))
     out = io.BytesIO()
-    img.quantize(colors=colors, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE).save(
-        out, format="PNG", optimize=True)
+    img.convert("RGB").quantize(colors=colors, method=Image.Quantize.FASTOCTREE,
+                                dither=Image.Dither.NONE).save(out, format="PNG", optimize=True)
     return "data:image/png;base64," + base64.b64encode(out.getvalue()).decode()
+
+
+def _tight_render(fig, dpi: int):
+    """The figure drawn once at ``dpi`` and cropped to its tight box, or None when some
+    artist lies outside the figure.  ``savefig(bbox_inches="tight")`` draws a figure
+    twice (once to find the box) and encodes a PNG we would decode again: a third of a
+    scene thumbnail's time."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    canvas = FigureCanvasAgg(fig)
+    fig.set_dpi(dpi)
+    canvas.draw()
+    box = fig.get_tightbbox(canvas.get_renderer()).padded(
+        matplotlib.rcParams["savefig.pad_inches"])
+    width, height = fig.get_size_inches()
+    if box.x0 < 0 or box.y0 < 0 or box.x1 > width or box.y1 > height:
+        return None
+    img = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba(),
+                           "raw", "RGBA", 0, 1)
+    return img.crop((round(box.x0 * dpi), round((height - box.y1) * dpi),
+                     round(box.x1 * dpi), round((height - box.y0) * dpi)))
 
 
 def svg_uri(fig) -> str:

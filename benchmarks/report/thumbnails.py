@@ -38,11 +38,12 @@ def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
         ax.set_title(title, fontsize=8)
         ax.tick_params(labelsize=6)
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=2,
-                      frameon=False)
+            # under the tick labels (6 pt plus their pad: 2.2 legend font sizes)
+            ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=2,
+                      frameon=False, borderaxespad=2.2)
     for ax in axes[len(groups):]:
         ax.set_visible(False)
-    fig.subplots_adjust(hspace=0.35, wspace=0.25)
+    fig.subplots_adjust(hspace=0.55, wspace=0.4)  # room for the legends under the panels
     return png_uri(fig)
 
 
