@@ -194,3 +194,58 @@ def test_anytime_progress_simplification_and_experiment_properties_reach_the_dat
     assert [i for _, _, i in by_run[first]] == [100, 200, 300]
     # the uncertified run keeps its iterations but no best cost
     assert [c for _, c, _ in by_run[second]] == [None] * 3 and len(by_run) == 2
+
+
+def test_the_logs_of_a_store_are_the_logs_of_its_records(tmp_path):
+    """A sweep's end writes the logs from the store, one scene's runs at a time
+    (``locate`` and ``read_at``): the same files as from the records in memory, the
+    runs not wanted (another sweep's in the same folder) left out."""
+    from benchmarks.harness.ompl_logs import write_ompl_logs_of_store
+    from benchmarks.harness.store import ResultStore
+
+    records = _records() + [_rec("rrt[range=2]", "/x/wall.yaml", k, "solved", solved=True,
+                                 certified=True) for k in range(2)]
+    store = ResultStore(tmp_path / "runs.jsonl")
+    for r in records + [_rec("bug1", "/x/other.yaml", 0, "failed")]:
+        store.append(r)
+    meta = {"planners": ["potplan", "rrt", "bug1"], "date": "2026-12-15T00:00:00"}
+    wanted = {r.run_id for r in records}
+    (tmp_path / "mem").mkdir()
+    expected = write_ompl_logs(records, tmp_path / "mem", meta)
+    got = write_ompl_logs_of_store(store, tmp_path, meta, wanted=wanted)
+    assert [p.name for p in got] == [p.name for p in expected] and len(got) == 3
+    assert [p.read_text() for p in got] == [p.read_text() for p in expected]
+    placed = list(store.locate(lite=True))
+    assert [r.run_id for r in store.read_at([p for p, _ in placed][::-1], lite=True)] == \
+        [r.run_id for _, r in placed][::-1]
+    assert all(r.path == [] for r in store.read_at([p for p, _ in placed], lite=True))
+    assert next(store.read_at([placed[0][0]])).path == [[0.0, 0.0], [1.0, 0.0]]
+
+
+def test_tables_are_written_in_chunks_with_one_schema(tmp_path, monkeypatch):
+    """``runs.csv``/``runs.parquet`` are written a chunk at a time (a 100,000-run sweep
+    never builds one frame): chunked, they are the whole table's; a column empty in the
+    first chunk keeps its type; no runs still gives the columns."""
+    import pandas as pd
+
+    from benchmarks.harness import export
+
+    records = [_rec("rrt", "/x/wall.yaml", k, "solved", solved=True, certified=True)
+               for k in range(5)]
+    records[3].message = "a message only in the second chunk"
+    records[4].time_s = 2  # an int where floats were: still a float column
+    meta = {"suite_version": "t", "machine": {"hostname": "h"}}
+    (tmp_path / "whole").mkdir()
+    assert export.write_tables(iter(records), tmp_path / "whole", meta) == 5
+    monkeypatch.setattr(export, "TABLE_CHUNK", 2)
+    assert export.write_tables(iter(records), tmp_path, meta) == 5
+    assert (tmp_path / "runs.csv").read_text() == (tmp_path / "whole" / "runs.csv").read_text()
+    df = pd.read_parquet(tmp_path / "runs.parquet")
+    pd.testing.assert_frame_equal(df, pd.read_parquet(tmp_path / "whole" / "runs.parquet"))
+    assert df["message"].tolist()[3] == "a message only in the second chunk"
+    assert df["time_s"].dtype == "float64" and df["index"].dtype == "int64"
+    assert list(df.columns) == list(export.table_columns())
+    assert "path" not in df.columns and df["machine"].tolist() == ["h"] * 5
+    export.write_tables([], tmp_path, meta)
+    assert list(pd.read_csv(tmp_path / "runs.csv").columns) == list(export.table_columns())
+    assert len(pd.read_parquet(tmp_path / "runs.parquet")) == 0

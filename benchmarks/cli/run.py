@@ -23,7 +23,7 @@ from ..errors import SceneError, UsageError
 from ..harness.execute import prepare_scene
 from ..harness.export import provenance, write_meta, write_tables
 from ..harness.isolation import run_many
-from ..harness.ompl_logs import write_ompl_logs
+from ..harness.ompl_logs import write_ompl_logs_of_store
 from ..harness.records import SCHEMA_VERSION, RunSpec, run_seed
 from ..harness.store import ResultStore, SweepLock
 from ..report.analysis import summary_rows
@@ -285,18 +285,22 @@ def run(args) -> int:
 
 
 def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
-    """The sweep's tables, OMPL logs, report and summary from its stored runs."""
+    """The sweep's tables, OMPL logs, report and summary from its stored runs, each read
+    from the store as it writes: the tables stream the runs without their paths, the logs
+    hold one scene's runs at a time, the report reads paths only for what it draws."""
     wanted = {s.run_id for s in specs}
-    # the tables and logs need no paths: read without them (a 100,000-run sweep's paths
-    # are never all in memory; the report reads the few it draws)
-    records = [r for r in store.iter_records(lite=True) if r.run_id in wanted]
-    write_tables(records, out, meta)
-    write_ompl_logs(records, out, meta, {src.id: scene for src, scene in sources})
+
+    def runs():
+        return (r for r in store.iter_records(lite=True) if r.run_id in wanted)
+
+    stored = write_tables(runs(), out, meta)
+    write_ompl_logs_of_store(store, out, meta, {src.id: scene for src, scene in sources},
+                             wanted)
     from ..report import write_report
 
     html_path, _ = write_report(out)
-    print_summary(records)
-    print(f"{len(records)} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
+    print_summary(runs())
+    print(f"{stored} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
           f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
 
 

@@ -17,13 +17,13 @@ Layout of a results folder (``benchmark run --out DIR``):
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import json
 import os
 import platform
 import socket
 import subprocess
-from dataclasses import asdict
 from pathlib import Path
 
 from .. import __version__
@@ -75,37 +75,112 @@ TABLE_DROP = ("path", "cycle_positions", "collision_cycles", "cycle_plans", "sub
               "progress")  # in runs.jsonl and the OMPL logs
 
 
-def table_rows(records, meta: dict) -> list[dict]:
-    rows = []
-    for r in records:
-        d = asdict(r)
-        for k in TABLE_DROP:
-            d.pop(k, None)
-        d["status"] = r.status.value
-        d["tags"] = ",".join(r.tags)
-        d["scene_tags"] = ",".join(r.scene_tags)
-        d["config"] = json.dumps(d["config"], sort_keys=True)
-        d["counters"] = json.dumps(d["counters"], sort_keys=True)
-        d["suite_version"] = meta.get("suite_version", "")
-        d["git_commit"] = meta.get("git_commit", "")
-        d["machine"] = meta.get("machine", {}).get("hostname", "")
-        rows.append(d)
-    return rows
+#: rows written per chunk of the tables: a sweep's tables are written chunk by chunk, so
+#: the parent never holds a 100,000-row frame
+TABLE_CHUNK = 10_000
 
 
-def write_tables(records, out: Path, meta: dict) -> None:
+def table_row(r, meta: dict) -> dict:
+    """One run's row of ``runs.csv`` / ``runs.parquet``: the record's fields without its
+    per-step lists, lists and dicts as text, plus provenance columns."""
+    d = {name: getattr(r, name) for name in table_columns() if hasattr(r, name)}
+    d["status"] = r.status.value
+    d["tags"] = ",".join(r.tags)
+    d["scene_tags"] = ",".join(r.scene_tags)
+    d["config"] = json.dumps(r.config, sort_keys=True)
+    d["counters"] = json.dumps(r.counters, sort_keys=True)
+    d["suite_version"] = meta.get("suite_version", "")
+    d["git_commit"] = meta.get("git_commit", "")
+    d["machine"] = meta.get("machine", {}).get("hostname", "")
+    return d
+
+
+def table_columns() -> dict[str, str]:
+    """Column -> type (``float``, ``int``, ``bool``, ``str``) of the tables, in order:
+    the record's fields (lists and dicts written as text) and the provenance columns.
+    The Parquet schema comes from here, not from one chunk's values (a chunk whose
+    messages are all empty must not type the column for the next)."""
+    from .records import RunRecord
+
+    cols = {f.name: (f.type if f.type in ("float", "int", "bool") else "str")
+            for f in dataclasses.fields(RunRecord) if f.name not in TABLE_DROP}
+    return cols | {"suite_version": "str", "git_commit": "str", "machine": "str"}
+
+
+def write_tables(records, out: Path, meta: dict) -> int:
+    """Write ``runs.csv`` and ``runs.parquet`` from ``records`` (any iterable: read once,
+    :data:`TABLE_CHUNK` rows at a time); returns the number of rows.  Each table is
+    written beside and then moved over the old one, so a failure leaves the old."""
     import pandas as pd
 
-    df = pd.DataFrame(table_rows(records, meta))
-    tmp = out / "runs.csv.tmp"
-    df.to_csv(tmp, index=False)
-    os.replace(tmp, out / "runs.csv")
-    try:
-        tmp = out / "runs.parquet.tmp"
-        df.to_parquet(tmp, index=False)
-        os.replace(tmp, out / "runs.parquet")
-    except ImportError:
-        pass  # pyarrow missing: the CSV and JSON lines carry the same data
+    cols = table_columns()
+    floats = {c: "float64" for c, t in cols.items() if t == "float"}
+    csv_tmp, pq_tmp = out / "runs.csv.tmp", out / "runs.parquet.tmp"
+    parquet = _ParquetChunks(pq_tmp, cols)
+    n = 0
+    with open(csv_tmp, "w", encoding="utf-8", newline="") as csv:
+        for chunk in _chunks((table_row(r, meta) for r in records), TABLE_CHUNK):
+            # typed by the columns, not by the chunk's values: a float field holding 2
+            # in a chunk of ints would be written "2" there and "2.0" elsewhere
+            df = pd.DataFrame(chunk, columns=list(cols)).astype(floats)
+            df.to_csv(csv, index=False, header=n == 0)
+            parquet.write(df)
+            n += len(df)
+        if n == 0:
+            pd.DataFrame(columns=list(cols)).to_csv(csv, index=False)
+    os.replace(csv_tmp, out / "runs.csv")
+    if parquet.close():
+        os.replace(pq_tmp, out / "runs.parquet")
+    return n
+
+
+def _chunks(items, size: int):
+    chunk = []
+    for item in items:
+        chunk.append(item)
+        if len(chunk) == size:
+            yield chunk
+            chunk = []
+    if chunk:
+        yield chunk
+
+
+class _ParquetChunks:
+    """A Parquet file written one row group per chunk with the tables' fixed schema;
+    nothing (and ``close`` False) without pyarrow: the CSV and JSON lines carry the same
+    data."""
+
+    TYPES = {"float": "float64", "int": "int64", "bool": "bool_", "str": "string"}
+
+    def __init__(self, path: Path, cols: dict[str, str]):
+        try:
+            import pyarrow as pa
+        except ImportError:
+            self.schema = None
+            return
+        self.path, self.writer = path, None
+        self.schema = pa.schema([(c, getattr(pa, self.TYPES[t])()) for c, t in cols.items()])
+
+    def write(self, df) -> None:
+        if self.schema is None:
+            return
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.Table.from_pandas(df, schema=self.schema, preserve_index=False)
+        if self.writer is None:
+            self.writer = pq.ParquetWriter(self.path, table.schema)
+        self.writer.write_table(table)
+
+    def close(self) -> bool:
+        if self.schema is None:
+            return False
+        if self.writer is None:  # no rows: an empty table with the columns
+            import pandas as pd
+
+            self.write(pd.DataFrame(columns=list(self.schema.names)))
+        self.writer.close()
+        return True
 
 
 def write_meta(out: Path, meta: dict) -> None:

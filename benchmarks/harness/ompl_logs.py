@@ -271,21 +271,51 @@ def _planner_block(pname: str, prs) -> list[str]:
 
 
 def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) -> list[Path]:
-    """One OMPL benchmark log per scene (the format ``ompl_benchmark_statistics`` reads);
-    ``scenes`` (scene id -> loaded scene) gives the experiments their properties."""
-    folder = out / "ompl"
-    folder.mkdir(exist_ok=True)
+    """One OMPL benchmark log per scene (the format ``ompl_benchmark_statistics`` reads)
+    of ``records``, held in memory; ``scenes`` (scene id -> loaded scene) gives the
+    experiments their properties.  A sweep's end uses :func:`write_ompl_logs_of_store`."""
     by_log: dict[tuple, list] = {}  # (scene, a variant's settings): its runs
     for r in records:
-        by_log.setdefault((r.scene, tuple(settings_of(r.planner).items())), []).append(r)
+        by_log.setdefault(_log_key(r), []).append(r)
+    set_names = {key: recs[0].set_name for key, recs in by_log.items()}
+    return _write_logs(set_names, by_log.__getitem__, out, meta, scenes)
+
+
+def write_ompl_logs_of_store(store, out: Path, meta: dict, scenes: dict | None = None,
+                             wanted: set[str] | None = None) -> list[Path]:
+    """The same logs, of the runs ``wanted`` (all without it) of a
+    :class:`~benchmarks.harness.store.ResultStore`, holding one log's runs at a time: a
+    first read without paths finds each log's runs' places in the file, then each log
+    reads its own (a 100,000-run sweep's records are never all in memory)."""
+    places: dict[tuple, list[int]] = {}
+    set_names: dict[tuple, str] = {}
+    for place, r in store.locate(lite=True):
+        if wanted is None or r.run_id in wanted:
+            key = _log_key(r)
+            places.setdefault(key, []).append(place)
+            set_names.setdefault(key, r.set_name)
+    return _write_logs(set_names, lambda key: list(store.read_at(places[key], lite=True)),
+                       out, meta, scenes)
+
+
+def _log_key(r) -> tuple:
+    """The log a run belongs to: its scene and its planner variant's settings."""
+    return r.scene, tuple(settings_of(r.planner).items())
+
+
+def _write_logs(set_names: dict, runs_of, out: Path, meta: dict, scenes) -> list[Path]:
+    """Write the log of each key of ``set_names`` (key -> its set), its runs from
+    ``runs_of(key)``, in key order."""
+    folder = out / "ompl"
+    folder.mkdir(exist_ok=True)
     order = {p: k for k, p in enumerate(meta.get("planners") or [])}
     written = []
-    keys = sorted(by_log)
-    experiments = varying([_with_settings(experiment_of(scene, by_log[scene, s][0].set_name,
+    keys = sorted(set_names)
+    experiments = varying([_with_settings(experiment_of(scene, set_names[scene, s],
                                                         (scenes or {}).get(scene)), s)
                            for scene, s in keys])
     for (scene, swept), exp in zip(keys, experiments):
-        recs = by_log[scene, swept]
+        recs = runs_of((scene, swept))
         planners: dict[str, list] = {}
         for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner,
                                              r.index)):

@@ -80,8 +80,15 @@ class ResultStore:
             For a record written by another schema version (the message names the file
             and line).
         """
+        for _, rec in self.locate(lite, only, whole):
+            yield rec
+
+    def locate(self, lite: bool = False, only: set[str] | None = None, whole=None):
+        """(place, record) for each record :meth:`iter_records` yields: its place is the
+        line's byte offset in the (uncompressed) file, which :meth:`read_at` reads back.
+        What lets a sweep's end group 100,000 runs by scene holding only their places."""
         seen: set[str] = set()
-        for n, line in enumerate(self._lines(), 1):
+        for n, (place, line) in enumerate(self._lines(), 1):
             if not line.strip():
                 continue
             rid = _run_id_of(line)
@@ -90,9 +97,7 @@ class ResultStore:
             if lite and not line.rstrip().endswith("}"):
                 continue  # cut by a crash: a lite read must not take its head for whole
             try:
-                rec = RunRecord.from_json(_without_heavy(line) if lite else line)
-            except SchemaError as e:
-                raise SchemaError(f"{self.path}: line {n}: {e}") from None
+                rec = self._parse(line, lite, n)
             except (ValueError, TypeError, KeyError):
                 continue  # a line cut by a crash of the harness itself
             if rec.run_id in seen or (only is not None and rec.run_id not in only):
@@ -100,22 +105,44 @@ class ResultStore:
             seen.add(rec.run_id)
             if lite and whole is not None and whole(rec):
                 rec = RunRecord.from_json(line)
-            elif lite:
-                for name in HEAVY_FIELDS:
-                    setattr(rec, name, [])
-            yield rec
+            yield place, rec
 
-    def _lines(self):
-        if not self.path.exists():
-            return
+    def read_at(self, places, lite: bool = False):
+        """The records stored at ``places`` (from :meth:`locate`), in that order.  In a
+        compressed store a place behind the last one read is found by reading from the
+        start again (the shipped example only)."""
+        with self._open() as f:
+            for place in places:
+                f.seek(place)
+                yield self._parse(f.readline().decode("utf-8"), lite, None)
+
+    def _parse(self, line: str, lite: bool, n: int | None) -> RunRecord:
+        try:
+            rec = RunRecord.from_json(_without_heavy(line) if lite else line)
+        except SchemaError as e:
+            where = f"line {n}" if n is not None else "a line"
+            raise SchemaError(f"{self.path}: {where}: {e}") from None
+        if lite:
+            for name in HEAVY_FIELDS:
+                setattr(rec, name, [])
+        return rec
+
+    def _open(self):
         if self.path.suffix == ".gz":  # a shipped, compressed store (reports/example)
             import gzip
 
-            with gzip.open(self.path, "rt", encoding="utf-8") as f:
-                yield from f
-        else:
-            with open(self.path, encoding="utf-8") as f:
-                yield from f
+            return gzip.open(self.path, "rb")
+        return open(self.path, "rb")
+
+    def _lines(self):
+        """(byte offset, text) of each line of the store."""
+        if not self.path.exists():
+            return
+        with self._open() as f:
+            place = 0
+            for raw in f:
+                yield place, raw.decode("utf-8", errors="replace")  # a cut line fails later
+                place += len(raw)
 
     def append(self, rec: RunRecord) -> None:
         data = (rec.to_json() + "\n").encode()

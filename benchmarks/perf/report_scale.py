@@ -6,11 +6,13 @@
 Replicates the stored records (new indices and run ids) up to ``--runs`` records in a
 temporary folder, streaming them to its ``runs.jsonl``, then times, one after the other,
 what ``benchmark run`` does after its last run -- read the store, write the tables
-(CSV, parquet) and the OMPL logs -- and ``write_report`` (thumbnails included).  Prints
-each phase's time and this process's peak memory after it: the sweep's parent reads the
-records without their paths (``ResultStore.iter_records(lite=True)``), the report only
-the few it draws with them, so memory grows with the number of runs' numbers, not with
-their paths.
+(CSV, parquet) and the OMPL logs -- and ``write_report`` (thumbnails included).  Each
+phase runs in its own forked process, so each peak memory printed is that phase's own
+(the store's replication is not in it): the tables stream the records without their
+paths (``ResultStore.iter_records(lite=True)``), the logs hold one scene's runs at a time
+(``write_ompl_logs_of_store``), so their memory should not grow with the runs; the
+report holds every run's numbers (not their paths) and reads paths only for the few it
+draws.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import resource
 import shutil
 import tempfile
@@ -25,13 +28,33 @@ import time
 from pathlib import Path
 
 from benchmarks.harness.export import write_tables
-from benchmarks.harness.ompl_logs import write_ompl_logs
+from benchmarks.harness.ompl_logs import write_ompl_logs_of_store
 from benchmarks.harness.store import ResultStore, runs_path
 from benchmarks.report import write_report
 
 
 def peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def phase(label: str, work) -> None:
+    """Run ``work`` in a forked child and print its wall time and its own peak memory."""
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(r)
+        t0 = time.perf_counter()
+        work()
+        os.write(w, json.dumps([time.perf_counter() - t0, peak_mb()]).encode())
+        os._exit(0)
+    os.close(w)
+    with os.fdopen(r) as f:
+        data = f.read()
+    _, status = os.waitpid(pid, 0)
+    if not data:
+        raise SystemExit(f"{label}: failed (status {status})")
+    wall, mb = json.loads(data)
+    print(f"{label}: {wall:.1f} s; peak memory {mb:,.0f} MB")
 
 
 def replicate(source: Path, out: Path, runs: int) -> int:
@@ -63,19 +86,14 @@ def main(argv=None) -> int:
         print(f"{n:,} runs stored ({size:,.0f} MB of JSON lines); peak memory so far "
               f"{peak_mb():,.0f} MB")
         meta = json.loads((out / "meta.json").read_text())
-        t0 = time.perf_counter()
-        records = list(ResultStore(out / "runs.jsonl").iter_records(lite=True))
-        write_tables(records, out, meta)
-        write_ompl_logs(records, out, meta)
-        del records
-        t1 = time.perf_counter()
-        print(f"end of sweep (read without paths, tables, OMPL logs): {t1 - t0:.1f} s; "
-              f"peak memory {peak_mb():,.0f} MB")
-        html, _ = write_report(out)
-        t2 = time.perf_counter()
-        mb = html.stat().st_size / 1e6
-        print(f"report for {n:,} runs: {t2 - t1:.1f} s ({mb:.1f} MB HTML), target < 60 s; "
-              f"peak memory {peak_mb():,.0f} MB")
+        store = ResultStore(out / "runs.jsonl")
+        phase("end of sweep: tables (runs without paths, streamed)",
+              lambda: write_tables(store.iter_records(lite=True), out, meta))
+        phase("end of sweep: OMPL logs (one scene's runs at a time)",
+              lambda: write_ompl_logs_of_store(store, out, meta))
+        phase(f"report for {n:,} runs (target < 60 s)", lambda: write_report(out))
+        mb = (out / "report.html").stat().st_size / 1e6
+        print(f"report.html: {mb:.1f} MB")
     return 0
 
 
