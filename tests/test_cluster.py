@@ -7,9 +7,13 @@ processes=True)`` on 127.0.0.1 and closes it."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import signal
+import subprocess
+import sys
 import textwrap
+import time
 
 import pytest
 
@@ -19,7 +23,7 @@ from benchmarks.harness.isolation import run_many
 from benchmarks.harness.records import RunSpec, RunStatus, run_seed
 from benchmarks.world.scene import content_hash
 from benchmarks.world.scenesets import resolve
-from tests.conftest import SCENES
+from tests.conftest import REPO, SCENES
 
 distributed = pytest.importorskip("distributed", reason="the [dask] extra is not installed")
 
@@ -128,3 +132,41 @@ def test_a_worker_killed_mid_sweep_loses_no_run_and_doubles_none(cluster):
     ids = [r.run_id for r in got]
     assert sorted(ids) == sorted(s.run_id for s in specs) and len(ids) == len(set(ids))
     assert {r.status for r in got} == {RunStatus.TIMEOUT}, [r.message for r in got]  # its own end
+
+
+def _stored_ids(runs) -> list[str]:
+    if not runs.exists():
+        return []
+    return [json.loads(line)["run_id"] for line in runs.read_text().splitlines()
+            if line.strip().endswith("}")]
+
+
+def test_a_killed_client_resumes_when_its_command_is_rerun(cluster, tmp_path):
+    """kill -9 the client (``benchmark run --cluster tcp://...``) mid-sweep: the same
+    command again runs only what is missing; every run is stored once and the first
+    client's records are kept as they were."""
+    plugin = tmp_path / "slow.py"
+    plugin.write_text(PLUGIN)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "benchmarks", "run", "basic", "--planners", "t-slow,bug2",
+           "--plugin", str(plugin), "--cluster", cluster.client.scheduler.address,
+           "--out", str(out)]
+    first = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL)
+    runs, deadline = out / "runs.jsonl", time.monotonic() + 120
+    try:
+        while len(_stored_ids(runs)) < 3 and time.monotonic() < deadline \
+                and first.poll() is None:
+            time.sleep(0.05)
+    finally:
+        first.kill()
+        first.wait()
+    before = runs.read_text()
+    kept = _stored_ids(runs)
+    assert 3 <= len(kept) < 14, "the client was not killed mid-sweep"
+    again = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert f"resuming: {len(kept)} of 14 runs already in" in again.stdout
+    ids = _stored_ids(runs)
+    assert len(ids) == len(set(ids)) == 14  # 7 scenes x 2 planners, each once
+    assert runs.read_text().startswith(before) and ids[:len(kept)] == kept
