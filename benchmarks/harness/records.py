@@ -20,6 +20,7 @@ import enum
 import hashlib
 import json
 import math
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,6 +55,17 @@ def _names_of(cls) -> tuple[str, ...]:
 
 
 _NAMES: dict[type, tuple] = {}
+
+
+def _share_strings(d: dict) -> None:
+    """One string object for the names every record repeats (planner, scene, set, tags,
+    statuses): a report holds every run's numbers, and a hundred thousand copies of
+    each name were a third of their memory."""
+    for k, v in d.items():
+        if type(v) is str and len(v) <= 256:
+            d[k] = sys.intern(v)
+        elif k in ("tags", "scene_tags") and type(v) is list:
+            d[k] = [sys.intern(t) if type(t) is str else t for t in v]
 
 
 #: version of the run-record schema (bump when a field changes meaning or is removed)
@@ -265,6 +277,7 @@ class RunRecord:
         if missing:
             raise ValueError(f"a record without {', '.join(sorted(missing))}")
         d["status"] = RunStatus(d["status"])
+        _share_strings(d)
         # what __init__ would do, without its 70 keyword arguments (a 100,000-run store
         # reads in seconds): the defaults, fresh lists and dicts, then the stored values
         rec = object.__new__(cls)
