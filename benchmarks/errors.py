@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 from potplan.errors import PotplanError
 
-__all__ = ["FieldProblem", "PotplanError", "SceneError", "UnknownNameError", "UsageError"]
+__all__ = ["FieldProblem", "PotplanError", "SceneError", "SweepInterrupted",
+           "UnknownNameError", "UsageError"]
 
 
 @dataclass(frozen=True)
@@ -58,3 +59,9 @@ class UnknownNameError(PotplanError):
 
 class UsageError(PotplanError):
     """A command-line value that cannot be used (bad option value, unwritable path)."""
+
+
+class SweepInterrupted(PotplanError):
+    """A sweep stopped by something outside its runs (its Dask scheduler lost): what was
+    stored is kept, and rerunning the command resumes.  The CLI prints the one line and
+    exits with code 1 (no result), not 2 (the input was fine)."""

@@ -170,3 +170,54 @@ def test_a_killed_client_resumes_when_its_command_is_rerun(cluster, tmp_path):
     ids = _stored_ids(runs)
     assert len(ids) == len(set(ids)) == 14  # 7 scenes x 2 planners, each once
     assert runs.read_text().startswith(before) and ids[:len(kept)] == kept
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_a_lost_scheduler_ends_the_sweep_with_one_line_and_keeps_its_runs(tmp_path):
+    """The scheduler (``dask scheduler``, with a ``dask worker`` of 2 processes) is
+    killed mid-sweep: the client says so in one line (no traceback), exits 1, and every
+    run it stored stays stored."""
+    from pathlib import Path
+
+    dask_cli = str(Path(sys.executable).parent / "dask")
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    port = address.rsplit(":", 1)[1]
+    scheduler = subprocess.Popen([dask_cli, "scheduler", "--host", "127.0.0.1", "--port",
+                                  port, "--no-dashboard"], stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL)
+    worker = subprocess.Popen([dask_cli, "worker", address, "--nthreads", "1", "--nworkers",
+                               "2", "--no-dashboard"], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    plugin = tmp_path / "slow.py"
+    plugin.write_text(PLUGIN)
+    out = tmp_path / "out"
+    try:
+        client = subprocess.Popen(
+            [sys.executable, "-m", "benchmarks", "run", "basic", "--planners", "t-slow,bug2",
+             "--plugin", str(plugin), "--cluster", address, "--out", str(out), "-q"],
+            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        runs, deadline = out / "runs.jsonl", time.monotonic() + 120
+        while len(_stored_ids(runs)) < 3 and time.monotonic() < deadline \
+                and client.poll() is None:
+            time.sleep(0.05)
+        scheduler.kill()
+        scheduler.wait()
+        _, err = client.communicate(timeout=120)
+    finally:
+        for proc in (scheduler, worker):
+            proc.kill()
+            proc.wait()
+    kept = _stored_ids(runs)
+    assert 3 <= len(kept) < 14, "the scheduler was not killed mid-sweep"
+    assert client.returncode == 1 and "Traceback" not in err, err[-2000:]
+    (line,) = [ln for ln in err.splitlines() if ln.startswith("benchmark run:")]
+    assert f"lost the scheduler after {len(kept)} of 14 runs" in line
+    assert "run the same command again to resume" in line
+    assert len(kept) == len(set(kept))

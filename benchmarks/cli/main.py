@@ -14,7 +14,7 @@ import os
 import sys
 
 from .. import __version__
-from ..errors import PotplanError, SceneError
+from ..errors import PotplanError, SceneError, SweepInterrupted
 from . import arena, check, plan, replay, report, show, train_ga
 from . import list as list_cmd
 from . import run as run_cmd
@@ -55,6 +55,9 @@ def main(argv: list[str] | None = None) -> int:
         for p in e.problems:
             print(p, file=sys.stderr)
         return 2
+    except SweepInterrupted as e:
+        print(f"benchmark {args.command}: {e}", file=sys.stderr)
+        return 1
     except PotplanError as e:
         print(f"benchmark {args.command}: {e}", file=sys.stderr)
         return 2

@@ -31,7 +31,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import UsageError
+from ..errors import SweepInterrupted, UsageError
 from .records import RunRecord, RunSpec
 
 #: how many times the scheduler reruns a task whose worker died (Dask's
@@ -92,6 +92,7 @@ class Cluster:
     def __init__(self, address: ClusterAddress):
         distributed = _dask()
         self.address = address
+        self.lost = False  # set when the scheduler went away mid-sweep
         self._local = None
         if address.workers:
             import dask
@@ -116,9 +117,23 @@ class Cluster:
         return self.client.dashboard_link if "dashboard" in services else ""
 
     def close(self) -> None:
-        self.client.close()
+        if self.lost:  # nothing to tell a scheduler that is gone; don't wait on it
+            self._quiet_client_logs()
+            self.client.close(timeout=2)
+        else:
+            self.client.close()
         if self._local is not None:
             self._local.close()
+
+    @staticmethod
+    def _quiet_client_logs() -> None:
+        """The client's reconnection attempts log tracebacks when it closes after its
+        scheduler died; the sweep has said what happened in one line."""
+        import logging
+
+        for name in ("distributed.client", "distributed.utils", "distributed.core",
+                     "distributed.comm"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
 
     def __enter__(self) -> Cluster:
         return self
@@ -162,9 +177,27 @@ def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
                 stored.add(rec.run_id)
                 on_record(rec)
             running.update(submit(1))  # keep the window full, never all runs at once
+    except _lost_scheduler() as e:
+        cluster.lost = True
+        raise SweepInterrupted(f"--cluster {cluster.address.scheduler or 'local'}: lost the "
+                               f"scheduler after {len(stored)} of {len(by_key)} runs "
+                               f"({type(e).__name__}); the stored runs are kept: run the "
+                               f"same command again to resume") from None
     finally:
-        client.cancel(list(running.futures))
+        if not cluster.lost:
+            client.cancel(list(running.futures))
     return len(stored)
+
+
+def _lost_scheduler() -> tuple[type, ...]:
+    """What a client raises when its scheduler is gone: its futures are cancelled
+    (``scheduler-connection-lost``; only a lost connection cancels ours) or a call
+    finds the connection closed (not any ``OSError``: a full disk while storing a record
+    is not a lost scheduler)."""
+    from distributed.client import FutureCancelledError
+    from distributed.comm.core import CommClosedError
+
+    return FutureCancelledError, CommClosedError
 
 
 def _record_of(fut, spec: RunSpec) -> RunRecord:
