@@ -221,3 +221,17 @@ def test_a_lost_scheduler_ends_the_sweep_with_one_line_and_keeps_its_runs(tmp_pa
     assert f"lost the scheduler after {len(kept)} of 14 runs" in line
     assert "run the same command again to resume" in line
     assert len(kept) == len(set(kept))
+
+
+def test_a_worker_running_other_code_is_refused_with_one_line(cluster, monkeypatch):
+    """Records of two versions must never mix in one store: a worker whose code digest
+    is not the client's runs nothing, and the sweep stops with a one-line error."""
+    import benchmarks.harness.cluster as cluster_module
+
+    specs, scenes = specs_for("basic", ["bug2"])
+    monkeypatch.setattr(cluster_module, "code_digest", lambda: "0" * 16)  # the client only
+    got = []
+    with pytest.raises(UsageError, match="runs other potplan code .* than this client "
+                                         r"\(0{16}\): install the same version"):
+        run_on_cluster(cluster, specs, scenes, got.append)
+    assert got == []

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import SweepInterrupted, UsageError
+from .export import code_digest
 from .records import RunRecord, RunSpec
 
 #: how many times the scheduler reruns a task whose worker died (Dask's
@@ -163,8 +164,10 @@ def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
     pending = iter(by_key.items())
     window = max(IN_FLIGHT_PER_WORKER * max(1, len(client.scheduler_info()["workers"])), 64)
 
+    digest = code_digest()
+
     def submit(n):
-        return [client.submit(run_task, spec, shipped[spec.scene], plugins, grace_s,
+        return [client.submit(run_task, spec, shipped[spec.scene], plugins, grace_s, digest,
                               key=key, pure=False) for key, spec in itertools.islice(pending, n)]
 
     stored: set[str] = set()
@@ -177,6 +180,8 @@ def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
                 stored.add(rec.run_id)
                 on_record(rec)
             running.update(submit(1))  # keep the window full, never all runs at once
+    except OtherCode as e:
+        raise UsageError(f"--cluster {cluster.address.scheduler or 'local'}: {e}") from None
     except _lost_scheduler() as e:
         cluster.lost = True
         raise SweepInterrupted(f"--cluster {cluster.address.scheduler or 'local'}: lost the "
@@ -224,14 +229,29 @@ def _scene_value(scene):
 _LOADED_PLUGINS: set[str] = set()  # digests of the plugin texts this worker registered
 
 
-def run_task(spec: RunSpec, scene, plugins: dict[str, str], grace_s: float) -> str:
-    """One run inside a Dask worker: load plugins once per worker process, prepare the
-    scene as the local runner does (cached in the worker), then fork the run's isolated
-    child through the local runner itself (which warms up before forking).  Returns the
-    record as JSON (what the local child sends through its pipe)."""
+class OtherCode(Exception):
+    """A worker runs other potplan code than the client (raised in the task; its
+    message names the worker and both digests)."""
+
+
+def run_task(spec: RunSpec, scene, plugins: dict[str, str], grace_s: float,
+             digest: str) -> str:
+    """One run inside a Dask worker: refuse it if this worker's code is not the client's
+    (``digest``: :func:`~benchmarks.harness.export.code_digest`; a month-long sweep on
+    workers updated half-way would otherwise mix two versions' records under one run
+    id), load plugins once per worker process, prepare the scene as the local runner does
+    (cached in the worker), then fork the run's isolated child through the local runner
+    itself (which warms up before forking).  Returns the record as JSON (what the local
+    child sends through its pipe)."""
     from .execute import prepare_scene
     from .isolation import run_many
 
+    if code_digest() != digest:
+        import socket
+
+        raise OtherCode(f"the worker on {socket.gethostname()} (pid {os.getpid()}) runs "
+                        f"other potplan code (digest {code_digest()}) than this client "
+                        f"({digest}): install the same version on every worker")
     _load_plugins(plugins)
     prepare_scene(spec.scene, scene)
     (rec,) = run_many([spec], jobs=1, grace_s=grace_s)

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as _dt
+import functools
+import hashlib
 import json
 import os
 import platform
@@ -38,6 +40,25 @@ def git_commit() -> str:
         return out.stdout.strip() if out.returncode == 0 else "unknown"
     except (OSError, subprocess.SubprocessError):
         return "unknown"
+
+
+@functools.lru_cache(maxsize=1)
+def code_digest() -> str:
+    """A digest (16 hex digits) of the suite's code as this process runs it: every
+    ``.py`` file of ``potplan``, ``baselines`` and ``benchmarks``, by path within its
+    package.  Two processes with one digest run the same planners, harness and checks,
+    installed from a wheel or a checkout alike (the git commit says nothing of an
+    installed copy or of uncommitted edits)."""
+    import baselines
+    import potplan
+
+    h = hashlib.sha256()
+    for package in (potplan, baselines, Path(__file__).resolve().parents[1]):
+        root = Path(package) if isinstance(package, Path) else Path(package.__file__).parent
+        for f in sorted(root.rglob("*.py")):
+            h.update(f"{root.name}/{f.relative_to(root).as_posix()}\0".encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()[:16]
 
 
 def provenance(argv: list[str], **sweep) -> dict:
@@ -61,6 +82,7 @@ def provenance(argv: list[str], **sweep) -> dict:
         "schema_version": SCHEMA_VERSION,
         "suite_version": __version__,
         "git_commit": git_commit(),
+        "code_digest": code_digest(),
         "versions": versions,
         "machine": {"hostname": socket.gethostname(), "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(),
