@@ -105,7 +105,7 @@ TABLE_CHUNK = 10_000
 def table_row(r, meta: dict) -> dict:
     """One run's row of ``runs.csv`` / ``runs.parquet``: the record's fields without its
     per-step lists, lists and dicts as text, plus provenance columns."""
-    d = {name: getattr(r, name) for name in table_columns() if hasattr(r, name)}
+    d = {name: getattr(r, name) for name, _ in _record_columns()}
     d["status"] = r.status.value
     d["tags"] = ",".join(r.tags)
     d["scene_tags"] = ",".join(r.scene_tags)
@@ -122,11 +122,16 @@ def table_columns() -> dict[str, str]:
     the record's fields (lists and dicts written as text) and the provenance columns.
     The Parquet schema comes from here, not from one chunk's values (a chunk whose
     messages are all empty must not type the column for the next)."""
+    return dict(_record_columns()) | {"suite_version": "str", "git_commit": "str",
+                                      "machine": "str"}
+
+
+@functools.lru_cache(maxsize=1)
+def _record_columns() -> tuple[tuple[str, str], ...]:
     from .records import RunRecord
 
-    cols = {f.name: (f.type if f.type in ("float", "int", "bool") else "str")
-            for f in dataclasses.fields(RunRecord) if f.name not in TABLE_DROP}
-    return cols | {"suite_version": "str", "git_commit": "str", "machine": "str"}
+    return tuple((f.name, f.type if f.type in ("float", "int", "bool") else "str")
+                 for f in dataclasses.fields(RunRecord) if f.name not in TABLE_DROP)
 
 
 def write_tables(records, out: Path, meta: dict) -> int:
