@@ -10,6 +10,7 @@ import dataclasses
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 import textwrap
@@ -107,6 +108,7 @@ def test_a_basic_sweep_on_the_cluster_gives_the_local_runners_records(cluster):
         mine = local[rid]
         assert (r.seed, r.status, r.planner, r.scene) == \
             (mine.seed, mine.status, mine.planner, mine.scene)
+        assert r.host == mine.host == socket.gethostname()  # where each run ran
         if registry.get(r.planner).deterministic:
             assert r.path == mine.path and r.length_m == mine.length_m
 
@@ -173,8 +175,6 @@ def test_a_killed_client_resumes_when_its_command_is_rerun(cluster, tmp_path):
 
 
 def _free_port() -> int:
-    import socket
-
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]

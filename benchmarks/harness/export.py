@@ -104,7 +104,8 @@ TABLE_CHUNK = 10_000
 
 def table_row(r, meta: dict) -> dict:
     """One run's row of ``runs.csv`` / ``runs.parquet``: the record's fields without its
-    per-step lists, lists and dicts as text, plus provenance columns."""
+    per-step lists, lists and dicts as text, plus provenance columns (``machine`` is the
+    sweep's host, ``host`` the run's: on a cluster, its worker's)."""
     d = {name: getattr(r, name) for name, _ in _record_columns()}
     d["status"] = r.status.value
     d["tags"] = ",".join(r.tags)

@@ -20,6 +20,7 @@ import os
 import resource
 import select
 import signal
+import socket
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -28,6 +29,10 @@ from potplan.problem import FailureCode
 
 from .execute import execute, preload
 from .records import RunRecord, RunSpec, RunStatus
+
+#: where this process's runs run (a record's ``host``; the sweep's machine is in its meta,
+#: but on a cluster each run's worker may be another machine)
+HOST = socket.gethostname()
 
 
 @dataclass
@@ -107,6 +112,7 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
 
     def done(child, killed):
         rec = _finish(child, killed)
+        rec.host = rec.host or HOST
         if on_record is None:
             out.append(rec)
         else:

@@ -191,6 +191,7 @@ class RunRecord:
     time_limit_s: float = math.nan
     sim_limit_s: float = 0.0  # a simulated drive's separate wall budget (0: none)
     memory_limit_mb: int = 0
+    host: str = ""  # the machine the run ran on (on a cluster: its worker's)
     dynamic: bool = False
     perception: str = ""
     control_period_s: float = math.nan
