@@ -129,7 +129,8 @@ def add_parser(sub, name: str) -> None:
                    help="address-space limit per run in MB (default 4096)")
     p.add_argument("--seed", type=int, default=1, help="sweep seed (default 1)")
     p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
-                   help="concurrent worker processes (default: 2, or the CPU count if lower)")
+                   help="concurrent worker processes (default: 2, or the CPU count if lower; "
+                        "with --cluster its workers set how many runs run at once)")
     p.add_argument("--out", default="results", metavar="DIR",
                    help="results folder (default ./results)")
     p.add_argument("--resume", action="store_true",
