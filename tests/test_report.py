@@ -471,3 +471,35 @@ def test_the_solved_fraction_curve_is_exact_where_drawn_and_thinned_for_many_run
     assert len(xs) == 101 and ys[-1] == 0.5 and xs[-1] == ts[-1]  # 5,000 of 10,000 solved
     for x, y in zip(xs[1:], ys[1:]):  # each drawn step: the share solved within its time
         assert y == sum(t <= x for t in ts) / 10_000
+
+
+def test_png_figures_are_cropped_as_a_tight_savefig_would_crop_them():
+    """``png_uri`` draws once and crops to the tight box: the same size as matplotlib's
+    ``bbox_inches="tight"`` (within a pixel of rounding); a figure with an artist outside
+    its canvas is left to matplotlib, which grows the canvas to keep it."""
+    import base64
+    import io
+
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from benchmarks.report.styles import png_uri
+
+    def size(uri):
+        return Image.open(io.BytesIO(base64.b64decode(uri.split(",", 1)[1]))).size
+
+    def tight(fig):
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+        return Image.open(buf).size
+
+    inside = Figure(figsize=(4, 3))
+    inside.subplots().plot([0, 1], [0, 1])
+    got, want = size(png_uri(inside, dpi=100)), tight(inside)
+    assert all(abs(g - w) <= 1 for g, w in zip(got, want)) and got[0] < 400
+    outside = Figure(figsize=(4, 3))
+    ax = outside.subplots()
+    ax.plot([0, 1], [0, 1])
+    ax.text(0.5, -0.6, "a legend hanging below the figure", transform=ax.transAxes)
+    got, want = size(png_uri(outside, dpi=100)), tight(outside)
+    assert got == want and got[1] > 300  # taller than the canvas: nothing cut off

@@ -10,6 +10,7 @@ panel (:mod:`benchmarks.report.styles`); plots with one row per planner name the
 
 from __future__ import annotations
 
+import gc
 import math
 from collections import defaultdict
 from pathlib import Path
@@ -308,10 +309,15 @@ def draw_many(tasks: list, jobs: int = 1, heavy=()) -> list:
     first = set(heavy)
     order = sorted(range(len(tasks)), key=lambda i: (i not in first, i))
     _TASKS = list(tasks)  # inherited by the forked workers: nothing is pickled but indices
+    # the forked workers' garbage collector would walk every inherited object (100,000
+    # records) again and again as the figures churn, copying each page it touches:
+    # frozen, it leaves them alone (drawings of a 100,000-run report 37 -> 25 s)
+    gc.freeze()
     try:
         with multiprocessing.get_context("fork").Pool(min(jobs, len(tasks))) as pool:
             done = pool.map(_run_task, order, chunksize=1)
     finally:
+        gc.unfreeze()
         _TASKS = []
     out = [None] * len(tasks)
     for i, result in zip(order, done):
