@@ -12,7 +12,9 @@ second one is told which process holds it and stops.
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
+import gc
 import json
 import os
 from pathlib import Path
@@ -44,6 +46,20 @@ def _without_heavy(line: str) -> str:
     return line[:heavy] + "}" if heavy > 0 else line
 
 
+@contextlib.contextmanager
+def collector_paused():
+    """Python's cyclic garbage collector paused while records are read into a list:
+    records hold no reference cycles, and reading 100,000 of them the collector walked
+    the growing list again and again (a quarter of the read: 10.8 -> 7.9 s)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def runs_path(folder) -> Path | None:
     """Where a results folder's runs are: ``runs.jsonl``, else a shipped, compressed
     ``runs.jsonl.gz`` (reports/example); None when it has neither."""
@@ -65,7 +81,8 @@ class ResultStore:
 
     def records(self, lite: bool = False) -> list[RunRecord]:
         """Every stored record, once per run id, in store order (see :meth:`iter_records`)."""
-        return list(self.iter_records(lite))
+        with collector_paused():
+            return list(self.iter_records(lite))
 
     def iter_records(self, lite: bool = False, only: set[str] | None = None, whole=None):
         """The stored records one at a time, once per run id (the first stored), in store

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from ..harness.records import RunRecord
-from ..harness.store import ResultStore, runs_path
+from ..harness.store import ResultStore, collector_paused, runs_path
 from .claims import judge_claims
 from .stats import holm, mann_whitney, pairs, smallest_p, too_small, wilson
 from .verdict import ALPHA, compute_time, fisher_runs, fmt, median
@@ -218,7 +218,8 @@ def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord],
     wanted = set(meta.get("planners") or ())
     keep = (lambda r: r.planner in wanted) if wanted else (lambda r: True)
     if drawn_per_planner is None:
-        return [r for r in store.iter_records() if keep(r)], meta
+        with collector_paused():
+            return [r for r in store.iter_records() if keep(r)], meta
     shown: dict[tuple, int] = defaultdict(int)
 
     def drawn(r) -> bool:  # the first k of a planner on a scene, in store order
@@ -227,7 +228,8 @@ def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord],
         shown[r.scene, r.planner] += 1
         return True
 
-    return [r for r in store.iter_records(lite=True, whole=drawn) if keep(r)], meta
+    with collector_paused():
+        return [r for r in store.iter_records(lite=True, whole=drawn) if keep(r)], meta
 
 
 def _runs_text(meta: dict):
