@@ -46,6 +46,9 @@ def _fields_of(cls) -> tuple[dict, dict, frozenset]:
     return _FIELDS[cls]
 
 
+_NAMES: dict[type, tuple] = {}  # per record class: its field names
+
+
 def _names_of(cls) -> tuple[str, ...]:
     """A dataclass's field names in declaration order (the order lines are written in:
     the heavy per-step lists last)."""
@@ -54,13 +57,10 @@ def _names_of(cls) -> tuple[str, ...]:
     return _NAMES[cls]
 
 
-_NAMES: dict[type, tuple] = {}
-
-
 def _share_strings(d: dict) -> None:
     """One string object for the names every record repeats (planner, scene, set, tags,
     statuses): a report holds every run's numbers, and a hundred thousand copies of
-    each name were a third of their memory."""
+    each name were a sixth of their memory (7.25 -> 6.18 KB a record)."""
     for k, v in d.items():
         if type(v) is str and len(v) <= 256:
             d[k] = sys.intern(v)
