@@ -503,3 +503,22 @@ def test_png_figures_are_cropped_as_a_tight_savefig_would_crop_them():
     ax.text(0.5, -0.6, "a legend hanging below the figure", transform=ax.transAxes)
     got, want = size(png_uri(outside, dpi=100)), tight(outside)
     assert got == want and got[1] > 300  # taller than the canvas: nothing cut off
+
+
+def test_the_provenance_says_which_machines_the_runs_ran_on():
+    """A cluster sweep's runs may run on unlike machines: the report names each with its
+    runs and warns that times compare only within one; one machine is just named;
+    records of before the field say nothing."""
+    from benchmarks.report.analysis import analyse
+
+    def hosts_row(records):
+        rows = dict(analyse(records, {}).provenance)
+        return rows.get("runs ran on")
+
+    a, b, c = (rec("bug2", "basic", index=k) for k in range(3))
+    assert hosts_row([a, b]) is None
+    a.host, b.host, c.host = "node-1", "node-2", "node-2"
+    assert hosts_row([a]) == "node-1 (1 run)"
+    many = hosts_row([a, b, c])
+    assert many.startswith("2 machines: node-1 (1 run), node-2 (2 runs)")
+    assert "compare fairly only within one machine" in many

@@ -240,10 +240,14 @@ def _runs_text(meta: dict):
             else 1)
 
 
-def provenance_rows(meta: dict, runs: int) -> list[tuple[str, object]]:
+def provenance_rows(meta: dict, runs: int, hosts: dict[str, int] | None = None
+                    ) -> list[tuple[str, object]]:
+    """The provenance table; ``hosts``: runs per machine they ran on (records' ``host``;
+    a cluster sweep's runs may have run on unlike machines, whose times differ)."""
     return [("suite version", meta.get("suite_version")), ("git commit", meta.get("git_commit")),
             ("versions", ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items())),
             ("machine", ", ".join(f"{k}: {v}" for k, v in meta.get("machine", {}).items())),
+            *_hosts_row(hosts or {}),
             ("command", meta.get("command")), ("preset", meta.get("preset", "-")),
             ("seed", meta.get("seed")),
             ("runs per planner and scene", _runs_text(meta)),
@@ -256,6 +260,18 @@ def provenance_rows(meta: dict, runs: int) -> list[tuple[str, object]]:
             ("memory limit", f"{meta.get('memory_limit_mb')} MB"), ("date", meta.get("date")),
             ("plugins", ", ".join(meta.get("plugins", [])) or "none"),
             ("runs in this report", runs)]
+
+
+def _hosts_row(hosts: dict[str, int]) -> list[tuple[str, str]]:
+    known = {h: n for h, n in hosts.items() if h}
+    if not known:
+        return []  # records of before the field
+    listed = ", ".join(f"{h} ({n:,} run{'s' if n != 1 else ''})"
+                       for h, n in sorted(known.items()))
+    if len(known) == 1:
+        return [("runs ran on", listed)]
+    return [("runs ran on", f"{len(known)} machines: {listed}; times and time-limited "
+                            f"outcomes compare fairly only within one machine")]
 
 
 def scene_label(scene_id: str) -> str:
@@ -284,7 +300,10 @@ def analyse(records: list[RunRecord], meta: dict) -> ReportModel:
         by_set[r.set_name or "(no set)"].append(r)
     sets = [SetSection(name, rs, table_rows(rs), compare(rs), failures_by_reason(rs))
             for name, rs in sorted(by_set.items())]
-    return ReportModel(provenance_rows(meta, len(records)), judge_claims(records), sets,
+    hosts: dict[str, int] = defaultdict(int)
+    for r in records:
+        hosts[r.host] += 1
+    return ReportModel(provenance_rows(meta, len(records), hosts), judge_claims(records), sets,
                        len(records))
 
 
