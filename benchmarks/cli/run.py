@@ -23,7 +23,7 @@ from ..errors import SceneError, UsageError
 from ..harness.execute import prepare_scene
 from ..harness.export import provenance, write_meta, write_tables
 from ..harness.isolation import run_many
-from ..harness.ompl_logs import write_ompl_logs_of_store
+from ..harness.ompl_logs import LogIndex
 from ..harness.records import SCHEMA_VERSION, RunSpec, run_seed
 from ..harness.store import ResultStore, SweepLock
 from ..report.analysis import summary_rows
@@ -287,16 +287,21 @@ def run(args) -> int:
 
 def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
     """The sweep's tables, OMPL logs, report and summary from its stored runs, each read
-    from the store as it writes: the tables stream the runs without their paths, the logs
-    hold one scene's runs at a time, the report reads paths only for what it draws."""
+    from the store as it writes: one read without paths streams the tables and indexes
+    the logs, which then hold one scene's runs at a time; the report reads paths only
+    for what it draws."""
     wanted = {s.run_id for s in specs}
+    logs = LogIndex()
 
-    def runs():
-        return (r for r in store.iter_records(lite=True) if r.run_id in wanted)
+    def runs(index=None):
+        for place, r in store.locate(lite=True):
+            if r.run_id in wanted:
+                if index is not None:
+                    index.add(place, r)
+                yield r
 
-    stored = write_tables(runs(), out, meta)
-    write_ompl_logs_of_store(store, out, meta, {src.id: scene for src, scene in sources},
-                             wanted)
+    stored = write_tables(runs(logs), out, meta)
+    logs.write(store, out, meta, {src.id: scene for src, scene in sources})
     from ..report import write_report
 
     html_path, _ = write_report(out)

@@ -62,6 +62,9 @@ class ClusterAddress:
     scheduler: str = ""  # tcp://HOST:PORT; empty for a local cluster
     workers: int = 0
 
+    def __str__(self) -> str:
+        return self.scheduler or f"local:{self.workers}"
+
     @classmethod
     def parse(cls, text: str) -> ClusterAddress:
         """``local:N`` or ``tcp://HOST:PORT`` (also ``tls://``); a one-line error else."""
@@ -181,10 +184,10 @@ def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
                 on_record(rec)
             running.update(submit(1))  # keep the window full, never all runs at once
     except OtherCode as e:
-        raise UsageError(f"--cluster {cluster.address.scheduler or 'local'}: {e}") from None
+        raise UsageError(f"--cluster {cluster.address}: {e}") from None
     except _lost_scheduler() as e:
         cluster.lost = True
-        raise SweepInterrupted(f"--cluster {cluster.address.scheduler or 'local'}: lost the "
+        raise SweepInterrupted(f"--cluster {cluster.address}: lost the "
                                f"scheduler after {len(stored)} of {len(by_key)} runs "
                                f"({type(e).__name__}); the stored runs are kept: run the "
                                f"same command again to resume") from None

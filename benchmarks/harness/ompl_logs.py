@@ -285,17 +285,35 @@ def write_ompl_logs_of_store(store, out: Path, meta: dict, scenes: dict | None =
                              wanted: set[str] | None = None) -> list[Path]:
     """The same logs, of the runs ``wanted`` (all without it) of a
     :class:`~benchmarks.harness.store.ResultStore`, holding one log's runs at a time: a
-    first read without paths finds each log's runs' places in the file, then each log
-    reads its own (a 100,000-run sweep's records are never all in memory)."""
-    places: dict[tuple, list[int]] = {}
-    set_names: dict[tuple, str] = {}
+    first read without paths finds each log's runs' places in the file (a
+    :class:`LogIndex`), then each log reads its own (a 100,000-run sweep's records are
+    never all in memory)."""
+    index = LogIndex()
     for place, r in store.locate(lite=True):
         if wanted is None or r.run_id in wanted:
-            key = _log_key(r)
-            places.setdefault(key, []).append(place)
-            set_names.setdefault(key, r.set_name)
-    return _write_logs(set_names, lambda key: list(store.read_at(places[key], lite=True)),
-                       out, meta, scenes)
+            index.add(place, r)
+    return index.write(store, out, meta, scenes)
+
+
+class LogIndex:
+    """Where each log's runs are in a store: filled by :meth:`add` during any pass over
+    :meth:`~benchmarks.harness.store.ResultStore.locate` (a sweep's end fills it while
+    it writes the tables, so the store is read once for both)."""
+
+    def __init__(self):
+        self.places: dict[tuple, list[int]] = {}
+        self.set_names: dict[tuple, str] = {}
+
+    def add(self, place: int, r) -> None:
+        key = _log_key(r)
+        self.places.setdefault(key, []).append(place)
+        self.set_names.setdefault(key, r.set_name)
+
+    def write(self, store, out: Path, meta: dict, scenes: dict | None = None) -> list[Path]:
+        """Write the indexed logs, reading each log's runs from ``store``."""
+        return _write_logs(self.set_names,
+                           lambda key: list(store.read_at(self.places[key], lite=True)),
+                           out, meta, scenes)
 
 
 def _log_key(r) -> tuple:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
 import hashlib
 import json
 import math
@@ -27,34 +28,27 @@ from pathlib import Path
 from .. import __version__
 from ..errors import PotplanError
 
-_FIELDS: dict[type, tuple] = {}  # per record class: defaults, factories, required names
 
-
+@functools.cache
 def _fields_of(cls) -> tuple[dict, dict, frozenset]:
     """(field -> default, field -> default factory, fields without either) of a
     dataclass, computed once."""
-    if cls not in _FIELDS:
-        plain, factories, required = {}, {}, set()
-        for f in dataclasses.fields(cls):
-            if f.default_factory is not dataclasses.MISSING:
-                factories[f.name] = f.default_factory
-            elif f.default is not dataclasses.MISSING:
-                plain[f.name] = f.default
-            else:
-                required.add(f.name)
-        _FIELDS[cls] = (plain, factories, frozenset(required))
-    return _FIELDS[cls]
+    plain, factories, required = {}, {}, set()
+    for f in dataclasses.fields(cls):
+        if f.default_factory is not dataclasses.MISSING:
+            factories[f.name] = f.default_factory
+        elif f.default is not dataclasses.MISSING:
+            plain[f.name] = f.default
+        else:
+            required.add(f.name)
+    return plain, factories, frozenset(required)
 
 
-_NAMES: dict[type, tuple] = {}  # per record class: its field names
-
-
+@functools.cache
 def _names_of(cls) -> tuple[str, ...]:
     """A dataclass's field names in declaration order (the order lines are written in:
     the heavy per-step lists last)."""
-    if cls not in _NAMES:
-        _NAMES[cls] = tuple(f.name for f in dataclasses.fields(cls))
-    return _NAMES[cls]
+    return tuple(f.name for f in dataclasses.fields(cls))
 
 
 def _share_strings(d: dict) -> None:
