@@ -42,7 +42,6 @@ gets UNRECOGNIZED_GOAL_TYPE: the potentials need goal cells to start from.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
@@ -52,17 +51,16 @@ from ompl import geometric as og
 from .config import PotentialAStarConfig
 from .findpath import FindPathResult, find_path
 from .grid import GridSpec, neighbourhood
-from .layers import OccupancyLayer, RasterChecker
 from .pipeline import (
-    GeometryChecker,
     PlanningGeometry,
     PotentialField,
     check_cells,
     default_resolution,
     field_from_geometry,
 )
-from .potentials import OBSTACLE, Potentials, new_potential_array
+from .potentials import OBSTACLE, new_potential_array
 from .problem import FailureCode
+from .warm import warm_up
 
 _FAILURE_CODES = {
     "exact": FailureCode.NONE, "invalid_start": FailureCode.INVALID_START,
@@ -104,46 +102,6 @@ def bounds_of(si) -> tuple[tuple, tuple]:
     b = si.getStateSpace().getBounds()
     dim = si.getStateDimension()
     return tuple(b.low[k] for k in range(dim)), tuple(b.high[k] for k in range(dim))
-
-
-_WARM = False
-
-
-def warm_up() -> None:
-    """Load (or compile) the numba kernels and touch every step of the pipeline once per
-    process, outside any timing (the harness calls it before it forks its runs): the
-    paper's 2D pipeline on a small map with a non-convex obstacle and a grid layer, the
-    3D pipeline on one box, both kinds of potentials, A*, the exact checkers."""
-    global _WARM
-    if _WARM:
-        return
-    occ = np.zeros((6, 5), dtype=bool)
-    occ[2, 1:4] = True
-    for kind in Potentials:
-        for d in (4, 8):
-            f = PotentialField.from_occupancy(occ, d, potentials=kind)
-            goal = f.spec.flat((5, 4))
-            f.potentials(goal, until=[f.spec.flat((0, 0))])
-            f.shortest_cells(f.spec.flat((0, 0)), goal)
-    square = np.array([[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]])
-    u_shape = np.array([[3, 3], [7, 3], [7, 7], [3, 7], [3, 6], [6, 6], [6, 4], [3, 4.0]])
-    layer = OccupancyLayer(occ, (10.0, 0.0), 1.0)
-    geo2 = PlanningGeometry((u_shape, np.array([[1, 8], [2, 8], [1.5, 9.0]])), square,
-                            (0.0, 0.0), (16.0, 10.0), layers=(layer,))
-    box = np.array([[x, y, z] for x in (2, 3) for y in (2, 3) for z in (0, 1.0)])
-    geo3 = PlanningGeometry((box,), square[:, [0, 1, 0]] * [1, 1, 0] + [0, 0, 0.4],
-                            (0.0, 0.0, 0.0), (5.0, 5.0, 2.0))
-    geo3 = dataclasses.replace(geo3, robot=np.vstack([geo3.robot, geo3.robot - [0, 0, 0.8]]))
-    for geo, res, dirs, start, goal in ((geo2, 0.5, 8, (1.0, 1.0), (15.0, 9.0)),
-                                        (geo2.as_polygons(), 0.5, 8, (1.0, 1.0), (15.0, 9.0)),
-                                        (geo3, 0.5, 26, (0.5, 0.5, 1.0), (4.5, 4.5, 1.0))):
-        for hull in ("convex", "exact"):
-            field_, checker = field_from_geometry(geo, res, dirs, hull)
-            find_path(field_, start, goal, checker, smooth=True)
-    raster = RasterChecker(occ, (0.0, 0.0), 1.0, square)
-    raster.states_free(np.array([[0.5, 0.5]]))
-    GeometryChecker([u_shape], (0, 0), (10, 10)).states_free(np.array([[0.5, 0.5]]))
-    _WARM = True
 
 
 class PotentialAStar(ob.Planner):

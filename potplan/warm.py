@@ -1,0 +1,137 @@
+"""Compile every numba kernel before the first timed run (:func:`warm_up`).
+
+numba compiles a kernel once per type signature, on its first call, and writes the
+compiled code to its cache only when the process ends normally.  A benchmark run that
+meets an uncompiled signature pays seconds of compilation inside its time limit, and a
+run killed at that limit never writes the cache, so every later run compiles again: a
+fresh install then times out where a warm one solves.  :func:`warm_up` therefore drives
+each code path a planner of this package can take, on small inputs of the same array
+types the scenes give: the 2D pipeline on polygons and on an occupancy layer aligned
+with the grid (the MovingAI path: dilation and the raster checker's swept test), the 3D
+pipeline on a box and on a convex polytope that is not a box (the layer-by-layer
+scan-line fill), both kinds of potentials, A* and the descent rule, and the local map of
+6.2.3 in each of its searches (the paper's snapshot, the swept region, the space-time
+search) with a moving obstacle in view.  ``tests/test_warm.py`` proves the coverage: with
+an empty cache, after :func:`warm_up`, one solve of each scene kind adds no signature to
+any dispatcher.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .config import LocalSearch, PotentialAStarConfig
+from .findpath import find_path
+from .layers import OccupancyLayer, RasterChecker
+from .pipeline import GeometryChecker, PlanningGeometry, PotentialField, field_from_geometry
+from .potentials import Potentials
+from .problem import Observation
+
+__all__ = ["warm_up"]
+
+_WARM = False
+_SQUARE = np.array([[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]])
+
+
+def warm_up() -> None:
+    """Load (or compile) every numba kernel once per process, outside any timing (the
+    harness calls it before it forks its runs; the planner's ``setup()`` calls it too)."""
+    global _WARM
+    if _WARM:
+        return
+    _warm_fields()
+    _warm_2d()
+    _warm_3d()
+    _warm_local_maps()
+    _WARM = True
+
+
+def _warm_fields() -> None:
+    """Both potentials, 4 and 8 directions, A* on an occupancy grid."""
+    occ = np.zeros((6, 5), dtype=bool)
+    occ[2, 1:4] = True
+    for kind in Potentials:
+        for d in (4, 8):
+            f = PotentialField.from_occupancy(occ, d, potentials=kind)
+            goal = f.spec.flat((5, 4))
+            f.potentials(goal, until=[f.spec.flat((0, 0))])
+            f.shortest_cells(f.spec.flat((0, 0)), goal)
+    RasterChecker(occ, (0.0, 0.0), 1.0, _SQUARE).states_free(np.array([[0.5, 0.5]]))
+
+
+def _geometry_2d(layer_cell: float) -> PlanningGeometry:
+    """A non-convex obstacle, a triangle and an occupancy layer of cells ``layer_cell``."""
+    u_shape = np.array([[3, 3], [7, 3], [7, 7], [3, 7], [3, 6], [6, 6], [6, 4], [3, 4.0]])
+    blocked = np.zeros((8, 6), dtype=bool)
+    blocked[3, 1:5] = True
+    layer = OccupancyLayer(blocked, (10.0, 0.0), layer_cell)
+    return PlanningGeometry((u_shape, np.array([[1, 8], [2, 8], [1.5, 9.0]])), _SQUARE,
+                            (0.0, 0.0), (16.0, 10.0), layers=(layer,))
+
+
+def _warm_2d() -> None:
+    """The 2D pipeline: polygons, a layer filled as rectangles, a layer aligned with the
+    grid (dilated, checked by the raster checker); convex and exact; A* and descent."""
+    aligned = _geometry_2d(0.5)
+    for geo in (_geometry_2d(1.0), aligned.as_polygons(), aligned):
+        for hull in ("convex", "exact"):
+            field_, checker = field_from_geometry(geo, 0.5, 8, hull)
+            find_path(field_, (1.0, 1.0), (15.0, 9.0), checker, smooth=True)
+            checker.segment_free((1.0, 1.0), (15.0, 9.0))
+    for kind in Potentials:
+        field_, checker = field_from_geometry(aligned, 0.5, 8, "convex", potentials=kind)
+        find_path(field_, (1.0, 1.0), (15.0, 9.0), checker, mode="descent")
+    GeometryChecker([aligned.obstacles[0]], (0, 0), (10, 10)).states_free(
+        np.array([[0.5, 0.5]]))
+
+
+def _warm_3d() -> None:
+    """The 3D pipeline: an axis-aligned box (filled directly) and a tetrahedron (filled
+    layer by layer with the scan-line fill)."""
+    box = np.array([[x, y, z] for x in (2, 3) for y in (2, 3) for z in (0, 1.0)])
+    tetra = np.array([[1.0, 3.5, 0.2], [2.0, 3.5, 0.2], [1.5, 4.5, 0.2], [1.5, 4.0, 1.5]])
+    robot = _SQUARE[:, [0, 1, 0]] * [1, 1, 0] + [0, 0, 0.4]
+    robot = np.vstack([robot, robot - [0, 0, 0.8]])
+    geo3 = PlanningGeometry((box, tetra), robot, (0.0, 0.0, 0.0), (5.0, 5.0, 2.0))
+    for hull in ("convex", "exact"):
+        field_, checker = field_from_geometry(geo3, 0.5, 26, hull)
+        find_path(field_, (0.5, 0.5, 1.0), (4.5, 4.5, 1.0), checker, smooth=True)
+
+
+def _warm_local_maps() -> None:
+    """The local map of 6.2.3 with each search, one moving obstacle seen twice (so its
+    velocity is estimated) on the path, 2D and 3D."""
+    from .local import LocalMap  # local imports pipeline: keep this module's import light
+
+    robot = _SQUARE * 0.25
+    geo = PlanningGeometry((np.array([[4.0, 0.0], [4.5, 0.0], [4.5, 1.5], [4.0, 1.5]]),),
+                           robot, (0.0, 0.0), (8.0, 4.0))
+    crosser = np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]])
+    configs = [PotentialAStarConfig(prediction_horizon_s=0.0, potentials=Potentials.WAVEFRONT),
+               PotentialAStarConfig(local_search=LocalSearch.SWEPT),
+               PotentialAStarConfig(), PotentialAStarConfig(hull="exact"),
+               PotentialAStarConfig(mode="descent", potentials=Potentials.WAVEFRONT)]
+    for config in configs:
+        lm = LocalMap(geo, dataclasses.replace(config, resolution=0.1))
+        if not lm.plan_global((0.5, 2.0), (7.5, 2.0)):
+            raise RuntimeError("warm_up: the local map's global plan failed")
+        position = (0.5, 2.0)
+        for k in range(3):
+            seen = [Observation(0, crosser + [1.5, 1.0 + 0.1 * k])]
+            position = _moved(position, lm.step(position, seen, 0.1 * k))
+    box = np.array([[x, y, z] for x in (2, 2.5) for y in (0, 2.0) for z in (0, 2.0)])
+    robot3 = np.vstack([np.c_[robot, np.full(4, 0.1)], np.c_[robot, np.full(4, -0.1)]])
+    geo3 = PlanningGeometry((box,), robot3, (0.0, 0.0, 0.0), (4.0, 4.0, 2.0))
+    lm = LocalMap(geo3, PotentialAStarConfig(resolution=0.25))
+    if lm.plan_global((0.5, 1.0, 1.0), (3.5, 1.0, 1.0)):
+        cube = np.array([[x, y, z] for x in (1, 1.3) for y in (1.5, 1.8) for z in (0.8, 1.1)])
+        lm.step((0.5, 1.0, 1.0), [Observation(0, cube)], 0.0)
+
+
+def _moved(position, motion, step: float = 0.1):
+    """``position`` moved up to ``step`` toward the motion's waypoint."""
+    a, b = np.asarray(position, float), np.asarray(motion.waypoint, float)
+    d = float(np.linalg.norm(b - a))
+    return tuple(a + (b - a) * min(1.0, step / d)) if d > 0 else tuple(a)

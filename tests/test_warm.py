@@ -1,0 +1,88 @@
+"""A fresh install gives the same results as a warm one: :func:`potplan.warm.warm_up`
+compiles every numba signature a potplan planner meets on the shipped scene kinds, so no
+timed run compiles (a run killed while compiling never writes numba's cache, and a fresh
+install then times out where a warm one solves)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+from conftest import REPO, SCENES
+
+GRID_SCENE = """\
+name: grid-layer
+workspace: {min: [0, 0], max: [6, 4]}
+robot: {polygon: [[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]}
+start: [0.5, 0.5]
+goal: [5.5, 3.5]
+grid:
+  origin: [0, 0]
+  cell_size: 0.25
+  rows:
+""" + "".join(f"  - '{row}'\n" for row in
+              ["." * 24] * 6 + ["." * 8 + "@" * 8 + "." * 8] * 4 + ["." * 24] * 6)
+
+PROBE = textwrap.dedent("""
+    import importlib, json, pkgutil, sys
+    from numba.core.registry import CPUDispatcher
+    import potplan
+    mods = [importlib.import_module(m.name)
+            for m in pkgutil.walk_packages(potplan.__path__, "potplan.")]
+
+    def signatures():
+        out = {}
+        for mod in mods:
+            for value in vars(mod).values():
+                if isinstance(value, CPUDispatcher):
+                    name = f"{value.py_func.__module__}.{value.py_func.__name__}"
+                    out[name] = sorted(map(str, value.signatures))
+        return out
+
+    from potplan.warm import warm_up
+    warm_up()
+    before = signatures()
+    from baselines import registry
+    from benchmarks.harness.execute import execute
+    from benchmarks.harness.records import RunSpec
+    grid = [n for n in registry.names() if registry.get(n).kind.value == "grid"]
+    statuses, added = {}, {}
+    for scene in sys.argv[1:]:
+        for planner in grid:
+            rec = execute(RunSpec(scene=scene, planner=planner, index=0, seed=1,
+                                  time_limit_s=60, scene_key=scene))
+            statuses[f"{scene} {planner}"] = rec.status.value
+            after = signatures()
+            new = {k: sorted(set(v) - set(before.get(k, []))) for k, v in after.items()}
+            new = {k: v for k, v in new.items() if v}
+            if new:
+                added[f"{scene} {planner}"] = new
+            before = after
+    print(json.dumps({"planners": grid, "statuses": statuses, "added": added}))
+""")
+
+
+def test_warm_up_compiles_every_signature_the_scene_kinds_meet(tmp_path):
+    grid = tmp_path / "grid-layer.yaml"
+    grid.write_text(GRID_SCENE)
+    scenes = [str(SCENES / "basic" / "boxes.yaml"),           # polygons
+              str(grid),                                        # a grid layer
+              str(SCENES / "movingai" / "arena.map.scen") + "#2",  # MovingAI
+              str(SCENES / "3d" / "blobs.yaml"),                # 3D, not boxes
+              str(SCENES / "dynamic" / "one-crosser.yaml")]     # moving obstacles
+    cache = tmp_path / "numba-cache"
+    cache.mkdir()
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(REPO)}
+    out = subprocess.run([sys.executable, "-c", PROBE, *scenes], env=env, cwd=tmp_path,
+                         capture_output=True, text=True, timeout=240)
+    assert out.returncode == 0, out.stderr[-3000:]
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    assert {"potplan", "potplan-local-paper"} <= set(result["planners"])
+    assert len(result["statuses"]) == len(scenes) * len(result["planners"])
+    assert result["added"] == {}, "compiled inside a timed run: " + json.dumps(
+        result["added"], indent=1)[:3000]
+    # the probe really solved them (a run that fails early meets few kernels)
+    assert all(s == "solved" for s in result["statuses"].values()), result["statuses"]
