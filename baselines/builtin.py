@@ -7,8 +7,11 @@ collection, cannot register them under another source).
 
 Tags name the roles the report's claim rules use:
 
-- ``paper``: the paper's planner with the paper's defaults (Gupta & Jaiswal 2013);
-- ``paper-variant``: the paper's planner with one of its options changed;
+- ``paper``: the paper's method as written (Gupta & Jaiswal 2013, ``potplan-paper``):
+  what every claim about "this algorithm" judges;
+- ``ours``: our extension of it (``potplan``: exact potentials, a space-time local map
+  over predicted motion), judged beside the paper's method on each claim's second line;
+- ``paper-variant``: ``potplan`` with one of its options changed;
 - ``hit-and-leave``: the hit-and-leave family (paper 6.1.4, [8]); ``paper-hit-and-leave``
   the variant the paper describes (leave point within sensor range);
 - ``certainty-grid``: histogram / certainty-grid planners (HIMM, paper 6.1.3, [9]);
@@ -17,7 +20,8 @@ Tags name the roles the report's claim rules use:
 - ``genetic``: evolved controllers (paper 6.1.2, [11, 12]), whose config names the
   scenes they were trained on (``training_scenes``; the report splits their results);
 - ``potential-field``: Khatib-style artificial potential fields;
-- ``sampling``: OMPL's sampling-based planners;
+- ``sampling``: OMPL's sampling-based planners; ``anytime`` those that refine their path
+  until the time limit (they use the whole limit by design, so it never binds them);
 - ``traditional``: what claim 7 ("faster than the traditional algorithms") compares with.
 """
 
@@ -32,11 +36,13 @@ from .edge import EdgeConfig
 from .ga import GaConfig
 from .himm import HimmConfig
 from .ompl_family import FAMILY, OmplPlannerConfig
-from .registry import PlannerKind, register
+from .registry import PlannerKind, alias, register
 
 GRID, SAMPLING, REACTIVE = PlannerKind.GRID, PlannerKind.SAMPLING, PlannerKind.REACTIVE
 LOCAL = PlannerKind.LOCAL
 _TRADITIONAL = {"rrt", "rrtconnect", "prm"}
+#: planners that improve their solution until the time limit: they use all of it by design
+_ANYTIME = {"rrtstar", "bitstar"}
 
 LOCAL_MINIMA = ("a potential field stalls where attraction and repulsion cancel, e.g. in "
                 "front of a wall straight across the line to the goal (basic/wall)")
@@ -50,11 +56,13 @@ def register_builtins() -> None:
     """Register every built-in planner (called by the registry on its first lookup;
     importing this module registers nothing)."""
     for name, make, det, desc in FAMILY:
-        tags = {"sampling"} | ({"traditional"} if name in _TRADITIONAL else set())
+        anytime = {"anytime"} if name in _ANYTIME else set()
+        tags = {"sampling"} | anytime | ({"traditional"} if name in _TRADITIONAL else set())
         register(name, make, OmplPlannerConfig(), desc, kind=SAMPLING, tags=tags,
                  deterministic=det)
         register(f"{name}+simplify", make, OmplPlannerConfig(),
-                 desc + ", then OMPL's path simplifier", kind=SAMPLING, tags={"sampling"},
+                 desc + ", then OMPL's path simplifier", kind=SAMPLING,
+                 tags={"sampling"} | anytime,
                  simplify=True, deterministic=det)
     _register_potplan()
     _register_reactive_and_local()
@@ -62,14 +70,16 @@ def register_builtins() -> None:
 
 def _register_potplan() -> None:
     """The paper's planner and its variants (each a config of one factory)."""
-    register("potplan", _POTPLAN, PotentialAStarConfig(),
-             "Gupta & Jaiswal 2013: grown obstacles, convex hulls, scan-line fill, wavefront, A*",
-             kind=GRID, tags={"paper"})
-    register("potplan-local-paper", _POTPLAN,
+    register("potplan-paper", _POTPLAN,
              PotentialAStarConfig(prediction_horizon_s=0.0, potentials="wavefront"),
-             "potplan with the paper's sub-goal local map as written (6.2.3): plans on the "
-             "current snapshot of the moving obstacles, no motion prediction", kind=GRID,
-             tags={"paper-variant", "paper-local-map"})
+             "Gupta & Jaiswal 2013 as written (6.2): grown obstacles, convex hulls, scan-line "
+             "fill, the move-count wavefront, A*, and the sub-goal local map of 6.2.3 on the "
+             "current snapshot of the moving obstacles", kind=GRID, tags={"paper"})
+    alias("potplan-local-paper", "potplan-paper")  # its name until 0.1 (stored results)
+    register("potplan", _POTPLAN, PotentialAStarConfig(),
+             "potplan, our defaults: the paper's global map with exact potentials (not the "
+             "move count) and a space-time local map over predicted motion (ours)",
+             kind=GRID, tags={"ours"})
     register("potplan-swept", _POTPLAN, PotentialAStarConfig(local_search="swept"),
              "potplan whose local map occupies each moving obstacle's swept region over the "
              "prediction horizon and plans around it with the paper's local A* (ours)",

@@ -159,6 +159,7 @@ class PlannerSpec:
 
 
 _REGISTRY: dict[str, PlannerSpec] = {}
+_ALIASES: dict[str, str] = {}  # an old name -> the registered name it now has
 _VARIANTS: dict[str, PlannerSpec] = {}  # variants built by get(), not listed by names()
 _BUILTIN: set[str] = set()
 _state = {"loaded": False, "loading": None}  # loading: the source being loaded, if any
@@ -210,6 +211,20 @@ def register(name: str, factory: Callable[..., Any] | str, config: Any = None,
     return spec
 
 
+def alias(old: str, name: str) -> None:
+    """Let ``old`` (a planner's former name) stand for the registered ``name``: stored
+    results, ``--planners`` and ``replay`` keep working after a rename."""
+    if old in _REGISTRY:
+        raise RegistryError(f"alias {old!r}: a planner is registered under that name")
+    _ALIASES[old] = name
+
+
+def canonical(name: str) -> str:
+    """The registered name ``name`` stands for (itself unless it is an old name)."""
+    _ensure_loaded()
+    return _ALIASES.get(name, name)
+
+
 def unregister(name: str) -> None:
     """Remove a user planner (built-in planners cannot be removed)."""
     if name in _BUILTIN:
@@ -227,6 +242,8 @@ def get(name: str) -> PlannerSpec:
         With a did-you-mean suggestion.
     """
     _ensure_loaded()
+    if name in _ALIASES:
+        return get(_ALIASES[name])
     if name not in _REGISTRY and "[" in name:  # a variant: built from its name
         from .variants import base_of, variant_spec
 

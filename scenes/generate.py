@@ -605,18 +605,38 @@ def bugtrap_family(rng) -> list[Scene]:
     return out
 
 
+#: what the hit-to-leave distance of a hit-and-leave planner adds to a block's thickness:
+#: it hits at its following distance plus a step before the near face (the square robot's
+#: circumradius 0.283 + clearance 0.1 + step 0.05) and crosses the m-line again at its
+#: following distance (0.383) behind the far face: 0.816 m
+_HIT_TO_LEAVE_EXTRA = 0.82
+
+
 def thick_family(rng) -> list[Scene]:
     """One block across the line, 0.5x to 4x the 1 m sensor range thick, 6 seeds (its
-    height and position across the line)."""
+    height and position across the line); and the control (0.05 and 0.1 m, drawn from
+    their own generator so the others stay as they were): blocks whose hit-to-leave
+    distance (thickness + :data:`_HIT_TO_LEAVE_EXTRA`) is below the sensor range, tagged
+    ``below-range``, where a correct hit-and-leave planner must find its leave point."""
     out = []
     for ratio in (0.5, 1.0, 2.0, 3.0, 4.0):
-        for seed in range(6):
-            h, y = float(rng.uniform(3.0, 7.0)), float(rng.uniform(4.0, 6.0))
-            x0, x1 = 5.0 - ratio / 2, 5.0 + ratio / 2
-            block = rect(x0, round(max(0.8, y - h / 2), 4), x1, round(min(9.2, y + h / 2), 4))
-            out.append(_member("thick", "block", {"thickness": ratio}, seed,
-                               f"a block {ratio}x the sensor range thick across the line",
-                               [block], sensor=THICK_SENSOR))
+        out += _thick_blocks(rng, ratio)
+    control = np.random.default_rng([SEED, 5, 2])
+    for ratio in (0.05, 0.1):
+        assert ratio + _HIT_TO_LEAVE_EXTRA < THICK_SENSOR.max_range
+        out += _thick_blocks(control, ratio, tags=("below-range",))
+    return out
+
+
+def _thick_blocks(rng, ratio: float, tags=()) -> list[Scene]:
+    out = []
+    for seed in range(6):
+        h, y = float(rng.uniform(3.0, 7.0)), float(rng.uniform(4.0, 6.0))
+        x0, x1 = 5.0 - ratio / 2, 5.0 + ratio / 2
+        block = rect(x0, round(max(0.8, y - h / 2), 4), x1, round(min(9.2, y + h / 2), 4))
+        out.append(_member("thick", "block", {"thickness": ratio}, seed,
+                           f"a block {ratio}x the sensor range thick across the line",
+                           [block], sensor=THICK_SENSOR, tags=tags))
     return out
 
 

@@ -111,7 +111,7 @@ def test_the_predictor_sweeps_what_moves_and_keeps_what_stands():
     assert given[:, 0].max() == pytest.approx(2.3)
 
 
-@pytest.mark.parametrize("name", ["potplan", "potplan-local-paper"])
+@pytest.mark.parametrize("name", ["potplan", "potplan-paper"])
 def test_potplan_drives_through_a_dynamic_scene_with_both_local_maps(name):
     scene = crossing()
     spec = registry.get(name)

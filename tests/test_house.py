@@ -132,7 +132,15 @@ def test_every_builtin_has_a_kind_and_roles_for_the_claims():
     kinds = {s.name: s.kind for s in registry.specs() if registry.is_builtin(s.name)}
     assert kinds["potplan"] is PlannerKind.GRID and kinds["apf"] is PlannerKind.REACTIVE
     assert kinds["rrtconnect+simplify"] is PlannerKind.SAMPLING
-    assert registry.with_tag("paper") == ["potplan"]
+    assert registry.with_tag("paper") == ["potplan-paper"]
+    assert registry.with_tag("ours") == ["potplan"]
+    # the paper's method as written: the move-count wave and the snapshot local map
+    paper = registry.get("potplan-paper").config
+    assert paper.potentials.value == "wavefront" and paper.prediction_horizon_s == 0
+    assert paper.hull == "convex" and paper.mode == "astar"
+    # its old name still reaches it (stored results, --planners, replay)
+    assert registry.get("potplan-local-paper") is registry.get("potplan-paper")
+    assert registry.canonical("potplan-local-paper") == "potplan-paper"
     assert registry.with_tag("paper-hit-and-leave") == ["bug-sensor"]
     assert set(registry.with_tag("hit-and-leave")) == {"bug1", "bug2", "bug-sensor"}
 

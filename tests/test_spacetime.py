@@ -167,5 +167,5 @@ def test_potplan_steps_aside_for_a_head_on_obstacle_the_paper_local_map_hits(spe
     scene = head_on(speed)
     ours = drive("potplan", scene)
     assert ours.reached and ours.collisions == 0
-    paper = drive("potplan-local-paper", scene)
+    paper = drive("potplan-paper", scene)
     assert paper.collisions > 0 or not paper.reached

@@ -80,7 +80,7 @@ def test_warm_up_compiles_every_signature_the_scene_kinds_meet(tmp_path):
                          capture_output=True, text=True, timeout=240)
     assert out.returncode == 0, out.stderr[-3000:]
     result = json.loads(out.stdout.strip().splitlines()[-1])
-    assert {"potplan", "potplan-local-paper"} <= set(result["planners"])
+    assert {"potplan", "potplan-paper"} <= set(result["planners"])
     assert len(result["statuses"]) == len(scenes) * len(result["planners"])
     assert result["added"] == {}, "compiled inside a timed run: " + json.dumps(
         result["added"], indent=1)[:3000]

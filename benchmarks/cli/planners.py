@@ -37,6 +37,7 @@ def planner_names(arg: str) -> list[str]:
         for item in items:
             for name, _ in expand(item):
                 registry.get(name)
+                name = registry.canonical(name)  # an old name runs under its new one
                 if name not in names:
                     names.append(name)
     except VariantError as e:

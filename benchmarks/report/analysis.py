@@ -11,10 +11,11 @@ Rules, stated once and used everywhere:
   deciding; a reactive planner's simulated sensing and collision checks excluded),
   ``time_to_goal_s`` (compute, then drive the path at the robot's speed) over solved
   runs, and the wall time of failed runs (time to failure) separately, never mixed.
-- Pairwise comparisons per scene set: Mann-Whitney U on compute times and on length
-  ratios (solved runs), Fisher's exact test on success; p-values Holm-corrected over all
-  pairs of the set for each metric; a difference is reported only when the corrected
-  p < 0.05, otherwise "no significant difference".
+- Pairwise comparisons per scene set, on runs paired by scene and run index: Wilcoxon's
+  signed-rank test on compute times and on length ratios (runs both solved), McNemar's
+  exact test on success; p-values Holm-corrected over all pairs of the set for each
+  metric; a difference is reported only when the corrected p < 0.05, otherwise "no
+  significant difference"; the report lists only the pairs whose test could reach it.
 - The paper's claims are judged by :func:`benchmarks.report.claims.judge_claims` from
   the same data, by roles (registry tags), each by a rule that can fail.
 """
@@ -32,8 +33,8 @@ import numpy as np
 from ..harness.records import RunRecord
 from ..harness.store import ResultStore, collector_paused, runs_path
 from .claims import judge_claims
-from .stats import holm, mann_whitney, pairs, smallest_p, too_small, wilson
-from .verdict import ALPHA, compute_time, fisher_runs, fmt, median
+from .stats import holm, pairs, smallest_p, wilson
+from .verdict import ALPHA, compute_time, fmt, median
 
 __all__ = ["ALPHA", "analyse", "compare", "compute_time", "fmt", "judge_claims", "load",
            "median", "table_rows"]
@@ -107,8 +108,8 @@ class Comparison:
     tested: bool = True  # False: the samples cannot reach significance, no test run
 
 
-#: the test behind each compared metric
-TESTS = {"compute time": "mann-whitney", "length ratio": "mann-whitney", "success": "fisher"}
+#: the test behind each compared metric (runs paired by scene and run index)
+TESTS = {"compute time": "wilcoxon", "length ratio": "wilcoxon", "success": "mcnemar"}
 
 
 def holm_reach(comparisons) -> list[tuple[str, int, float, tuple[int, int]]]:
@@ -119,8 +120,8 @@ def holm_reach(comparisons) -> list[tuple[str, int, float, tuple[int, int]]]:
     for metric, test in TESTS.items():
         cs = [c for c in comparisons if c.metric == metric]
         run = [c for c in cs if c.tested]
-        sizes = [n for c in cs for n in (c.n_a, c.n_b)]
-        best = min((smallest_p(test, c.n_a, c.n_b) for c in run), default=1.0)
+        sizes = [c.n_a for c in cs]
+        best = min((smallest_p(test, c.n_a) for c in run), default=1.0)
         if cs:
             out.append((metric, len(run), min(1.0, best * len(run)) if run else 1.0,
                         (min(sizes), max(sizes))))
@@ -128,53 +129,49 @@ def holm_reach(comparisons) -> list[tuple[str, int, float, tuple[int, int]]]:
 
 
 def compare(records: list[RunRecord]) -> list[Comparison]:
+    """Every pair of planners of a set on each metric, on their runs paired by scene and
+    run index: Wilcoxon's signed-rank test on compute time and on length ratio (pairs
+    both solved), McNemar's exact test on success; Holm over the pairs of the set per
+    metric.  ``n_a`` = ``n_b`` = the pairs a test used; a pair too small to reach
+    significance is not tested."""
+    from .paired import mcnemar_runs, paired, wilcoxon_runs
+
     by = defaultdict(list)
     for r in records:
         by[r.planner].append(r)
     names = sorted(by)
+    matched = {(a, b): paired(by[a], by[b]) for a, b in pairs(names)}
     out = []
-    metrics = {  # metric -> (values of a planner's runs, word for the smaller one)
-        # compute times of successful runs only: a failure's (often short) time is no speed
-        "compute time": (lambda rs: [compute_time(r) for r in rs if r.succeeded
-                                     and math.isfinite(compute_time(r))], "faster"),
-        "length ratio": (lambda rs: [r.length_ratio for r in rs if r.succeeded and
-                                     math.isfinite(r.length_ratio)], "shorter"),
+    metrics = {  # metric -> (value of a solved run, word for the smaller one)
+        "compute time": (lambda r: compute_time(r) if r.succeeded else math.nan, "faster"),
+        "length ratio": (lambda r: r.length_ratio if r.succeeded else math.nan, "shorter"),
     }
     for metric, (get, word) in metrics.items():
         raw = []
-        values = {n: get(by[n]) for n in names}  # once per planner, not once per pair
-        mid = {n: median(v) for n, v in values.items()}
-        for a, b in pairs(names):
-            xa, xb = values[a], values[b]
-            small = too_small("mann-whitney", len(xa), len(xb))
-            p = math.nan if small else mann_whitney(xa, xb)
-            raw.append((a, b, p, mid[a], mid[b], small, len(xa), len(xb)))
+        for (a, b), pr in matched.items():
+            xa, xb, p, small = wilcoxon_runs(pr, get)
+            raw.append((a, b, p, median(xa), median(xb), small, len(xa)))
         adj = holm([x[2] for x in raw])
-        for (a, b, p, ma, mb, small, na, nb), ph in zip(raw, adj):
+        for (a, b, p, ma, mb, small, n), ph in zip(raw, adj):
             if small:
                 verdict = f"sample too small for a test ({small})"
-            elif math.isnan(p):
-                verdict = "not enough data"
             elif ph < ALPHA:
                 verdict = f"{a if ma < mb else b} {word}"
             else:
                 verdict = "no significant difference"
-            out.append(Comparison(metric, a, b, p, ph, verdict, na, nb, not small))
+            out.append(Comparison(metric, a, b, p, ph, verdict, n, n, not small))
     raw = []
-    for a, b in pairs(names):
-        sa = sum(r.succeeded for r in by[a])
-        sb = sum(r.succeeded for r in by[b])
-        p, small = fisher_runs(by[a], by[b])
-        raw.append((a, b, p, sa / len(by[a]), sb / len(by[b]), small))
+    for (a, b), pr in matched.items():
+        p, only_a, only_b, small = mcnemar_runs(pr)
+        raw.append((a, b, p, only_a, only_b, small, len(pr)))
     adj = holm([x[2] for x in raw])
-    for (a, b, p, ra, rb, small), ph in zip(raw, adj):
+    for (a, b, p, only_a, only_b, small, n), ph in zip(raw, adj):
         if small:
             verdict = f"sample too small for a test ({small})"
         else:
-            verdict = (f"{a if ra > rb else b} succeeds more" if ph < ALPHA
-                       else "no significant difference")
-        out.append(Comparison("success", a, b, p, ph, verdict, len(by[a]), len(by[b]),
-                              not small))
+            verdict = (f"{a if only_a > only_b else b} succeeds more ({only_a} vs {only_b} "
+                       f"discordant)" if ph < ALPHA else "no significant difference")
+        out.append(Comparison("success", a, b, p, ph, verdict, n, n, not small))
     return out
 
 
@@ -219,7 +216,7 @@ def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord],
     keep = (lambda r: r.planner in wanted) if wanted else (lambda r: True)
     if drawn_per_planner is None:
         with collector_paused():
-            return [r for r in store.iter_records() if keep(r)], meta
+            return current_roles([r for r in store.iter_records() if keep(r)]), meta
     shown: dict[tuple, int] = defaultdict(int)
 
     def drawn(r) -> bool:  # the first k of a planner on a scene, in store order
@@ -229,7 +226,35 @@ def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord],
         return True
 
     with collector_paused():
-        return [r for r in store.iter_records(lite=True, whole=drawn) if keep(r)], meta
+        return current_roles([r for r in store.iter_records(lite=True, whole=drawn)
+                              if keep(r)]), meta
+
+
+def current_roles(records: list[RunRecord]) -> list[RunRecord]:
+    """Records of a built-in planner under its current name and roles.
+
+    A role is the report's reading of a planner, not part of its run: when a planner was
+    renamed (``potplan-local-paper`` is now ``potplan-paper``) or its roles changed
+    (``potplan`` played ``paper`` until the paper's method as written took that role), a
+    stored record whose config is the one now registered under that name takes the
+    current name and roles, so an old results folder is judged by today's rules.  A
+    record of another config keeps what it stored."""
+    from baselines import registry
+
+    current: dict[tuple[str, str], tuple[str, list] | None] = {}
+    for r in records:
+        key = (r.planner, r.config_hash)
+        if key not in current:
+            current[key] = None
+            name = registry.canonical(r.planner)
+            if name in registry.names() and registry.is_builtin(name):
+                spec = registry.get(name)
+                if spec.config_hash() == r.config_hash:
+                    current[key] = (name, sorted(spec.tags))
+        now = current[key]
+        if now is not None:
+            r.planner, r.tags = now
+    return records
 
 
 def _runs_text(meta: dict):

@@ -50,6 +50,13 @@ class Text:
 
 
 @dataclass
+class Bullets:
+    """A list of one-line items; ``**text**`` is bold in both formats."""
+
+    items: list
+
+
+@dataclass
 class Warning:
     """A caution a reader must not miss (a sample too small for the test shown)."""
 
@@ -177,6 +184,8 @@ def _html_block(b) -> str:
         return f"<h{b.level}{anchor}>{_esc(b.text)}</h{b.level}>"
     if isinstance(b, Text):
         return f"<p>{_esc(b.text)}</p>"
+    if isinstance(b, Bullets):
+        return "<ul>" + "".join(f"<li>{_bold(_esc(x))}</li>" for x in b.items) + "</ul>"
     if isinstance(b, Warning):
         return f"<p class='warning' role='note'><strong>Caution:</strong> {_esc(b.text)}</p>"
     if isinstance(b, Links):
@@ -198,6 +207,12 @@ def _html_block(b) -> str:
     if isinstance(b, Contents):
         return _html_contents(b)
     raise TypeError(f"unknown block {type(b).__name__}")
+
+
+def _bold(html: str) -> str:
+    import re
+
+    return re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", html)
 
 
 def to_html(doc: list) -> str:
@@ -229,6 +244,8 @@ def _md_block(b) -> list[str]:
         return [b.text, ""]
     if isinstance(b, Warning):
         return [f"> **Caution:** {b.text}", ""]
+    if isinstance(b, Bullets):
+        return [f"- {x}" for x in b.items] + [""]
     if isinstance(b, Links):
         return [f"- [{label}]({href}): {what}" for label, href, what in b.items] + [""]
     if isinstance(b, Table):

@@ -1,11 +1,15 @@
 """The paper's claims, each judged by a stated rule that can come out against it.
 
-Claims name *roles*, not planners: the registry tags each run's planner (``paper``,
-``hit-and-leave``, ``certainty-grid``, ``traditional``; see :mod:`baselines.builtin`)
-and the records carry the tags, so a renamed or added planner takes part by its tags.
-Every rule says which metric it compares (compute time, success, length ratio), and
-where a test's samples are too small to reach significance it says so: such an
-opponent counts as "not shown", never as a win.
+Claims name *roles*, not planners: the registry tags each run's planner and the records
+carry the tags.  Every claim judges the paper's method as written (role ``paper``,
+``potplan-paper``) and, on a second line by the same rule, our extension (role
+``ours``, ``potplan``); an opponent is never a planner under test (roles ``paper``,
+``ours``, ``paper-variant``).  Every rule says which metric it compares, in which
+information setting both sides were, and on which test; no verdict other than "not
+tested" is given on runs that could not decide it ("insufficient evidence", with about
+how many runs it needs), nor on a planner whose solved runs used over half of a time
+limit ("limit-bound").  Success is compared on runs paired by scene (McNemar), times on
+paired runs (Wilcoxon), Holm over the opponents of a claim.
 """
 
 from __future__ import annotations
@@ -16,26 +20,31 @@ from collections import defaultdict
 from potplan.problem import FailureCode
 
 from .misreadings import misreading_claim, misreads_of
-from .realtime import realtime_claim
-from .stats import holm, too_small, wilcoxon_paired
+from .paired import limit_bound, mcnemar_runs, paired, refusal, wilcoxon_runs
+from .realtime import never_stops_claim, realtime_claim
+from .stats import holm, pairs_needed
 from .time_split import time_split_claim
 from .verdict import (
     ALPHA,
     CERTAINTY_GRID,
     HIT_AND_LEAVE,
+    INSUFFICIENT,
     PAPER,
+    SUBJECTS,
     TRADITIONAL,
     Claim,
+    Judgement,
     compute_time,
-    fisher_runs,
     fmt,
+    insufficient,
     median,
     names,
     of,
-    planners_with,
-    rate,
+    opponents_of,
+    runs_for_interval,
     tally,
     verdict_of,
+    wilson_half_width,
 )
 
 #: an 8-direction grid path is at most 1/cos(22.5 deg) (about 8.2%) longer than the
@@ -45,160 +54,240 @@ OCTILE_BOUND = 1.0 / math.cos(math.pi / 8)
 SCENARIO_TOLERANCE = 1e-5
 _STUCK = {FailureCode.THICKER_THAN_SENSOR_RANGE.value, FailureCode.TRAPPED.value,
           FailureCode.OUT_OF_STEPS.value, FailureCode.LOCAL_MINIMUM.value}
+OFFLINE = ("known static map, offline: each planner solves the static scene once on the "
+           "map it is given (compute_s: that solve)")
+ONLINE = ("known static map, moving obstacles sensed online (dynamic sets): potplan "
+          "plans on the static map and replans every cycle on what it senses; HIMM is "
+          "given no map and builds its certainty grid from its sonar as it drives (the "
+          "paper's description of HIMM); compute_s: all of each drive's control cycles")
 
 
 def judge_claims(records) -> list:
-    """Every claim of the paper the suite tests, in the paper's order.  The misreading
-    claim has the ``noisy`` set (a faulty sonar, no bumper) to itself: the others are
-    judged on the scenes with a faultless sensor."""
+    """Every claim of the paper the suite tests, in the paper's order, each judged on the
+    paper's method and on our extension.  The misreading claim has the ``noisy`` set (a
+    faulty sonar, no bumper) to itself: the others are judged on the scenes with a
+    faultless sensor."""
     clean = [r for r in records if misreads_of(r) is None]
     static = [r for r in clean if not r.dynamic]
+    dynamic = of(clean, dynamic=True)
     return [
-        thick_claim(of(clean, sets={"thick"})),
-        misreading_claim(records),
-        faster_claim(static, CERTAINTY_GRID, "6.3.3", "Without a certainty grid to "
-                     "maintain, the planner is faster than histogram-grid (HIMM) planning."),
-        realtime_claim(of(clean, dynamic=True)),
-        shortest_claim(static),
-        faster_claim(static, TRADITIONAL, "7", "The algorithm is faster than the "
-                     "traditional algorithms."),
-        time_split_claim(of(static, role=PAPER)),
+        judged("3.1, 6.3.1", THICK_TEXT, THICK_RULE, thick_rule, of(clean, sets={"thick"})),
+        judged(*misreading_claim(records)),
+        judged("6.3.3", "Without a certainty grid to maintain, the planner is faster (and "
+               "helps the robot move faster) than histogram-grid (HIMM) planning.",
+               online_rule_text(CERTAINTY_GRID),
+               lambda rs, subject: online_faster(rs, subject, CERTAINTY_GRID), dynamic,
+               ONLINE),
+        judged("abstract, 6.2.3", *realtime_claim(dynamic)),
+        judged("6.3.4", *never_stops_claim(clean)),
+        judged("6.3.5", SHORTEST_TEXT, SHORTEST_RULE, shortest_rule, static),
+        judged("7", "The algorithm is faster than the traditional algorithms.",
+               offline_rule_text(TRADITIONAL),
+               lambda rs, subject: offline_faster(rs, subject, TRADITIONAL), static, OFFLINE),
+        judged("7 (time split)", *time_split_claim(static)),
     ]
 
 
-def _opponents(records, role) -> list[str]:
-    mine = set(planners_with(records, PAPER))
-    return [o for o in planners_with(records, role) if o not in mine]
+def judged(section, text, rule, judge, records, setting: str = "") -> Claim:
+    """A claim row: ``judge(records, role)`` on the paper's method and on our extension."""
+    (paper, _), (ours, _) = SUBJECTS
+    mine = judge(records, paper)
+    theirs = judge(records, ours) if of(records, role=ours) else None
+    return Claim(section, text, rule, mine.figures, mine.verdict, theirs, setting)
+
+
+def _limit_refusals(subject_runs, opponents: dict) -> tuple[str | None, dict]:
+    """(a refusal if the subject itself is limit-bound, the opponents that are not)."""
+    if limit_bound(subject_runs):
+        name = names(sorted({r.planner for r in subject_runs}))
+        return refusal(name, subject_runs), opponents
+    return None, opponents
+
+
+def _split_bound(opponents: dict) -> tuple[dict, list[str]]:
+    """The opponents judged and the sentences of those refused as limit-bound."""
+    kept, refused = {}, []
+    for o, rs in opponents.items():
+        if limit_bound(rs):
+            refused.append(refusal(o, rs))
+        else:
+            kept[o] = rs
+    return kept, refused
 
 
 # -- 3.1 / 6.3.1 --
-def thick_claim(thick) -> Claim:
-    """3.1 / 6.3.1 on the ``thick`` set, against *each* hit-and-leave planner.
+THICK_TEXT = ("Hit-and-leave planners get stuck on obstacles thicker than the sensor range; "
+              "this planner does not.")
+THICK_RULE = (f"`thick` set, runs paired by scene: above the sensor range, the subject must "
+              f"succeed significantly more often than each planner of role `{HIT_AND_LEAVE}` "
+              "(McNemar, Holm); the control: on members thinner than the sensor range "
+              "(`below-range` tag) the hit-and-leave planner must succeed (else its failures "
+              "above the range are not the range's doing and the comparison does not hold "
+              "against it); supported if it holds against all, not supported if against none, "
+              "else mixed")
 
-    The claim holds against planner X when the paper's planner succeeds significantly
-    more often than X on the same scenes (Fisher's exact test, Holm over the opponents).
-    Supported if it holds against every hit-and-leave planner in the sweep, not
-    supported if against none, mixed otherwise; the figures name each, with how many of
-    X's failures were "stuck" (thicker than the sensor range, trapped, out of steps).
-    """
-    text = ("Hit-and-leave planners get stuck on obstacles thicker than the sensor range; "
-            "this planner does not.")
-    rule = (f"success on `thick`, the paper's planner (role `{PAPER}`) vs each planner of "
-            f"role `{HIT_AND_LEAVE}` on the same scenes, Fisher's exact test, Holm; holds "
-            "against X if the paper's planner succeeds significantly more; supported if "
-            "against all, not supported if against none, else mixed")
-    mine = of(thick, role=PAPER)
-    opponents = _opponents(thick, HIT_AND_LEAVE)
+
+def _below_range(r) -> bool:
+    return "below-range" in {str(t) for t in r.scene_tags}
+
+
+def thick_rule(thick, subject) -> Judgement:
+    """3.1 / 6.3.1 on the ``thick`` set, against *each* hit-and-leave planner (see
+    :data:`THICK_RULE`); the figures name each opponent's stuck failures."""
+    mine = of(thick, role=subject)
+    opponents = {o: of(thick, o) for o in opponents_of(thick, HIT_AND_LEAVE)}
     if not mine or not opponents:
-        return Claim("3.1, 6.3.1", text, rule, "needs runs of the paper's planner and of a "
-                     "hit-and-leave planner on the thick set", "not tested")
-    tests = [fisher_runs(mine, of(thick, o)) for o in opponents]
-    adj = holm([p for p, _ in tests])
-    holds, parts = [], []
+        return Judgement("needs runs of the subject and of a hit-and-leave planner on the "
+                         "thick set", "not tested")
+    refused, _ = _limit_refusals(mine, opponents)
+    if refused:
+        return Judgement(refused, "limit-bound")
+    opponents, bound = _split_bound(opponents)
+    above = [r for r in mine if not _below_range(r)]
+    tests = {o: mcnemar_runs(paired(above, [r for r in rs if not _below_range(r)]))
+             for o, rs in opponents.items()}
+    adj = dict(zip(tests, holm([t[0] for t in tests.values()])))
+    holds, parts, small = [], [], []
     thicker = FailureCode.THICKER_THAN_SENSOR_RANGE.value
-    for o, (_, small), ph in zip(opponents, tests, adj):
-        theirs = of(thick, o)
-        stuck = sum(r.reason_code in _STUCK for r in theirs if not r.succeeded)
-        ok = not small and ph < ALPHA and rate(mine) > rate(theirs)
-        holds.append(ok)
-        parts.append(f"{o} {tally(theirs)} ({stuck} stuck, of which "
-                     f"{sum(r.reason_code == thicker for r in theirs)} detected as "
-                     f"'thicker than the sensor range'): "
-                     + (f"sample too small ({small})" if small else
-                        f"Holm p = {ph:.3g}, {'holds' if ok else 'does not hold'}"))
-    figures = (f"{names(planners_with(mine, PAPER))} solved {tally(mine)}; " + "; ".join(parts)
-               + f". Holds against: {names([o for o, h in zip(opponents, holds) if h])}")
-    if all(s for _, s in tests):
-        return Claim("3.1, 6.3.1", text, rule, figures, "not tested")
-    return Claim("3.1, 6.3.1", text, rule, figures, verdict_of(holds))
+    for o, rs in opponents.items():
+        p, only_mine, only_theirs, why = tests[o]
+        hi = [r for r in rs if not _below_range(r)]
+        lo = [r for r in rs if _below_range(r)]
+        stuck = sum(r.reason_code in _STUCK for r in hi if not r.succeeded)
+        control = bool(lo) and all(r.succeeded for r in lo)
+        more = not why and adj[o] < ALPHA and only_mine > only_theirs
+        if why or not lo:
+            small.append(o)
+        holds.append(more and control)
+        parts.append(f"{o} above the range {tally(hi)} ({stuck} stuck, "
+                     f"{sum(r.reason_code == thicker for r in hi)} detected as 'thicker than "
+                     f"the sensor range'), control below the range {tally(lo)}: "
+                     + (f"{why}" if why else f"McNemar {only_mine} vs {only_theirs} discordant, "
+                        f"Holm p = {adj[o]:.3g}")
+                     + (", holds" if holds[-1] else ", undecided (no member below the range: "
+                        "the control is missing)" if not lo else ", does not hold"
+                        + ("" if control else " (it failed the control)")))
+    figures = (f"{names(sorted({r.planner for r in mine}))} solved {tally(above)} above the "
+               f"range; " + "; ".join(parts + bound))
+    if not opponents:
+        return Judgement(figures, "limit-bound")
+    decided = [h for o, h in zip(opponents, holds) if o not in small]
+    if not decided:
+        n = len({(r.scene_key or r.scene, r.index) for r in above})
+        need = pairs_needed(len(opponents))
+        return Judgement(figures, insufficient(n, need, "paired runs above the range and a "
+                                               "passed control below it"))
+    return Judgement(figures, verdict_of(decided))
 
 
-# -- 6.3.3 and 7: faster --
-def _paired_compute(mine, theirs) -> tuple[list[float], list[float]]:
-    """Compute times of the runs (scene, run index) both sides solved, paired."""
-    def by_run(rs):
-        out = {}
-        for r in rs:
-            t = compute_time(r)
-            if r.succeeded and math.isfinite(t):
-                out[(r.scene_key or r.scene, r.index)] = t
-        return out
-
-    a, b = by_run(mine), by_run(theirs)
-    common = sorted(set(a) & set(b))
-    return [a[k] for k in common], [b[k] for k in common]
+# -- 6.3.3 and 7: faster, each in one information setting --
+def offline_rule_text(role) -> str:
+    return (f"{OFFLINE}; against each offline planner (sampling, grid) of role `{role}`: "
+            "compute time of runs both solved, paired by scene, Wilcoxon; success paired, "
+            "McNemar; Holm over the opponents; faster needs compute significantly lower and "
+            "success not significantly lower; supported if faster than every opponent, not "
+            "supported if than none, else mixed")
 
 
-def _on_common_scenes(mine, theirs):
-    """Both sides' runs restricted to the scenes both attempted."""
-    scenes = {r.scene_key or r.scene for r in mine} & {r.scene_key or r.scene for r in theirs}
-    return ([r for r in mine if (r.scene_key or r.scene) in scenes],
-            [r for r in theirs if (r.scene_key or r.scene) in scenes])
+def online_rule_text(role) -> str:
+    return (f"{ONLINE}; against each planner of role `{role}`: compute per control cycle "
+            "(compute_s over cycles) and time to goal of the drives both completed, paired by "
+            "scene, Wilcoxon; success paired, McNemar; Holm over the opponents per test; "
+            "faster needs per-cycle compute and time to goal significantly lower and success "
+            "not significantly lower; supported if faster than every opponent, not supported "
+            "if than none, else mixed")
 
 
-def faster_claim(records, role, section, text) -> Claim:
-    """The paper's planner is faster than each planner playing ``role``.
-
-    Like for like: compute time (``compute_s``: the planner's own deciding; a reactive
-    planner's simulated sensing and collision checks are the world's), paired on the runs
-    both solved (Wilcoxon signed-rank), and success on the scenes both attempted
-    (Fisher); Holm over the opponents per test.  "Faster than X" needs both: compute
-    significantly lower *and* success not significantly lower.  Supported if faster
-    than every opponent, not supported if than none, else mixed.
-    """
-    rule = (f"compute time (compute_s) of static runs both solved, paired, Wilcoxon "
-            f"signed-rank; success on the scenes both attempted, Fisher; Holm over the "
-            f"role `{role}` planners; faster needs lower compute and success not lower")
-    mine = of(records, role=PAPER)
-    opponents = _opponents(records, role)
+def _faster(records, subject, opponents: dict, metrics) -> Judgement:
+    """The shared core: ``metrics`` is [(label, value(run) for solved runs, unit scale,
+    unit)], each compared paired (Wilcoxon, Holm); success paired (McNemar, Holm)."""
+    mine = of(records, role=subject)
     if not mine or not opponents:
-        return Claim(section, text, rule, f"needs runs of the paper's planner and of role "
-                     f"`{role}`", "not tested")
-    rows = []
-    for o in opponents:
-        a, b = _on_common_scenes(mine, of(records, o))
-        x, y = _paired_compute(a, b)
-        small_w = too_small("wilcoxon", len(x))
-        p_w = math.nan if small_w else wilcoxon_paired(x, y)
-        p_f, _ = fisher_runs(a, b)
-        rows.append((o, a, b, x, y, p_w, small_w, p_f))
-    adj_w, adj_f = holm([r[5] for r in rows]), holm([r[7] for r in rows])
-    holds, parts = [], []
-    for (o, a, b, x, y, _, small_w, _), pw, pf in zip(rows, adj_w, adj_f):
-        ratio = median([yi / xi for xi, yi in zip(x, y) if xi > 0])
-        quicker = not small_w and pw < ALPHA and median(x) < median(y)
-        worse = math.isfinite(pf) and pf < ALPHA and rate(a) < rate(b)
-        holds.append(quicker and not worse)
-        parts.append(f"{o}: {len(x)} commonly solved, median compute "
-                     f"{fmt(median(x) * 1e3, 1)} vs {fmt(median(y) * 1e3, 1)} ms (theirs/ours "
-                     f"{fmt(ratio, 2)}x), "
-                     + (f"paired test not run ({small_w})" if small_w else f"Wilcoxon Holm p "
-                        f"= {pw:.3g}") + f"; success {tally(a)} vs {tally(b)}"
-                     + (f", Fisher Holm p = {pf:.3g}" if math.isfinite(pf) else "")
+        return Judgement("needs runs of the subject and of an opponent in this setting",
+                         "not tested")
+    refused, _ = _limit_refusals(mine, opponents)
+    if refused:
+        return Judgement(refused, "limit-bound")
+    opponents, bound = _split_bound(opponents)
+    rows = {}
+    for o, rs in opponents.items():
+        pr = paired(mine, rs)
+        rows[o] = (pr, [wilcoxon_runs(pr, v) for _, v, _, _ in metrics], mcnemar_runs(pr))
+    adj_m = [dict(zip(rows, holm([rows[o][1][k][2] for o in rows])))
+             for k in range(len(metrics))]
+    adj_s = dict(zip(rows, holm([rows[o][2][0] for o in rows])))
+    holds, parts, undecided = [], [], 0
+    for o, (pr, tests, (_, only_mine, only_theirs, why_s)) in rows.items():
+        quick, bits = True, []
+        for k, (label, _, scale, unit) in enumerate(metrics):
+            xs, ys, _, why = tests[k]
+            lower = not why and adj_m[k][o] < ALPHA and median(xs) < median(ys)
+            quick = quick and lower
+            bits.append(f"{label} {fmt(median(xs) * scale, 1)} vs {fmt(median(ys) * scale, 1)} "
+                        f"{unit} over {len(xs)} pairs ("
+                        + (why if why else f"Wilcoxon Holm p = {adj_m[k][o]:.3g}") + ")")
+            undecided += bool(why)
+        worse = not why_s and adj_s[o] < ALPHA and only_mine < only_theirs
+        holds.append(quick and not worse)
+        parts.append(f"{o}: " + ", ".join(bits) + f"; success {tally([a for a, _ in pr])} vs "
+                     f"{tally([b for _, b in pr])} paired"
+                     + (f" (McNemar Holm p = {adj_s[o]:.3g})" if not why_s else "")
                      + f": {'faster' if holds[-1] else 'not shown faster'}")
-    if all(r[6] for r in rows):
-        return Claim(section, text, rule, "; ".join(parts), "not tested")
-    return Claim(section, text, rule, "; ".join(parts), verdict_of(holds))
+    figures = "; ".join(parts + bound)
+    if not rows:
+        return Judgement(figures, "limit-bound")
+    if undecided and not any(holds):
+        n = max(len(pr) for pr, _, _ in rows.values())
+        return Judgement(figures, insufficient(n, pairs_needed(len(rows)), "paired runs"))
+    return Judgement(figures, verdict_of(holds))
+
+
+def offline_faster(static, subject, role) -> Judgement:
+    """Claim 7 in the offline setting: the subject against each offline planner
+    (``sampling`` or ``grid`` kind) of ``role``, on compute time."""
+    opponents = {o: of(static, o) for o in opponents_of(static, role)
+                 if all(r.kind in ("sampling", "grid") for r in of(static, o))}
+    return _faster(static, subject, opponents,
+                   [("median compute", _solved(compute_time), 1e3, "ms")])
+
+
+def online_faster(dynamic, subject, role) -> Judgement:
+    """6.3.3 in the online setting (dynamic sets): per-cycle compute and time to goal."""
+    opponents = {o: of(dynamic, o) for o in opponents_of(dynamic, role)}
+    return _faster(dynamic, subject, opponents,
+                   [("median compute per cycle", _solved(_per_cycle), 1e3, "ms"),
+                    ("median time to goal", _solved(lambda r: r.time_to_goal_s), 1, "s")])
+
+
+def _per_cycle(r) -> float:
+    cycles = r.sim_time_s / r.control_period_s if (
+        math.isfinite(r.sim_time_s) and math.isfinite(r.control_period_s)
+        and r.control_period_s > 0) else math.nan
+    return compute_time(r) / cycles if cycles and math.isfinite(cycles) else r.cycle_mean_s
+
+
+def _solved(value):
+    return lambda r: value(r) if r.succeeded else math.nan
 
 
 # -- 6.3.5: the shortest path among the available paths --
-def shortest_claim(static) -> Claim:
+SHORTEST_TEXT = "A* finds the shortest path among the available paths."
+SHORTEST_RULE = ("the subject's certified length equals the grid graph's optimum (MovingAI "
+                 f"octile length, within {SCENARIO_TOLERANCE:g} relative) on every solved "
+                 "scenario: supported if all, not supported if none, else mixed; decided only "
+                 "when the share at the optimum is known to +-15 points (Wilson); the ratio to "
+                 "the continuous optimum is reported, not judged (an 8-direction grid path may "
+                 f"be up to {100 * (OCTILE_BOUND - 1):.1f}% longer per straight stretch)")
+
+
+def shortest_rule(static, subject) -> Judgement:
     """6.3.5, "A* finds the shortest path among the available paths", tested where the
     available paths are known independently: on MovingAI scenarios the optimum of the
     8-connected grid graph is the scenario's octile length (``grid_optimum_m``), and the
-    paper's planner's certified path must equal it (within the files' 5-digit
-    precision).  Supported if every solved run does, not supported if none
-    does, mixed otherwise.  The ratio to the continuous optimum (reference ``exact``) is
-    reported beside it, with the grid's known bound (:data:`OCTILE_BOUND`): a grid path
-    is not the shortest path in the plane, and that is not what the paper claims.
-    """
-    text = "A* finds the shortest path among the available paths."
-    rule = ("the paper's planner's certified length equals the grid graph's optimum "
-            f"(MovingAI octile length, within {SCENARIO_TOLERANCE:g} relative) on every "
-            "solved scenario: supported if all, not supported if none, else mixed; the "
-            "ratio to the continuous optimum is reported, not judged (an 8-direction grid "
-            f"path may be up to {100 * (OCTILE_BOUND - 1):.1f}% longer per straight stretch)")
-    mine = [r for r in of(static, role=PAPER) if r.succeeded]
+    subject's certified path must equal it (within the files' 5-digit precision).  The
+    ratio to the continuous optimum (reference ``exact``) is reported beside it, with
+    the grid's known bound (:data:`OCTILE_BOUND`)."""
+    mine = [r for r in of(static, role=subject) if r.succeeded]
     grid = [r for r in mine if math.isfinite(r.grid_optimum_m) and r.grid_optimum_m > 0
             and math.isfinite(r.length_m)]
     plane = [r.length_ratio for r in mine if r.reference_kind == "exact"
@@ -210,10 +299,16 @@ def shortest_claim(static) -> Claim:
                   f"{fmt(max(plane, default=math.nan))} over {len(plane)} solved runs "
                   f"(grid bound {OCTILE_BOUND:.3f} per straight stretch)")
     if not grid:
-        return Claim("6.3.5", text, rule, "no solved MovingAI scenario of the paper's planner; "
-                     + plane_text, "not tested")
+        return Judgement("no solved MovingAI scenario; " + plane_text, "not tested")
     equal = [x <= 1 + SCENARIO_TOLERANCE for xs in by_planner.values() for x in xs]
     figures = "; ".join(
         f"{p}: {sum(x <= 1 + SCENARIO_TOLERANCE for x in xs)}/{len(xs)} solved scenarios at "
         f"the grid optimum (worst ratio {max(xs):.6f})" for p, xs in sorted(by_planner.items()))
-    return Claim("6.3.5", text, rule, f"{figures}; {plane_text}", verdict_of(equal))
+    k, n = sum(equal), len(equal)
+    if wilson_half_width(k, n) > 0.15 and (all(equal) or not any(equal)):
+        return Judgement(f"{figures}; {plane_text}", insufficient(n, runs_for_interval(k, n),
+                                                                  "solved scenarios"))
+    return Judgement(f"{figures}; {plane_text}", verdict_of(equal))
+
+
+__all__ = ["INSUFFICIENT", "PAPER", "judge_claims", "judged"]

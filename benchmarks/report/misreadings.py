@@ -12,7 +12,10 @@ planner's faultless runs collides (on a layout without a faultless run every col
 counts): in a dynamic scene the moving obstacles alone can make a planner collide, and
 the control takes those out.  The rule:
 
-- **not supported** if misreadings cause any collision of the paper's planner, or its
+The rule is applied to the paper's method as written and, on a second line, to our
+extension (the subject).
+
+- **not supported** if misreadings cause any collision of the subject, or its
   success under misreadings is significantly lower than on the control (Fisher, one
   test);
 - **supported** if not, and misreadings cause collisions of every edge-detection
@@ -33,7 +36,18 @@ import math
 from potplan.problem import FailureCode
 
 from .stats import holm
-from .verdict import ALPHA, PAPER, Claim, fisher_runs, fmt, of, planners_with, rate, tally
+from .verdict import (
+    ALPHA,
+    Judgement,
+    fisher_runs,
+    fmt,
+    insufficient,
+    names,
+    of,
+    opponents_of,
+    rate,
+    tally,
+)
 
 EDGE_DETECTION = "edge-detection"
 SECTION = "3.2, 6.3.2"
@@ -42,7 +56,7 @@ RULE = ("on `noisy` (a sonar misreading a share R of its beams, no bumper, movin
         "obstacles perceived through it; R = 0 the control of each layout): a collision "
         "is caused by misreadings if it is under R > 0 on a layout where the planner's "
         "faultless runs do not collide; not supported if misreadings cause a collision "
-        "of the paper's planner, or its success under misreadings is significantly lower "
+        "of the subject, or its success under misreadings is significantly lower "
         "than on the control (Fisher); supported if not, and misreadings cause "
         "collisions of every planner of role `edge-detection` significantly more often "
         "(Fisher, Holm); else mixed")
@@ -94,38 +108,66 @@ def split(runs, hit) -> str:
     return ", ".join(out) or "no runs"
 
 
-def misreading_claim(records) -> Claim:
-    """The verdict on the runs whose scene states its misreads (the noisy set)."""
+def misreading_claim(records):
+    """(section, text, rule, judge, runs) of the claim, judged on the runs whose scene
+    states its misreads (the noisy set)."""
     runs = [r for r in records if misreads_of(r) is not None]
-    paper = of(runs, role=PAPER)
-    edges = planners_with(runs, EDGE_DETECTION)
+    return SECTION, TEXT, RULE, misreading_rule, runs
+
+
+def misreading_rule(runs, subject) -> Judgement:
+    """The verdict on ``subject`` (a role): see the module docstring.  A collision caused
+    by misreadings is a counterexample at any sample size; "supported" needs the
+    contrast with edge detection to be significant, else too few runs are
+    "insufficient evidence"."""
+    paper = of(runs, role=subject)
+    edges = opponents_of(runs, EDGE_DETECTION)
     if not paper:
-        return Claim(SECTION, TEXT, RULE, "needs runs of the paper's planner on the noisy "
-                     "set (`benchmark run noisy`)", "not tested")
+        return Judgement("needs runs of the subject on the noisy set (`benchmark run "
+                         "noisy`)", "not tested")
     noisy = [r for r in paper if misreads_of(r) > 0]
     control = [r for r in paper if misreads_of(r) == 0]
     caused = caused_by_misreadings(paper)
     hits = sum(map(caused, noisy))
     p_fall, small = fisher_runs(noisy, control) if noisy and control else (math.nan, "no runs")
     fell = (not small) and p_fall < ALPHA and rate(noisy) < rate(control)
-    parts = [f"paper's planner: {hits} collisions caused by misreadings in {len(noisy)} runs "
-             f"under misreadings ({split(noisy, caused)}; {sum(map(collided, noisy))} colliding, "
-             f"{sum(map(collided, control))} of {len(control)} faultless); success "
-             f"{tally(noisy)} under misreadings vs {tally(control)} faultless"
+    parts = [f"{names(sorted({r.planner for r in paper}))}: {hits} collisions caused by "
+             f"misreadings in {len(noisy)} runs under misreadings ({split(noisy, caused)}; "
+             f"{sum(map(collided, noisy))} colliding, {sum(map(collided, control))} of "
+             f"{len(control)} faultless); success {tally(noisy)} under misreadings vs "
+             f"{tally(control)} faultless"
              + (f" (Fisher p = {fmt(p_fall, 3)})" if not small else f" ({small})")
              + "; it plans on the map in a static scene and reads no sonar there"]
-    contrast = _contrast(runs, noisy, caused, edges, parts)  # its figures are shown anyway
-    verdict = "not supported" if hits or fell else "supported" if contrast else "mixed"
-    return Claim(SECTION, TEXT, RULE, "; ".join(parts), verdict)
+    contrast, decidable = _contrast(runs, noisy, caused, edges, parts)
+    if hits or fell:
+        return Judgement("; ".join(parts), "not supported")
+    if contrast:
+        return Judgement("; ".join(parts), "supported")
+    if not decidable:
+        return Judgement("; ".join(parts), insufficient(len(noisy), _needed(len(edges)),
+                                                        "runs under misreadings each"))
+    return Judgement("; ".join(parts), "mixed")
 
 
-def _contrast(runs, ours, our_hit, edges, parts) -> bool:
-    """Whether misreadings cause collisions of every edge-detection planner significantly
-    more often than of the paper's planner (its runs under misreadings: ``ours``, its
-    predicate ``our_hit``; Fisher per planner, Holm); the figures go to ``parts``."""
+def _needed(m: int) -> int:
+    """Runs per side with which Fisher's test could reach significance after Holm over
+    ``m`` edge-detection planners (the most extreme table)."""
+    from .stats import smallest_p
+
+    n = 2
+    while smallest_p("fisher", n, n) * max(1, m) > ALPHA and n < 10_000:
+        n += 1
+    return n
+
+
+def _contrast(runs, ours, our_hit, edges, parts) -> tuple[bool, bool]:
+    """(whether misreadings cause collisions of every edge-detection planner significantly
+    more often than of the subject, whether any of those tests could reach significance):
+    the subject's runs under misreadings ``ours``, its predicate ``our_hit``; Fisher per
+    planner, Holm; the figures go to ``parts``."""
     if not edges:
         parts.append("no planner of role `edge-detection` ran on the noisy set")
-        return False
+        return False, True
     ours_hit = sum(map(our_hit, ours))
     raw = []
     for p in edges:
@@ -147,4 +189,4 @@ def _contrast(runs, ours, our_hit, edges, parts) -> bool:
                      f"{sum(map(collided, control))} of {len(control)} faultless), "
                      + (f"Holm p = {fmt(ph, 3)}" if not small else f"({small})")
                      + (", more" if more else ", not shown"))
-    return all(holds)
+    return all(holds), not all(x[5] for x in raw)

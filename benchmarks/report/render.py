@@ -16,6 +16,7 @@ from pathlib import Path
 
 from .analysis import ALPHA, ReportModel, analyse, fmt, load
 from .blocks import (
+    Bullets,
     Contents,
     Details,
     Gallery,
@@ -55,14 +56,22 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                       f"{len(model.sets)} scene sets. Success is certified success "
                       f"throughout: a colliding or unfinished path is a failure."),
                  Contents()]
-    claims = [[c.section, c.text, c.test, c.figures, c.verdict] for c in model.claims]
+    doc += answers(model)
     doc += [Heading(2, "The paper's claims"),
-            Text("Gupta & Jaiswal (IJCA 70(5), 2013), Sections 6.3.1-6.3.5 and 7. Each verdict "
-                 "is derived from the runs below by the rule stated in its row; 'not tested' "
-                 "means the runs cannot decide it."),
-            *_present(small_sample_caution(claims, "claims")),
-            Table(["section", "claim", "test and rule", "measured", "verdict"], claims,
-                  left={1, 2, 3}, verdict_column=4)]
+            Text("Gupta & Jaiswal (IJCA 70(5), 2013): the abstract, Sections 3, 6.2.3, "
+                 "6.3.1-6.3.5 and 7. Each claim is judged on the paper's method as written "
+                 "(role `paper`, potplan-paper) and, on its second line by the same rule, on "
+                 "our extension (role `ours`, potplan); the verdicts are derived from the runs "
+                 "below by the rule stated in the row. 'not tested': no runs for it; "
+                 "'insufficient evidence': the runs at hand cannot decide it (how many it needs "
+                 "is given); 'limit-bound': a planner's solved run used over half a time limit, "
+                 "so a slower machine could flip the verdict."),
+            Table(["section", "claim", "judged", "measured", "verdict"], claim_rows(model.claims),
+                  left={1, 2, 3}, verdict_column=4),
+            Details("The rule and the information setting of each claim",
+                    [Table(["section", "test and rule", "setting"],
+                           [[c.section, c.test, c.setting or "as each planner is registered"]
+                            for c in model.claims], left={1, 2})])]
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
     drawn = {name: scenes_to_draw(items) for name, items in loaded.items()}
     figs = _draw_figures(model, loaded, drawn, thumbnails, jobs) if figures else {}
@@ -88,6 +97,68 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     return number_headings(doc)
 
 
+def claim_rows(claims) -> list[list]:
+    """Two rows a claim: the paper's method, then our extension (if it was run)."""
+    rows = []
+    for c in claims:
+        rows.append([c.section, c.text, "the paper's method", c.figures, c.verdict])
+        if c.ours is not None:
+            rows.append(["", "", "our extension", c.ours.figures, c.ours.verdict])
+    return rows
+
+
+def answers(model: ReportModel) -> list:
+    """The report's first section: each claim's verdict for the paper's method and for
+    our extension, and per set the winner with its evidence, one line each."""
+    lines = [f"**{c.section}** {c.text} Paper's method: **{c.verdict}**"
+             + (f"; our extension: **{c.ours.verdict}**." if c.ours is not None else ".")
+             for c in model.claims]
+    winners = [f"**{s.name}**: {w}" for s in model.sets if (w := set_winner(s))]
+    return [Heading(2, "Answers"), Text("Claims (details in the next section):"),
+            Bullets(lines), Text("Per set, the planner first by the table's order (success, "
+                                 "then median compute), against the runner-up:"),
+            Bullets(winners)]
+
+
+def set_winner(s) -> str:
+    """One line: the set's first planner and whether it beats the runner-up on success
+    (McNemar on runs paired by scene) or, at equal success, on compute (Wilcoxon)."""
+    from .paired import mcnemar_runs, paired, solved_compute, wilcoxon_runs
+
+    if not s.rows:
+        return ""
+    first = s.rows[0]
+    head = (f"{first.planner} {first.solved}/{first.runs} (95% CI "
+            f"{fmt(first.success_ci[0], pct=True)}-{fmt(first.success_ci[1], pct=True)}), "
+            f"median compute {fmt(first.median_time * 1e3, 1)} ms")
+    if len(s.rows) < 2:
+        return head + "; no other planner"
+    second = s.rows[1]
+    of = {p: [r for r in s.records if r.planner == p] for p in (first.planner, second.planner)}
+    pr = paired(of[first.planner], of[second.planner])
+    p, a, b, why = mcnemar_runs(pr)
+    if not why and p < ALPHA:
+        return head + f"; succeeds more than {second.planner} (McNemar {a} vs {b}, p = {p:.3g})"
+    xs, ys, pw, why_w = wilcoxon_runs(pr, solved_compute)
+    if not why_w and pw < ALPHA:
+        word = "faster" if sorted(xs)[len(xs) // 2] < sorted(ys)[len(ys) // 2] else "slower"
+        return head + (f"; as successful as {second.planner} and {word} on {len(xs)} runs "
+                       f"both solved (Wilcoxon p = {pw:.3g})")
+    return head + (f"; not distinguishable from {second.planner} on these runs ("
+                   + (why or f"McNemar p = {p:.3g}") + ")")
+
+
+def reachable(comparisons) -> list:
+    """The comparisons whose test could reach significance after Holm over its metric's
+    tests (the smallest p the test can give with its pairs, times the tests run)."""
+    from .analysis import TESTS
+    from .stats import smallest_p
+
+    tested = {m: sum(c.tested for c in comparisons if c.metric == m) for m in TESTS}
+    return [c for c in comparisons if c.tested
+            and smallest_p(TESTS[c.metric], c.n_a) * tested[c.metric] <= ALPHA]
+
+
 def _present(block) -> list:
     return [] if block is None else [block]
 
@@ -101,12 +172,20 @@ def _set_section(s, loaded, drawn, figs, drawings: bool) -> list:
                        [per_scene_table(s.records, s.order)]))
     sig = [c for c in s.comparisons if c.p_holm < ALPHA]
     out += _present(pairwise_caution(s))
-    out.append(Details(
-        f"Pairwise comparisons ({len(sig)} significant of {len(s.comparisons)}; "
-        f"Holm-corrected p < {ALPHA})",
-        [Table(["metric", "A", "B", "n A", "n B", "p", "p (Holm)", "result"],
-               [[c.metric, c.a, c.b, c.n_a, c.n_b, fmt(c.p, 4), fmt(c.p_holm, 4), c.verdict]
-                for c in s.comparisons], left={7})]))
+    shown = reachable(s.comparisons)
+    rest = len(s.comparisons) - len(shown)
+    note = Text(f"{rest} of the {len(s.comparisons)} pairwise comparisons are not listed: "
+                "with the paired runs at hand (and Holm's correction over the set's pairs) "
+                "their test could not reach p < 0.05 whatever the data.") if rest else None
+    if shown:
+        out.append(Details(
+            f"Pairwise comparisons ({len(sig)} significant of the {len(shown)} that could be; "
+            f"runs paired by scene; Holm-corrected p < {ALPHA})",
+            [Table(["metric", "A", "B", "pairs", "p", "p (Holm)", "result"],
+                   [[c.metric, c.a, c.b, c.n_a, fmt(c.p, 4), fmt(c.p_holm, 4), c.verdict]
+                    for c in shown], left={6}), *_present(note)]))
+    elif note is not None:
+        out.append(note)
     if s.failures:
         out.append(Details("Failed runs by reason, with their scenes", [
             Table(["planner", "status", "reason code", "reason", "runs", "scenes (runs)"],

@@ -1,5 +1,9 @@
 """Statistics for the report: glue over ``scipy.stats`` (the field's library).
 
+Paired data get paired tests: McNemar's exact test on success and Wilcoxon's signed-rank
+test on times where two planners ran the same scenes (runs paired by scene and run
+index); Fisher and Mann-Whitney only where runs are not paired.
+
 Wilson score interval for a proportion (``binomtest(...).proportion_ci``), the
 Mann-Whitney U test (``mannwhitneyu``, two-sided, scipy's exact method for small samples
 without ties, else the normal approximation with tie correction), Wilcoxon's signed-rank
@@ -74,6 +78,52 @@ def wilcoxon_paired(x, y) -> float:
     return float(stats.wilcoxon(x, y, alternative="two-sided").pvalue)
 
 
+def mcnemar_exact(b: int, c: int) -> float:
+    """Two-sided p-value of McNemar's exact test on paired successes: ``b`` pairs where
+    only the first succeeded, ``c`` where only the second did (the binomial test of b
+    of b + c at 1/2; 1.0 with no discordant pair).
+
+    Examples
+    --------
+    >>> round(mcnemar_exact(7, 0), 4)
+    0.0156
+    >>> mcnemar_exact(3, 3)
+    1.0
+    """
+    if b + c == 0:
+        return 1.0
+    from scipy import stats
+
+    return float(stats.binomtest(int(b), int(b + c), 0.5).pvalue)
+
+
+def sign_test(above: int, below: int) -> float:
+    """Two-sided p-value of the sign test: ``above`` of ``above + below`` observations
+    on one side of a value (ties dropped); the same binomial test as McNemar's.
+
+    Examples
+    --------
+    >>> round(sign_test(6, 0), 4)
+    0.0312
+    """
+    return mcnemar_exact(above, below)
+
+
+def pairs_needed(m: int = 1, alpha: float = ALPHA) -> int:
+    """The fewest pairs with which a two-sided sign, McNemar or Wilcoxon test can reach
+    ``alpha`` after Holm over ``m`` tests (its smallest p-value is 2 / 2**n).
+
+    Examples
+    --------
+    >>> pairs_needed(1), pairs_needed(5)
+    (6, 8)
+    """
+    n = 1
+    while 2 / 2 ** n * max(1, m) > alpha:
+        n += 1
+    return n
+
+
 def fisher_exact(a: int, b: int, c: int, d: int) -> float:
     """Two-sided p-value of Fisher's exact test for [[a, b], [c, d]].
 
@@ -100,14 +150,15 @@ def smallest_p(test: str, n1: int, n2: int = 0) -> float:
     """
     if test == "mann-whitney":
         return 2 / math.comb(n1 + n2, n1) if n1 and n2 else 1.0
-    if test == "wilcoxon":
+    if test in ("wilcoxon", "mcnemar", "sign"):
         return 2 / 2 ** n1 if n1 else 1.0
     if test == "fisher":
         return _fisher_best(n1, n2)
     raise ValueError(f"unknown test {test!r}")
 
 
-_NAMES = {"mann-whitney": "Mann-Whitney", "wilcoxon": "Wilcoxon", "fisher": "Fisher"}
+_NAMES = {"mann-whitney": "Mann-Whitney", "wilcoxon": "Wilcoxon", "fisher": "Fisher",
+          "mcnemar": "McNemar", "sign": "the sign test"}
 
 
 def too_small(test: str, n1: int, n2: int = 0, alpha: float = ALPHA) -> str | None:
@@ -124,7 +175,7 @@ def too_small(test: str, n1: int, n2: int = 0, alpha: float = ALPHA) -> str | No
     best = smallest_p(test, n1, n2)
     if best <= alpha:
         return None
-    sizes = f"{n1} pairs" if test == "wilcoxon" else f"n = {n1} and {n2}"
+    sizes = f"{n1} pairs" if test in ("wilcoxon", "mcnemar", "sign") else f"n = {n1} and {n2}"
     return f"{sizes}: the smallest p-value {_NAMES[test]} can give is {best:.3g}, above {alpha:g}"
 
 
