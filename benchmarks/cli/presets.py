@@ -1,7 +1,8 @@
 """Sweep presets of ``benchmark run``: what runs when no scene is named, and how often.
 
-- ``quick`` (the default; about 2 to 3 minutes on 2 cores): the sets basic, cluttered,
-  thick, bugtrap, dynamic and movingai, one run per planner and scene; of each
+- ``quick`` (the default; under 3 minutes on 2 cores): the sets basic, cluttered,
+  thick, bugtrap, dynamic, movingai and noisy, one run per planner and scene, the
+  planners of :func:`default_planners`; of each
   difficulty family (scenes tagged ``family:F``) only the members tagged ``quick`` (the
   first seed of each parameter value; none of the clutter and bugtrap families, whose
   hand-made scenes run; see ``scenes/generate.py``); of a MovingAI set the first
@@ -46,6 +47,23 @@ OVERHEAD_S = 0.07
 class Preset(str, enum.Enum):
     QUICK = "quick"
     FULL = "full"
+
+
+#: roles and planners that run only in ``--preset full`` (or when named): variants of
+#: potplan beside the two the claims judge, OMPL's path simplifier after each sampling
+#: planner, and a second anytime planner beside RRT*
+FULL_ONLY_TAGS = frozenset({"paper-variant"})
+FULL_ONLY_NAMES = frozenset({"bitstar", "rrtstar"})
+
+
+def default_planners(preset: Preset, specs) -> list[str]:
+    """The planners a sweep runs when ``--planners`` is not given: every registered one
+    in ``full``; in ``quick`` all but :data:`FULL_ONLY_TAGS`, :data:`FULL_ONLY_NAMES` and
+    the ``+simplify`` entries (the report judges every claim without them)."""
+    if preset is Preset.FULL:
+        return [s.name for s in specs]
+    return [s.name for s in specs if not (s.tags & FULL_ONLY_TAGS) and not s.simplify
+            and s.name not in FULL_ONLY_NAMES]
 
 
 def default_sets(preset: Preset, all_sets: list[str]) -> list[str]:

@@ -35,6 +35,7 @@ from .presets import (
     QUICK_SETS,
     Preset,
     SceneFilter,
+    default_planners,
     default_sets,
     expected_duration_s,
     is_named_file,
@@ -43,7 +44,7 @@ from .presets import (
 )
 from .progress import Progress, eta_text
 
-DEFAULT_TIME_LIMIT = 0.5
+DEFAULT_TIME_LIMIT = 1.0
 
 
 def positive_int(text: str) -> int:
@@ -275,7 +276,14 @@ def run(args) -> int:
 
         ClusterAddress.parse(args.cluster)  # a bad address is an error before any run
     plugins = load_plugins(args.plugin)
-    planners = planner_names(args.planners or ("" if args.sweep else "all"))
+    if args.planners:
+        planners = planner_names(args.planners)
+    elif args.sweep:
+        planners = []
+    else:
+        from baselines import registry
+
+        planners = default_planners(args.preset, registry.specs())
     if args.sweep:
         swept, scenes = load_sweep(args.sweep)
         planners += [n for n in swept if n not in planners]
