@@ -19,10 +19,11 @@ straight lines instead of circular arcs):
    The best admissible velocity is driven for one period.
 
 Deviations, stated: the trajectory is forward-simulated over ``horizon_s`` (the paper
-uses the arc up to the first obstacle); obstacles that move are predicted at constant
-velocity (the perception model's velocity, else estimated from successive observations,
-as potplan's local map does); the paper's smoothing of G over the velocity space is not
-applied; near the goal the speed is capped so the robot does not overshoot it.
+uses the arc up to the first obstacle), its clearance to the static map measured along
+the whole straight segment, to moving obstacles at every control period of it; obstacles
+that move are predicted at constant velocity (the perception model's velocity, else
+estimated from successive observations, as potplan's local map does); the paper's
+smoothing of G over the velocity space is not applied; near the goal the speed is capped so the robot does not overshoot it.
 
 Obstacles: the static map (the task's ``Problem``: a map-based local planner, like a
 navigation stack's costmap) and, in the execution loop, the moving obstacles the
@@ -120,14 +121,22 @@ class DwaController:
 
     # -- step 2 and 4: clearance, admissibility, objective ---------------------------------
     def clearance(self, q, cand, observed) -> np.ndarray:
-        """Least clearance along each candidate's trajectory over the horizon (Sec. 3)."""
+        """Least clearance along each candidate's trajectory over the horizon (Sec. 3):
+        to the static map, the distance of the whole straight trajectory (a holonomic
+        robot's is a segment; GEOS); to each observed obstacle, at every control period
+        of the horizon, where it is predicted to be."""
         c = self.config
         steps = max(1, int(round(c.horizon_s / c.dt)))
         times = c.dt * np.arange(1, steps + 1)
         pts = q[None, None, :] + cand[:, None, :] * times[None, :, None]  # (n, k, 2)
         dist = np.full(pts.shape[:2], c.clearance_cap + self.radius)
         if self.static is not None:
-            dist = np.minimum(dist, shapely.distance(self.static, shapely.points(pts)))
+            ends = np.stack([np.broadcast_to(q, cand.shape), pts[:, -1]], axis=1)
+            moved = np.linalg.norm(cand, axis=1) > 0
+            paths = np.empty(len(cand), dtype=object)
+            paths[moved] = shapely.linestrings(ends[moved])
+            paths[~moved] = shapely.points(ends[~moved, 0])
+            dist = np.minimum(dist, shapely.distance(self.static, paths)[:, None])
         for o, vel in observed:
             moved = [shapely.affinity.translate(o, *(vel * tk)) for tk in times]
             dist = np.minimum(dist, shapely.distance(np.asarray(moved)[None, :],

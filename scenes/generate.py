@@ -728,12 +728,14 @@ def noisy_family(rng) -> list[Scene]:
                    for sc in SETS[set_name](np.random.default_rng([SEED, index[set_name]]))}
         for k, stem in enumerate(stems):
             base = layouts[stem]
-            for total, sigma, drop, spec, ghost in NOISE_LEVELS:
+            for level, (total, sigma, drop, spec, ghost) in enumerate(NOISE_LEVELS):
+                # quick: the first layout of each set, faultless and at the highest level
+                quick = k == 0 and level in (0, len(NOISE_LEVELS) - 1)
                 sensor = dataclasses.replace(base.sensor, noise_sigma=sigma, dropout_rate=drop,
                                              specular_rate=spec, crosstalk_rate=ghost,
                                              guard=False, perception=Perception.SONAR)
                 tags = ("family:noisy", f"misreads:{total}", f"layout:{set_name}-{stem}") + \
-                    ((QUICK,) if k == 0 else ())
+                    ((QUICK,) if quick else ())
                 out.append(scene("noisy", f"{set_name}-{stem}-misreads{total}",
                                  f"{base.description}; a sonar that misreads {total:.0%} of "
                                  f"its beams (noise {sigma} m) and no bumper", base.obstacles,

@@ -181,3 +181,60 @@ def test_every_package_says_what_it_holds_and_may_import():
         if _is_package(name) and name.count(".") <= 1 and name != "benchmarks.perf":
             doc = ast.get_docstring(ast.parse(MODULES[name].read_text())) or ""
             assert "import" in doc.lower() and len(doc) > 200, name
+
+
+# -- the judge shares no code with the contestants (DESIGN: "The judge is independent") --
+#: the certifier, the references, the space-time oracle and the geometry they build with
+JUDGE = ("benchmarks.world.collision", "benchmarks.world.reference",
+         "benchmarks.world.reference3d", "benchmarks.world.oracle", "benchmarks.world.shapes")
+#: what the judge may take from potplan: the problem's data types, nothing that computes
+DATA_TYPES = {"potplan.problem": {"Perception", "Problem", "SensorConfig", "FailureCode",
+                                  "Observation"},
+              "potplan.pipeline": {"PlanningGeometry"},
+              "potplan.layers": {"OccupancyLayer"}}
+
+
+def _potplan_imports(source: str) -> list[tuple[str, str]]:
+    """(module, name) of every potplan import in ``source`` (``import potplan.x`` gives
+    (potplan.x, '*'): a whole module is never a data type)."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            out += [(a.name, "*") for a in node.names if a.name.split(".")[0] == "potplan"]
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module \
+                and node.module.split(".")[0] == "potplan":
+            out += [(node.module, a.name) for a in node.names]
+    return out
+
+
+def _judge_closure() -> set[str]:
+    """The judge's modules and every module of the suite they import, transitively."""
+    seen, todo = set(), list(JUDGE)
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        todo += [d for d in GRAPH[name] if d.startswith("benchmarks.")]
+    return seen
+
+
+def _not_data(imports) -> list[tuple[str, str]]:
+    return [(m, n) for m, n in imports if n not in DATA_TYPES.get(m, set())]
+
+
+def test_the_judge_imports_only_potplans_data_types():
+    closure = _judge_closure()
+    assert set(JUDGE) <= closure and "benchmarks.world.scene" in closure
+    bad = {name: _not_data(_potplan_imports(MODULES[name].read_text(encoding="utf-8")))
+           for name in sorted(closure)}
+    assert {k: v for k, v in bad.items() if v} == {}
+
+
+def test_the_judge_rule_refuses_a_planner_import_in_the_certifier():
+    certifier = MODULES["benchmarks.world.collision"].read_text(encoding="utf-8")
+    for line in ("from potplan.geometry import convex_hull_2d\n", "import potplan.layers\n",
+                 "    from potplan.pipeline import GeometryChecker\n"):
+        broken = certifier.replace("import fcl\n", "import fcl\n" + line.strip() + "\n", 1)
+        assert _not_data(_potplan_imports(broken)), line
+    assert _not_data(_potplan_imports(certifier)) == []

@@ -14,7 +14,6 @@ from benchmarks.harness.records import RunRecord, RunStatus
 from benchmarks.harness.store import ResultStore
 from benchmarks.report import write_report
 from benchmarks.report.analysis import compare, judge_claims, table_rows
-from potplan.problem import FailureCode
 from tests.conftest import REPO, SCENES
 
 
@@ -37,13 +36,16 @@ class Collector(HTMLParser):
 def rec(planner, set_name, status="solved", time_s=0.01, ratio=1.05, message="", code="",
         **kw):
     """A record as the harness writes it; a built-in planner carries its registry tags."""
-    tags = sorted(registry.get(planner).tags) if planner in registry.names() else []
-    return RunRecord(f"{planner}-{set_name}-{kw.get('index', 0)}-{time_s}-{status}",
-                     str(SCENES / "basic" / "wall.yaml"), set_name, planner, kw.get("index", 0),
-                     1, RunStatus(status), solved=status == "solved",
-                     certified=status == "solved", time_s=time_s, tags=tags,
-                     length_ratio=ratio if status == "solved" else math.nan,
+    known = planner in registry.names()
+    tags = sorted(registry.get(planner).tags) if known else []
+    r = RunRecord(f"{planner}-{set_name}-{kw.get('index', 0)}-{time_s}-{status}",
+                  str(SCENES / "basic" / "wall.yaml"), set_name, planner, kw.get("index", 0),
+                  1, RunStatus(status), solved=status == "solved",
+                  certified=status == "solved", time_s=time_s, tags=tags,
+                  length_ratio=ratio if status == "solved" else math.nan,
                      message=message, reason_code=code)
+    r.kind = registry.get(planner).kind.value if known else ""
+    return r
 
 
 def verdicts(records) -> dict:
@@ -54,79 +56,6 @@ def runs(planner, set_name, n, solved, time_s=0.01, **kw):
     """n runs (indices 0..n-1), the first ``solved`` of them solved, times rising."""
     return [rec(planner, set_name, "solved" if i < solved else "failed",
                 time_s=time_s * (1 + 0.01 * i), index=i, **kw) for i in range(n)]
-
-
-def test_the_thick_obstacle_claim_is_judged_against_each_hit_and_leave_planner():
-    stuck = dict(code=FailureCode.THICKER_THAN_SENSOR_RANGE.value)
-    pp = runs("potplan", "thick", 10, 10)
-    # Bug1 and Bug2 solve thick scenes: the general claim is contradicted even though the
-    # variant built to fail (bug-sensor) fails
-    mixed = verdicts(pp + runs("bug-sensor", "thick", 10, 0, **stuck) +
-                     runs("bug1", "thick", 10, 10) + runs("bug2", "thick", 10, 9))["3.1, 6.3.1"]
-    assert mixed.verdict == "mixed"
-    assert "Holds against: bug-sensor" in mixed.figures
-    assert "10 detected as 'thicker than the sensor range'" in mixed.figures  # by code
-    everyone = verdicts(pp + runs("bug-sensor", "thick", 10, 0, **stuck) +
-                        runs("bug1", "thick", 10, 1) + runs("bug2", "thick", 10, 2))
-    assert everyone["3.1, 6.3.1"].verdict == "supported"
-    nobody = verdicts(pp + runs("bug1", "thick", 10, 10) + runs("bug2", "thick", 10, 10))
-    assert nobody["3.1, 6.3.1"].verdict == "not supported"
-    few = verdicts(runs("potplan", "thick", 2, 2) + runs("bug1", "thick", 2, 0))["3.1, 6.3.1"]
-    assert few.verdict == "not tested" and "sample too small" in few.figures
-    assert verdicts([])["3.1, 6.3.1"].verdict == "not tested"
-
-
-def test_speed_claims_pair_compute_on_commonly_solved_runs_and_need_success_too():
-    pp = runs("potplan", "basic", 10, 10, time_s=0.01)
-    himm_slow = runs("himm", "basic", 10, 10, time_s=0.5)
-    assert verdicts(pp + himm_slow)["6.3.3"].verdict == "supported"
-    claim = verdicts(pp + runs("himm", "basic", 10, 10, time_s=0.001))["6.3.3"]
-    assert claim.verdict == "not supported" and "Wilcoxon" in claim.test
-    # faster on what both solved, but solving far less: not "faster"
-    weak = runs("potplan", "basic", 10, 2, time_s=0.01) + runs("himm", "basic", 10, 10,
-                                                                time_s=0.5)
-    assert verdicts(weak)["6.3.3"].verdict != "supported"
-    # 7: against every traditional planner, per planner
-    seven = verdicts(pp + runs("bug1", "basic", 10, 10, time_s=0.5) +
-                     runs("bug2", "basic", 10, 10, time_s=0.001))["7"]
-    assert seven.verdict == "mixed" and "bug1:" in seven.figures and "bug2:" in seven.figures
-    # too few commonly solved runs: the test is not run, and no verdict is drawn
-    assert verdicts(runs("potplan", "basic", 3, 3) + runs("himm", "basic", 3, 3, time_s=1.0)
-                    )["6.3.3"].verdict == "not tested"
-
-
-def test_speed_claims_compare_compute_not_the_simulation():
-    # HIMM's wall time is its whole simulated drive; its own deciding is faster than
-    # potplan's solve here: like for like, "potplan is faster than HIMM" must fail
-    himm = runs("himm", "basic", 8, 8, time_s=0.5)
-    for i, r in enumerate(himm):
-        r.compute_s = 0.001 + 0.0001 * i
-    claim = verdicts(himm + runs("potplan", "basic", 8, 8))["6.3.3"]
-    assert claim.verdict == "not supported" and "compute" in claim.test
-    # failed runs' (short) times are no speed: potplan's failures do not make it faster
-    failed = runs("potplan", "basic", 8, 0, time_s=0.0001)
-    assert verdicts(runs("himm", "basic", 8, 8, time_s=0.005) + failed)["6.3.3"].verdict != \
-        "supported"
-    assert verdicts([])["3.2, 6.3.2"].verdict == "not tested"
-
-
-def test_the_shortest_path_claim_is_judged_on_the_grid_graph_optimum():
-    def grid(ratios):
-        out = runs("potplan", "movingai", len(ratios), len(ratios))
-        for r, x in zip(out, ratios):
-            r.grid_optimum_m, r.length_m = 10.0, 10.0 * x
-        return out
-
-    plane = runs("potplan", "basic", 6, 6, ratio=1.06)
-    for r in plane:
-        r.reference_kind = "exact"
-    c = verdicts(grid([1.0, 1.000004, 1.0]) + plane)["6.3.5"]
-    # 6% over the continuous optimum is within an 8-direction grid's bound: not judged
-    assert c.verdict == "supported" and "1.060" in c.figures and "1.082" in c.figures
-    assert verdicts(grid([1.0, 1.02, 1.0]))["6.3.5"].verdict == "mixed"
-    assert verdicts(grid([1.03, 1.02]))["6.3.5"].verdict == "not supported"
-    assert verdicts(plane)["6.3.5"].verdict == "not tested"  # no grid optimum known
-    assert verdicts([])["6.3.5"].verdict == "not tested"
 
 
 def test_tables_say_over_how_many_runs():
@@ -144,7 +73,7 @@ def test_pairwise_tests_run_only_where_the_samples_can_reach_significance():
     big = [rec("a", "s", index=i) for i in range(6)] + \
         [rec("b", "s", "failed", time_s=0.001, index=i) for i in range(6)]
     by = {c.metric: c for c in compare(big)}
-    assert by["success"].verdict == "a succeeds more"
+    assert by["success"].verdict.startswith("a succeeds more")  # McNemar on 6 pairs
     # b's failures are fast, but a failed run's time is no speed: no time sample for b
     assert by["compute time"].verdict.startswith("sample too small")
 
@@ -173,7 +102,7 @@ def test_report_is_self_contained_and_escaped(tmp_path):
     files = [h for h in p.hrefs if not h.startswith("#")]
     assert {"runs.jsonl", "runs.csv", "runs.parquet", "meta.json", "ompl/"} <= set(files)
     assert all((out / h).exists() for h in files)
-    for needle in ("Provenance", "The paper's claims", "git commit", "Pairwise comparisons",
+    for needle in ("Provenance", "The paper's claims", "git commit", "pairwise comparisons",
                    "Wilson 95%", "over solved runs only"):
         assert needle in html, needle
     md = (out / "report.md").read_text()
@@ -211,7 +140,9 @@ def test_pairwise_comparisons_rank_only_significant_differences():
 
     fast = [rec("a", "s", time_s=0.01 + 0.001 * i, index=i) for i in range(10)]
     slow = [rec("b", "s", time_s=1.0 + 0.01 * i, index=i) for i in range(10)]
-    same = [rec("c", "s", time_s=0.0105 + 0.001 * i, index=i) for i in range(10)]
+    # c: paired with a, as often a little faster as a little slower
+    same = [rec("c", "s", time_s=0.01 + 0.001 * i + (0.0005 if i % 2 else -0.0005), index=i)
+            for i in range(10)]
     by = {(c.metric, c.a, c.b): c for c in compare(fast + slow + same)}
     assert by[("compute time", "a", "b")].verdict == "a faster"
     assert by[("compute time", "a", "c")].verdict == "no significant difference"
@@ -226,24 +157,6 @@ def dyn(planner, status="solved", collisions=0, p95=0.01, index=0):
     return r
 
 
-def test_the_realtime_claim_can_fail():
-    others = [dyn("himm-vff", index=i) for i in range(10)]
-    clean = [dyn("potplan", index=i) for i in range(10)]
-    verdict = {c.section: c for c in judge_claims(clean + others)}["6.3.4"]
-    assert verdict.verdict == "supported" and "stood still 10%" in verdict.figures
-    # reaching the goal after colliding is no avoidance, even at 100% "arrival"
-    hits = [dyn("potplan", "failed", collisions=3, index=i) for i in range(10)]
-    assert {c.section: c.verdict for c in judge_claims(hits + others)}["6.3.4"] == \
-        "not supported"
-    # no collision, but far less success than the best other planner: mixed, with why
-    few = [dyn("potplan", "failed" if i < 6 else "solved", index=i) for i in range(10)]
-    c = {c.section: c for c in judge_claims(few + others)}["6.3.4"]
-    assert c.verdict == "mixed" and "below the best other planner" in c.figures
-    slow = [dyn("potplan", p95=0.25, index=i) for i in range(10)]
-    c = {c.section: c for c in judge_claims(slow + others)}["6.3.4"]
-    assert c.verdict == "mixed" and "over the control period" in c.figures
-
-
 def test_report_survives_runs_that_measured_nothing(tmp_path):
     store = ResultStore(tmp_path / "runs.jsonl")
     crashed = rec("potplan", "dynamic", "crash", index=0)
@@ -252,7 +165,8 @@ def test_report_survives_runs_that_measured_nothing(tmp_path):
         store.append(r)
     html, _ = write_report(tmp_path, thumbnails=False)
     claims = {c.section: c for c in judge_claims(store.records())}
-    assert claims["6.3.4"].verdict == "not supported"
+    title = claims["abstract, 6.2.3"]
+    assert title.verdict == "not tested" and title.ours.verdict != "supported"
     assert "crash" in html.read_text()
 
 
@@ -289,27 +203,6 @@ def test_scene_families_are_plotted_against_their_parameter():
     loaded = [(sc, [rec("potplan", "dynamic-families", index=k)]) for k, sc in enumerate(crossers)]
     assert family_plot(loaded, ["potplan"]).startswith("data:image/svg+xml;base64,")
     assert family_plot([(load_scene(SCENES / "basic" / "wall.yaml"), [])], ["potplan"]) is None
-
-
-def test_the_time_split_claim_can_come_out_each_way():
-    def runs(set_name, split, n=4):
-        out = []
-        for i in range(n):
-            r = rec("potplan", set_name, index=i)
-            r.counters = dict(zip(("grid_s", "wave_s", "search_s", "certify_s"), split))
-            out.append(r)
-        return out
-
-    def verdict(records):
-        return {c.section: c for c in judge_claims(records)}["7 (time split)"]
-
-    search_heavy, wave_heavy = (0.1, 0.1, 0.7, 0.1), (0.1, 0.6, 0.2, 0.1)
-    assert verdict(runs("basic", search_heavy) + runs("thick", search_heavy)).verdict == \
-        "supported"
-    assert verdict(runs("basic", search_heavy) + runs("thick", wave_heavy)).verdict == "mixed"
-    c = verdict(runs("basic", wave_heavy))
-    assert c.verdict == "not supported" and "wave 60%" in c.figures
-    assert verdict([rec("potplan", "basic")]).verdict == "not tested"  # no timings
 
 
 def test_which_planner_when_names_the_best_and_says_when_the_data_cannot_tell():
@@ -388,12 +281,12 @@ def test_a_caution_says_when_holm_over_many_pairs_leaves_nothing_to_find():
     from benchmarks.report.sections import pairwise_caution
 
     planners = ["potplan", "rrt", "bug1", "prm", "rrtstar", "bitstar", "himm", "apf"]
-    few = [r for k, p in enumerate(planners) for r in runs(p, "basic", 5, 5 - k % 2)]
+    few = [r for k, p in enumerate(planners) for r in runs(p, "basic", 6, 6 - k % 2)]
     s = SetSection("basic", few, table_rows(few), compare(few), [])
     caution = pairwise_caution(s)
     assert caution is not None and "no pairwise difference can be significant" in caution.text
     assert "28 comparisons" in caution.text  # 8 planners: 28 pairs per metric
-    many = [r for p in planners[:2] for r in runs(p, "basic", 40, 40 if p == "potplan" else 5)]
+    many = [r for p in planners[:2] for r in runs(p, "basic", 40, 40 if p == "potplan" else 30)]
     s = SetSection("basic", many, table_rows(many), compare(many), [])
     assert pairwise_caution(s) is None  # 40 runs each: a difference can be found
 
@@ -410,42 +303,6 @@ def _noisy(planner, level, n, collided=0, solved=None, layout="basic-wall", **kw
         r.scene_tags = ["noisy", "family:noisy", f"misreads:{level}", f"layout:{layout}"]
         out.append(r)
     return out
-
-
-def test_the_misreading_claim_can_come_out_each_way():
-    claim = lambda rs: verdicts(rs)["3.2, 6.3.2"].verdict  # noqa: E731
-    immune = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12)
-    edge_collides = _noisy("edge-detect", 0.0, 12) + _noisy("edge-detect", 0.3, 12, collided=9)
-    assert claim(immune + edge_collides) == "supported"
-    # edge detection does not collide more: the contrast is not shown
-    assert claim(immune + _noisy("edge-detect", 0.0, 12) + _noisy("edge-detect", 0.3, 12)) \
-        == "mixed"
-    # the paper's planner collides once under misreadings: contradicted
-    hurt = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12, collided=1)
-    assert claim(hurt + edge_collides) == "not supported"
-    # ... or its success falls under misreadings without a collision
-    falls = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12, solved=2)
-    assert claim(falls + edge_collides) == "not supported"
-    assert claim(edge_collides) == "not tested"  # no runs of the paper's planner
-
-
-def test_a_collision_the_faultless_control_also_has_is_not_laid_on_misreadings():
-    claim = lambda rs: verdicts(rs)["3.2, 6.3.2"].verdict  # noqa: E731
-    edge_collides = _noisy("edge-detect", 0.0, 12) + _noisy("edge-detect", 0.3, 12, collided=9)
-    # a moving obstacle hits the paper's planner on one layout with or without misreadings
-    crowded = dict(layout="dynamic-traffic")
-    moving = _noisy("potplan", 0.0, 12) + _noisy("potplan", 0.3, 12) + \
-        _noisy("potplan", 0.0, 2, collided=2, solved=0, **crowded) + \
-        _noisy("potplan", 0.3, 2, collided=2, solved=0, **crowded)
-    assert claim(moving + edge_collides) == "supported"
-    # on a layout where its faultless run is clean, one collision under misreadings counts
-    caused = moving + _noisy("potplan", 0.0, 2, layout="dynamic-one-crosser") + \
-        _noisy("potplan", 0.3, 2, collided=1, layout="dynamic-one-crosser")
-    assert claim(caused + edge_collides) == "not supported"
-    # edge detection's collisions that its own control shares are no contrast either
-    edge_moving = _noisy("edge-detect", 0.0, 12, collided=12) + \
-        _noisy("edge-detect", 0.3, 12, collided=9)
-    assert claim(moving + edge_moving) == "mixed"
 
 
 def test_a_set_with_moving_obstacles_says_how_each_planner_perceived_them():

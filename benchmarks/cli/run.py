@@ -45,6 +45,10 @@ from .presets import (
 from .progress import Progress, eta_text
 
 DEFAULT_TIME_LIMIT = 1.0
+#: a simulated drive's compute over all its cycles: set so that no built-in reactive or
+#: local planner's solved drive on a shipped scene uses half of it on 2 cores (the longest,
+#: HIMM on a 150 m MovingAI scenario, used about 1 s)
+DEFAULT_DRIVE_LIMIT = 3.0
 
 
 def positive_int(text: str) -> int:
@@ -111,6 +115,11 @@ def add_parser(sub, name: str) -> None:
     p.add_argument("--time-limit", type=positive_float, default=DEFAULT_TIME_LIMIT,
                    help=f"planning time limit per run in seconds; dynamic scenes get "
                         f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT})")
+    p.add_argument("--drive-time-limit", type=positive_float, default=DEFAULT_DRIVE_LIMIT,
+                   help="compute budget of a reactive or local planner's whole simulated drive "
+                        "on a static scene (its controller calls summed over every cycle; an "
+                        "offline planner's one solve gets --time-limit) (default "
+                        f"{DEFAULT_DRIVE_LIMIT:g})")
     p.add_argument("--dynamic-time-limit", type=positive_float, default=20.0,
                    help="wall-time limit of one dynamic-scene execution (default 20)")
     p.add_argument("--sim-time-limit", type=positive_float, default=DEFAULT_SIM_LIMIT,
@@ -180,7 +189,8 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
             spec = registry.get(name)
             if scene.dim not in spec.dims:
                 continue  # e.g. planar reactive planners on 3D scenes: not applicable
-            limit = args.dynamic_time_limit if scene.is_dynamic else args.time_limit
+            limit = (args.dynamic_time_limit if scene.is_dynamic else
+                     args.drive_time_limit if spec.simulated else args.time_limit)
             sim = args.sim_time_limit if spec.simulated and not scene.is_dynamic else 0.0
             runs = args.runs or runs_per_scene(args.preset, uses_seed(spec, scene, args.perception),
                                                per_set[src.set_name])
@@ -335,6 +345,7 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
     done = store.done_ids()
     sweep = {"seed": args.seed, "runs": args.runs, "preset": args.preset.value,
              "time_limit_s": args.time_limit,
+             "drive_time_limit_s": args.drive_time_limit,
              "dynamic_time_limit_s": args.dynamic_time_limit,
              "sim_time_limit_s": args.sim_time_limit,
              "memory_limit_mb": args.memory_limit, "perception": args.perception,

@@ -276,15 +276,23 @@ def provenance_rows(meta: dict, runs: int, hosts: dict[str, int] | None = None
             ("command", meta.get("command")), ("preset", meta.get("preset", "-")),
             ("seed", meta.get("seed")),
             ("runs per planner and scene", _runs_text(meta)),
-            ("time limit", f"{meta.get('time_limit_s')} s (dynamic executions "
-                           f"{meta.get('dynamic_time_limit_s')} s); simulated drives on "
-                           f"static scenes (reactive, local planners): "
-                           + (f"{meta['sim_time_limit_s']} s of wall time, the time limit "
-                              f"bounding their own compute" if meta.get("sim_time_limit_s")
-                              else "the time limit bounds their whole drive")),
+            ("time limit", _limits_text(meta)),
             ("memory limit", f"{meta.get('memory_limit_mb')} MB"), ("date", meta.get("date")),
             ("plugins", ", ".join(meta.get("plugins", [])) or "none"),
             ("runs in this report", runs)]
+
+
+def _limits_text(meta: dict) -> str:
+    """The sweep's budgets, by who they bound (an offline solve, a simulated drive's
+    compute and wall time, a dynamic execution): the report states where planners had
+    different budgets."""
+    drive = meta.get("drive_time_limit_s") or meta.get("time_limit_s")
+    sim = meta.get("sim_time_limit_s")
+    return (f"{meta.get('time_limit_s')} s for an offline solve on a static scene; a "
+            f"simulated drive on a static scene (reactive, local planners): {drive} s of "
+            f"its controller's compute over the whole drive"
+            + (f", {sim} s of wall time with the simulator" if sim else "")
+            + f"; a dynamic execution {meta.get('dynamic_time_limit_s')} s of wall time")
 
 
 def _hosts_row(hosts: dict[str, int]) -> list[tuple[str, str]]:

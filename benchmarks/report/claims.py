@@ -305,7 +305,7 @@ def shortest_rule(static, subject) -> Judgement:
         f"{p}: {sum(x <= 1 + SCENARIO_TOLERANCE for x in xs)}/{len(xs)} solved scenarios at "
         f"the grid optimum (worst ratio {max(xs):.6f})" for p, xs in sorted(by_planner.items()))
     k, n = sum(equal), len(equal)
-    if wilson_half_width(k, n) > 0.15 and (all(equal) or not any(equal)):
+    if all(equal) and wilson_half_width(k, n) > 0.15:  # a counterexample decides at any n
         return Judgement(f"{figures}; {plane_text}", insufficient(n, runs_for_interval(k, n),
                                                                   "solved scenarios"))
     return Judgement(f"{figures}; {plane_text}", verdict_of(equal))

@@ -116,7 +116,8 @@ def answers(model: ReportModel) -> list:
     winners = [f"**{s.name}**: {w}" for s in model.sets if (w := set_winner(s))]
     return [Heading(2, "Answers"), Text("Claims (details in the next section):"),
             Bullets(lines), Text("Per set, the planner first by the table's order (success, "
-                                 "then median compute), against the runner-up:"),
+                                 "with its Wilson 95% interval, then median compute), against "
+                                 "the runner-up:"),
             Bullets(winners)]
 
 

@@ -17,15 +17,13 @@ linear piece of the obstacle's trajectory.
 from __future__ import annotations
 
 import copy
-import dataclasses
 import math
 
 import fcl
 import numpy as np
 
-from potplan.geometry import convex_hull_2d, convex_hull_3d, convex_pieces, minimum_width_2d
-
 from .scene import BoxShape, Scene, grid_rectangles, shape_polygon
+from .shapes import batch_state_checker, convex_parts, hull_2d, hull_3d, width_2d
 
 Z_HALF = 1.0  # half-height of the prisms that stand in for 2D shapes
 
@@ -36,23 +34,20 @@ _SOLVER = fcl.GJKSolverType.GST_INDEP
 
 
 def static_batch_checker(scene: Scene, tol: float = 1e-9):
-    """Exact, compiled state tests of the robot against a scene's static map, with
-    ``states_free(points)``: potplan's :class:`~potplan.grown.GeometryChecker` of the
-    obstacles' Minkowski sums and, for a grid layer, a
-    :class:`~potplan.layers.RasterChecker` per convex piece of the robot (so a
-    non-convex robot is exact).  A state collides when the robot enters an obstacle by
-    more than ``tol``: touching is free with the default (fcl calls it a collision); a
-    negative ``tol`` asks for a clearance of ``-tol``."""
-    from potplan.layers import AllCheckers, RasterChecker
-    from potplan.pipeline import GeometryChecker, modify_obstacles
-
-    geo = scene.planning_geometry(moving=False)
-    checkers = [GeometryChecker(modify_obstacles(dataclasses.replace(geo, layers=())),
-                                geo.lo, geo.hi, tol=tol)]
-    pieces = convex_pieces(geo.robot) if geo.layers else []
-    checkers += [RasterChecker(lay.blocked, lay.lo, lay.cell, piece, tol=tol, bounded=False)
-                 for lay in geo.layers for piece in pieces]
-    return AllCheckers(checkers)
+    """Exact, vectorised state tests of a 2D robot against a scene's static map, with
+    ``states_free(points)`` (:class:`benchmarks.world.shapes.batch_state_checker`: the
+    judge's own Minkowski sums of every obstacle and grid rectangle, tested by GEOS).  A
+    state collides when the robot enters an obstacle by more than ``tol``: touching is
+    free with the default (fcl calls it a collision); a negative ``tol`` asks for a
+    clearance of ``-tol``.  None for a 3D scene (its states are asked of fcl)."""
+    if scene.dim != 2:
+        return None
+    obstacles = [np.asarray(shape_polygon(o).exterior.coords)[:-1] for o in scene.obstacles]
+    if scene.grid is not None:
+        obstacles += [np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+                      for x0, y0, x1, y1 in grid_rectangles(scene.grid)]
+    return batch_state_checker(obstacles, scene.robot.points(), scene.workspace.min,
+                               scene.workspace.max, tol=tol)
 
 
 def _request() -> fcl.CollisionRequest:
@@ -95,7 +90,7 @@ def prism(vertices2d) -> fcl.Convex:
 
 def convex3d(points) -> fcl.Convex:
     """The convex hull of a 3D point set as an ``fcl.Convex``."""
-    v, f = convex_hull_3d(points)
+    v, f = hull_3d(points)
     return fcl.Convex(v, len(f), _faces_flat(f))
 
 
@@ -148,11 +143,11 @@ class CollisionWorld:
 
         # robot pieces, as vertex arrays around the reference point and as fcl objects
         if self.dim == 2:
-            self.robot_pieces = convex_pieces(scene.robot.points())
+            self.robot_pieces = convex_parts(scene.robot.points())
             geoms = [prism(p) for p in self.robot_pieces]
-            self.robot_width = max(minimum_width_2d(p) for p in self.robot_pieces)
+            self.robot_width = max(width_2d(p) for p in self.robot_pieces)
         else:
-            self.robot_pieces = [convex_hull_3d(scene.robot.points())[0]]
+            self.robot_pieces = [hull_3d(scene.robot.points())[0]]
             geoms = [convex3d(self.robot_pieces[0])]
             self.robot_width = float(np.ptp(self.robot_pieces[0], axis=0).min())
         self._robot = [fcl.CollisionObject(g, fcl.Transform()) for g in geoms]
@@ -162,11 +157,11 @@ class CollisionWorld:
         for mo in scene.moving_obstacles:
             pieces = []
             if self.dim == 2:
-                for p in convex_pieces(shape_polygon(mo.shape)):
+                for p in convex_parts(shape_polygon(mo.shape)):
                     pieces.append((p, fcl.CollisionObject(prism(p), fcl.Transform())))
-                    self._piece_widths.append(minimum_width_2d(p))
+                    self._piece_widths.append(width_2d(p))
             else:
-                pts = convex_hull_3d(mo.shape.points())[0]
+                pts = hull_3d(mo.shape.points())[0]
                 pieces.append((pts, fcl.CollisionObject(convex3d(pts), fcl.Transform())))
                 self._piece_widths.append(float(np.ptp(pts, axis=0).min()))
             self._moving.append(pieces)
@@ -174,8 +169,8 @@ class CollisionWorld:
     # -- construction helpers --------------------------------------------------------
     def _shape_geometries(self, shape):
         if shape.dim == 2:
-            for p in convex_pieces(shape_polygon(shape)):
-                yield prism(p), minimum_width_2d(p)
+            for p in convex_parts(shape_polygon(shape)):
+                yield prism(p), width_2d(p)
         elif isinstance(shape, BoxShape):
             lo, hi = np.asarray(shape.min), np.asarray(shape.max)
             yield ("box", lo, hi), float((hi - lo).min())
@@ -215,7 +210,7 @@ class CollisionWorld:
         view = copy.copy(self)
         view._moving = []
         view._extra = [fcl.CollisionObject(prism(p), fcl.Transform())
-                       for poly in polygons for p in convex_pieces(np.asarray(poly)[:, :2])]
+                       for poly in polygons for p in convex_parts(np.asarray(poly)[:, :2])]
         view.state_checks = view.segment_checks = 0
         return view
 
@@ -260,13 +255,13 @@ class CollisionWorld:
         each state is asked of fcl.
         """
         states = np.asarray(states, dtype=float).reshape(-1, self.dim)
-        if not self._moving and not self._extra:
+        if not self._moving and not self._extra and self.dim == 2:
             self.state_checks += len(states)
             return self.batch_checker().states_free(states)
         return np.fromiter((self.is_valid(q, t) for q in states), dtype=bool, count=len(states))
 
     def batch_checker(self):
-        """potplan's exact state tests of this world's static map (built once,
+        """The judge's exact state tests of this world's static map (built once,
         :func:`static_batch_checker`)."""
         if self._batch is None:
             self._batch = static_batch_checker(self.scene)
@@ -291,9 +286,9 @@ class CollisionWorld:
     def _swept(self, piece: np.ndarray, a, b) -> fcl.CollisionObject:
         pts = np.vstack([piece + a, piece + b])
         if self.dim == 2:
-            hull = convex_hull_2d(pts)
+            hull = hull_2d(pts)
             if len(hull) < 3:  # a degenerate piece cannot happen; keep fcl safe anyway
-                hull = convex_hull_2d(np.vstack([pts, pts + 1e-12]))
+                hull = hull_2d(np.vstack([pts, pts + 1e-12]))
             return fcl.CollisionObject(prism(hull), fcl.Transform())
         return fcl.CollisionObject(convex3d(pts), fcl.Transform())
 

@@ -105,10 +105,10 @@ def _shape(r: FieldReader, value, field: str, dim: int):
     pts = r.points(inner, f, 3, 4)
     if pts is None:
         return None
-    from potplan.geometry import convex_hull_3d
+    from .shapes import hull_3d
 
     try:
-        convex_hull_3d(np.asarray(pts))
+        hull_3d(np.asarray(pts))
     except ValueError:
         r.fail(f, "zero volume (the points are coplanar)")
         return None

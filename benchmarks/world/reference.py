@@ -35,8 +35,6 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from potplan.geometry import grow_polygon
-
 from .scene import Scene
 
 
@@ -57,7 +55,9 @@ MAX_VISIBILITY_CELLS = 128 * 128
 def cspace_union(scene: Scene):
     """Union of the exact C-space obstacles of the static 2D obstacles and grid cells."""
     geo = scene.planning_geometry(moving=False)
-    grown = [grow_polygon(o, geo.robot) for o in geo.polygons()]
+    from .shapes import grown as grow
+
+    grown = [grow(o, geo.robot) for o in geo.polygons()]
     return shapely.union_all(grown) if grown else shapely.Polygon()
 
 

@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from potplan.geometry import convex_hull_2d, convex_hull_3d
 from potplan.problem import Perception
 
 Vec = tuple[float, ...]
@@ -129,7 +128,9 @@ class ConvexShape:
     kind = "convex"
 
     def points(self) -> np.ndarray:
-        return convex_hull_3d(np.asarray(self.point_set, dtype=float))[0]
+        from .shapes import hull_3d
+
+        return hull_3d(np.asarray(self.point_set, dtype=float))[0]
 
     def to_dict(self) -> dict:
         return {"convex": [list(p) for p in self.point_set]}
@@ -192,10 +193,10 @@ class Robot:
         return self.shape.to_dict()
 
     def min_width(self) -> float:
-        from potplan.geometry import minimum_width_2d
+        from .shapes import width_2d
 
         if self.dim == 2:
-            return minimum_width_2d(convex_hull_2d(self.points()))
+            return width_2d(self.points())
         pts = self.points()
         return float(np.ptp(pts, axis=0).min())
 
@@ -246,8 +247,12 @@ class Grid:
 
 def grid_rectangles(grid: Grid) -> list[tuple[float, float, float, float]]:
     """Blocked cells merged into few rectangles ``(x0, y0, x1, y1)`` whose union is
-    exactly the blocked cells (:meth:`potplan.layers.OccupancyLayer.rectangles`)."""
-    return [tuple(r) for r in grid.layer().rectangle_bounds().tolist()]
+    exactly the blocked cells (:func:`benchmarks.world.shapes.cell_rectangles`, the
+    judge's own: potplan's layer code is not used to build what certifies it)."""
+    from .shapes import cell_rectangles
+
+    rects = cell_rectangles(grid.blocked()[::-1].T, grid.origin, grid.cell_size)
+    return [tuple(r) for r in rects.tolist()]
 
 
 TRAJECTORY_MODES = ("hold", "loop", "pingpong")

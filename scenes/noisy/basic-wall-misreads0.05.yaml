@@ -3,7 +3,7 @@ name: noisy-basic-wall-misreads0.05
 version: 1
 description: one wall across the straight line, gaps above and below; a sonar that misreads 5% of its
   beams (noise 0.02 m) and no bumper
-tags: [noisy, 'family:noisy', 'misreads:0.05', 'layout:basic-wall', quick]
+tags: [noisy, 'family:noisy', 'misreads:0.05', 'layout:basic-wall']
 workspace:
   min: [0.0, 0.0]
   max: [10.0, 10.0]

@@ -3,7 +3,7 @@ name: noisy-cluttered-medium-1-misreads0.12
 version: 1
 description: 20 random polygons (convex and star-shaped), medium; a sonar that misreads 12% of its beams
   (noise 0.05 m) and no bumper
-tags: [noisy, 'family:noisy', 'misreads:0.12', 'layout:cluttered-medium-1', quick]
+tags: [noisy, 'family:noisy', 'misreads:0.12', 'layout:cluttered-medium-1']
 workspace:
   min: [0.0, 0.0]
   max: [10.0, 10.0]

@@ -3,7 +3,7 @@ name: noisy-dynamic-one-crosser-misreads0.05
 version: 1
 description: one box crossing the straight line (pingpong); a sonar that misreads 5% of its beams (noise
   0.02 m) and no bumper
-tags: [noisy, 'family:noisy', 'misreads:0.05', 'layout:dynamic-one-crosser', quick]
+tags: [noisy, 'family:noisy', 'misreads:0.05', 'layout:dynamic-one-crosser']
 workspace:
   min: [0.0, 0.0]
   max: [10.0, 10.0]

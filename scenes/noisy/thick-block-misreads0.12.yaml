@@ -3,7 +3,7 @@ name: noisy-thick-block-misreads0.12
 version: 1
 description: one 4 m block; obstacles thicker than the 1 m sensor range across the straight line (paper
   3.1); a sonar that misreads 12% of its beams (noise 0.05 m) and no bumper
-tags: [noisy, 'family:noisy', 'misreads:0.12', 'layout:thick-block', quick]
+tags: [noisy, 'family:noisy', 'misreads:0.12', 'layout:thick-block']
 workspace:
   min: [0.0, 0.0]
   max: [10.0, 10.0]
