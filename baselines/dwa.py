@@ -23,7 +23,8 @@ uses the arc up to the first obstacle), its clearance to the static map measured
 the whole straight segment, to moving obstacles at every control period of it; obstacles
 that move are predicted at constant velocity (the perception model's velocity, else
 estimated from successive observations, as potplan's local map does); the paper's
-smoothing of G over the velocity space is not applied; near the goal the speed is capped so the robot does not overshoot it.
+smoothing of G over the velocity space is not applied; near the goal the speed is capped so
+the robot does not overshoot it.
 
 Obstacles: the static map (the task's ``Problem``: a map-based local planner, like a
 navigation stack's costmap) and, in the execution loop, the moving obstacles the
