@@ -29,7 +29,7 @@ from .pipeline import GeometryChecker, PlanningGeometry, PotentialField, field_f
 from .potentials import Potentials
 from .problem import Observation
 
-__all__ = ["warm_up"]
+__all__ = ["start_warm_up", "warm_up"]
 
 _WARM = False
 _SQUARE = np.array([[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]])
@@ -46,6 +46,19 @@ def warm_up() -> None:
     _warm_3d()
     _warm_local_maps()
     _WARM = True
+
+
+def start_warm_up():
+    """Compile (or load) the kernels into numba's cache in another process, now: a caller
+    with other work first (a sweep loading its scenes) overlaps the compilation with it,
+    then calls ``.wait()`` on the returned handle and :func:`warm_up`, which then only
+    loads the cache.  Returns a ``subprocess.Popen`` (its output discarded)."""
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, "-c", "from potplan.warm import warm_up; "
+                             "warm_up()"], stdin=subprocess.DEVNULL,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def _warm_fields() -> None:

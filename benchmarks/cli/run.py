@@ -329,6 +329,18 @@ def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
 
 
 def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
+    from potplan.warm import start_warm_up
+
+    warming = start_warm_up()  # numba compiles while the scenes load (a fresh install)
+    try:
+        return _sweep_warming(args, out, planners, plugins, warming)
+    finally:
+        if warming.poll() is None:  # left early (bad input): no compiling after we exit
+            warming.kill()
+            warming.wait()
+
+
+def _sweep_warming(args, out: Path, planners: list[str], plugins: list[str], warming) -> int:
     selection = None
     if args.buckets is not None or args.sample is not None:
         selection = {"buckets": args.buckets, "sample": args.sample, "seed": args.seed}
@@ -365,6 +377,7 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
               f"{eta_text(bound)} if every run used its whole limit)")
     for src, scene in sources:  # references and oracles once, before forking
         prepare_scene(src.id, scene)
+    warming.wait()  # the runs' kernels are in numba's cache: the runner's warm-up loads them
     progress = Progress(len(todo), args.quiet, args.verbose)
 
     def on_record(rec):
