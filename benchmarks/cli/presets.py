@@ -51,9 +51,10 @@ class Preset(str, enum.Enum):
 
 #: roles and planners that run only in ``--preset full`` (or when named): variants of
 #: potplan beside the two the claims judge, OMPL's path simplifier after each sampling
-#: planner, and a second anytime planner beside RRT*
+#: planner, the anytime planners (they use the whole limit on every scene) and Khatib's APF
+#: (an anchor of ours, not a planner the paper compares itself with)
 FULL_ONLY_TAGS = frozenset({"paper-variant"})
-FULL_ONLY_NAMES = frozenset({"bitstar", "rrtstar"})
+FULL_ONLY_NAMES = frozenset({"bitstar", "rrtstar", "apf"})
 
 
 def default_planners(preset: Preset, specs) -> list[str]:
