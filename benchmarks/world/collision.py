@@ -23,7 +23,14 @@ import fcl
 import numpy as np
 
 from .scene import BoxShape, Scene, grid_rectangles, shape_polygon
-from .shapes import batch_state_checker, convex_parts, hull_2d, hull_3d, width_2d
+from .shapes import (
+    batch_state_checker,
+    convex_parts,
+    hull_2d,
+    hull_3d,
+    small_hull_2d,
+    width_2d,
+)
 
 Z_HALF = 1.0  # half-height of the prisms that stand in for 2D shapes
 
@@ -123,6 +130,7 @@ class CollisionWorld:
         self.dim = scene.dim
         self.lo = np.asarray(scene.workspace.min, dtype=float)
         self.hi = np.asarray(scene.workspace.max, dtype=float)
+        self._lo, self._hi = self.lo.tolist(), self.hi.tolist()  # floats: per-query tests
         self.state_checks = 0
         self.segment_checks = 0
         self._labels: list[str] = []
@@ -216,8 +224,7 @@ class CollisionWorld:
 
     # -- queries -----------------------------------------------------------------------
     def in_bounds(self, q) -> bool:
-        q = np.asarray(q, dtype=float)
-        return bool(np.all(q >= self.lo) and np.all(q <= self.hi))
+        return all(lo <= float(x) <= hi for x, lo, hi in zip(q, self._lo, self._hi))
 
     def moving_offsets(self, t: float) -> list[np.ndarray]:
         """Translation of every moving obstacle at time ``t``."""
@@ -247,12 +254,12 @@ class CollisionWorld:
     def valid_many(self, states, t: float = 0.0) -> np.ndarray:
         """``is_valid`` for each row of ``states`` (shape (n, dim)).
 
-        Without moving or snapshot obstacles the static map is answered in one compiled
-        batch by potplan's exact tests (:meth:`batch_checker`: the robot's convex pieces
-        against the obstacles' Minkowski sums and, piece by piece, against the grid
-        layer's blocked cells); they agree with fcl's answers except exactly on contact,
-        where fcl calls touching a collision and the batch calls it free.  Otherwise
-        each state is asked of fcl.
+        Without moving or snapshot obstacles a 2D static map is answered in one
+        vectorised batch by the judge's exact tests (:meth:`batch_checker`: the reference
+        point against the exact Minkowski sums of the obstacles and grid rectangles with
+        the robot, :mod:`benchmarks.world.shapes`); they agree with fcl's answers except
+        exactly on contact, where fcl calls touching a collision and the batch calls it
+        free.  Otherwise each state is asked of fcl.
         """
         states = np.asarray(states, dtype=float).reshape(-1, self.dim)
         if not self._moving and not self._extra and self.dim == 2:
@@ -286,7 +293,7 @@ class CollisionWorld:
     def _swept(self, piece: np.ndarray, a, b) -> fcl.CollisionObject:
         pts = np.vstack([piece + a, piece + b])
         if self.dim == 2:
-            hull = hull_2d(pts)
+            hull = small_hull_2d(pts.tolist())
             if len(hull) < 3:  # a degenerate piece cannot happen; keep fcl safe anyway
                 hull = hull_2d(np.vstack([pts, pts + 1e-12]))
             return fcl.CollisionObject(prism(hull), fcl.Transform())

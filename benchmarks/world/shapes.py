@@ -16,7 +16,8 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPoint, Polygon
 
-__all__ = ["batch_state_checker", "convex_parts", "grown", "hull_2d", "hull_3d", "width_2d"]
+__all__ = ["batch_state_checker", "cell_rectangles", "convex_parts", "grown", "hull_2d",
+           "hull_3d", "small_hull_2d", "width_2d"]
 
 
 def hull_2d(points) -> np.ndarray:
@@ -35,6 +36,34 @@ def hull_2d(points) -> np.ndarray:
     h = shapely.orient_polygons(h) if hasattr(shapely, "orient_polygons") else \
         shapely.geometry.polygon.orient(h, 1.0)
     return np.asarray(h.exterior.coords, dtype=float)[:-1]
+
+
+def small_hull_2d(points) -> list[tuple[float, float]]:
+    """:func:`hull_2d` for the few points of one swept robot piece, on Python floats
+    (Andrew's monotone chain, written here for the judge: GEOS's call overhead is five
+    times the work on eight points, and the certifier builds one hull per checked
+    segment).  ``tests/test_shapes.py`` checks it against GEOS on random point sets.
+
+    Examples
+    --------
+    >>> small_hull_2d([(0, 0), (2, 0), (1, 1), (2, 2), (0, 2)])
+    [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)]
+    """
+    pts = sorted({(float(x), float(y)) for x, y in points})
+    if len(pts) <= 2:
+        return pts
+
+    def chain(seq) -> list:
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) -
+                                     (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = chain(pts), chain(reversed(pts))
+    return lower[:-1] + upper[:-1]
 
 
 def hull_3d(points) -> tuple[np.ndarray, np.ndarray]:
@@ -143,9 +172,9 @@ def grown(obstacle, robot) -> Polygon:
 class batch_state_checker:  # noqa: N801 -- named for what it answers, like a function
     """``states_free(points)`` of a 2D robot against polygons: a state collides when
     it lies inside a C-space obstacle by more than ``tol`` (touching is free; a negative
-    ``tol`` asks for a clearance of ``-tol``), in bounds of the workspace ``lo``-``hi``
-    shrunk by the robot's extent.  GEOS's vectorised point-in-polygon on the union of
-    the grown obstacles.
+    ``tol`` asks for a clearance of ``-tol``), its reference point within the workspace
+    ``lo``-``hi`` (the state space's bounds, as the collision world's ``in_bounds``).
+    GEOS's vectorised point-in-polygon on the union of the grown obstacles.
     """
 
     def __init__(self, obstacles, robot, lo, hi, tol: float = 1e-9):
@@ -153,9 +182,8 @@ class batch_state_checker:  # noqa: N801 -- named for what it answers, like a fu
             else Polygon()
         self.region = cspace.buffer(-tol) if tol else cspace
         shapely.prepare(self.region)
-        r = np.asarray(robot, dtype=float)[:, :2]
-        self.lo = np.asarray(lo, dtype=float)[:2] - r.min(axis=0)
-        self.hi = np.asarray(hi, dtype=float)[:2] - r.max(axis=0)
+        self.lo = np.asarray(lo, dtype=float)[:2]
+        self.hi = np.asarray(hi, dtype=float)[:2]
 
     def states_free(self, points) -> np.ndarray:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
