@@ -150,5 +150,4 @@ def _register_reactive_and_local() -> None:
              kind=LOCAL, tags={"local-planner"}, dims=(2,),
              limitation="DWA is a local method: it stalls in a local minimum in front of an "
                         "obstacle across the way to the goal",
-             expected_failures=("basic/l-robot.yaml", "basic/triangle-robot.yaml",
-                                "basic/wall.yaml"))
+             expected_failures=("basic/triangle-robot.yaml", "basic/wall.yaml"))

@@ -40,7 +40,9 @@ def test_quick_runs_the_hand_made_scenes_and_the_quick_family_members(monkeypatc
     keys = _keys(quick)
     assert "thick/block.yaml" in keys and "thick/block-thickness4.0-s0.yaml" in keys
     assert "thick/block-thickness4.0-s1.yaml" not in keys
-    assert len([k for k in keys if k.startswith("thick/")]) == 10  # 5 hand-made + 5 quick
+    # 5 hand-made, 5 quick family members, and the 3.1 control's 2 quick members
+    assert len([k for k in keys if k.startswith("thick/")]) == 12
+    assert "thick/block-thickness0.05-s0.yaml" in keys
     # of MovingAI, the first scenario of each bucket of each map
     assert len([k for k in keys if k.startswith("movingai/")]) == 4
     assert _keys(full) > keys and len(full) == len(resolve("thick", SCENES)) + 40
