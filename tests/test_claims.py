@@ -267,3 +267,17 @@ def test_mcnemar_uses_the_pairing_that_fisher_throws_away():
     assert mcnemar_exact(7, 0) < 0.05
     assert mcnemar_exact(4, 3) == pytest.approx(1.0)
     assert pairs_needed(1) == 6 and pairs_needed(3) == 7
+
+
+def test_one_limit_bound_opponent_leaves_the_claim_undecided():
+    # faster than rrt, but rrtconnect's solved runs used over half the limit: it could be
+    # faster than the paper's planner on a faster machine, so nothing is decided
+    pp = runs(PAPER, "basic", 10, 10, time_s=0.01)
+    rrt = runs("rrt", "basic", 10, 10, time_s=0.3)
+    rrtc = runs("rrtconnect", "basic", 10, 10, time_s=0.3)
+    for r in pp + rrt + rrtc:
+        r.time_limit_s = 1.0
+    assert claim(pp + rrt + rrtc, "7").verdict == "supported"
+    rrtc[0].time_s = 0.8
+    c = claim(pp + rrt + rrtc, "7")
+    assert c.verdict == "limit-bound" and "rrtconnect is limit-bound" in c.figures

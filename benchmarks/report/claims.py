@@ -8,8 +8,9 @@ carry the tags.  Every claim judges the paper's method as written (role ``paper`
 information setting both sides were, and on which test; no verdict other than "not
 tested" is given on runs that could not decide it ("insufficient evidence", with about
 how many runs it needs), nor on a planner whose solved runs used over half of a time
-limit ("limit-bound").  Success is compared on runs paired by scene (McNemar), times on
-paired runs (Wilcoxon), Holm over the opponents of a claim.
+limit ("limit-bound": the claim is then not decided at all, since the refused comparison
+could turn it).  Success is compared on runs paired by scene (McNemar), times on paired
+runs (Wilcoxon), Holm over the opponents of a claim.
 """
 
 from __future__ import annotations
@@ -169,7 +170,7 @@ def thick_rule(thick, subject) -> Judgement:
                         + ("" if control else " (it failed the control)")))
     figures = (f"{names(sorted({r.planner for r in mine}))} solved {tally(above)} above the "
                f"range; " + "; ".join(parts + bound))
-    if not opponents:
+    if bound:  # a refused opponent could turn any verdict: none is drawn
         return Judgement(figures, "limit-bound")
     decided = [h for o, h in zip(opponents, holds) if o not in small]
     if not decided:
@@ -234,7 +235,7 @@ def _faster(records, subject, opponents: dict, metrics) -> Judgement:
                      + (f" (McNemar Holm p = {adj_s[o]:.3g})" if not why_s else "")
                      + f": {'faster' if holds[-1] else 'not shown faster'}")
     figures = "; ".join(parts + bound)
-    if not rows:
+    if bound:  # a refused opponent could turn any verdict: none is drawn
         return Judgement(figures, "limit-bound")
     if undecided and not any(holds):
         n = max(len(pr) for pr, _, _ in rows.values())
