@@ -39,31 +39,41 @@ def hull_2d(points) -> np.ndarray:
 
 
 def small_hull_2d(points) -> list[tuple[float, float]]:
-    """:func:`hull_2d` for the few points of one swept robot piece, on Python floats
-    (Andrew's monotone chain, written here for the judge: GEOS's call overhead is five
-    times the work on eight points, and the certifier builds one hull per checked
-    segment).  ``tests/test_shapes.py`` checks it against GEOS on random point sets.
+    """:func:`hull_2d` for the few points of one swept robot piece, on Python floats:
+    gift wrapping (Jarvis 1973), counter-clockwise from the lowest, then leftmost, point,
+    collinear points dropped.  GEOS's call overhead is several times the work on eight
+    points, and the certifier builds one hull per checked segment;
+    ``tests/test_shapes.py`` checks this one against GEOS on random point sets.
 
     Examples
     --------
     >>> small_hull_2d([(0, 0), (2, 0), (1, 1), (2, 2), (0, 2)])
     [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)]
     """
-    pts = sorted({(float(x), float(y)) for x, y in points})
+    pts = list({(float(x), float(y)) for x, y in points})
     if len(pts) <= 2:
-        return pts
-
-    def chain(seq) -> list:
-        out: list = []
-        for p in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1]) -
-                                     (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = chain(pts), chain(reversed(pts))
-    return lower[:-1] + upper[:-1]
+        return sorted(pts)
+    first = min(pts, key=lambda p: (p[1], p[0]))
+    hull, here = [], first
+    while True:
+        hull.append(here)
+        best = None
+        for p in pts:
+            if p == here:
+                continue
+            if best is None:
+                best = p
+                continue
+            turn = ((best[0] - here[0]) * (p[1] - here[1]) -
+                    (best[1] - here[1]) * (p[0] - here[0]))
+            # p lies clockwise of the best candidate (right of here->best), or on that
+            # ray farther out: it wraps tighter
+            if turn < 0 or (turn == 0 and (p[0] - here[0]) ** 2 + (p[1] - here[1]) ** 2 >
+                            (best[0] - here[0]) ** 2 + (best[1] - here[1]) ** 2):
+                best = p
+        here = best
+        if here == first or len(hull) > len(pts):
+            return hull
 
 
 def hull_3d(points) -> tuple[np.ndarray, np.ndarray]:
