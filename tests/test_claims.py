@@ -281,3 +281,17 @@ def test_one_limit_bound_opponent_leaves_the_claim_undecided():
     rrtc[0].time_s = 0.8
     c = claim(pp + rrt + rrtc, "7")
     assert c.verdict == "limit-bound" and "rrtconnect is limit-bound" in c.figures
+
+
+def test_a_set_names_its_limit_bound_planners():
+    from benchmarks.report.analysis import SetSection, compare, table_rows
+    from benchmarks.report.sections import limit_bound_caution
+
+    rrt = runs("rrt", "basic", 6, 6, time_s=0.3)
+    for r in rrt:
+        r.time_limit_s = 1.0
+    s = SetSection("basic", rrt, table_rows(rrt), compare(rrt), [])
+    assert limit_bound_caution(s) is None
+    rrt[2].time_s = 0.9
+    caution = limit_bound_caution(s)
+    assert caution is not None and "rrt (rerun with --time-limit 4)" in caution.text

@@ -33,6 +33,7 @@ from .sections import (
     data_section,
     generalisation,
     glossary,
+    limit_bound_caution,
     pairwise_caution,
     per_scene_table,
     perception_line,
@@ -166,7 +167,8 @@ def _present(block) -> list:
 
 def _set_section(s, loaded, drawn, figs, drawings: bool) -> list:
     """One scene set: table, figures, per-scene table, pairwise tests, failures, drawings."""
-    out = [Heading(3, s.name), *_present(perception_line(s.records)), set_table(s)]
+    out = [Heading(3, s.name), *_present(perception_line(s.records)),
+           *_present(limit_bound_caution(s)), set_table(s)]
     out += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
     out.append(Details(f"Per scene: solved of runs (median compute time of solved runs), "
                        f"{len({r.scene for r in s.records})} scenes",

@@ -50,6 +50,24 @@ def set_table(s) -> Table:
     return Table([c for c, _ in SET_COLUMNS], rows, wide=True)
 
 
+def limit_bound_caution(s) -> Warning | None:
+    """A caution naming the planners of a set that are limit-bound there (a solved run
+    used over half of a limit: :func:`benchmarks.report.paired.limit_bound`), with the
+    limit to rerun with; None when there is none."""
+    from .paired import limit_bound, suggested_limit
+
+    bound = []
+    for p in s.order:
+        runs = [r for r in s.records if r.planner == p]
+        if limit_bound(runs):
+            bound.append(f"{p} (rerun with --time-limit {suggested_limit(runs):g})")
+    if not bound:
+        return None
+    return Warning("limit-bound here: " + ", ".join(bound) + ": a solved run used over half "
+                   "of its time limit, so on a slower or busier machine some of its successes "
+                   "would be timeouts; the claims do not decide on it.")
+
+
 def glossary(records, order: list[str]) -> list:
     """The planners of the report (one line each, from the registry) and the columns."""
     from baselines import registry
