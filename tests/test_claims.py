@@ -43,6 +43,8 @@ def test_a_variant_of_the_planner_under_test_is_never_its_opponent():
     variant = [_dyn("potplan-exact", index=i) for i in range(50)]
     c = claim(clean + others + variant, "abstract, 6.2.3")
     assert "not under test dwa" in c.figures and "potplan-exact" not in c.figures
+    # succeeding significantly *more* than the best other planner is no failure
+    assert "McNemar 25 vs 0" in c.figures and c.verdict == "supported"
 
 
 # -- 3.1 with its control ---------------------------------------------------------------------
@@ -295,3 +297,55 @@ def test_a_set_names_its_limit_bound_planners():
     rrt[2].time_s = 0.9
     caution = limit_bound_caution(s)
     assert caution is not None and "rrt (rerun with --time-limit 4)" in caution.text
+
+
+# -- sub-rules that must each hold on their own (mutants of issue 30) -------------------------
+def test_faster_needs_success_not_significantly_lower_too():
+    # the paper's planner is faster on the 10 scenes both solve, but fails 10 scenes the
+    # opponent solves: 0 vs 10 discordant pairs, significantly less success: not faster
+    pp = runs(PAPER, "basic", 20, 10, time_s=0.01)
+    rrt = runs("rrt", "basic", 20, 20, time_s=0.5)
+    c = claim(pp + rrt, "7")
+    assert "Wilcoxon Holm p = 0.00195" in c.figures  # faster on what both solved ...
+    assert c.verdict == "not supported"  # ... but it solves far less
+    online = [_drive(PAPER, i, 0.01, 9.0, solved=i < 10) for i in range(20)] + \
+        [_drive("himm", i, 0.5, 12.0) for i in range(20)]
+    assert claim(online, "6.3.3").verdict == "not supported"
+
+
+def test_the_thick_claim_needs_the_paper_to_succeed_more_not_less():
+    # significantly *fewer* successes than bug-sensor above the range must not "hold"
+    worse = runs(PAPER, "thick", 10, 0) + runs("bug-sensor", "thick", 10, 10) + \
+        _control("bug-sensor", 4, 4)
+    c = claim(worse, "3.1, 6.3.1")
+    assert "McNemar 0 vs 10 discordant" in c.figures and c.verdict == "not supported"
+
+
+def test_success_rising_under_misreadings_is_not_a_fall():
+    # under misreadings the paper's planner succeeds *more* than on the control (24 of 24
+    # vs 2 of 12): a significant difference, in the direction that cannot contradict it
+    up = _noisy(PAPER, 0.0, 12, solved=2) + _noisy(PAPER, 0.3, 24)
+    edge_collides = _noisy("edge-detect", 0.0, 12) + _noisy("edge-detect", 0.3, 24,
+                                                            collided=18)
+    assert claim(up + edge_collides, "3.2, 6.3.2").verdict == "supported"
+
+
+def test_times_are_compared_only_on_the_scenes_both_ran():
+    # rrt also ran 10 other scenes, fast; they have no pair and must not count
+    pp = runs(PAPER, "basic", 10, 10, time_s=0.01)
+    rrt = runs("rrt", "basic", 10, 10, time_s=0.5) + [
+        rec("rrt", "basic", time_s=0.0001, index=100 + i) for i in range(10)]
+    c = claim(pp + rrt, "7")
+    assert "over 10 pairs" in c.figures and c.verdict == "supported"
+
+
+def test_standing_still_more_than_one_edge_detector_contradicts_never_stops():
+    # less than one edge-detection planner, significantly more than another: that one
+    # stops less than the paper's planner, so "unlike edge detection" is contradicted
+    still = [_dyn(PAPER, index=i, stopped=0.05 + 0.001 * i) for i in range(10)]
+    slow_edge = [_dyn("edge-detect", index=i, stopped=0.3 + 0.001 * i) for i in range(10)]
+    quick_edge = [_dyn("edge-detect", index=i, stopped=0.001 * i) for i in range(10)]
+    for r in quick_edge:
+        r.planner = "edge-quick"  # another planner of role edge-detection (a plugin's)
+    assert claim(still + slow_edge + quick_edge, "6.3.4").verdict == "not supported"
+    assert claim(still + slow_edge, "6.3.4").verdict == "supported"
