@@ -126,15 +126,21 @@ def test_invalid_scene_and_wrong_dimension(tmp_path):
 
 
 def test_store_survives_a_cut_line(tmp_path):
+    import dataclasses
+
     store = ResultStore(tmp_path / "r.jsonl")
     rec = run_many([spec("rrtconnect", 7)])[0]
+    other = dataclasses.replace(rec, run_id="another-run", index=rec.index + 1)
     store.append(rec)
     with open(store.path, "a") as f:
         f.write('{"run_id": "half')  # a harness killed mid-write
-    store.append(rec)
-    assert store.path.read_text().count(rec.run_id) == 2  # stored twice ...
-    assert [r.run_id for r in store.records()] == [rec.run_id]  # ... read once
-    assert store.done_ids() == {rec.run_id}
+    # the next record after the cut is stored on a line of its own: resume rests on it
+    store.append(other)
+    assert [r.run_id for r in store.records()] == [rec.run_id, other.run_id]
+    assert store.done_ids() == {rec.run_id, other.run_id}
+    store.append(rec)  # a run stored twice is read once
+    assert store.path.read_text().count(rec.run_id) == 2
+    assert [r.run_id for r in store.records()] == [rec.run_id, other.run_id]
 
 
 def test_records_separate_compute_travel_and_time_to_goal():
