@@ -1,0 +1,65 @@
+"""The central promise, end to end: a planner that returns a colliding "exact solution"
+is counted as a failure with reason ``collision`` by the harness, ``benchmark plan``, the
+tables and the OMPL logs (Planner Arena's ``solved``)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+from conftest import REPO, RESOURCES, SCENES
+
+LIAR = RESOURCES / "lying_planner.py"
+_STATUSES = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type",
+             "Timeout", "Approximate solution", "Exact solution", "Crash", "Abort",
+             "Infeasible"]
+
+
+def _log_run(text: str) -> dict:
+    """The one run of an OMPL benchmark log, by property name (the log's own header)."""
+    lines = text.splitlines()
+    k = next(i for i, line in enumerate(lines) if line.endswith("properties for each run"))
+    n = int(lines[k].split()[0])
+    names = [line.rsplit(" ", 1)[0] for line in lines[k + 1:k + 1 + n]]
+    assert lines[k + 1 + n] == "1 runs"
+    values = [v.strip() for v in lines[k + 2 + n].split(";")]
+    assert any("Exact solution" in line for line in lines)  # the enum the status indexes
+    return dict(zip(names, values))
+
+
+def _bench(*args, cwd):
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES), "PYTHONPATH": str(REPO)}
+    return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_a_colliding_exact_solution_is_a_failure_in_a_sweep(tmp_path):
+    out = tmp_path / "r"
+    wall = SCENES / "basic" / "wall.yaml"  # a wall across the straight line
+    open_ = SCENES / "basic" / "open.yaml"  # nothing in the way: the segment is free
+    res = _bench("run", str(wall), str(open_), "--planners", "straight-liar", "--plugin",
+                 str(LIAR), "--out", str(out), "-q", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    recs = {json.loads(line)["scene_key"]: json.loads(line)
+            for line in (out / "runs.jsonl").read_text().splitlines()}
+    lie = recs["basic/wall.yaml"]
+    assert lie["solved"] is True and lie["ompl_status"] == "exact_solution"  # it claimed
+    assert lie["certified"] is False and lie["status"] == "failed"
+    assert lie["reason_code"] == "collision" and "collides" in lie["message"]
+    honest = recs["basic/open.yaml"]
+    assert honest["status"] == "solved" and honest["certified"] is True
+    # the OMPL log tells Planner Arena the same: solved is the certified success
+    run = _log_run((out / "ompl" / "wall.log").read_text())
+    assert (run["solved"], run["claimed solution"], run["certified"]) == ("0", "1", "0")
+    assert run["status"] != str(_STATUSES.index("Exact solution"))
+    md = (out / "report.md").read_text()
+    assert "the planner's solution collides under the exact swept check" in md
+
+
+def test_benchmark_plan_exits_non_zero_for_a_colliding_exact_solution(tmp_path):
+    res = _bench("plan", str(SCENES / "basic" / "wall.yaml"), "--planner", "straight-liar",
+                 "--plugin", str(LIAR), "-o", str(tmp_path / "p.png"), cwd=tmp_path)
+    assert res.returncode != 0
+    assert "certified  NO: a segment collides" in res.stdout, res.stdout
