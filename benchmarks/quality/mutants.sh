@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Mutation testing (mutmut) of the modules whose bugs would change a verdict or lose data,
+# each against the tests that should catch it; prints the kill rate per module.
+# Not part of the test suite (minutes per module).  Needs: pip install '.[quality]'
+#   bash benchmarks/quality/mutants.sh                 # every module below
+#   bash benchmarks/quality/mutants.sh stats claims    # some of them (by short name)
+# Killed = a test failed or timed out under the mutant; survivors are listed with
+# `mutmut show NAME` in the work folder it prints.  Equivalent mutants (a default argument
+# spelled out, e.g. alternative="two-sided" dropped from a scipy call whose default it is)
+# survive by construction: read each survivor before writing a test for it.
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+python=${PYTHON:-python}
+mutmut=${MUTMUT:-$(dirname "$(command -v "$python")")/mutmut}
+declare -A FILE TESTS
+FILE[stats]=benchmarks/report/stats.py;        TESTS[stats]="tests/test_stats.py tests/test_claims.py"
+FILE[claims]=benchmarks/report/claims.py;      TESTS[claims]="tests/test_claims.py"
+FILE[verdict]=benchmarks/report/verdict.py;    TESTS[verdict]="tests/test_claims.py"
+FILE[realtime]=benchmarks/report/realtime.py;  TESTS[realtime]="tests/test_claims.py"
+FILE[misreadings]=benchmarks/report/misreadings.py; TESTS[misreadings]="tests/test_claims.py"
+FILE[time_split]=benchmarks/report/time_split.py;   TESTS[time_split]="tests/test_claims.py"
+FILE[paired]=benchmarks/report/paired.py;      TESTS[paired]="tests/test_claims.py"
+FILE[store]=benchmarks/harness/store.py;       TESTS[store]="tests/test_runner.py tests/test_run_cli.py"
+FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_honesty.py tests/test_runner.py"
+FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision.py tests/test_shapes.py"
+FILE[shapes]=benchmarks/world/shapes.py;       TESTS[shapes]="tests/test_shapes.py tests/test_collision.py"
+names=("$@")
+[ ${#names[@]} -eq 0 ] && names=(stats claims verdict realtime misreadings time_split paired store execute collision shapes)
+for name in "${names[@]}"; do
+  file=${FILE[$name]:?unknown module $name}
+  work=$(mktemp -d)
+  git -C "$repo" archive HEAD | tar -x -C "$work"
+  tests=$(printf '"%s", ' ${TESTS[$name]})
+  cat >> "$work/pyproject.toml" <<CFG
+
+[tool.mutmut]
+source_paths = ["benchmarks/"]
+only_mutate = ["$file"]
+pytest_add_cli_args = ["-n", "0", "-p", "no:cacheprovider", "-x"]
+pytest_add_cli_args_test_selection = [${tests%, }]
+also_copy = ["potplan/", "baselines/", "scenes/", "examples/"]
+CFG
+  (cd "$work" && "$mutmut" run >/dev/null 2>&1 || true)
+  (cd "$work" && "$mutmut" results --all true 2>/dev/null) | awk -v m="$file" -v w="$work" '
+    { s = $NF; n[s]++; total++ }
+    END { k = n["killed"] + n["timeout"];
+          printf "%-34s %4d mutants  %4d killed  %3d survived  %5.1f%%  (%s)\n",
+                 m, total, k, n["survived"], total ? 100 * k / total : 0, w }'
+done
