@@ -119,12 +119,17 @@ def test_an_unguarded_robot_collides_where_its_readings_miss_the_obstacle(tmp_pa
 
 
 def test_beam_width_reports_the_nearest_echo_in_the_cone():
-    wall = [np.array([[2.0, 0.3], [3.0, 0.3], [3.0, 5.0], [2.0, 5.0]])]  # off the axis
-    narrow = RangeSensor(SensorConfig(beams=1, beam_width_deg=1.0), PolygonCaster(wall),
-                         np.random.default_rng(0)).read((0.0, 0.0))
-    wide = RangeSensor(SensorConfig(beams=1, beam_width_deg=30.0), PolygonCaster(wall),
-                       np.random.default_rng(0)).read((0.0, 0.0))
-    assert narrow.ranges[0] == 2.0 and wide.ranges[0] < 2.1
+    # a wall whose nearest corner (2, 0.3) is 8.5 degrees off the beam's axis, in range
+    wall = [np.array([[2.0, 0.3], [3.0, 0.3], [3.0, 5.0], [2.0, 5.0]])]
+
+    def beam(width):
+        return RangeSensor(SensorConfig(beams=1, beam_width_deg=width, max_range=5.0),
+                           PolygonCaster(wall), np.random.default_rng(0)).read((0.0, 0.0))
+
+    assert beam(1.0).ranges[0] == 5.0  # its half-angle, 0.5 degrees, misses the wall
+    assert beam(1e-4).ranges[0] == 5.0
+    # a 30-degree cone holds the corner: the nearest echo in it, not the axis
+    assert beam(30.0).ranges[0] == pytest.approx(math.hypot(2.0, 0.3), abs=0.05)
 
 
 def test_validity_caster_estimates_distance_within_a_step():

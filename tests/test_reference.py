@@ -50,11 +50,14 @@ def test_unreachable_goal_is_infinite():
     assert reference(parse_scene(d, "boxed")).length == math.inf
 
 
+# narrow: gap-1.20 and gap-1.50 (in gap-1.05 neither planner finds the 5 cm of play in 3 s,
+# so that scene could only ever check nothing here)
 @pytest.mark.parametrize("source", resolve("basic", SCENES) + resolve("maze", SCENES)[:2] +
-                         resolve("narrow", SCENES)[:2], ids=lambda s: s.path.stem)
+                         resolve("narrow", SCENES)[1:3], ids=lambda s: s.path.stem)
 def test_no_certified_path_is_shorter_than_the_reference(source):
     scene = source.load()
     ref = reference(scene).length
+    checked = []
     for name in ("rrtconnect+simplify", "potplan+smooth"):
         spec = registry.get(name)
         ss = make_setup(scene)
@@ -69,6 +72,9 @@ def test_no_certified_path_is_shorter_than_the_reference(source):
         states = path_states(ss.getSolutionPath(), 2)
         assert ss.world.path_valid(states)
         assert ss.getSolutionPath().length() >= ref - 1e-6, name
+        checked.append(name)
+    # on a solvable scene at least one of them gives a certified path to check
+    assert checked or not math.isfinite(ref), source.key
 
 
 def test_3d_reference_is_a_certified_upper_bound_above_the_straight_line():
@@ -106,11 +112,13 @@ def test_3d_reference_shares_no_code_with_potplan():
 @pytest.mark.parametrize("planner", ["potplan+smooth", "rrtconnect+simplify"])
 def test_no_certified_3d_path_is_shorter_than_the_reference(planner):
     spec = registry.get(planner)
+    checked, tried = 0, 0
     for src in resolve("3d", SCENES):
         scene = src.load()
         if any(str(t).startswith("family:") for t in scene.tags) and "quick" not in scene.tags:
             continue
         ref = reference(scene)
+        tried += 1
         ss = make_setup(scene)
         ss.setPlanner(spec.make(ss.getSpaceInformation(), scene_problem(scene)))
         if not ss.solve(2.0) or not ss.haveExactSolutionPath():
@@ -123,6 +131,9 @@ def test_no_certified_3d_path_is_shorter_than_the_reference(planner):
         length = float(np.linalg.norm(np.diff(np.asarray(states), axis=0), axis=1).sum())
         assert length >= ref.length * (1 - 1e-6), (src.key, length, ref.length)
         assert length >= ref.lower - 1e-9
+        checked += 1
+    # it checked something: most quick 3D scenes give a certified path to compare
+    assert tried and checked >= tried // 2, (checked, tried)
 
 
 def test_movingai_reference_is_the_scenario_optimum():
