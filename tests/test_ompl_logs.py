@@ -99,6 +99,7 @@ def _free_port() -> int:
 def test_benchmark_arena_builds_the_database_and_serves_planner_arena(tmp_path):
     import signal
     import time
+    import urllib.error
     import urllib.request
 
     write_ompl_logs(_records(), tmp_path, {"planners": ["potplan", "rrt", "bug1"]})
@@ -116,7 +117,9 @@ def test_benchmark_arena_builds_the_database_and_serves_planner_arena(tmp_path):
             try:
                 with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=5) as resp:
                     status = resp.status
-            except OSError:
+            except urllib.error.HTTPError as e:  # it serves, but an error: say which
+                status = e.code
+            except OSError:  # not listening yet
                 time.sleep(0.5)
         assert status == 200
     finally:
@@ -127,6 +130,8 @@ def test_benchmark_arena_builds_the_database_and_serves_planner_arena(tmp_path):
     try:  # the server went with the command
         urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2)
         raise AssertionError("Planner Arena still serving after the command ended")
+    except urllib.error.HTTPError as e:  # an answer, even an error, is a server still up
+        raise AssertionError(f"Planner Arena still answering (HTTP {e.code})") from None
     except OSError:
         pass
 
