@@ -349,3 +349,46 @@ def test_standing_still_more_than_one_edge_detector_contradicts_never_stops():
         r.planner = "edge-quick"  # another planner of role edge-detection (a plugin's)
     assert claim(still + slow_edge + quick_edge, "6.3.4").verdict == "not supported"
     assert claim(still + slow_edge, "6.3.4").verdict == "supported"
+
+
+def test_the_thick_claims_figures_and_refusals_say_exactly_what_was_measured():
+    stuck = dict(code=FailureCode.THICKER_THAN_SENSOR_RANGE.value)
+    pp = runs(PAPER, "thick", 10, 10)
+    bug = runs("bug-sensor", "thick", 10, 2, **stuck)  # 8 failures, each detected
+    for r in bug[2:5]:
+        r.reason_code = FailureCode.NOT_FOUND.value  # 3 failures that are not "stuck"
+    c = claim(pp + bug + _control("bug-sensor", 4, 4), "3.1, 6.3.1")
+    assert "potplan-paper solved 10/10 above the range" in c.figures
+    assert ("bug-sensor above the range 2/10 (5 stuck, 5 detected as 'thicker than the "
+            "sensor range'), control below the range 4/4: McNemar 8 vs 0 discordant") \
+        in c.figures
+    assert c.verdict == "supported" and c.figures.endswith(", holds")
+    few = runs(PAPER, "thick", 3, 3) + runs("bug-sensor", "thick", 3, 0) + \
+        _control("bug-sensor", 2, 2)
+    assert claim(few, "3.1, 6.3.1").verdict == (
+        "insufficient evidence (n = 3; needs about 6 paired runs above the range and a passed "
+        "control below it)")
+    # a limit-bound subject or opponent: refused, with the limit to rerun with
+    for r in pp + bug:
+        r.time_limit_s = 1.0
+    bug[0].time_s = 0.9
+    c = claim(pp + bug + _control("bug-sensor", 4, 4), "3.1, 6.3.1")
+    assert c.verdict == "limit-bound"
+    assert "bug-sensor is limit-bound (a solved run used over half its time limit): rerun " \
+        "with --time-limit 4" in c.figures
+    pp[0].time_s = 0.8
+    c = claim(pp + bug + _control("bug-sensor", 4, 4), "3.1, 6.3.1")
+    assert c.verdict == "limit-bound" and c.figures.startswith("potplan-paper is limit-bound")
+
+
+def test_the_faster_claims_figures_name_each_opponent_and_test():
+    pp = runs(PAPER, "basic", 10, 10, time_s=0.01)
+    rrt = runs("rrt", "basic", 10, 10, time_s=0.5)
+    c = claim(pp + rrt, "7")
+    assert c.figures == ("rrt: median compute 10.5 vs 522.5 ms over 10 pairs (Wilcoxon Holm p "
+                         "= 0.00195); success 10/10 vs 10/10 paired (McNemar Holm p = 1): "
+                         "faster")
+    few = runs(PAPER, "basic", 4, 4) + runs("rrt", "basic", 4, 4, time_s=0.5)
+    c = claim(few, "7")
+    assert c.verdict == "insufficient evidence (n = 4; needs about 6 paired runs)"
+    assert "4 pairs: the smallest p-value Wilcoxon can give is 0.125" in c.figures

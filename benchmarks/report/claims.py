@@ -161,7 +161,8 @@ def thick_rule(thick, subject) -> Judgement:
             small.append(o)
         holds.append(more and control)
         parts.append(f"{o} above the range {tally(hi)} ({stuck} stuck, "
-                     f"{sum(r.reason_code == thicker for r in hi)} detected as 'thicker than "
+                     f"{sum(r.reason_code == thicker for r in hi if not r.succeeded)} "
+                     f"detected as 'thicker than "
                      f"the sensor range'), control below the range {tally(lo)}: "
                      + (f"{why}" if why else f"McNemar {only_mine} vs {only_theirs} discordant, "
                         f"Holm p = {adj[o]:.3g}")
