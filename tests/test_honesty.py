@@ -63,3 +63,19 @@ def test_benchmark_plan_exits_non_zero_for_a_colliding_exact_solution(tmp_path):
                  "--plugin", str(LIAR), "-o", str(tmp_path / "p.png"), cwd=tmp_path)
     assert res.returncode != 0
     assert "certified  NO: a segment collides" in res.stdout, res.stdout
+
+
+def test_a_store_of_another_schema_version_is_refused_in_one_line(tmp_path):
+    from benchmarks.harness.records import RunRecord, RunStatus
+
+    out = tmp_path / "old"
+    out.mkdir()
+    rec = json.loads(RunRecord("x", "s", "basic", "rrt", 0, 1, RunStatus.SOLVED).to_json())
+    rec["schema_version"] = 1
+    (out / "runs.jsonl").write_text(json.dumps(rec) + "\n")
+    for command in (["report", str(out)], ["replay", "x", "--out", str(out)]):
+        res = _bench(*command, cwd=tmp_path)
+        assert res.returncode == 2, (command, res.stderr)
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1 and "schema version 1" in lines[0], res.stderr
+        assert "Traceback" not in res.stderr
