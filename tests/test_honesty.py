@@ -79,3 +79,22 @@ def test_a_store_of_another_schema_version_is_refused_in_one_line(tmp_path):
         lines = res.stderr.strip().splitlines()
         assert len(lines) == 1 and "schema version 1" in lines[0], res.stderr
         assert "Traceback" not in res.stderr
+
+
+def test_a_sweep_file_expands_its_grid_and_scenes_on_the_command_line_win(tmp_path):
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("planners:\n  potplan-paper: {directions: [4, 8]}\nscenes: [thick]\n")
+    out = tmp_path / "r"
+    res = _bench("run", str(SCENES / "basic" / "wall.yaml"), "--sweep", str(sweep),
+                 "--out", str(out), "-q", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    recs = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert sorted(r["planner"] for r in recs) == ["potplan-paper[directions=4]",
+                                                   "potplan-paper[directions=8]"]
+    assert {r["scene_key"] for r in recs} == {"basic/wall.yaml"}  # not the file's thick set
+    assert {r["config"]["directions"] for r in recs} == {4, 8}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("planners:\n  potplan-paper: {directoins: [4]}\n")
+    res = _bench("run", "--sweep", str(bad), "--out", str(tmp_path / "b"), cwd=tmp_path)
+    assert res.returncode == 2 and "planners.potplan-paper.directoins" in res.stderr
+    assert "did you mean 'directions'" in res.stderr and "Traceback" not in res.stderr
