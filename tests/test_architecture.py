@@ -46,6 +46,17 @@ def _is_package(name: str) -> bool:
     return MODULES[name].name == "__init__.py"
 
 
+def _imported_by_call(node: ast.Call) -> str:
+    """The module an ``importlib.import_module("a.b")`` (or ``import_module``, or
+    ``__import__``) call names by a constant, else ''."""
+    f = node.func
+    called = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+    if called not in ("import_module", "__import__") or not node.args:
+        return ""
+    arg = node.args[0]
+    return arg.value if isinstance(arg, ast.Constant) and isinstance(arg.value, str) else ""
+
+
 def _imports(name: str) -> set[str]:
     """The suite's modules that module ``name`` imports."""
     tree = ast.parse(MODULES[name].read_text(encoding="utf-8"))
@@ -54,6 +65,8 @@ def _imports(name: str) -> set[str]:
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             targets = [a.name for a in node.names]
+        elif isinstance(node, ast.Call) and _imported_by_call(node):
+            targets = [_imported_by_call(node)]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package.split(".")
@@ -115,6 +128,12 @@ def _edges_into(source_prefix: str, target_prefixes: tuple[str, ...]) -> list[st
             bad += [f"{name} -> {d}" for d in deps
                     if any(d == t or d.startswith(t + ".") for t in target_prefixes)]
     return bad
+
+
+def test_imports_by_a_call_are_imports_too():
+    call = ast.parse("importlib.import_module('benchmarks.cli.run')").body[0].value
+    assert _imported_by_call(call) == "benchmarks.cli.run"
+    assert _imported_by_call(ast.parse("import_module(name)").body[0].value) == ""
 
 
 def test_the_circle_finder_finds_circles():
