@@ -45,10 +45,12 @@ from .presets import (
 from .progress import Progress, eta_text
 
 #: an offline solve's budget: no built-in offline planner's solved run of the quick sweep
-#: uses half of it on 2 cores (the most: PRM on movingai/rmtst01 #152, 1.1 to 2.7 s over
-#: three sweeps; sampling planners' solve times have long tails, so the margin is wide,
-#: and it costs only the runs that fail at the limit: none in the quick sweep)
-DEFAULT_TIME_LIMIT = 10.0
+#: uses half of it on 2 cores.  The most: PRM on movingai/rmtst01 #152, whose solve time
+#: depends on how its roadmap thread is scheduled: 1.1 to 2.7 s on an idle machine over four
+#: sweeps, over 5 s while two other jobs ran.  Sampling planners' solve times have long
+#: tails, so the margin is wide; it costs only the runs that fail at the limit (none in the
+#: quick sweep)
+DEFAULT_TIME_LIMIT = 20.0
 #: a simulated drive's compute over all its cycles: set so that no built-in reactive or
 #: local planner's solved drive on a shipped scene uses half of it on 2 cores (the longest,
 #: HIMM on a 150 m MovingAI scenario, used about 1 s)
