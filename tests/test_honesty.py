@@ -9,9 +9,48 @@ import os
 import subprocess
 import sys
 
-from conftest import REPO, RESOURCES, SCENES
+import pytest
+from conftest import REPO, SCENES
 
-LIAR = RESOURCES / "lying_planner.py"
+#: a plugin file (written into each test's folder: a module under tests/ would be imported
+#: by pytest's doctest collection and register the planner in the test process itself)
+LIAR_SOURCE = """
+# A plugin planner that lies: it claims an exact solution with the straight segment from
+# start to goal, through whatever lies between.  Nothing may count its path as a solution.
+from ompl import base as ob
+from ompl import geometric as og
+
+from baselines.registry import PlannerKind, register
+
+
+class StraightLiar(ob.Planner):
+    last_reason = ""
+    counters: dict = {}
+
+    def solve(self, ptc):
+        si = self.getSpaceInformation()
+        pis = self.getPlannerInputStates()
+        pis.restart()
+        start, goal = pis.nextStart(), pis.nextGoal()
+        path = og.PathGeometric(si)
+        for s in (start, goal):
+            st = si.allocState()
+            for k in range(si.getStateDimension()):
+                st[k] = s[k]
+            path.append(st)
+        self.getProblemDefinition().addSolutionPath(path)
+        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
+
+
+def make(si, problem, config):
+    return StraightLiar(si, "StraightLiar")
+
+
+register("straight-liar", make, None, "claims the straight segment as an exact solution",
+         kind=PlannerKind.SAMPLING, tags={"sampling"})
+"""
+
+
 _STATUSES = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type",
              "Timeout", "Approximate solution", "Exact solution", "Crash", "Abort",
              "Infeasible"]
@@ -29,18 +68,25 @@ def _log_run(text: str) -> dict:
     return dict(zip(names, values))
 
 
+@pytest.fixture
+def liar(tmp_path):
+    path = tmp_path / "lying_planner.py"
+    path.write_text(LIAR_SOURCE)
+    return path
+
+
 def _bench(*args, cwd):
     env = {**os.environ, "POTPLAN_SCENES": str(SCENES), "PYTHONPATH": str(REPO)}
     return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=300)
 
 
-def test_a_colliding_exact_solution_is_a_failure_in_a_sweep(tmp_path):
+def test_a_colliding_exact_solution_is_a_failure_in_a_sweep(tmp_path, liar):
     out = tmp_path / "r"
     wall = SCENES / "basic" / "wall.yaml"  # a wall across the straight line
     open_ = SCENES / "basic" / "open.yaml"  # nothing in the way: the segment is free
     res = _bench("run", str(wall), str(open_), "--planners", "straight-liar", "--plugin",
-                 str(LIAR), "--out", str(out), "-q", cwd=tmp_path)
+                 str(liar), "--out", str(out), "-q", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     recs = {json.loads(line)["scene_key"]: json.loads(line)
             for line in (out / "runs.jsonl").read_text().splitlines()}
@@ -58,9 +104,9 @@ def test_a_colliding_exact_solution_is_a_failure_in_a_sweep(tmp_path):
     assert "the planner's solution collides under the exact swept check" in md
 
 
-def test_benchmark_plan_exits_non_zero_for_a_colliding_exact_solution(tmp_path):
+def test_benchmark_plan_exits_non_zero_for_a_colliding_exact_solution(tmp_path, liar):
     res = _bench("plan", str(SCENES / "basic" / "wall.yaml"), "--planner", "straight-liar",
-                 "--plugin", str(LIAR), "-o", str(tmp_path / "p.png"), cwd=tmp_path)
+                 "--plugin", str(liar), "-o", str(tmp_path / "p.png"), cwd=tmp_path)
     assert res.returncode != 0
     assert "certified  NO: a segment collides" in res.stdout, res.stdout
 
