@@ -21,7 +21,7 @@ from collections import defaultdict
 from potplan.problem import FailureCode
 
 from .misreadings import misreading_claim, misreads_of
-from .paired import limit_bound, mcnemar_runs, paired, refusal, wilcoxon_runs
+from .paired import limit_bound, mcnemar_runs, paired, refusal, subject_refusal, wilcoxon_runs
 from .realtime import never_stops_claim, realtime_claim
 from .stats import holm, pairs_needed
 from .time_split import time_split_claim
@@ -97,14 +97,6 @@ def judged(section, text, rule, judge, records, setting: str = "") -> Claim:
     return Claim(section, text, rule, mine.figures, mine.verdict, theirs, setting)
 
 
-def _limit_refusals(subject_runs, opponents: dict) -> tuple[str | None, dict]:
-    """(a refusal if the subject itself is limit-bound, the opponents that are not)."""
-    if limit_bound(subject_runs):
-        name = names(sorted({r.planner for r in subject_runs}))
-        return refusal(name, subject_runs), opponents
-    return None, opponents
-
-
 def _split_bound(opponents: dict) -> tuple[dict, list[str]]:
     """The opponents judged and the sentences of those refused as limit-bound."""
     kept, refused = {}, []
@@ -140,7 +132,7 @@ def thick_rule(thick, subject) -> Judgement:
     if not mine or not opponents:
         return Judgement("needs runs of the subject and of a hit-and-leave planner on the "
                          "thick set", "not tested")
-    refused, _ = _limit_refusals(mine, opponents)
+    refused = subject_refusal(mine)
     if refused:
         return Judgement(refused, "limit-bound")
     opponents, bound = _split_bound(opponents)
@@ -207,7 +199,7 @@ def _faster(records, subject, opponents: dict, metrics) -> Judgement:
     if not mine or not opponents:
         return Judgement("needs runs of the subject and of an opponent in this setting",
                          "not tested")
-    refused, _ = _limit_refusals(mine, opponents)
+    refused = subject_refusal(mine)
     if refused:
         return Judgement(refused, "limit-bound")
     opponents, bound = _split_bound(opponents)

@@ -87,6 +87,14 @@ def suggested_limit(runs) -> float:
     return max(1.0, math.ceil(4 * worst))
 
 
+def subject_refusal(runs) -> str | None:
+    """The refusal to print when the planner(s) judged by a claim are limit-bound in
+    ``runs``, else None."""
+    if not limit_bound(runs):
+        return None
+    return refusal(", ".join(sorted({r.planner for r in runs})) or "-", runs)
+
+
 def refusal(planner: str, runs) -> str:
     """The sentence a claim prints instead of judging a limit-bound planner."""
     return (f"{planner} is limit-bound (a solved run used over half its time limit): rerun "

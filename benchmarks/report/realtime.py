@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import math
 
-from .paired import limit_bound, mcnemar_runs, paired, refusal, wilcoxon_runs
+from .paired import mcnemar_runs, paired, subject_refusal, wilcoxon_runs
 from .stats import holm, pairs_needed
 from .verdict import (
     ALPHA,
     Judgement,
     fmt,
+    insufficient,
     interval_guard,
     median,
     names,
@@ -49,9 +50,9 @@ def realtime_rule(dyn, subject) -> Judgement:
     mine = of(dyn, role=subject)
     if not mine:
         return Judgement("needs runs of the subject on dynamic scenes", "not tested")
-    if limit_bound(mine):
-        return Judgement(refusal(names(sorted({r.planner for r in mine})), mine),
-                         "limit-bound")
+    refused = subject_refusal(mine)
+    if refused:
+        return Judgement(refused, "limit-bound")
     collisions = sum(r.collisions for r in mine)
     colliding = sum(r.collisions > 0 for r in mine)
     p95 = max((r.cycle_p95_s for r in mine if math.isfinite(r.cycle_p95_s)), default=math.nan)
@@ -136,7 +137,6 @@ def never_stops_rule(runs, subject) -> Judgement:
         return Judgement(figures, "not supported")
     if all(t[3] for t in tests.values()):
         n = max(len(t[0]) for t in tests.values())
-        return Judgement(figures, f"insufficient evidence (n = {n}; needs about "
-                                  f"{pairs_needed(len(edges))} paired drives)")
+        return Judgement(figures, insufficient(n, pairs_needed(len(edges)), "paired drives"))
     verdict = "supported" if all(holds) else "not supported" if not any(holds) else "mixed"
     return Judgement(figures, verdict)

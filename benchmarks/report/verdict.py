@@ -111,9 +111,6 @@ def interval_guard(rs) -> str | None:
     return insufficient(n, runs_for_interval(k, n))
 
 
-def decided(verdict: str) -> bool:
-    return verdict in ("supported", "not supported", "mixed")
-
 
 def opponents_of(records, role: str) -> list[str]:
     """The planners of ``role`` that are not under test (never a variant of the planner
@@ -134,10 +131,6 @@ def of(records, planner=None, sets=None, dynamic=None, role=None):
             and (sets is None or r.set_name in sets)
             and (dynamic is None or r.dynamic == dynamic)]
 
-
-def planners_with(records, role: str) -> list[str]:
-    """Names of the planners in ``records`` that play ``role``, sorted."""
-    return sorted({r.planner for r in records if role in r.tags})
 
 
 def names(planners: list[str]) -> str:
