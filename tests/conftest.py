@@ -1,23 +1,23 @@
-"""Shared fixtures: repository paths and a valid base scene to break in error tests."""
+"""Fixtures every test gets: a seed of its own, quiet OMPL, and a base scene to break.
+
+Shared helpers (paths, the CLI runner, record readers, free ports) live in
+``tests/support.py``; test files import them from there, never from this file.
+"""
 
 from __future__ import annotations
 
 import atexit
-import copy
 import os
-from pathlib import Path
+import random
+import zlib
 
+import numpy as np
 import pytest
 from ompl import util as ou
 
-# one OMPL seed for the whole run, set before OMPL creates any generator
-ou.RNG.setSeed(20130501)
+from support import SCENES, base_2d
+
 ou.setLogLevel(ou.LOG_WARN)
-
-REPO = Path(__file__).resolve().parent.parent
-SCENES = REPO / "scenes"
-RESOURCES = Path(__file__).resolve().parent / "resources"
-
 os.environ.setdefault("POTPLAN_SCENES", str(SCENES))
 
 
@@ -29,19 +29,36 @@ def _silence_exit_leak_report() -> None:
 
 atexit.register(_silence_exit_leak_report)
 
-BASE_2D = {
-    "name": "t",
-    "workspace": {"min": [0, 0], "max": [10, 10]},
-    "robot": {"polygon": [[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]},
-    "start": [1, 1],
-    "goal": [9, 9],
-    "obstacles": [
-        {"rectangle": {"min": [4, 4], "max": [6, 6]}},
-        {"polygon": [[1, 6], [3, 6], [2, 8]]},
-    ],
-}
+
+def seed_of(nodeid: str) -> int:
+    """The seed a test's random state starts from: a function of its node id only, so
+    a test draws the same numbers alone, in any order and in any xdist worker."""
+    return zlib.crc32(nodeid.encode()) or 1  # OMPL ignores a seed of 0
+
+
+def seed_everything(seed: int) -> None:
+    """Seed OMPL, numpy's legacy global generator and ``random``.
+
+    OMPL derives every generator it creates from one seed generator; ``ou.RNG.setSeed``
+    re-seeds that generator even after generators exist (it then logs an error that
+    generators already made are not re-seeded, which is the point here: every planner
+    and sampler a test creates draws from the test's own seed)."""
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        ou.RNG.setSeed(seed)
+    finally:
+        ou.setLogLevel(level)
+    np.random.seed(seed)
+    random.seed(seed)
+
+
+@pytest.fixture(autouse=True)
+def _seeded(request):
+    """Every test starts from the seed of its node id (see :func:`seed_of`)."""
+    seed_everything(seed_of(request.node.nodeid))
 
 
 @pytest.fixture
 def base2d():
-    return copy.deepcopy(BASE_2D)
+    return base_2d()

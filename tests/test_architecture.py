@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO
+from support import REPO
 
 PACKAGES = ("potplan", "baselines", "benchmarks")
 MAX_MODULE_LINES = 450  # "about 400"

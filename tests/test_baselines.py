@@ -27,7 +27,8 @@ from benchmarks.world.loader import load_scene, parse_scene
 from benchmarks.world.ompl_setup import make_setup, status_name
 from benchmarks.world.problem import scene_problem
 from potplan.problem import FailureCode
-from tests.conftest import BASE_2D, SCENES
+
+from support import BASE_2D, SCENES
 
 # -- the range sensor --
 
@@ -357,7 +358,10 @@ def test_anytime_planners_record_ompl_progress_and_simplify_entries_their_raw_pa
     from benchmarks.harness.records import RunSpec
 
     src = str(SCENES / "basic" / "wall.yaml")
-    star = execute(RunSpec(src, "rrtstar", 0, 3, 0.4, 4096, "basic"))
+    # an anytime planner refines until its limit: the limit is the experiment here, and
+    # 2 s is 100x what RRT* needs for its first path on this scene (~10 ms) and 40 of
+    # OMPL's 0.05 s progress periods, so no machine's speed decides the assertions
+    star = execute(RunSpec(src, "rrtstar", 0, 3, 2.0, 4096, "basic"))
     assert star.succeeded and len(star.progress) >= 2
     times = [s["time REAL"] for s in star.progress]
     costs = [s["best cost REAL"] for s in star.progress if math.isfinite(s["best cost REAL"])]

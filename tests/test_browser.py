@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO
+from support import REPO
 
 EXAMPLE = REPO / "reports" / "example" / "report.html"
 

@@ -10,7 +10,8 @@ from benchmarks.report.analysis import judge_claims
 from benchmarks.report.paired import limit_bound
 from benchmarks.report.stats import mcnemar_exact, pairs_needed
 from potplan.problem import FailureCode
-from tests.test_report import rec, runs
+
+from support import rec, runs
 
 PAPER, OURS = "potplan-paper", "potplan"
 

@@ -2,24 +2,9 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-
 import pytest
 
-from tests.conftest import REPO, SCENES
-
-
-def bench(*args, cwd=REPO):
-    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
-    return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=600)
-
-
-def assert_clean(out):
-    for noise in ("Traceback", "leaked", "nanobind", "Info:", "Debug:"):
-        assert noise not in out.stdout + out.stderr, out.stdout + out.stderr
+from support import REPO, assert_clean, bench
 
 
 @pytest.mark.parametrize("cmd", [[], ["check"], ["show"], ["plan"]])
@@ -33,8 +18,6 @@ def test_check_shipped_scenes():
     oracle takes half a second each, the first member of each family (the others are
     the same generator with other parameters; `benchmark check scenes/dynamic-families`
     checks them all), and of the noisy set's dynamic layouts the faultless ones."""
-    from tests.conftest import REPO
-
     sets = [str(p) for p in sorted((REPO / "scenes").iterdir())
             if p.is_dir() and p.name not in ("dynamic-families", "noisy")]
     # the noisy set's dynamic layouts are the dynamic set's under another sensor, which

@@ -14,7 +14,6 @@ import socket
 import subprocess
 import sys
 import textwrap
-import time
 
 import pytest
 
@@ -24,7 +23,8 @@ from benchmarks.harness.isolation import run_many
 from benchmarks.harness.records import RunSpec, RunStatus, run_seed
 from benchmarks.world.scene import content_hash
 from benchmarks.world.scenesets import resolve
-from tests.conftest import REPO, SCENES
+
+from support import REPO, SCENES, free_port, gate_plugin, wait_for
 
 distributed = pytest.importorskip("distributed", reason="the [dask] extra is not installed")
 
@@ -146,38 +146,34 @@ def _stored_ids(runs) -> list[str]:
 def test_a_killed_client_resumes_when_its_command_is_rerun(cluster, tmp_path):
     """kill -9 the client (``benchmark run --cluster tcp://...``) mid-sweep: the same
     command again runs only what is missing; every run is stored once and the first
-    client's records are kept as they were."""
-    plugin = tmp_path / "slow.py"
-    plugin.write_text(PLUGIN)
+    client's records are kept as they were.  The gate planner holds one run (on
+    ``basic-wall``) while the cluster's other worker finishes the other 13 of 14, so the
+    kill lands at a known point: 13 stored."""
+    gate = tmp_path / "gate"
+    plugin = gate_plugin(gate, "basic-wall")
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "benchmarks", "run", "basic", "--planners", "t-slow,bug2",
+    cmd = [sys.executable, "-m", "benchmarks", "run", "basic", "--planners", "t-gate,bug2",
            "--plugin", str(plugin), "--cluster", cluster.client.scheduler.address,
-           "--out", str(out)]
+           "--time-limit", "300", "--out", str(out)]  # the held run is never killed
     first = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.DEVNULL,
                              stderr=subprocess.DEVNULL)
-    runs, deadline = out / "runs.jsonl", time.monotonic() + 120
+    runs = out / "runs.jsonl"
     try:
-        while len(_stored_ids(runs)) < 3 and time.monotonic() < deadline \
-                and first.poll() is None:
-            time.sleep(0.05)
+        wait_for(lambda: (gate / "reached").exists() and len(_stored_ids(runs)) == 13,
+                 "13 runs stored and the 14th held at the gate", proc=first)
     finally:
         first.kill()
         first.wait()
     before = runs.read_text()
     kept = _stored_ids(runs)
-    assert 3 <= len(kept) < 14, "the client was not killed mid-sweep"
+    assert len(kept) == 13
+    (gate / "release").touch()
     again = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr[-2000:]
-    assert f"resuming: {len(kept)} of 14 runs already in" in again.stdout
+    assert "resuming: 13 of 14 runs already in" in again.stdout
     ids = _stored_ids(runs)
     assert len(ids) == len(set(ids)) == 14  # 7 scenes x 2 planners, each once
-    assert runs.read_text().startswith(before) and ids[:len(kept)] == kept
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+    assert runs.read_text().startswith(before) and ids[:13] == kept
 
 
 def test_a_lost_scheduler_ends_the_sweep_with_one_line_and_keeps_its_runs(tmp_path):
@@ -187,7 +183,7 @@ def test_a_lost_scheduler_ends_the_sweep_with_one_line_and_keeps_its_runs(tmp_pa
     from pathlib import Path
 
     dask_cli = str(Path(sys.executable).parent / "dask")
-    address = f"tcp://127.0.0.1:{_free_port()}"
+    address = f"tcp://127.0.0.1:{free_port()}"
     port = address.rsplit(":", 1)[1]
     scheduler = subprocess.Popen([dask_cli, "scheduler", "--host", "127.0.0.1", "--port",
                                   port, "--no-dashboard"], stdout=subprocess.DEVNULL,
@@ -195,27 +191,28 @@ def test_a_lost_scheduler_ends_the_sweep_with_one_line_and_keeps_its_runs(tmp_pa
     worker = subprocess.Popen([dask_cli, "worker", address, "--nthreads", "1", "--nworkers",
                                "2", "--no-dashboard"], stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)
-    plugin = tmp_path / "slow.py"
-    plugin.write_text(PLUGIN)
+    gate = tmp_path / "gate"
+    plugin = gate_plugin(gate, "basic-wall")
     out = tmp_path / "out"
     try:
         client = subprocess.Popen(
-            [sys.executable, "-m", "benchmarks", "run", "basic", "--planners", "t-slow,bug2",
-             "--plugin", str(plugin), "--cluster", address, "--out", str(out), "-q"],
+            [sys.executable, "-m", "benchmarks", "run", "basic", "--planners", "t-gate,bug2",
+             "--plugin", str(plugin), "--cluster", address, "--time-limit", "300",
+             "--out", str(out), "-q"],
             cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        runs, deadline = out / "runs.jsonl", time.monotonic() + 120
-        while len(_stored_ids(runs)) < 3 and time.monotonic() < deadline \
-                and client.poll() is None:
-            time.sleep(0.05)
+        runs = out / "runs.jsonl"
+        wait_for(lambda: (gate / "reached").exists() and len(_stored_ids(runs)) == 13,
+                 "13 runs stored and the 14th held at the gate", proc=client)
         scheduler.kill()
         scheduler.wait()
         _, err = client.communicate(timeout=120)
     finally:
+        (gate / "release").touch()  # the held task ends; then its worker is stopped
         for proc in (scheduler, worker):
             proc.kill()
             proc.wait()
     kept = _stored_ids(runs)
-    assert 3 <= len(kept) < 14, "the scheduler was not killed mid-sweep"
+    assert len(kept) == 13
     assert client.returncode == 1 and "Traceback" not in err, err[-2000:]
     (line,) = [ln for ln in err.splitlines() if ln.startswith("benchmark run:")]
     assert f"lost the scheduler after {len(kept)} of 14 runs" in line

@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 from benchmarks.world.collision import CollisionWorld, grid_rectangles
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.scene import Grid, shape_polygon
-from tests.conftest import BASE_2D
+
+from support import BASE_2D
 
 CLUTTER = {
     **BASE_2D,

@@ -18,7 +18,8 @@ from benchmarks.world.loader import parse_scene
 from benchmarks.world.problem import scene_problem
 from potplan.predict import MotionPredictor
 from potplan.problem import Observation, Perception
-from tests.conftest import BASE_2D
+
+from support import BASE_2D
 
 SQUARE = [[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]]
 
@@ -92,7 +93,8 @@ def test_a_run_over_its_wall_limit_is_a_timeout():
     from benchmarks.harness.execute import execute
     from benchmarks.harness.records import RunSpec, RunStatus
     from benchmarks.world.scenesets import resolve
-    from tests.conftest import SCENES
+
+    from support import SCENES
 
     src = resolve("dynamic", SCENES)[0]
     rec = execute(RunSpec(src.id, "himm", 0, 1, 1e-3, 4096, "dynamic", src.key))
@@ -143,7 +145,7 @@ def test_a_scene_no_robot_can_finish_is_flagged(tmp_path):
 
     import yaml
 
-    from tests.conftest import REPO
+    from support import REPO
 
     parked = {"shape": {"polygon": SQUARE},  # parks on the goal at t = 1 s, for ever
               "trajectory": {"waypoints": [[0.0, 9.0, 5.0], [1.0, 9.0, 9.0]], "mode": "hold"}}
@@ -164,7 +166,7 @@ def test_replay_animates_a_dynamic_run_one_frame_per_cycle(tmp_path):
 
     from PIL import Image
 
-    from tests.conftest import REPO, SCENES
+    from support import REPO, SCENES
 
     env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
 
@@ -218,7 +220,7 @@ def test_the_sonars_misreadings_hide_obstacles_and_invent_them():
 
 def test_the_local_map_perceives_through_the_scenes_sonar():
     """potplan avoids a crossing box it hears; deaf (every echo dropped), it is hit."""
-    from tests.conftest import SCENES
+    from support import SCENES
 
     spec = registry.get("potplan")
     source = SCENES / "noisy" / "dynamic-one-crosser-misreads0.0.yaml"

@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-from tests.conftest import REPO
+from support import REPO
 
 
 def test_plain_ompl_example_runs(tmp_path):

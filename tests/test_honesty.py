@@ -5,12 +5,10 @@ tables and the OMPL logs (Planner Arena's ``solved``)."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 
 import pytest
-from conftest import REPO, SCENES
+
+from support import REPO, SCENES, bench, cli_env
 
 #: a plugin file (written into each test's folder: a module under tests/ would be imported
 #: by pytest's doctest collection and register the planner in the test process itself)
@@ -76,9 +74,7 @@ def liar(tmp_path):
 
 
 def _bench(*args, cwd):
-    env = {**os.environ, "POTPLAN_SCENES": str(SCENES), "PYTHONPATH": str(REPO)}
-    return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=300)
+    return bench(*args, cwd=cwd, env=cli_env(PYTHONPATH=str(REPO)), timeout=300)
 
 
 def test_a_colliding_exact_solution_is_a_failure_in_a_sweep(tmp_path, liar):

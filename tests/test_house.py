@@ -23,19 +23,10 @@ from benchmarks.world.scene import content_hash
 from benchmarks.world.scenesets import resolve, scene_key
 from potplan import PotentialAStar, PotentialAStarConfig
 from potplan.errors import PotplanError
-from tests.conftest import BASE_2D, REPO, SCENES
+
+from support import BASE_2D, REPO, SCENES, bench, records
 
 PLUGIN = REPO / "examples" / "my_planners.py"
-
-
-def bench(*args, cwd=REPO, timeout=300):
-    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
-    return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=timeout)
-
-
-def records_of(folder):
-    return [json.loads(line) for line in (folder / "runs.jsonl").read_text().splitlines()]
 
 
 # -- plugins --------------------------------------------------------------------------------
@@ -47,7 +38,7 @@ def test_a_plugin_files_planner_is_listed_runs_isolated_and_is_recorded(tmp_path
     res = bench("run", "scenes/basic/wall.yaml", "scenes/basic/open.yaml", "--planners",
                 "straight-rrt,potplan", "--plugin", str(PLUGIN), "--out", str(out), "-q")
     assert res.returncode == 0, res.stderr
-    mine = [r for r in records_of(out) if r["planner"] == "straight-rrt"]
+    mine = [r for r in records(out) if r["planner"] == "straight-rrt"]
     assert len(mine) == 2 and all(r["status"] == "solved" and r["certified"] for r in mine)
     assert mine[0]["config"] == {"range_fraction": 0.5, "goal_bias": 0.3}
     assert mine[0]["kind"] == "sampling" and mine[0]["peak_memory_mb"] > 0  # in a child
@@ -78,7 +69,7 @@ def test_an_entry_point_package_registers_planners(tmp_path):
                           "--planners", "ep-rrtconnect", "--out", str(tmp_path / "r"), "-q"],
                          cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
-    (rec,) = records_of(tmp_path / "r")
+    (rec,) = records(tmp_path / "r")
     assert rec["planner"] == "ep-rrtconnect" and rec["status"] == "solved"
     listed = subprocess.run([sys.executable, "-m", "benchmarks", "list"], cwd=REPO, env=env,
                             capture_output=True, text=True, timeout=120)
@@ -321,10 +312,10 @@ def test_resume_refuses_a_changed_config_and_fresh_starts_over(tmp_path):
     refused = bench(*args, "--plugin", str(changed))
     assert refused.returncode == 2
     assert "config of planner straight-rrt" in refused.stderr and "--fresh" in refused.stderr
-    assert len(records_of(out)) == 1  # nothing mixed in
+    assert len(records(out)) == 1  # nothing mixed in
     fresh = bench(*args, "--plugin", str(changed), "--fresh")
     assert fresh.returncode == 0, fresh.stderr
-    (rec,) = records_of(out)
+    (rec,) = records(out)
     assert rec["config"]["goal_bias"] == 0.1
 
 

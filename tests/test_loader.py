@@ -10,7 +10,8 @@ import yaml
 
 from benchmarks.errors import SceneError
 from benchmarks.world.loader import LoadLimits, dump_scene, load_scene, parse_scene
-from tests.conftest import BASE_2D
+
+from support import BASE_2D
 
 
 def write(tmp_path: Path, data, name="x.yaml") -> Path:

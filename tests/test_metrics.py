@@ -9,7 +9,8 @@ from benchmarks.harness.metrics import path_metrics, smoothness, turning_angle
 from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.ompl_setup import make_setup
-from tests.conftest import BASE_2D
+
+from support import BASE_2D
 
 SCENE = parse_scene({**BASE_2D, "obstacles": [{"rectangle": {"min": [4, 0], "max": [6, 8]}}]},
                     "m")

@@ -8,7 +8,8 @@ from benchmarks.errors import SceneError
 from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.movingai import read_map, read_scen, scenes_from_scen
 from benchmarks.world.scenesets import resolve
-from tests.conftest import SCENES
+
+from support import SCENES
 
 MAI = SCENES / "movingai"
 
@@ -103,7 +104,7 @@ def test_benchmark_run_on_a_corpus_folder_keeps_map_bucket_and_line(tmp_path):
     import subprocess
     import sys
 
-    from tests.conftest import REPO
+    from support import REPO
 
     out = tmp_path / "r"
     res = subprocess.run([sys.executable, "-m", "benchmarks", "run", str(corpus(tmp_path)),

@@ -14,6 +14,8 @@ from benchmarks.harness.records import RunRecord, RunStatus
 from benchmarks.world.ompl_setup import OmplStatus
 from potplan.problem import FailureCode
 
+from support import bench_background, free_port
+
 
 def _rec(planner, scene, index, status, *, solved=False, certified=False, dynamic=False,
          ompl="", code="", collisions=0, limit=0.5, seed=7):
@@ -81,19 +83,6 @@ def test_a_planner_arena_database_says_solved_only_for_certified_runs(tmp_path):
         assert names == [p for p in meta["planners"] if p in names]
 
 
-def _bench(*args, **kw):
-    from tests.conftest import REPO
-
-    return subprocess.Popen([sys.executable, "-m", "benchmarks", *args], cwd=REPO,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
-
-
-def _free_port() -> int:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def test_benchmark_arena_builds_the_database_and_serves_planner_arena(tmp_path):
@@ -103,14 +92,14 @@ def test_benchmark_arena_builds_the_database_and_serves_planner_arena(tmp_path):
     import urllib.request
 
     write_ompl_logs(_records(), tmp_path, {"planners": ["potplan", "rrt", "bug1"]})
-    out, err = _bench("arena", str(tmp_path), "--db-only").communicate(timeout=120)
+    out, err = bench_background("arena", str(tmp_path), "--db-only").communicate(timeout=120)
     assert "wrote" in out and (tmp_path / "arena.db").exists(), err
     with sqlite3.connect(tmp_path / "arena.db") as conn:
         assert conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0] == len(_records())
-    empty = _bench("arena", str(tmp_path / "none"), "--db-only")
+    empty = bench_background("arena", str(tmp_path / "none"), "--db-only")
     assert empty.wait(timeout=60) == 2 and "no ompl/*.log" in empty.communicate()[1]
-    port = _free_port()
-    proc = _bench("arena", str(tmp_path), "--port", str(port))
+    port = free_port()
+    proc = bench_background("arena", str(tmp_path), "--port", str(port))
     try:
         deadline, status = time.monotonic() + 90, None
         while time.monotonic() < deadline and status is None:

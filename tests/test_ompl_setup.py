@@ -7,7 +7,8 @@ from ompl import geometric as og
 
 from benchmarks.world.ompl_setup import make_setup, motion_step, path_states
 from benchmarks.world.scenesets import resolve
-from tests.conftest import SCENES
+
+from support import SCENES
 
 BASIC = resolve("basic", SCENES)
 

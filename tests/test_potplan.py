@@ -25,7 +25,8 @@ from potplan.pipeline import (
     obstacle_regions,
 )
 from potplan.potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, Potentials
-from tests.conftest import BASE_2D, SCENES
+
+from support import BASE_2D, SCENES
 
 # -- neighbour sets (6.2.1.1 (iv), 6.2.2.4) --
 

@@ -7,7 +7,8 @@ import pytest
 from benchmarks.world.movingai import scenes_from_scen
 from benchmarks.world.ompl_setup import make_setup, status_name
 from potplan import PotentialAStar, PotentialAStarConfig
-from tests.conftest import SCENES
+
+from support import SCENES
 
 
 @pytest.mark.parametrize("scen", ["arena.map.scen", "rmtst01.map.scen"])

@@ -25,7 +25,8 @@ from benchmarks.cli.presets import (
 from benchmarks.cli.run import collect_scenes
 from benchmarks.harness.records import RunSpec
 from benchmarks.world.scenesets import resolve, set_names
-from tests.conftest import REPO, SCENES
+
+from support import REPO, SCENES
 
 
 def _keys(sources):

@@ -22,8 +22,9 @@ from baselines import registry
 from benchmarks.harness.isolation import run_many
 from benchmarks.harness.records import RunSpec, RunStatus, run_seed
 from benchmarks.world.scenesets import resolve
-from tests.conftest import SCENES
-from tests.resources.make_basic_golden import TIME_LIMIT_S, path_sha
+
+from resources.make_basic_golden import TIME_LIMIT_S, path_sha
+from support import SCENES
 
 EXACT_POTENTIALS = {"potplan", "potplan-exact", "potplan+smooth"}
 

@@ -19,7 +19,8 @@ from benchmarks.world.problem import scene_problem
 from benchmarks.world.reference import reference, visibility_shortest_path
 from benchmarks.world.reference3d import visibility_upper_bound
 from benchmarks.world.scenesets import resolve
-from tests.conftest import BASE_2D, SCENES
+
+from support import BASE_2D, SCENES
 
 
 def test_open_field_is_the_straight_line():
@@ -150,7 +151,8 @@ def test_no_certified_path_of_the_example_sweep_beats_its_reference():
     # certified path shorter than an exact optimum would mean a wrong reference or a
     # wrong certificate
     from benchmarks.harness.store import ResultStore
-    from tests.conftest import REPO
+
+    from support import REPO
 
     records = ResultStore(REPO / "reports" / "example" / "runs.jsonl.gz").records()
     checked = 0

@@ -24,7 +24,8 @@ from benchmarks.world.ompl_setup import make_setup, path_states, status_name
 from benchmarks.world.problem import scene_problem
 from benchmarks.world.scenesets import resolve
 from potplan.problem import FailureCode, ReportingPlanner
-from tests.conftest import BASE_2D, REPO, SCENES
+
+from support import BASE_2D, REPO, SCENES, iterations
 
 SPECS = registry.specs()
 BASIC_BY_KEY = {s.key: s.load() for s in resolve("basic", SCENES)}
@@ -32,14 +33,33 @@ BASIC = list(BASIC_BY_KEY.values())
 OWN_SEEDED = [s for s in SPECS if s.config is not None and hasattr(s.config, "seed")]
 
 
-def run(spec, scene, time_limit=2.0, config=None):
+#: planner iterations (evaluations of the termination condition) a contract run gets: an
+#: anytime planner (RRT*, BIT*) refines until its budget is spent and reports its path
+#: only then, so it gets what finds a first path on every basic scene (RRT* ~0.2 s); every
+#: other planner stops at its first exact path or its own verdict long before its budget
+ANYTIME_ITERATIONS = 500
+ITERATIONS = 200_000
+#: planners that evaluate their termination condition in a thread of their own (PRM grows
+#: its roadmap in one): a condition written in Python would wait there for the GIL that
+#: the solving thread holds.  PRM is not anytime (it returns its first path), so it ends
+#: at its first exact path; a C++ time condition is its safety cap only (never reached
+#: here: PRM solves each basic scene in milliseconds).
+THREADED = {"prm"}
+SAFETY_CAP_S = 300.0
+
+
+def run(spec, scene, iterations_budget=None, config=None):
+    """One solve of ``scene`` by ``spec``'s planner under an iteration budget (never the
+    clock: the same result on a loaded machine; pytest-timeout is the safety net)."""
     ss = make_setup(scene)
     planner = spec.make(ss.getSpaceInformation(), scene_problem(scene), config)
     ss.setPlanner(planner)
-    # anytime planners (RRT*, BIT*) would refine until the limit: stop at the first solution
+    if iterations_budget is None:
+        iterations_budget = ITERATIONS if spec.deterministic else ANYTIME_ITERATIONS
+    budget = (ob.timedPlannerTerminationCondition(SAFETY_CAP_S) if spec.name in THREADED
+              else iterations(iterations_budget))
     ptc = ob.plannerOrTerminationCondition(
-        ob.timedPlannerTerminationCondition(time_limit),
-        ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
+        budget, ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))
     status = status_name(ss.solve(ptc))
     states = path_states(ss.getSolutionPath(), scene.dim) if ss.haveExactSolutionPath() else []
     if status == "exact_solution" and spec.simplify:
@@ -71,7 +91,7 @@ def test_adding_a_planner_is_one_call():
     spec = registry.register("test-rrt", lambda si, scene, config: og.RRT(si), None, "a test")
     try:
         assert "test-rrt" in registry.names()
-        status, states, ss, _ = run(spec, BASIC[0], 5.0)
+        status, states, ss, _ = run(spec, BASIC[0])
         assert status == "exact_solution"
     finally:
         registry.unregister("test-rrt")
@@ -86,11 +106,8 @@ LIMITATION_CODES = {FailureCode.LOCAL_MINIMUM, FailureCode.TRAPPED,
 def test_solves_the_basic_set_with_certified_paths(spec):
     failures = []
     for key, scene in BASIC_BY_KEY.items():
-        # a generous limit (every planner here ends far sooner: its first path, or its own
-        # verdict), so a loaded machine changes nothing; the status is what is asserted.
-        # RRT* and BIT* add their solution only when their time is up: they get half a second
-        # (they find their first path in milliseconds here)
-        status, states, ss, planner = run(spec, scene, 60.0 if spec.deterministic else 0.5)
+        # an iteration budget, not a time (see ITERATIONS): the status is what is asserted
+        status, states, ss, planner = run(spec, scene)
         if status == "exact_solution":
             assert states[0] == scene.start and states[-1] == scene.goal, scene.name
             assert ss.world.path_valid(states), f"{spec.name} on {scene.name}: collides"
@@ -108,8 +125,8 @@ def test_solves_the_basic_set_with_certified_paths(spec):
 def test_same_seed_same_path(spec):
     scene = BASIC[2]  # boxes
     cfg = dataclasses.replace(spec.config, seed=5) if hasattr(spec.config, "seed") else None
-    a = run(spec, scene, 10.0, cfg)[1]
-    b = run(spec, scene, 10.0, cfg)[1]
+    a = run(spec, scene, config=cfg)[1]
+    b = run(spec, scene, config=cfg)[1]
     assert a == b
 
 

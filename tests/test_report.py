@@ -10,11 +10,11 @@ import sys
 from html.parser import HTMLParser
 
 from baselines import registry
-from benchmarks.harness.records import RunRecord, RunStatus
 from benchmarks.harness.store import ResultStore
 from benchmarks.report import write_report
 from benchmarks.report.analysis import compare, judge_claims, table_rows
-from tests.conftest import REPO, SCENES
+
+from support import REPO, SCENES, rec, runs
 
 
 class Collector(HTMLParser):
@@ -33,29 +33,8 @@ class Collector(HTMLParser):
                 self.ids.add(v)
 
 
-def rec(planner, set_name, status="solved", time_s=0.01, ratio=1.05, message="", code="",
-        **kw):
-    """A record as the harness writes it; a built-in planner carries its registry tags."""
-    known = planner in registry.names()
-    tags = sorted(registry.get(planner).tags) if known else []
-    r = RunRecord(f"{planner}-{set_name}-{kw.get('index', 0)}-{time_s}-{status}",
-                  str(SCENES / "basic" / "wall.yaml"), set_name, planner, kw.get("index", 0),
-                  1, RunStatus(status), solved=status == "solved",
-                  certified=status == "solved", time_s=time_s, tags=tags,
-                  length_ratio=ratio if status == "solved" else math.nan,
-                     message=message, reason_code=code)
-    r.kind = registry.get(planner).kind.value if known else ""
-    return r
-
-
 def verdicts(records) -> dict:
     return {c.section: c for c in judge_claims(records)}
-
-
-def runs(planner, set_name, n, solved, time_s=0.01, **kw):
-    """n runs (indices 0..n-1), the first ``solved`` of them solved, times rising."""
-    return [rec(planner, set_name, "solved" if i < solved else "failed",
-                time_s=time_s * (1 + 0.01 * i), index=i, **kw) for i in range(n)]
 
 
 def test_tables_say_over_how_many_runs():

@@ -8,25 +8,15 @@ import signal
 import sqlite3
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
-from tests.conftest import REPO, SCENES
+from support import REPO, SCENES, bench, bench_background, gate_plugin, records, wait_for
 
 SMALL = ["scenes/basic/wall.yaml", "scenes/basic/open.yaml"]
 PLANNERS = "rrtconnect,potplan,bug2"
-
-
-def bench(*args, cwd=REPO, **kw):
-    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
-    return subprocess.run([sys.executable, "-m", "benchmarks", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=600, **kw)
-
-
-def records(out: Path) -> list[dict]:
-    return [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines() if x.strip()]
 
 
 def test_run_stores_every_form_and_prints_a_summary(tmp_path):
@@ -63,31 +53,39 @@ def test_ompl_logs_parse_into_a_planner_arena_database(tmp_path):
 
 
 def test_resume_after_kill_equals_an_uninterrupted_sweep(tmp_path):
-    args = [*SMALL, "scenes/thick/block.yaml", "--planners", PLANNERS, "--runs", "2"]
+    """kill -9 of the harness and its worker mid-sweep, then the same command again:
+    exactly the runs stored before the kill are kept, exactly the rest are run, and the
+    results equal an uninterrupted sweep's.  The sweep is held at a known run (the gate
+    planner on the third scene) while it is killed, so what was stored is known, not
+    raced: the 2 scenes before it x 4 planners x 2 runs, plus the third scene's 3 other
+    planners' 2 runs each = 22 of 24."""
+    gate = tmp_path / "gate"
+    plugin = gate_plugin(gate, "thick-block")
+    args = [*SMALL, "scenes/thick/block.yaml", "--planners", PLANNERS + ",t-gate", "--runs",
+            "2", "--plugin", str(plugin), "--jobs", "1"]
+    (gate / "release").touch()
     full = tmp_path / "full"
     assert bench("run", *args, "--out", str(full)).returncode == 0
+    (gate / "release").unlink()
+    (gate / "reached").unlink()
     cut = tmp_path / "cut"
-    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
-    proc = subprocess.Popen([sys.executable, "-m", "benchmarks", "run", *args, "--out", str(cut),
-                             "--jobs", "1"], cwd=REPO, env=env, stdout=subprocess.DEVNULL,
+    proc = bench_background("run", *args, "--out", str(cut), stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        if (cut / "runs.jsonl").exists() and len(records(cut)) >= 4:
-            break
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)  # the harness and its worker, mid-sweep
-    proc.wait()
-    partial = len(records(cut))
-    assert 4 <= partial < 18
+    try:
+        wait_for((gate / "reached").exists, "the sweep reaching the gate", proc=proc)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # the harness and its worker, mid-sweep
+        proc.wait()
+    assert len(records(cut)) == 22
+    (gate / "release").touch()
     res = bench("run", *args, "--out", str(cut))
-    assert res.returncode == 0 and f"resuming: {partial} of 18" in res.stdout
+    assert res.returncode == 0 and "resuming: 22 of 24" in res.stdout, res.stdout + res.stderr
     a = {r["run_id"]: r for r in records(full)}
     b = {r["run_id"]: r for r in records(cut)}
-    assert set(a) == set(b) and len(records(cut)) == 18
+    assert set(a) == set(b) and len(records(cut)) == 24
     for k in a:  # deterministic planners: the same results
         assert a[k]["status"] == b[k]["status"]
-        assert abs(a[k]["length_m"] - b[k]["length_m"]) <= 1e-9
+        assert a[k]["length_m"] == pytest.approx(b[k]["length_m"], abs=1e-9, nan_ok=True)
 
 
 def test_replay_reproduces_a_run(tmp_path):

@@ -13,7 +13,8 @@ from baselines import registry
 from benchmarks.harness.isolation import run_many
 from benchmarks.harness.records import RunRecord, RunSpec, run_seed
 from benchmarks.harness.store import ResultStore
-from tests.conftest import SCENES
+
+from support import SCENES
 
 BASIC_WALL = str(SCENES / "basic" / "wall.yaml")
 

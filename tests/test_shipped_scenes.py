@@ -10,7 +10,8 @@ import yaml
 
 from benchmarks.world.loader import dump_scene, load_scene, parse_scene
 from benchmarks.world.scenesets import resolve, set_description, set_names
-from tests.conftest import REPO, SCENES
+
+from support import REPO, SCENES
 
 SETS = ["basic", "cluttered", "maze", "narrow", "bugtrap", "thick", "dynamic", "3d", "movingai",
         "dynamic-families", "scale"]

@@ -18,7 +18,8 @@ from benchmarks.world.problem import scene_problem
 from potplan.config import LocalSearch, PotentialAStarConfig
 from potplan.predict import MotionPredictor
 from potplan.spacetime import NORMALS, MovingHull, SpaceTimeSearch, cspace_support
-from tests.conftest import BASE_2D
+
+from support import BASE_2D
 
 ROBOT = np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]])
 

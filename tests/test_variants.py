@@ -15,7 +15,8 @@ from baselines import registry
 from baselines.variants import VariantError, expand, split_planners
 from benchmarks.cli.planners import load_sweep, planner_names
 from benchmarks.errors import UsageError
-from tests.conftest import REPO, SCENES
+
+from support import REPO, SCENES
 
 
 def test_a_variant_is_its_base_planner_with_the_settings_its_name_gives():

@@ -11,7 +11,7 @@ import subprocess
 import sys
 import textwrap
 
-from conftest import REPO, SCENES
+from support import REPO, SCENES
 
 GRID_SCENE = """\
 name: grid-layer
