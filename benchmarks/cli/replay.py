@@ -53,18 +53,33 @@ def run(args) -> int:
     same_status = new.status == old.status
     both = math.isfinite(old.length_m) and math.isfinite(new.length_m)
     same_length = both and abs(new.length_m - old.length_m) <= 1e-9
+    same_path = _same_path(old.path, new.path)
     print(f"run        {old.run_id}  ({old.planner} on {old.scene}, seed {old.seed})")
     print(f"stored     {old.status.value}  length {old.length_m:.9f}  time {old.time_s:.4f} s")
     print(f"replayed   {new.status.value}  length {new.length_m:.9f}  time {new.time_s:.4f} s")
     if out is not None:
         _animate(new, out)
     deterministic = registry.get(old.planner).deterministic
-    if same_status and (same_length or not both):
-        print("reproduced: same status and path length")
+    if same_status and (same_length or not both) and same_path:
+        print("reproduced: same status and path length" +
+              (", the same path state by state" if old.path else ""))
         return 0
+    what = [w for w, same in (("status", same_status), ("path length", same_length or not both),
+                              ("path", same_path)) if not same]
     note = "" if deterministic else f" ({old.planner} repeats only up to timing)"
-    print(f"NOT reproduced{note}")
+    print(f"NOT reproduced: the {', the '.join(what)} differ{'s' if len(what) == 1 else ''}"
+          f"{note}")
     return 1
+
+
+def _same_path(old, new, tol: float = 1e-9) -> bool:
+    """The stored path and the replayed one are the same states, in order, to ``tol``
+    per coordinate (a record stored without its path, e.g. a failed run, matches any)."""
+    if not old:
+        return True
+    return len(old) == len(new) and all(
+        len(a) == len(b) and all(abs(x - y) <= tol for x, y in zip(a, b))
+        for a, b in zip(old, new))
 
 
 def _animate(rec, out) -> None:

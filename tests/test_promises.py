@@ -1,0 +1,215 @@
+"""What the README promises of ``benchmark``, each exercised through the command a user
+types (subprocesses, real output), so a broken promise fails a test.
+
+Covered elsewhere: ``--sweep FILE`` and "scenes on the command line win"
+(test_honesty, test_presets), a colliding exact solution counted as a failure with
+reason ``collision`` (test_honesty), ``--resume`` after ``kill -9`` and a second writer
+(test_run_cli), another schema version refused (test_honesty), a lost scheduler or
+worker (test_cluster)."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+
+import pytest
+
+from support import REPO, bench, meta, records
+
+WALL = "scenes/basic/wall.yaml"
+OPEN = "scenes/basic/open.yaml"
+CROSSER = "scenes/dynamic/one-crosser.yaml"
+
+#: planners that fault on purpose, written per test into its folder (a module under
+#: tests/ would be imported by doctest collection and register them in the test process)
+FAULTY = textwrap.dedent('''
+    import ctypes
+
+    from ompl import base as ob
+
+    from baselines.registry import PlannerKind, register
+
+    class Segfault(ob.Planner):
+        def __init__(self, si):
+            super().__init__(si, "Segfault")
+
+        def solve(self, ptc):
+            ctypes.string_at(0)  # reads address 0: SIGSEGV
+
+    class Hungry(ob.Planner):
+        def __init__(self, si):
+            super().__init__(si, "Hungry")
+
+        def solve(self, ptc):
+            blocks = []
+            while True:
+                blocks.append(bytearray(64 * 1024 * 1024))
+
+    register("t-segv", lambda si, problem, config: Segfault(si), kind=PlannerKind.SAMPLING)
+    register("t-hungry", lambda si, problem, config: Hungry(si), kind=PlannerKind.SAMPLING)
+''')
+
+
+@pytest.fixture
+def faulty(tmp_path):
+    path = tmp_path / "faulty.py"
+    path.write_text(FAULTY)
+    return path
+
+
+def by_planner(out) -> dict[str, dict]:
+    return {r["planner"]: r for r in records(out)}
+
+
+# -- faults end only their own run ----------------------------------------------------------
+def test_a_segfaulting_planner_is_a_crash_and_the_sweep_goes_on(tmp_path, faulty):
+    out = tmp_path / "r"
+    res = bench("run", WALL, "--planners", "t-segv,rrtconnect", "--plugin", faulty,
+                "--out", out, "-q")
+    assert res.returncode == 0, res.stderr
+    assert "Traceback" not in res.stdout + res.stderr and "Fatal Python" not in res.stderr
+    recs = by_planner(out)
+    crash = recs["t-segv"]
+    assert crash["status"] == "crash" and "SIGSEGV" in crash["message"]
+    assert crash["solved"] is False and crash["certified"] is False
+    assert recs["rrtconnect"]["status"] == "solved" and recs["rrtconnect"]["certified"]
+
+
+def test_memory_limit_bounds_each_run_and_is_recorded(tmp_path, faulty):
+    out = tmp_path / "r"
+    res = bench("run", WALL, "--planners", "t-hungry,rrtconnect", "--plugin", faulty,
+                "--memory-limit", "3072", "--out", out, "-q")
+    assert res.returncode == 0, res.stderr
+    recs = by_planner(out)
+    hungry = recs["t-hungry"]
+    assert hungry["status"] == "memory", hungry
+    assert hungry["message"] == "out of memory (limit 3072 MB)"
+    assert hungry["memory_limit_mb"] == 3072 and hungry["reason_code"] == "memory"
+    assert recs["rrtconnect"]["status"] == "solved"  # the same limit, a run within it
+    assert recs["rrtconnect"]["memory_limit_mb"] == 3072
+    other = tmp_path / "other"
+    assert bench("run", WALL, "--planners", "rrtconnect", "--memory-limit", "2500", "--out",
+                 other, "-q").returncode == 0
+    # the limit is part of the run's identity: another limit is another run
+    assert records(other)[0]["run_id"] != recs["rrtconnect"]["run_id"]
+
+
+# -- what the planners are told -------------------------------------------------------------
+def test_perception_reaches_the_map_based_planners_and_the_run_id(tmp_path):
+    runs = {}
+    for model in ("sensor", "oracle"):
+        out = tmp_path / model
+        res = bench("run", CROSSER, "--planners", "potplan-paper,bug2", "--perception", model,
+                    "--out", out, "-q")
+        assert res.returncode == 0, res.stderr
+        runs[model] = by_planner(out)
+        assert meta(out)["perception"] == model
+    assert runs["sensor"]["potplan-paper"]["perception"] == "sensor"
+    assert runs["oracle"]["potplan-paper"]["perception"] == "oracle"
+    # the reactive planner senses with its own beams under every model
+    assert {runs[m]["bug2"]["perception"] for m in runs} == {"range-sensor"}
+    assert runs["sensor"]["potplan-paper"]["run_id"] != runs["oracle"]["potplan-paper"]["run_id"]
+    bad = bench("run", CROSSER, "--planners", "potplan", "--perception", "telepathy",
+                "--out", tmp_path / "bad")
+    assert bad.returncode == 2 and "invalid choice: 'telepathy'" in bad.stderr
+    assert "Traceback" not in bad.stderr
+
+
+def test_sim_time_limit_is_the_drive_budget_of_simulated_planners_only(tmp_path):
+    out = tmp_path / "r"
+    res = bench("run", WALL, "--planners", "bug2,rrtconnect", "--sim-time-limit", "45",
+                "--out", out, "-q")
+    assert res.returncode == 0, res.stderr
+    recs = by_planner(out)
+    assert recs["bug2"]["sim_limit_s"] == 45.0 and recs["bug2"]["status"] == "solved"
+    assert recs["rrtconnect"]["sim_limit_s"] == 0.0  # an offline solve has no drive
+    other = tmp_path / "other"
+    assert bench("run", WALL, "--planners", "bug2", "--sim-time-limit", "30", "--out",
+                 other, "-q").returncode == 0
+    assert records(other)[0]["run_id"] != recs["bug2"]["run_id"]
+    bad = bench("run", WALL, "--planners", "bug2", "--sim-time-limit", "-1", "--out",
+                tmp_path / "bad")
+    assert bad.returncode == 2 and "--sim-time-limit" in bad.stderr
+
+
+# -- resuming -------------------------------------------------------------------------------
+def test_resume_flag_continues_and_fresh_starts_over(tmp_path):
+    out = tmp_path / "r"
+    first = bench("run", WALL, "--planners", "bug2", "--out", out)
+    assert first.returncode == 0, first.stderr
+    again = bench("run", WALL, OPEN, "--planners", "bug2", "--out", out, "--resume")
+    assert again.returncode == 0, again.stderr
+    assert f"resuming: 1 of 2 runs already in {out / 'runs.jsonl'}" in again.stdout
+    assert [r["scene_key"] for r in records(out)] == ["basic/wall.yaml", "basic/open.yaml"]
+    fresh = bench("run", WALL, OPEN, "--planners", "bug2", "--out", out, "--fresh")
+    assert fresh.returncode == 0 and "resuming" not in fresh.stdout
+    assert len(records(out)) == 2
+
+
+# -- replay ---------------------------------------------------------------------------------
+def test_replay_says_not_reproduced_when_the_stored_path_differs(tmp_path):
+    out = tmp_path / "r"
+    assert bench("run", WALL, "--planners", "bug2", "--out", out, "-q").returncode == 0
+    (stored,) = records(out)
+    ok = bench("replay", stored["run_id"], "--out", out)
+    assert ok.returncode == 0 and "reproduced: same status and path" in ok.stdout
+    # someone's results folder with a path of another shape but the same length
+    path = stored["path"]
+    moved = [path[0], *[[x, y + 1e-3] for x, y in path[1:-1]], path[-1]]
+    if len(path) == 2:
+        moved = [path[0], [(path[0][0] + path[1][0]) / 2, (path[0][1] + path[1][1]) / 2 + 0.5],
+                 path[1]]
+    edited = {**stored, "path": moved}
+    (out / "runs.jsonl").write_text(json.dumps(edited, separators=(",", ":")) + "\n")
+    changed = bench("replay", stored["run_id"], "--out", out)
+    assert changed.returncode == 1, changed.stdout + changed.stderr
+    assert "NOT reproduced" in changed.stdout and "path" in changed.stdout
+    longer = {**stored, "length_m": stored["length_m"] + 0.5}
+    (out / "runs.jsonl").write_text(json.dumps(longer, separators=(",", ":")) + "\n")
+    assert bench("replay", stored["run_id"], "--out", out).returncode == 1
+
+
+# -- the genetic planner's chromosome -------------------------------------------------------
+def test_train_ga_writes_the_same_genome_from_the_same_seed(tmp_path):
+    a, b, c = tmp_path / "a.py", tmp_path / "b.py", tmp_path / "c.py"
+    for out, seed in ((a, 3), (b, 3), (c, 4)):
+        res = bench("train-ga", "--seed", seed, "--population", 6, "--generations", 2,
+                    "--out", out)
+        assert res.returncode == 0, res.stderr
+    assert a.read_bytes() == b.read_bytes()  # deterministic from the seed
+    namespace: dict = {}
+    exec(compile(a.read_text(), str(a), "exec"), namespace)  # a module the planner imports
+    genome = namespace["GENOME"]
+    assert len(genome) > 0 and all(isinstance(g, int) for g in genome)
+    assert "--seed 3" in a.read_text()
+
+
+# -- a sweep on a Dask cluster of local processes -------------------------------------------
+def test_cluster_local_gives_the_local_sweeps_records(tmp_path):
+    pytest.importorskip("distributed", reason="the [dask] extra is not installed")
+    here, there = tmp_path / "here", tmp_path / "there"
+    args = [WALL, OPEN, "--planners", "rrtconnect,bug2", "-q"]
+    assert bench("run", *args, "--out", here).returncode == 0
+    res = bench("run", *args, "--cluster", "local:2", "--out", there)
+    assert res.returncode == 0, res.stderr[-2000:]
+    a = {r["run_id"]: r for r in records(here)}
+    b = {r["run_id"]: r for r in records(there)}
+    assert set(a) == set(b) and len(a) == 4
+    for k in a:  # the same seeds, the same deterministic planners: the same results
+        assert (a[k]["status"], a[k]["path"]) == (b[k]["status"], b[k]["path"])
+
+
+# -- the shipped report ---------------------------------------------------------------------
+def test_the_shipped_html_report_regenerates_byte_for_byte(tmp_path):
+    """``benchmark report reports/example`` rewrites report.html and report.md in place
+    with the same bytes (run on a copy: a test never writes into the repository)."""
+    import shutil
+
+    example = REPO / "reports" / "example"
+    copy = tmp_path / "example"
+    shutil.copytree(example, copy, ignore=shutil.ignore_patterns("report.*"))
+    res = bench("report", copy)
+    assert res.returncode == 0, res.stderr
+    for name in ("report.html", "report.md"):
+        assert (copy / name).read_bytes() == (example / name).read_bytes(), \
+            f"reports/example/{name} is stale: run bash reports/make_example.sh"
