@@ -4,7 +4,7 @@
 # Not part of the test suite (minutes per module).  Needs: pip install '.[quality]'
 #   bash benchmarks/quality/mutants.sh                 # every module below
 #   bash benchmarks/quality/mutants.sh stats claims    # some of them (by short name)
-# Killed = a test failed or timed out under the mutant; survivors are listed with
+# Killed = a test failed, timed out or crashed under the mutant; survivors are listed with
 # `mutmut show NAME` in the work folder it prints.  Equivalent mutants (a default argument
 # spelled out, e.g. alternative="two-sided" dropped from a scipy call whose default it is)
 # survive by construction: read each survivor before writing a test for it.
@@ -13,16 +13,16 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 python=${PYTHON:-python}
 mutmut=${MUTMUT:-$(dirname "$(command -v "$python")")/mutmut}
 declare -A FILE TESTS
-FILE[stats]=benchmarks/report/stats.py;        TESTS[stats]="tests/test_stats.py tests/test_claims.py"
-FILE[claims]=benchmarks/report/claims.py;      TESTS[claims]="tests/test_claims.py"
-FILE[verdict]=benchmarks/report/verdict.py;    TESTS[verdict]="tests/test_claims.py"
-FILE[realtime]=benchmarks/report/realtime.py;  TESTS[realtime]="tests/test_claims.py"
-FILE[misreadings]=benchmarks/report/misreadings.py; TESTS[misreadings]="tests/test_claims.py"
-FILE[time_split]=benchmarks/report/time_split.py;   TESTS[time_split]="tests/test_claims.py"
-FILE[paired]=benchmarks/report/paired.py;      TESTS[paired]="tests/test_claims.py"
-FILE[store]=benchmarks/harness/store.py;       TESTS[store]="tests/test_runner.py tests/test_run_cli.py"
-FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_honesty.py tests/test_runner.py"
-FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision.py tests/test_shapes.py"
+FILE[stats]=benchmarks/report/stats.py;        TESTS[stats]="tests/test_stats.py tests/test_claims.py tests/test_report.py"
+FILE[claims]=benchmarks/report/claims.py;      TESTS[claims]="tests/test_claims.py tests/test_report.py"
+FILE[verdict]=benchmarks/report/verdict.py;    TESTS[verdict]="tests/test_claims.py tests/test_report.py tests/test_stats.py"
+FILE[realtime]=benchmarks/report/realtime.py;  TESTS[realtime]="tests/test_claims.py tests/test_report.py"
+FILE[misreadings]=benchmarks/report/misreadings.py; TESTS[misreadings]="tests/test_claims.py tests/test_report.py"
+FILE[time_split]=benchmarks/report/time_split.py;   TESTS[time_split]="tests/test_claims.py tests/test_report.py"
+FILE[paired]=benchmarks/report/paired.py;      TESTS[paired]="tests/test_claims.py tests/test_report.py tests/test_stats.py"
+FILE[store]=benchmarks/harness/store.py;       TESTS[store]="tests/test_store.py tests/test_runner.py tests/test_house.py"
+FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_baselines.py tests/test_honesty.py tests/test_runner.py"
+FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision.py tests/test_shapes.py tests/test_dynamic.py tests/test_metrics.py"
 FILE[shapes]=benchmarks/world/shapes.py;       TESTS[shapes]="tests/test_shapes.py tests/test_collision.py"
 names=("$@")
 [ ${#names[@]} -eq 0 ] && names=(stats claims verdict realtime misreadings time_split paired store execute collision shapes)
@@ -36,14 +36,14 @@ for name in "${names[@]}"; do
 [tool.mutmut]
 source_paths = ["benchmarks/"]
 only_mutate = ["$file"]
-pytest_add_cli_args = ["-n", "0", "-p", "no:cacheprovider", "-x"]
+pytest_add_cli_args = ["-n", "0", "-p", "no:cacheprovider", "-x", "--no-cov"]
 pytest_add_cli_args_test_selection = [${tests%, }]
 also_copy = ["potplan/", "baselines/", "scenes/", "examples/"]
 CFG
   (cd "$work" && "$mutmut" run >/dev/null 2>&1 || true)
   (cd "$work" && "$mutmut" results --all true 2>/dev/null) | awk -v m="$file" -v w="$work" '
     { s = $NF; n[s]++; total++ }
-    END { k = n["killed"] + n["timeout"];
+    END { k = n["killed"] + n["timeout"] + n["segfault"];
           printf "%-34s %4d mutants  %4d killed  %3d survived  %5.1f%%  (%s)\n",
                  m, total, k, n["survived"], total ? 100 * k / total : 0, w }'
 done
