@@ -148,6 +148,7 @@ class CollisionWorld:
         self._manager.setup()
         self._extra: list[fcl.CollisionObject] = []  # fixed obstacles of a snapshot view
         self._batch = None  # potplan's compiled checkers for valid_many, built on demand
+        self._static_tree = None  # GEOS's index of the static polygons, for clearance
 
         # robot pieces, as vertex arrays around the reference point and as fcl objects
         if self.dim == 2:
@@ -377,8 +378,13 @@ class CollisionWorld:
     def clearance(self, q, t: float = 0.0) -> float:
         """Distance from the robot at ``q`` to the nearest obstacle (0 when touching).
 
-        ``inf`` when the scene has no obstacles.
+        ``inf`` when the scene has no obstacles.  In 2D the distance is GEOS's exact
+        polygon distance (:meth:`_clearance_2d`): fcl's GJK distance between two prisms
+        with parallel faces returns a vertex-to-vertex distance (1.58 m for a 1.5 m gap
+        between aligned squares, tests/test_collision_queries.py).  In 3D it is fcl's.
         """
+        if self.dim == 2:
+            return self._clearance_2d(q, t)
         best = math.inf
         for obj in self._robot:
             self._place(obj, q)
@@ -392,6 +398,28 @@ class CollisionWorld:
                     self._place(mobj, offset)
                     req = fcl.DistanceRequest(gjk_solver_type=_SOLVER)
                     best = min(best, fcl.distance(obj, mobj, req, fcl.DistanceResult()))
+        return max(best, 0.0)
+
+    def _clearance_2d(self, q, t: float) -> float:
+        import shapely
+        from shapely.affinity import translate
+        from shapely.geometry import Polygon, box
+
+        if self._static_tree is None:
+            polys = [shape_polygon(o) for o in self.scene.obstacles]
+            if self.scene.grid is not None:
+                polys += [box(*r) for r in grid_rectangles(self.scene.grid)]
+            self._static_tree = (shapely.STRtree(polys), bool(polys))
+            self._robot_polygon = Polygon(np.asarray(self.scene.robot.points())[:, :2])
+        tree, any_static = self._static_tree
+        robot = translate(self._robot_polygon, float(q[0]), float(q[1]))
+        best = math.inf
+        if any_static:
+            _, distance = tree.query_nearest(robot, return_distance=True, all_matches=False)
+            best = float(np.min(distance))
+        for mo, offset in zip(self.scene.moving_obstacles, self.moving_offsets(t)):
+            mover = translate(shape_polygon(mo.shape), float(offset[0]), float(offset[1]))
+            best = min(best, robot.distance(mover))
         return max(best, 0.0)
 
     def thinnest_feature(self) -> float:
