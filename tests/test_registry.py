@@ -56,7 +56,8 @@ def run(spec, scene, iterations_budget=None, config=None):
     ss.setPlanner(planner)
     if iterations_budget is None:
         iterations_budget = ITERATIONS if spec.deterministic else ANYTIME_ITERATIONS
-    budget = (ob.timedPlannerTerminationCondition(SAFETY_CAP_S) if spec.name in THREADED
+    budget = (ob.timedPlannerTerminationCondition(SAFETY_CAP_S)
+              if spec.name.split("+")[0] in THREADED
               else iterations(iterations_budget))
     ptc = ob.plannerOrTerminationCondition(
         budget, ob.exactSolnPlannerTerminationCondition(ss.getProblemDefinition()))

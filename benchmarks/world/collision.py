@@ -24,7 +24,9 @@ import numpy as np
 
 from .scene import BoxShape, Scene, grid_rectangles, shape_polygon
 from .shapes import (
+    PolygonClearance,
     batch_state_checker,
+    box_polygon,
     convex_parts,
     hull_2d,
     hull_3d,
@@ -401,26 +403,14 @@ class CollisionWorld:
         return max(best, 0.0)
 
     def _clearance_2d(self, q, t: float) -> float:
-        import shapely
-        from shapely.affinity import translate
-        from shapely.geometry import Polygon, box
-
         if self._static_tree is None:
             polys = [shape_polygon(o) for o in self.scene.obstacles]
             if self.scene.grid is not None:
-                polys += [box(*r) for r in grid_rectangles(self.scene.grid)]
-            self._static_tree = (shapely.STRtree(polys), bool(polys))
-            self._robot_polygon = Polygon(np.asarray(self.scene.robot.points())[:, :2])
-        tree, any_static = self._static_tree
-        robot = translate(self._robot_polygon, float(q[0]), float(q[1]))
-        best = math.inf
-        if any_static:
-            _, distance = tree.query_nearest(robot, return_distance=True, all_matches=False)
-            best = float(np.min(distance))
-        for mo, offset in zip(self.scene.moving_obstacles, self.moving_offsets(t)):
-            mover = translate(shape_polygon(mo.shape), float(offset[0]), float(offset[1]))
-            best = min(best, robot.distance(mover))
-        return max(best, 0.0)
+                polys += [box_polygon(*r) for r in grid_rectangles(self.scene.grid)]
+            self._static_tree = PolygonClearance(polys, self.scene.robot.points())
+        movers = [(shape_polygon(mo.shape), offset)
+                  for mo, offset in zip(self.scene.moving_obstacles, self.moving_offsets(t))]
+        return self._static_tree.at(q, movers)
 
     def thinnest_feature(self) -> float:
         """A lower bound on the thickness of every C-space obstacle.

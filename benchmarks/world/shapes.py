@@ -230,3 +230,40 @@ def cell_rectangles(blocked_xy: np.ndarray, origin, cell: float) -> np.ndarray:
     rects = [(ox + i0 * cell, oy + j0 * cell, ox + i1 * cell, oy + j1 * cell)
              for i0, j0, i1, j1 in sorted(out)]
     return np.asarray(rects, dtype=float).reshape(-1, 4)
+
+
+def box_polygon(x0: float, y0: float, x1: float, y1: float) -> Polygon:
+    """The axis-aligned rectangle ``[x0, x1] x [y0, y1]``."""
+    return Polygon([(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+
+
+class PolygonClearance:
+    """Exact distances (GEOS) from a 2D robot, translated to a state, to fixed polygons
+    and to moving ones placed at their offsets: the judge's clearance metric.
+
+    fcl's GJK distance between prisms with parallel faces answers with a vertex-to-vertex
+    distance (1.58 m for a 1.5 m gap between aligned squares), so the certifier measures
+    2D clearance here instead.
+    """
+
+    def __init__(self, polygons, robot_points):
+        from shapely.strtree import STRtree
+
+        self._tree = STRtree(list(polygons)) if len(polygons) else None
+        self._robot = Polygon(np.asarray(robot_points, dtype=float)[:, :2])
+
+    def at(self, q, movers=()) -> float:
+        """Distance of the robot at ``q`` to the nearest polygon (0 when touching or
+        overlapping; ``inf`` with nothing); ``movers`` are (polygon, offset) pairs."""
+        from shapely.affinity import translate
+
+        robot = translate(self._robot, float(q[0]), float(q[1]))
+        best = np.inf
+        if self._tree is not None:
+            _, distance = self._tree.query_nearest(robot, return_distance=True,
+                                                   all_matches=False)
+            best = float(np.min(distance))
+        for polygon, offset in movers:
+            best = min(best, robot.distance(translate(polygon, float(offset[0]),
+                                                      float(offset[1]))))
+        return max(float(best), 0.0)
