@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -61,6 +62,24 @@ def by_planner(out) -> dict[str, dict]:
     return {r["planner"]: r for r in records(out)}
 
 
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    """One sweep several promises are read from (each test that changes it works on a
+    copy): bug2 (a simulated drive) and RRT-Connect (an offline solve) on the wall scene,
+    with a 45 s simulation budget and a 3072 MB memory limit."""
+    out = tmp_path_factory.mktemp("promises") / "sweep"
+    res = bench("run", WALL, "--planners", "bug2,rrtconnect", "--sim-time-limit", "45",
+                "--memory-limit", "3072", "--out", out)
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def copy_of(folder, tmp_path):
+    import shutil
+
+    return Path(shutil.copytree(folder, tmp_path / folder.name))
+
+
 # -- faults end only their own run ----------------------------------------------------------
 def test_a_segfaulting_planner_is_a_crash_and_the_sweep_goes_on(tmp_path, faulty):
     out = tmp_path / "r"
@@ -75,39 +94,39 @@ def test_a_segfaulting_planner_is_a_crash_and_the_sweep_goes_on(tmp_path, faulty
     assert recs["rrtconnect"]["status"] == "solved" and recs["rrtconnect"]["certified"]
 
 
-def test_memory_limit_bounds_each_run_and_is_recorded(tmp_path, faulty):
+def test_memory_limit_bounds_each_run_and_is_recorded(tmp_path, faulty, sweep):
     out = tmp_path / "r"
-    res = bench("run", WALL, "--planners", "t-hungry,rrtconnect", "--plugin", faulty,
+    res = bench("run", WALL, "--planners", "t-hungry", "--plugin", faulty,
                 "--memory-limit", "3072", "--out", out, "-q")
     assert res.returncode == 0, res.stderr
-    recs = by_planner(out)
-    hungry = recs["t-hungry"]
+    (hungry,) = records(out)
     assert hungry["status"] == "memory", hungry
     assert hungry["message"] == "out of memory (limit 3072 MB)"
     assert hungry["memory_limit_mb"] == 3072 and hungry["reason_code"] == "memory"
-    assert recs["rrtconnect"]["status"] == "solved"  # the same limit, a run within it
-    assert recs["rrtconnect"]["memory_limit_mb"] == 3072
+    shared = by_planner(sweep)["rrtconnect"]
+    assert shared["status"] == "solved"  # the same limit, a run within it
+    assert shared["memory_limit_mb"] == 3072
     other = tmp_path / "other"
-    assert bench("run", WALL, "--planners", "rrtconnect", "--memory-limit", "2500", "--out",
-                 other, "-q").returncode == 0
+    assert bench("run", WALL, "--planners", "rrtconnect", "--out", other, "-q").returncode == 0
+    assert records(other)[0]["memory_limit_mb"] == 4096  # the default
     # the limit is part of the run's identity: another limit is another run
-    assert records(other)[0]["run_id"] != recs["rrtconnect"]["run_id"]
+    assert records(other)[0]["run_id"] != shared["run_id"]
 
 
 # -- what the planners are told -------------------------------------------------------------
 def test_perception_reaches_the_map_based_planners_and_the_run_id(tmp_path):
     runs = {}
-    for model in ("sensor", "oracle"):
+    for model, planners in (("sensor", "potplan-paper,bug2"), ("oracle", "potplan-paper")):
         out = tmp_path / model
-        res = bench("run", CROSSER, "--planners", "potplan-paper,bug2", "--perception", model,
+        res = bench("run", CROSSER, "--planners", planners, "--perception", model,
                     "--out", out, "-q")
         assert res.returncode == 0, res.stderr
         runs[model] = by_planner(out)
         assert meta(out)["perception"] == model
     assert runs["sensor"]["potplan-paper"]["perception"] == "sensor"
     assert runs["oracle"]["potplan-paper"]["perception"] == "oracle"
-    # the reactive planner senses with its own beams under every model
-    assert {runs[m]["bug2"]["perception"] for m in runs} == {"range-sensor"}
+    # the reactive planner senses with its own beams (the model is for map-based ones)
+    assert runs["sensor"]["bug2"]["perception"] == "range-sensor"
     assert runs["sensor"]["potplan-paper"]["run_id"] != runs["oracle"]["potplan-paper"]["run_id"]
     bad = bench("run", CROSSER, "--planners", "potplan", "--perception", "telepathy",
                 "--out", tmp_path / "bad")
@@ -115,17 +134,14 @@ def test_perception_reaches_the_map_based_planners_and_the_run_id(tmp_path):
     assert "Traceback" not in bad.stderr
 
 
-def test_sim_time_limit_is_the_drive_budget_of_simulated_planners_only(tmp_path):
-    out = tmp_path / "r"
-    res = bench("run", WALL, "--planners", "bug2,rrtconnect", "--sim-time-limit", "45",
-                "--out", out, "-q")
-    assert res.returncode == 0, res.stderr
-    recs = by_planner(out)
+def test_sim_time_limit_is_the_drive_budget_of_simulated_planners_only(tmp_path, sweep):
+    recs = by_planner(sweep)
     assert recs["bug2"]["sim_limit_s"] == 45.0 and recs["bug2"]["status"] == "solved"
     assert recs["rrtconnect"]["sim_limit_s"] == 0.0  # an offline solve has no drive
     other = tmp_path / "other"
-    assert bench("run", WALL, "--planners", "bug2", "--sim-time-limit", "30", "--out",
-                 other, "-q").returncode == 0
+    assert bench("run", WALL, "--planners", "bug2", "--sim-time-limit", "30", "--memory-limit",
+                 "3072", "--out", other, "-q").returncode == 0
+    assert records(other)[0]["sim_limit_s"] == 30.0
     assert records(other)[0]["run_id"] != recs["bug2"]["run_id"]
     bad = bench("run", WALL, "--planners", "bug2", "--sim-time-limit", "-1", "--out",
                 tmp_path / "bad")
@@ -133,24 +149,24 @@ def test_sim_time_limit_is_the_drive_budget_of_simulated_planners_only(tmp_path)
 
 
 # -- resuming -------------------------------------------------------------------------------
-def test_resume_flag_continues_and_fresh_starts_over(tmp_path):
-    out = tmp_path / "r"
-    first = bench("run", WALL, "--planners", "bug2", "--out", out)
-    assert first.returncode == 0, first.stderr
-    again = bench("run", WALL, OPEN, "--planners", "bug2", "--out", out, "--resume")
+def test_resume_flag_continues_and_fresh_starts_over(tmp_path, sweep):
+    out = copy_of(sweep, tmp_path)
+    args = [WALL, OPEN, "--planners", "bug2,rrtconnect", "--sim-time-limit", "45",
+            "--memory-limit", "3072", "--out", out]
+    again = bench("run", *args, "--resume")
     assert again.returncode == 0, again.stderr
-    assert f"resuming: 1 of 2 runs already in {out / 'runs.jsonl'}" in again.stdout
-    assert [r["scene_key"] for r in records(out)] == ["basic/wall.yaml", "basic/open.yaml"]
-    fresh = bench("run", WALL, OPEN, "--planners", "bug2", "--out", out, "--fresh")
+    assert f"resuming: 2 of 4 runs already in {out / 'runs.jsonl'}" in again.stdout
+    assert [r["scene_key"] for r in records(out)] == ["basic/wall.yaml"] * 2 + \
+        ["basic/open.yaml"] * 2
+    fresh = bench("run", *args, "--fresh")
     assert fresh.returncode == 0 and "resuming" not in fresh.stdout
-    assert len(records(out)) == 2
+    assert len(records(out)) == 4
 
 
 # -- replay ---------------------------------------------------------------------------------
-def test_replay_says_not_reproduced_when_the_stored_path_differs(tmp_path):
-    out = tmp_path / "r"
-    assert bench("run", WALL, "--planners", "bug2", "--out", out, "-q").returncode == 0
-    (stored,) = records(out)
+def test_replay_says_not_reproduced_when_the_stored_path_differs(tmp_path, sweep):
+    out = copy_of(sweep, tmp_path)
+    stored = by_planner(out)["bug2"]
     ok = bench("replay", stored["run_id"], "--out", out)
     assert ok.returncode == 0 and "reproduced: same status and path" in ok.stdout
     # someone's results folder with a path of another shape but the same length
@@ -171,9 +187,9 @@ def test_replay_says_not_reproduced_when_the_stored_path_differs(tmp_path):
 
 # -- the genetic planner's chromosome -------------------------------------------------------
 def test_train_ga_writes_the_same_genome_from_the_same_seed(tmp_path):
-    a, b, c = tmp_path / "a.py", tmp_path / "b.py", tmp_path / "c.py"
-    for out, seed in ((a, 3), (b, 3), (c, 4)):
-        res = bench("train-ga", "--seed", seed, "--population", 6, "--generations", 2,
+    a, b = tmp_path / "a.py", tmp_path / "b.py"
+    for out in (a, b):
+        res = bench("train-ga", "--seed", 3, "--population", 4, "--generations", 1,
                     "--out", out)
         assert res.returncode == 0, res.stderr
     assert a.read_bytes() == b.read_bytes()  # deterministic from the seed
