@@ -446,8 +446,21 @@ def test_ga_chromosome_maps_each_feedback_to_an_attitude():
 
 
 def test_the_shipped_ga_genome_is_what_its_command_wrote():
+    """The shipped chromosome drives its training scenes to exactly the fitness its
+    header records (the number ``train-ga`` printed and wrote), it is the planner's
+    default, and its header names the training scenes it was evolved on.  (Rerunning the
+    documented 30 x 40 evolution takes minutes; ``test_train_ga_writes_the_same_genome_
+    from_the_same_seed`` holds the command's determinism.)"""
+    import numpy as np
+
     from baselines import ga, ga_genome
 
     assert len(ga_genome.GENOME) == ga.N_FEEDBACK
-    assert "benchmark train-ga --seed" in ga_genome.__doc__
     assert ga.GaConfig().genome == tuple(ga_genome.GENOME)
+    arenas = [ga.arena_of(scene_problem(load_scene(SCENES / key))) for key in ga.TRAINING]
+    fitness = float(np.mean([ga.drive(ga_genome.GENOME, a) for a in arenas]))
+    assert fitness == ga_genome.FITNESS
+    assert all(f"- {key}" in ga_genome.__doc__ for key in ga.TRAINING)
+    # a chromosome that never steers around anything does worse on the same scenes
+    plain = float(np.mean([ga.drive((0,) * ga.N_FEEDBACK, a) for a in arenas]))
+    assert plain < fitness

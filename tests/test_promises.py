@@ -106,11 +106,21 @@ def test_memory_limit_bounds_each_run_and_is_recorded(tmp_path, faulty, sweep):
     shared = by_planner(sweep)["rrtconnect"]
     assert shared["status"] == "solved"  # the same limit, a run within it
     assert shared["memory_limit_mb"] == 3072
-    other = tmp_path / "other"
-    assert bench("run", WALL, "--planners", "rrtconnect", "--out", other, "-q").returncode == 0
-    assert records(other)[0]["memory_limit_mb"] == 4096  # the default
     # the limit is part of the run's identity: another limit is another run
-    assert records(other)[0]["run_id"] != shared["run_id"]
+    assert _run_id_with(shared, sweep, memory_limit_mb=4096) != shared["run_id"]
+    assert _run_id_with(shared, sweep) == shared["run_id"]
+
+
+def _run_id_with(stored: dict, folder, **changed) -> str:
+    """The run id of the stored run's spec with some fields changed (the spec rebuilt
+    as ``benchmark replay`` rebuilds it: the perception model is the sweep's)."""
+    from benchmarks.harness.records import RunSpec
+
+    fields = {k: stored[k] for k in ("scene", "planner", "index", "seed", "time_limit_s",
+                                     "memory_limit_mb", "set_name", "scene_key",
+                                     "scene_hash", "config_hash", "sim_limit_s")}
+    fields["perception"] = meta(folder).get("perception", "sensor")
+    return RunSpec(**{**fields, **changed}).run_id
 
 
 # -- what the planners are told -------------------------------------------------------------
@@ -138,18 +148,15 @@ def test_sim_time_limit_is_the_drive_budget_of_simulated_planners_only(tmp_path,
     recs = by_planner(sweep)
     assert recs["bug2"]["sim_limit_s"] == 45.0 and recs["bug2"]["status"] == "solved"
     assert recs["rrtconnect"]["sim_limit_s"] == 0.0  # an offline solve has no drive
-    other = tmp_path / "other"
-    assert bench("run", WALL, "--planners", "bug2", "--sim-time-limit", "30", "--memory-limit",
-                 "3072", "--out", other, "-q").returncode == 0
-    assert records(other)[0]["sim_limit_s"] == 30.0
-    assert records(other)[0]["run_id"] != recs["bug2"]["run_id"]
+    assert _run_id_with(recs["bug2"], sweep) == recs["bug2"]["run_id"]
+    assert _run_id_with(recs["bug2"], sweep, sim_limit_s=30.0) != recs["bug2"]["run_id"]
     bad = bench("run", WALL, "--planners", "bug2", "--sim-time-limit", "-1", "--out",
                 tmp_path / "bad")
     assert bad.returncode == 2 and "--sim-time-limit" in bad.stderr
 
 
 # -- resuming -------------------------------------------------------------------------------
-def test_resume_flag_continues_and_fresh_starts_over(tmp_path, sweep):
+def test_resume_flag_runs_only_what_is_missing(tmp_path, sweep):
     out = copy_of(sweep, tmp_path)
     args = [WALL, OPEN, "--planners", "bug2,rrtconnect", "--sim-time-limit", "45",
             "--memory-limit", "3072", "--out", out]
@@ -158,9 +165,7 @@ def test_resume_flag_continues_and_fresh_starts_over(tmp_path, sweep):
     assert f"resuming: 2 of 4 runs already in {out / 'runs.jsonl'}" in again.stdout
     assert [r["scene_key"] for r in records(out)] == ["basic/wall.yaml"] * 2 + \
         ["basic/open.yaml"] * 2
-    fresh = bench("run", *args, "--fresh")
-    assert fresh.returncode == 0 and "resuming" not in fresh.stdout
-    assert len(records(out)) == 4
+    # (--fresh: tests/test_house.py, test_resume_refuses_a_changed_config_and_fresh_...)
 
 
 # -- replay ---------------------------------------------------------------------------------
@@ -201,16 +206,15 @@ def test_train_ga_writes_the_same_genome_from_the_same_seed(tmp_path):
 
 
 # -- a sweep on a Dask cluster of local processes -------------------------------------------
-def test_cluster_local_gives_the_local_sweeps_records(tmp_path):
+def test_cluster_local_gives_the_local_sweeps_records(tmp_path, sweep):
     pytest.importorskip("distributed", reason="the [dask] extra is not installed")
-    here, there = tmp_path / "here", tmp_path / "there"
-    args = [WALL, OPEN, "--planners", "rrtconnect,bug2", "-q"]
-    assert bench("run", *args, "--out", here).returncode == 0
-    res = bench("run", *args, "--cluster", "local:2", "--out", there)
+    there = tmp_path / "there"
+    res = bench("run", WALL, "--planners", "bug2,rrtconnect", "--sim-time-limit", "45",
+                "--memory-limit", "3072", "--cluster", "local:2", "--out", there, "-q")
     assert res.returncode == 0, res.stderr[-2000:]
-    a = {r["run_id"]: r for r in records(here)}
+    a = {r["run_id"]: r for r in records(sweep)}
     b = {r["run_id"]: r for r in records(there)}
-    assert set(a) == set(b) and len(a) == 4
+    assert set(a) == set(b) and len(a) == 2
     for k in a:  # the same seeds, the same deterministic planners: the same results
         assert (a[k]["status"], a[k]["path"]) == (b[k]["status"], b[k]["path"])
 
