@@ -100,7 +100,13 @@ def test_append_writes_one_line_per_record_and_creates_the_file(tmp_path):
     store.append(record("b", 1))
     text = store.path.read_text()
     assert text == record("a").to_json() + "\n" + record("b", 1).to_json() + "\n"
-    assert stat.S_IMODE(os.stat(store.path).st_mode) & 0o600 == 0o600
+    assert stat.S_IMODE(os.stat(store.path).st_mode) == 0o644 & ~_umask()
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def test_append_after_a_cut_line_starts_a_line_of_its_own(tmp_path):
@@ -178,6 +184,20 @@ def test_a_line_whose_id_is_not_first_is_still_read_and_deduplicated(tmp_path):
     assert ResultStore(path).done_ids() == {"x"}
 
 
+def test_a_duplicate_whose_id_is_not_first_is_skipped_and_reading_goes_on(tmp_path):
+    import json
+
+    path = tmp_path / "runs.jsonl"
+    fields = json.loads(record("x", length_m=9.0).to_json())
+    rid = fields.pop("run_id")
+    reordered = json.dumps({**fields, "run_id": rid})
+    path.write_text(record("x", length_m=1.0).to_json() + "\n" + reordered + "\n"
+                    + record("y", 1).to_json() + "\n")
+    got = ResultStore(path).records()
+    assert [(r.run_id, r.length_m) for r in got] == [("x", 1.0), ("y", 2.5)]
+    assert [r.run_id for r in ResultStore(path).iter_records(only={"y"})] == ["y"]
+
+
 def test_only_reads_the_run_ids_asked(tmp_path):
     store = ResultStore(tmp_path / "runs.jsonl")
     for k, rid in enumerate("abc"):
@@ -252,6 +272,19 @@ def test_a_second_writer_is_refused_naming_the_holder_and_the_lock_frees_on_exit
             SweepLock(tmp_path).__enter__()
     with SweepLock(tmp_path):  # released: the next sweep takes it
         pass
+    lock = SweepLock(tmp_path)
+    lock.__exit__(None, None, None)  # never entered: nothing to release
+    with lock:
+        pass
+    lock.__exit__(None, None, None)  # released twice: the second is a no-op
+
+
+def test_the_refusal_names_the_folder_and_the_way_out(tmp_path):
+    with SweepLock(tmp_path), pytest.raises(UsageError) as e:
+        SweepLock(tmp_path).__enter__()
+    assert str(e.value) == (f"{tmp_path}: another benchmark run (pid {os.getpid()}) is "
+                            "writing this results folder; wait for it or use another --out")
+    assert stat.S_IMODE(os.stat(tmp_path / ".lock").st_mode) == 0o644 & ~_umask()
 
 
 def test_an_unreadable_holder_is_a_question_mark(tmp_path):
