@@ -24,6 +24,8 @@ FILE[store]=benchmarks/harness/store.py;       TESTS[store]="tests/test_store.py
 FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_baselines.py tests/test_honesty.py tests/test_runner.py"
 FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision.py tests/test_shapes.py tests/test_dynamic.py tests/test_metrics.py"
 FILE[shapes]=benchmarks/world/shapes.py;       TESTS[shapes]="tests/test_shapes.py tests/test_collision.py"
+# (the shipped example's golden report is deselected: it does not match when rendered from
+# mutmut's copy of the tree under mutants/, so the clean run would fail and nothing run)
 names=("$@")
 [ ${#names[@]} -eq 0 ] && names=(stats claims verdict realtime misreadings time_split paired store execute collision shapes)
 for name in "${names[@]}"; do
@@ -36,7 +38,7 @@ for name in "${names[@]}"; do
 [tool.mutmut]
 source_paths = ["benchmarks/"]
 only_mutate = ["$file"]
-pytest_add_cli_args = ["-n", "0", "-p", "no:cacheprovider", "-x", "--no-cov"]
+pytest_add_cli_args = ["-n", "0", "-p", "no:cacheprovider", "-x", "--no-cov", "--deselect", "tests/test_report.py::test_the_shipped_example_report_regenerates_from_its_runs"]
 pytest_add_cli_args_test_selection = [${tests%, }]
 also_copy = ["potplan/", "baselines/", "scenes/", "examples/"]
 CFG
