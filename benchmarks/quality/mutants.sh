@@ -13,7 +13,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 python=${PYTHON:-python}
 mutmut=${MUTMUT:-$(dirname "$(command -v "$python")")/mutmut}
 declare -A FILE TESTS
-FILE[stats]=benchmarks/report/stats.py;        TESTS[stats]="tests/test_stats.py tests/test_claims.py tests/test_report.py"
+FILE[stats]=benchmarks/report/stats.py;        TESTS[stats]="tests/test_stats.py tests/test_claims_figures.py tests/test_claims.py tests/test_report.py"
 FILE[claims]=benchmarks/report/claims.py;      TESTS[claims]="tests/test_claims.py tests/test_report.py"
 FILE[verdict]=benchmarks/report/verdict.py;    TESTS[verdict]="tests/test_claims.py tests/test_report.py tests/test_stats.py"
 FILE[realtime]=benchmarks/report/realtime.py;  TESTS[realtime]="tests/test_claims.py tests/test_report.py"
@@ -22,7 +22,7 @@ FILE[time_split]=benchmarks/report/time_split.py;   TESTS[time_split]="tests/tes
 FILE[paired]=benchmarks/report/paired.py;      TESTS[paired]="tests/test_claims.py tests/test_report.py tests/test_stats.py"
 FILE[store]=benchmarks/harness/store.py;       TESTS[store]="tests/test_store.py tests/test_runner.py tests/test_house.py"
 FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_baselines.py tests/test_honesty.py tests/test_runner.py"
-FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision.py tests/test_shapes.py tests/test_dynamic.py tests/test_metrics.py"
+FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision_queries.py tests/test_collision.py tests/test_shapes.py tests/test_dynamic.py tests/test_metrics.py"
 FILE[shapes]=benchmarks/world/shapes.py;       TESTS[shapes]="tests/test_shapes.py tests/test_collision.py"
 # (the shipped example's golden report is deselected: it does not match when rendered from
 # mutmut's copy of the tree under mutants/, so the clean run would fail and nothing run)
