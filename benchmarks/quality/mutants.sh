@@ -14,12 +14,12 @@ python=${PYTHON:-python}
 mutmut=${MUTMUT:-$(dirname "$(command -v "$python")")/mutmut}
 declare -A FILE TESTS
 FILE[stats]=benchmarks/report/stats.py;        TESTS[stats]="tests/test_stats.py tests/test_claims_figures.py tests/test_claims.py tests/test_report.py"
-FILE[claims]=benchmarks/report/claims.py;      TESTS[claims]="tests/test_claims.py tests/test_report.py"
-FILE[verdict]=benchmarks/report/verdict.py;    TESTS[verdict]="tests/test_claims.py tests/test_report.py tests/test_stats.py"
-FILE[realtime]=benchmarks/report/realtime.py;  TESTS[realtime]="tests/test_claims.py tests/test_report.py"
-FILE[misreadings]=benchmarks/report/misreadings.py; TESTS[misreadings]="tests/test_claims.py tests/test_report.py"
-FILE[time_split]=benchmarks/report/time_split.py;   TESTS[time_split]="tests/test_claims.py tests/test_report.py"
-FILE[paired]=benchmarks/report/paired.py;      TESTS[paired]="tests/test_claims.py tests/test_report.py tests/test_stats.py"
+FILE[claims]=benchmarks/report/claims.py;      TESTS[claims]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py"
+FILE[verdict]=benchmarks/report/verdict.py;    TESTS[verdict]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py tests/test_stats.py"
+FILE[realtime]=benchmarks/report/realtime.py;  TESTS[realtime]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py"
+FILE[misreadings]=benchmarks/report/misreadings.py; TESTS[misreadings]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py"
+FILE[time_split]=benchmarks/report/time_split.py;   TESTS[time_split]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py"
+FILE[paired]=benchmarks/report/paired.py;      TESTS[paired]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py tests/test_stats.py"
 FILE[store]=benchmarks/harness/store.py;       TESTS[store]="tests/test_store.py tests/test_runner.py tests/test_house.py"
 FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_baselines.py tests/test_honesty.py tests/test_runner.py"
 FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision_queries.py tests/test_collision.py tests/test_shapes.py tests/test_dynamic.py tests/test_metrics.py"
