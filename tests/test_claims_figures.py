@@ -437,3 +437,55 @@ def test_the_suggested_limit_gives_four_times_the_worst_solved_compute():
         "rerun with --time-limit 3")
     assert subject_refusal([limited(compute=0.1)]) is None
     assert refusal("-", []).startswith("- is limit-bound")
+
+
+# -- what each dynamic rule says when it cannot judge, and its boundaries --------------
+def test_the_dynamic_rules_say_what_they_need():
+    j = realtime_rule(himm(), "paper")
+    assert (j.figures, j.verdict) == ("needs runs of the subject on dynamic scenes",
+                                      "not tested")
+    j = never_stops_rule(still(), "paper")
+    assert (j.figures, j.verdict) == (
+        "needs dynamic runs of the subject and of an edge-detection planner", "not tested")
+
+
+def test_a_cycle_p95_equal_to_the_period_is_in_time_and_printed_in_ms():
+    runs = mine(period=0.5)
+    for r in runs:
+        r.cycle_p95_s = 0.5
+    j = realtime_rule(runs + himm(), "paper")
+    assert j.verdict == "supported"
+    assert "cycle p95 up to 500.0 ms (period 500 ms)" in j.figures
+
+
+def test_too_few_pairs_are_named_instead_of_a_p_value():
+    j = realtime_rule(mine(5) + himm(), "paper")
+    # 5 discordant pairs at most: 2 / 2**5 = 0.0625 is McNemar's smallest p
+    assert "paired on 5 scenes 5 pairs: the smallest p-value McNemar can give is 0.0625, " \
+        "above 0.05; cycle p95" in j.figures and "McNemar 0 vs 0" not in j.figures
+    j = never_stops_rule(still(4) + edges(n=4), "paper")
+    assert j.verdict == "insufficient evidence (n = 4; needs about 6 paired drives)"
+    assert j.figures.startswith("potplan-paper stood still") and "Wilcoxon" not in j.figures
+
+
+def test_never_stops_is_not_supported_when_it_stands_still_no_less_than_edge_detection():
+    alike = [drive("edge-detect", i, stopped=0.01 * i + (0.001 if i % 2 else -0.001))
+             for i in range(10)]
+    assert never_stops_rule(still() + alike, "paper").verdict == "not supported"
+
+
+def test_never_stops_reads_dynamic_drives_only_and_joins_every_edge_detector():
+    static_mine = [drive(PAPER, 20 + i, stopped=0.9) for i in range(5)]
+    for r in static_mine:
+        r.dynamic = False
+    tagged = sorted(edges()[0].tags)
+    j = never_stops_rule(still() + static_mine + edges() + edges("edge-b", tags=tagged),
+                         "paper")
+    assert j.figures.startswith("potplan-paper stood still 4% of the time (median; max 9%) "
+                                "in 10 dynamic drives; edge-b stood still 30%")
+    assert "0.00391; edge-detect stood still 30%" in j.figures
+    unmeasured = still()
+    for r in unmeasured:
+        r.stopped_fraction = math.nan
+    j = never_stops_rule(unmeasured + edges(), "paper")
+    assert j.figures.startswith("potplan-paper stood still - of the time (median; max -)")
