@@ -465,7 +465,8 @@ def test_too_few_pairs_are_named_instead_of_a_p_value():
         "above 0.05; cycle p95" in j.figures and "McNemar 0 vs 0" not in j.figures
     j = never_stops_rule(still(4) + edges(n=4), "paper")
     assert j.verdict == "insufficient evidence (n = 4; needs about 6 paired drives)"
-    assert j.figures.startswith("potplan-paper stood still") and "Wilcoxon" not in j.figures
+    assert j.figures.endswith("over 4 paired drives, 4 pairs: the smallest p-value Wilcoxon "
+                              "can give is 0.125, above 0.05")  # 2 / 2**4
 
 
 def test_never_stops_is_not_supported_when_it_stands_still_no_less_than_edge_detection():
