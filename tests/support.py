@@ -196,3 +196,23 @@ def wait_for(condition, what: str, limit_s: float = 300.0, proc=None) -> None:
         if time.monotonic() > deadline:
             raise AssertionError(f"{what}: not within {limit_s:.0f} s")
         time.sleep(0.02)
+
+
+def noisy_runs(planner: str, level: float, n: int, collided: int = 0, solved: int | None = None,
+               layout: str = "basic-wall", dynamic: bool = False, tags=None,
+               scene_tags=("noisy",)):
+    """n runs of the noisy set on ``layout`` under misread share ``level``: the first
+    ``collided`` collide, the next ``solved`` solve (all the rest, by default), the
+    others fail."""
+    solved = n - collided if solved is None else solved
+    out = []
+    for i in range(n):
+        status = "solved" if collided <= i < collided + solved else "failed"
+        r = rec(planner, "noisy", status, index=i, code="collision" if i < collided else "")
+        r.scene = f"/x/{layout}-{level}.yaml"
+        r.scene_tags = [*scene_tags, f"misreads:{level}", f"layout:{layout}"]
+        r.dynamic = dynamic
+        if tags is not None:
+            r.tags = tags
+        out.append(r)
+    return out

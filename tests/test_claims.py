@@ -11,7 +11,7 @@ from benchmarks.report.paired import limit_bound
 from benchmarks.report.stats import mcnemar_exact, pairs_needed
 from potplan.problem import FailureCode
 
-from support import rec, runs
+from support import noisy_runs, rec, runs
 
 PAPER, OURS = "potplan-paper", "potplan"
 
@@ -206,15 +206,8 @@ def test_the_time_split_claim_can_come_out_each_way():
 
 # -- 3.2 -------------------------------------------------------------------------------------------
 def _noisy(planner, level, n, collided=0, solved=None, layout="basic-wall"):
-    solved = n - collided if solved is None else solved
-    out = []
-    for i in range(n):
-        status = "solved" if collided <= i < collided + solved else "failed"
-        r = rec(planner, "noisy", status, index=i, code="collision" if i < collided else "")
-        r.scene = f"/x/{layout}-{level}.yaml"
-        r.scene_tags = ["noisy", "family:noisy", f"misreads:{level}", f"layout:{layout}"]
-        out.append(r)
-    return out
+    return noisy_runs(planner, level, n, collided, solved, layout,
+                      scene_tags=("noisy", "family:noisy"))
 
 
 def test_the_misreading_claim_can_come_out_each_way():

@@ -11,7 +11,7 @@ import pytest
 
 from benchmarks.report.realtime import never_stops_rule, realtime_rule
 
-from support import rec
+from support import noisy_runs, rec
 
 PAPER = "potplan-paper"
 
@@ -178,22 +178,7 @@ def test_never_stops_needs_both_sides_and_enough_pairs():
 
 
 # -- 3.2, 6.3.2: misreadings ----------------------------------------------------------------
-def noisy(planner, level, n, collided=0, solved=None, layout="basic-wall", dynamic=False,
-          tags=None):
-    """n runs on ``layout`` under misread share ``level``: the first ``collided`` of them
-    collide, the next ``solved`` solve (all the rest, by default), the others fail."""
-    solved = n - collided if solved is None else solved
-    out = []
-    for i in range(n):
-        status = "solved" if collided <= i < collided + solved else "failed"
-        r = rec(planner, "noisy", status, index=i, code="collision" if i < collided else "")
-        r.scene = f"/x/{layout}-{level}.yaml"
-        r.scene_tags = ["noisy", f"misreads:{level}", f"layout:{layout}"]
-        r.dynamic = dynamic
-        if tags is not None:
-            r.tags = tags
-        out.append(r)
-    return out
+noisy = noisy_runs
 
 
 IMMUNE = noisy(PAPER, 0.0, 12) + noisy(PAPER, 0.3, 12)

@@ -150,7 +150,7 @@ class CollisionWorld:
         self._manager.setup()
         self._extra: list[fcl.CollisionObject] = []  # fixed obstacles of a snapshot view
         self._batch = None  # potplan's compiled checkers for valid_many, built on demand
-        self._static_tree = None  # GEOS's index of the static polygons, for clearance
+        self._clearance = None  # the judge's exact 2D clearance (built on the first query)
 
         # robot pieces, as vertex arrays around the reference point and as fcl objects
         if self.dim == 2:
@@ -403,14 +403,14 @@ class CollisionWorld:
         return max(best, 0.0)
 
     def _clearance_2d(self, q, t: float) -> float:
-        if self._static_tree is None:
+        if self._clearance is None:
             polys = [shape_polygon(o) for o in self.scene.obstacles]
             if self.scene.grid is not None:
                 polys += [box_polygon(*r) for r in grid_rectangles(self.scene.grid)]
-            self._static_tree = PolygonClearance(polys, self.scene.robot.points())
+            self._clearance = PolygonClearance(polys, self.scene.robot.points())
         movers = [(shape_polygon(mo.shape), offset)
                   for mo, offset in zip(self.scene.moving_obstacles, self.moving_offsets(t))]
-        return self._static_tree.at(q, movers)
+        return self._clearance.at(q, movers)
 
     def thinnest_feature(self) -> float:
         """A lower bound on the thickness of every C-space obstacle.
