@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import gzip
 import json
+import math
 import os
 import socket
 import subprocess
@@ -216,3 +217,18 @@ def noisy_runs(planner: str, level: float, n: int, collided: int = 0, solved: in
             r.tags = tags
         out.append(r)
     return out
+
+
+def dynamic_run(planner: str, i: int, status: str = "solved", collisions: int = 0,
+                p95: float = 0.01, period: float = 0.1, stopped: float = 0.1,
+                arrival: float = 1.0, tags=None):
+    """Drive number ``i`` of ``planner`` through a dynamic scene: its colliding cycles, the
+    95th percentile of its cycle time against its control period, the share of the drive
+    it stood still and its arrival time over the oracle's (NaN unless solved)."""
+    r = rec(planner, "dynamic", status, index=i)
+    r.dynamic, r.collisions, r.cycle_p95_s, r.control_period_s = True, collisions, p95, period
+    r.stopped_fraction, r.time_limit_s, r.compute_s = stopped, 20.0, 0.2
+    r.arrival_ratio = arrival if status == "solved" else math.nan
+    if tags is not None:
+        r.tags = tags
+    return r

@@ -11,7 +11,7 @@ from benchmarks.report.paired import limit_bound
 from benchmarks.report.stats import mcnemar_exact, pairs_needed
 from potplan.problem import FailureCode
 
-from support import noisy_runs, rec, runs
+from support import dynamic_run, noisy_runs, rec, runs
 
 PAPER, OURS = "potplan-paper", "potplan"
 
@@ -122,10 +122,7 @@ def test_claim_7_compares_offline_planners_on_the_static_map():
 
 # -- the title claim and 6.3.4 ---------------------------------------------------------------
 def _dyn(planner, status="solved", collisions=0, p95=0.01, index=0, stopped=0.1):
-    r = rec(planner, "dynamic", status, index=index)
-    r.dynamic, r.collisions, r.cycle_p95_s, r.control_period_s = True, collisions, p95, 0.1
-    r.stopped_fraction, r.time_limit_s, r.compute_s = stopped, 20.0, 0.2
-    return r
+    return dynamic_run(planner, index, status, collisions, p95, stopped=stopped)
 
 
 def test_the_title_claim_can_come_out_every_way():

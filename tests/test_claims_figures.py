@@ -11,20 +11,10 @@ import pytest
 
 from benchmarks.report.realtime import never_stops_rule, realtime_rule
 
+from support import dynamic_run as drive
 from support import noisy_runs, rec
 
 PAPER = "potplan-paper"
-
-
-def drive(planner, i, status="solved", collisions=0, p95=0.01, period=0.1, stopped=0.1,
-          arrival=1.0, tags=None):
-    r = rec(planner, "dynamic", status, index=i)
-    r.dynamic, r.collisions, r.cycle_p95_s, r.control_period_s = True, collisions, p95, period
-    r.stopped_fraction, r.time_limit_s, r.compute_s = stopped, 20.0, 0.2
-    r.arrival_ratio = arrival if status == "solved" else math.nan
-    if tags is not None:
-        r.tags = tags
-    return r
 
 
 def mine(n=40, **kw):

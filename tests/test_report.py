@@ -270,20 +270,6 @@ def test_a_caution_says_when_holm_over_many_pairs_leaves_nothing_to_find():
     assert pairwise_caution(s) is None  # 40 runs each: a difference can be found
 
 
-def _noisy(planner, level, n, collided=0, solved=None, layout="basic-wall", **kw):
-    """n runs of ``planner`` on the noisy scene of ``layout`` at misread share ``level``:
-    the first ``collided`` of them collisions, ``solved`` (default: the rest) solved."""
-    solved = n - collided if solved is None else solved
-    out = []
-    for i in range(n):
-        status = "solved" if collided <= i < collided + solved else "failed"
-        r = rec(planner, "noisy", status, index=i, scene=f"/x/{layout}-{level}.yaml",
-                code="collision" if i < collided else "")
-        r.scene_tags = ["noisy", "family:noisy", f"misreads:{level}", f"layout:{layout}"]
-        out.append(r)
-    return out
-
-
 def test_a_set_with_moving_obstacles_says_how_each_planner_perceived_them():
     from benchmarks.report.sections import perception_line
 
