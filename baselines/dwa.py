@@ -49,7 +49,7 @@ import shapely
 import shapely.affinity
 from ompl import base as ob
 
-from potplan.predict import MotionPredictor
+from potplan.localmap.ours.predict import MotionPredictor
 from potplan.problem import FailureCode
 
 from .reactive import DriveBudget, report_drive

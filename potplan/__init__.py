@@ -1,21 +1,36 @@
 """potplan: the potential-field + A* planner of Gupta & Jaiswal (IJCA 70(5), 2013).
 
-The paper's steps (Section 6.2) are named functions in :mod:`potplan.pipeline` (steps
-1-5) and :mod:`potplan.findpath` (steps 6-7, "Procedure Find Path"); the OMPL planner is
-:class:`PotentialAStar`; the sub-goal local map for moving obstacles (6.2.3) is
-:mod:`potplan.local`.  :mod:`potplan.problem` is the seam to the rest of the suite: the
-planner's view of a task (``Problem``), the reporting protocol and typed failure codes;
-:mod:`potplan.errors` holds the suite's error base.
+Laid out as the paper is:
+
+- :mod:`potplan.globalmap`: the global map, Section 6.2.2 (grow, hull, scan-line fill,
+  wavefront potentials, A*), step by step; our options of it in
+  :mod:`potplan.globalmap.ours`.
+- :mod:`potplan.localmap`: the sub-goal local map for moving obstacles, Section 6.2.3
+  (:mod:`potplan.localmap.snapshot`, the paper's method as written), and our extensions
+  in :mod:`potplan.localmap.ours` (motion prediction, swept regions, space-time search),
+  all behind one protocol (``step(position, observations, t) -> Motion``).
+- at the top: :class:`PotentialAStar`, the OMPL planner (:mod:`potplan.planner`);
+  :mod:`potplan.problem`, the seam to the rest of the suite (the planner's view of a task,
+  the reporting protocol, typed failure codes); :mod:`potplan.config`;
+  :mod:`potplan.errors`, the suite's error base; :mod:`potplan.warm`, the numba warm-up.
+
+The flat module names of 0.1 (``potplan.pipeline``, ``potplan.local``, ``potplan.grid``,
+...) still import, with a DeprecationWarning, until the next release
+(:mod:`potplan._moved`).
 
 May import: numpy, numba, shapely, ompl.  Never imports :mod:`baselines` or
 :mod:`benchmarks`.
 """
 
+from . import _moved
+
+_moved.install()
+
 __version__ = "0.1.0"
 
 from .config import PotentialAStarConfig  # noqa: E402
-from .findpath import FindPathResult, find_path  # noqa: E402
-from .pipeline import PlanningGeometry, PotentialField  # noqa: E402
+from .globalmap.findpath import FindPathResult, find_path  # noqa: E402
+from .globalmap.pipeline import PlanningGeometry, PotentialField  # noqa: E402
 from .planner import PotentialAStar  # noqa: E402
 
 __all__ = [

@@ -1,6 +1,6 @@
 """The configuration of the paper's planner, :class:`PotentialAStarConfig` (frozen,
 validated), shared by the OMPL planner (:mod:`potplan.planner`) and the local map
-(:mod:`potplan.local`)."""
+(:mod:`potplan.localmap`)."""
 
 from __future__ import annotations
 
@@ -8,18 +8,18 @@ import enum
 import math
 from dataclasses import asdict, dataclass
 
-from .grid import directions_for_angle
-from .pipeline import HULLS, MODES
-from .potentials import Potentials
+from .globalmap.grid import directions_for_angle
+from .globalmap.pipeline import HULLS, MODES
+from .globalmap.potentials import Potentials
 
 
 class LocalSearch(enum.Enum):
-    """How the local map (potplan.local) plans around predicted moving obstacles when
+    """How the local map (:mod:`potplan.localmap`) plans around predicted moving obstacles when
     ``prediction_horizon_s > 0`` (both are our extensions; the paper's local map is
     ``prediction_horizon_s = 0``)."""
 
     SWEPT = "swept"  #: A* with each obstacle's swept region over the horizon occupied
-    SPACETIME = "spacetime"  #: search over (cell, time step), potplan.spacetime
+    SPACETIME = "spacetime"  #: search over (cell, time step) (localmap.ours.spacetime)
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,7 @@ class PotentialAStarConfig:
     hull : "convex" (paper 6.2.2.3) or "exact" (true Minkowski sum; keeps concave gaps).
     mode : "astar" (shortest path for the neighbour set) or "descent" (the paper's
         lower-potential motion rule with F_P and F_S repulsion).
-    potentials : :class:`potplan.potentials.Potentials`: "exact" (default, our
+    potentials : :class:`potplan.globalmap.potentials.Potentials`: "exact" (default, our
         extension: the exact length of the shortest allowed path to the goal, so A*
         expands essentially only the path, and the wave stops once the start is
         settled) or "wavefront" (the paper's 6.2.2.1: the number of moves).  Both give
@@ -45,9 +45,9 @@ class PotentialAStarConfig:
     max_cells : refuse grids with more cells (memory: about 15 bytes a cell; the default
         2**26 is an 8192 x 8192 grid, about 1 GB).
     descent_visited_weight, descent_surround_weight : F_P and F_S weights of ``descent``.
-    subgoal_spacing : distance between sub-goals of the local map (potplan.local); None:
+    subgoal_spacing : distance between sub-goals of the local map (:mod:`potplan.localmap`); None:
         one fifth of the square root of the workspace area.
-    prediction_horizon_s : the local map's motion prediction (potplan.predict, our
+    prediction_horizon_s : the local map's motion prediction (potplan.localmap.ours.predict, our
         extension): moving obstacles are replaced by the region they sweep over this
         horizon; 0 plans on the current snapshot as the paper does.  Default 1 s: ten
         control periods of the execution loop, 1 m of travel at its 1 m/s, about half the

@@ -1,11 +1,11 @@
 """``PotentialAStar``: the paper's planner as an OMPL planner (``ob.Planner`` subclass).
 
 Gupta & Jaiswal, "Path Planning with Real Time Obstacle Avoidance", IJCA 70(5), 2013,
-Section 6.2 and "Procedure Find Path"; the steps are in :mod:`potplan.pipeline`.
+Section 6.2 and "Procedure Find Path"; the steps are in :mod:`potplan.globalmap.pipeline`.
 
 Two ways to get the obstacle grid:
 
-- **geometry** (a :class:`~potplan.pipeline.PlanningGeometry`: obstacles as point sets,
+- **geometry** (a :class:`~potplan.globalmap.pipeline.PlanningGeometry`: obstacles as point sets,
   the robot polygon, the workspace): the paper's pipeline, Minkowski sum, convex hull
   (or exact pieces), scan-line fill; paths are certified by exact segment tests against
   the grown obstacles;
@@ -49,16 +49,16 @@ from ompl import base as ob
 from ompl import geometric as og
 
 from .config import PotentialAStarConfig
-from .findpath import FindPathResult, find_path
-from .grid import GridSpec, neighbourhood
-from .pipeline import (
+from .globalmap.findpath import FindPathResult, find_path
+from .globalmap.grid import GridSpec, neighbourhood
+from .globalmap.pipeline import (
     PlanningGeometry,
     PotentialField,
     check_cells,
     default_resolution,
     field_from_geometry,
 )
-from .potentials import OBSTACLE, new_potential_array
+from .globalmap.potentials import OBSTACLE, new_potential_array
 from .problem import FailureCode
 from .warm import warm_up
 

@@ -4,7 +4,8 @@ This module is the seam between the planners (:mod:`potplan`, :mod:`baselines`) 
 benchmark harness (:mod:`benchmarks`): the harness builds a :class:`Problem` from a scene
 and hands it to a planner factory together with OMPL's ``SpaceInformation``; planners
 read it and never import the harness.  It imports nothing of the suite but
-:mod:`potplan.pipeline`'s :class:`~potplan.pipeline.PlanningGeometry` (the paper's inputs,
+:mod:`potplan.globalmap.pipeline`'s :class:`~potplan.globalmap.pipeline.PlanningGeometry` (the
+paper's inputs,
 Section 6.2.1).
 
 A :class:`Problem` holds only what a planner may know:
@@ -30,7 +31,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .pipeline import PlanningGeometry
+from .globalmap.pipeline import PlanningGeometry
 
 
 @dataclass(frozen=True)

@@ -23,10 +23,15 @@ import dataclasses
 import numpy as np
 
 from .config import LocalSearch, PotentialAStarConfig
-from .findpath import find_path
-from .layers import OccupancyLayer, RasterChecker
-from .pipeline import GeometryChecker, PlanningGeometry, PotentialField, field_from_geometry
-from .potentials import Potentials
+from .globalmap.findpath import find_path
+from .globalmap.ours.raster_layers import OccupancyLayer, RasterChecker
+from .globalmap.pipeline import (
+    GeometryChecker,
+    PlanningGeometry,
+    PotentialField,
+    field_from_geometry,
+)
+from .globalmap.potentials import Potentials
 from .problem import Observation
 
 __all__ = ["start_warm_up", "warm_up"]
@@ -116,7 +121,7 @@ def _warm_3d() -> None:
 def _warm_local_maps() -> None:
     """The local map of 6.2.3 with each search, one moving obstacle seen twice (so its
     velocity is estimated) on the path, 2D and 3D."""
-    from .local import LocalMap  # local imports pipeline: keep this module's import light
+    from .localmap import local_map  # deferred: importing warm stays light
 
     robot = _SQUARE * 0.25
     geo = PlanningGeometry((np.array([[4.0, 0.0], [4.5, 0.0], [4.5, 1.5], [4.0, 1.5]]),),
@@ -127,7 +132,7 @@ def _warm_local_maps() -> None:
                PotentialAStarConfig(), PotentialAStarConfig(hull="exact"),
                PotentialAStarConfig(mode="descent", potentials=Potentials.WAVEFRONT)]
     for config in configs:
-        lm = LocalMap(geo, dataclasses.replace(config, resolution=0.1))
+        lm = local_map(geo, dataclasses.replace(config, resolution=0.1))
         if not lm.plan_global((0.5, 2.0), (7.5, 2.0)):
             raise RuntimeError("warm_up: the local map's global plan failed")
         position = (0.5, 2.0)
@@ -137,7 +142,7 @@ def _warm_local_maps() -> None:
     box = np.array([[x, y, z] for x in (2, 2.5) for y in (0, 2.0) for z in (0, 2.0)])
     robot3 = np.vstack([np.c_[robot, np.full(4, 0.1)], np.c_[robot, np.full(4, -0.1)]])
     geo3 = PlanningGeometry((box,), robot3, (0.0, 0.0, 0.0), (4.0, 4.0, 2.0))
-    lm = LocalMap(geo3, PotentialAStarConfig(resolution=0.25))
+    lm = local_map(geo3, PotentialAStarConfig(resolution=0.25))
     if lm.plan_global((0.5, 1.0, 1.0), (3.5, 1.0, 1.0)):
         cube = np.array([[x, y, z] for x in (1, 1.3) for y in (1.5, 1.8) for z in (0.8, 1.1)])
         lm.step((0.5, 1.0, 1.0), [Observation(0, cube)], 0.0)

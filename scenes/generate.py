@@ -38,7 +38,7 @@ from benchmarks.world.scene import (
     scene_to_dict,
     shape_points,
 )
-from potplan.geometry import convex_hull_2d, grow_polygon
+from potplan.globalmap.geometry import convex_hull_2d, grow_polygon
 from potplan.problem import Perception
 
 SEED = 20130501  # IJCA 70(5), May 2013

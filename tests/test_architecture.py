@@ -20,11 +20,11 @@ MAX_FUNCTION_LINES = 70  # "about 60"
 #: functions that are one algorithm's loop (or one table of options), allowed to be long
 LONG_FUNCTIONS = {
     "benchmarks.world.loader.parse_scene", "benchmarks.harness.dynamic.run_dynamic",
-    "potplan.findpath.find_path", "benchmarks.report.claims.thick_claim",
+    "potplan.globalmap.findpath.find_path", "benchmarks.report.claims.thick_claim",
     "benchmarks.report.figures.set_plots", "baselines.reactive.ReactivePlanner.solve",
-    "potplan.astar.astar_kernel", "benchmarks.report.render.document",
-    "benchmarks.harness.isolation.run_many", "potplan.local.LocalMap._step",
-    "potplan.distance.octile_kernel",
+    "potplan.globalmap.astar.astar_kernel", "benchmarks.report.render.document",
+    "benchmarks.harness.isolation.run_many",
+    "potplan.globalmap.ours.exact_distance.octile_kernel",
 }
 
 
@@ -160,6 +160,64 @@ def test_imports_point_down_the_layers(source, forbidden):
     assert _edges_into(source, forbidden) == []
 
 
+# -- potplan shows the paper (issue 25) ----------------------------------------------------
+#: what stands at potplan's top: the OMPL planner, the Problem seam, config, errors, the
+#: warm-up, the finder of the 0.1 names, and the paper's two maps
+POTPLAN_TOP = {"potplan", "potplan._moved", "potplan.planner", "potplan.problem",
+               "potplan.config", "potplan.errors", "potplan.warm", "potplan.globalmap",
+               "potplan.localmap"}
+#: our extensions of the paper, each in an ``ours`` subpackage of the map it extends
+OURS = ("potplan.globalmap.ours", "potplan.localmap.ours")
+#: the modules that pick between the paper's step and ours by the config (and say so)
+ASSEMBLY = {"potplan.globalmap.field", "potplan.globalmap.pipeline", "potplan.localmap"}
+
+
+def _is_ours(name: str) -> bool:
+    return any(name == o or name.startswith(o + ".") for o in OURS)
+
+
+def _papers_modules() -> list[str]:
+    return [n for n in MODULES if n.startswith(("potplan.globalmap", "potplan.localmap"))
+            and not _is_ours(n) and n not in ASSEMBLY]
+
+
+def test_potplan_is_laid_out_as_the_papers_two_maps():
+    top = {n for n in MODULES if n.startswith("potplan") and n.count(".") <= 1}
+    assert top == POTPLAN_TOP
+    assert {"potplan.globalmap.grown", "potplan.globalmap.scanline",
+            "potplan.globalmap.potentials", "potplan.globalmap.astar",
+            "potplan.localmap.snapshot", "potplan.localmap.subgoals"} <= set(_papers_modules())
+
+
+def test_the_papers_modules_import_none_of_our_extensions():
+    bad = [f"{n} -> {d}" for n in _papers_modules() for d in GRAPH[n] if _is_ours(d)]
+    assert bad == []
+
+
+def test_the_extension_rule_finds_an_import_of_ours():
+    graph = dict(GRAPH, **{"potplan.globalmap.astar": {"potplan.globalmap.ours.exact_distance"}})
+    bad = [f"{n} -> {d}" for n in _papers_modules() for d in graph[n] if _is_ours(d)]
+    assert bad == ["potplan.globalmap.astar -> potplan.globalmap.ours.exact_distance"]
+
+
+def test_each_module_says_whose_method_it_holds():
+    for name in MODULES:
+        if not name.startswith(("potplan.globalmap", "potplan.localmap")):
+            continue
+        doc = ast.get_docstring(ast.parse(MODULES[name].read_text(encoding="utf-8"))) or ""
+        if _is_ours(name):
+            assert "our extension" in doc.lower(), name  # named as ours
+        else:
+            assert "6.2" in doc, name  # cites the paper's section it implements
+
+
+def test_no_local_planner_branches_on_the_config_enum():
+    # the config's enum picks the class from the package's table, nowhere else
+    for name in MODULES:
+        if name.startswith("potplan.localmap.") or name.startswith("potplan.globalmap"):
+            assert "LocalSearch" not in MODULES[name].read_text(encoding="utf-8"), name
+
+
 def test_the_registry_is_a_leaf():
     # variants (a planner's config with fields set, named by them) are part of it
     assert GRAPH["baselines.registry"] <= {"potplan.errors", "potplan", "baselines.variants"}
@@ -209,8 +267,8 @@ JUDGE = ("benchmarks.world.collision", "benchmarks.world.reference",
 #: what the judge may take from potplan: the problem's data types, nothing that computes
 DATA_TYPES = {"potplan.problem": {"Perception", "Problem", "SensorConfig", "FailureCode",
                                   "Observation"},
-              "potplan.pipeline": {"PlanningGeometry"},
-              "potplan.layers": {"OccupancyLayer"}}
+              "potplan.globalmap.pipeline": {"PlanningGeometry"},
+              "potplan.globalmap.ours.raster_layers": {"OccupancyLayer"}}
 
 
 def _potplan_imports(source: str) -> list[tuple[str, str]]:
@@ -252,8 +310,9 @@ def test_the_judge_imports_only_potplans_data_types():
 
 def test_the_judge_rule_refuses_a_planner_import_in_the_certifier():
     certifier = MODULES["benchmarks.world.collision"].read_text(encoding="utf-8")
-    for line in ("from potplan.geometry import convex_hull_2d\n", "import potplan.layers\n",
-                 "    from potplan.pipeline import GeometryChecker\n"):
+    for line in ("from potplan.globalmap.geometry import convex_hull_2d\n",
+                 "import potplan.globalmap.ours.raster_layers\n",
+                 "    from potplan.globalmap.pipeline import GeometryChecker\n"):
         broken = certifier.replace("import fcl\n", "import fcl\n" + line.strip() + "\n", 1)
         assert _not_data(_potplan_imports(broken)), line
     assert _not_data(_potplan_imports(certifier)) == []

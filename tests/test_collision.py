@@ -234,7 +234,7 @@ def _reference_hull(points) -> np.ndarray:
 
 
 def test_the_swept_hull_of_the_certifier_equals_the_reference_monotone_chain():
-    from potplan.geometry import convex_hull_2d
+    from potplan.globalmap.geometry import convex_hull_2d
 
     rng = np.random.default_rng(0)
     for k in range(3000):

@@ -16,7 +16,7 @@ from benchmarks.harness.perception import Observer, SonarObserver, make_observer
 from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.problem import scene_problem
-from potplan.predict import MotionPredictor
+from potplan.localmap.ours.predict import MotionPredictor
 from potplan.problem import Observation, Perception
 
 from support import BASE_2D

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import MultiPoint, Polygon
 
-from potplan.geometry import (
+from potplan.globalmap.geometry import (
     convex_hull_2d,
     convex_hull_3d,
     convex_pieces,

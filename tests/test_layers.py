@@ -1,4 +1,5 @@
-"""Occupancy layers grown by raster operations (potplan.layers): the same cells and the
+"""Occupancy layers grown by raster operations (potplan.globalmap.ours.raster_layers): the same
+cells and the
 same exact verdicts as the paper's polygon pipeline on the layer's cells."""
 
 from __future__ import annotations
@@ -7,8 +8,8 @@ import numpy as np
 import pytest
 
 from potplan import PlanningGeometry
-from potplan.layers import OccupancyLayer, RasterChecker
-from potplan.pipeline import GeometryChecker, field_from_geometry, modify_obstacles
+from potplan.globalmap.ours.raster_layers import OccupancyLayer, RasterChecker
+from potplan.globalmap.pipeline import GeometryChecker, field_from_geometry, modify_obstacles
 
 ROBOTS = {"square": np.array([[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]]),
           "wide": np.array([[-1.3, -0.2], [1.1, -0.2], [1.1, 0.3], [-1.3, 0.3]]),

@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from potplan import PlanningGeometry, PotentialAStarConfig
-from potplan.local import LocalMap, split_into_subgoals
-from potplan.pipeline import GeometryChecker, modify_obstacles
+from potplan.globalmap.geometry import path_length
+from potplan.globalmap.pipeline import GeometryChecker, modify_obstacles
+from potplan.localmap import SpaceTimeLocalMap, split_into_subgoals
+from potplan.localmap import local_map as LocalMap
 
 ROBOT = np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]])
 WALL = np.array([[4.0, 0.0], [6.0, 0.0], [6.0, 6.0], [4.0, 6.0]])
@@ -85,7 +87,7 @@ def test_sensed_obstacle_on_the_path_triggers_a_replan_around_it():
 def test_the_space_time_plan_is_kept_while_the_robot_follows_it():
     lm = LocalMap(PlanningGeometry((), ROBOT, (0, 0), (10, 10)),
                   PotentialAStarConfig(resolution=0.1, subgoal_spacing=2.0))
-    assert lm.spacetime and lm.plan_global((1.05, 5.05), (9.05, 5.05))
+    assert isinstance(lm, SpaceTimeLocalMap) and lm.plan_global((1.05, 5.05), (9.05, 5.05))
     first = lm.step((1.05, 5.05), [], 0.0)
     assert first.replanned and first.status == "move"
     followed = lm.step(first.waypoint, [], 0.1)
@@ -139,8 +141,80 @@ def test_subgoal_count_follows_the_spacing(spacing):
     lm = LocalMap(PlanningGeometry((), ROBOT, (0, 0), (10, 10)),
                   PotentialAStarConfig(resolution=0.1, subgoal_spacing=spacing))
     lm.plan_global((1.0, 5.0), (9.0, 5.0))
-    from potplan.local import path_length
-
     assert len(lm.subgoals) == math.ceil(path_length(lm.global_path) / spacing)
     gaps = np.diff(np.asarray([lm.global_path[0]] + lm.subgoals), axis=0)
     assert (np.linalg.norm(gaps, axis=1) <= spacing + 1e-9).all()
+
+
+# -- one protocol, one class per method, the config's enum picks from a table ----------------
+def test_the_config_picks_the_local_planner_from_the_table():
+    from potplan.localmap import (
+        LOCAL_PLANNERS,
+        LocalPlanner,
+        LocalSearch,
+        SnapshotLocalMap,
+        SweptRegionLocalMap,
+        local_planner_class,
+    )
+
+    geo = PlanningGeometry((), ROBOT, (0, 0), (10, 10))
+    picked = {name: type(LocalMap(geo, PotentialAStarConfig(resolution=0.1, **kw)))
+              for name, kw in {"paper": PAPER, "swept": {"local_search": "swept"},
+                               "spacetime": {}}.items()}
+    assert picked == {"paper": SnapshotLocalMap, "swept": SweptRegionLocalMap,
+                      "spacetime": SpaceTimeLocalMap}
+    assert set(LOCAL_PLANNERS) == set(LocalSearch)
+    # the space-time search is 2D: a 3D workspace gets the swept-region map
+    assert local_planner_class(PotentialAStarConfig(), 3) is SweptRegionLocalMap
+    assert local_planner_class(PotentialAStarConfig(**PAPER), 3) is SnapshotLocalMap
+    for cls in picked.values():
+        assert isinstance(cls(geo, PotentialAStarConfig(resolution=0.1)), LocalPlanner)
+    cube = np.array([[x, y, z] for x in (-0.2, 0.2) for y in (-0.2, 0.2) for z in (-0.2, 0.2)])
+    with pytest.raises(ValueError, match="not 3D"):
+        SpaceTimeLocalMap(PlanningGeometry((), cube, (0, 0, 0), (4, 4, 4)),
+                          PotentialAStarConfig(resolution=0.5))
+
+
+def test_the_papers_snapshot_map_ignores_the_prediction_of_a_moving_obstacle():
+    # the same crosser seen twice: the paper's map plans around where it is, the
+    # swept-region map (ours) around where it may be over the horizon
+    from potplan.localmap import SnapshotLocalMap, SweptRegionLocalMap
+
+    geo = PlanningGeometry((), ROBOT, (0, 0), (10, 10))
+    config = PotentialAStarConfig(resolution=0.1, subgoal_spacing=2.0)
+    paths = {}
+    for cls in (SnapshotLocalMap, SweptRegionLocalMap):
+        lm = cls(geo, config)
+        assert lm.plan_global((1.0, 5.0), (9.0, 5.0))
+        lm.step((1.0, 5.0), [], 0.0)
+        from potplan.problem import Observation
+        lm.step((1.0, 5.0), [Observation(0, box(2.0, 6.1, 0.3))], 0.1)
+        m = lm.step((1.0, 5.0), [Observation(0, box(2.0, 6.0, 0.3))], 0.2)  # 1 m/s down
+        assert m.status == "move"
+        paths[cls.__name__] = [(1.0, 5.0)] + m.local_path
+    snapshot, swept = paths["SnapshotLocalMap"], paths["SweptRegionLocalMap"]
+    # the crosser now (y 5.7 to 6.3) and where it may be within the 1 s horizon (down to
+    # y 4.7): the paper's map keeps the straight line through that region, ours does not
+    region = GeometryChecker(modify_obstacles(PlanningGeometry(
+        (np.array([[1.7, 4.7], [2.3, 4.7], [2.3, 6.3], [1.7, 6.3]]),), ROBOT, (0, 0),
+        (10, 10)))[0], (0, 0), (10, 10))
+    assert not all(region.segment_free(a, b) for a, b in zip(snapshot, snapshot[1:]))
+    assert all(region.segment_free(a, b) for a, b in zip(swept, swept[1:]))
+
+
+def test_the_flat_names_of_0_1_still_import_for_one_release():
+    import importlib
+    import sys
+
+    import potplan.globalmap.pipeline
+    import potplan.localmap
+
+    for old in ("potplan.pipeline", "potplan.local"):
+        sys.modules.pop(old, None)
+    with pytest.warns(DeprecationWarning, match="potplan.pipeline moved to"):
+        old = importlib.import_module("potplan.pipeline")
+    assert old is potplan.globalmap.pipeline
+    assert old.__spec__.name == "potplan.globalmap.pipeline"  # its own spec is kept
+    with pytest.warns(DeprecationWarning):
+        from potplan.local import LocalMap as Old
+    assert Old is potplan.localmap.local_map

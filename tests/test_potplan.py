@@ -16,15 +16,15 @@ from benchmarks.world.loader import parse_scene
 from benchmarks.world.ompl_setup import make_setup, path_states, status_name
 from benchmarks.world.scenesets import resolve
 from potplan import PotentialAStar, PotentialAStarConfig, PotentialField, find_path
-from potplan.grid import GridSpec, directions_for_angle, neighbourhood
-from potplan.pipeline import (
+from potplan.globalmap.grid import GridSpec, directions_for_angle, neighbourhood
+from potplan.globalmap.pipeline import (
     GeometryChecker,
     PlanningGeometry,
     fill_obstacles,
     modify_obstacles,
     obstacle_regions,
 )
-from potplan.potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, Potentials
+from potplan.globalmap.potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, Potentials
 
 from support import BASE_2D, SCENES
 
@@ -529,7 +529,7 @@ def test_vectorised_growth_equals_each_obstacles_own_minkowski_sum():
     # non-convex robot too; the paper's hull of each is the hull of that sum
     import shapely
 
-    from potplan.geometry import grow_polygon
+    from potplan.globalmap.geometry import grow_polygon
 
     rng = np.random.default_rng(3)
     boxes = [np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]])
@@ -552,7 +552,7 @@ def test_vectorised_growth_equals_each_obstacles_own_minkowski_sum():
 @pytest.mark.parametrize("directions", [8, 4])  # the unrolled and the general kernel
 def test_a_distance_that_would_overflow_restarts_the_wave_at_a_coarser_scale(directions):
     # a far cell must never be left UNREACHED because its distance passed the limit
-    from potplan.distance import DistanceWave
+    from potplan.globalmap.ours.exact_distance import DistanceWave
 
     occ = np.zeros((40, 3), dtype=bool)
     f = PotentialField.from_occupancy(occ, directions)

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon
 
-from potplan.scanline import OBSTACLE, fill_convex_3d, fill_polygon
+from potplan.globalmap.scanline import OBSTACLE, fill_convex_3d, fill_polygon
 
 N = 24  # cells per side; resolution 1, so cell centres are at k + 0.5
 
@@ -94,7 +94,7 @@ def test_3d_convex_point_set_layers():
     pts = rng.uniform(3, 13, (12, 3))
     pot = np.zeros((n + 2,) * 3, dtype=np.int32)
     fill_convex_3d(pot, pts, (0.0, 0.0, 0.0), 1.0, pad)
-    from potplan.geometry import convex_hull_3d
+    from potplan.globalmap.geometry import convex_hull_3d
 
     v, f = convex_hull_3d(pts)
     normals = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
@@ -112,9 +112,9 @@ def test_3d_convex_point_set_layers():
 def test_a_box_is_filled_with_the_cells_the_layer_by_layer_fill_marks():
     # axis-aligned boxes (the usual 3D obstacle) are filled by slices; the cells must be
     # those the paper's scan-line fill of the box's layers marks, boundaries included
-    from potplan.geometry import convex_hull_3d
-    from potplan.potentials import new_potential_array
-    from potplan.scanline import _edges, fill_box_3d, fill_convex_layers, to_cell_coords
+    from potplan.globalmap.geometry import convex_hull_3d
+    from potplan.globalmap.potentials import new_potential_array
+    from potplan.globalmap.scanline import _edges, fill_box_3d, fill_convex_layers, to_cell_coords
 
     rng = np.random.default_rng(4)
     for _ in range(40):
@@ -135,8 +135,8 @@ def test_a_box_is_filled_with_the_cells_the_layer_by_layer_fill_marks():
 
 
 def test_grown_boxes_are_the_minkowski_sum_of_the_boxes():
-    from potplan.grown import modify_obstacles
-    from potplan.pipeline import PlanningGeometry
+    from potplan.globalmap.grown import modify_obstacles
+    from potplan.globalmap.pipeline import PlanningGeometry
 
     cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 2) for z in (0, 3.0)])
     robot = np.array([[x, y, z] for x in (-0.1, 0.3) for y in (-0.2, 0.2) for z in (0, 0.5)])

@@ -1,4 +1,5 @@
-"""potplan's space-time local search (potplan.spacetime, our extension of 6.2.3): the
+"""potplan's space-time local search (potplan.localmap.ours.spacetime_search, our extension of
+6.2.3): the
 predicted occupancy is conservative, plans never enter it, and the local map built on it
 avoids crossers and head-on obstacles that the paper's snapshot local map runs into."""
 
@@ -16,8 +17,13 @@ from benchmarks.harness.dynamic import run_dynamic
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.problem import scene_problem
 from potplan.config import LocalSearch, PotentialAStarConfig
-from potplan.predict import MotionPredictor
-from potplan.spacetime import NORMALS, MovingHull, SpaceTimeSearch, cspace_support
+from potplan.localmap.ours.predict import MotionPredictor
+from potplan.localmap.ours.spacetime_search import (
+    NORMALS,
+    MovingHull,
+    SpaceTimeSearch,
+    cspace_support,
+)
 
 from support import BASE_2D
 

@@ -7,7 +7,7 @@ Every cycle the planner is given what the perception model
 observe and answers with the polyline the robot drives during the cycle; each planner is
 run by its registry ``kind`` (:class:`baselines.registry.PlannerKind`):
 
-- ``GRID`` (potplan) runs its sub-goal local map (:class:`potplan.local.LocalMap`,
+- ``GRID`` (potplan) runs its sub-goal local map (:func:`potplan.localmap.local_map`,
   paper 6.2.3) on the static map plus the observed obstacles;
 - ``SAMPLING`` (the RRT family, any other OMPL planner) plans through the OMPL API on the
   static map plus the observed obstacles frozen where they were seen (the static fcl
@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from baselines.registry import PlannerKind
-from potplan.local import cycle_statistics
+from potplan.localmap import cycle_statistics
 from potplan.problem import FailureCode, Perception, Problem
 
 from ..world.collision import CollisionWorld
@@ -227,13 +227,13 @@ class _Failed(Exception):
 
 def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, observer):
     from potplan import PotentialAStarConfig
-    from potplan.local import LocalMap
+    from potplan.localmap import local_map
 
     if not isinstance(config, PotentialAStarConfig):
         raise TypeError(f"{spec.name}: a GRID planner runs potplan's local map in dynamic "
                         f"scenes and needs a PotentialAStarConfig, not {type(config).__name__}")
-    lm = LocalMap(problem.geometry, config, speed_mps=cfg.speed_mps,
-                  period_s=cfg.control_period_s)
+    lm = local_map(problem.geometry, config, speed_mps=cfg.speed_mps,
+                   period_s=cfg.control_period_s)
     if not lm.plan_global(problem.start, problem.goal):
         reason = lm.global_reason
 
@@ -255,7 +255,7 @@ def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, obse
             return [q]
         # follow the local path ahead (several vertices per cycle if they are close);
         # the space-time search plans per step: only its next cell is driven to
-        ahead = [] if lm.spacetime else list(lm.local_path[1:])
+        ahead = list(lm.local_path[1:]) if lm.follows_local_path else []
         return _Follower([m.waypoint] + ahead).move(q, dist)
 
     return step

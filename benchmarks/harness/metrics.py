@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from potplan.geometry import path_length
+from potplan.globalmap.geometry import path_length
 
 from ..world.collision import CollisionWorld
 

@@ -32,8 +32,8 @@ from collections import deque
 import numpy as np
 
 from potplan import PotentialField
+from potplan.globalmap.potentials import Potentials
 from potplan.planner import warm_up
-from potplan.potentials import Potentials
 
 
 def make_grid(n: int, seed: int = 0, density: float = 0.15) -> np.ndarray:

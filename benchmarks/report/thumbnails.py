@@ -65,7 +65,7 @@ def _paths(ax, records, planners) -> None:
 def _heat_map(scene):
     """potplan's potential field (cells to the goal) and its extent, or None."""
     try:
-        from potplan.pipeline import field_from_geometry
+        from potplan.globalmap.pipeline import field_from_geometry
 
         geo = scene.planning_geometry(moving=False)
         res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 100

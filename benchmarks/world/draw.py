@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon as MplPolygon
 from matplotlib.patches import Rectangle
 
-from potplan.geometry import convex_hull_2d
+from potplan.globalmap.geometry import convex_hull_2d
 
 from .scene import Scene, shape_points
 
@@ -22,7 +22,7 @@ MOVING = "#ff7f0e"
 def cspace_outlines(scene: Scene):
     """Outlines of the union of the C-space obstacles of the static 2D polygon obstacles
     (a grid layer's are drawn by :func:`draw_grid`)."""
-    from potplan.geometry import grow_polygon
+    from potplan.globalmap.geometry import grow_polygon
 
     robot = scene.robot.points()
     grown = [grow_polygon(shape_points(o), robot) for o in scene.obstacles]
@@ -80,9 +80,10 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
 def draw_grid(ax, grid, robot=None) -> None:
     """A grid layer as one image; with ``robot``, its C-space obstacle's outline as one
     contour: the cells whose centre lies in the union of the blocked cells grown by the
-    robot (:func:`potplan.layers.grow_layer`, exact at cell centres; the outline is drawn
+    robot (:func:`potplan.globalmap.ours.raster_layers.grow_layer`, exact at cell centres; the
+    outline is drawn
     through cell centres, so it is accurate to half a cell)."""
-    from potplan.layers import footprint_kernel, grow_layer
+    from potplan.globalmap.ours.raster_layers import footprint_kernel, grow_layer
 
     layer = grid.layer()
     blocked = layer.blocked  # [x, y]

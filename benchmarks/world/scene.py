@@ -226,8 +226,9 @@ class Grid:
         return blocked.reshape(len(self.rows), -1)
 
     def layer(self):
-        """The grid as a :class:`potplan.layers.OccupancyLayer` (x-major, y up)."""
-        from potplan.layers import OccupancyLayer
+        """The grid as a :class:`potplan.globalmap.ours.raster_layers.OccupancyLayer` (x-major, y
+        up)."""
+        from potplan.globalmap.ours.raster_layers import OccupancyLayer
 
         return OccupancyLayer(self.blocked()[::-1].T, tuple(self.origin), self.cell_size)
 
@@ -389,12 +390,13 @@ class Scene:
     def planning_geometry(self, t: float = 0.0, *, moving: bool = True):
         """The paper's planner inputs (:class:`potplan.PlanningGeometry`) for this scene.
 
-        A grid layer becomes a :class:`potplan.layers.OccupancyLayer` (grown by raster
+        A grid layer becomes a :class:`potplan.globalmap.ours.raster_layers.OccupancyLayer` (grown
+        by raster
         operations on an aligned planner grid; :meth:`PlanningGeometry.polygons` gives
         its merged blocked rectangles); moving obstacles are taken at time ``t`` (left
         out with ``moving=False``).
         """
-        from potplan.pipeline import PlanningGeometry
+        from potplan.globalmap.pipeline import PlanningGeometry
 
         obstacles = [shape_points(o) for o in self.obstacles]
         hint, layers = None, ()

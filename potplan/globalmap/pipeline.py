@@ -3,24 +3,27 @@
 1. Inputs (6.2.1.1): obstacles as point sets, the robot polygon, the workspace
    rectangle (box in 3D), the angle resolution -> :class:`PlanningGeometry`.
 2. Modify obstacles (6.2.2.2): Minkowski sum with the reflected robot
-   -> :func:`potplan.grown.modify_obstacles` (vectorised over the whole map).
-3. Convex hull of each modified obstacle (6.2.2.3) -> :func:`potplan.grown.obstacle_regions`
+   -> :func:`potplan.globalmap.grown.modify_obstacles` (vectorised over the whole map).
+3. Convex hull of each modified obstacle (6.2.2.3) ->
+   :func:`potplan.globalmap.grown.obstacle_regions`
    with ``hull="convex"`` (the paper's choice) or ``hull="exact"`` (the union of convex
    pieces; the hull closes concave traps).
 4. Scan-line fill (6.2.2.4): obstacle cells get potential -1 -> :func:`fill_obstacles`.
-   Occupancy-grid layers (:mod:`potplan.layers`) take steps 2-4 as raster operations on
-   an aligned planner grid: the blocked cells dilated by the robot's footprint kernel are
-   exactly the cells the scan-line fill of each cell's grown square would mark (each
-   blocked cell is a convex obstacle, so its hull is itself).
+   Occupancy-grid layers (:mod:`potplan.globalmap.ours.raster_layers`) take steps 2-4 as
+   raster operations on an aligned planner grid: the blocked cells dilated by the robot's
+   footprint kernel are exactly the cells the scan-line fill of each cell's grown square
+   would mark (each blocked cell is a convex obstacle, so its hull is itself).
 5. Potentials (6.2.2.1, 6.2.2.4): goal 0, increasing outward -> :class:`PotentialField`
-   (:mod:`potplan.field`): exact path lengths by default (:mod:`potplan.distance`), the
-   paper's move counts with ``potentials="wavefront"``.
+   (:mod:`potplan.globalmap.field`): exact path lengths by default
+   (:mod:`potplan.globalmap.ours.exact_distance`), the paper's move counts with
+   ``potentials="wavefront"``.
 6. Failure when the potential at start or goal is infinite or negative ("Procedure Find
-   Path") -> :func:`potplan.findpath.find_path` returns a
-   :class:`~potplan.findpath.FindPathResult` with the reason.
+   Path") -> :func:`potplan.globalmap.findpath.find_path` returns a
+   :class:`~potplan.globalmap.findpath.FindPathResult` with the reason.
 7. A* over the potentials (6.2.2.5), or the paper's descent rule (``mode="descent"``)
-   -> :mod:`potplan.findpath`, on the search kernels of :mod:`potplan.astar`.
-8. The sub-goal local map for moving obstacles (6.2.3) -> :mod:`potplan.local`.
+   -> :mod:`potplan.globalmap.findpath`, on the search kernels of :mod:`potplan.globalmap.astar`.
+8. The sub-goal local map for moving obstacles (6.2.3) -> :mod:`potplan.localmap` (the paper's:
+   :mod:`potplan.localmap.snapshot`).
 
 Deviations from the paper, each with its reason.  Needed for a path that is guaranteed
 collision-free:
@@ -35,7 +38,7 @@ collision-free:
   neighbouring centre reachable by a certified segment), and likewise at the goal.  The
   paper's failure test is applied to those cells.
 - No corner cutting: a move is allowed only if every cell its segment touches is free
-  (:func:`potplan.potentials.move_allowed`), for the wave and for A*.  The paper moves
+  (:func:`potplan.globalmap.potentials.move_allowed`), for the wave and for A*.  The paper moves
   between neighbouring cells without saying what a diagonal move may graze; cutting a
   blocked corner would put the robot's body inside a grown obstacle.
 
@@ -53,7 +56,7 @@ Choices the paper leaves open, made here:
 - Several goal states (OMPL's ``GoalStates``): the wavefront is seeded from every goal's
   cell, so the potential is the number of moves to the nearest goal, and A* ends at
   whichever goal cell it reaches first (our extension; the paper has one goal).
-- The local map (6.2.3, :mod:`potplan.local`) reads a sub-goal it cannot reach right now
+- The local map (6.2.3, :mod:`potplan.localmap.snapshot`) reads a sub-goal it cannot reach right now
   (no free local path in its window) like an occupied one, and when every candidate
   sub-goal is occupied or unreachable the robot waits in place for the obstacles to move
   instead of failing: the paper says how to replace an occupied sub-goal but not what
@@ -70,7 +73,7 @@ import numpy as np
 from .field import PotentialField
 from .grid import GridSpec, neighbourhood
 from .grown import HULLS, GeometryChecker, GrownObstacles, modify_obstacles, obstacle_regions
-from .layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
+from .ours.raster_layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
 from .potentials import OBSTACLE, Potentials, new_potential_array
 from .scanline import fill_convex_3d, fill_polygons
 
@@ -92,8 +95,8 @@ class PlanningGeometry:
     lo, hi : workspace bounds of the reference point.
     cell_hint : preferred cell side (the cell size of an occupancy-grid layer aligned
         with ``lo``), used when the planner's resolution is left automatic.
-    layers : occupancy grids (:class:`potplan.layers.OccupancyLayer`, 2D), grown by
-        raster operations on the planner's grid when aligned with it, else taken as
+    layers : occupancy grids (:class:`potplan.globalmap.ours.raster_layers.OccupancyLayer`,
+        2D), grown by raster operations on the planner's grid when aligned with it, else taken as
         their blocked rectangles.
     """
 
@@ -132,7 +135,7 @@ class PlanningGeometry:
         return dataclasses.replace(self, obstacles=self.polygons(), layers=())
 
 
-# -- steps 2 and 3: potplan.grown (modify_obstacles, obstacle_regions) --
+# -- steps 2 and 3: potplan.globalmap.grown (modify_obstacles, obstacle_regions) --
 
 
 # -- step 4 --

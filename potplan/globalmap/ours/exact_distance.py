@@ -1,10 +1,10 @@
 """Exact distance potentials (our extension of the paper's wavefront, 6.2.2.1).
 
-The paper's wavefront (:class:`potplan.potentials.Wavefront`) counts moves; the
+The paper's wavefront (:class:`potplan.globalmap.potentials.Wavefront`) counts moves; the
 potential here is the length of the shortest allowed path to the goal (same moves, no
 corner cutting), computed by Dijkstra's algorithm with a bucket queue in integer units of
 ``1/scale`` cell, resumable, and stopped as soon as a query's start is settled.  A* on
-these potentials (:meth:`potplan.astar.AStarSearch.search` with ``costs``) expands
+these potentials (:meth:`potplan.globalmap.astar.AStarSearch.search` with ``costs``) expands
 essentially only the path's cells.
 """
 
@@ -15,7 +15,7 @@ import math
 import numba
 import numpy as np
 
-from .potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, move_allowed
+from ..potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, move_allowed
 
 #: the largest distance a :class:`DistanceWave` stores (below the sentinels)
 DISTANCE_LIMIT = 2**31 - 64
@@ -208,7 +208,7 @@ class DistanceWave:
     (``floor(length * scale)``): exact integer arithmetic, never above the true length
     and below it by less than one unit per move (``scale`` is 2**17 on a 1024^2 grid,
     2**20 up to 180 cells a side).  A* searches it in the same units
-    (:meth:`potplan.astar.AStarSearch.search` with ``costs``): the heuristic is then
+    (:meth:`potplan.globalmap.astar.AStarSearch.search` with ``costs``): the heuristic is then
     exact, ``f`` is constant along every shortest path, and the tie-break towards deeper
     cells follows one of them, so A* expands essentially only that path's cells.  The
     path is shortest in these units; in true lengths it is within ``m / scale`` cells
@@ -223,8 +223,8 @@ class DistanceWave:
 
     Examples
     --------
-    >>> from potplan.grid import GridSpec, neighbourhood
-    >>> from potplan.potentials import new_potential_array
+    >>> from potplan.globalmap.grid import GridSpec, neighbourhood
+    >>> from potplan.globalmap.potentials import new_potential_array
     >>> g = GridSpec((0.0, 0.0), 1.0, (3, 3), pad=1)
     >>> nb = neighbourhood(8)
     >>> pot = new_potential_array(g.padded_shape, 1).reshape(-1)

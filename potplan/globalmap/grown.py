@@ -6,7 +6,7 @@ Jaiswal 2013, 6.2.2.2-6.2.2.3), and the exact tests against them.
 the obstacle), piece by convex piece; :func:`obstacle_regions` takes the convex hull of
 each grown obstacle (the paper's step) or keeps the exact pieces.  In 2D the whole map is
 grown in a few vectorised calls (pairwise vertex sums in numpy, hulls in one GEOS call,
-see :mod:`potplan.geometry`): the result is a :class:`GrownObstacles` of ragged arrays,
+see :mod:`potplan.globalmap.geometry`): the result is a :class:`GrownObstacles` of ragged arrays,
 with a per-obstacle view for the code that wants lists.  In 3D every obstacle is a convex
 point set whose sum is one qhull call.
 
@@ -85,8 +85,8 @@ def modify_obstacles(geometry) -> GrownObstacles:
     exactly the set of reference-point positions where the robot overlaps the obstacle.
     Convex obstacles (all of a grid's rectangles) are their own single piece; the
     non-convex ones are split into their constrained Delaunay triangles
-    (:func:`potplan.geometry.triangles_2d`, one GEOS call for all of them; the robot, a
-    single polygon, by :func:`potplan.geometry.convex_pieces`).
+    (:func:`potplan.globalmap.geometry.triangles_2d`, one GEOS call for all of them; the robot, a
+    single polygon, by :func:`potplan.globalmap.geometry.convex_pieces`).
     """
     if geometry.dim == 3:
         return _grow_3d(geometry)

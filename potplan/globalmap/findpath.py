@@ -1,11 +1,11 @@
 """Steps 6 and 7 of the paper's planner: "Procedure Find Path" (Gupta & Jaiswal 2013,
 Section 6.2.2.5).
 
-On a filled grid with its wavefront potentials (:class:`potplan.pipeline.PotentialField`):
+On a filled grid with its wavefront potentials (:class:`potplan.globalmap.pipeline.PotentialField`):
 fail when the potential at the start or the goal is infinite or negative, else search
 the potentials with A* (or the paper's descent rule) and certify every segment of the
 result with an exact test, forbidding failing moves and searching again (the repair
-described in :mod:`potplan.pipeline`).
+described in :mod:`potplan.globalmap.pipeline`).
 """
 
 from __future__ import annotations

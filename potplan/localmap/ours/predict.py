@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geometry import convex_hull_2d
+from ...globalmap.geometry import convex_hull_2d
 
 
 class MotionPredictor:

@@ -3,7 +3,7 @@
 Two kinds (:class:`Potentials`): the paper's integer wavefront (:class:`Wavefront`, the
 number of moves from the goal) and, our extension and the default of the planner, the
 exact length of the shortest allowed path to the goal
-(:class:`potplan.distance.DistanceWave`).  Both are
+(:class:`potplan.globalmap.ours.exact_distance.DistanceWave`).  Both are
 a wave from the goal that assigns every reached cell its potential in increasing order
 "from the goal to the start", as the paper describes.
 
@@ -35,7 +35,8 @@ OUTSIDE = np.int32(2**31 - 1)
 UNREACHED = np.int32(2**31 - 2)
 #: smallest value that means "infinite potential"
 INFINITE = UNREACHED
-#: the radius of a complete wave: no cap on the potentials A* reads (potplan.distance)
+#: the radius of a complete wave: no cap on the potentials A* reads
+#: (potplan.globalmap.ours.exact_distance)
 NO_RADIUS = 2**62
 
 
@@ -43,7 +44,8 @@ class Potentials(enum.Enum):
     """What a cell's potential counts (``PotentialAStarConfig.potentials``)."""
 
     #: our extension (default): the length of the shortest allowed path to the goal, in
-    #: units of 1/scale cell (:class:`potplan.distance.DistanceWave`); A* on it expands
+    #: units of 1/scale cell (:class:`potplan.globalmap.ours.exact_distance.DistanceWave`); A* on
+    #: it expands
     #: essentially only the path's cells, and the wave may stop once the start is settled
     EXACT = "exact"
     #: the paper's wavefront (6.2.2.1): the number of moves to the goal (:class:`Wavefront`)
@@ -110,7 +112,7 @@ class Wavefront:
 
     Examples
     --------
-    >>> from potplan.grid import GridSpec, neighbourhood
+    >>> from potplan.globalmap.grid import GridSpec, neighbourhood
     >>> g = GridSpec((0.0, 0.0), 1.0, (5, 1), pad=1)
     >>> nb = neighbourhood(4)
     >>> pot = new_potential_array(g.padded_shape, 1).reshape(-1)

@@ -8,7 +8,7 @@ polygon that the exact (non-hull) option and the collision world both need.
 Hulls come from qhull in 3D (``scipy.spatial``); :func:`convex_hull_2d` is a monotone
 chain for one small point set.  The batch versions for many 2D point sets at once (one
 sort and one compiled pass; Minkowski sums, half-spaces, triangulation) are in
-:mod:`potplan.ragged`, so the planner's hot path has no per-obstacle Python loop.
+:mod:`potplan.globalmap.ragged`, so the planner's hot path has no per-obstacle Python loop.
 """
 
 from __future__ import annotations

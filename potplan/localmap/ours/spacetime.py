@@ -1,9 +1,13 @@
-"""The space-time control cycle of the local map (:class:`potplan.local.LocalMap` with
-``local_search="spacetime"``; our extension, see :mod:`potplan.spacetime`).
+"""The space-time local map: the paper's sub-goals and window potentials, its local A*
+replaced by a search over (cell, time step) against the observed obstacles' predicted
+motion.  Our extension, not in the paper (``potplan``'s default local map; the search is
+:mod:`potplan.localmap.ours.spacetime_search`).
 
 The paper's parts stay: the sub-goals of the global path, their relocation when an
 obstacle stands on one, and the window potentials to the current sub-goal (6.2.3,
-6.2.2.1), which here are the search's cost-to-go.
+6.2.2.1), which here are the search's cost-to-go.  2D only (a 3D scene with this
+configuration gets :class:`potplan.localmap.ours.swept.SweptRegionLocalMap`, the table
+of :mod:`potplan.localmap` says so).
 """
 
 from __future__ import annotations
@@ -13,32 +17,46 @@ import math
 
 import numpy as np
 
-from .motion import Motion
-from .pipeline import (
-    PotentialField,
-)
-from .potentials import INFINITE, OBSTACLE, Potentials
-from .spacetime import MovingHull, SpaceTimeSearch, cspace_support
+from ...globalmap.pipeline import PotentialField
+from ...globalmap.potentials import INFINITE, OBSTACLE, Potentials
+from ..protocol import Motion
+from ..subgoals import SubGoalLocalPlanner
+from .predict import MotionPredictor
+from .spacetime_search import MovingHull, SpaceTimeSearch, cspace_support
 
-__all__ = ["SpaceTimeSteps"]
+__all__ = ["SpaceTimeLocalMap"]
 
 
-class SpaceTimeSteps:
-    """The space-time cycle, mixed into :class:`potplan.local.LocalMap` (it uses the
-    map's sub-goals, predictor, static regions and checkers)."""
+class SpaceTimeLocalMap(SubGoalLocalPlanner):
+    """Sub-goals of 6.2.3 driven by a space-time search against predicted motion (ours).
 
-    def _step_spacetime(self, position, observed, t: float) -> Motion:
-        """One cycle of the space-time local search (:mod:`potplan.spacetime`, ours):
+    Takes the parameters of :class:`~potplan.localmap.subgoals.SubGoalLocalPlanner`; the
+    horizon is ``config.prediction_horizon_s`` (> 0).
+    """
+
+    dims = (2,)
+    #: a plan over (cell, time step) holds at its own times: only its next cell is driven
+    follows_local_path = False
+
+    def __init__(self, geometry, config=None, **kwargs):
+        super().__init__(geometry, config, **kwargs)
+        if not self.config.prediction_horizon_s > 0:
+            raise ValueError("the space-time local map needs prediction_horizon_s > 0")
+        self.predictor = MotionPredictor(self.config.prediction_horizon_s)
+        self._last_plan: list = []
+
+    def _cycle(self, position, observed, t: float) -> Motion:
+        """One cycle of the space-time local search (:mod:`potplan.localmap.ours.spacetime_search`,
+        ours):
         sub-goals and window potentials as in 6.2.3, the local A* replaced by a search
         over (cell, time step) against the observed obstacles' predicted motion."""
-        if not self.subgoals or math.dist(position, self.goal) <= 1e-9:
-            return self._step(position, [])  # "failed" or "arrived"
-        while self.index < len(self.subgoals) - 1 and \
-                math.dist(position, self.subgoals[self.index]) <= self.arrive_tol:
-            self.index += 1
+        ended = self.route.ended(position)  # "failed" or "arrived"
+        if ended is not None:
+            return ended
+        self.route.advance(position)
         hulls, still = self._moving_hulls(observed, t)
         if still:  # a sub-goal taken by an obstacle standing on it is moved (6.2.3)
-            self._free_subgoal(self._checker(still))
+            self.route.free_subgoal(self.static.with_sensed(still))
         search, spec, template = self._window_search(position, still)
         search.mark(hulls)
         cost = self._cost_to_go(spec, template, search, still)
@@ -54,7 +72,7 @@ class SpaceTimeSteps:
         if len(plan.cells) > 1 and tuple(plan.cells[1]) == search.cell_of(self.goal) and \
                 math.dist(position, self.goal) <= self.speed_mps * self.period_s + 1e-9:
             waypoint = self.goal
-        if waypoint != position and not self._static_checker.segment_free(position, waypoint):
+        if waypoint != position and not self.static.checker.segment_free(position, waypoint):
             waypoint = position
         # a replan: the plan is not the last one continued (the robot drove its first move)
         points = [tuple(p) for p in plan.points]
@@ -100,7 +118,7 @@ class SpaceTimeSteps:
         p = np.asarray(position, dtype=float)
         lo = np.maximum(np.minimum(p - reach, target), geo.lo)
         hi = np.minimum(np.maximum(p + reach, target), geo.hi)
-        spec, template = self._window_fill(lo, hi, still)
+        spec, template = self.static.window_fill(lo, hi, still)
         pad = spec.pad
         free = template[pad:-pad, pad:-pad] != OBSTACLE
         cells = max(1, int(math.floor(self.speed_mps * tau / h + 1e-9)))

@@ -1,4 +1,5 @@
-"""Occupancy-grid layers grown by raster operations.
+"""Occupancy-grid layers grown by raster operations: our extension of steps 2-4 for maps
+given as cells, not in the paper.
 
 The paper's inputs are polygons (6.2.1.1); a map given as an occupancy grid (a MovingAI
 map, a ``grid:`` block) is a union of blocked cells.  Treated as polygons, each cell (or
@@ -34,7 +35,7 @@ import numpy as np
 import shapely
 import shapely.geometry.polygon
 
-from .geometry import convex_hull_2d
+from ..geometry import convex_hull_2d
 
 __all__ = ["AllCheckers", "OccupancyLayer", "RasterChecker", "footprint_kernel", "grow_layer"]
 
@@ -242,7 +243,7 @@ class RasterChecker:
     """Exact state and segment tests of the robot against the blocked cells of a layer
     on the planner's grid: the region the (convex hull of the) robot sweeps along the
     segment, hull(R + a, R + b), must not overlap any blocked cell's box by more than
-    ``tol`` (touching is free, as for :class:`potplan.grown.GeometryChecker`).
+    ``tol`` (touching is free, as for :class:`potplan.globalmap.grown.GeometryChecker`).
     Positions outside the raster's extent are refused."""
 
     def __init__(self, blocked: np.ndarray, lo, cell: float, robot, tol: float = 1e-9,

@@ -1,7 +1,8 @@
 """A space-time local search for the sub-goal local map: our extension, not in the paper.
 
 The paper's local map (6.2.3) recomputes potentials and A* on a snapshot of the moving
-obstacles; :mod:`potplan.predict` replaces each obstacle by the whole region it may sweep
+obstacles; :mod:`potplan.localmap.ours.predict` replaces each obstacle by the whole region it may
+sweep
 over a horizon, which is safe while the prediction holds but blocks the way for longer
 than needed (a crosser's whole lane is "occupied" for the horizon).  This module searches
 over (cell, time step) instead, so the robot may pass behind a crosser or in front of it,
@@ -46,7 +47,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .grid import _touched_cells
+from ...globalmap.grid import _touched_cells
 
 __all__ = ["MovingHull", "SpaceTimeSearch", "cspace_support"]
 

@@ -2,7 +2,7 @@
 6.2.2.4), and the A* that searches it (6.2.2.5).
 
 :class:`PotentialField` holds the obstacle mask of a filled grid and the potentials to
-the current goal, computed by one of the two waves of :mod:`potplan.potentials`: the
+the current goal, computed by one of the two waves of :mod:`potplan.globalmap.potentials`: the
 exact path-metric distance (default, our extension; resumable and stopped as soon as the
 query's start is settled) or the paper's integer wavefront.  Further queries to the same
 goal reuse the potentials (and resume the wave when their start lies farther out).
@@ -16,8 +16,8 @@ import numba
 import numpy as np
 
 from .astar import AStarSearch
-from .distance import DistanceWave
 from .grid import GridSpec, neighbourhood
+from .ours.exact_distance import DistanceWave
 from .potentials import (
     NO_RADIUS,
     OBSTACLE,
@@ -42,7 +42,7 @@ class PotentialField:
     Parameters
     ----------
     spec : GridSpec
-    directions : neighbour set (:func:`potplan.grid.neighbourhood`)
+    directions : neighbour set (:func:`potplan.globalmap.grid.neighbourhood`)
     template : padded potential array of the filled grid (OBSTACLE, OUTSIDE, UNREACHED)
     potentials : :class:`Potentials`, what a cell's potential counts
 
@@ -169,7 +169,7 @@ class PotentialField:
 
     def shortest_cells(self, start: int, goal: int, should_stop=None):
         """A* from ``start`` to ``goal`` (-1: any goal cell) over the current potentials
-        (:meth:`potplan.astar.AStarSearch.search`)."""
+        (:meth:`potplan.globalmap.astar.AStarSearch.search`)."""
         exact = isinstance(self._wave, DistanceWave)
         return self.search.search(self.pot, start, goal, should_stop,
                                   costs=self._wave.costs if exact else None, radius=self.radius)

@@ -285,7 +285,8 @@ class AStarSearch:
         ``costs=None``: ``pot`` is the paper's wavefront (moves), ``g`` the Euclidean
         length and the heuristic the least length of that many moves (:func:`lp_bound`).
         ``costs`` given: ``pot`` holds distances of a
-        :class:`~potplan.distance.DistanceWave` and ``costs`` are its integer step
+        :class:`~potplan.globalmap.ours.exact_distance.DistanceWave` and ``costs`` are its integer
+        step
         costs (exact integer arithmetic, so ``f`` is constant along every shortest
         path), the heuristic is ``min(pot, radius)`` plus a fraction below one unit
         that grows with the distance from the straight start-goal line, and cells the
