@@ -39,15 +39,15 @@ def _reset(pot, blocked):
 class PotentialField:
     """Obstacle grid plus the potentials for the current goal.
 
+    Keeps the obstacle mask (1 byte a cell), one potential array (4 bytes) and the A*
+    arrays (about 10 bytes) between queries.
+
     Parameters
     ----------
     spec : GridSpec
     directions : neighbour set (:func:`potplan.globalmap.grid.neighbourhood`)
     template : padded potential array of the filled grid (OBSTACLE, OUTSIDE, UNREACHED)
     potentials : :class:`Potentials`, what a cell's potential counts
-
-    Keeps the obstacle mask (1 byte a cell), one potential array (4 bytes) and the A*
-    arrays (about 10 bytes) between queries.
 
     Attributes
     ----------
