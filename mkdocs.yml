@@ -33,8 +33,13 @@ plugins:
         python:
           paths: ["."]
           options:
+            extensions:
+              - docs/sphinx_roles.py:SphinxRoles
+            scoped_crossrefs: true
+            relative_crossrefs: true
             docstring_style: numpy
             show_source: false
+            show_if_no_docstring: true
             show_root_heading: true
             show_root_full_path: true
             members_order: source
@@ -68,3 +73,7 @@ nav:
       - potplan.localmap: api/localmap.md
       - baselines: api/baselines.md
       - benchmarks: api/benchmarks.md
+      - benchmarks.world: api/benchmarks-world.md
+      - benchmarks.harness: api/benchmarks-harness.md
+      - benchmarks.report: api/benchmarks-report.md
+      - benchmarks.cli: api/benchmarks-cli.md

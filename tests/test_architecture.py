@@ -189,6 +189,12 @@ def test_potplan_is_laid_out_as_the_papers_two_maps():
             "potplan.localmap.snapshot", "potplan.localmap.subgoals"} <= set(_papers_modules())
 
 
+def test_the_global_map_is_potplans_bottom_layer():
+    bad = [f"{n} -> {d}" for n, deps in GRAPH.items() if n.startswith("potplan.globalmap")
+           for d in deps if d.startswith("potplan") and not d.startswith("potplan.globalmap")]
+    assert bad == []
+
+
 def test_the_papers_modules_import_none_of_our_extensions():
     bad = [f"{n} -> {d}" for n in _papers_modules() for d in GRAPH[n] if _is_ours(d)]
     assert bad == []

@@ -3,8 +3,9 @@ and Planner Arena.
 
 What the logs say, so that a Planner Arena database never contradicts our report:
 
-- ``solved`` is our **certified** success (:attr:`RunRecord.succeeded`): a path that
-  collides under the exact swept check, or a dynamic run that collided, is never solved
+- ``solved`` is our **certified** success
+  (:attr:`benchmarks.harness.records.RunRecord.succeeded`): a path that collides
+  under the exact swept check, or a dynamic run that collided, is never solved
   there; the planner's own claim is the separate ``claimed solution``.
 - ``status`` is a real OMPL ``PlannerStatus`` for every run (:func:`log_status`),
   dynamic and killed runs included.

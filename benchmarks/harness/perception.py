@@ -1,6 +1,6 @@
 """The perception model of the execution loop: what a planner observes of moving obstacles.
 
-:func:`observe` answers, for the robot at ``q`` at time ``t``, with the
+:meth:`Observer.observe` answers, for the robot at ``q`` at time ``t``, with the
 :class:`potplan.problem.Observation` list its :class:`potplan.problem.Perception` model
 allows.  ``SENSOR``: an obstacle is seen when some point of its polygon within
 ``max_range`` of the robot's reference point is in line of sight (the segment to it

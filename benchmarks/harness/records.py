@@ -98,7 +98,7 @@ class RunSpec:
 
     scene : a scene source id (``FILE.yaml`` or ``FILE.scen#LINE``), where to load it.
     scene_key : the scene's name relative to the scenes folder (seeds, run ids, logs).
-    scene_hash : hash of the scene's content (see :func:`benchmarks.world.scenesets.content_hash`).
+    scene_hash : hash of the scene's content (see :func:`benchmarks.world.scene.content_hash`).
     config_hash : hash of the planner's config as registered.
     perception : what map-based planners observe of moving obstacles in a dynamic scene
         (:class:`potplan.problem.Perception` value; part of the run id).

@@ -381,7 +381,7 @@ class CollisionWorld:
         """Distance from the robot at ``q`` to the nearest obstacle (0 when touching).
 
         ``inf`` when the scene has no obstacles.  In 2D the distance is GEOS's exact
-        polygon distance (:meth:`_clearance_2d`): fcl's GJK distance between two prisms
+        polygon distance (``_clearance_2d``): fcl's GJK distance between two prisms
         with parallel faces returns a vertex-to-vertex distance (1.58 m for a 1.5 m gap
         between aligned squares, tests/test_collision_queries.py).  In 3D it is fcl's.
         """

@@ -1,6 +1,6 @@
 """Load and validate scene files (YAML), reporting every problem with its field path.
 
-``load_scene(path)`` returns a :class:`~benchmarks.scene.Scene` or raises
+``load_scene(path)`` returns a :class:`~benchmarks.world.scene.Scene` or raises
 :class:`~benchmarks.errors.SceneError` whose ``problems`` list every problem found,
 each printable as one line: ``scenes/x.yaml: obstacles[3].polygon: self-intersecting``.
 Only safe YAML loading is used.  Files larger than :attr:`LoadLimits.max_file_bytes`

@@ -2,7 +2,7 @@
 
 The state space is ``RealVectorStateSpace(2 or 3)`` bounded by the workspace; the
 validity checker (:class:`SceneValidityChecker`) asks the scene's
-:class:`~benchmarks.collision.CollisionWorld`, and offers a batch ``valid_many``; the
+:class:`~benchmarks.world.collision.CollisionWorld`, and offers a batch ``valid_many``; the
 state-validity-checking resolution is set so that sampling a segment steps more finely
 than the thinnest C-space obstacle of the scene (so no obstacle can be stepped over).
 

@@ -14,10 +14,10 @@
   planners only.
 - 3D scenes: an upper bound independent of potplan, kind ``"visibility-3d"``: the
   refined shortest path through a visibility graph on points subdividing the C-space
-  obstacles' edges, certified by the exact swept check (:mod:`.reference3d`), with the
-  straight-line distance as the lower bound (``Reference.lower``).  (Until the evidence
-  issue this was potplan's own grid path at a finer resolution: neither independent nor
-  a bound.)
+  obstacles' edges, certified by the exact swept check
+  (:mod:`benchmarks.world.reference3d`), with the straight-line distance as the lower
+  bound (``Reference.lower``).  (Until the evidence issue this was potplan's own grid
+  path at a finer resolution: neither independent nor a bound.)
 - 2D scenes with a grid layer of more than :data:`MAX_VISIBILITY_CELLS` cells and no
   scenario length: none (NaN, kind ``"none"``): the visibility graph of thousands of
   grown cells is quadratic in their vertices (hours at 1024^2), and a reference from a

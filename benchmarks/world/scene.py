@@ -390,10 +390,10 @@ class Scene:
     def planning_geometry(self, t: float = 0.0, *, moving: bool = True):
         """The paper's planner inputs (:class:`potplan.PlanningGeometry`) for this scene.
 
-        A grid layer becomes a :class:`potplan.globalmap.ours.raster_layers.OccupancyLayer` (grown
-        by raster
-        operations on an aligned planner grid; :meth:`PlanningGeometry.polygons` gives
-        its merged blocked rectangles); moving obstacles are taken at time ``t`` (left
+        A grid layer becomes a :class:`potplan.globalmap.ours.raster_layers.OccupancyLayer`
+        (grown by raster operations on an aligned planner grid;
+        :meth:`potplan.globalmap.pipeline.PlanningGeometry.polygons` gives its merged
+        blocked rectangles); moving obstacles are taken at time ``t`` (left
         out with ``moving=False``).
         """
         from potplan.globalmap.pipeline import PlanningGeometry
@@ -412,7 +412,8 @@ class Scene:
 
 
 def scene_to_dict(scene: Scene) -> dict:
-    """The scene as plain YAML-ready data; :func:`benchmarks.loader.parse_scene` inverts it."""
+    """The scene as plain YAML-ready data (:func:`benchmarks.world.loader.parse_scene`
+    inverts it)."""
     d: dict = {
         "name": scene.name,
         "version": scene.version,

@@ -85,7 +85,7 @@ def modify_obstacles(geometry) -> GrownObstacles:
     exactly the set of reference-point positions where the robot overlaps the obstacle.
     Convex obstacles (all of a grid's rectangles) are their own single piece; the
     non-convex ones are split into their constrained Delaunay triangles
-    (:func:`potplan.globalmap.geometry.triangles_2d`, one GEOS call for all of them; the robot, a
+    (:func:`potplan.globalmap.ragged.triangles_2d`, one GEOS call for all of them; the robot, a
     single polygon, by :func:`potplan.globalmap.geometry.convex_pieces`).
     """
     if geometry.dim == 3:

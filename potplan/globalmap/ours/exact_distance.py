@@ -219,7 +219,8 @@ class DistanceWave:
     query); a later call resumes the wave.  While it is incomplete, cells still at
     UNREACHED or with a tentative value are at least :attr:`radius` away (in units).
 
-    Parameters are those of :class:`Wavefront`, plus the move lengths in cells.
+    Parameters are those of :class:`potplan.globalmap.potentials.Wavefront`, plus the move
+    lengths in cells.
 
     Examples
     --------
