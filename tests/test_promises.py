@@ -114,13 +114,15 @@ def test_memory_limit_bounds_each_run_and_is_recorded(tmp_path, faulty, sweep):
 def _run_id_with(stored: dict, folder, **changed) -> str:
     """The run id of the stored run's spec with some fields changed (the spec rebuilt
     as ``benchmark replay`` rebuilds it: the perception model is the sweep's)."""
-    from benchmarks.harness.records import RunSpec
+    import dataclasses
 
-    fields = {k: stored[k] for k in ("scene", "planner", "index", "seed", "time_limit_s",
-                                     "memory_limit_mb", "set_name", "scene_key",
-                                     "scene_hash", "config_hash", "sim_limit_s")}
-    fields["perception"] = meta(folder).get("perception", "sensor")
-    return RunSpec(**{**fields, **changed}).run_id
+    from benchmarks.harness.records import RunSpec
+    from benchmarks.harness.store import ResultStore
+
+    (rec,) = [r for r in ResultStore(folder / "runs.jsonl").records()
+              if r.run_id == stored["run_id"]]
+    spec = RunSpec.of_record(rec, meta(folder).get("perception", "sensor"))
+    return dataclasses.replace(spec, **changed).run_id
 
 
 # -- what the planners are told -------------------------------------------------------------

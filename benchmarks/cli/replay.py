@@ -46,9 +46,7 @@ def run(args) -> int:
     out = output_path(args.animate) if args.animate else None
     if out is not None and not old.dynamic:
         raise UsageError(f"--animate: run {old.run_id} is not a run among moving obstacles")
-    spec = RunSpec(old.scene, old.planner, old.index, old.seed, old.time_limit_s,
-                   old.memory_limit_mb, old.set_name, old.scene_key, old.scene_hash,
-                   old.config_hash, meta.get("perception", "sensor"), old.sim_limit_s)
+    spec = RunSpec.of_record(old, meta.get("perception", "sensor"))
     new = run_many([spec])[0]
     same_status = new.status == old.status
     both = math.isfinite(old.length_m) and math.isfinite(new.length_m)

@@ -121,6 +121,15 @@ class RunSpec:
     sim_limit_s: float = 0.0
     scene_tags: tuple = ()  # the scene's tags, for the records of runs that never ran
 
+    @classmethod
+    def of_record(cls, rec, perception: str = "sensor") -> RunSpec:
+        """The spec the stored record ``rec`` ran from, to run it again (``benchmark
+        replay``): ``perception`` is the sweep's model (``meta.json``), which the record
+        of a static run does not keep."""
+        return cls(rec.scene, rec.planner, rec.index, rec.seed, rec.time_limit_s,
+                   rec.memory_limit_mb, rec.set_name, rec.scene_key, rec.scene_hash,
+                   rec.config_hash, perception, rec.sim_limit_s)
+
     @property
     def wall_limit_s(self) -> float:
         """The run's wall-time limit: the larger of its two budgets."""
