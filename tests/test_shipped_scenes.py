@@ -72,3 +72,13 @@ def test_the_dynamic_families_carry_their_parameters():
         families.setdefault(family, []).append(s)
     assert set(families) == {"crossers", "head-on", "overtaking", "lanes", "crowd",
                              "circling", "door", "clutter"}
+
+
+def test_the_scenes_readme_counts_every_set_as_it_is():
+    # the table users read (scenes/README.md, also the docs' scene page) against the sets
+    table = {}
+    for line in (SCENES / "README.md").read_text(encoding="utf-8").splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 3 and cells[0].startswith("`") and cells[1].isdigit():
+            table[cells[0].strip("`")] = int(cells[1])
+    assert table == {name: len(resolve(name, SCENES)) for name in set_names(SCENES)}
