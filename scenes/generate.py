@@ -414,9 +414,15 @@ def _crowd(rng):
                 for _ in range(4):
                     pts.append((tt, tuple(p)))
                     q = np.clip(p + rng.normal(0, 2.0, 2), 1.0, 9.0)
-                    tt += float(np.linalg.norm(q - p)) / float(rng.uniform(0.3, 0.8)) + 0.1
+                    speed = float(rng.uniform(0.3, 0.8))
+                    tt += float(np.linalg.norm(q - p)) / speed + 0.1
                     p = q
-                pts.append((tt, tuple(first)))  # back where it started: a loop
+                pts.append((tt, tuple(p)))
+                # back where it started (a loop), the closing leg at the last leg's speed
+                # for its own length (it once took the last leg's time: walkers jumped at
+                # up to 25 m/s)
+                tt += float(np.linalg.norm(first - p)) / speed + 0.1
+                pts.append((tt, tuple(first)))
                 movers.append(_disc_mover(0.25, pts, "loop"))
             out.append(_fam(f"crowd-{n}-{rep}", f"{n} random walkers (seeded)", "crowd",
                             {"walkers": n}, moving=movers))

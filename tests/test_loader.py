@@ -215,3 +215,39 @@ def test_3d_scene_loads(tmp_path):
     d["obstacles"].append({"convex": [[0, 0, 2], [1, 0, 2], [0, 1, 2], [1, 1, 2]]})
     lines = problems_of(write(tmp_path, d))
     assert any("obstacles[2].convex: zero volume" in x for x in lines)
+
+
+def _mover(waypoints, **traj):
+    return {"shape": {"circle": {"center": [0, 0], "radius": 0.2}},
+            "trajectory": {"waypoints": waypoints, **traj}}
+
+
+def test_a_moving_obstacle_faster_than_3_m_s_must_declare_it(tmp_path):
+    # 4 m in 1 s on the second leg: 4 m/s
+    fast = [[0, 7, 2], [2, 7, 4], [3, 7, 8]]
+    lines = problems_of(write(tmp_path, mutate(lambda d: d.update(
+        moving_obstacles=[_mover([[0, 7, 2], [4, 7, 8]]), _mover(fast)]))))
+    assert lines == [f"{tmp_path / 'x.yaml'}: moving_obstacles[1].trajectory.waypoints: "
+                     "moves at 4.00 m/s, faster than 3 m/s; declare max_speed to allow it"]
+    s = load_scene(write(tmp_path, mutate(lambda d: d.update(
+        moving_obstacles=[_mover(fast, max_speed=4.0)]))))
+    assert s.moving_obstacles[0].trajectory.fastest == pytest.approx(4.0)
+    assert s.moving_obstacles[0].trajectory.max_speed == 4.0
+    lines = problems_of(write(tmp_path, mutate(lambda d: d.update(
+        moving_obstacles=[_mover(fast, max_speed=3.5)]))))
+    assert lines[0].endswith("moves at 4.00 m/s, faster than its declared max_speed 3.5 m/s")
+    lines = problems_of(write(tmp_path, mutate(lambda d: d.update(
+        moving_obstacles=[_mover(fast, max_speed=0)]))))
+    assert lines[0].endswith("moving_obstacles[0].trajectory.max_speed: must be > 0 m/s, got 0")
+
+
+def test_a_declared_speed_survives_the_round_trip_and_no_declaration_keeps_the_hash(tmp_path):
+    from benchmarks.world.scene import content_hash
+
+    plain = load_scene(write(tmp_path, mutate(lambda d: d.update(
+        moving_obstacles=[_mover([[0, 7, 2], [4, 7, 8]])])), "a.yaml"))
+    assert "max_speed" not in dump_scene(plain)  # scenes that declare nothing are unchanged
+    fast = load_scene(write(tmp_path, mutate(lambda d: d.update(
+        moving_obstacles=[_mover([[0, 7, 2], [1, 7, 6]], max_speed=4.0)])), "b.yaml"))
+    assert load_scene(write(tmp_path, dump_scene(fast), "c.yaml")) == fast
+    assert content_hash(fast) != content_hash(plain)

@@ -16,26 +16,38 @@ def add_parser(sub, name: str) -> None:
                                    "(.scen), or every such file under a folder, and print every "
                                    "problem found as 'FILE: FIELD: PROBLEM'. A 2D scene with "
                                    "moving obstacles must also be solvable: the space-time "
-                                   "oracle must find a certified arrival within 60 s. Exit "
-                                   "code 2 if any file has a problem.")
+                                   "oracle must find a certified arrival within 60 s, and no "
+                                   "moving obstacle may move faster than 3 m/s unless its "
+                                   "trajectory declares max_speed; each moving obstacle's "
+                                   "fastest speed is printed. Exit code 2 if any file has a "
+                                   "problem.")
     p.add_argument("paths", nargs="+", metavar="PATH", help="scene files or folders")
     p.add_argument("-q", "--quiet", action="store_true", help="print problems only")
 
 
-def check_file(path: Path) -> list[str]:
-    """Problems of one file, one line each (empty when the file is valid)."""
+def check_file(path: Path) -> tuple[list[str], str]:
+    """Problems of one file, one line each (empty when the file is valid), and what the
+    check found worth saying of a valid one (each moving obstacle's fastest speed)."""
     try:
         if path.suffix == ".scen":
             from ..world.movingai import scenes_from_scen
 
             scenes_from_scen(path)
-        else:
-            scene = load_scene(path)
-            if scene.is_dynamic and scene.dim == 2:
-                return _oracle_problems(path, scene)
+            return [], ""
+        scene = load_scene(path)
+        if scene.is_dynamic and scene.dim == 2:
+            return _oracle_problems(path, scene), speeds(scene)
+        return [], speeds(scene)
     except SceneError as e:
-        return [str(p) for p in e.problems]
-    return []
+        return [str(p) for p in e.problems], ""
+
+
+def speeds(scene) -> str:
+    """Each moving obstacle's fastest speed, in the order of the scene's list."""
+    if not scene.moving_obstacles:
+        return ""
+    fastest = [m.trajectory.fastest for m in scene.moving_obstacles]
+    return "fastest moving obstacle speeds (m/s): " + " ".join(f"{v:.2f}" for v in fastest)
 
 
 def _check_all(files: list[Path]):
@@ -67,13 +79,13 @@ def _oracle_problems(path: Path, scene) -> list[str]:
 def run(args) -> int:
     files = list(iter_scene_files(args.paths))
     bad = 0
-    for f, problems in zip(files, _check_all(files)):
+    for f, (problems, said) in zip(files, _check_all(files)):
         if problems:
             bad += 1
             for line in problems:
                 print(line, file=sys.stderr)
         elif not args.quiet:
-            print(f"{f}: ok")
+            print(f"{f}: ok" + (f"; {said}" if said else ""))
     if not args.quiet:
         print(f"checked {len(files)} file(s): {len(files) - bad} ok, {bad} with problems")
     return 2 if bad else 0

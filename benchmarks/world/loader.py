@@ -24,6 +24,7 @@ from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
 from .scene import (
     BLOCKED_CHARS,
     FREE_CHARS,
+    MAX_SPEED_MPS,
     MISREAD_RATES,
     TRAJECTORY_MODES,
     BoxShape,
@@ -218,9 +219,15 @@ def _grid(r: FieldReader, value, base: Path, limits: LoadLimits) -> Grid | None:
 
 
 def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | None:
-    m = r.mapping(value, field, {"waypoints": True, "mode": False})
+    m = r.mapping(value, field, {"waypoints": True, "mode": False, "max_speed": False})
     if m is None:
         return None
+    declared = None
+    if "max_speed" in m:
+        declared = r.number(m["max_speed"], field + ".max_speed")
+        if declared is not None and not declared > 0:
+            r.fail(field + ".max_speed", f"must be > 0 m/s, got {declared:g}")
+            return None
     mode = r.string(m.get("mode", "hold"), field + ".mode")
     if mode is not None and mode not in TRAJECTORY_MODES:
         close = difflib.get_close_matches(mode, TRAJECTORY_MODES, n=1)
@@ -252,7 +259,14 @@ def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | Non
         return None
     if mode is None:
         return None
-    return Trajectory(tuple(out), mode)
+    traj = Trajectory(tuple(out), mode, declared)
+    cap = MAX_SPEED_MPS if declared is None else declared
+    if traj.fastest > cap * (1 + 1e-9):
+        why = (f"faster than its declared max_speed {declared:g} m/s" if declared is not None
+               else f"faster than {MAX_SPEED_MPS:g} m/s; declare max_speed to allow it")
+        r.fail(f, f"moves at {traj.fastest:.2f} m/s, {why}")
+        return None
+    return traj
 
 
 def _sensor(r: FieldReader, value) -> Sensor | None:

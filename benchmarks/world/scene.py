@@ -268,10 +268,21 @@ class Trajectory:
     ``hold`` rests at the last position; ``loop`` restarts from the first waypoint
     (the last position must equal the first, so the motion is continuous);
     ``pingpong`` runs the waypoints backwards, then forwards again.
+
+    ``max_speed`` is the speed the scene declares the obstacle may reach (m/s), when it
+    moves faster than the loader's default cap (:data:`MAX_SPEED_MPS`); None: not declared.
     """
 
     waypoints: tuple[tuple[float, Vec], ...]
     mode: str = "hold"
+    max_speed: float | None = None
+
+    @property
+    def fastest(self) -> float:
+        """The highest speed along the waypoints (m/s): the longest step over its time
+        (a loop's closing step and a pingpong's return are among the waypoints' own)."""
+        return max((math.dist(a[1], b[1]) / (b[0] - a[0])
+                    for a, b in zip(self.waypoints, self.waypoints[1:])), default=0.0)
 
     def position(self, t: float) -> np.ndarray:
         """Offset of the obstacle at time ``t`` (defined for every real ``t``)."""
@@ -293,10 +304,13 @@ class Trajectory:
         return np.array([np.interp(t, times, pos[:, k]) for k in range(pos.shape[1])])
 
     def to_dict(self) -> dict:
-        return {
+        out = {
             "waypoints": [[w[0], *w[1]] for w in self.waypoints],
             "mode": self.mode,
         }
+        if self.max_speed is not None:
+            out["max_speed"] = self.max_speed
+        return out
 
 
 @dataclass(frozen=True)
@@ -312,6 +326,12 @@ class MovingObstacle:
     def to_dict(self) -> dict:
         return {"shape": self.shape.to_dict(), "trajectory": self.trajectory.to_dict()}
 
+
+#: the fastest a moving obstacle may move unless its trajectory declares ``max_speed``
+#: (m/s): a brisk walk is 1.5-2 m/s, a run 3 m/s or more; a scene faster than this is
+#: more likely a generator's mistake than a choice (the crowd family's closing legs once
+#: moved walkers at 25 m/s)
+MAX_SPEED_MPS = 3.0
 
 #: the sonar's misreading rates (fields of :class:`Sensor`, keys of its YAML block)
 MISREAD_RATES = ("dropout_rate", "specular_rate", "crosstalk_rate")
