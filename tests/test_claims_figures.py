@@ -465,3 +465,37 @@ def test_never_stops_reads_dynamic_drives_only_and_joins_every_edge_detector():
         r.stopped_fraction = math.nan
     j = never_stops_rule(unmeasured + edges(), "paper")
     assert j.figures.startswith("potplan-paper stood still - of the time (median; max -)")
+
+
+# -- the verdict module's helpers, figure by figure --------------------------------------------
+def test_the_runs_a_rate_needs_are_the_first_count_whose_wilson_interval_fits():
+    from benchmarks.report.verdict import interval_guard, runs_for_interval
+
+    # Wilson's 95% half width at p = 0.5 first falls to 0.15 at 39 runs (0.1497; 0.1515
+    # at 38), at p = 0.9 at 15; a count that already fits is kept; the search grows by
+    # 10% a step (at least one run) and stops past 100,000
+    assert runs_for_interval(0, 0) == 39 and runs_for_interval(5, 10) == 39
+    assert runs_for_interval(9, 10) == 15
+    assert runs_for_interval(10, 10) == 10 and runs_for_interval(50, 100) == 100
+    assert runs_for_interval(3, 4) == 33  # 30 -> 33: past 29, the least count that fits
+    assert runs_for_interval(5, 10, half=0.05) == 414
+    assert runs_for_interval(1, 2, half=1e-4) == 103258
+    nine = [rec("a", "basic", index=i) for i in range(9)] + [rec("a", "basic", "failed", index=9)]
+    assert interval_guard(nine) == "insufficient evidence (n = 10; needs about 15 runs)"
+    assert interval_guard([]) == "insufficient evidence (n = 0; needs about 39 runs)"
+    assert interval_guard([rec("a", "basic", index=i) for i in range(15)]) is None  # 15/15 fits
+
+
+def test_the_verdict_helpers_say_what_they_show():
+    from benchmarks.report.verdict import fmt, median, names, opponents_of, rate
+
+    assert fmt(1 / 3) == "0.333" and fmt(1 / 3, pct=True) == "33%" and fmt(math.nan) == "-"
+    assert fmt(None) == "-"
+    assert median([3.0, None, math.nan, 1.0, 2.0]) == 2.0 and math.isnan(median([None]))
+    assert names(["a", "b"]) == "a, b" and names([]) == "-"
+    assert math.isnan(rate([]))
+    assert rate([rec("a", "basic"), rec("a", "basic", "failed", index=1)]) == 0.5
+    rrt, bug, ours = rec("rrt", "basic"), rec("bug2", "basic"), rec("potplan-exact", "basic")
+    rrt.tags, bug.tags, ours.tags = ["traditional"], ["hit-and-leave"], ["traditional",
+                                                                        "paper-variant"]
+    assert opponents_of([rrt, bug, ours], "traditional") == ["rrt"]

@@ -21,9 +21,12 @@ FILE[misreadings]=benchmarks/report/misreadings.py; TESTS[misreadings]="tests/te
 FILE[time_split]=benchmarks/report/time_split.py;   TESTS[time_split]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py"
 FILE[paired]=benchmarks/report/paired.py;      TESTS[paired]="tests/test_claims_figures.py tests/test_claims.py tests/test_report.py tests/test_stats.py"
 FILE[store]=benchmarks/harness/store.py;       TESTS[store]="tests/test_store.py tests/test_runner.py tests/test_house.py"
-FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_baselines.py tests/test_honesty.py tests/test_runner.py"
+FILE[execute]=benchmarks/harness/execute.py;   TESTS[execute]="tests/test_runner.py tests/test_baselines.py tests/test_dynamic_kinds.py tests/test_collision_queries.py"
 FILE[collision]=benchmarks/world/collision.py; TESTS[collision]="tests/test_collision_queries.py tests/test_collision.py tests/test_shapes.py tests/test_dynamic.py tests/test_metrics.py"
 FILE[shapes]=benchmarks/world/shapes.py;       TESTS[shapes]="tests/test_shapes.py tests/test_collision.py"
+# (tests that run `benchmark` as a subprocess cannot run under mutmut: the child does not
+# find mutmut's configuration and fails, so the clean run fails and nothing is tested;
+# execute.py is therefore measured by the in-process and forked-runner tests only)
 # (the shipped example's golden report is deselected: it does not match when rendered from
 # mutmut's copy of the tree under mutants/, so the clean run would fail and nothing run)
 names=("$@")
