@@ -212,3 +212,45 @@ def test_prism_faces_close_the_prism():
     edges = [(f[i], f[(i + 1) % len(f)]) for f in faces for i in range(len(f))]
     assert len(edges) == len(set(edges)) and all((b, a) in edges for a, b in edges)
     assert collision._prism_faces(4) is collision._prism_faces(4)  # cached
+
+
+# -- an obstacle that exists only for a while (a recorded pedestrian) -------------------------
+def test_an_obstacle_is_nowhere_outside_its_presence_interval():
+    # the mover of MOVER, but present only from t = 4 to t = 6 (x from 4 to 6 then)
+    w = room(moving_obstacles=[{**MOVER, "present": [4.0, 6.0]}])
+    assert w.is_valid((3.0, 2.0), 3.0)  # where it would be at t = 3: it is not there yet
+    assert w.first_collision((3.0, 2.0), 3.0) is None
+    assert not w.is_valid((5.0, 2.0), 5.0)
+    assert w.first_collision((5.0, 2.0), 5.0) == "moving_obstacles[0] at t=5"
+    assert w.is_valid((7.0, 2.0), 7.0) and w.is_valid((5.0, 2.0), 6.5)  # gone after t = 6
+    # standing at (3, 2) from t = 2 to 3.9: absent all the while; at x = 4.5 until t = 4.2:
+    # it appears at t = 4 at x = 4, 0.5 m away, and reaches the robot (0.5 m of overlap
+    # distance: half-widths 0.3 + 0.2) at once
+    assert w.segment_valid((3.0, 2.0), (3.0, 2.0), 2.0, 3.9)
+    assert not w.segment_valid((4.5, 2.0), (4.5, 2.0), 3.0, 4.2)
+    # a robot crossing its line at x = 2 between t = 1 and 3: the obstacle passes x = 2 at
+    # t = 2, before it exists
+    assert w.segment_valid((2.0, 0.5), (2.0, 3.5), 1.0, 3.0)
+    always = room(moving_obstacles=[MOVER])
+    assert not always.segment_valid((2.0, 0.5), (2.0, 3.5), 1.0, 3.0)
+    assert w.segment_valid_at((4.5, 1.0), (4.5, 3.0), 3.0)  # a snapshot before it exists
+    assert not w.segment_valid_at((4.5, 1.0), (4.5, 3.0), 4.5)
+    # clearance counts it only while it exists: at t = 3 the static map's alone
+    assert w.clearance((3.0, 2.0), 3.0) == pytest.approx(room().clearance((3.0, 2.0)))
+    assert w.clearance((3.0, 2.0), 4.0) == pytest.approx(0.5)  # x 3.2 to 3.7 at t = 4
+
+
+def test_an_obstacles_presence_loads_round_trips_and_is_checked(tmp_path):
+    from benchmarks.errors import SceneError
+    from benchmarks.world.loader import dump_scene, load_scene
+
+    w = room(moving_obstacles=[{**MOVER, "present": [4.0, 6.0]}])
+    assert w.scene.moving_obstacles[0].present == (4.0, 6.0)
+    f = tmp_path / "a.yaml"
+    f.write_text(dump_scene(w.scene))
+    assert load_scene(f) == w.scene
+    with pytest.raises(SceneError, match=r"moving_obstacles\[0\].present: from 6 s is after "
+                                         r"until 4 s"):
+        room(moving_obstacles=[{**MOVER, "present": [6.0, 4.0]}])
+    with pytest.raises(SceneError, match=r"present: expected \[from, until\]"):
+        room(moving_obstacles=[{**MOVER, "present": 4.0}])

@@ -63,6 +63,8 @@ class Observer:
     def _observe(self, q, t: float) -> list[Observation]:
         out = []
         for k, mo in enumerate(self.scene.moving_obstacles):
+            if not mo.present_at(t):
+                continue
             poly = np.asarray(mo.points_at(t), dtype=float)
             if self.mode is Perception.ORACLE:
                 v = (mo.trajectory.position(t + _DT) - mo.trajectory.position(max(0.0, t - _DT)))
@@ -128,9 +130,10 @@ class SonarObserver(Observer):
     def __init__(self, scene, sensor: SensorConfig, seed: int):
         super().__init__(scene, Perception.SONAR, sensor.max_range)
         statics = [np.asarray(p, float) for p in scene.planning_geometry(moving=False).polygons()]
-        moving = [mo.points_at for mo in scene.moving_obstacles]
+        movers = scene.moving_obstacles
         self.sonar = RangeSensor(sensor, PolygonCaster(
-            statics, lambda t: [f(t) for f in moving]), np.random.default_rng([seed, 0x50AA]))
+            statics, lambda t: [m.points_at(t) for m in movers if m.present_at(t)]),
+            np.random.default_rng([seed, 0x50AA]))
         faultless = dataclasses.replace(sensor, noise_sigma=0.0,
                                         **dict.fromkeys(MISREAD_RATES, 0.0))
         self.map_sonar = RangeSensor(faultless, PolygonCaster(statics), np.random.default_rng(0))

@@ -233,6 +233,11 @@ class CollisionWorld:
         """Translation of every moving obstacle at time ``t``."""
         return [mo.trajectory.position(t) for mo in self.scene.moving_obstacles]
 
+    def _present(self, t: float):
+        """(index, offset, pieces) of every moving obstacle that exists at time ``t``."""
+        return [(k, mo.trajectory.position(t), pieces) for k, (mo, pieces)
+                in enumerate(zip(self.scene.moving_obstacles, self._moving)) if mo.present_at(t)]
+
     def is_valid(self, q, t: float = 0.0) -> bool:
         """True when the reference point is in bounds and the robot at ``q`` is free.
 
@@ -246,7 +251,7 @@ class CollisionWorld:
             if self._hits_static(obj):
                 return False
         if self._moving:
-            for offset, pieces in zip(self.moving_offsets(t), self._moving):
+            for _, offset, pieces in self._present(t):
                 for _, mobj in pieces:
                     self._place(mobj, offset)
                     for obj in self._robot:
@@ -286,7 +291,7 @@ class CollisionWorld:
             for label, sobj in zip(self._labels, self._static):
                 if _collide(obj, sobj):
                     return label
-            for k, (offset, pieces) in enumerate(zip(self.moving_offsets(t), self._moving)):
+            for k, offset, pieces in self._present(t):
                 for _, mobj in pieces:
                     self._place(mobj, offset)
                     if _collide(obj, mobj):
@@ -331,7 +336,7 @@ class CollisionWorld:
         q0 = np.asarray(q0, dtype=float)
         q1 = np.asarray(q1, dtype=float)
         return not any(self._relative_sweep_hits(pieces, q0 - offset, q1 - offset)
-                       for offset, pieces in zip(self.moving_offsets(t), self._moving))
+                       for _, offset, pieces in self._present(t))
 
     def _relative_sweep_hits(self, pieces, ra, rb) -> bool:
         """The robot sweeping ``ra -> rb`` relative to a moving obstacle hits one of its
@@ -345,7 +350,10 @@ class CollisionWorld:
 
     def _moving_segment_valid(self, q0, q1, t0: float, t1: float) -> bool:
         for mo, pieces in zip(self.scene.moving_obstacles, self._moving):
-            for ta, tb in _linear_pieces(mo.trajectory, t0, t1):
+            during = mo.present_during(t0, t1)  # only while the obstacle exists
+            if during is None:
+                continue
+            for ta, tb in _linear_pieces(mo.trajectory, *during):
                 def robot_at(t):
                     return q0 if t1 == t0 else q0 + (q1 - q0) * (t - t0) / (t1 - t0)
                 # relative motion robot - obstacle is linear on [ta, tb]
@@ -395,7 +403,7 @@ class CollisionWorld:
                 data = fcl.DistanceData(request=req)
                 self._manager.distance(obj, data, fcl.defaultDistanceCallback)
                 best = min(best, data.result.min_distance)
-            for offset, pieces in zip(self.moving_offsets(t), self._moving):
+            for _, offset, pieces in self._present(t):
                 for _, mobj in pieces:
                     self._place(mobj, offset)
                     req = fcl.DistanceRequest(gjk_solver_type=_SOLVER)
@@ -408,8 +416,8 @@ class CollisionWorld:
             if self.scene.grid is not None:
                 polys += [box_polygon(*r) for r in grid_rectangles(self.scene.grid)]
             self._clearance = PolygonClearance(polys, self.scene.robot.points())
-        movers = [(shape_polygon(mo.shape), offset)
-                  for mo, offset in zip(self.scene.moving_obstacles, self.moving_offsets(t))]
+        movers = [(shape_polygon(self.scene.moving_obstacles[k].shape), offset)
+                  for k, offset, _ in self._present(t)]
         return self._clearance.at(q, movers)
 
     def thinnest_feature(self) -> float:

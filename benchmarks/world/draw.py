@@ -58,7 +58,9 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
         pts = mo.points_at(t)[:, :2]
         if scene.dim == 3:
             pts = convex_hull_2d(pts)
-        ax.add_patch(MplPolygon(pts, closed=True, fc=MOVING, ec="black", alpha=0.6, lw=0.5))
+        if mo.present_at(t):  # its path is drawn either way
+            ax.add_patch(MplPolygon(pts, closed=True, fc=MOVING, ec="black", alpha=0.6,
+                                    lw=0.5))
         way = np.array([w[1] for w in mo.trajectory.waypoints])[:, :2]
         ref = shape_points(mo.shape)[:, :2].mean(axis=0)
         ax.plot(way[:, 0] + ref[0], way[:, 1] + ref[1], ":", color=MOVING, lw=1.2)

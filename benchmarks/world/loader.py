@@ -269,6 +269,20 @@ def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | Non
     return traj
 
 
+def _present(r: FieldReader, value, field: str):
+    """``[from, until]`` seconds, ``from <= until``; False when it is not one."""
+    if not isinstance(value, list) or len(value) != 2:
+        r.fail(field, "expected [from, until] (seconds)")
+        return False
+    a, b = (r.number(v, f"{field}[{k}]") for k, v in enumerate(value))
+    if a is None or b is None:
+        return False
+    if a > b:
+        r.fail(field, f"from {a:g} s is after until {b:g} s")
+        return False
+    return (a, b)
+
+
 def _sensor(r: FieldReader, value) -> Sensor | None:
     m = r.mapping(value, "sensor", dict.fromkeys(("beams", "max_range", "beam_width_deg",
                                                   "noise_sigma", "guard", "perception",
@@ -377,13 +391,14 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
         raw_mov = []
     for i, mo in enumerate(raw_mov):
         f = f"moving_obstacles[{i}]"
-        mm = r.mapping(mo, f, {"shape": True, "trajectory": True})
+        mm = r.mapping(mo, f, {"shape": True, "trajectory": True, "present": False})
         if mm is None:
             continue
         shape = _shape(r, mm["shape"], f + ".shape", dim)
         traj = _trajectory(r, mm["trajectory"], f + ".trajectory", dim)
-        if shape is not None and traj is not None:
-            moving.append(MovingObstacle(shape, traj))
+        present = _present(r, mm["present"], f + ".present") if "present" in mm else None
+        if shape is not None and traj is not None and present is not False:
+            moving.append(MovingObstacle(shape, traj, present))
 
     sensor = _sensor(r, m["sensor"]) if "sensor" in m else None
     ref = None

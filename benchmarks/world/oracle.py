@@ -112,7 +112,11 @@ def _blocked(scene: Scene, t: float, step: float, grow: float, xs, ys) -> np.nda
     """Cells within ``grow`` of the region the moving obstacles sweep during the step."""
     blocked = np.zeros((len(xs), len(ys)), dtype=bool)
     for mo in scene.moving_obstacles:
-        pts = np.vstack([mo.points_at(t + f * step)[:, :2] for f in (0.0, 0.5, 1.0)])
+        during = mo.present_during(t, t + step)
+        if during is None:
+            continue
+        a, b = during
+        pts = np.vstack([mo.points_at(a + f * (b - a))[:, :2] for f in (0.0, 0.5, 1.0)])
         region = shapely.MultiPoint(pts).convex_hull.buffer(grow, 16)
         x0, y0, x1, y1 = region.bounds
         i0, i1 = np.searchsorted(xs, [x0, x1])

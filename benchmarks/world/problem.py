@@ -49,7 +49,7 @@ def scene_problem(scene: Scene, *, freeze_at: float | None = None) -> Problem:
         obstacles = scene.moving_obstacles
 
         def moving_at(t: float):
-            return [m.points_at(t) for m in obstacles]
+            return [m.points_at(t) for m in obstacles if m.present_at(t)]
 
     return Problem(scene.name, geometry, tuple(float(v) for v in scene.start),
                    tuple(float(v) for v in scene.goal), sensor_config(scene), moving_at)

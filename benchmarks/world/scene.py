@@ -315,16 +315,35 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class MovingObstacle:
-    """A shape (in its own frame) translated along a trajectory."""
+    """A shape (in its own frame) translated along a trajectory.
+
+    ``present`` is the closed time interval ``(from, until)`` during which the obstacle
+    exists (a pedestrian of a recorded sequence between its first and last frame); None:
+    always.  Outside it the obstacle is nowhere: nothing collides with it, nobody sees it.
+    """
 
     shape: Shape
     trajectory: Trajectory
+    present: tuple[float, float] | None = None
 
     def points_at(self, t: float) -> np.ndarray:
         return shape_points(self.shape) + self.trajectory.position(t)
 
+    def present_at(self, t: float) -> bool:
+        return self.present is None or self.present[0] <= t <= self.present[1]
+
+    def present_during(self, t0: float, t1: float) -> tuple[float, float] | None:
+        """The part of ``[t0, t1]`` the obstacle exists in (None if it is absent all of it)."""
+        if self.present is None:
+            return t0, t1
+        a, b = max(t0, self.present[0]), min(t1, self.present[1])
+        return (a, b) if a <= b else None
+
     def to_dict(self) -> dict:
-        return {"shape": self.shape.to_dict(), "trajectory": self.trajectory.to_dict()}
+        out = {"shape": self.shape.to_dict(), "trajectory": self.trajectory.to_dict()}
+        if self.present is not None:
+            out["present"] = list(self.present)
+        return out
 
 
 #: the fastest a moving obstacle may move unless its trajectory declares ``max_speed``
@@ -425,7 +444,7 @@ class Scene:
             if tuple(self.grid.origin) == tuple(self.workspace.min):
                 hint = self.grid.cell_size
         if moving:
-            obstacles += [m.points_at(t) for m in self.moving_obstacles]
+            obstacles += [m.points_at(t) for m in self.moving_obstacles if m.present_at(t)]
         return PlanningGeometry(tuple(obstacles), self.robot.points(),
                                 tuple(self.workspace.min), tuple(self.workspace.max), hint,
                                 layers)
