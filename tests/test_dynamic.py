@@ -148,7 +148,8 @@ def test_a_scene_no_robot_can_finish_is_flagged(tmp_path):
     from support import REPO
 
     parked = {"shape": {"polygon": SQUARE},  # parks on the goal at t = 1 s, for ever
-              "trajectory": {"waypoints": [[0.0, 9.0, 5.0], [1.0, 9.0, 9.0]], "mode": "hold"}}
+              "trajectory": {"waypoints": [[0.0, 9.0, 5.0], [1.0, 9.0, 9.0]], "mode": "hold",
+                             "max_speed": 4.0}}
     data = {**BASE_2D, "obstacles": [], "start": [1.0, 1.0], "goal": [9.0, 9.0],
             "moving_obstacles": [parked]}
     f = tmp_path / "parked.yaml"

@@ -39,7 +39,8 @@ FAR = {**ROOM, "name": "far-mover", "moving_obstacles": [
      "trajectory": {"waypoints": [[0.0, 1.0, 8.0], [8.0, 9.0, 8.0]], "mode": "hold"}}]}
 BAR = {**ROOM, "name": "bar-sweep", "moving_obstacles": [
     {"shape": {"rectangle": {"min": [-1.0, -0.4], "max": [11.0, 0.4]}},
-     "trajectory": {"waypoints": [[0.0, 0.0, -9.0], [0.5, 0.0, 11.0]], "mode": "hold"}}]}
+     "trajectory": {"waypoints": [[0.0, 0.0, -9.0], [0.5, 0.0, 11.0]], "mode": "hold",
+                    "max_speed": 40.0}}]}
 
 STRAIGHT_S = 8.0  # 8 m at 1 m/s
 PERIOD_S = 0.1
