@@ -7,13 +7,15 @@ from pathlib import Path
 
 from ..errors import SceneError
 from ..world.loader import load_scene
-from ..world.scenesets import iter_scene_files
+from ..world.scenesets import is_pedestrian_file, iter_scene_files
 
 
 def add_parser(sub, name: str) -> None:
     p = sub.add_parser(name, help="validate scene files or folders",
-                       description="Validate scene files (.yaml) and MovingAI scenario files "
-                                   "(.scen), or every such file under a folder, and print every "
+                       description="Validate scene files (.yaml), MovingAI scenario files "
+                                   "(.scen) and pedestrian trajectory files (.txt, the ETH/UCY "
+                                   "format: one line per bad row), or every such file under a "
+                                   "folder, and print every "
                                    "problem found as 'FILE: FIELD: PROBLEM'. A 2D scene with "
                                    "moving obstacles must also be solvable: the space-time "
                                    "oracle must find a certified arrival within 60 s, and no "
@@ -34,12 +36,28 @@ def check_file(path: Path) -> tuple[list[str], str]:
 
             scenes_from_scen(path)
             return [], ""
+        if is_pedestrian_file(path):
+            return [], _episodes_said(path)
         scene = load_scene(path)
         if scene.is_dynamic and scene.dim == 2:
             return _oracle_problems(path, scene), speeds(scene)
         return [], speeds(scene)
     except SceneError as e:
         return [str(p) for p in e.problems], ""
+
+
+def _episodes_said(path: Path) -> str:
+    from ..world.pedestrians import episodes, read_tracks
+
+    ok, skipped = episodes(path)
+    reasons: dict[str, int] = {}
+    for why in skipped.values():
+        key = why.split(" (")[0].split(" of pedestrian")[0]
+        key = "too short" if key.startswith("travels") else key
+        reasons[key] = reasons.get(key, 0) + 1
+    left = "; ".join(f"{n} {why}" for why, n in sorted(reasons.items()))
+    return (f"{len(read_tracks(path))} pedestrians, {len(ok)} episodes"
+            + (f" (left out: {left})" if left else ""))
 
 
 def speeds(scene) -> str:

@@ -2,10 +2,12 @@
 
 The scenes folder is, in order: ``$POTPLAN_SCENES``; ``./scenes`` in the current
 directory; the ``scenes/`` folder of the source tree this package was installed from.
-A scene set is a sub-folder; its scenes are its ``*.yaml`` files plus one scene per
-line of each ``*.scen`` MovingAI scenario file (limited to the buckets named in the
-set's ``buckets.txt`` if present).  A scene argument on the command line is a file, a
-folder, a set name, or ``FILE.scen#LINE`` for one MovingAI scenario.
+A scene set is a sub-folder; its scenes are its ``*.yaml`` files, one scene per line of
+each ``*.scen`` MovingAI scenario file (limited to the buckets named in the set's
+``buckets.txt`` if present), and one episode per eligible pedestrian of each ``*.txt``
+pedestrian file (the ETH/UCY format, :mod:`benchmarks.world.pedestrians`).  A scene
+argument on the command line is a file, a folder, a set name, ``FILE.scen#LINE`` for
+one MovingAI scenario or ``FILE.txt#ID`` for one pedestrian's episode.
 """
 
 from __future__ import annotations
@@ -51,6 +53,10 @@ class SceneSource:
     def load(self) -> Scene:
         if self.line is None:
             return load_scene(self.path)
+        if is_pedestrian_file(self.path):
+            from .pedestrians import episode_scene
+
+            return episode_scene(self.path, self.line)
         scene = _scenarios(str(self.path), self.path.stat().st_mtime_ns).get(self.line)
         if scene is None:
             raise SceneError(FieldProblem(str(self.path), f"line {self.line}",
@@ -68,12 +74,31 @@ def _scenarios(path: str, mtime_ns: int) -> dict[int, Scene]:
     return {int(s.path.rpartition("#")[2]): s for s in scenes_from_scen(path)}
 
 
+def is_pedestrian_file(path) -> bool:
+    """A ``.txt`` file other than a MovingAI set's ``buckets.txt``."""
+    path = Path(path)
+    return path.suffix == ".txt" and path.name != "buckets.txt"
+
+
+def _pedestrian_files(folder: Path) -> list[Path]:
+    return [p for p in sorted(folder.glob("*.txt")) if is_pedestrian_file(p)]
+
+
+def pedestrian_sources(path: Path, set_name: str = "") -> list[SceneSource]:
+    """One source per episode of a pedestrian file (bucket 0: ``--sample K`` draws K of
+    each file's episodes)."""
+    from .pedestrians import episodes
+
+    return [SceneSource(path, ident, set_name, 0) for ident in episodes(path)[0]]
+
+
 def set_names(root: Path | None = None) -> list[str]:
     root = root or scenes_root()
     if not root.is_dir():
         return []
     return sorted(p.name for p in root.iterdir()
-                  if p.is_dir() and (any(p.glob("*.yaml")) or any(p.glob("*.scen"))))
+                  if p.is_dir() and (any(p.glob("*.yaml")) or any(p.glob("*.scen"))
+                                     or _pedestrian_files(p)))
 
 
 def set_description(name: str, root: Path | None = None) -> str:
@@ -103,6 +128,8 @@ def sources_in_folder(folder: Path, set_name: str = "") -> list[SceneSource]:
         for sc in read_scen(scen):
             if buckets is None or sc.bucket in buckets:
                 out.append(SceneSource(scen, sc.line, set_name, sc.bucket))
+    for txt in _pedestrian_files(folder):
+        out += pedestrian_sources(txt, set_name)
     return out
 
 
@@ -120,6 +147,8 @@ def resolve(arg: str, root: Path | None = None) -> list[SceneSource]:
     if line:
         if not p.is_file():
             raise UnknownNameError(f"{path_part}: no such scenario file")
+        if is_pedestrian_file(p) and not line.isdigit():
+            raise UnknownNameError(f"{arg}: the part after '#' must be a pedestrian id")
         if not line.isdigit():
             raise UnknownNameError(f"{arg}: the part after '#' must be a line number")
         return [SceneSource(p, int(line), p.parent.name)]
@@ -127,6 +156,8 @@ def resolve(arg: str, root: Path | None = None) -> list[SceneSource]:
         from .movingai import read_scen
 
         return [SceneSource(p, sc.line, p.parent.name, sc.bucket) for sc in read_scen(p)]
+    if p.is_file() and is_pedestrian_file(p):  # every episode of one pedestrian file
+        return pedestrian_sources(p, p.parent.name)
     if p.is_file():
         return [SceneSource(p, None, p.parent.name)]
     if p.is_dir():
@@ -147,6 +178,7 @@ def iter_scene_files(paths: list[str]) -> Iterator[Path]:
         if p.is_dir():
             yield from sorted(p.rglob("*.yaml"))
             yield from sorted(p.rglob("*.scen"))
+            yield from (f for f in sorted(p.rglob("*.txt")) if is_pedestrian_file(f))
         else:
             yield p
 
