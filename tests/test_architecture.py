@@ -274,6 +274,8 @@ JUDGE = ("benchmarks.world.collision", "benchmarks.world.reference",
 DATA_TYPES = {"potplan.problem": {"Perception", "Problem", "SensorConfig", "FailureCode",
                                   "Observation"},
               "potplan.globalmap.pipeline": {"PlanningGeometry"},
+              # the suite's error base (benchmarks.errors derives from it): no computation
+              "potplan.errors": {"PotplanError"},
               "potplan.globalmap.ours.raster_layers": {"OccupancyLayer"}}
 
 

@@ -6,7 +6,6 @@ snapshots, clearance, moving obstacles in 3D and the linear pieces of a trajecto
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -178,7 +177,9 @@ def test_moving_obstacles_in_3d_are_certified():
 
 # -- where a trajectory's velocity may change ----------------------------------------------
 def traj(mode, times):
-    return SimpleNamespace(mode=mode, waypoints=[(t, 0.0, 0.0) for t in times])
+    from benchmarks.world.moving import Trajectory
+
+    return Trajectory(tuple((float(t), (0.0, 0.0)) for t in times), mode)
 
 
 @pytest.mark.parametrize("mode,times,t0,t1,cuts", [
@@ -192,12 +193,12 @@ def traj(mode, times):
     ("loop", [5], 0, 3, [0, 3]),
 ])
 def test_linear_pieces_cut_where_the_velocity_may_change(mode, times, t0, t1, cuts):
-    pieces = collision._linear_pieces(traj(mode, times), t0, t1)
+    pieces = traj(mode, times).linear_pieces(t0, t1)
     assert pieces == list(zip(cuts, cuts[1:]))
 
 
 def test_an_instant_is_one_piece():
-    assert collision._linear_pieces(traj("loop", [0, 1]), 2.0, 2.0) == [(2.0, 2.0)]
+    assert traj("loop", [0, 1]).linear_pieces(2.0, 2.0) == [(2.0, 2.0)]
 
 
 def test_prism_faces_close_the_prism():

@@ -353,7 +353,7 @@ class CollisionWorld:
             during = mo.present_during(t0, t1)  # only while the obstacle exists
             if during is None:
                 continue
-            for ta, tb in _linear_pieces(mo.trajectory, *during):
+            for ta, tb in mo.trajectory.linear_pieces(*during):
                 def robot_at(t):
                     return q0 if t1 == t0 else q0 + (q1 - q0) * (t - t0) / (t1 - t0)
                 # relative motion robot - obstacle is linear on [ta, tb]
@@ -429,28 +429,3 @@ class CollisionWorld:
         """
         obstacle = min(self._piece_widths) if self._piece_widths else math.inf
         return obstacle + self.robot_width
-
-
-def _linear_pieces(traj, t0: float, t1: float) -> list[tuple[float, float]]:
-    """Split ``[t0, t1]`` where the trajectory's velocity may change."""
-    times = [w[0] for w in traj.waypoints]
-    if len(times) < 2:
-        return [(t0, t1)]
-    start, end = times[0], times[-1]
-    period = end - start
-    cuts = {t0, t1}
-    if traj.mode == "hold":
-        cuts.update(t for t in times if t0 < t < t1)
-    else:
-        span = period if traj.mode == "loop" else 2 * period
-        rel = [t - start for t in times]
-        if traj.mode == "pingpong":
-            rel = rel + [2 * period - r for r in rel]
-        k0 = math.floor((t0 - start) / span) if t0 > start else 0
-        k = k0
-        while start + k * span <= t1:
-            cuts.update(start + k * span + r for r in rel if t0 < start + k * span + r < t1)
-            k += 1
-        cuts.update(t for t in times if t0 < t < t1)
-    ordered = sorted(cuts)
-    return [(a, b) for a, b in zip(ordered, ordered[1:])] or [(t0, t1)]

@@ -10,7 +10,6 @@ are refused before they are read, and grid layers larger than
 
 from __future__ import annotations
 
-import difflib
 from pathlib import Path
 
 import numpy as np
@@ -21,12 +20,11 @@ from potplan.problem import Perception
 from ..errors import FieldProblem, SceneError
 from .fields import AXES, FieldReader, join_field, simple_polygon, type_name
 from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
+from .moving import parse_present, parse_trajectory
 from .scene import (
     BLOCKED_CHARS,
     FREE_CHARS,
-    MAX_SPEED_MPS,
     MISREAD_RATES,
-    TRAJECTORY_MODES,
     BoxShape,
     CircleShape,
     ConvexShape,
@@ -37,7 +35,6 @@ from .scene import (
     Robot,
     Scene,
     Sensor,
-    Trajectory,
     Workspace,
     scene_to_dict,
 )
@@ -218,71 +215,6 @@ def _grid(r: FieldReader, value, base: Path, limits: LoadLimits) -> Grid | None:
     return Grid(origin, size, tuple(rows), source)
 
 
-def _trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | None:
-    m = r.mapping(value, field, {"waypoints": True, "mode": False, "max_speed": False})
-    if m is None:
-        return None
-    declared = None
-    if "max_speed" in m:
-        declared = r.number(m["max_speed"], field + ".max_speed")
-        if declared is not None and not declared > 0:
-            r.fail(field + ".max_speed", f"must be > 0 m/s, got {declared:g}")
-            return None
-    mode = r.string(m.get("mode", "hold"), field + ".mode")
-    if mode is not None and mode not in TRAJECTORY_MODES:
-        close = difflib.get_close_matches(mode, TRAJECTORY_MODES, n=1)
-        hint = f" (did you mean '{close[0]}'?)" if close else ""
-        r.fail(field + ".mode", f"must be one of {', '.join(TRAJECTORY_MODES)}{hint}")
-        mode = None
-    wps = m["waypoints"]
-    f = field + ".waypoints"
-    if not isinstance(wps, list) or not wps:
-        r.fail(f, "expected a non-empty list of [t, x, y" + (", z]" if dim == 3 else "]"))
-        return None
-    out = []
-    for i, w in enumerate(wps):
-        if not isinstance(w, list) or len(w) != dim + 1:
-            r.fail(f"{f}[{i}]", f"expected [t, {', '.join(AXES[:dim])}] "
-                   f"({dim + 1} numbers) for a {dim}D scene")
-            return None
-        vals = [r.number(v, f"{f}[{i}][{k}]") for k, v in enumerate(w)]
-        if any(v is None for v in vals):
-            return None
-        out.append((vals[0], tuple(vals[1:])))
-    for i in range(1, len(out)):
-        if out[i][0] <= out[i - 1][0]:
-            r.fail(f"{f}[{i}]", f"time {out[i][0]} is not after {out[i - 1][0]} "
-                   "(times must increase)")
-            return None
-    if mode == "loop" and out[0][1] != out[-1][1]:
-        r.fail(f, "a loop must end where it starts (last position != first)")
-        return None
-    if mode is None:
-        return None
-    traj = Trajectory(tuple(out), mode, declared)
-    cap = MAX_SPEED_MPS if declared is None else declared
-    if traj.fastest > cap * (1 + 1e-9):
-        why = (f"faster than its declared max_speed {declared:g} m/s" if declared is not None
-               else f"faster than {MAX_SPEED_MPS:g} m/s; declare max_speed to allow it")
-        r.fail(f, f"moves at {traj.fastest:.2f} m/s, {why}")
-        return None
-    return traj
-
-
-def _present(r: FieldReader, value, field: str):
-    """``[from, until]`` seconds, ``from <= until``; False when it is not one."""
-    if not isinstance(value, list) or len(value) != 2:
-        r.fail(field, "expected [from, until] (seconds)")
-        return False
-    a, b = (r.number(v, f"{field}[{k}]") for k, v in enumerate(value))
-    if a is None or b is None:
-        return False
-    if a > b:
-        r.fail(field, f"from {a:g} s is after until {b:g} s")
-        return False
-    return (a, b)
-
-
 def _sensor(r: FieldReader, value) -> Sensor | None:
     m = r.mapping(value, "sensor", dict.fromkeys(("beams", "max_range", "beam_width_deg",
                                                   "noise_sigma", "guard", "perception",
@@ -395,8 +327,9 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
         if mm is None:
             continue
         shape = _shape(r, mm["shape"], f + ".shape", dim)
-        traj = _trajectory(r, mm["trajectory"], f + ".trajectory", dim)
-        present = _present(r, mm["present"], f + ".present") if "present" in mm else None
+        traj = parse_trajectory(r, mm["trajectory"], f + ".trajectory", dim)
+        present = (parse_present(r, mm["present"], f + ".present") if "present" in mm
+                   else None)
         if shape is not None and traj is not None and present is not False:
             moving.append(MovingObstacle(shape, traj, present))
 

@@ -23,6 +23,8 @@ from shapely.geometry import Polygon as ShapelyPolygon
 
 from potplan.problem import Perception
 
+from .moving import MAX_SPEED_MPS, TRAJECTORY_MODES, Trajectory  # noqa: F401 (re-exported)
+
 Vec = tuple[float, ...]
 
 #: Characters of a grid layer (MovingAI convention) that block the robot.
@@ -256,61 +258,6 @@ def grid_rectangles(grid: Grid) -> list[tuple[float, float, float, float]]:
     return [tuple(r) for r in rects.tolist()]
 
 
-TRAJECTORY_MODES = ("hold", "loop", "pingpong")
-
-
-@dataclass(frozen=True)
-class Trajectory:
-    """Piecewise-linear motion of an obstacle's reference point.
-
-    ``waypoints`` are ``(t, position)`` with strictly increasing ``t``.  Before the
-    first time the obstacle rests at the first position.  After the last time it:
-    ``hold`` rests at the last position; ``loop`` restarts from the first waypoint
-    (the last position must equal the first, so the motion is continuous);
-    ``pingpong`` runs the waypoints backwards, then forwards again.
-
-    ``max_speed`` is the speed the scene declares the obstacle may reach (m/s), when it
-    moves faster than the loader's default cap (:data:`MAX_SPEED_MPS`); None: not declared.
-    """
-
-    waypoints: tuple[tuple[float, Vec], ...]
-    mode: str = "hold"
-    max_speed: float | None = None
-
-    @property
-    def fastest(self) -> float:
-        """The highest speed along the waypoints (m/s): the longest step over its time
-        (a loop's closing step and a pingpong's return are among the waypoints' own)."""
-        return max((math.dist(a[1], b[1]) / (b[0] - a[0])
-                    for a, b in zip(self.waypoints, self.waypoints[1:])), default=0.0)
-
-    def position(self, t: float) -> np.ndarray:
-        """Offset of the obstacle at time ``t`` (defined for every real ``t``)."""
-        times = np.array([w[0] for w in self.waypoints])
-        pos = np.array([w[1] for w in self.waypoints], dtype=float)
-        if len(times) == 1:
-            return pos[0].copy()
-        t0, t1 = times[0], times[-1]
-        period = t1 - t0
-        if t > t1 and self.mode == "loop":
-            t = t0 + math.fmod(t - t0, period)
-        elif t > t1 and self.mode == "pingpong":
-            phase = math.fmod(t - t0, 2 * period)
-            t = t0 + (phase if phase <= period else 2 * period - phase)
-        if t <= t0:
-            return pos[0].copy()
-        if t >= t1:
-            return pos[-1].copy()
-        return np.array([np.interp(t, times, pos[:, k]) for k in range(pos.shape[1])])
-
-    def to_dict(self) -> dict:
-        out = {
-            "waypoints": [[w[0], *w[1]] for w in self.waypoints],
-            "mode": self.mode,
-        }
-        if self.max_speed is not None:
-            out["max_speed"] = self.max_speed
-        return out
 
 
 @dataclass(frozen=True)
@@ -346,11 +293,6 @@ class MovingObstacle:
         return out
 
 
-#: the fastest a moving obstacle may move unless its trajectory declares ``max_speed``
-#: (m/s): a brisk walk is 1.5-2 m/s, a run 3 m/s or more; a scene faster than this is
-#: more likely a generator's mistake than a choice (the crowd family's closing legs once
-#: moved walkers at 25 m/s)
-MAX_SPEED_MPS = 3.0
 
 #: the sonar's misreading rates (fields of :class:`Sensor`, keys of its YAML block)
 MISREAD_RATES = ("dropout_rate", "specular_rate", "crosstalk_rate")

@@ -1,0 +1,168 @@
+"""Moving obstacles' motion: the piecewise-linear trajectory of a scene's moving
+obstacle, its speed cap, and how a scene file gives both (the loader's parsers of the
+``trajectory`` and ``present`` fields).  Shapes and the obstacle itself are in
+:mod:`benchmarks.world.scene`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fields import AXES, FieldReader
+
+Vec = tuple[float, ...]
+
+TRAJECTORY_MODES = ("hold", "loop", "pingpong")
+
+#: the fastest a moving obstacle may move unless its trajectory declares ``max_speed``
+#: (m/s): a brisk walk is 1.5-2 m/s, a run 3 m/s or more; a scene faster than this is
+#: more likely a generator's mistake than a choice (the crowd family's closing legs once
+#: moved walkers at 25 m/s)
+MAX_SPEED_MPS = 3.0
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Piecewise-linear motion of an obstacle's reference point.
+
+    ``waypoints`` are ``(t, position)`` with strictly increasing ``t``.  Before the
+    first time the obstacle rests at the first position.  After the last time it:
+    ``hold`` rests at the last position; ``loop`` restarts from the first waypoint
+    (the last position must equal the first, so the motion is continuous);
+    ``pingpong`` runs the waypoints backwards, then forwards again.
+
+    ``max_speed`` is the speed the scene declares the obstacle may reach (m/s), when it
+    moves faster than the loader's default cap (:data:`MAX_SPEED_MPS`); None: not declared.
+    """
+
+    waypoints: tuple[tuple[float, Vec], ...]
+    mode: str = "hold"
+    max_speed: float | None = None
+
+    @property
+    def fastest(self) -> float:
+        """The highest speed along the waypoints (m/s): the longest step over its time
+        (a loop's closing step and a pingpong's return are among the waypoints' own)."""
+        return max((math.dist(a[1], b[1]) / (b[0] - a[0])
+                    for a, b in zip(self.waypoints, self.waypoints[1:])), default=0.0)
+
+    def position(self, t: float) -> np.ndarray:
+        """Offset of the obstacle at time ``t`` (defined for every real ``t``)."""
+        times = np.array([w[0] for w in self.waypoints])
+        pos = np.array([w[1] for w in self.waypoints], dtype=float)
+        if len(times) == 1:
+            return pos[0].copy()
+        t0, t1 = times[0], times[-1]
+        period = t1 - t0
+        if t > t1 and self.mode == "loop":
+            t = t0 + math.fmod(t - t0, period)
+        elif t > t1 and self.mode == "pingpong":
+            phase = math.fmod(t - t0, 2 * period)
+            t = t0 + (phase if phase <= period else 2 * period - phase)
+        if t <= t0:
+            return pos[0].copy()
+        if t >= t1:
+            return pos[-1].copy()
+        return np.array([np.interp(t, times, pos[:, k]) for k in range(pos.shape[1])])
+
+    def to_dict(self) -> dict:
+        out = {
+            "waypoints": [[w[0], *w[1]] for w in self.waypoints],
+            "mode": self.mode,
+        }
+        if self.max_speed is not None:
+            out["max_speed"] = self.max_speed
+        return out
+
+    def linear_pieces(self, t0: float, t1: float) -> list[tuple[float, float]]:
+        """Split ``[t0, t1]`` where the trajectory's velocity may change."""
+        times = [w[0] for w in self.waypoints]
+        if len(times) < 2:
+            return [(t0, t1)]
+        start, end = times[0], times[-1]
+        period = end - start
+        cuts = {t0, t1}
+        if self.mode == "hold":
+            cuts.update(t for t in times if t0 < t < t1)
+        else:
+            span = period if self.mode == "loop" else 2 * period
+            rel = [t - start for t in times]
+            if self.mode == "pingpong":
+                rel = rel + [2 * period - r for r in rel]
+            k0 = math.floor((t0 - start) / span) if t0 > start else 0
+            k = k0
+            while start + k * span <= t1:
+                cuts.update(start + k * span + r for r in rel if t0 < start + k * span + r < t1)
+                k += 1
+            cuts.update(t for t in times if t0 < t < t1)
+        ordered = sorted(cuts)
+        return [(a, b) for a, b in zip(ordered, ordered[1:])] or [(t0, t1)]
+
+
+def parse_trajectory(r: FieldReader, value, field: str, dim: int) -> Trajectory | None:
+    m = r.mapping(value, field, {"waypoints": True, "mode": False, "max_speed": False})
+    if m is None:
+        return None
+    declared = None
+    if "max_speed" in m:
+        declared = r.number(m["max_speed"], field + ".max_speed")
+        if declared is not None and not declared > 0:
+            r.fail(field + ".max_speed", f"must be > 0 m/s, got {declared:g}")
+            return None
+    mode = r.string(m.get("mode", "hold"), field + ".mode")
+    if mode is not None and mode not in TRAJECTORY_MODES:
+        close = difflib.get_close_matches(mode, TRAJECTORY_MODES, n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        r.fail(field + ".mode", f"must be one of {', '.join(TRAJECTORY_MODES)}{hint}")
+        mode = None
+    wps = m["waypoints"]
+    f = field + ".waypoints"
+    if not isinstance(wps, list) or not wps:
+        r.fail(f, "expected a non-empty list of [t, x, y" + (", z]" if dim == 3 else "]"))
+        return None
+    out = []
+    for i, w in enumerate(wps):
+        if not isinstance(w, list) or len(w) != dim + 1:
+            r.fail(f"{f}[{i}]", f"expected [t, {', '.join(AXES[:dim])}] "
+                   f"({dim + 1} numbers) for a {dim}D scene")
+            return None
+        vals = [r.number(v, f"{f}[{i}][{k}]") for k, v in enumerate(w)]
+        if any(v is None for v in vals):
+            return None
+        out.append((vals[0], tuple(vals[1:])))
+    for i in range(1, len(out)):
+        if out[i][0] <= out[i - 1][0]:
+            r.fail(f"{f}[{i}]", f"time {out[i][0]} is not after {out[i - 1][0]} "
+                   "(times must increase)")
+            return None
+    if mode == "loop" and out[0][1] != out[-1][1]:
+        r.fail(f, "a loop must end where it starts (last position != first)")
+        return None
+    if mode is None:
+        return None
+    traj = Trajectory(tuple(out), mode, declared)
+    cap = MAX_SPEED_MPS if declared is None else declared
+    if traj.fastest > cap * (1 + 1e-9):
+        why = (f"faster than its declared max_speed {declared:g} m/s" if declared is not None
+               else f"faster than {MAX_SPEED_MPS:g} m/s; declare max_speed to allow it")
+        r.fail(f, f"moves at {traj.fastest:.2f} m/s, {why}")
+        return None
+    return traj
+
+
+def parse_present(r: FieldReader, value, field: str):
+    """``[from, until]`` seconds, ``from <= until``; False when it is not one."""
+    if not isinstance(value, list) or len(value) != 2:
+        r.fail(field, "expected [from, until] (seconds)")
+        return False
+    a, b = (r.number(v, f"{field}[{k}]") for k, v in enumerate(value))
+    if a is None or b is None:
+        return False
+    if a > b:
+        r.fail(field, f"from {a:g} s is after until {b:g} s")
+        return False
+    return (a, b)
