@@ -53,9 +53,11 @@ def test_check_lists_every_problem_of_every_file(tmp_path):
 def test_check_prints_each_moving_obstacles_fastest_speed():
     out = bench("check", "scenes/dynamic/two-crossers.yaml")
     assert out.returncode == 0, out.stderr
-    # two pingpong crossers: 8 m (y 9 -> 1) in 6 s, and 8 m (y 1 -> 9) in 5 s
+    # two pingpong crossers: 8 m (y 9 -> 1) in 6 s, and 8 m (y 1 -> 9) in 5 s; the blind
+    # robot's drive is held by tests/test_collision_queries.py
     assert out.stdout.splitlines()[0] == ("scenes/dynamic/two-crossers.yaml: ok; fastest "
-                                          "moving obstacle speeds (m/s): 1.33 1.60")
+                                          "moving obstacle speeds (m/s): 1.33 1.60; a blind "
+                                          "robot on the static shortest path is hit at 3.0 s")
 
 
 def test_show_writes_png(tmp_path):

@@ -255,3 +255,31 @@ def test_an_obstacles_presence_loads_round_trips_and_is_checked(tmp_path):
         room(moving_obstacles=[{**MOVER, "present": [6.0, 4.0]}])
     with pytest.raises(SceneError, match=r"present: expected \[from, until\]"):
         room(moving_obstacles=[{**MOVER, "present": 4.0}])
+
+
+def test_a_blind_robot_on_the_static_shortest_path_tells_a_control_from_a_test():
+    from benchmarks.world.blind import blind_drive
+    from benchmarks.world.reference import reference
+
+    # a box resting on the static shortest path 3 m from the start: present from t = 2.5 s
+    # to 3.5 s it meets the blind robot (1 m/s: there at t = 3 s, the two touching from
+    # 0.5 m before, so hit in the step that starts at 2.5 s); present only after the robot
+    # arrived (11.8 s), it never does
+    path = np.asarray(reference(room().scene).path)
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    k = int(np.searchsorted(np.cumsum(seg), 3.0))
+    before = float(np.sum(seg[:k]))
+    spot = path[k] + (path[k + 1] - path[k]) * (3.0 - before) / seg[k]
+
+    def resting(present):
+        return {"shape": MOVER["shape"], "present": present,
+                "trajectory": {"waypoints": [[0.0, *map(float, spot)]], "mode": "hold"}}
+
+    hit = blind_drive(room(moving_obstacles=[resting([2.5, 3.5])]).scene)
+    assert hit.hit_s == pytest.approx(2.5, abs=0.1 + 1e-9) and not hit.control
+    assert hit.describe() == ("a blind robot on the static shortest path is hit at "
+                              f"{hit.hit_s:.1f} s")
+    quiet = blind_drive(room(moving_obstacles=[resting([20.0, 30.0])]).scene)
+    assert quiet.control and quiet.arrival_s == pytest.approx(float(seg.sum()))
+    assert quiet.describe() == (f"a blind robot on the static shortest path arrives unhit "
+                                f"at {quiet.arrival_s:.1f} s (a control: no avoidance needed)")

@@ -21,8 +21,10 @@ def add_parser(sub, name: str) -> None:
                                    "oracle must find a certified arrival within 60 s, and no "
                                    "moving obstacle may move faster than 3 m/s unless its "
                                    "trajectory declares max_speed; each moving obstacle's "
-                                   "fastest speed is printed. Exit code 2 if any file has a "
-                                   "problem.")
+                                   "fastest speed is printed, and whether a blind robot "
+                                   "driving the static shortest path at full speed is hit "
+                                   "(if not, the scene is a control: it needs no avoidance). "
+                                   "Exit code 2 if any file has a problem.")
     p.add_argument("paths", nargs="+", metavar="PATH", help="scene files or folders")
     p.add_argument("-q", "--quiet", action="store_true", help="print problems only")
 
@@ -40,7 +42,10 @@ def check_file(path: Path) -> tuple[list[str], str]:
             return [], _episodes_said(path)
         scene = load_scene(path)
         if scene.is_dynamic and scene.dim == 2:
-            return _oracle_problems(path, scene), speeds(scene)
+            from ..world.blind import blind_drive
+
+            said = f"{speeds(scene)}; {blind_drive(scene).describe()}"
+            return _oracle_problems(path, scene), said
         return [], speeds(scene)
     except SceneError as e:
         return [str(p) for p in e.problems], ""

@@ -348,6 +348,12 @@ class CollisionWorld:
                     return True
         return False
 
+    def moving_segment_valid(self, q0, q1, t0: float, t1: float) -> bool:
+        """The robot translating ``q0 -> q1`` during ``[t0, t1]`` meets no moving
+        obstacle (the static map is not asked)."""
+        return self._moving_segment_valid(np.asarray(q0, float), np.asarray(q1, float),
+                                          float(t0), float(t1))
+
     def _moving_segment_valid(self, q0, q1, t0: float, t1: float) -> bool:
         for mo, pieces in zip(self.scene.moving_obstacles, self._moving):
             during = mo.present_during(t0, t1)  # only while the obstacle exists
