@@ -27,8 +27,10 @@ smoothing of G over the velocity space is not applied; near the goal the speed i
 the robot does not overshoot it.
 
 Obstacles: the static map (the task's ``Problem``: a map-based local planner, like a
-navigation stack's costmap) and, in the execution loop, the moving obstacles the
-perception model reports.  On a bare OMPL problem (no ``Problem``) the clearance term is
+navigation stack's costmap), the workspace's boundary (the reference point must stay in
+the workspace box, as costmaps mark their bounds lethal: a trajectory that leaves it is
+inadmissible) and, in the execution loop, the moving obstacles the perception model
+reports.  On a bare OMPL problem (no ``Problem``) the clearance term is
 1 for every velocity whose trajectory OMPL's motion validator accepts and the velocity is
 inadmissible otherwise.
 
@@ -94,8 +96,11 @@ class DwaController:
     """One drive: the current velocity, the static map, a motion predictor."""
 
     def __init__(self, config: DwaConfig, start, goal, static_polygons, robot_radius: float,
-                 free_motion=None):
+                 free_motion=None, bounds=None):
         self.config = config
+        # the reference point's box (lo, hi), or None (a bare OMPL problem: its validator)
+        self.bounds = None if bounds is None else tuple(np.asarray(b, float)[:2]
+                                                        for b in bounds)
         self.goal = np.asarray(goal[:2], dtype=float)
         self.v = np.zeros(2)
         self.radius = float(robot_radius)
@@ -138,6 +143,10 @@ class DwaController:
             paths[moved] = shapely.linestrings(ends[moved])
             paths[~moved] = shapely.points(ends[~moved, 0])
             dist = np.minimum(dist, shapely.distance(self.static, paths)[:, None])
+        if self.bounds is not None:  # the reference point's room to the workspace's edge
+            lo, hi = self.bounds
+            margin = np.minimum(pts - lo, hi - pts).min(axis=2)  # (n, k), < 0 outside
+            dist = np.minimum(dist, margin + self.radius)
         for o, vel in observed:
             moved = [shapely.affinity.translate(o, *(vel * tk)) for tk in times]
             dist = np.minimum(dist, shapely.distance(np.asarray(moved)[None, :],
@@ -218,7 +227,9 @@ class DwaPlanner(ob.Planner):
         p = self.problem
         if p is None:
             return DwaController(self.config, start, goal, [], 0.0, free_motion)
-        return DwaController(self.config, start, goal, p.obstacles, p.robot_radius)
+        g = p.geometry
+        return DwaController(self.config, start, goal, p.obstacles, p.robot_radius,
+                             bounds=(g.lo, g.hi))
 
     def solve(self, ptc):
         si = self.getSpaceInformation()

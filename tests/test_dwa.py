@@ -54,3 +54,21 @@ def test_it_drives_a_bare_ompl_problem_through_the_motion_validator():
     ss.setPlanner(planner)
     assert OmplStatus.of(ss.solve(30.0)) is OmplStatus.EXACT_SOLUTION, planner.last_reason
     assert ss.getSolutionPath().check()
+
+
+def test_the_workspace_boundary_is_an_obstacle():
+    # the goal outside the room's right wall (x <= 5): a goal-seeking window would drive
+    # through it; with the workspace's bounds no admissible velocity leaves the room: the
+    # robot creeps toward the wall (clearance outweighs speed in G) and never crosses it
+    ctrl = DwaController(DwaConfig(), (4.0, 2.0), (9.0, 2.0), [], 0.2,
+                         bounds=((0.0, 0.0), (5.0, 4.0)))
+    q = (4.0, 2.0)
+    for k in range(300):
+        q = ctrl.drive(q, [], 0.1 * k)
+        assert 0.0 <= q[0] <= 5.0 and 0.0 <= q[1] <= 4.0, (k, q)
+    assert 4.5 < q[0] < 5.0
+    blind = DwaController(DwaConfig(), (4.0, 2.0), (9.0, 2.0), [], 0.2)  # no bounds given
+    q = (4.0, 2.0)
+    for k in range(40):
+        q = blind.drive(q, [], 0.1 * k)
+    assert q[0] > 5.0  # what it did before: out of the room
