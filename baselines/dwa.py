@@ -19,7 +19,8 @@ straight lines instead of circular arcs):
    The best admissible velocity is driven for one period.
 
 Deviations, stated: the trajectory is forward-simulated over ``horizon_s`` (the paper
-uses the arc up to the first obstacle), its clearance to the static map measured along
+uses the arc up to the first obstacle), or until it has come as far as the goal is (the
+robot stops there), its clearance to the static map measured along
 the whole straight segment, to moving obstacles at every control period of it; obstacles
 that move are predicted at constant velocity (the perception model's velocity, else
 estimated from successive observations, as potplan's local map does); the paper's
@@ -134,7 +135,13 @@ class DwaController:
         c = self.config
         steps = max(1, int(round(c.horizon_s / c.dt)))
         times = c.dt * np.arange(1, steps + 1)
-        pts = q[None, None, :] + cand[:, None, :] * times[None, :, None]  # (n, k, 2)
+        # a trajectory ends where it comes as far as the goal is (the robot stops there):
+        # what lies beyond the goal does not make a velocity toward it worse
+        speed = np.linalg.norm(cand, axis=1)
+        reach = float(np.linalg.norm(self.goal - q))
+        stop = np.where(speed > 1e-12, reach / np.maximum(speed, 1e-12), np.inf)
+        driven = np.minimum(times[None, :], stop[:, None])  # (n, k)
+        pts = q[None, None, :] + cand[:, None, :] * driven[:, :, None]  # (n, k, 2)
         dist = np.full(pts.shape[:2], c.clearance_cap + self.radius)
         if self.static is not None:
             ends = np.stack([np.broadcast_to(q, cand.shape), pts[:, -1]], axis=1)
