@@ -151,3 +151,8 @@ def _register_reactive_and_local() -> None:
              limitation="DWA is a local method: it stalls in a local minimum in front of an "
                         "obstacle across the way to the goal",
              expected_failures=("basic/triangle-robot.yaml", "basic/wall.yaml"))
+    register("human", "baselines.human:make_human", None,
+             "the pedestrian a crowd episode's robot replaces, as recorded (not a planner)",
+             kind=PlannerKind.REPLAY, tags={"human"}, dims=(2,),
+             limitation="not a planner: it replays a crowd episode's recorded walk and runs "
+                        "only on scenes that have one")

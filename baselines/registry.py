@@ -75,12 +75,15 @@ class PlannerKind(enum.Enum):
     LOCAL : a velocity-space local planner on the static map (``baselines.dwa``); in
         scenes with moving obstacles its controller is stepped every cycle with the
         perception model's observations.
+    REPLAY : not a planner: a recorded walk replayed (``baselines.human``, the ``human``
+        row of crowd episodes); a sweep runs it only on scenes with a recorded walk.
     """
 
     GRID = "grid"
     SAMPLING = "sampling"
     REACTIVE = "reactive"
     LOCAL = "local"
+    REPLAY = "replay"
 
 
 @dataclass(frozen=True)

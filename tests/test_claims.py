@@ -142,6 +142,18 @@ def test_the_title_claim_can_come_out_every_way():
     assert c.verdict.startswith("insufficient evidence (n = 5; needs about")
 
 
+def test_the_human_row_is_no_opponent_of_any_claim():
+    # the recorded people succeed in every episode, the planners in half: were the human
+    # row a planner not under test, the paper's method would be significantly below it
+    half = [_dyn(PAPER, "failed" if i % 2 else "solved", index=i) for i in range(50)]
+    others = [_dyn("himm-vff", "failed" if i % 2 else "solved", index=i) for i in range(50)]
+    people = [_dyn("human", index=i) for i in range(50)]
+    assert people[0].kind == "replay"
+    with_people = claim(half + others + people, "abstract, 6.2.3")
+    assert with_people.verdict == claim(half + others, "abstract, 6.2.3").verdict
+    assert "human" not in with_people.figures and "himm-vff" in with_people.figures
+
+
 def test_never_stops_is_judged_from_the_stopped_fraction_against_edge_detection():
     edge = [_dyn("edge-detect", index=i, stopped=0.3 + 0.001 * i) for i in range(10)]
     still = [_dyn(PAPER, index=i, stopped=0.01 * i) for i in range(10)]

@@ -251,3 +251,19 @@ def test_a_declared_speed_survives_the_round_trip_and_no_declaration_keeps_the_h
         moving_obstacles=[_mover([[0, 7, 2], [1, 7, 6]], max_speed=4.0)])), "b.yaml"))
     assert load_scene(write(tmp_path, dump_scene(fast), "c.yaml")) == fast
     assert content_hash(fast) != content_hash(plain)
+
+
+def test_a_recorded_walk_runs_from_start_to_goal_and_survives_the_round_trip(tmp_path):
+    walk = {"waypoints": [[0, 1, 1], [4, 5, 5], [8, 9, 9]]}
+    a = load_scene(write(tmp_path, mutate(lambda d: d.update(human=walk)), "a.yaml"))
+    assert a.human.waypoints[-1] == (8.0, (9.0, 9.0))
+    assert load_scene(write(tmp_path, dump_scene(a), "b.yaml")) == a
+    for bad, field, fragment in (
+            ({"waypoints": [[0, 2, 1], [8, 9, 9]]}, "human.waypoints[0]", "starts at the scene's"),
+            ({"waypoints": [[1, 1, 1], [8, 9, 9]]}, "human.waypoints[0]", "starts at t = 0"),
+            ({"waypoints": [[0, 1, 1], [8, 9, 8]]}, "human.waypoints[1]", "ends at the scene's"),
+            ({"waypoints": [[0, 1, 1], [8, 9, 9]], "mode": "loop"}, "human.waypoints",
+             "loop must end where it starts"),
+            ({"waypoints": [[0, 1, 1], [1, 9, 9]]}, "human.waypoints", "faster than 3 m/s")):
+        (problem,) = problems_of(write(tmp_path, mutate(lambda d: d.update(human=bad))))
+        assert f": {field}: " in problem and fragment in problem, problem

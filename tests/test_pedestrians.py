@@ -4,6 +4,8 @@ by line, one pedestrian replaced by the robot, the others replayed only while re
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from benchmarks.errors import SceneError
@@ -119,12 +121,28 @@ def test_a_pedestrian_file_is_a_set_of_episodes_on_the_command_line(seq):
 
 def test_an_episode_runs_through_the_harness_certified(seq, tmp_path):
     out = tmp_path / "res"
-    res = bench("run", f"{seq}#2", "--planners", "potplan-paper,bug2", "--out", out, "-q")
+    res = bench("run", f"{seq}#2", str(SCENES / "basic" / "open.yaml"), "--planners",
+                "potplan-paper,bug2,human", "--runs", "1", "--out", out, "-q")
     assert res.returncode == 0, res.stderr
-    by = {r["planner"]: r for r in records(out)}
+    recs = records(out)
+    by = {r["planner"]: r for r in recs if r["set_name"] != "basic"}
     assert by["potplan-paper"]["scene_key"].endswith("walk.txt#2")
     assert by["potplan-paper"]["dynamic"] and by["potplan-paper"]["status"] == "solved"
     assert by["potplan-paper"]["collisions"] == 0
+    # the human row: pedestrian 2's own walk (2 m in 0.8 s), nearest to pedestrian 1 at
+    # its end, (2, 1) against (3, 0): sqrt(2) less the two discs (polygons up to 1 cm wider)
+    human = by["human"]
+    assert human["kind"] == "replay" and human["status"] == "solved"
+    assert human["sim_time_s"] == pytest.approx(0.8) and human["perception"] == "recorded"
+    assert math.isnan(human["compute_s"]) and math.isnan(human["cycle_p95_s"])
+    assert 2 ** 0.5 - 0.62 - 1e-6 <= human["min_distance_m"] <= 2 ** 0.5 - 0.6
+    assert human["intimate_s"] == 0.0
+    # not on a scene without a recorded walk, and never in Planner Arena's logs
+    assert not [r for r in recs if r["set_name"] == "basic" and r["planner"] == "human"]
+    logs = "".join(p.read_text() for p in (out / "ompl").glob("*.log"))
+    assert "human" not in logs.lower() and "potplan-paper" in logs
+    report = (out / "report.md").read_text(encoding="utf-8")
+    assert "| human | 1 | 100% | 0 |" in report  # the crowd table's row
 
 
 def test_the_shipped_sequences_load_as_their_readme_says():

@@ -27,7 +27,9 @@ from potplan.problem import FailureCode, ReportingPlanner
 
 from support import BASE_2D, REPO, SCENES, iterations
 
-SPECS = registry.specs()
+#: the planners: every entry but the human row (kind REPLAY, a recorded walk that plans
+#: nothing; test_the_human_row_refuses_to_plan holds what it does instead)
+SPECS = [s for s in registry.specs() if s.kind is not registry.PlannerKind.REPLAY]
 BASIC_BY_KEY = {s.key: s.load() for s in resolve("basic", SCENES)}
 BASIC = list(BASIC_BY_KEY.values())
 OWN_SEEDED = [s for s in SPECS if s.config is not None and hasattr(s.config, "seed")]
@@ -174,7 +176,23 @@ def test_invalid_start(spec):
     assert not ss.haveExactSolutionPath()
 
 
-@pytest.mark.parametrize("name", registry.names())
+def test_the_human_row_refuses_to_plan(tmp_path):
+    spec = registry.get("human")
+    scene = BASIC[0]
+    ss = make_setup(scene)
+    planner = spec.make(ss.getSpaceInformation(), scene_problem(scene))
+    ss.setPlanner(planner)
+    assert status_name(ss.solve(1.0)) == "abort" and not ss.haveExactSolutionPath()
+    assert "plans nothing" in reason_of(planner)
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    out = subprocess.run([sys.executable, "-m", "benchmarks", "plan", "scenes/basic/open.yaml",
+                          "--planner", "human"], cwd=REPO, env=env, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "human is no planner" in out.stderr
+
+
+@pytest.mark.parametrize("name", [s.name for s in SPECS])
 def test_benchmark_plan_works_for_each(name, tmp_path):
     env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
     out = subprocess.run([sys.executable, "-m", "benchmarks", "plan", "scenes/basic/open.yaml",

@@ -9,6 +9,7 @@ from ompl import util as ou
 from baselines import registry
 from potplan.problem import report_of
 
+from ..errors import UsageError
 from ..world.draw import draw_path, draw_scene, new_figure, save_figure
 from ..world.ompl_setup import OmplStatus, make_setup, path_states
 from ..world.problem import scene_problem
@@ -42,6 +43,10 @@ def run(args) -> int:
     ou.RNG.setSeed(args.seed)  # before OMPL creates any generator
     load_plugins(args.plugin)
     spec = registry.get(args.planner)
+    if spec.kind is registry.PlannerKind.REPLAY:
+        raise UsageError(f"{spec.name} is no planner: it replays a crowd episode's recorded "
+                         f"walk; run it with `benchmark run FILE.txt#ID --planners "
+                         f"{spec.name}`")
     out = output_path(args.output) if args.output else None
     scene = load_one(args.scene)
     ss = make_setup(scene, motion=args.motion)

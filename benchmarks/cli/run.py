@@ -20,7 +20,7 @@ from baselines import registry
 from potplan.problem import Perception
 
 from ..errors import SceneError, UsageError
-from ..harness.execute import prepare_scene
+from ..harness.execute import applicable, prepare_scene
 from ..harness.export import provenance, write_meta, write_tables
 from ..harness.isolation import run_many
 from ..harness.ompl_logs import LogIndex
@@ -193,8 +193,9 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
         key, chash = src.key, identity["scenes"][src.key]
         for name in planners:
             spec = registry.get(name)
-            if scene.dim not in spec.dims:
-                continue  # e.g. planar reactive planners on 3D scenes: not applicable
+            if not applicable(spec, scene):
+                continue  # e.g. planar reactive planners on 3D scenes, the human row on
+                # scenes without a recorded walk
             limit = (args.dynamic_time_limit if scene.is_dynamic else
                      args.drive_time_limit if spec.simulated else args.time_limit)
             sim = args.sim_time_limit if spec.simulated and not scene.is_dynamic else 0.0

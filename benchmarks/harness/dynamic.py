@@ -52,6 +52,7 @@ from ..world.collision import CollisionWorld
 from ..world.problem import scene_perception
 from ..world.scene import Scene
 from .perception import Observer, make_observer
+from .proximity import timed_knots
 
 
 @dataclass(frozen=True)
@@ -89,6 +90,7 @@ class DynamicResult:
     cycles: list = field(default_factory=list)  # compute time per control cycle (s)
     trajectory: list = field(default_factory=list)  # every point the robot drove through
     cycle_positions: list = field(default_factory=list)  # at t = 0, dt, 2 dt, ...
+    knots: list = field(default_factory=list)  # (t, x, y, ...): the robot's timed motion
     collision_cycles: list = field(default_factory=list)  # indices of colliding cycles
     cycle_plans: list = field(default_factory=list)  # GRID: local path each cycle (thinned)
     subgoals: list = field(default_factory=list)  # GRID: the local map's sub-goals
@@ -163,7 +165,8 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     world = CollisionWorld(scene)
     perception = scene_perception(scene, cfg.perception)
     observer = make_observer(scene, perception, problem.sensor, seed)
-    res = DynamicResult(trajectory=[tuple(scene.start)], cycle_positions=[tuple(scene.start)])
+    res = DynamicResult(trajectory=[tuple(scene.start)], cycle_positions=[tuple(scene.start)],
+                        knots=[(0.0, *map(float, scene.start))])
     stepper, own_perception = _STEPPERS[planner_spec.kind]
     res.perception = own_perception or perception.value
     res.misreads = observer.misreads
@@ -191,6 +194,7 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
             res.collisions += 1
             res.collision_cycles.append(len(res.cycles) - 1)
         res.stopped_s += stood
+        res.knots += timed_knots(pts, t, cfg.speed_mps, None if arrived else t + dt)[1:]
         res.cycle_positions.append(pts[-1])
         res.trajectory += [p for a, p in zip(pts, pts[1:]) if math.dist(a, p) > 1e-12]
         q = pts[-1]

@@ -118,11 +118,27 @@ def execute(spec: RunSpec) -> RunRecord:
         rec.status, rec.reason_code = RunStatus.INVALID, FailureCode.INVALID_INPUT.value
         rec.message = f"{spec.planner} does not plan in {scene.dim}D"
         return rec
+    if not applicable(planner_spec, scene):
+        from baselines.human import NOT_APPLICABLE
+
+        rec.status, rec.reason_code = RunStatus.INVALID, FailureCode.INVALID_INPUT.value
+        rec.message = f"{spec.planner}: {NOT_APPLICABLE}"
+        return rec
     if scene.is_dynamic:
         outcome = _produce_dynamic(spec, scene, planner_spec, config, rec)
     else:
         outcome = _produce_static(spec, scene, planner_spec, config)
     return score(rec, outcome, scene)
+
+
+def applicable(planner_spec, scene) -> bool:
+    """Whether the planner runs on the scene at all: its dimension, and for the ``human``
+    row (:attr:`baselines.registry.PlannerKind.REPLAY`) a recorded walk to replay."""
+    from baselines.registry import PlannerKind
+
+    if scene.dim not in planner_spec.dims:
+        return False
+    return planner_spec.kind is not PlannerKind.REPLAY or scene.human is not None
 
 
 def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
@@ -171,36 +187,53 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
 
 
 def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord) -> Outcome:
+    from baselines.registry import PlannerKind
     from potplan.problem import Perception
 
     from ..world.problem import scene_problem
     from .dynamic import DynamicConfig, DynamicEnd, run_dynamic
+    from .human import replay_human
 
     cfg = DynamicConfig(perception=Perception(spec.perception))
     t0, c0 = time.perf_counter(), time.process_time()
-    res = run_dynamic(scene, scene_problem(scene), planner_spec, config, spec.seed,
-                      spec.time_limit_s, cfg)
+    if planner_spec.kind is PlannerKind.REPLAY:
+        res = replay_human(scene, cfg)
+    else:
+        res = run_dynamic(scene, scene_problem(scene), planner_spec, config, spec.seed,
+                          spec.time_limit_s, cfg)
     out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
     out.reached, out.path, out.reason = res.reached, list(res.trajectory), res.message
     out.timed_out = res.end is DynamicEnd.WALL_TIME
     out.reason_code = res.reason_code
     out.counters = dict(res.misreads)  # SONAR perception: the sonar's misreadings
-    out.dynamic = {"collisions": res.collisions, "replans": res.replans,
-                   "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
-                   "stopped_s": res.stopped_s,
-                   "cycle_positions": [list(map(float, q)) for q in res.cycle_positions],
-                   "collision_cycles": list(res.collision_cycles),
-                   "cycle_plans": res.cycle_plans, "subgoals": [list(g) for g in res.subgoals],
-                   "stopped_fraction": res.stopped_s / res.sim_time_s if res.sim_time_s else 0.0,
-                   "perception": res.perception, **res.cycle_stats(cfg.control_period_s),
-                   "compute_s": float(sum(res.cycles)), "travel_s": res.sim_time_s}
+    out.dynamic = _dynamic_fields(res, cfg, scene)
+    if planner_spec.kind is PlannerKind.REPLAY:  # a recording: nothing was computed
+        out.dynamic.update(dict.fromkeys(("compute_s", "cycle_mean_s", "cycle_p95_s",
+                                          "cycle_max_s", "over_period_fraction"), math.nan))
+    return out
+
+
+def _dynamic_fields(res, cfg, scene) -> dict:
+    """The record's dynamic fields of one drive (the loop's or a replayed walk's)."""
+    from .proximity import crowd_metrics
+
+    fields = {"collisions": res.collisions, "replans": res.replans,
+              "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
+              "stopped_s": res.stopped_s,
+              "cycle_positions": [list(map(float, q)) for q in res.cycle_positions],
+              "collision_cycles": list(res.collision_cycles),
+              "cycle_plans": res.cycle_plans, "subgoals": [list(g) for g in res.subgoals],
+              "stopped_fraction": res.stopped_s / res.sim_time_s if res.sim_time_s else 0.0,
+              "perception": res.perception, **res.cycle_stats(cfg.control_period_s),
+              "compute_s": float(sum(res.cycles)), "travel_s": res.sim_time_s,
+              **crowd_metrics(scene, res.knots)}
     if scene.dim == 2:  # the space-time oracle of the same speed and period
         from ..world.oracle import earliest_arrival
 
         arrival = earliest_arrival(scene, cfg.speed_mps, cfg.control_period_s)
         if arrival.solvable:
-            out.dynamic["oracle_arrival_s"] = arrival.time_s
-    return out
+            fields["oracle_arrival_s"] = arrival.time_s
+    return fields
 
 
 def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:

@@ -15,6 +15,8 @@ What the logs say, so that a Planner Arena database never contradicts our report
   settings; planners appear in one fixed order in every log (the sweep's order).
 - The seed and the reference length are not plottable run attributes (they are in
   ``runs.csv``; the length ratio to the reference is).
+- The ``human`` row of crowd episodes (kind ``replay``, a recorded walk) is no planner
+  and is left out of the logs; the report shows it.
 - ``+simplify`` entries log what OMPL's ``Benchmark`` logs with ``simplify`` on: ``time``
   is the solve, ``simplification time`` the simplifier, ``solution length`` the
   planner's path before simplification (only if that path is certified too) and the
@@ -277,6 +279,8 @@ def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) 
     experiments their properties.  A sweep's end uses :func:`write_ompl_logs_of_store`."""
     by_log: dict[tuple, list] = {}  # (scene, a variant's settings): its runs
     for r in records:
+        if r.kind == "replay":
+            continue  # the human row: a recording, no planner (see the module docstring)
         by_log.setdefault(_log_key(r), []).append(r)
     set_names = {key: recs[0].set_name for key, recs in by_log.items()}
     return _write_logs(set_names, by_log.__getitem__, out, meta, scenes)
@@ -306,6 +310,8 @@ class LogIndex:
         self.set_names: dict[tuple, str] = {}
 
     def add(self, place: int, r) -> None:
+        if r.kind == "replay":
+            return  # the human row: a recording, no planner
         key = _log_key(r)
         self.places.setdefault(key, []).append(place)
         self.set_names.setdefault(key, r.set_name)

@@ -211,6 +211,13 @@ class RunRecord:
     cycle_p95_s: float = math.nan
     cycle_max_s: float = math.nan
     over_period_fraction: float = math.nan
+    # dynamic: nearness to the moving obstacles and the motion's quality
+    # (benchmarks.harness.proximity)
+    min_distance_m: float = math.nan
+    intimate_s: float = math.nan
+    min_ttc_s: float = math.nan
+    path_irregularity: float = math.nan
+    jerk_mps3: float = math.nan
     simplification_s: float = math.nan  # +simplify: OMPL's simplifier (inside time_s)
     raw_length_m: float = math.nan  # +simplify: the planner's certified path before it
     progress: list = field(default_factory=list)  # anytime: OMPL's progress samples

@@ -67,7 +67,9 @@ def judge_claims(records) -> list:
     """Every claim of the paper the suite tests, in the paper's order, each judged on the
     paper's method and on our extension.  The misreading claim has the ``noisy`` set (a
     faulty sonar, no bumper) to itself: the others are judged on the scenes with a
-    faultless sensor."""
+    faultless sensor.  The ``human`` row (kind ``replay``: a recording) is no planner and
+    takes part in no claim."""
+    records = [r for r in records if r.kind != "replay"]
     clean = [r for r in records if misreads_of(r) is None]
     static = [r for r in clean if not r.dynamic]
     dynamic = of(clean, dynamic=True)

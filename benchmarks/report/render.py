@@ -28,6 +28,7 @@ from .blocks import (
     to_html,
     to_markdown,
 )
+from .crowds import crowd_section
 from .sections import (
     DATA_FILES,
     data_section,
@@ -124,18 +125,21 @@ def answers(model: ReportModel) -> list:
 
 def set_winner(s) -> str:
     """One line: the set's first planner and whether it beats the runner-up on success
-    (McNemar on runs paired by scene) or, at equal success, on compute (Wilcoxon)."""
+    (McNemar on runs paired by scene) or, at equal success, on compute (Wilcoxon).  The
+    ``human`` row (a recording, kind ``replay``) is no planner: it wins nothing."""
     from .paired import mcnemar_runs, paired, solved_compute, wilcoxon_runs
 
-    if not s.rows:
+    replayed = {r.planner for r in s.records if r.kind == "replay"}
+    rows = [row for row in s.rows if row.planner not in replayed]
+    if not rows:
         return ""
-    first = s.rows[0]
+    first = rows[0]
     head = (f"{first.planner} {first.solved}/{first.runs} (95% CI "
             f"{fmt(first.success_ci[0], pct=True)}-{fmt(first.success_ci[1], pct=True)}), "
             f"median compute {fmt(first.median_time * 1e3, 1)} ms")
-    if len(s.rows) < 2:
+    if len(rows) < 2:
         return head + "; no other planner"
-    second = s.rows[1]
+    second = rows[1]
     of = {p: [r for r in s.records if r.planner == p] for p in (first.planner, second.planner)}
     pr = paired(of[first.planner], of[second.planner])
     p, a, b, why = mcnemar_runs(pr)
@@ -168,7 +172,7 @@ def _present(block) -> list:
 def _set_section(s, loaded, drawn, figs, drawings: bool) -> list:
     """One scene set: table, figures, per-scene table, pairwise tests, failures, drawings."""
     out = [Heading(3, s.name), *_present(perception_line(s.records)),
-           *_present(limit_bound_caution(s)), set_table(s)]
+           *_present(limit_bound_caution(s)), set_table(s), *crowd_section(s.records, s.order)]
     out += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
     out.append(Details(f"Per scene: solved of runs (median compute time of solved runs), "
                        f"{len({r.scene for r in s.records})} scenes",

@@ -10,6 +10,7 @@ are refused before they are read, and grid layers larger than
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -60,6 +61,7 @@ _TOP_KEYS = {
     "moving_obstacles": False,
     "sensor": False,
     "reference_length": False,
+    "human": False,
 }
 _SHAPES_2D = ("polygon", "rectangle", "circle")
 _SHAPES_3D = ("box", "convex")
@@ -338,19 +340,47 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
     if m.get("reference_length") is not None:
         ref = r.number(m["reference_length"], "reference_length", nonneg=True)
 
+    human = _human(r, m["human"], dim, start, goal) if "human" in m else None
+
     if r.problems:
         raise SceneError(r.problems)
     scene = Scene(
         name=name, version=version, description=description, tags=tuple(tags),
         workspace=ws, robot=robot, start=start, goal=goal, obstacles=tuple(obstacles),
         grid=grid, moving_obstacles=tuple(moving), sensor=sensor, reference_length=ref,
-        path=path,
+        human=human, path=path,
     )
     if check_collisions:
         _check_endpoints(r, scene)
         if r.problems:
             raise SceneError(r.problems)
     return scene
+
+
+def _human(r: FieldReader, value, dim: int, start, goal):
+    """A person's recorded walk (``human: {waypoints: [[t, x, y], ...]}``): 2D, from the
+    start at t = 0 to the goal, held there at its end."""
+    if dim != 2:
+        r.fail("human", "a recorded walk is 2D; this scene is 3D")
+        return None
+    traj = parse_trajectory(r, value, "human", dim)
+    if traj is None:
+        return None
+    if traj.mode != "hold":
+        r.fail("human.mode", "a recorded walk ends at the goal: mode must be hold")
+        return None
+    (t0, p0), (_, p1) = traj.waypoints[0], traj.waypoints[-1]
+    if t0 != 0:
+        r.fail("human.waypoints[0]", f"the walk starts at t = 0, not {t0:g}")
+    elif start is not None and math.dist(p0, start) > 1e-6:
+        r.fail("human.waypoints[0]", f"the walk starts at the scene's start {list(start)}, "
+                                     f"not {list(p0)}")
+    elif goal is not None and math.dist(p1, goal) > 1e-6:
+        r.fail(f"human.waypoints[{len(traj.waypoints) - 1}]",
+               f"the walk ends at the scene's goal {list(goal)}, not {list(p1)}")
+    else:
+        return traj
+    return None
 
 
 def _check_endpoints(r: FieldReader, scene: Scene) -> None:

@@ -69,6 +69,24 @@ class Trajectory:
             return pos[-1].copy()
         return np.array([np.interp(t, times, pos[:, k]) for k in range(pos.shape[1])])
 
+    def positions(self, times) -> np.ndarray:
+        """Offsets at many times at once, shape ``(len(times), dim)`` (the same values as
+        :meth:`position` at each)."""
+        ts = np.asarray(times, dtype=float)
+        wt = np.array([w[0] for w in self.waypoints])
+        pos = np.array([w[1] for w in self.waypoints], dtype=float)
+        if len(wt) == 1:
+            return np.repeat(pos[:1], len(ts), axis=0)
+        t0, t1 = wt[0], wt[-1]
+        period = t1 - t0
+        if self.mode == "loop":
+            ts = np.where(ts > t1, t0 + np.fmod(ts - t0, period), ts)
+        elif self.mode == "pingpong":
+            phase = np.fmod(ts - t0, 2 * period)
+            ts = np.where(ts > t1, t0 + np.where(phase <= period, phase, 2 * period - phase),
+                          ts)
+        return np.stack([np.interp(ts, wt, pos[:, k]) for k in range(pos.shape[1])], axis=1)
+
     def to_dict(self) -> dict:
         out = {
             "waypoints": [[w[0], *w[1]] for w in self.waypoints],

@@ -9,7 +9,8 @@ second, :data:`FRAME_S`).  Any file of that format loads; the shipped ones are i
 
 An episode follows the protocol of SocNavBench and CrowdNav-style evaluations: one
 pedestrian is replaced by the robot (its first position is the robot's start, its last
-the goal, its first frame the episode's t = 0), and every other pedestrian is replayed
+the goal, its first frame the episode's t = 0; its own walk is the scene's ``human``,
+replayed as the ``human`` row), and every other pedestrian is replayed
 as a disc of :data:`PEDESTRIAN_RADIUS_M` (interpolated linearly between its samples,
 present from its first to its last frame only).  The robot is a disc of the same radius
 (a circumscribed polygon, as every circle here).  The recorded scenes give no map of
@@ -230,6 +231,10 @@ def episode_scene(path, ident: int, limits: LoadLimits = DEFAULT_LIMITS,
         trajectory = Trajectory(waypoints, "hold", max(trajectory.fastest, 1e-9))
         movers.append(MovingObstacle(disc, trajectory, (float(times[0]), float(times[-1]))))
     robot = Robot(PolygonShape(tuple(map(tuple, disc.outline()))))
+    walked = tuple((float((f - f0) * FRAME_S), (float(x), float(y)))
+                   for f, (x, y) in zip(me.frames, me.xy))
+    human = Trajectory(walked, "hold")
+    human = Trajectory(walked, "hold", max(human.fastest, 1e-9))
     stem = Path(path).stem
     return Scene(
         name=f"{stem}-ped{ident}", workspace=Workspace(tuple(map(float, lo)),
@@ -240,4 +245,4 @@ def episode_scene(path, ident: int, limits: LoadLimits = DEFAULT_LIMITS,
         tags=("crowd", "replayed", f"sequence:{stem}", f"pedestrian:{ident}",
               f"human_time_s:{duration:g}"),
         moving_obstacles=tuple(movers), sensor=Sensor(max_range=SENSOR_RANGE_M),
-        path=f"{path}#{ident}")
+        human=human, path=f"{path}#{ident}")

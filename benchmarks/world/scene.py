@@ -343,7 +343,11 @@ class Sensor:
 
 @dataclass(frozen=True)
 class Scene:
-    """One planning problem.  See ``scenes/README.md`` for the file format."""
+    """One planning problem.  See ``scenes/README.md`` for the file format.
+
+    ``human`` : how a person walked this problem (a crowd episode's replaced pedestrian,
+    from the start at t = 0 to the goal), replayed as the ``human`` row; None: no one did.
+    """
 
     name: str
     workspace: Workspace
@@ -358,6 +362,7 @@ class Scene:
     moving_obstacles: tuple[MovingObstacle, ...] = ()
     sensor: Sensor | None = None
     reference_length: float | None = None
+    human: Trajectory | None = None
     path: str | None = field(default=None, compare=False)
 
     @property
@@ -414,6 +419,8 @@ def scene_to_dict(scene: Scene) -> dict:
         d["sensor"] = scene.sensor.to_dict()
     if scene.reference_length is not None:
         d["reference_length"] = scene.reference_length
+    if scene.human is not None:
+        d["human"] = scene.human.to_dict()
     return d
 
 
