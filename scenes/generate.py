@@ -300,7 +300,7 @@ def dynamic(rng) -> list[Scene]:
         return MovingObstacle(shape, Trajectory(tuple(pts), "loop"))
 
     phase = [round(float(p), 2) for p in rng.uniform(0, 2, 6)]
-    return [
+    return needing_avoidance([
         scene("dynamic", "one-crosser", "one box crossing the straight line (pingpong)",
               moving=[crosser(5.0, 1.0, 9.0, 8.0)]),
         scene("dynamic", "two-crossers", "two boxes crossing the straight line out of phase",
@@ -314,7 +314,7 @@ def dynamic(rng) -> list[Scene]:
         scene("dynamic", "traffic", "four boxes crossing at different speeds",
               moving=[crosser(2.5 + 1.6 * i, 0.5 if i % 2 else 9.5, 9.5 if i % 2 else 0.5,
                               4.0 + i, 0.5, phase=phase[2 + i]) for i in range(4)]),
-    ]
+    ], np.random.default_rng([SEED, 98]))
 
 
 # -- dynamic families ------------------------------------------------------------------------
@@ -481,11 +481,179 @@ def _clutter_movers(rng):
     return out
 
 
+def _stop_and_go(rng):
+    """A bar crossing toward the robot's lane stops just short of it and restarts as the
+    robot passes (the motion a constant-velocity prediction gets wrong twice)."""
+    out = []
+    speed, half = 0.8, 0.6  # the bar: 0.3 m wide (x), 1.2 m long (y)
+    for pause in (1.0, 2.0, 3.0):
+        for offset in (0.2, 0.5):
+            stop_t = 3.9 - pause  # restarts at 3.9 s, as the blind robot reaches x = 4.7
+            y_stop = 5.0 - 0.2 - offset - half  # its top `offset` below the robot's side
+            y0 = y_stop - speed * stop_t
+            t_end = 3.9 + (9.0 - y_stop) / speed
+            bar = MovingObstacle(rect(-0.15, -half, 0.15, half), Trajectory(
+                ((0.0, (5.0, round(y0, 3))), (round(stop_t, 3), (5.0, round(y_stop, 3))),
+                 (3.9, (5.0, round(y_stop, 3))), (round(t_end, 3), (5.0, 9.0))), "hold"))
+            out.append(_fam(f"stop-go-p{pause:g}-o{offset:g}", f"a bar crossing at {speed:g} "
+                            f"m/s stops {offset:g} m short of the robot's side for {pause:g} s "
+                            f"and restarts", "stop-go", {"pause": pause, "offset": offset},
+                            moving=[bar]))
+    return out
+
+
+def _zigzag(rng):
+    """A disc coming head-on along the line in sharp 90-degree turns (legs at +-45
+    degrees to the line)."""
+    out = []
+    for leg in (0.5, 1.0, 2.0):
+        for speed in (0.6, 1.0):
+            step = leg / math.sqrt(2)
+            amp = step  # each leg moves it `step` across the line and back
+            pts, x, y, t, k = [], 10.0, 5.0 - amp / 2, 0.0, 0
+            while x > 1.0:
+                pts.append((t, (x, y)))
+                x, y, t = x - step, y + (amp if k % 2 == 0 else -amp), t + leg / speed
+                k += 1
+            pts.append((t, (x, y)))
+            out.append(_fam(f"zigzag-l{leg:g}-v{speed:g}", f"a disc coming head-on at "
+                            f"{speed:g} m/s in {leg:g} m legs with sharp turns", "zigzag",
+                            {"leg": leg, "speed": speed},
+                            moving=[_disc_mover(0.3, pts, "hold")]))
+    return out
+
+
+def _ramp(rng):
+    """A box crossing the line that slows from 1.6 to 0.2 m/s as it reaches the robot's
+    lane (and crawls on), or crawls at 0.2 m/s up to the lane and speeds up to 1.6 m/s
+    through it, at a constant acceleration (sampled every 0.1 s); timed so that it is in
+    the lane as the blind robot comes by."""
+    out = []
+    for accel in (0.5, 1.0):
+        ramp_m = (1.6 ** 2 - 0.2 ** 2) / (2 * accel)
+        for way in ("up", "down"):
+            if way == "down":  # 1.6 m/s from y = 1, slowing to 0.2 m/s at y = 5
+                legs = [(1.6, 0.0, 4.0 - ramp_m), (1.6, -accel, ramp_m), (0.2, 0.0, 4.0)]
+                y0 = 1.0
+            else:  # 0.2 m/s for 3 s up to y = 4.3, then speeding up to 1.6 m/s
+                legs = [(0.2, 0.0, 0.6), (0.2, accel, ramp_m), (1.6, 0.0, 4.7 - ramp_m)]
+                y0 = 3.7
+            pts = _profile(y0, legs)
+            word = "slowing down" if way == "down" else "speeding up"
+            out.append(_fam(f"ramp-a{accel:g}-{way}", f"a box crossing the line {word} "
+                            f"between 0.2 and 1.6 m/s at {accel:g} m/s^2 in the robot's lane",
+                            "ramp", {"accel": accel if way == "up" else -accel},
+                            moving=[_box_mover(0.6, pts, "hold")]))
+    return out
+
+
+def _profile(y0: float, legs, dt: float = 0.1) -> list:
+    """Waypoints every ``dt`` of motion along +y from ``y0`` through legs of (initial
+    speed, acceleration, distance)."""
+    pts, t, y = [(0.0, (5.0, y0))], 0.0, y0
+    for v0, a, dist in legs:
+        if abs(a) < 1e-12:
+            t, y = t + dist / v0, y + dist
+            pts.append((t, (5.0, y)))
+            continue
+        v1 = math.sqrt(max(0.0, v0 * v0 + 2 * a * dist))
+        dur = (v1 - v0) / a
+        for k in range(1, math.ceil(dur / dt - 1e-9) + 1):
+            tau = min(k * dt, dur)
+            pts.append((t + tau, (5.0, y + v0 * tau + a * tau * tau / 2)))
+        t, y = t + dur, y + dist
+    return pts
+
+
+def _turn_across(rng):
+    """A disc coming the other way in the next lane (1.2 m to the robot's left) turns
+    across the robot's path at ``x``."""
+    out = []
+    for x_turn in (4.0, 6.0):
+        for speed in (0.6, 1.0):
+            # it enters the robot's lane (centre at y = 5.5) as the blind robot reaches x
+            t_turn = (x_turn - 0.8) - 0.7 / speed
+            x0 = min(9.7, x_turn + speed * t_turn)
+            t0 = t_turn - (x0 - x_turn) / speed  # > 0: it waits at x0 until then
+            pts = [(round(t0, 3), (x0, 6.2)), (round(t_turn, 3), (x_turn, 6.2)),
+                   (round(t_turn + 5.2 / speed, 3), (x_turn, 1.0))]
+            out.append(_fam(f"turn-x{x_turn:g}-v{speed:g}", f"a disc coming the other way in "
+                            f"the next lane at {speed:g} m/s turns across the robot's path at "
+                            f"x = {x_turn:g}", "turn-across", {"turn_x": x_turn, "speed": speed},
+                            moving=[_disc_mover(0.3, pts, "hold")]))
+    return out
+
+
+#: retimings tried per scene so that a blind robot is hit (see :func:`needing_avoidance`)
+RETIME_TRIES = 40
+
+
+def needing_avoidance(scenes, rng) -> list[Scene]:
+    """Each dynamic scene as one that needs avoidance: if a blind robot driving the static
+    shortest path at full speed arrives unhit (:mod:`benchmarks.world.blind`), every moving
+    obstacle's timing is shifted by one common delay drawn from ``rng`` (up to
+    :data:`RETIME_TRIES` draws, -6 to 6 s; the motion itself is unchanged) until the blind
+    robot is hit, the start and goal are free at t = 0 and the space-time oracle still
+    finds an arrival.  A scene no delay makes so is kept as it is and tagged ``control``.
+    A delay may be negative (the obstacle is further along at t = 0); a looping or
+    pingpong obstacle's delay is taken modulo its cycle, with its first waypoint at or
+    before t = 0, so it is in its cycle from the start."""
+    from benchmarks.world.blind import blind_drive
+    from benchmarks.world.oracle import earliest_arrival
+
+    out = []
+    for s in scenes:
+        if not blind_drive(s).control:
+            out.append(s)
+            continue
+        for _ in range(RETIME_TRIES):
+            delay = round(float(rng.uniform(-6.0, 6.0)), 2)
+            cand = dataclasses.replace(
+                s, moving_obstacles=tuple(_delayed(m, delay) for m in s.moving_obstacles),
+                description=f"{s.description} (retimed by {delay:g} s: a blind robot is hit)")
+            if _free_at_start(cand) and not blind_drive(cand).control and \
+                    earliest_arrival(cand).solvable:
+                out.append(cand)
+                break
+        else:
+            out.append(dataclasses.replace(s, tags=s.tags + ("control",)))
+    return out
+
+
+def _delayed(m: MovingObstacle, delay: float) -> MovingObstacle:
+    traj = m.trajectory
+    first = traj.waypoints[0][0] + delay
+    if traj.mode != "hold" and len(traj.waypoints) > 1:
+        span = traj.waypoints[-1][0] - traj.waypoints[0][0]
+        span *= 2 if traj.mode == "pingpong" else 1
+        delay -= math.ceil(first / span) * span if first > 0 else 0.0
+    wps = tuple((round(t + delay, 3), p) for t, p in traj.waypoints)
+    return dataclasses.replace(m, trajectory=dataclasses.replace(traj, waypoints=wps))
+
+
+def _free_at_start(s: Scene) -> bool:
+    import yaml
+
+    from benchmarks.errors import SceneError
+
+    try:
+        parse_scene(yaml.safe_load(dump_scene(s)), s.name)
+    except SceneError:
+        return False
+    return True
+
+
 def dynamic_families(rng) -> list[Scene]:
-    """60 dynamic scenes in families, each with its parameters in the tags
-    (``family:NAME``, ``speed:V``, ...)."""
-    return (_crossers(rng) + _head_on(rng) + _overtaking(rng) + _lanes(rng) + _crowd(rng)
-            + _circling(rng) + _door(rng) + _clutter_movers(rng))
+    """80 dynamic scenes in families, each with its parameters in the tags
+    (``family:NAME``, ``speed:V``, ...): constant-velocity ones (crossers, head-on,
+    overtaking, lanes, circling, door, clutter), random walkers, and motion a
+    constant-velocity prediction gets wrong (stop-and-go, zig-zag, speeding up and
+    slowing down, turning across the path); each retimed until it needs avoidance
+    (:func:`needing_avoidance`)."""
+    made = (_crossers(rng) + _head_on(rng) + _overtaking(rng) + _lanes(rng) + _crowd(rng)
+            + _circling(rng) + _door(rng) + _clutter_movers(rng) + _stop_and_go(rng)
+            + _zigzag(rng) + _ramp(rng) + _turn_across(rng))
+    return needing_avoidance(made, np.random.default_rng([SEED, 99]))
 
 
 # -- 3d -----------------------------------------------------------------------------------

@@ -14,7 +14,7 @@ def test_help(cmd):
 
 
 def test_check_shipped_scenes():
-    """Every shipped scene validates; of the 60 dynamic-family scenes, whose space-time
+    """Every shipped scene validates; of the 80 dynamic-family scenes, whose space-time
     oracle takes half a second each, the first member of each family (the others are
     the same generator with other parameters; `benchmark check scenes/dynamic-families`
     checks them all), and of the noisy set's dynamic layouts the faultless ones."""
@@ -27,7 +27,7 @@ def test_check_shipped_scenes():
     firsts = {}
     for f in sorted((REPO / "scenes" / "dynamic-families").glob("*.yaml")):
         firsts.setdefault(f.stem.split("-")[0], str(f))
-    assert len(firsts) == 8
+    assert len(firsts) == 12
     out = bench("check", *sets, *firsts.values(), "--quiet")
     assert out.returncode == 0, out.stderr
     out = bench("check", "scenes/basic")

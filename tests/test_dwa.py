@@ -10,6 +10,8 @@ from baselines.dwa import DwaConfig, DwaController, DwaPlanner
 from benchmarks.world.ompl_setup import OmplStatus
 from potplan.problem import Observation
 
+from support import iterations
+
 SQUARE = np.array([[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]])
 
 
@@ -52,7 +54,8 @@ def test_it_drives_a_bare_ompl_problem_through_the_motion_validator():
     ss.setStartAndGoalStates(a, b)
     planner = DwaPlanner(si)
     ss.setPlanner(planner)
-    assert OmplStatus.of(ss.solve(30.0)) is OmplStatus.EXACT_SOLUTION, planner.last_reason
+    budget = iterations(1_000_000)  # planner iterations, not seconds (a loaded machine)
+    assert OmplStatus.of(ss.solve(budget)) is OmplStatus.EXACT_SOLUTION, planner.last_reason
     assert ss.getSolutionPath().check()
 
 

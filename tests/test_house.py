@@ -24,7 +24,7 @@ from benchmarks.world.scenesets import resolve, scene_key
 from potplan import PotentialAStar, PotentialAStarConfig
 from potplan.errors import PotplanError
 
-from support import BASE_2D, REPO, SCENES, bench, records
+from support import BASE_2D, REPO, SCENES, bench, iterations, records
 
 PLUGIN = REPO / "examples" / "my_planners.py"
 
@@ -157,7 +157,8 @@ def test_apf_in_a_plain_ompl_problem_returns_a_named_status_and_a_reason():
     ss.setStartAndGoalStates(_state(si, 1, 5), _state(si, 9, 5))
     planner = registry.get("apf").make(si)
     ss.setPlanner(planner)
-    status = OmplStatus.of(ss.solve(10.0))
+    budget = iterations(1_000_000)  # planner iterations, not seconds: it stops long before
+    status = OmplStatus.of(ss.solve(budget))
     assert status is OmplStatus.APPROXIMATE_SOLUTION and status.label != "Unknown status"
     assert not ss.haveExactSolutionPath() and "local minimum" in planner.last_reason
 
@@ -184,7 +185,8 @@ def test_potplan_answers_goal_states_with_an_enclosed_and_a_reachable_goal(order
     ss.setGoal(gs)
     planner = PotentialAStar(si, PotentialAStarConfig(resolution=0.1))
     ss.setPlanner(planner)
-    assert OmplStatus.of(ss.solve(10.0)) is OmplStatus.EXACT_SOLUTION, planner.last_reason
+    budget = iterations(1_000_000)
+    assert OmplStatus.of(ss.solve(budget)) is OmplStatus.EXACT_SOLUTION, planner.last_reason
     path = ss.getSolutionPath()
     end = path.getState(path.getStateCount() - 1)
     assert (end[0], end[1]) == (9.0, 2.0) and path.check()

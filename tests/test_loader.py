@@ -265,5 +265,5 @@ def test_a_recorded_walk_runs_from_start_to_goal_and_survives_the_round_trip(tmp
             ({"waypoints": [[0, 1, 1], [8, 9, 9]], "mode": "loop"}, "human.waypoints",
              "loop must end where it starts"),
             ({"waypoints": [[0, 1, 1], [1, 9, 9]]}, "human.waypoints", "faster than 3 m/s")):
-        (problem,) = problems_of(write(tmp_path, mutate(lambda d: d.update(human=bad))))
+        (problem,) = problems_of(write(tmp_path, mutate(lambda d, b=bad: d.update(human=b))))
         assert f": {field}: " in problem and fragment in problem, problem

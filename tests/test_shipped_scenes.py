@@ -71,7 +71,41 @@ def test_the_dynamic_families_carry_their_parameters():
         assert params, s.name  # every scene says where it sits in its family's sweep
         families.setdefault(family, []).append(s)
     assert set(families) == {"crossers", "head-on", "overtaking", "lanes", "crowd",
-                             "circling", "door", "clutter"}
+                             "circling", "door", "clutter", "stop-go", "zigzag", "ramp",
+                             "turn-across"}
+
+
+def test_a_shipped_dynamic_scene_needs_avoidance_or_is_tagged_a_control():
+    # a blind robot on the static shortest path at 1 m/s: a scene it crosses unhit tests
+    # nothing about avoidance; such controls are tagged and at most 10% of a set
+    from benchmarks.world.blind import blind_drive
+
+    for name in ("dynamic", "dynamic-families"):
+        scenes = [src.load() for src in resolve(name, SCENES)]
+        controls = {s.name for s in scenes if blind_drive(s).control}
+        assert controls == {s.name for s in scenes if "control" in s.tags}, name
+        assert len(controls) <= 0.1 * len(scenes), (name, sorted(controls))
+
+
+def test_the_scripted_motion_is_not_all_constant_velocity():
+    # each non-constant family changes an obstacle's velocity near the robot's line
+    # (y = 5 +- 2 m) while the blind robot is on its way (t < 8.4 s)
+    import numpy as np
+
+    for family in ("stop-go", "zigzag", "ramp", "turn-across"):
+        members = [src.load() for src in resolve("dynamic-families", SCENES)
+                   if src.path.name.startswith(family.split("-")[0])]
+        assert len(members) >= 4, family
+        for s in members:
+            (m,) = s.moving_obstacles
+            ts = np.arange(0.0, 8.4, 0.1)
+            p = m.trajectory.positions(ts)
+            v = np.diff(p, axis=0) / 0.1
+            # within 0.3 s or within 1 s its velocity changes by more than 0.3 m/s
+            near = np.abs(p[1:, 1] - 5.0) < 2.0
+            changes = [(np.linalg.norm(v[lag:] - v[:-lag], axis=1) > 0.3) & near[:-lag]
+                       for lag in (3, 10)]
+            assert any(c.any() for c in changes), s.name
 
 
 def test_the_scenes_readme_counts_every_set_as_it_is():
