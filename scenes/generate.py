@@ -24,6 +24,7 @@ import shapely
 
 from benchmarks.world.loader import dump_scene, parse_scene
 from benchmarks.world.scene import (
+    Agent,
     BoxShape,
     CircleShape,
     ConvexShape,
@@ -656,6 +657,98 @@ def dynamic_families(rng) -> list[Scene]:
     return needing_avoidance(made, np.random.default_rng([SEED, 99]))
 
 
+# -- social: agents that react (the Social Force model) -----------------------------------
+SOCIAL_SENSOR = Sensor(beams=16, max_range=5.0, beam_width_deg=15.0, noise_sigma=0.0)
+
+
+#: the social scenes ``--preset quick`` runs (one per family)
+SOCIAL_QUICK = {"crossing-8-1", "corridor-4-1", "group-3-o0", "toward-ahead-v0.6"}
+
+
+def _social(name, desc, family, params, agents, obstacles=()):
+    tags = (f"family:{family}",) + tuple(f"{k}:{v}" for k, v in params.items())
+    tags += ("quick",) if name in SOCIAL_QUICK else ()
+    return dataclasses.replace(scene("social", name, desc, obstacles, tags=tags,
+                                     sensor=SOCIAL_SENSOR), agents=tuple(agents))
+
+
+def _r(x) -> float:
+    return round(float(x), 2)
+
+
+def _crossing_flow(rng):
+    """Pedestrians crossing the robot's line both ways (they leave at the far side)."""
+    out = []
+    for n in (4, 8, 12, 16):
+        for rep in (1, 2):
+            agents = []
+            while len(agents) < n:
+                up = len(agents) % 2 == 0
+                x = _r(rng.uniform(2.5, 7.5))
+                y0 = _r(rng.uniform(0.5, 2.0)) if up else _r(rng.uniform(8.0, 9.5))
+                if any(math.dist((x, y0), a.start) < 0.7 for a in agents):
+                    continue
+                agents.append(Agent((x, y0), (_r(x + rng.uniform(-1, 1)), 9.7 if up else 0.3),
+                                    _r(rng.uniform(0.9, 1.4))))
+            out.append(_social(f"crossing-{n}-{rep}", f"{n} pedestrians crossing the line "
+                               "both ways (Social Force, seeded)", "crossing", {"density": n},
+                               agents))
+    return out
+
+
+def _corridor(rng):
+    """A 3 m corridor along the robot's line with pedestrians walking both ways."""
+    walls = [rect(0.0, 0.0, 10.0, 3.5), rect(0.0, 6.5, 10.0, 10.0)]
+    out = []
+    for n in (4, 8):
+        for rep in (1, 2):
+            agents = []
+            while len(agents) < n:
+                east = len(agents) % 2 == 0
+                p = (_r(rng.uniform(2.0, 9.3)), _r(rng.uniform(4.2, 5.8)))
+                if any(math.dist(p, a.start) < 0.7 for a in agents) or \
+                        math.dist(p, (0.8, 5.0)) < 1.0 or math.dist(p, (9.2, 5.0)) < 0.8:
+                    continue
+                # goals 0.6 m or more from the walls (their repulsion keeps people off them)
+                agents.append(Agent(p, (9.7 if east else 0.3, _r(rng.uniform(4.4, 5.6))),
+                                    _r(rng.uniform(0.9, 1.4))))
+            out.append(_social(f"corridor-{n}-{rep}", f"a 3 m corridor, {n} pedestrians "
+                               "walking both ways (Social Force, seeded)", "corridor",
+                               {"walkers": n}, agents, walls))
+    return out
+
+
+def _group(rng):
+    """A group walking together toward the robot along its line."""
+    out = []
+    for size in (2, 3, 4):
+        for offset in (0.0, 0.8):
+            agents = [Agent((8.0 + 0.3 * (k % 2), _r(5.0 + offset + 0.7 * (k - (size - 1) / 2))),
+                            (0.3, _r(5.0 + offset + 0.7 * (k - (size - 1) / 2))), 1.1, group=0)
+                      for k in range(size)]
+            out.append(_social(f"group-{size}-o{offset:g}", f"a group of {size} walking "
+                               f"together toward the robot, {offset:g} m off its line",
+                               "group", {"size": size, "offset": offset}, agents))
+    return out
+
+
+def _toward_robot(rng):
+    """One pedestrian who walks toward the robot wherever it goes."""
+    out = []
+    for where, start in (("ahead", (8.0, 5.0)), ("side", (5.0, 8.5))):
+        for speed in (0.6, 0.9):
+            out.append(_social(f"toward-{where}-v{speed:g}", f"a pedestrian starting "
+                               f"{where} walks toward the robot at {speed:g} m/s",
+                               "toward-robot", {"speed": speed},
+                               [Agent(start, start, speed, follows_robot=True)]))
+    return out
+
+
+def social(rng) -> list[Scene]:
+    """22 scenes of pedestrians that react to each other, the walls and the robot."""
+    return _crossing_flow(rng) + _corridor(rng) + _group(rng) + _toward_robot(rng)
+
+
 # -- 3d -----------------------------------------------------------------------------------
 WS3 = Workspace((0.0, 0.0, 0.0), (10.0, 10.0, 5.0))
 ROBOT3 = Robot(BoxShape((-0.2, -0.2, -0.2), (0.2, 0.2, 0.2)))
@@ -953,6 +1046,7 @@ SETS = {
     "dynamic-families": dynamic_families,
     "scale": lambda rng: [],  # only its family
     "noisy": lambda rng: [],  # only its family (layouts of basic, cluttered and thick)
+    "social": social,  # last: a set added later must not change the seeds of the others
 }
 
 

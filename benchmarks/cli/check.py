@@ -41,10 +41,15 @@ def check_file(path: Path) -> tuple[list[str], str]:
         if is_pedestrian_file(path):
             return [], _episodes_said(path)
         scene = load_scene(path)
+        if scene.agents:
+            said = (f"{len(scene.agents)} agents react (Social Force): no space-time "
+                    f"oracle and no blind-robot control; arrival is scored against the "
+                    f"static shortest path")
+            return [], "; ".join(x for x in (speeds(scene), said) if x)
         if scene.is_dynamic and scene.dim == 2:
             from ..world.blind import blind_drive
 
-            said = f"{speeds(scene)}; {blind_drive(scene).describe()}"
+            said = "; ".join(x for x in (speeds(scene), blind_drive(scene).describe()) if x)
             return _oracle_problems(path, scene), said
         return [], speeds(scene)
     except SceneError as e:

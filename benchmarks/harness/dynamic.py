@@ -159,8 +159,12 @@ class _Follower:
 
 
 def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: int,
-                wall_limit_s: float, cfg: DynamicConfig | None = None) -> DynamicResult:
-    """Drive one planner through a dynamic scene; see the module docstring."""
+                wall_limit_s: float, cfg: DynamicConfig | None = None,
+                crowd=None) -> DynamicResult:
+    """Drive one planner through a dynamic scene; see the module docstring.  ``crowd``
+    (:class:`benchmarks.world.agents.LiveCrowd`): the reacting agents of ``scene`` (made
+    by :func:`benchmarks.world.agents.live_crowd`), stepped every cycle before it is
+    certified."""
     cfg = cfg or DynamicConfig()
     world = CollisionWorld(scene)
     perception = scene_perception(scene, cfg.perception)
@@ -188,6 +192,9 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
             res.message, res.reason_code = str(e), e.code
             break
         res.cycles.append(_compute(c0, observer, sensed0))
+        if crowd is not None:  # the agents react to where the robot is now
+            prev = res.cycle_positions[-2] if len(res.cycle_positions) > 1 else q
+            crowd.advance(dt, q, (np.asarray(q) - np.asarray(prev)) / dt)
         arrived = math.dist(pts[-1], scene.goal) <= 1e-9
         ok, stood = certify_cycle(world, pts, t, dt, cfg.speed_mps, stand=not arrived)
         if not ok:

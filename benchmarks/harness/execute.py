@@ -44,7 +44,7 @@ def prepare_scene(scene_id: str, scene) -> None:
     from ..world.reference import reference
 
     reference(scene)
-    if scene.is_dynamic and scene.dim == 2:
+    if scene.is_dynamic and scene.dim == 2 and not scene.agents:
         earliest_arrival(scene)
     remember_scene(scene_id, scene)
 
@@ -199,8 +199,11 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
     if planner_spec.kind is PlannerKind.REPLAY:
         res = replay_human(scene, cfg)
     else:
+        from ..world.agents import live_crowd
+
+        scene, crowd = live_crowd(scene)  # reacting agents: moving obstacles made as it drives
         res = run_dynamic(scene, scene_problem(scene), planner_spec, config, spec.seed,
-                          spec.time_limit_s, cfg)
+                          spec.time_limit_s, cfg, crowd)
     out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
     out.reached, out.path, out.reason = res.reached, list(res.trajectory), res.message
     out.timed_out = res.end is DynamicEnd.WALL_TIME
@@ -227,12 +230,18 @@ def _dynamic_fields(res, cfg, scene) -> dict:
               "perception": res.perception, **res.cycle_stats(cfg.control_period_s),
               "compute_s": float(sum(res.cycles)), "travel_s": res.sim_time_s,
               **crowd_metrics(scene, res.knots)}
-    if scene.dim == 2:  # the space-time oracle of the same speed and period
+    if scene.agents:  # they react: no oracle; the static shortest path at full speed
+        from ..world.reference import reference
+
+        fields["arrival_basis"] = "static path"
+        fields["free_arrival_s"] = reference(scene).length / cfg.speed_mps
+    elif scene.dim == 2:  # the space-time oracle of the same speed and period
         from ..world.oracle import earliest_arrival
 
         arrival = earliest_arrival(scene, cfg.speed_mps, cfg.control_period_s)
         if arrival.solvable:
             fields["oracle_arrival_s"] = arrival.time_s
+            fields["arrival_basis"] = "oracle"
     return fields
 
 
@@ -269,7 +278,9 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
         rec.certified = out.reached and rec.collisions == 0
         if rec.certified:
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
-            rec.arrival_ratio = _ratio(rec.sim_time_s, rec.oracle_arrival_s)
+            rec.arrival_ratio = _ratio(rec.sim_time_s, rec.free_arrival_s
+                                       if rec.arrival_basis == "static path"
+                                       else rec.oracle_arrival_s)
             rec.time_to_goal_s = rec.sim_time_s  # computing and driving interleave
     rec.status, code = _status(rec, out)
     rec.reason_code = code.value

@@ -143,7 +143,7 @@ def _proximity(scene, grid, robot) -> dict:
         o_outline = shape_points(m.shape)[:, :2]
         o_c, o_rad = _disc(o_outline)
         centre = m.trajectory.positions(grid)[:, :2]
-        here = _present(m, grid)
+        here = m.present_mask(grid)
         rel = (centre + o_c) - (robot + r_c)
         gap = np.linalg.norm(rel, axis=1) - r_rad - o_rad
         o_vel = np.diff(centre, axis=0, append=centre[-1:]) / dt[:, None]
@@ -177,12 +177,6 @@ def _proximity(scene, grid, robot) -> dict:
     held = np.diff(grid, append=grid[-1])  # each sample stands for the time to the next
     return {"min_distance_m": max(0.0, best), "intimate_s": float(held[near].sum()),
             "min_ttc_s": float(ttc)}
-
-
-def _present(m, grid) -> np.ndarray:
-    if m.present is None:
-        return np.ones(len(grid), dtype=bool)
-    return (grid >= m.present[0]) & (grid <= m.present[1])
 
 
 def _min_ttc(p, v, radius: float) -> float:

@@ -204,6 +204,8 @@ class RunRecord:
     stopped_s: float = math.nan
     stopped_fraction: float = math.nan
     oracle_arrival_s: float = math.nan
+    free_arrival_s: float = math.nan  # agents: the static shortest path at full speed
+    arrival_basis: str = ""  # what arrival_ratio divides by: "oracle" or "static path"
     arrival_ratio: float = math.nan
     collision_cycles: list = field(default_factory=list)  # dynamic: cycles that collided
     replans: int = 0

@@ -10,7 +10,6 @@ are refused before they are read, and grid layers larger than
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +20,7 @@ from potplan.problem import Perception
 from ..errors import FieldProblem, SceneError
 from .fields import AXES, FieldReader, join_field, simple_polygon, type_name
 from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
-from .moving import parse_present, parse_trajectory
+from .moving import parse_agents, parse_human, parse_present, parse_trajectory
 from .scene import (
     BLOCKED_CHARS,
     FREE_CHARS,
@@ -62,6 +61,7 @@ _TOP_KEYS = {
     "sensor": False,
     "reference_length": False,
     "human": False,
+    "agents": False,
 }
 _SHAPES_2D = ("polygon", "rectangle", "circle")
 _SHAPES_3D = ("box", "convex")
@@ -340,7 +340,8 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
     if m.get("reference_length") is not None:
         ref = r.number(m["reference_length"], "reference_length", nonneg=True)
 
-    human = _human(r, m["human"], dim, start, goal) if "human" in m else None
+    human = parse_human(r, m["human"], dim, start, goal) if "human" in m else None
+    agents = parse_agents(r, m["agents"], dim) if "agents" in m else ()
 
     if r.problems:
         raise SceneError(r.problems)
@@ -348,39 +349,13 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
         name=name, version=version, description=description, tags=tuple(tags),
         workspace=ws, robot=robot, start=start, goal=goal, obstacles=tuple(obstacles),
         grid=grid, moving_obstacles=tuple(moving), sensor=sensor, reference_length=ref,
-        human=human, path=path,
+        human=human, agents=agents, path=path,
     )
     if check_collisions:
         _check_endpoints(r, scene)
         if r.problems:
             raise SceneError(r.problems)
     return scene
-
-
-def _human(r: FieldReader, value, dim: int, start, goal):
-    """A person's recorded walk (``human: {waypoints: [[t, x, y], ...]}``): 2D, from the
-    start at t = 0 to the goal, held there at its end."""
-    if dim != 2:
-        r.fail("human", "a recorded walk is 2D; this scene is 3D")
-        return None
-    traj = parse_trajectory(r, value, "human", dim)
-    if traj is None:
-        return None
-    if traj.mode != "hold":
-        r.fail("human.mode", "a recorded walk ends at the goal: mode must be hold")
-        return None
-    (t0, p0), (_, p1) = traj.waypoints[0], traj.waypoints[-1]
-    if t0 != 0:
-        r.fail("human.waypoints[0]", f"the walk starts at t = 0, not {t0:g}")
-    elif start is not None and math.dist(p0, start) > 1e-6:
-        r.fail("human.waypoints[0]", f"the walk starts at the scene's start {list(start)}, "
-                                     f"not {list(p0)}")
-    elif goal is not None and math.dist(p1, goal) > 1e-6:
-        r.fail(f"human.waypoints[{len(traj.waypoints) - 1}]",
-               f"the walk ends at the scene's goal {list(goal)}, not {list(p1)}")
-    else:
-        return traj
-    return None
 
 
 def _check_endpoints(r: FieldReader, scene: Scene) -> None:
@@ -397,6 +372,11 @@ def _check_endpoints(r: FieldReader, scene: Scene) -> None:
         ends = np.array([scene.start, scene.goal], dtype=float)
         if static_batch_checker(scene, tol=-1e-9).states_free(ends).all():
             return
+    if scene.agents:
+        from .agents import agent_problems
+
+        for f, why in agent_problems(scene):
+            r.fail(f, why)
     world = CollisionWorld(scene)
     for label in ("start", "goal"):
         q = getattr(scene, label)

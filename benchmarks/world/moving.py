@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fields import AXES, FieldReader
+from .fields import AXES, FieldReader, type_name
 
 Vec = tuple[float, ...]
 
@@ -184,3 +184,91 @@ def parse_present(r: FieldReader, value, field: str):
         r.fail(field, f"from {a:g} s is after until {b:g} s")
         return False
     return (a, b)
+
+
+@dataclass(frozen=True)
+class Agent:
+    """A pedestrian that reacts (the Social Force model, :mod:`benchmarks.world.socialforce`):
+    it walks from ``start`` toward ``goal`` at its preferred ``speed`` (m/s), a disc of
+    ``radius``, with the other members of its ``group`` (-1: alone); one that
+    ``follows_robot`` takes the robot's position as its goal every cycle."""
+
+    start: Vec
+    goal: Vec
+    speed: float = 1.0
+    radius: float = 0.3
+    group: int = -1
+    follows_robot: bool = False
+
+    def to_dict(self) -> dict:
+        out: dict = {"start": list(self.start), "goal": list(self.goal), "speed": self.speed}
+        if self.radius != 0.3:
+            out["radius"] = self.radius
+        if self.group >= 0:
+            out["group"] = self.group
+        if self.follows_robot:
+            out["follows"] = "robot"
+        return out
+
+
+#: an agent's fastest preferred speed: 1.3 times it (its cap) stays within 3 m/s
+MAX_AGENT_SPEED_MPS = 2.3
+
+
+def parse_agents(r: FieldReader, value, dim: int) -> tuple:
+    """``agents: [{start, goal, speed, radius, group, follows}]`` (2D)."""
+    if dim != 2:
+        r.fail("agents", "agents walk in the plane; this scene is 3D")
+        return ()
+    if not isinstance(value, list):
+        r.fail("agents", f"expected a list, got {type_name(value)}")
+        return ()
+    out = []
+    keys = {"start": True, "goal": True, "speed": False, "radius": False, "group": False,
+            "follows": False}
+    for i, a in enumerate(value):
+        f = f"agents[{i}]"
+        m = r.mapping(a, f, keys)
+        if m is None:
+            continue
+        start, goal = r.vector(m["start"], f + ".start", 2), r.vector(m["goal"], f + ".goal", 2)
+        speed = r.number(m.get("speed", 1.0), f + ".speed", positive=True)
+        if speed is not None and speed > MAX_AGENT_SPEED_MPS:
+            r.fail(f + ".speed", f"at most {MAX_AGENT_SPEED_MPS:g} m/s (an agent walks up to "
+                                 f"1.3 times its preferred speed), got {speed:g}")
+            speed = None
+        radius = r.number(m.get("radius", 0.3), f + ".radius", positive=True)
+        group = r.integer(m["group"], f + ".group", minimum=0) if "group" in m else -1
+        follows = m.get("follows")
+        if follows is not None and follows != "robot":
+            r.fail(f + ".follows", f"the only target is 'robot', got {follows!r}")
+        if None in (start, goal, speed, radius, group):
+            continue
+        out.append(Agent(start, goal, speed, radius, group, follows == "robot"))
+    return tuple(out)
+
+
+def parse_human(r: FieldReader, value, dim: int, start, goal):
+    """A person's recorded walk (``human: {waypoints: [[t, x, y], ...]}``): 2D, from the
+    start at t = 0 to the goal, held there at its end."""
+    if dim != 2:
+        r.fail("human", "a recorded walk is 2D; this scene is 3D")
+        return None
+    traj = parse_trajectory(r, value, "human", dim)
+    if traj is None:
+        return None
+    if traj.mode != "hold":
+        r.fail("human.mode", "a recorded walk ends at the goal: mode must be hold")
+        return None
+    (t0, p0), (_, p1) = traj.waypoints[0], traj.waypoints[-1]
+    if t0 != 0:
+        r.fail("human.waypoints[0]", f"the walk starts at t = 0, not {t0:g}")
+    elif start is not None and math.dist(p0, start) > 1e-6:
+        r.fail("human.waypoints[0]", f"the walk starts at the scene's start {list(start)}, "
+                                     f"not {list(p0)}")
+    elif goal is not None and math.dist(p1, goal) > 1e-6:
+        r.fail(f"human.waypoints[{len(traj.waypoints) - 1}]",
+               f"the walk ends at the scene's goal {list(goal)}, not {list(p1)}")
+    else:
+        return traj
+    return None

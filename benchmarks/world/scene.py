@@ -23,7 +23,7 @@ from shapely.geometry import Polygon as ShapelyPolygon
 
 from potplan.problem import Perception
 
-from .moving import MAX_SPEED_MPS, TRAJECTORY_MODES, Trajectory  # noqa: F401 (re-exported)
+from .moving import MAX_SPEED_MPS, TRAJECTORY_MODES, Agent, Trajectory  # noqa: F401 (re-exported)
 
 Vec = tuple[float, ...]
 
@@ -279,6 +279,13 @@ class MovingObstacle:
     def present_at(self, t: float) -> bool:
         return self.present is None or self.present[0] <= t <= self.present[1]
 
+    def present_mask(self, times) -> np.ndarray:
+        """:meth:`present_at` at many times at once."""
+        ts = np.asarray(times, dtype=float)
+        if self.present is None:
+            return np.ones(ts.shape, dtype=bool)
+        return (ts >= self.present[0]) & (ts <= self.present[1])
+
     def present_during(self, t0: float, t1: float) -> tuple[float, float] | None:
         """The part of ``[t0, t1]`` the obstacle exists in (None if it is absent all of it)."""
         if self.present is None:
@@ -345,6 +352,9 @@ class Sensor:
 class Scene:
     """One planning problem.  See ``scenes/README.md`` for the file format.
 
+    ``agents`` : pedestrians that react to each other, the walls and the robot
+    (:class:`Agent`; simulated by the execution loop, so the scene has no space-time
+    oracle).
     ``human`` : how a person walked this problem (a crowd episode's replaced pedestrian,
     from the start at t = 0 to the goal), replayed as the ``human`` row; None: no one did.
     """
@@ -363,6 +373,7 @@ class Scene:
     sensor: Sensor | None = None
     reference_length: float | None = None
     human: Trajectory | None = None
+    agents: tuple[Agent, ...] = ()
     path: str | None = field(default=None, compare=False)
 
     @property
@@ -371,7 +382,7 @@ class Scene:
 
     @property
     def is_dynamic(self) -> bool:
-        return bool(self.moving_obstacles)
+        return bool(self.moving_obstacles or self.agents)
 
     def planning_geometry(self, t: float = 0.0, *, moving: bool = True):
         """The paper's planner inputs (:class:`potplan.PlanningGeometry`) for this scene.
@@ -421,6 +432,8 @@ def scene_to_dict(scene: Scene) -> dict:
         d["reference_length"] = scene.reference_length
     if scene.human is not None:
         d["human"] = scene.human.to_dict()
+    if scene.agents:
+        d["agents"] = [a.to_dict() for a in scene.agents]
     return d
 
 
