@@ -183,7 +183,7 @@ class DwaController:
     def observe(self, observations, t: float):
         """(polygon, velocity) of each observed obstacle, moving ones predicted."""
         out = []
-        for o in observations:
+        for o in self.predictor.associate(observations, t):
             poly = np.asarray(o.polygon, dtype=float)[:, :2]
             v = self.predictor.velocity(o.ident, poly.mean(axis=0), t, o.velocity)
             out.append((shapely.Polygon(poly), np.asarray(v, dtype=float)[:2]))

@@ -231,22 +231,30 @@ class Perception(str, enum.Enum):
         just behind the echo), with no identity across readings and no velocity; a
         dropout or a specular reflection hides an obstacle, a crosstalk ghost shows one
         where there is none (:mod:`benchmarks.harness.perception`).
+    LIDAR : as a planar laser scanner sees (:mod:`benchmarks.harness.lidar`): 360 rays
+        within the sensor's range, each stopped by the nearest static or moving obstacle,
+        so moving obstacles hide each other; only the parts of outlines the rays hit,
+        clustered into observations without identities or velocities; optional range
+        noise (the sensor's ``noise_sigma``) and latency (``latency_s``) from the run's
+        seed.
     """
 
     SENSOR = "sensor"
     ORACLE = "oracle"
     SONAR = "sonar"
+    LIDAR = "lidar"
 
 
 @dataclass(frozen=True)
 class Observation:
     """One moving obstacle as observed at one time.
 
-    ident : the obstacle's identity (the same across observations).
+    ident : the obstacle's identity (the same across observations); None when the
+        perception model does not tell it (``lidar``: the planner associates them).
     polygon : its current outline in world coordinates (2D: vertices; 3D: points).
     velocity : its velocity when the perception model tells it (ORACLE), else None.
     """
 
-    ident: int
+    ident: int | None
     polygon: np.ndarray = field(compare=False)
     velocity: np.ndarray | None = field(default=None, compare=False)

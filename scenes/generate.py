@@ -658,7 +658,8 @@ def dynamic_families(rng) -> list[Scene]:
 
 
 # -- social: agents that react (the Social Force model) -----------------------------------
-SOCIAL_SENSOR = Sensor(beams=16, max_range=5.0, beam_width_deg=15.0, noise_sigma=0.0)
+SOCIAL_SENSOR = Sensor(beams=16, max_range=5.0, beam_width_deg=15.0, noise_sigma=0.0,
+                       perception=Perception.LIDAR)
 
 
 #: the social scenes ``--preset quick`` runs (one per family)

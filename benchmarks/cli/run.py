@@ -89,6 +89,17 @@ def _add_scale_options(p) -> None:
                         "inside its task (default: the forking runner, --jobs)")
 
 
+def _add_perception_option(p) -> None:
+    p.add_argument("--perception", choices=[m.value for m in Perception], default="sensor",
+                   help="what map-based planners (potplan, OMPL replanners) observe of moving "
+                        "obstacles: 'sensor' (in the scene sensor's range and sight, no "
+                        "velocity), 'oracle' (all, with velocities), 'sonar' (the scene's "
+                        "sonar ring's echoes, misreadings included) or 'lidar' (a planar "
+                        "scan: outlines in part, occluded, no identities); a scene's "
+                        "sensor.perception overrides it; reactive "
+                        "planners always sense with their beams (default sensor)")
+
+
 def add_parser(sub, name: str) -> None:
     p = sub.add_parser(
         name, help="run planners on scene sets and store the results",
@@ -133,13 +144,7 @@ def add_parser(sub, name: str) -> None:
                         "a static scene; --time-limit then bounds its own compute (controller "
                         f"calls), so a slow simulator is not its failure (default "
                         f"{DEFAULT_SIM_LIMIT:g})")
-    p.add_argument("--perception", choices=[m.value for m in Perception], default="sensor",
-                   help="what map-based planners (potplan, OMPL replanners) observe of moving "
-                        "obstacles: 'sensor' (within the scene sensor's range and line of "
-                        "sight, no velocity), 'oracle' (all of them, with velocities) or "
-                        "'sonar' (the echoes of the scene's sonar ring, misreadings "
-                        "included); a scene's sensor.perception overrides it; reactive "
-                        "planners always sense with their beams (default sensor)")
+    _add_perception_option(p)
     _add_scale_options(p)
     p.add_argument("--memory-limit", type=int, default=4096, metavar="MB",
                    help="address-space limit per run in MB (default 4096)")

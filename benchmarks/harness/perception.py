@@ -9,8 +9,11 @@ inside the range disc and its nearest point, so a sliver seen only between two
 candidates can be missed (conservative toward "unseen").  ``ORACLE``: every obstacle,
 with its velocity (a central difference of its trajectory over 1 ms).  ``SONAR``
 (:class:`SonarObserver`): the scene's range sensor, misreadings and all, read at the
-robot's position each cycle.  2D only: 3D scenes have no moving obstacles in the shipped
-sets, and in 3D every obstacle is reported as by ``ORACLE`` without velocity.
+robot's position each cycle.  ``LIDAR``
+(:class:`benchmarks.harness.lidar.LidarObserver`): a planar scan, partial outlines,
+occlusion, no identities, noise and latency.  2D only: 3D scenes have no moving
+obstacles in the shipped sets, and in 3D every obstacle is reported as by ``ORACLE``
+without velocity.
 """
 
 from __future__ import annotations
@@ -39,6 +42,13 @@ def make_observer(scene, mode: Perception, sensor: SensorConfig | None, seed: in
     sensor = sensor or SensorConfig()
     if Perception(mode) is Perception.SONAR and scene.dim == 2:
         return SonarObserver(scene, sensor, seed)
+    if Perception(mode) is Perception.LIDAR:
+        if scene.dim != 2:  # no planar scan in 3D: the sensor model stands in
+            return Observer(scene, Perception.SENSOR, sensor.max_range)
+        from .lidar import LidarObserver
+
+        latency = scene.sensor.latency_s if scene.sensor is not None else 0.0
+        return LidarObserver(scene, sensor.max_range, sensor.noise_sigma, latency, seed)
     return Observer(scene, mode, sensor.max_range)
 
 

@@ -220,7 +220,7 @@ def _grid(r: FieldReader, value, base: Path, limits: LoadLimits) -> Grid | None:
 def _sensor(r: FieldReader, value) -> Sensor | None:
     m = r.mapping(value, "sensor", dict.fromkeys(("beams", "max_range", "beam_width_deg",
                                                   "noise_sigma", "guard", "perception",
-                                                  *MISREAD_RATES), False))
+                                                  "latency_s", *MISREAD_RATES), False))
     if m is None:
         return None
     d = Sensor()
@@ -244,9 +244,12 @@ def _sensor(r: FieldReader, value) -> Sensor | None:
     perception = m.get("perception")
     if perception is not None and perception not in names:
         r.fail("sensor.perception", f"expected one of {', '.join(names)}, got {perception!r}")
-    if None in (beams, rng, width, sigma, *rates) or perception not in (None, *names):
+    latency = r.number(m.get("latency_s", 0.0), "sensor.latency_s", nonneg=True)
+    if None in (beams, rng, width, sigma, latency, *rates) or \
+            perception not in (None, *names):
         return None
-    return Sensor(beams, rng, width, sigma, *rates, guard, perception and Perception(perception))
+    return Sensor(beams, rng, width, sigma, *rates, guard, perception and Perception(perception),
+                  latency)
 
 
 def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,

@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from potplan.problem import Perception
+
 from ..errors import FieldProblem, SceneError
 from .limits import DEFAULT_LIMITS, LoadLimits, read_text_limited
 from .scene import (
@@ -54,7 +56,9 @@ MIN_TRAVEL_M = 2.0
 #: room around the samples (m)
 MARGIN_M = 1.0
 #: the sensor of an episode: a 5 m range, as a robot's lidar in a crowd (the suite's
-#: default 2 m sonar would see a walker 2 s ahead at most)
+#: default 2 m sonar would see a walker 2 s ahead at most); map-based planners perceive
+#: the pedestrians through it (``Perception.LIDAR``: partial outlines, occlusion, no
+#: identities)
 SENSOR_RANGE_M = 5.0
 #: how long an episode replays the others: three times the replaced pedestrian's own
 #: time plus 10 s, at most the execution loop's 60 s of simulated time (those who appear
@@ -244,5 +248,6 @@ def episode_scene(path, ident: int, limits: LoadLimits = DEFAULT_LIMITS,
                     f"in {duration:.1f} s as walked), {len(movers)} others replayed",
         tags=("crowd", "replayed", f"sequence:{stem}", f"pedestrian:{ident}",
               f"human_time_s:{duration:g}"),
-        moving_obstacles=tuple(movers), sensor=Sensor(max_range=SENSOR_RANGE_M),
+        moving_obstacles=tuple(movers),
+        sensor=Sensor(max_range=SENSOR_RANGE_M, perception=Perception.LIDAR),
         human=human, path=f"{path}#{ident}")

@@ -24,6 +24,7 @@ def sensor_config(scene: Scene) -> SensorConfig | None:
         return None
     fields = dataclasses.asdict(s)
     del fields["perception"]  # the map planners' perception, not the sonar's build
+    del fields["latency_s"]  # the lidar perception's, not the planners' sensor
     return SensorConfig(**fields)  # the same fields, and rays_per_beam
 
 

@@ -318,7 +318,7 @@ class Sensor:
     see :class:`potplan.problem.SensorConfig`.  ``perception``: how map-based planners
     observe moving obstacles in this scene (:class:`potplan.problem.Perception`; None:
     the sweep's ``--perception``), e.g. ``sonar`` to feed potplan's local map through
-    this sensor.
+    this sensor.  ``latency_s``: the age of the lidar perception's scans (0: current).
     """
 
     beams: int = 16
@@ -330,6 +330,7 @@ class Sensor:
     crosstalk_rate: float = 0.0
     guard: bool = True
     perception: Perception | None = None
+    latency_s: float = 0.0
 
     def to_dict(self) -> dict:
         out = {
@@ -345,6 +346,8 @@ class Sensor:
             out["guard"] = False
         if self.perception is not None:
             out["perception"] = self.perception.value
+        if self.latency_s:
+            out["latency_s"] = self.latency_s
         return out
 
 
@@ -352,11 +355,9 @@ class Sensor:
 class Scene:
     """One planning problem.  See ``scenes/README.md`` for the file format.
 
-    ``agents`` : pedestrians that react to each other, the walls and the robot
-    (:class:`Agent`; simulated by the execution loop, so the scene has no space-time
-    oracle).
-    ``human`` : how a person walked this problem (a crowd episode's replaced pedestrian,
-    from the start at t = 0 to the goal), replayed as the ``human`` row; None: no one did.
+    ``agents`` : pedestrians that react (:class:`Agent`; simulated by the loop: no oracle).
+    ``human`` : how a person walked it (a crowd episode's replaced pedestrian, start at
+    t = 0 to goal), replayed as the ``human`` row; None: no one did.
     """
 
     name: str

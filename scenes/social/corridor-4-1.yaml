@@ -21,7 +21,7 @@ obstacles:
 - rectangle:
     min: [0.0, 6.5]
     max: [10.0, 10.0]
-sensor: {beams: 16, max_range: 5.0, beam_width_deg: 15.0, noise_sigma: 0.0}
+sensor: {beams: 16, max_range: 5.0, beam_width_deg: 15.0, noise_sigma: 0.0, perception: lidar}
 agents:
 - start: [5.55, 4.68]
   goal: [9.7, 4.43]

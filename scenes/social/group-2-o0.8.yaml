@@ -15,7 +15,7 @@ robot:
 start: [0.8, 5.0]
 goal: [9.2, 5.0]
 obstacles: []
-sensor: {beams: 16, max_range: 5.0, beam_width_deg: 15.0, noise_sigma: 0.0}
+sensor: {beams: 16, max_range: 5.0, beam_width_deg: 15.0, noise_sigma: 0.0, perception: lidar}
 agents:
 - start: [8.0, 5.45]
   goal: [0.3, 5.45]

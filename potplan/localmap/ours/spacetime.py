@@ -95,7 +95,7 @@ class SpaceTimeLocalMap(SubGoalLocalPlanner):
         window's potentials and may move a sub-goal)."""
         hulls, still = [], []
         cap = self.config.prediction_max_accel_mps2
-        for o in observed:
+        for o in self.predictor.associate(observed, t):
             poly = np.asarray(o.polygon, dtype=float)
             v, accel = self.predictor.estimate(o.ident, poly.mean(axis=0), t, o.velocity)
             known = v is not None
