@@ -122,3 +122,14 @@ def test_the_human_row_replays_its_walk_and_counts_colliding_cycles():
     res = replay_human(clear)
     assert res.collisions == 0
     assert crowd_metrics(clear, res.knots)["min_distance_m"] == pytest.approx(0.5)
+
+
+def test_the_crowded_cycles_are_timed_apart():
+    from benchmarks.harness.dynamic import CROWDED, DynamicResult
+
+    res = DynamicResult(cycles=[0.01] * 90 + [0.05] * 10, in_range=[5] * 90 + [CROWDED] * 10)
+    stats = res.cycle_stats(0.1)
+    assert stats["cycle_p95_crowded_s"] == pytest.approx(0.05) and stats["max_in_range"] == 30
+    assert stats["cycle_p95_s"] == pytest.approx(0.05)  # 10 of 100 cycles: within the 5%
+    quiet = DynamicResult(cycles=[0.01] * 10, in_range=[CROWDED - 1] * 10).cycle_stats(0.1)
+    assert math.isnan(quiet["cycle_p95_crowded_s"]) and quiet["max_in_range"] == CROWDED - 1

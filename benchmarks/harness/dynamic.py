@@ -99,9 +99,28 @@ class DynamicResult:
     reason_code: FailureCode | None = None
     perception: str = ""
     misreads: dict = field(default_factory=dict)  # SONAR: the observer's sonar misreadings
+    in_range: list = field(default_factory=list)  # moving obstacles within sensor range
 
     def cycle_stats(self, period: float) -> dict:
-        return cycle_statistics(self.cycles, period)
+        """Cycle compute statistics, and over the cycles with :data:`CROWDED` or more
+        moving obstacles within the sensor's range the 95th percentile
+        (``cycle_p95_crowded_s``, NaN without such cycles) and the most in range."""
+        out = cycle_statistics(self.cycles, period)
+        crowded = [c for c, n in zip(self.cycles, self.in_range) if n >= CROWDED]
+        out["cycle_p95_crowded_s"] = float(np.percentile(crowded, 95)) if crowded else math.nan
+        out["max_in_range"] = max(self.in_range, default=0)
+        return out
+
+
+#: "with 30 or more pedestrians in range": the crowded cycles' compute is reported apart
+CROWDED = 30
+
+
+def in_range(scene: Scene, q, t: float, max_range: float) -> int:
+    """Moving obstacles present at ``t`` with some vertex within ``max_range`` of ``q``."""
+    here = np.asarray(q, dtype=float)[:2]
+    return sum(1 for m in scene.moving_obstacles if m.present_at(t) and
+               float(np.linalg.norm(m.points_at(t)[:, :2] - here, axis=1).min()) <= max_range)
 
 
 def certify_cycle(world: CollisionWorld, pts, t: float, dt: float, speed: float,
@@ -184,6 +203,7 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
             res.end, res.reason_code = DynamicEnd.WALL_TIME, FailureCode.TIMEOUT
             res.message = f"wall-time limit {wall_limit_s:g} s reached at t = {t:.1f} s"
             break
+        res.in_range.append(in_range(scene, q, t, observer.max_range) if scene.dim == 2 else 0)
         c0, sensed0 = time.perf_counter(), observer.spent_s
         try:
             pts = [tuple(p) for p in step(q, t)]

@@ -212,7 +212,8 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
     out.dynamic = _dynamic_fields(res, cfg, scene)
     if planner_spec.kind is PlannerKind.REPLAY:  # a recording: nothing was computed
         out.dynamic.update(dict.fromkeys(("compute_s", "cycle_mean_s", "cycle_p95_s",
-                                          "cycle_max_s", "over_period_fraction"), math.nan))
+                                          "cycle_max_s", "over_period_fraction",
+                                          "cycle_p95_crowded_s"), math.nan))
     return out
 
 

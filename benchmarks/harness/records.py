@@ -213,6 +213,8 @@ class RunRecord:
     cycle_p95_s: float = math.nan
     cycle_max_s: float = math.nan
     over_period_fraction: float = math.nan
+    cycle_p95_crowded_s: float = math.nan  # cycles with 30+ moving obstacles in range
+    max_in_range: int = 0  # the most moving obstacles within sensor range in a cycle
     # dynamic: nearness to the moving obstacles and the motion's quality
     # (benchmarks.harness.proximity)
     min_distance_m: float = math.nan

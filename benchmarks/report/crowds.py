@@ -5,7 +5,9 @@ A planner's row: its drives, success (certified: at the goal, no colliding cycle
 drives with any collision, the mean stopped fraction, the median over drives of the
 minimum distance to a moving obstacle, the mean time within Hall's intimate distance
 (0.45 m), the median minimum time to collision, the median path irregularity and jerk,
-and the largest per-drive 95th percentile of the control cycle's compute time.  Every
+the largest per-drive 95th percentile of the control cycle's compute time, the most
+moving obstacles within the sensor's range in one cycle, and the largest 95th percentile
+over the cycles with 30 or more in range.  Every
 drive counts (failed ones too: a collision is where nearness matters most), so a planner
 that gave up early is near nobody for a shorter time: read the success column with it.
 The ``human`` row is the recorded person a crowd episode's robot replaces: not bound by
@@ -21,7 +23,8 @@ from .verdict import fmt, median
 
 COLUMNS = ["planner", "drives", "success", "with collisions", "stopped (mean)",
            "min distance m (median)", "intimate s (mean)", "min TTC s (median)",
-           "irregularity rad/m (median)", "jerk m/s³ (median)", "cycle p95 ms (max)"]
+           "irregularity rad/m (median)", "jerk m/s³ (median)", "cycle p95 ms (max)",
+           "most in range", "cycle p95 ms, 30+ in range (max)"]
 
 
 def _mean(xs) -> float:
@@ -38,6 +41,8 @@ def crowd_rows(records, order: list[str]) -> list[list]:
             continue
         p95 = max((r.cycle_p95_s for r in rs if math.isfinite(r.cycle_p95_s)),
                   default=math.nan)
+        crowded = max((r.cycle_p95_crowded_s for r in rs
+                       if math.isfinite(r.cycle_p95_crowded_s)), default=math.nan)
         rows.append([p, len(rs), fmt(sum(r.succeeded for r in rs) / len(rs), pct=True),
                      sum(r.collisions > 0 for r in rs),
                      fmt(_mean([r.stopped_fraction for r in rs]), pct=True),
@@ -46,7 +51,8 @@ def crowd_rows(records, order: list[str]) -> list[list]:
                      fmt(median([r.min_ttc_s for r in rs]), 2),
                      fmt(median([r.path_irregularity for r in rs]), 2),
                      fmt(median([r.jerk_mps3 for r in rs]), 2),
-                     fmt(p95 * 1e3, 1)])
+                     fmt(p95 * 1e3, 1), max(r.max_in_range for r in rs),
+                     fmt(crowded * 1e3, 1)])
     return rows
 
 
