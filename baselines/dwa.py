@@ -25,7 +25,9 @@ the whole straight segment, to moving obstacles at every control period of it; o
 that move are predicted at constant velocity (the perception model's velocity, else
 estimated from successive observations, as potplan's local map does); the paper's
 smoothing of G over the velocity space is not applied; near the goal the speed is capped so
-the robot does not overshoot it.
+the robot does not overshoot it; when no velocity is admissible (something will reach the
+robot even if it stops) it backs off along the velocity of the window that stays clear
+longest (:meth:`DwaController.back_off`, ours) instead of freezing.
 
 Obstacles: the static map (the task's ``Problem``: a map-based local planner, like a
 navigation stack's costmap), the workspace's boundary (the reference point must stay in
@@ -127,8 +129,9 @@ class DwaController:
         return np.unique(np.round(cand, 9), axis=0)
 
     # -- step 2 and 4: clearance, admissibility, objective ---------------------------------
-    def clearance(self, q, cand, observed) -> np.ndarray:
-        """Least clearance along each candidate's trajectory over the horizon (Sec. 3):
+    def clearance(self, q, cand, observed, per_step: bool = False) -> np.ndarray:
+        """Least clearance along each candidate's trajectory over the horizon (Sec. 3)
+        (with ``per_step``: at each control period of it, shape (candidates, steps)):
         to the static map, the distance of the whole straight trajectory (a holonomic
         robot's is a segment; GEOS); to each observed obstacle, at every control period
         of the horizon, where it is predicted to be."""
@@ -161,6 +164,8 @@ class DwaController:
         if self.free_motion is not None:  # a bare OMPL problem: its motion validator
             ok = np.array([self.free_motion(q, p[-1]) for p in pts])
             dist = np.where(ok[:, None], dist, 0.0)
+        if per_step:
+            return np.clip(dist - self.radius, 0.0, c.clearance_cap)
         return np.clip(dist.min(axis=1) - self.radius, 0.0, c.clearance_cap)
 
     def choose(self, q, observed) -> list[np.ndarray]:
@@ -178,7 +183,23 @@ class DwaController:
         score = sum(w * t / max(float(t[admissible].max()) if admissible.any() else 1.0, 1e-12)
                     for w, t in zip((c.alpha, c.beta, c.gamma), terms))
         order = [k for k in np.argsort(-score) if admissible[k]]
+        if not order:  # nothing admissible, not even stopping: back off instead of freezing
+            return self.back_off(q, cand, observed)
         return [cand[k] for k in order]
+
+    def back_off(self, q, cand, observed) -> list[np.ndarray]:
+        """Ours (after the back-up recovery of navigation stacks, e.g. Nav2's BackUp):
+        when no velocity is admissible (an obstacle will reach the robot even if it
+        stops), the window's velocities ordered by how long their trajectory stays clear
+        of every obstacle, then by the clearance left at its end; none clear even at the
+        first step: stopping only."""
+        per = self.clearance(q, cand, observed, per_step=True)  # (candidates, steps)
+        touching = per <= 0
+        clear_for = np.where(touching.any(axis=1), touching.argmax(axis=1), per.shape[1])
+        if not clear_for.any():
+            return []
+        order = np.lexsort((-per[:, -1], -clear_for))
+        return [cand[k] for k in order if clear_for[k] > 0]
 
     def observe(self, observations, t: float):
         """(polygon, velocity) of each observed obstacle, moving ones predicted."""

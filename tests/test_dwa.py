@@ -75,3 +75,18 @@ def test_the_workspace_boundary_is_an_obstacle():
     for k in range(40):
         q = blind.drive(q, [], 0.1 * k)
     assert q[0] > 5.0  # what it did before: out of the room
+
+
+def test_it_backs_off_when_not_even_stopping_is_admissible():
+    # a box 1 m ahead coming at 1 m/s: within the 1.5 s horizon it reaches the robot
+    # wherever in the window the robot goes, stopping included, so no velocity is
+    # admissible; the controller backs away (it used to stand and be hit)
+    ctrl = DwaController(DwaConfig(), (0.0, 0.0), (9.0, 0.0), [], 0.2)
+    seen = ctrl.observe([Observation(0, SQUARE + [1.0, 0.0], np.array([-1.0, 0.0]))], 0.0)
+    cand = ctrl.window(np.zeros(2))
+    assert (ctrl.clearance(np.zeros(2), cand, seen) == 0).all()
+    best = ctrl.choose(np.zeros(2), seen)[0]
+    assert best[0] < 0  # away from it
+    per = ctrl.clearance(np.zeros(2), np.array([best, [0.0, 0.0]]), seen, per_step=True)
+    first_contact = (per <= 0).argmax(axis=1)
+    assert first_contact[0] > first_contact[1]  # clear for longer than standing
