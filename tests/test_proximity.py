@@ -133,3 +133,17 @@ def test_the_crowded_cycles_are_timed_apart():
     assert stats["cycle_p95_s"] == pytest.approx(0.05)  # 10 of 100 cycles: within the 5%
     quiet = DynamicResult(cycles=[0.01] * 10, in_range=[CROWDED - 1] * 10).cycle_stats(0.1)
     assert math.isnan(quiet["cycle_p95_crowded_s"]) and quiet["max_in_range"] == CROWDED - 1
+
+
+def test_the_crowd_table_counts_every_drive_a_killed_one_included():
+    from benchmarks.harness.records import RunStatus
+    from benchmarks.report.crowds import crowd_rows
+
+    from support import dynamic_run, rec
+
+    drove = dynamic_run("dwa", 0, "failed", collisions=2)
+    drove.min_distance_m, drove.min_ttc_s = 0.0, 0.0
+    killed = rec("dwa", "dynamic", "timeout", index=1)  # no drive recorded: not dynamic
+    assert not killed.dynamic and killed.status is RunStatus.TIMEOUT
+    (row,) = crowd_rows([drove, killed], ["dwa"])
+    assert row[:4] == ["dwa", 2, "0%", 1]

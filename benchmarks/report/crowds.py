@@ -33,10 +33,12 @@ def _mean(xs) -> float:
 
 
 def crowd_rows(records, order: list[str]) -> list[list]:
-    """One row per planner of ``order`` with dynamic runs in ``records``."""
+    """One row per planner of ``order`` with drives in ``records`` (its runs on the scenes
+    that are dynamic, a run the harness killed before it recorded its drive included)."""
+    dynamic = {r.scene for r in records if r.dynamic}
     rows = []
     for p in order:
-        rs = [r for r in records if r.planner == p and r.dynamic]
+        rs = [r for r in records if r.planner == p and r.scene in dynamic]
         if not rs:
             continue
         p95 = max((r.cycle_p95_s for r in rs if math.isfinite(r.cycle_p95_s)),
@@ -51,7 +53,7 @@ def crowd_rows(records, order: list[str]) -> list[list]:
                      fmt(median([r.min_ttc_s for r in rs]), 2),
                      fmt(median([r.path_irregularity for r in rs]), 2),
                      fmt(median([r.jerk_mps3 for r in rs]), 2),
-                     fmt(p95 * 1e3, 1), max(r.max_in_range for r in rs),
+                     fmt(p95 * 1e3, 1), max(r.max_in_range for r in rs),  # 0 if killed
                      fmt(crowded * 1e3, 1)])
     return rows
 

@@ -75,7 +75,9 @@ def realtime_rule(dyn, subject) -> Judgement:
                f"in {colliding} of {len(mine)} drives, success {fmt(rate(mine), pct=True)} vs "
                f"{best_text}; cycle p95 up to {fmt(p95 * 1e3, 1)} ms (period "
                f"{fmt(period * 1e3, 0)} ms); arrival time over the space-time oracle's "
-               f"{fmt(arrival, 2)} (median of solved drives)")
+               f"{fmt(arrival, 2)} (median of solved drives"
+               + ("; over the static path's where agents react" if any(
+                   r.arrival_basis == "static path" for r in mine) else "") + ")")
     if collisions:
         return Judgement(figures, "not supported")
     if below:
