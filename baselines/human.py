@@ -36,9 +36,6 @@ class HumanReplay(ob.Planner):
         self.last_reason, self.last_reason_code = NOT_APPLICABLE, FailureCode.INVALID_INPUT
         return ob.PlannerStatus(ob.PlannerStatus.ABORT)
 
-    def clear(self):
-        super().clear()
-
 
 def make_human(si, problem=None, config=None):
     return HumanReplay(si)

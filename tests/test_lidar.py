@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from benchmarks.harness.lidar import DEPTH_M, LidarObserver
-from benchmarks.harness.perception import make_observer
+from benchmarks.harness.lidar import DEPTH_M
+from benchmarks.harness.perception import LidarObserver, make_observer
 from benchmarks.world.loader import parse_scene
 from benchmarks.world.problem import sensor_config
 from potplan.localmap.ours.predict import FIRST_TRACK, MotionPredictor

@@ -15,17 +15,16 @@ Observations carry no identity (``ident`` None: the planner associates them, e.g
 the sensor's ``latency_s`` the planner receives the scan taken that long before (none
 before the first one is that old).  Scanning is perception time, not the planner's
 compute.  In 3D the ``sensor`` model stands in (there is no planar scan).
+
+This module is the scan's geometry (:func:`cast`, :func:`bands`); the observer that runs
+it each cycle is :class:`benchmarks.harness.perception.LidarObserver`.
 """
 
 from __future__ import annotations
 
-import collections
 import math
-import time
 
 import numpy as np
-
-from potplan.problem import Observation, Perception
 
 #: rays per scan (a 1 degree resolution)
 RAYS = 360
@@ -58,85 +57,38 @@ def cast(q, directions: np.ndarray, segs: np.ndarray, max_range: float) -> np.nd
     return np.minimum(out, s.min(axis=1))
 
 
-class LidarObserver:
-    """See the module docstring; the loop reads :meth:`observe` and ``spent_s`` of it as
-    of :class:`benchmarks.harness.perception.Observer`."""
-
-    def __init__(self, scene, max_range: float, noise_sigma: float, latency_s: float,
-                 seed: int):
-        self.scene, self.mode, self.max_range = scene, Perception.LIDAR, float(max_range)
-        self.spent_s = 0.0  # wall time spent simulating perception (not the planner's)
-        self.misreads: dict[str, int] = {}
-        angles = np.arange(RAYS) * (2 * math.pi / RAYS)
-        self.directions = np.c_[np.cos(angles), np.sin(angles)]
-        self.static = edges(scene.planning_geometry(moving=False).polygons())
-        self.sigma = float(noise_sigma)
-        self.tolerance = max(0.05, 3 * self.sigma)
-        self.latency_s = float(latency_s)
-        self.rng = np.random.default_rng([seed, 0x11DA])
-        self._scans: collections.deque = collections.deque()
-
-    def observe(self, q, t: float) -> list[Observation]:
-        t0 = time.perf_counter()
-        try:
-            return self._observe(q, t)
-        finally:
-            self.spent_s += time.perf_counter() - t0
-
-    def _observe(self, q, t: float) -> list[Observation]:
-        self._scans.append((t, self.scan(q, t)))
-        ready = None
-        while self._scans and self._scans[0][0] <= t - self.latency_s + 1e-9:
-            ready = self._scans.popleft()
-        if ready is not None and self.latency_s > 0:
-            self._scans.appendleft(ready)  # it stays the latest one old enough
-        return ready[1] if ready is not None else []
-
-    def scan(self, q, t: float) -> list[Observation]:
-        """The observations of a scan from ``q`` at time ``t`` (no latency)."""
-        movers = [m.points_at(t) for m in self.scene.moving_obstacles if m.present_at(t)]
-        near = [p for p in movers
-                if np.linalg.norm(np.asarray(p, float)[:, :2] - np.asarray(q)[:2],
-                                  axis=1).min() <= self.max_range + 1.0]
-        walls = cast(q, self.directions, self.static, self.max_range)
-        ranges = cast(q, self.directions, np.vstack([self.static, edges(near)]),
-                      self.max_range)
-        hit = ranges < self.max_range
-        if self.sigma > 0:
-            ranges = np.where(hit, np.maximum(0.0, ranges + self.rng.normal(
-                0.0, self.sigma, len(ranges))), ranges)
-        unexplained = hit & (ranges < walls - self.tolerance)
-        return [Observation(None, band) for band in self._bands(q, ranges, unexplained)]
-
-    def _bands(self, q, ranges, unexplained) -> list[np.ndarray]:
-        idx = np.flatnonzero(unexplained)
-        if not len(idx):
-            return []
-        points = np.asarray(q, float)[None, :2] + self.directions * ranges[:, None]
-        # runs of neighbouring rays (around the circle) whose hits are close together
-        groups, current = [], [idx[0]]
-        for k in idx[1:]:
-            prev = current[-1]
-            if k == prev + 1 and np.linalg.norm(points[k] - points[prev]) <= CLUSTER_GAP_M:
-                current.append(k)
-            else:
-                groups.append(current)
-                current = [k]
-        groups.append(current)
-        if len(groups) > 1 and groups[0][0] == 0 and groups[-1][-1] == RAYS - 1 and \
-                np.linalg.norm(points[0] - points[RAYS - 1]) <= CLUSTER_GAP_M:
-            groups[0] = groups.pop() + groups[0]
-        half = math.pi / RAYS
-        out = []
-        for g in groups:
-            if len(g) == 1:  # one ray: the width of its step at that range
-                k = g[0]
-                a = math.atan2(self.directions[k, 1], self.directions[k, 0])
-                ks = [a - half, a + half]
-                dirs = np.c_[np.cos(ks), np.sin(ks)]
-                near = np.asarray(q, float)[None, :2] + dirs * ranges[k]
-            else:
-                dirs, near = self.directions[g], points[g]
-            far = near + dirs * DEPTH_M
-            out.append(np.vstack([near, far[::-1]]))
-        return out
+def bands(q, directions: np.ndarray, ranges: np.ndarray, unexplained) -> list[np.ndarray]:
+    """The observations of a scan: runs of neighbouring ``unexplained`` rays whose hits
+    lie within :data:`CLUSTER_GAP_M` of each other (around the circle), each the band from
+    its hit points to :data:`DEPTH_M` behind them; a run of one ray is its step's width."""
+    idx = np.flatnonzero(unexplained)
+    if not len(idx):
+        return []
+    points = np.asarray(q, float)[None, :2] + directions * ranges[:, None]
+    # runs of neighbouring rays (around the circle) whose hits are close together
+    groups, current = [], [idx[0]]
+    for k in idx[1:]:
+        prev = current[-1]
+        if k == prev + 1 and np.linalg.norm(points[k] - points[prev]) <= CLUSTER_GAP_M:
+            current.append(k)
+        else:
+            groups.append(current)
+            current = [k]
+    groups.append(current)
+    if len(groups) > 1 and groups[0][0] == 0 and groups[-1][-1] == RAYS - 1 and \
+            np.linalg.norm(points[0] - points[RAYS - 1]) <= CLUSTER_GAP_M:
+        groups[0] = groups.pop() + groups[0]
+    half = math.pi / RAYS
+    out = []
+    for g in groups:
+        if len(g) == 1:  # one ray: the width of its step at that range
+            k = g[0]
+            a = math.atan2(directions[k, 1], directions[k, 0])
+            ks = [a - half, a + half]
+            dirs = np.c_[np.cos(ks), np.sin(ks)]
+            near = np.asarray(q, float)[None, :2] + dirs * ranges[k]
+        else:
+            dirs, near = directions[g], points[g]
+        far = near + dirs * DEPTH_M
+        out.append(np.vstack([near, far[::-1]]))
+    return out

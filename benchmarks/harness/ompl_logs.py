@@ -279,7 +279,7 @@ def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) 
     experiments their properties.  A sweep's end uses :func:`write_ompl_logs_of_store`."""
     by_log: dict[tuple, list] = {}  # (scene, a variant's settings): its runs
     for r in records:
-        if r.kind == "replay":
+        if r.replayed:
             continue  # the human row: a recording, no planner (see the module docstring)
         by_log.setdefault(_log_key(r), []).append(r)
     set_names = {key: recs[0].set_name for key, recs in by_log.items()}
@@ -310,7 +310,7 @@ class LogIndex:
         self.set_names: dict[tuple, str] = {}
 
     def add(self, place: int, r) -> None:
-        if r.kind == "replay":
+        if r.replayed:
             return  # the human row: a recording, no planner
         key = _log_key(r)
         self.places.setdefault(key, []).append(place)

@@ -9,8 +9,8 @@ inside the range disc and its nearest point, so a sliver seen only between two
 candidates can be missed (conservative toward "unseen").  ``ORACLE``: every obstacle,
 with its velocity (a central difference of its trajectory over 1 ms).  ``SONAR``
 (:class:`SonarObserver`): the scene's range sensor, misreadings and all, read at the
-robot's position each cycle.  ``LIDAR``
-(:class:`benchmarks.harness.lidar.LidarObserver`): a planar scan, partial outlines,
+robot's position each cycle.  ``LIDAR`` (:class:`LidarObserver`,
+:mod:`benchmarks.harness.lidar`): a planar scan, partial outlines,
 occlusion, no identities, noise and latency.  2D only: 3D scenes have no moving
 obstacles in the shipped sets, and in 3D every obstacle is reported as by ``ORACLE``
 without velocity.
@@ -18,6 +18,7 @@ without velocity.
 
 from __future__ import annotations
 
+import collections
 import dataclasses
 import math
 import time
@@ -32,6 +33,7 @@ from baselines.sensor import PolygonCaster, RangeSensor
 from potplan.problem import Observation, Perception, SensorConfig
 
 from ..world.scene import MISREAD_RATES
+from . import lidar
 
 _DT = 1e-3  # central difference for the oracle's velocities
 
@@ -45,8 +47,6 @@ def make_observer(scene, mode: Perception, sensor: SensorConfig | None, seed: in
     if Perception(mode) is Perception.LIDAR:
         if scene.dim != 2:  # no planar scan in 3D: the sensor model stands in
             return Observer(scene, Perception.SENSOR, sensor.max_range)
-        from .lidar import LidarObserver
-
         latency = scene.sensor.latency_s if scene.sensor is not None else 0.0
         return LidarObserver(scene, sensor.max_range, sensor.noise_sigma, latency, seed)
     return Observer(scene, mode, sensor.max_range)
@@ -173,6 +173,49 @@ class SonarObserver(Observer):
             self._heading = math.atan2(q[1] - self._last[1], q[0] - self._last[0])
         self._last = q
         return self._heading
+
+
+class LidarObserver(Observer):
+    """Moving obstacles as a planar laser scanner perceives them (``Perception.LIDAR``;
+    the model is described in :mod:`benchmarks.harness.lidar`)."""
+
+    def __init__(self, scene, max_range: float, noise_sigma: float, latency_s: float,
+                 seed: int):
+        super().__init__(scene, Perception.LIDAR, max_range)
+        angles = np.arange(lidar.RAYS) * (2 * math.pi / lidar.RAYS)
+        self.directions = np.c_[np.cos(angles), np.sin(angles)]
+        self.static = lidar.edges(scene.planning_geometry(moving=False).polygons())
+        self.sigma = float(noise_sigma)
+        self.tolerance = max(0.05, 3 * self.sigma)
+        self.latency_s = float(latency_s)
+        self.rng = np.random.default_rng([seed, 0x11DA])
+        self._scans: collections.deque = collections.deque()
+
+    def _observe(self, q, t: float) -> list[Observation]:
+        self._scans.append((t, self.scan(q, t)))
+        ready = None
+        while self._scans and self._scans[0][0] <= t - self.latency_s + 1e-9:
+            ready = self._scans.popleft()
+        if ready is not None and self.latency_s > 0:
+            self._scans.appendleft(ready)  # it stays the latest one old enough
+        return ready[1] if ready is not None else []
+
+    def scan(self, q, t: float) -> list[Observation]:
+        """The observations of a scan from ``q`` at time ``t`` (no latency)."""
+        movers = [m.points_at(t) for m in self.scene.moving_obstacles if m.present_at(t)]
+        near = [p for p in movers
+                if np.linalg.norm(np.asarray(p, float)[:, :2] - np.asarray(q)[:2],
+                                  axis=1).min() <= self.max_range + 1.0]
+        walls = lidar.cast(q, self.directions, self.static, self.max_range)
+        ranges = np.minimum(walls, lidar.cast(q, self.directions, lidar.edges(near),
+                                              self.max_range))
+        hit = ranges < self.max_range
+        if self.sigma > 0:
+            ranges = np.where(hit, np.maximum(0.0, ranges + self.rng.normal(
+                0.0, self.sigma, len(ranges))), ranges)
+        unexplained = hit & (ranges < walls - self.tolerance)
+        return [Observation(None, band)
+                for band in lidar.bands(q, self.directions, ranges, unexplained)]
 
 
 def echo_patch(q, angle: float, r: float, half_width: float,

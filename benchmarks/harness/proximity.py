@@ -139,8 +139,8 @@ def _proximity(scene, grid, robot) -> dict:
     r_vel = np.diff(robot, axis=0, append=robot[-1:]) / dt[:, None]
     best, near, ttc = math.inf, np.zeros(n, dtype=bool), TTC_HORIZON_S
     pairs = []  # (lower bound, sample, obstacle index, offset)
-    for j, m in enumerate(movers):
-        o_outline = shape_points(m.shape)[:, :2]
+    outlines = [shape_points(m.shape)[:, :2] for m in movers]
+    for j, (m, o_outline) in enumerate(zip(movers, outlines)):
         o_c, o_rad = _disc(o_outline)
         centre = m.trajectory.positions(grid)[:, :2]
         here = m.present_mask(grid)
@@ -157,23 +157,26 @@ def _proximity(scene, grid, robot) -> dict:
     sample = np.concatenate([p[1] for p in pairs])
     which = np.concatenate([p[2] for p in pairs])
     offset = np.concatenate([p[3] for p in pairs])
-    outlines = [shape_points(m.shape)[:, :2] for m in movers]
     robot_poly = shapely.Polygon(r_outline)
 
     def exact(sel) -> np.ndarray:
         polys = [shapely.Polygon(outlines[w] + o) for w, o in zip(which[sel], offset[sel])]
         return shapely.distance(robot_poly, np.array(polys, dtype=object))
 
-    order = np.argsort(lb, kind="stable")
-    for s in range(0, len(order), _BATCH):
-        sel = order[s:s + _BATCH]
-        if lb[sel[0]] >= best:
-            break
-        best = min(best, float(exact(sel).min()))
+    # the pairs that can be within Hall's distance are measured exactly once, for both
+    # measures; the others only while their bound can still beat the nearest so far
     close = np.flatnonzero(lb < INTIMATE_M)
     if len(close):
         d = exact(close)
         near[sample[close[d < INTIMATE_M]]] = True
+        best = float(d.min())
+    rest = np.flatnonzero(lb >= INTIMATE_M)
+    rest = rest[np.argsort(lb[rest], kind="stable")]
+    for s in range(0, len(rest), _BATCH):
+        sel = rest[s:s + _BATCH]
+        if lb[sel[0]] >= best:
+            break
+        best = min(best, float(exact(sel).min()))
     held = np.diff(grid, append=grid[-1])  # each sample stands for the time to the next
     return {"min_distance_m": max(0.0, best), "intimate_s": float(held[near].sum()),
             "min_ttc_s": float(ttc)}

@@ -62,6 +62,9 @@ def _share_strings(d: dict) -> None:
             d[k] = [sys.intern(t) if type(t) is str else t for t in v]
 
 
+#: the ``kind`` of a replayed recording (:attr:`baselines.registry.PlannerKind.REPLAY`)
+REPLAY_KIND = "replay"
+
 #: version of the run-record schema (bump when a field changes meaning or is removed)
 SCHEMA_VERSION = 2
 
@@ -257,6 +260,12 @@ class RunRecord:
     @property
     def succeeded(self) -> bool:
         return self.status is RunStatus.SOLVED
+
+    @property
+    def replayed(self) -> bool:
+        """A replayed recording (the ``human`` row, kind ``replay``), not a planner's run:
+        in no claim, no set's winner, no OMPL log."""
+        return self.kind == REPLAY_KIND
 
     def to_json(self) -> str:
         """One JSON line.  The fields are plain values, lists and dicts (no nested

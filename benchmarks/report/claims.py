@@ -69,7 +69,7 @@ def judge_claims(records) -> list:
     faulty sonar, no bumper) to itself: the others are judged on the scenes with a
     faultless sensor.  The ``human`` row (kind ``replay``: a recording) is no planner and
     takes part in no claim."""
-    records = [r for r in records if r.kind != "replay"]
+    records = [r for r in records if not r.replayed]
     clean = [r for r in records if misreads_of(r) is None]
     static = [r for r in clean if not r.dynamic]
     dynamic = of(clean, dynamic=True)

@@ -69,7 +69,7 @@ def crowd_section(records, order: list[str]) -> list:
             "between outlines (0: overlapping); time to collision extrapolates each pair at "
             "its current velocities as bounding discs, capped at 10 s; irregularity is "
             "heading change per metre; jerk is differenced over 0.4 s samples.")
-    if any(r.kind == "replay" for r in records):
+    if any(r.replayed for r in records):
         note += (" The human row is the recorded pedestrian the robot replaces: not bound by "
                  "the robot's 1 m/s, and its collisions are overlaps of the 0.3 m discs "
                  "(people walking side by side).")

@@ -129,7 +129,7 @@ def set_winner(s) -> str:
     ``human`` row (a recording, kind ``replay``) is no planner: it wins nothing."""
     from .paired import mcnemar_runs, paired, solved_compute, wilcoxon_runs
 
-    replayed = {r.planner for r in s.records if r.kind == "replay"}
+    replayed = {r.planner for r in s.records if r.replayed}
     rows = [row for row in s.rows if row.planner not in replayed]
     if not rows:
         return ""

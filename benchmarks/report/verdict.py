@@ -38,7 +38,7 @@ def fmt(x, digits=3, pct=False) -> str:
 def compute_time(r) -> float:
     """A run's compute time; records from before that field use their solve time.  The
     ``human`` row (a replayed recording, kind ``replay``) computed nothing: NaN."""
-    if r.kind == "replay":
+    if r.replayed:
         return math.nan
     return r.compute_s if math.isfinite(r.compute_s) else r.time_s
 

@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from .scene import CircleShape, MovingObstacle, Scene, shape_points
-from .socialforce import DEFAULT_PARAMS, SocialForceCrowd, segments_of, speed_cap
+from .socialforce import SocialForceCrowd, segments_of, speed_cap
 
 
 class LiveTrajectory:
@@ -31,43 +31,57 @@ class LiveTrajectory:
     It answers as a ``hold`` :class:`~benchmarks.world.moving.Trajectory` over the
     simulated times; beyond the last one it extrapolates at the last cycle's velocity (a
     guess that only an oracle perception's velocity estimate at the present reads:
-    nothing is certified beyond the simulated time).
+    nothing is certified beyond the simulated time).  Times and positions are kept in
+    arrays that double when full, so the certifier's queries every cycle cost a binary
+    search, not a pass over the drive so far.
     """
 
     mode = "hold"
 
     def __init__(self, start, max_speed: float):
         self.until = math.inf  # when the agent arrived and left the scene
-        self._t = [0.0]
-        self._p = [np.asarray(start, dtype=float)[:2].copy()]
+        self._t = np.zeros(64)
+        self._p = np.zeros((64, 2))
+        self._p[0] = np.asarray(start, dtype=float)[:2]
+        self._n = 1
         self.max_speed = max_speed
 
     def extend(self, t: float, p) -> None:
-        self._t.append(float(t))
-        self._p.append(np.asarray(p, dtype=float)[:2].copy())
+        if self._n == len(self._t):
+            self._t = np.concatenate([self._t, np.zeros(len(self._t))])
+            self._p = np.vstack([self._p, np.zeros_like(self._p)])
+        self._t[self._n] = t
+        self._p[self._n] = np.asarray(p, dtype=float)[:2]
+        self._n += 1
+
+    @property
+    def _times(self) -> np.ndarray:
+        return self._t[:self._n]
 
     @property
     def waypoints(self) -> tuple:
-        return tuple((t, tuple(map(float, p))) for t, p in zip(self._t, self._p))
+        return tuple((float(t), tuple(map(float, p)))
+                     for t, p in zip(self._times, self._p[:self._n]))
 
     @property
     def fastest(self) -> float:
-        t, p = np.asarray(self._t), np.asarray(self._p)
-        if len(t) < 2:
+        if self._n < 2:
             return 0.0
-        return float((np.linalg.norm(np.diff(p, axis=0), axis=1) / np.diff(t)).max())
+        steps = np.linalg.norm(np.diff(self._p[:self._n], axis=0), axis=1)
+        return float((steps / np.diff(self._times)).max())
 
     def _velocity(self) -> np.ndarray:
-        if len(self._t) < 2:
+        n = self._n
+        if n < 2:
             return np.zeros(2)
-        return (self._p[-1] - self._p[-2]) / (self._t[-1] - self._t[-2])
+        return (self._p[n - 1] - self._p[n - 2]) / (self._t[n - 1] - self._t[n - 2])
 
     def position(self, t: float) -> np.ndarray:
         return self.positions([t])[0]
 
     def positions(self, times) -> np.ndarray:
         ts = np.asarray(times, dtype=float)
-        wt, pos = np.asarray(self._t), np.asarray(self._p)
+        wt, pos = self._times, self._p[:self._n]
         out = np.stack([np.interp(ts, wt, pos[:, k]) for k in (0, 1)], axis=1)
         late = ts > wt[-1]
         if late.any():
@@ -75,12 +89,14 @@ class LiveTrajectory:
         return out
 
     def linear_pieces(self, t0: float, t1: float) -> list[tuple[float, float]]:
-        cuts = sorted({t0, t1, *(t for t in self._t if t0 < t < t1)})
-        return [(a, b) for a, b in zip(cuts, cuts[1:])] or [(t0, t1)]
+        wt = self._times
+        inner = wt[np.searchsorted(wt, t0, side="right"):np.searchsorted(wt, t1, side="left")]
+        cuts = [t0, *map(float, inner), t1]
+        return [(a, b) for a, b in zip(cuts, cuts[1:]) if b > a] or [(t0, t1)]
 
     def to_dict(self) -> dict:
-        return {"waypoints": [[t, *map(float, p)] for t, p in zip(self._t, self._p)],
-                "mode": "hold", "max_speed": self.max_speed}
+        return {"waypoints": [[t, *p] for t, p in self.waypoints], "mode": "hold",
+                "max_speed": self.max_speed}
 
 
 class LiveCrowd:
@@ -94,14 +110,12 @@ class LiveCrowd:
                                     [a.group for a in agents],
                                     [a.follows_robot for a in agents], walls)
         self.trajectories = [LiveTrajectory(a.start, speed_cap(a.speed)) for a in agents]
-        robot = shape_points(scene.robot.shape)[:, :2]
-        self.robot_radius = float(np.linalg.norm(robot, axis=1).max())
         self.t = 0.0
 
     def advance(self, dt: float, robot_xy, robot_v) -> None:
         """Step every agent from the current time by ``dt``, reacting to the robot at
         ``robot_xy`` moving at ``robot_v``, and extend their trajectories."""
-        self.sim.step(dt, robot_xy, robot_v, self.robot_radius)
+        self.sim.step(dt, robot_xy, robot_v)
         self.t += dt
         for traj, p, gone in zip(self.trajectories, self.sim.x, self.sim.gone):
             traj.extend(self.t, p)
@@ -159,4 +173,4 @@ def agent_problems(scene: Scene) -> list[tuple[str, str]]:
     return out
 
 
-__all__ = ["DEFAULT_PARAMS", "LiveCrowd", "LiveTrajectory", "agent_problems", "live_crowd"]
+__all__ = ["LiveCrowd", "LiveTrajectory", "agent_problems", "live_crowd"]

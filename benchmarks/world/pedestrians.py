@@ -231,14 +231,12 @@ def episode_scene(path, ident: int, limits: LoadLimits = DEFAULT_LIMITS,
         times = (other.frames - f0) * FRAME_S
         waypoints = tuple((float(t), (float(x), float(y)))
                           for t, (x, y) in zip(times, other.xy))
-        trajectory = Trajectory(waypoints, "hold")
-        trajectory = Trajectory(waypoints, "hold", max(trajectory.fastest, 1e-9))
-        movers.append(MovingObstacle(disc, trajectory, (float(times[0]), float(times[-1]))))
+        movers.append(MovingObstacle(disc, _recorded(waypoints),
+                                     (float(times[0]), float(times[-1]))))
     robot = Robot(PolygonShape(tuple(map(tuple, disc.outline()))))
     walked = tuple((float((f - f0) * FRAME_S), (float(x), float(y)))
                    for f, (x, y) in zip(me.frames, me.xy))
-    human = Trajectory(walked, "hold")
-    human = Trajectory(walked, "hold", max(human.fastest, 1e-9))
+    human = _recorded(walked)
     stem = Path(path).stem
     return Scene(
         name=f"{stem}-ped{ident}", workspace=Workspace(tuple(map(float, lo)),
@@ -251,3 +249,10 @@ def episode_scene(path, ident: int, limits: LoadLimits = DEFAULT_LIMITS,
         moving_obstacles=tuple(movers),
         sensor=Sensor(max_range=SENSOR_RANGE_M, perception=Perception.LIDAR),
         human=human, path=f"{path}#{ident}")
+
+
+def _recorded(waypoints) -> Trajectory:
+    """A recorded walk as a trajectory that declares its own fastest speed (people may
+    walk past the loader's default cap on a noisy sample)."""
+    fastest = Trajectory(waypoints, "hold").fastest
+    return Trajectory(waypoints, "hold", max(fastest, 1e-9))

@@ -101,7 +101,7 @@ class SocialForceCrowd:
     def __len__(self) -> int:
         return len(self.x)
 
-    def step(self, dt: float, robot_xy=None, robot_v=None, robot_radius: float = 0.0):
+    def step(self, dt: float, robot_xy=None, robot_v=None):
         """Advance every agent by ``dt``, reacting to each other, the walls and (when
         given) the robot at ``robot_xy`` moving at ``robot_v``."""
         if not len(self.x):
