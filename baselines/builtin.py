@@ -146,11 +146,9 @@ def _register_reactive_and_local() -> None:
              expected_failures=("basic/boxes.yaml", "basic/diagonal.yaml", "basic/l-robot.yaml",
                                 "basic/triangle-robot.yaml", "basic/wall.yaml"))
     register("dwa", "baselines.dwa:make_dwa", DwaConfig(),
-             "Dynamic Window Approach (Fox, Burgard & Thrun 1997), holonomic, on the static map",
-             kind=LOCAL, tags={"local-planner"}, dims=(2,),
-             limitation="DWA is a local method: it stalls in a local minimum in front of an "
-                        "obstacle across the way to the goal",
-             expected_failures=("basic/triangle-robot.yaml", "basic/wall.yaml"))
+             "Dynamic Window Approach (Fox, Burgard & Thrun 1997), holonomic, following a "
+             "global grid plan of the static map as navigation stacks run it",
+             kind=LOCAL, tags={"local-planner"}, dims=(2,))
     register("human", "baselines.human:make_human", None,
              "the pedestrian a crowd episode's robot replaces, as recorded (not a planner)",
              kind=PlannerKind.REPLAY, tags={"human"}, dims=(2,),

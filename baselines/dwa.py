@@ -11,12 +11,24 @@ straight lines instead of circular arcs):
 2. Admissible velocities (Sec. 2.2): ``v`` is admissible when the robot can stop before
    the nearest obstacle on its trajectory: ``|v| <= sqrt(2 * dist(v) * a_max)``.
 3. Dynamic window (Sec. 2.3): velocities reachable within one control period from the
-   current one, ``|v - v_now| <= a_max * dt`` (per axis: a square window).
-4. Objective (Sec. 3): ``G(v) = alpha * heading(v) + beta * dist(v) + gamma * velocity(v)``
-   with each term normalised to [0, 1] over the candidates: ``heading`` = 1 - (angle
-   between ``v`` and the direction to the goal) / pi; ``dist`` = clearance along the
-   trajectory over ``horizon_s`` (capped at ``clearance_cap``); ``velocity`` = |v| / v_max.
+   current one, ``|v - v_now| <= a_max * dt`` (a disc of velocity changes, the execution
+   loop's robot model, :mod:`benchmarks.harness.motion`), the hardest braking always
+   among them.
+4. Objective (Sec. 3): ``G(v) = alpha * heading(v) + beta * dist(v) + gamma * velocity(v)
+   + delta * path(v)`` with each term normalised to [0, 1] over the candidates:
+   ``heading`` = 1 - (angle between ``v`` and the direction to the local goal) / pi;
+   ``dist`` = clearance along the trajectory over ``horizon_s`` (capped at
+   ``clearance_cap``); ``velocity`` = |v| / v_max; ``path`` = 1 - (distance of the
+   trajectory's end to the global plan, capped at ``clearance_cap``) / ``clearance_cap``.
    The best admissible velocity is driven for one period.
+
+The global plan (as navigation stacks run DWA; ``follow_plan``): a shortest path on an
+occupancy grid of the static map (:mod:`baselines.dwa_global`, NavFn's Dijkstra), with
+the local goal the point 1 m along it from the point nearest the robot -- the heading
+term steers for it and the ``path`` term keeps the trajectory on the plan (ROS DWB's
+path-following critics, GoalAlign/PathDist; Marder-Eppstein et al., ICRA 2010).  Without
+a plan (``follow_plan: false``, a bare OMPL problem, a goal the grid cannot reach) the
+heading is to the goal itself and ``delta`` is unused: Fox et al.'s method as written.
 
 Deviations, stated: the trajectory is forward-simulated over ``horizon_s`` (the paper
 uses the arc up to the first obstacle), or until it has come as far as the goal is (the
@@ -57,6 +69,7 @@ from ompl import base as ob
 from potplan.localmap.ours.predict import MotionPredictor
 from potplan.problem import FailureCode
 
+from .dwa_global import distance_to_plan, grid_plan, local_goal, remaining
 from .reactive import DriveBudget, report_drive
 
 
@@ -65,10 +78,12 @@ class DwaConfig:
     """Parameters of :class:`DwaPlanner` (the paper's weights are for its robot; these
     were set on the ``basic`` scenes).
 
-    v_max : speed limit (m/s).  a_max : acceleration limit (m/s^2).
+    v_max : speed limit (m/s).  a_max : acceleration limit (m/s^2) (in the execution
+    loop both are the loop's robot model's).
     dt : control period (s).  horizon_s : forward simulation of each velocity (s).
     samples : velocity samples per axis of the dynamic window.
-    alpha, beta, gamma : weights of heading, clearance and velocity.
+    alpha, beta, gamma, delta : weights of heading, clearance, velocity and distance to
+    the global plan.  follow_plan : steer along a global plan of the static map.
     clearance_cap : clearance counted at most (m).
     goal_tolerance : within this distance the robot drives onto the goal if free.
     max_steps : control cycles before giving up.  stall_window : cycles without 0.05 m of
@@ -76,13 +91,15 @@ class DwaConfig:
     """
 
     v_max: float = 1.0
-    a_max: float = 3.0
+    a_max: float = 2.5
     dt: float = 0.1
     horizon_s: float = 1.5
     samples: int = 9
     alpha: float = 1.0
     beta: float = 0.6
     gamma: float = 0.3
+    delta: float = 0.5
+    follow_plan: bool = True
     clearance_cap: float = 1.0
     goal_tolerance: float = 0.15
     max_steps: int = 3000
@@ -111,8 +128,21 @@ class DwaController:
         self.static = shapely.union_all(polys) if polys else None
         self.free_motion = free_motion
         self.predictor = MotionPredictor(0.0)
-        self.best = math.dist(start[:2], goal[:2])
+        self.plan = None
+        if config.follow_plan and self.bounds is not None:
+            self.plan = grid_plan(self.static, self.radius, *self.bounds, start, goal)
+        self.best = self.to_go(np.asarray(start[:2], dtype=float))
         self.since = 0
+
+    def to_go(self, q) -> float:
+        """What is left of the way: along the global plan if there is one."""
+        if self.plan is None:
+            return float(np.linalg.norm(self.goal - q))
+        return remaining(self.plan, q)
+
+    def target(self, q) -> np.ndarray:
+        """Where the heading term steers: the plan's local goal, else the goal."""
+        return self.goal if self.plan is None else local_goal(self.plan, q)
 
     # -- step 1 and 3: the candidates -------------------------------------------------------
     def window(self, q) -> np.ndarray:
@@ -120,13 +150,18 @@ class DwaController:
         c = self.config
         reach = c.a_max * c.dt
         axis = np.linspace(-reach, reach, c.samples)
-        cand = self.v[None, :] + np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2)
-        cand = np.vstack([cand, np.zeros((1, 2))])  # stopping is always a candidate
+        step = np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2)
+        step = step[np.linalg.norm(step, axis=1) <= reach * (1 + 1e-9)]
+        now = float(np.linalg.norm(self.v))
+        brake = self.v * (1 - min(1.0, reach / now)) if now > 0 else np.zeros(2)
+        cand = np.vstack([self.v[None, :] + step, brake[None, :]])  # braking always
         speed = np.linalg.norm(cand, axis=1)
         limit = min(c.v_max, float(np.linalg.norm(self.goal - q)) / c.dt)
         too_fast = speed > limit
         cand[too_fast] *= (limit / speed[too_fast])[:, None]
-        return np.unique(np.round(cand, 9), axis=0)
+        inside = np.linalg.norm(cand - self.v, axis=1) <= reach * (1 + 1e-9) + 1e-12
+        inside[-1] = True
+        return np.unique(np.round(cand[inside], 9), axis=0)
 
     # -- step 2 and 4: clearance, admissibility, objective ---------------------------------
     def clearance(self, q, cand, observed, per_step: bool = False) -> np.ndarray:
@@ -138,12 +173,7 @@ class DwaController:
         c = self.config
         steps = max(1, int(round(c.horizon_s / c.dt)))
         times = c.dt * np.arange(1, steps + 1)
-        # a trajectory ends where it comes as far as the goal is (the robot stops there):
-        # what lies beyond the goal does not make a velocity toward it worse
-        speed = np.linalg.norm(cand, axis=1)
-        reach = float(np.linalg.norm(self.goal - q))
-        stop = np.where(speed > 1e-12, reach / np.maximum(speed, 1e-12), np.inf)
-        driven = np.minimum(times[None, :], stop[:, None])  # (n, k)
+        driven = np.minimum(times[None, :], self.driven(q, cand)[:, None])  # (n, k)
         pts = q[None, None, :] + cand[:, None, :] * driven[:, :, None]  # (n, k, 2)
         dist = np.full(pts.shape[:2], c.clearance_cap + self.radius)
         if self.static is not None:
@@ -168,6 +198,15 @@ class DwaController:
             return np.clip(dist - self.radius, 0.0, c.clearance_cap)
         return np.clip(dist.min(axis=1) - self.radius, 0.0, c.clearance_cap)
 
+    def driven(self, q, cand) -> np.ndarray:
+        """How long each candidate's trajectory is driven: the horizon, or until it has
+        come as far as the goal is (the robot stops there: what lies beyond the goal
+        does not make a velocity toward it worse)."""
+        speed = np.linalg.norm(cand, axis=1)
+        reach = float(np.linalg.norm(self.goal - q))
+        stop = np.where(speed > 1e-12, reach / np.maximum(speed, 1e-12), np.inf)
+        return np.minimum(stop, self.config.horizon_s)
+
     def choose(self, q, observed) -> list[np.ndarray]:
         """Admissible velocities of the window, best first by the objective G."""
         c = self.config
@@ -175,13 +214,18 @@ class DwaController:
         clear = self.clearance(q, cand, observed)
         speed = np.linalg.norm(cand, axis=1)
         admissible = (speed <= np.sqrt(2 * clear * c.a_max) + 1e-9) & (clear > 0)
-        to_goal = self.goal - q
+        to_goal = self.target(q) - q
         ang = np.arccos(np.clip(cand @ to_goal / np.maximum(speed * np.linalg.norm(to_goal),
                                                             1e-12), -1, 1))
         heading = np.where(speed > 1e-9, 1.0 - ang / math.pi, 0.0)
         terms = [heading, clear / c.clearance_cap, speed / c.v_max]
+        weights = [c.alpha, c.beta, c.gamma]
+        if self.plan is not None:  # DWB's PathDist: the trajectory's end near the plan
+            off = distance_to_plan(self.plan, q + cand * self.driven(q, cand)[:, None])
+            terms.append(1.0 - np.minimum(off, c.clearance_cap) / c.clearance_cap)
+            weights.append(c.delta)
         score = sum(w * t / max(float(t[admissible].max()) if admissible.any() else 1.0, 1e-12)
-                    for w, t in zip((c.alpha, c.beta, c.gamma), terms))
+                    for w, t in zip(weights, terms))
         order = [k for k in np.argsort(-score) if admissible[k]]
         if not order:  # nothing admissible, not even stopping: back off instead of freezing
             return self.back_off(q, cand, observed)
@@ -211,7 +255,7 @@ class DwaController:
         return out
 
     def progressing(self, q) -> bool:
-        d = float(np.linalg.norm(self.goal - q))
+        d = self.to_go(q)
         if d < self.best - 0.05:
             self.best, self.since = d, 0
         else:

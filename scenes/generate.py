@@ -746,8 +746,56 @@ def _toward_robot(rng):
 
 
 def social(rng) -> list[Scene]:
-    """22 scenes of pedestrians that react to each other, the walls and the robot."""
-    return _crossing_flow(rng) + _corridor(rng) + _group(rng) + _toward_robot(rng)
+    """22 scenes of pedestrians that react to each other, the walls and the robot, each
+    moved until it needs avoidance (:func:`agents_needing_avoidance`)."""
+    made = _crossing_flow(rng) + _corridor(rng) + _group(rng) + _toward_robot(rng)
+    return agents_needing_avoidance(made, np.random.default_rng([SEED, 98]))
+
+
+def agents_needing_avoidance(scenes, rng) -> list[Scene]:
+    """The analogue of :func:`needing_avoidance` for agents, which have no timing to
+    shift: if a blind robot driving the static shortest path at full speed arrives unhit
+    (the agents simulated reacting to it, :mod:`benchmarks.world.blind`), every agent is
+    moved by one common shift drawn from ``rng`` (up to :data:`RETIME_TRIES` draws, -3 to
+    3 m along the robot's line, -1 to 1 m across it, starts within the room; a goal
+    moves across with its start, and along too for an agent that follows the robot;
+    an ``offset:`` tag follows) until the blind robot is hit and the scene is valid.  A
+    scene no shift makes so is kept as it is and tagged ``control``."""
+    from benchmarks.world.blind import blind_drive
+
+    out = []
+    for s in scenes:
+        if not blind_drive(s).control:
+            out.append(s)
+            continue
+        for _ in range(RETIME_TRIES):
+            dx, dy = (round(float(rng.uniform(-w, w)), 2) for w in (3.0, 1.0))
+            cand = dataclasses.replace(
+                s, agents=tuple(_shifted(a, dx, dy) for a in s.agents),
+                tags=tuple(_offset_tag(t, dy) for t in s.tags),
+                description=f"{s.description} (agents moved by ({dx:g}, {dy:g}) m: a "
+                            f"blind robot is hit)")
+            if _free_at_start(cand) and not blind_drive(cand).control:
+                out.append(cand)
+                break
+        else:
+            out.append(dataclasses.replace(s, tags=s.tags + ("control",)))
+    return out
+
+
+def _shifted(a: Agent, dx: float, dy: float) -> Agent:
+    def inside(v):
+        return _r(min(9.7, max(0.3, v)))
+
+    start = (inside(a.start[0] + dx), inside(a.start[1] + dy))
+    goal = start if a.follows_robot else (a.goal[0], inside(a.goal[1] + dy))
+    return dataclasses.replace(a, start=start, goal=goal)
+
+
+def _offset_tag(tag: str, dy: float) -> str:
+    if not tag.startswith("offset:"):
+        return tag
+    return f"offset:{round(float(tag.split(':', 1)[1]) + dy, 2):g}"
 
 
 # -- 3d -----------------------------------------------------------------------------------

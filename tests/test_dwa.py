@@ -21,11 +21,44 @@ def test_the_dynamic_window_respects_acceleration_and_speed():
     ctrl.v = np.array([0.9, 0.0])
     cand = ctrl.window(np.zeros(2))
     speed = np.linalg.norm(cand, axis=1)
-    in_window = np.abs(cand - ctrl.v).max(axis=1) <= cfg.a_max * cfg.dt + 1e-9
-    at_limit = np.abs(speed - cfg.v_max) <= 1e-9  # a window velocity scaled to the limit
+    # the loop's robot model: a disc of velocity changes, |v - v_now| <= a_max * dt
+    assert (np.linalg.norm(cand - ctrl.v, axis=1) <= cfg.a_max * cfg.dt + 1e-9).all()
     assert np.all(speed <= cfg.v_max + 1e-9)
-    assert np.all(in_window | at_limit | (speed == 0))  # stopping is always a candidate
-    assert in_window.sum() >= cfg.samples  # the window is sampled, not just its centre
+    brake = ctrl.v * (1 - cfg.a_max * cfg.dt / 0.9)  # the hardest braking is a candidate
+    assert np.isclose(cand, brake).all(axis=1).any()
+    assert len(cand) >= cfg.samples  # the window is sampled, not just its centre
+
+
+WALL = [[4.8, 0.0], [5.2, 0.0], [5.2, 8.0], [4.8, 8.0]]  # across a 10 m room, open above
+
+
+def drive_room(cfg, steps=400):
+    ctrl = DwaController(cfg, (2.0, 2.0), (8.0, 2.0), [WALL], 0.2,
+                         bounds=((0.0, 0.0), (10.0, 10.0)))
+    q, stalled = (2.0, 2.0), False
+    for k in range(steps):
+        q = ctrl.drive(q, [], 0.1 * k)
+        stalled = not ctrl.progressing(np.asarray(q))
+        if stalled or np.hypot(q[0] - 8.0, q[1] - 2.0) < 0.15:
+            break  # DwaPlanner gives up at a stall (a local minimum)
+    return ctrl, q, stalled
+
+
+def test_it_follows_a_global_plan_around_a_wall_that_traps_the_goal_heading_method():
+    ctrl, q, stalled = drive_room(DwaConfig())
+    assert np.hypot(q[0] - 8.0, q[1] - 2.0) < 0.15 and not stalled
+    # the plan: the 8-connected grid path around the wall's top end, clear of it by the
+    # robot's radius; by hand, the taut string (2, 2) -> (4.8, 8.2) -> (5.2, 8.2) ->
+    # (8, 2) is 2 * sqrt(2.8^2 + 6.2^2) + 0.4 = 14.01 m, the octile length of its legs
+    # 2 * (6.2 - 2.8 + 2.8 * sqrt(2)) + 0.4 = 15.12 m, plus the 0.1 m cells' rounding
+    plan = ctrl.plan
+    length = float(np.linalg.norm(np.diff(plan, axis=0), axis=1).sum())
+    assert 14.01 <= length <= 15.12 + 0.6
+    import shapely
+    assert shapely.LineString(plan).distance(shapely.Polygon(WALL)) >= 0.2 - 1e-9
+    # Fox et al.'s method as written heads for the goal: in front of the wall it stalls
+    _, q, stalled = drive_room(DwaConfig(follow_plan=False))
+    assert stalled and q[0] < 4.8
 
 
 def test_it_heads_for_the_goal_in_the_open_and_away_from_an_obstacle_coming_at_it():

@@ -178,7 +178,7 @@ def test_replay_animates_a_dynamic_run_one_frame_per_cycle(tmp_path):
     out = tmp_path / "r"
     assert bench("run", "scenes/dynamic/one-crosser.yaml", "scenes/basic/open.yaml",
                  "--planners", "potplan", "--out", str(out), "-q").returncode == 0
-    recs = {r["dynamic"]: r for r in map(json.loads, (out / "runs.jsonl").read_text().split())}
+    recs = {r["dynamic"]: r for r in map(json.loads, (out / "runs.jsonl").read_text().splitlines())}
     dyn = recs[True]
     assert len(dyn["cycle_positions"]) == round(dyn["sim_time_s"] / 0.1) + 1
     # potplan's local map: its sub-goals and a local path per cycle, for the replay

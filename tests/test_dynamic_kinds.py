@@ -6,7 +6,12 @@ Two scenes, both a 10 m room, a 0.4 m square robot from (1, 1) to (9, 1) at 1 m/
 a 0.1 s control period:
 
 - **far**: one box moving along y = 8, 7 m from the robot's line; nothing ever blocks
-  the straight line, so the earliest arrival is 8 m / 1 m/s = 8.0 s (80 cycles).
+  the straight line, so the oracle's earliest arrival is 8 m / 1 m/s = 8.0 s (80
+  cycles; it has no acceleration limit).  Under the loop's robot model (from rest,
+  2.5 m/s^2: 0.25 m/s more per cycle) the straight line takes 82 cycles: 0.025 + 0.05 +
+  0.075 = 0.15 m in the first three, then 1 m/s: 7.8 m in 78 more, and the last 0.05 m
+  in the 82nd (a command beyond the model is clamped; the clamped drive passes through
+  the goal and ends there).
 - **bar**: a bar wider than the room (0.8 m thick) sweeping up from y = -9 to y = 11 in
   0.5 s (40 m/s).  The robot (half-size 0.2) overlaps it while the bar's centre is
   within 0.6 m of the robot's: with the robot at y = 1 + s*t for any speed |s| <= 1, the
@@ -20,6 +25,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 import yaml
 
@@ -43,6 +49,7 @@ BAR = {**ROOM, "name": "bar-sweep", "moving_obstacles": [
                     "max_speed": 40.0}}]}
 
 STRAIGHT_S = 8.0  # 8 m at 1 m/s
+FROM_REST_S = 8.2  # the same under the robot model: 82 cycles (module docstring)
 PERIOD_S = 0.1
 
 #: one planner of each kind the loop dispatches on (and both potplan local maps)
@@ -94,11 +101,18 @@ def test_every_kind_arrives_no_sooner_than_the_straight_line_and_no_later_than_i
     assert len(r.cycle_positions) == cycles + 1  # where it was at each cycle's start and end
     assert r.cycle_positions[0] == [1.0, 1.0] and r.cycle_positions[-1] == [9.0, 1.0]
     assert 0 < r.cycle_p95_s <= r.cycle_max_s and r.control_period_s == PERIOD_S
-    if planner in STRAIGHT:  # hand-computed: 80 cycles, never standing
-        assert cycles == 80 and r.arrival_ratio == pytest.approx(1.0)
+    # one robot model for every kind: from rest, each cycle's velocity (its displacement
+    # over the period) at most 1 m/s and within 2.5 m/s^2 * 0.1 s of the last one (the
+    # arrival cycle ends at the goal: it is cut short there)
+    v = np.diff(np.asarray(r.cycle_positions), axis=0) / PERIOD_S
+    change = np.linalg.norm(np.diff(np.vstack([[0.0, 0.0], v[:-1]]), axis=0), axis=1)
+    assert change.max() <= 0.25 + 1e-6 and np.linalg.norm(v, axis=1).max() <= 1.0 + 1e-6
+    if planner in STRAIGHT:  # hand-computed: 82 cycles from rest, never standing
+        assert cycles == 82 and r.arrival_ratio == pytest.approx(FROM_REST_S / STRAIGHT_S)
         assert r.length_m == pytest.approx(STRAIGHT_S) and r.stopped_s < 1e-5
-    # nothing came near, and no planner here waits without cause: within 10% of the line
-    assert arrival <= 1.1 * STRAIGHT_S + 1e-9, (planner, arrival)
+    # nothing came near, and no planner here waits without cause: within 20% of the line
+    # driven from rest (a grid path's corners and an RRT's detour are clamped turns)
+    assert arrival <= 1.2 * FROM_REST_S + 1e-9, (planner, arrival)
 
 
 @pytest.mark.parametrize("planner", KINDS)

@@ -77,10 +77,12 @@ def test_the_dynamic_families_carry_their_parameters():
 
 def test_a_shipped_dynamic_scene_needs_avoidance_or_is_tagged_a_control():
     # a blind robot on the static shortest path at 1 m/s: a scene it crosses unhit tests
-    # nothing about avoidance; such controls are tagged and at most 10% of a set
+    # nothing about avoidance; such controls are tagged and at most 10% of a set (in
+    # social, the agents are simulated reacting to the blind robot: people who step
+    # aside for it make a control too)
     from benchmarks.world.blind import blind_drive
 
-    for name in ("dynamic", "dynamic-families"):
+    for name in ("dynamic", "dynamic-families", "social"):
         scenes = [src.load() for src in resolve(name, SCENES)]
         controls = {s.name for s in scenes if blind_drive(s).control}
         assert controls == {s.name for s in scenes if "control" in s.tags}, name

@@ -164,15 +164,48 @@ def head_on(speed):
     return parse_scene(data, "head-on.yaml")
 
 
-def drive(name, scene):
+def drive(name, scene, cfg=None):
     spec = registry.get(name)
-    return run_dynamic(scene, scene_problem(scene), spec, spec.config, 0, 60.0)
+    return run_dynamic(scene, scene_problem(scene), spec, spec.config, 0, 60.0, cfg)
 
 
 @pytest.mark.parametrize("speed", [0.6, 1.0])
 def test_potplan_steps_aside_for_a_head_on_obstacle_the_paper_local_map_hits(speed):
     scene = head_on(speed)
-    ours = drive("potplan", scene)
+    ours = drive("potplan", scene)  # under the loop's robot model (2.5 m/s^2)
     assert ours.reached and ours.collisions == 0
     paper = drive("potplan-paper", scene)
     assert paper.collisions > 0 or not paper.reached
+
+
+def test_the_robots_stopping_distance_grows_every_obstacle_at_every_step():
+    # a standing box: with robot_margin 0.2 m (1 m/s at 2.5 m/s^2: v^2 / 2a) its marked
+    # cells reach 0.2 m further on every side, at every step, the cap on the prediction
+    # error notwithstanding (it bounds the obstacle's error, not the robot's)
+    square = np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]) + [1.5, 1.5]
+    hull = MovingHull(cspace_support(square, ROBOT), np.zeros(2))
+
+    def marked(margin):
+        s = SpaceTimeSearch((0.0, 0.0), 0.05, np.ones((60, 60), dtype=bool), (1.5, 1.5), 20,
+                            0.1, 2, max_margin=0.0, stand_steps=0, robot_margin=margin)
+        s.mark([hull])
+        cols = np.flatnonzero(s.occ[-1].any(axis=1))  # the last step: within the reach
+        return s.occ, 0.05 * (cols[-1] - cols[0] + 1)
+
+    plain, width = marked(0.0)
+    grown, wider = marked(0.2)
+    assert (grown >= plain).all() and grown.sum() > plain.sum()
+    assert wider - width == pytest.approx(0.4, abs=0.1 + 1e-9)  # 0.2 m each side, +- a cell
+
+
+def test_the_local_map_reads_its_stopping_distance_from_its_own_last_cycle():
+    geo = head_on(1.0).planning_geometry(moving=False)
+    from potplan.localmap import local_map
+
+    kinematic = local_map(geo, PotentialAStarConfig())
+    limited = local_map(geo, PotentialAStarConfig(), accel_mps2=2.5)
+    for lm in (kinematic, limited):
+        assert lm._stopping_distance((1.0, 5.0), 0.0) == 0.0  # no last cycle yet
+    assert kinematic._stopping_distance((1.1, 5.0), 0.1) == 0.0  # changes speed at once
+    # 0.1 m in 0.1 s: 1 m/s, so 1 / (2 * 2.5) = 0.2 m
+    assert limited._stopping_distance((1.1, 5.0), 0.1) == pytest.approx(0.2)

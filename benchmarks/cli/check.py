@@ -42,9 +42,11 @@ def check_file(path: Path) -> tuple[list[str], str]:
             return [], _episodes_said(path)
         scene = load_scene(path)
         if scene.agents:
+            from ..world.blind import blind_drive
+
             said = (f"{len(scene.agents)} agents react (Social Force): no space-time "
-                    f"oracle and no blind-robot control; arrival is scored against the "
-                    f"static shortest path")
+                    f"oracle, arrival is scored against the static shortest path; "
+                    f"{blind_drive(scene).describe()}")
             return [], "; ".join(x for x in (speeds(scene), said) if x)
         if scene.is_dynamic and scene.dim == 2:
             from ..world.blind import blind_drive

@@ -1,11 +1,14 @@
 """The execution loop for scenes with moving obstacles (the paper's "real time obstacle
 avoidance", 6.2.3 and 6.3.4).
 
-A fixed control period, a robot speed limit, obstacles moved along their trajectories.
+A fixed control period, one robot model for every planner (speed and acceleration
+limits, :mod:`benchmarks.harness.motion`), obstacles moved along their trajectories.
 Every cycle the planner is given what the perception model
 (:class:`potplan.problem.Perception`, :mod:`benchmarks.harness.perception`) lets it
-observe and answers with the polyline the robot drives during the cycle; each planner is
-run by its registry ``kind`` (:class:`baselines.registry.PlannerKind`):
+observe and answers with the polyline it wants driven during the cycle, which the loop
+executes under the robot model (a command beyond its limits is clamped, the same way for
+every planner); each planner is run by its registry ``kind``
+(:class:`baselines.registry.PlannerKind`):
 
 - ``GRID`` (potplan) runs its sub-goal local map (:func:`potplan.localmap.local_map`,
   paper 6.2.3) on the static map plus the observed obstacles;
@@ -22,9 +25,9 @@ run by its registry ``kind`` (:class:`baselines.registry.PlannerKind`):
 
 Certification: every sub-segment the robot drives is checked with the exact swept test
 against the static obstacles and against the moving obstacles' own motion over that
-sub-segment's time interval (the robot drives at its speed limit along the polyline),
-and the time it then stands still until the end of the cycle is checked the same way: a
-robot hit while standing still failed to evade.  A cycle with any failing check counts
+sub-segment's time interval (the robot drives the cycle's polyline at constant speed over
+the period), and a cycle it stands still is checked the same way: a robot hit while
+standing still failed to evade.  A cycle with any failing check counts
 as one collision.  A run succeeds when the robot reaches the goal without a collision.
 Compute time is measured per control cycle (less the time the simulator spends producing
 the perception model's observations, the sonar's included when map-based planners
@@ -51,6 +54,8 @@ from potplan.problem import FailureCode, Perception, Problem
 from ..world.collision import CollisionWorld
 from ..world.problem import scene_perception
 from ..world.scene import Scene
+from .follow import Follower, beyond, from_here
+from .motion import DEFAULT_ACCEL, RobotModel, RobotMotion
 from .perception import Observer, make_observer
 from .proximity import timed_knots
 
@@ -58,6 +63,7 @@ from .proximity import timed_knots
 @dataclass(frozen=True)
 class DynamicConfig:
     """control_period_s : control cycle.  speed_mps : the robot's speed limit.
+    max_accel_mps2 : the robot's acceleration limit (:mod:`benchmarks.harness.motion`).
     max_sim_time_s : simulated time before giving up.  replan_budget_s : planning time
     given to an OMPL planner per (re)plan.  lookahead_m : how far ahead the path is
     checked against what the planner observes.  perception : what map-based planners are
@@ -65,6 +71,7 @@ class DynamicConfig:
 
     control_period_s: float = 0.1
     speed_mps: float = 1.0
+    max_accel_mps2: float = DEFAULT_ACCEL
     max_sim_time_s: float = 60.0
     replan_budget_s: float = 0.2
     lookahead_m: float = 2.0
@@ -100,6 +107,8 @@ class DynamicResult:
     perception: str = ""
     misreads: dict = field(default_factory=dict)  # SONAR: the observer's sonar misreadings
     in_range: list = field(default_factory=list)  # moving obstacles within sensor range
+    velocity: tuple = ()  # the robot's velocity over the last cycle driven
+    clamped: int = 0  # cycles whose command was beyond the robot model (clamped)
 
     def cycle_stats(self, period: float) -> dict:
         """Cycle compute statistics, and over the cycles with :data:`CROWDED` or more
@@ -143,40 +152,6 @@ def certify_cycle(world: CollisionWorld, pts, t: float, dt: float, speed: float,
     return ok, stood
 
 
-def _advance(q, target, dist):
-    q, target = np.asarray(q, float), np.asarray(target, float)
-    d = float(np.linalg.norm(target - q))
-    if d <= dist:
-        return tuple(target), dist - d
-    return tuple(q + (target - q) * (dist / d)), 0.0
-
-
-class _Follower:
-    """Moves along a polyline at a speed; returns the polyline driven."""
-
-    def __init__(self, path):
-        self.path = [tuple(p) for p in path]
-
-    def move(self, q, dist) -> list[tuple]:
-        pts = [tuple(q)]
-        while self.path and dist > 0:
-            if math.dist(pts[-1], self.path[0]) <= 1e-12:
-                self.path.pop(0)
-                continue
-            nxt, dist = _advance(pts[-1], self.path[0], dist)
-            pts.append(nxt)
-        return pts
-
-    def ahead(self, q, length):
-        pts, acc = [tuple(q)], 0.0
-        for p in self.path:
-            acc += math.dist(pts[-1], p)
-            pts.append(p)
-            if acc >= length:
-                break
-        return pts
-
-
 def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: int,
                 wall_limit_s: float, cfg: DynamicConfig | None = None,
                 crowd=None) -> DynamicResult:
@@ -190,6 +165,9 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
     observer = make_observer(scene, perception, problem.sensor, seed)
     res = DynamicResult(trajectory=[tuple(scene.start)], cycle_positions=[tuple(scene.start)],
                         knots=[(0.0, *map(float, scene.start))])
+    motion = RobotMotion(RobotModel(cfg.speed_mps, cfg.max_accel_mps2),
+                         cfg.control_period_s, scene.dim)
+    res.velocity = tuple(motion.velocity)
     stepper, own_perception = _STEPPERS[planner_spec.kind]
     res.perception = own_perception or perception.value
     res.misreads = observer.misreads
@@ -215,13 +193,16 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
         if crowd is not None:  # the agents react to where the robot is now
             prev = res.cycle_positions[-2] if len(res.cycle_positions) > 1 else q
             crowd.advance(dt, q, (np.asarray(q) - np.asarray(prev)) / dt)
+        pts = motion.execute(pts, scene.goal)
+        res.velocity, res.clamped = tuple(map(float, motion.velocity)), motion.clamped
         arrived = math.dist(pts[-1], scene.goal) <= 1e-9
-        ok, stood = certify_cycle(world, pts, t, dt, cfg.speed_mps, stand=not arrived)
+        speed = max(motion.cycle_speed(pts), 1e-9)
+        ok, stood = certify_cycle(world, pts, t, dt, speed, stand=not arrived)
         if not ok:
             res.collisions += 1
             res.collision_cycles.append(len(res.cycles) - 1)
         res.stopped_s += stood
-        res.knots += timed_knots(pts, t, cfg.speed_mps, None if arrived else t + dt)[1:]
+        res.knots += timed_knots(pts, t, speed, None if arrived else t + dt)[1:]
         res.cycle_positions.append(pts[-1])
         res.trajectory += [p for a, p in zip(pts, pts[1:]) if math.dist(a, p) > 1e-12]
         q = pts[-1]
@@ -264,7 +245,7 @@ def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, obse
         raise TypeError(f"{spec.name}: a GRID planner runs potplan's local map in dynamic "
                         f"scenes and needs a PotentialAStarConfig, not {type(config).__name__}")
     lm = local_map(problem.geometry, config, speed_mps=cfg.speed_mps,
-                   period_s=cfg.control_period_s)
+                   period_s=cfg.control_period_s, accel_mps2=cfg.max_accel_mps2)
     if not lm.plan_global(problem.start, problem.goal):
         reason = lm.global_reason
 
@@ -286,8 +267,10 @@ def _local_map_stepper(scene, problem, spec, config, seed, world, cfg, res, obse
             return [q]
         # follow the local path ahead (several vertices per cycle if they are close);
         # the space-time search plans per step: only its next cell is driven to
-        ahead = list(lm.local_path[1:]) if lm.follows_local_path else []
-        return _Follower([m.waypoint] + ahead).move(q, dist)
+        if not lm.follows_local_path:
+            return Follower([m.waypoint]).move(q, dist)
+        ahead = from_here(q, [m.waypoint] + list(lm.local_path[1:]))
+        return Follower(ahead + beyond(lm.route, ahead[-1])).move(q, dist)
 
     return step
 
@@ -344,7 +327,7 @@ def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res, obs
     from ..world.ompl_setup import make_setup, path_states
 
     dist = cfg.speed_mps * cfg.control_period_s
-    follower = _Follower([])
+    follower = Follower([])
 
     def plan(q, seen) -> bool:
         snap = dataclasses.replace(scene, start=tuple(q), moving_obstacles=())
@@ -379,11 +362,17 @@ def _local_stepper(scene, problem, spec, config, seed, world, cfg, res, observer
     from ..world.ompl_setup import make_setup
 
     ss = make_setup(scene, world=world)
+    # the planner's own limits are the loop's robot model
+    limits = {"v_max": cfg.speed_mps, "a_max": cfg.max_accel_mps2, "dt": cfg.control_period_s}
+    if dataclasses.is_dataclass(config):
+        config = dataclasses.replace(config, **{k: v for k, v in limits.items()
+                                                if hasattr(config, k)})
     ctrl = spec.make(ss.getSpaceInformation(), problem, config).controller(
         problem.start, problem.goal)
     reach = cfg.speed_mps * cfg.control_period_s
 
     def step(q, t):
+        ctrl.v = np.asarray(res.velocity[:2], dtype=float)  # what the robot really does
         if math.dist(q, scene.goal) <= reach:
             return [tuple(q), tuple(scene.goal)]
         return [tuple(q), ctrl.drive(q, observer.observe(q, t), t)]

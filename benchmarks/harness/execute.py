@@ -223,7 +223,9 @@ def _dynamic_fields(res, cfg, scene) -> dict:
 
     fields = {"collisions": res.collisions, "replans": res.replans,
               "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
-              "stopped_s": res.stopped_s,
+              "stopped_s": res.stopped_s, "clamped_cycles": res.clamped,
+              "accel_limit_mps2": (math.nan if res.perception == "recorded"
+                                   else cfg.max_accel_mps2),
               "cycle_positions": [list(map(float, q)) for q in res.cycle_positions],
               "collision_cycles": list(res.collision_cycles),
               "cycle_plans": res.cycle_plans, "subgoals": [list(g) for g in res.subgoals],

@@ -218,6 +218,8 @@ class RunRecord:
     over_period_fraction: float = math.nan
     cycle_p95_crowded_s: float = math.nan  # cycles with 30+ moving obstacles in range
     max_in_range: int = 0  # the most moving obstacles within sensor range in a cycle
+    accel_limit_mps2: float = math.nan  # dynamic: the loop's robot model (NaN: none)
+    clamped_cycles: int = 0  # dynamic: cycles whose command the robot model clamped
     # dynamic: nearness to the moving obstacles and the motion's quality
     # (benchmarks.harness.proximity)
     min_distance_m: float = math.nan

@@ -9,9 +9,9 @@ those trajectories as they grow, so the motion certified is exactly the motion s
 straight, at constant speed, within each cycle.  The agents react to the robot's position
 and velocity at the start of each cycle.
 
-Such a scene has no space-time oracle (its obstacles' motion depends on the robot) and
-no blind-robot control check; its arrival time is scored against the static shortest
-path at full speed.
+Such a scene has no space-time oracle (its obstacles' motion depends on the robot); its
+arrival time is scored against the static shortest path at full speed.  Its blind-robot
+check simulates the agents reacting to the blind robot (:mod:`benchmarks.world.blind`).
 """
 
 from __future__ import annotations

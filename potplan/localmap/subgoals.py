@@ -228,6 +228,8 @@ class SubGoalLocalPlanner:
     arrive_tol : float
         Distance at which a sub-goal counts as reached (default: 1.01 cells).
     speed_mps, period_s : the robot's speed and the control period of the loop.
+    accel_mps2 : the robot's acceleration limit (inf: it changes velocity at once, as the
+        paper's robot does; a method that can use it says how).
     """
 
     #: the workspace dimensions the method handles
@@ -237,7 +239,8 @@ class SubGoalLocalPlanner:
 
     def __init__(self, geometry: PlanningGeometry, config: PotentialAStarConfig | None = None,
                  window_margin: float = 1.0, arrive_tol: float | None = None,
-                 speed_mps: float = 1.0, period_s: float = 0.1):
+                 speed_mps: float = 1.0, period_s: float = 0.1,
+                 accel_mps2: float = math.inf):
         self.config = config if config is not None else PotentialAStarConfig()
         self.static = GrownStaticMap(geometry, self.config)
         self.geometry, self.dim = self.static.geometry, self.static.dim
@@ -245,6 +248,7 @@ class SubGoalLocalPlanner:
             raise ValueError(f"{type(self).__name__} plans in {self.dims}D, not {self.dim}D")
         self.directions, self.resolution = self.static.directions, self.static.resolution
         self.speed_mps, self.period_s = float(speed_mps), float(period_s)
+        self.accel_mps2 = float(accel_mps2)
         self.window_margin = window_margin
         lo, hi = np.asarray(self.geometry.lo, float), np.asarray(self.geometry.hi, float)
         spacing = self.config.subgoal_spacing or math.sqrt(float(np.prod(hi - lo))) / 5

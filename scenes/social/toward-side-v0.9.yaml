@@ -2,7 +2,7 @@
 name: social-toward-side-v0.9
 version: 1
 description: a pedestrian starting side walks toward the robot at 0.9 m/s
-tags: [social, 'family:toward-robot', 'speed:0.9']
+tags: [social, 'family:toward-robot', 'speed:0.9', control]
 workspace:
   min: [0.0, 0.0]
   max: [10.0, 10.0]

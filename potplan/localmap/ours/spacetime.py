@@ -44,6 +44,7 @@ class SpaceTimeLocalMap(SubGoalLocalPlanner):
             raise ValueError("the space-time local map needs prediction_horizon_s > 0")
         self.predictor = MotionPredictor(self.config.prediction_horizon_s)
         self._last_plan: list = []
+        self._previous: tuple | None = None  # (t, position) of the last cycle
 
     def _cycle(self, position, observed, t: float) -> Motion:
         """One cycle of the space-time local search (:mod:`potplan.localmap.ours.spacetime_search`,
@@ -57,7 +58,8 @@ class SpaceTimeLocalMap(SubGoalLocalPlanner):
         hulls, still = self._moving_hulls(observed, t)
         if still:  # a sub-goal taken by an obstacle standing on it is moved (6.2.3)
             self.route.free_subgoal(self.static.with_sensed(still))
-        search, spec, template = self._window_search(position, still)
+        search, spec, template = self._window_search(position, still,
+                                                     self._stopping_distance(position, t))
         search.mark(hulls)
         cost = self._cost_to_go(spec, template, search, still)
         plan = search.plan(position, cost)
@@ -107,7 +109,16 @@ class SpaceTimeLocalMap(SubGoalLocalPlanner):
                 still.append(poly)
         return hulls, still
 
-    def _window_search(self, position, still):
+    def _stopping_distance(self, position, t: float) -> float:
+        """``v^2 / (2 a)`` for the robot's speed over the last cycle (0 with no
+        acceleration limit): how far it may be carried past where a plan stops or turns."""
+        prev, self._previous = self._previous, (t, tuple(position))
+        if not math.isfinite(self.accel_mps2) or prev is None or t <= prev[0]:
+            return 0.0
+        v = math.dist(position, prev[1]) / (t - prev[0])
+        return v * v / (2.0 * self.accel_mps2)
+
+    def _window_search(self, position, still, robot_margin: float = 0.0):
         """The window around the position, its reach over the horizon and the sub-goal,
         aligned with the global grid; the static map (and what stands still) filled."""
         geo, h = self.geometry, self.resolution
@@ -123,7 +134,8 @@ class SpaceTimeLocalMap(SubGoalLocalPlanner):
         free = template[pad:-pad, pad:-pad] != OBSTACLE
         cells = max(1, int(math.floor(self.speed_mps * tau / h + 1e-9)))
         search = SpaceTimeSearch(spec.lo, h, free, position, steps, tau, cells,
-                                 self.config.prediction_max_margin_m)
+                                 self.config.prediction_max_margin_m,
+                                 robot_margin=robot_margin)
         return search, spec, template
 
     def _cost_to_go(self, spec, template, search, still) -> np.ndarray:

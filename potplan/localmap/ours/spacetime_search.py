@@ -221,11 +221,16 @@ class SpaceTimeSearch:
     max_margin : cap (m) on the growth for prediction error ``m_k``.
     stand_steps : steps after the horizon during which a preferred end cell must stay
         free (a "safe harbour"; default: the horizon again).
+    robot_margin : extra growth (m) of every obstacle at every step, not capped: the
+        robot's own stopping distance when its acceleration is limited (the plan's moves
+        assume it stops and turns at once; :class:`SpaceTimeLocalMap` passes it).
     """
 
     def __init__(self, lo, h: float, free: np.ndarray, position, steps: int, tau: float,
-                 reach_cells: int, max_margin: float = 0.5, stand_steps: int | None = None):
+                 reach_cells: int, max_margin: float = 0.5, stand_steps: int | None = None,
+                 robot_margin: float = 0.0):
         self.max_margin = float(max_margin)
+        self.robot_margin = float(robot_margin)
         self.reach_cells = int(reach_cells)
         self.stand_steps = int(steps if stand_steps is None else stand_steps)
         self.lo, self.h, self.free = (float(lo[0]), float(lo[1])), float(h), free
@@ -251,7 +256,7 @@ class SpaceTimeSearch:
         t_end = (np.arange(len(self.occ)) + 1) * self.tau
         error = np.minimum(0.5 * ob.accel * t_end ** 2 + ob.unknown_speed * t_end,
                            self.max_margin)
-        grow = self.h * math.sqrt(2) + error
+        grow = self.h * math.sqrt(2) + error + self.robot_margin
         _mark_steps(self.occ, self.lo[0], self.lo[1], self.h, NORMALS, offsets, box,
                     shift, grow, self.start[0], self.start[1], self.reach_cells, self.steps)
 
