@@ -142,6 +142,12 @@ def test_a_scene_of_agents_runs_through_the_harness(tmp_path):
         if r["status"] == "solved":
             assert r["arrival_ratio"] == pytest.approx(r["sim_time_s"] / 8.0)
         assert math.isfinite(r["min_distance_m"])
+        # the run's own agents, kept for its replay: where each was at every cycle start
+        agents = r["agent_positions"]
+        assert len(agents) == len(r["cycle_positions"]) and agents[0] == [[5, 1], [6, 9]]
+        assert all(len(a) <= 2 for a in agents) and r["accel_limit_mps2"] == 2.5
+    # the blind robot's check simulates the agents reacting to it
+    assert "a blind robot on the static shortest path" in out.stdout
 
 
 def test_bad_agents_are_one_line_each():

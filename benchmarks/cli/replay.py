@@ -86,6 +86,6 @@ def _animate(rec, out) -> None:
 
     scene = SceneSource.from_id(rec.scene).load()
     drive = Drive(f"{rec.planner} ({rec.status.value})", rec.cycle_positions,
-                  rec.collision_cycles, rec.cycle_plans, rec.subgoals)
+                  rec.collision_cycles, rec.cycle_plans, rec.subgoals, rec.agent_positions)
     n = animate_run(scene, drive, rec.control_period_s, out)
     print(f"wrote      {out} ({n} frames)")

@@ -109,6 +109,7 @@ class DynamicResult:
     in_range: list = field(default_factory=list)  # moving obstacles within sensor range
     velocity: tuple = ()  # the robot's velocity over the last cycle driven
     clamped: int = 0  # cycles whose command was beyond the robot model (clamped)
+    agent_positions: list = field(default_factory=list)  # agents: per cycle, those present
 
     def cycle_stats(self, period: float) -> dict:
         """Cycle compute statistics, and over the cycles with :data:`CROWDED` or more

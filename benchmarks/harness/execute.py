@@ -204,6 +204,8 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
         scene, crowd = live_crowd(scene)  # reacting agents: moving obstacles made as it drives
         res = run_dynamic(scene, scene_problem(scene), planner_spec, config, spec.seed,
                           spec.time_limit_s, cfg, crowd)
+        if crowd is not None:  # each run's agents moved as its robot made them: kept
+            res.agent_positions = crowd.positions(len(res.cycle_positions), cfg.control_period_s)
     out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
     out.reached, out.path, out.reason = res.reached, list(res.trajectory), res.message
     out.timed_out = res.end is DynamicEnd.WALL_TIME
@@ -224,6 +226,7 @@ def _dynamic_fields(res, cfg, scene) -> dict:
     fields = {"collisions": res.collisions, "replans": res.replans,
               "sim_time_s": res.sim_time_s, "control_period_s": cfg.control_period_s,
               "stopped_s": res.stopped_s, "clamped_cycles": res.clamped,
+              "agent_positions": res.agent_positions,
               "accel_limit_mps2": (math.nan if res.perception == "recorded"
                                    else cfg.max_accel_mps2),
               "cycle_positions": [list(map(float, q)) for q in res.cycle_positions],

@@ -94,6 +94,7 @@ def provenance(argv: list[str], **sweep) -> dict:
 
 
 TABLE_DROP = ("path", "cycle_positions", "collision_cycles", "cycle_plans", "subgoals",
+              "agent_positions",
               "progress")  # in runs.jsonl and the OMPL logs
 
 

@@ -237,6 +237,7 @@ class RunRecord:
     cycle_positions: list = field(default_factory=list)  # dynamic: robot at t = k * period
     cycle_plans: list = field(default_factory=list)  # dynamic, GRID: local path per cycle
     subgoals: list = field(default_factory=list)  # dynamic, GRID: the local map's sub-goals
+    agent_positions: list = field(default_factory=list)  # agents: [x, y] present per cycle
     path: list = field(default_factory=list)
 
     @classmethod

@@ -23,7 +23,7 @@ from ..errors import UsageError
 from .records import RunRecord, SchemaError
 
 #: a record's per-step lists, which only drawings and replays use (a lite read drops them)
-HEAVY_FIELDS = ("path", "cycle_positions", "cycle_plans", "subgoals")
+HEAVY_FIELDS = ("path", "cycle_positions", "cycle_plans", "subgoals", "agent_positions")
 _RUN_ID = '{"run_id":"'
 
 

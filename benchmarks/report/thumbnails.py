@@ -93,7 +93,7 @@ def scene_animation(scene, records: list[RunRecord], order: list[str]) -> str | 
                                          if r.planner == p)), None)
     others = [r for r in records if r.planner == best and r.cycle_positions]
     drives = [Drive(f"{r.planner} ({r.status.value})", r.cycle_positions, r.collision_cycles,
-                    r.cycle_plans, r.subgoals)
+                    r.cycle_plans, r.subgoals, r.agent_positions)
               for r in paper[:1] + others[:1]]
     if not drives:
         return None

@@ -123,6 +123,17 @@ class LiveCrowd:
                 traj.until = self.t - dt  # it had arrived at the start of this cycle
 
 
+    def positions(self, cycles: int, period_s: float) -> list[list[list[float]]]:
+        """Per cycle start ``k * period_s`` (``k < cycles``), ``[x, y]`` (to the
+        centimetre) of every agent still in the scene then: what a replay draws."""
+        out = []
+        for k in range(cycles):
+            t = k * period_s
+            out.append([[round(float(v), 2) for v in traj.position(t)]
+                        for traj in self.trajectories if t <= traj.until])
+        return out
+
+
 class LeavingObstacle(MovingObstacle):
     """An agent's disc: present from t = 0 until it arrived at its goal and left."""
 

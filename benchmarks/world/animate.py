@@ -4,7 +4,8 @@ the small animations in the report).
 One frame per control cycle (every ``stride``-th cycle for long runs): the static and
 moving obstacles at that time, each robot, the trail it drove, and the cycles whose
 certification failed marked with a cross; for potplan also its sub-goals (diamonds) and
-the local path it planned that cycle (dashed).  Written with matplotlib's Pillow writer.
+the local path it planned that cycle (dashed); in a scene of reacting agents each drive's
+own agents (discs outlined in its colour), as its run recorded them.  Written with matplotlib's Pillow writer.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.animation import FuncAnimation, PillowWriter
+from matplotlib.patches import Circle
 from matplotlib.patches import Polygon as MplPolygon
 
 from .draw import draw_scene, new_figure
@@ -32,6 +34,7 @@ class Drive:
     collision_cycles: list = field(default_factory=list)
     plans: list = field(default_factory=list)  # local path planned at each cycle (potplan)
     subgoals: list = field(default_factory=list)
+    agents: list = field(default_factory=list)  # reacting agents: [x, y] per cycle (social)
 
 
 def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = "",
@@ -45,6 +48,7 @@ def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = 
         frames.append(length - 1)
     hits = [{int(k) + 1 for k in d.collision_cycles} for d in drives]  # cycle k ends at k+1
     robot = scene.robot.points()[:, :2]
+    radius = scene.agents[0].radius if scene.agents else 0.3
     fig, ax = new_figure(scene)
 
     def draw(k):
@@ -58,6 +62,7 @@ def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = 
                 ax.plot(pos[bad, 0], pos[bad, 1], "x", color="red", ms=8, mew=2)
             ax.add_patch(MplPolygon(robot + pos[j], closed=True, fc=color, ec="black", lw=0.8))
             _draw_plan(ax, d, j, color)
+            _draw_agents(ax, d, j, color, radius)
         if len(drives) > 1:
             ax.legend(loc="upper left", fontsize=6)
         ax.set_title(f"{title}  t = {k * period_s:.1f} s", fontsize=8)
@@ -77,6 +82,14 @@ def _draw_plan(ax, drive: Drive, j: int, color) -> None:
     if j < len(drive.plans) and drive.plans[j]:
         p = np.vstack([drive.positions[j], np.asarray(drive.plans[j], dtype=float)])
         ax.plot(p[:, 0], p[:, 1], "--", color=color, lw=0.9, alpha=0.9)
+
+
+def _draw_agents(ax, drive: Drive, j: int, color, radius: float) -> None:
+    """The drive's own agents at cycle ``j`` (discs outlined in its colour: each run's
+    agents moved as its robot made them)."""
+    if drive.agents:
+        for x, y in drive.agents[min(j, len(drive.agents) - 1)]:
+            ax.add_patch(Circle((x, y), radius, fc="none", ec=color, lw=1.0))
 
 
 def animate_run(scene, drive: Drive, period_s: float, out, fps: int = 10) -> int:
