@@ -21,20 +21,26 @@ import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-#: the costmap's resolution (m): Nav2's default costmap resolution is 0.05 m; 0.1 m keeps
-#: the plan of a 20 m room within a few ms
+#: the costmap's finest resolution (m): Nav2's default costmap resolution is 0.05 m;
+#: 0.1 m keeps the plan of a 20 m room within a few ms
 CELL_M = 0.1
+#: cells along the workspace's longer side at most (a MovingAI map of 500 m gets 1.25 m
+#: cells, not 25 million of 0.1 m)
+MAX_CELLS = 400
 #: the look-ahead of the local goal along the plan (m): DWB's
 #: ``forward_point_distance`` default (0.325 m) is for a scoring point ahead of the robot;
 #: the local goal of the path-align critics is taken farther along, here 1 m
 LOOKAHEAD_M = 1.0
 
 
-def grid_plan(static, radius: float, lo, hi, start, goal, cell: float = CELL_M):
+def grid_plan(static, radius: float, lo, hi, start, goal, cell: float | None = None):
     """The static map's shortest 8-connected grid path from ``start`` to ``goal`` as an
     (n, 2) array (start and goal included), or None when the goal is not reachable on the
-    grid.  ``static`` : a shapely geometry of the obstacles (or None)."""
+    grid.  ``static`` : a shapely geometry of the obstacles (or None); ``cell`` : the
+    grid's side (default :data:`CELL_M`, coarser for workspaces over
+    :data:`MAX_CELLS` of it)."""
     lo, hi = np.asarray(lo, float)[:2], np.asarray(hi, float)[:2]
+    cell = cell or max(CELL_M, float((hi - lo).max()) / MAX_CELLS)
     shape = np.maximum(1, np.floor((hi - lo) / cell).astype(int))
     xs = lo[0] + (np.arange(shape[0]) + 0.5) * cell
     ys = lo[1] + (np.arange(shape[1]) + 0.5) * cell
