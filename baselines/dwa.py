@@ -58,6 +58,7 @@ motion validator.  Nothing is cached between solves.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -69,7 +70,7 @@ from ompl import base as ob
 from potplan.localmap.ours.predict import MotionPredictor
 from potplan.problem import FailureCode
 
-from .dwa_global import distance_to_plan, grid_plan, local_goal, remaining
+from .dwa_global import distance_to_plan, grid_plan, local_goal, nearest_on, remaining
 from .reactive import DriveBudget, report_drive
 
 
@@ -83,7 +84,9 @@ class DwaConfig:
     dt : control period (s).  horizon_s : forward simulation of each velocity (s).
     samples : velocity samples per axis of the dynamic window.
     alpha, beta, gamma, delta : weights of heading, clearance, velocity and distance to
-    the global plan.  follow_plan : steer along a global plan of the static map.
+    the global plan (delta is ours, not tuned: with the heading to the local goal it
+    plays DWB's PathDist against GoalAlign, whose default weights are 32 and 24).
+    follow_plan : steer along a global plan of the static map.
     clearance_cap : clearance counted at most (m).
     goal_tolerance : within this distance the robot drives onto the goal if free.
     max_steps : control cycles before giving up.  stall_window : cycles without 0.05 m of
@@ -112,6 +115,17 @@ class DwaConfig:
             raise ValueError("samples must be >= 3, max_steps and stall_window >= 1")
 
 
+@functools.lru_cache(maxsize=16)
+def _disc_samples(reach: float, samples: int) -> np.ndarray:
+    """The velocity changes of the window: a ``samples`` x ``samples`` grid over the
+    square of side ``2 reach``, those within the disc of radius ``reach``."""
+    axis = np.linspace(-reach, reach, samples)
+    step = np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2)
+    out = step[np.linalg.norm(step, axis=1) <= reach * (1 + 1e-9)]
+    out.setflags(write=False)
+    return out
+
+
 class DwaController:
     """One drive: the current velocity, the static map, a motion predictor."""
 
@@ -126,9 +140,13 @@ class DwaController:
         self.radius = float(robot_radius)
         polys = [shapely.Polygon(p) for p in static_polygons]
         self.static = shapely.union_all(polys) if polys else None
+        # the static map's pieces in a tree: a cycle measures only those within reach
+        self.pieces = np.asarray(polys, dtype=object)
+        self.tree = shapely.STRtree(self.pieces) if polys else None
         self.free_motion = free_motion
         self.predictor = MotionPredictor(0.0)
         self.plan = None
+        self._near = None
         if config.follow_plan and self.bounds is not None:
             self.plan = grid_plan(self.static, self.radius, *self.bounds, start, goal)
         self.best = self.to_go(np.asarray(start[:2], dtype=float))
@@ -138,20 +156,26 @@ class DwaController:
         """What is left of the way: along the global plan if there is one."""
         if self.plan is None:
             return float(np.linalg.norm(self.goal - q))
-        return remaining(self.plan, q)
+        return remaining(self.plan, q, self.on_plan(q))
 
     def target(self, q) -> np.ndarray:
         """Where the heading term steers: the plan's local goal, else the goal."""
-        return self.goal if self.plan is None else local_goal(self.plan, q)
+        return self.goal if self.plan is None else local_goal(self.plan, q, at=self.on_plan(q))
+
+    def on_plan(self, q) -> tuple:
+        """The point of the plan nearest ``q`` (segment index, point), kept for the
+        cycle: the heading, path and progress terms all ask for it."""
+        key = (float(q[0]), float(q[1]))
+        if self._near is None or self._near[0] != key:
+            self._near = (key, nearest_on(self.plan, q))
+        return self._near[1]
 
     # -- step 1 and 3: the candidates -------------------------------------------------------
     def window(self, q) -> np.ndarray:
         """Velocities of the dynamic window inside the speed limit (Sec. 2.3)."""
         c = self.config
         reach = c.a_max * c.dt
-        axis = np.linspace(-reach, reach, c.samples)
-        step = np.stack(np.meshgrid(axis, axis), -1).reshape(-1, 2)
-        step = step[np.linalg.norm(step, axis=1) <= reach * (1 + 1e-9)]
+        step = _disc_samples(reach, c.samples)
         now = float(np.linalg.norm(self.v))
         brake = self.v * (1 - min(1.0, reach / now)) if now > 0 else np.zeros(2)
         cand = np.vstack([self.v[None, :] + step, brake[None, :]])  # braking always
@@ -182,7 +206,7 @@ class DwaController:
             paths = np.empty(len(cand), dtype=object)
             paths[moved] = shapely.linestrings(ends[moved])
             paths[~moved] = shapely.points(ends[~moved, 0])
-            dist = np.minimum(dist, shapely.distance(self.static, paths)[:, None])
+            dist = np.minimum(dist, self._static_distance(paths)[:, None])
         if self.bounds is not None:  # the reference point's room to the workspace's edge
             lo, hi = self.bounds
             margin = np.minimum(pts - lo, hi - pts).min(axis=2)  # (n, k), < 0 outside
@@ -207,6 +231,18 @@ class DwaController:
         stop = np.where(speed > 1e-12, reach / np.maximum(speed, 1e-12), np.inf)
         return np.minimum(stop, self.config.horizon_s)
 
+    def _static_distance(self, paths) -> np.ndarray:
+        """Each trajectory's distance to the static map, exact up to the cap (pieces
+        farther than ``clearance_cap + radius`` are not measured: the clearance is
+        capped there anyway)."""
+        far = self.config.clearance_cap + self.radius
+        out = np.full(len(paths), np.inf)
+        which, piece = self.tree.query(paths, predicate="dwithin", distance=far)
+        if len(which):
+            d = shapely.distance(paths[which], self.pieces[piece])
+            np.minimum.at(out, which, d)
+        return out
+
     def choose(self, q, observed) -> list[np.ndarray]:
         """Admissible velocities of the window, best first by the objective G."""
         c = self.config
@@ -221,7 +257,8 @@ class DwaController:
         terms = [heading, clear / c.clearance_cap, speed / c.v_max]
         weights = [c.alpha, c.beta, c.gamma]
         if self.plan is not None:  # DWB's PathDist: the trajectory's end near the plan
-            off = distance_to_plan(self.plan, q + cand * self.driven(q, cand)[:, None])
+            off = distance_to_plan(self.plan, q + cand * self.driven(q, cand)[:, None],
+                                   self.on_plan(q), c.v_max * c.horizon_s + c.clearance_cap)
             terms.append(1.0 - np.minimum(off, c.clearance_cap) / c.clearance_cap)
             weights.append(c.delta)
         score = sum(w * t / max(float(t[admissible].max()) if admissible.any() else 1.0, 1e-12)

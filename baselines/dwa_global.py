@@ -65,9 +65,10 @@ def grid_plan(static, radius: float, lo, hi, start, goal, cell: float | None = N
     return np.vstack([np.asarray(start, float)[:2], pts, np.asarray(goal, float)[:2]])
 
 
-def local_goal(plan: np.ndarray, q, lookahead: float = LOOKAHEAD_M) -> np.ndarray:
-    """The point ``lookahead`` along ``plan`` from the point of it nearest ``q``."""
-    k, p = _nearest_on(plan, q)
+def local_goal(plan: np.ndarray, q, lookahead: float = LOOKAHEAD_M, at=None) -> np.ndarray:
+    """The point ``lookahead`` along ``plan`` from the point of it nearest ``q`` (``at``:
+    that point as :func:`nearest_on` gives it, if known)."""
+    k, p = at if at is not None else nearest_on(plan, q)
     left = lookahead
     for j in range(k, len(plan) - 1):
         d = float(np.linalg.norm(plan[j + 1] - p))
@@ -78,14 +79,14 @@ def local_goal(plan: np.ndarray, q, lookahead: float = LOOKAHEAD_M) -> np.ndarra
     return plan[-1].copy()
 
 
-def remaining(plan: np.ndarray, q) -> float:
+def remaining(plan: np.ndarray, q, at=None) -> float:
     """The plan's length from the point of it nearest ``q`` to its end."""
-    k, foot = _nearest_on(plan, q)
+    k, foot = at if at is not None else nearest_on(plan, q)
     seg = np.linalg.norm(np.diff(plan, axis=0), axis=1)
     return float(np.linalg.norm(plan[k + 1] - foot) + seg[k + 1:].sum())
 
 
-def _nearest_on(plan: np.ndarray, q) -> tuple[int, np.ndarray]:
+def nearest_on(plan: np.ndarray, q) -> tuple[int, np.ndarray]:
     """(segment index, foot point) of the point of ``plan`` nearest ``q``."""
     q = np.asarray(q, float)[:2]
     seg = np.diff(plan, axis=0)
@@ -96,8 +97,19 @@ def _nearest_on(plan: np.ndarray, q) -> tuple[int, np.ndarray]:
     return k, foot[k]
 
 
-def distance_to_plan(plan: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Distance of each point of ``pts`` (..., 2) to the polyline ``plan``."""
+def distance_to_plan(plan: np.ndarray, pts: np.ndarray, at=None,
+                     reach: float = 3.0) -> np.ndarray:
+    """Distance of each point of ``pts`` (..., 2) to the polyline ``plan`` (with ``at``,
+    the point of the plan nearest the robot as :func:`nearest_on` gives it: to the part
+    of the plan within ``reach`` along it of that point, where a local planner's
+    trajectories end)."""
+    if at is not None and len(plan) > 2:
+        k = at[0]
+        seg = np.linalg.norm(np.diff(plan, axis=0), axis=1)
+        ahead = np.cumsum(seg[k:])
+        back = np.cumsum(seg[:k][::-1])
+        plan = plan[k - int(np.searchsorted(back, reach)):
+                    k + int(np.searchsorted(ahead, reach)) + 2]
     flat = pts.reshape(-1, 2)
     line = shapely.LineString(plan) if len(plan) > 1 else shapely.Point(plan[0])
     return shapely.distance(line, shapely.points(flat)).reshape(pts.shape[:-1])
