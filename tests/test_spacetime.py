@@ -207,5 +207,5 @@ def test_the_local_map_reads_its_stopping_distance_from_its_own_last_cycle():
     for lm in (kinematic, limited):
         assert lm._stopping_distance((1.0, 5.0), 0.0) == 0.0  # no last cycle yet
     assert kinematic._stopping_distance((1.1, 5.0), 0.1) == 0.0  # changes speed at once
-    # 0.1 m in 0.1 s: 1 m/s, so 1 / (2 * 2.5) = 0.2 m
-    assert limited._stopping_distance((1.1, 5.0), 0.1) == pytest.approx(0.2)
+    # 0.1 m in 0.1 s: 1 m/s, so 0.1 m during the period, then 1 / (2 * 2.5) = 0.2 m
+    assert limited._stopping_distance((1.1, 5.0), 0.1) == pytest.approx(0.3)

@@ -5,7 +5,8 @@ One frame per control cycle (every ``stride``-th cycle for long runs): the stati
 moving obstacles at that time, each robot, the trail it drove, and the cycles whose
 certification failed marked with a cross; for potplan also its sub-goals (diamonds) and
 the local path it planned that cycle (dashed); in a scene of reacting agents each drive's
-own agents (discs outlined in its colour), as its run recorded them.  Written with matplotlib's Pillow writer.
+own agents (discs outlined in its colour), as its run recorded them.  Written with
+matplotlib's Pillow writer.
 """
 
 from __future__ import annotations

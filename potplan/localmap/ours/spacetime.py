@@ -110,13 +110,14 @@ class SpaceTimeLocalMap(SubGoalLocalPlanner):
         return hulls, still
 
     def _stopping_distance(self, position, t: float) -> float:
-        """``v^2 / (2 a)`` for the robot's speed over the last cycle (0 with no
-        acceleration limit): how far it may be carried past where a plan stops or turns."""
+        """``v dt + v^2 / (2 a)`` for the robot's speed ``v`` over the last cycle (0 with
+        no acceleration limit): how far it may be carried past where a plan stops or
+        turns (one period before a new command takes effect, then braking)."""
         prev, self._previous = self._previous, (t, tuple(position))
         if not math.isfinite(self.accel_mps2) or prev is None or t <= prev[0]:
             return 0.0
         v = math.dist(position, prev[1]) / (t - prev[0])
-        return v * v / (2.0 * self.accel_mps2)
+        return v * self.period_s + v * v / (2.0 * self.accel_mps2)
 
     def _window_search(self, position, still, robot_margin: float = 0.0):
         """The window around the position, its reach over the horizon and the sub-goal,
