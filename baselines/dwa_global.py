@@ -5,11 +5,13 @@ Konolige, "The Office Marathon", ICRA 2010, Sec. IV), and the point of it the lo
 planner steers for (DWB's path-following critics, Nav2: the local goal a look-ahead
 distance along the plan from the point of it nearest the robot).
 
-A cell is free when its centre is at least the robot's radius from every static
-obstacle (the costmap's lethal inflation, here exact with GEOS) and inside the
-workspace; 8-connected moves of cost 1 and sqrt(2) between free cells, a diagonal only
-when both cells it cuts are free; the robot's start and goal are joined to their nearest
-free cell.  Baseline code: shares nothing with potplan or the judge.
+A cell is free when its centre lies outside the static obstacles grown by the robot's
+radius (the costmap's lethal inflation; GEOS's buffer, its arcs as 16-segment chords per
+quarter circle, so within 0.2% of the radius inside the exact offset: the plan only
+guides, DWA's clearance term is exact) and inside the workspace; 8-connected moves of
+cost 1 and sqrt(2) between free cells, a diagonal only when both cells it cuts are free;
+the robot's start and goal are joined to their nearest free cell.  Baseline code: shares
+nothing with potplan or the judge.
 """
 
 from __future__ import annotations
@@ -47,8 +49,9 @@ def grid_plan(static, radius: float, lo, hi, start, goal, cell: float | None = N
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     free = np.ones(shape, dtype=bool)
     if static is not None and not static.is_empty:
-        near = shapely.dwithin(static, shapely.points(gx.ravel(), gy.ravel()), radius)
-        free = ~near.reshape(shape)
+        grown = static.buffer(radius, quad_segs=16)  # the C-space obstacles, disc robot
+        shapely.prepare(grown)
+        free = ~shapely.contains_xy(grown, gx.ravel(), gy.ravel()).reshape(shape)
     cells = np.flatnonzero(free.ravel())
     if cells.size == 0:
         return None
