@@ -345,7 +345,10 @@ def _replanning_stepper(scene, problem, spec, config, seed, world, cfg, res, obs
         return True
 
     def step(q, t):
-        seen = world.with_obstacles([o.polygon for o in observer.observe(q, t)])
+        # each observation as its convex hull (as potplan's local map takes it, 6.2.2.3):
+        # a lidar band's exact convex decomposition cost 0.3 s per observation
+        seen = world.with_obstacles([_hull(o.polygon, scene.dim)
+                                     for o in observer.observe(q, t)])
         ahead = follower.ahead(q, cfg.lookahead_m)
         blocked = not follower.path or not all(
             seen.segment_valid(a, b) for a, b in zip(ahead, ahead[1:]))
@@ -379,6 +382,18 @@ def _local_stepper(scene, problem, spec, config, seed, world, cfg, res, observer
         return [tuple(q), ctrl.drive(q, observer.observe(q, t), t)]
 
     return step
+
+
+def _hull(points, dim: int):
+    """A 2D observation's convex hull (its points as they are in 3D, or when they are
+    collinear)."""
+    from ..world.shapes import hull_2d
+
+    pts = np.asarray(points, dtype=float)
+    if dim != 2:
+        return pts
+    hull = hull_2d(pts[:, :2])
+    return hull if len(hull) >= 3 else pts
 
 
 def _state(ss, q):
