@@ -52,8 +52,7 @@ def grid_plan(static, radius: float, lo, hi, start, goal, cell: float | None = N
         grown = static.buffer(radius, quad_segs=16)  # the C-space obstacles, disc robot
         shapely.prepare(grown)
         free = ~shapely.contains_xy(grown, gx.ravel(), gy.ravel()).reshape(shape)
-    cells = np.flatnonzero(free.ravel())
-    if cells.size == 0:
+    if not free.any():
         return None
     s, g = (_nearest_free(free, gx, gy, p) for p in (start, goal))
     graph = _graph(free)

@@ -599,26 +599,32 @@ def needing_avoidance(scenes, rng) -> list[Scene]:
     A delay may be negative (the obstacle is further along at t = 0); a looping or
     pingpong obstacle's delay is taken modulo its cycle, with its first waypoint at or
     before t = 0, so it is in its cycle from the start."""
-    from benchmarks.world.blind import blind_drive
     from benchmarks.world.oracle import earliest_arrival
 
-    out = []
-    for s in scenes:
-        if not blind_drive(s).control:
-            out.append(s)
-            continue
-        for _ in range(RETIME_TRIES):
-            delay = round(float(rng.uniform(-6.0, 6.0)), 2)
-            cand = dataclasses.replace(
-                s, moving_obstacles=tuple(_delayed(m, delay) for m in s.moving_obstacles),
-                description=f"{s.description} (retimed by {delay:g} s: a blind robot is hit)")
-            if _free_at_start(cand) and not blind_drive(cand).control and \
-                    earliest_arrival(cand).solvable:
-                out.append(cand)
-                break
-        else:
-            out.append(dataclasses.replace(s, tags=s.tags + ("control",)))
-    return out
+    def retimed(s):
+        delay = round(float(rng.uniform(-6.0, 6.0)), 2)
+        return dataclasses.replace(
+            s, moving_obstacles=tuple(_delayed(m, delay) for m in s.moving_obstacles),
+            description=f"{s.description} (retimed by {delay:g} s: a blind robot is hit)")
+
+    return [_until_blind_hit(s, retimed, lambda c: earliest_arrival(c).solvable)
+            for s in scenes]
+
+
+def _until_blind_hit(s: Scene, propose, valid=None) -> Scene:
+    """``s`` if a blind robot driving its static shortest path is hit; else the first of
+    up to :data:`RETIME_TRIES` proposals ``propose(s)`` that is valid at t = 0, has the
+    blind robot hit and passes ``valid``; else ``s`` tagged ``control``."""
+    from benchmarks.world.blind import blind_drive
+
+    if not blind_drive(s).control:
+        return s
+    for _ in range(RETIME_TRIES):
+        cand = propose(s)
+        if _free_at_start(cand) and not blind_drive(cand).control and \
+                (valid is None or valid(cand)):
+            return cand
+    return dataclasses.replace(s, tags=s.tags + ("control",))
 
 
 def _delayed(m: MovingObstacle, delay: float) -> MovingObstacle:
@@ -761,26 +767,15 @@ def agents_needing_avoidance(scenes, rng) -> list[Scene]:
     moves across with its start, and along too for an agent that follows the robot;
     an ``offset:`` tag follows) until the blind robot is hit and the scene is valid.  A
     scene no shift makes so is kept as it is and tagged ``control``."""
-    from benchmarks.world.blind import blind_drive
+    def shifted(s):
+        dx, dy = (round(float(rng.uniform(-w, w)), 2) for w in (3.0, 1.0))
+        return dataclasses.replace(
+            s, agents=tuple(_shifted(a, dx, dy) for a in s.agents),
+            tags=tuple(_offset_tag(t, dy) for t in s.tags),
+            description=f"{s.description} (agents moved by ({dx:g}, {dy:g}) m: a "
+                        f"blind robot is hit)")
 
-    out = []
-    for s in scenes:
-        if not blind_drive(s).control:
-            out.append(s)
-            continue
-        for _ in range(RETIME_TRIES):
-            dx, dy = (round(float(rng.uniform(-w, w)), 2) for w in (3.0, 1.0))
-            cand = dataclasses.replace(
-                s, agents=tuple(_shifted(a, dx, dy) for a in s.agents),
-                tags=tuple(_offset_tag(t, dy) for t in s.tags),
-                description=f"{s.description} (agents moved by ({dx:g}, {dy:g}) m: a "
-                            f"blind robot is hit)")
-            if _free_at_start(cand) and not blind_drive(cand).control:
-                out.append(cand)
-                break
-        else:
-            out.append(dataclasses.replace(s, tags=s.tags + ("control",)))
-    return out
+    return [_until_blind_hit(s, shifted) for s in scenes]
 
 
 def _shifted(a: Agent, dx: float, dy: float) -> Agent:

@@ -54,6 +54,7 @@ from potplan.problem import FailureCode, Perception, Problem
 from ..world.collision import CollisionWorld
 from ..world.problem import scene_perception
 from ..world.scene import Scene
+from ..world.shapes import hull_2d
 from .follow import Follower, beyond, from_here
 from .motion import DEFAULT_ACCEL, RobotModel, RobotMotion
 from .perception import Observer, make_observer
@@ -191,9 +192,8 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
             res.message, res.reason_code = str(e), e.code
             break
         res.cycles.append(_compute(c0, observer, sensed0))
-        if crowd is not None:  # the agents react to where the robot is now
-            prev = res.cycle_positions[-2] if len(res.cycle_positions) > 1 else q
-            crowd.advance(dt, q, (np.asarray(q) - np.asarray(prev)) / dt)
+        if crowd is not None:  # the agents react to where the robot is now, how it moves
+            crowd.advance(dt, q, np.asarray(res.velocity))
         pts = motion.execute(pts, scene.goal)
         res.velocity, res.clamped = tuple(map(float, motion.velocity)), motion.clamped
         arrived = math.dist(pts[-1], scene.goal) <= 1e-9
@@ -215,6 +215,8 @@ def run_dynamic(scene: Scene, problem: Problem, planner_spec, config_obj, seed: 
         res.end, res.reason_code = DynamicEnd.SIM_TIME, FailureCode.SIM_TIME
         res.message = f"did not reach the goal within {cfg.max_sim_time_s:g} s of simulated time"
     res.sim_time_s = t
+    if crowd is not None:  # each run's agents moved as its robot made them: kept
+        res.agent_positions = crowd.positions(len(res.cycle_positions), dt)
     if res.reached and res.collisions:
         res.message = f"reached the goal after {res.collisions} colliding control cycles"
     return res
@@ -387,8 +389,6 @@ def _local_stepper(scene, problem, spec, config, seed, world, cfg, res, observer
 def _hull(points, dim: int):
     """A 2D observation's convex hull (its points as they are in 3D, or when they are
     collinear)."""
-    from ..world.shapes import hull_2d
-
     pts = np.asarray(points, dtype=float)
     if dim != 2:
         return pts

@@ -204,8 +204,6 @@ def _produce_dynamic(spec: RunSpec, scene, planner_spec, config, rec: RunRecord)
         scene, crowd = live_crowd(scene)  # reacting agents: moving obstacles made as it drives
         res = run_dynamic(scene, scene_problem(scene), planner_spec, config, spec.seed,
                           spec.time_limit_s, cfg, crowd)
-        if crowd is not None:  # each run's agents moved as its robot made them: kept
-            res.agent_positions = crowd.positions(len(res.cycle_positions), cfg.control_period_s)
     out = Outcome(time_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
     out.reached, out.path, out.reason = res.reached, list(res.trajectory), res.message
     out.timed_out = res.end is DynamicEnd.WALL_TIME

@@ -38,6 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .follow import Follower
+
 #: m/s^2: ROS DWB's default acc_lim_x
 DEFAULT_ACCEL = 2.5
 
@@ -95,18 +97,7 @@ def polyline_length(pts) -> float:
 
 def cut_to_length(pts, length: float) -> list[tuple]:
     """``pts`` up to ``length`` along it."""
-    out, left = [tuple(map(float, pts[0]))], length
-    for a, b in zip(pts, pts[1:]):
-        d = math.dist(a, b)
-        if d <= 1e-12:
-            continue
-        if d >= left - 1e-12:
-            f = min(1.0, left / d)
-            out.append(tuple(float(x + (y - x) * f) for x, y in zip(a, b)))
-            return out
-        out.append(tuple(map(float, b)))
-        left -= d
-    return out
+    return Follower(pts[1:]).move(tuple(map(float, pts[0])), length)
 
 
 def _through_goal(a: np.ndarray, b: np.ndarray, goal: np.ndarray, tol: float = 1e-6):

@@ -126,12 +126,10 @@ class LiveCrowd:
     def positions(self, cycles: int, period_s: float) -> list[list[list[float]]]:
         """Per cycle start ``k * period_s`` (``k < cycles``), ``[x, y]`` (to the
         centimetre) of every agent still in the scene then: what a replay draws."""
-        out = []
-        for k in range(cycles):
-            t = k * period_s
-            out.append([[round(float(v), 2) for v in traj.position(t)]
-                        for traj in self.trajectories if t <= traj.until])
-        return out
+        times = np.arange(cycles) * period_s
+        tracks = [(np.round(traj.positions(times), 2).tolist(), traj.until)
+                  for traj in self.trajectories]
+        return [[p[k] for p, until in tracks if t <= until] for k, t in enumerate(times)]
 
 
 class LeavingObstacle(MovingObstacle):
