@@ -38,8 +38,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .follow import Follower
-
 #: m/s^2: ROS DWB's default acc_lim_x
 DEFAULT_ACCEL = 2.5
 
@@ -96,8 +94,21 @@ def polyline_length(pts) -> float:
 
 
 def cut_to_length(pts, length: float) -> list[tuple]:
-    """``pts`` up to ``length`` along it."""
-    return Follower(pts[1:]).move(tuple(map(float, pts[0])), length)
+    """``pts`` up to ``length`` along it (not :class:`~benchmarks.harness.follow.Follower`:
+    its arithmetic rounds differently, and a noisy reactive drive, e.g. bug2 in
+    noisy/dynamic-one-crosser-misreads0.3, amplifies 1e-15 m into another result)."""
+    out, left = [tuple(map(float, pts[0]))], length
+    for a, b in zip(pts, pts[1:]):
+        d = math.dist(a, b)
+        if d <= 1e-12:
+            continue
+        if d >= left - 1e-12:
+            f = min(1.0, left / d)
+            out.append(tuple(float(x + (y - x) * f) for x, y in zip(a, b)))
+            return out
+        out.append(tuple(map(float, b)))
+        left -= d
+    return out
 
 
 def _through_goal(a: np.ndarray, b: np.ndarray, goal: np.ndarray, tol: float = 1e-6):
