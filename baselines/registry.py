@@ -102,6 +102,12 @@ class PlannerSpec:
     deterministic : the same seed gives the same path (False for anytime planners whose
         result depends on how many iterations fit in the time limit).
     dims : state dimensions the planner handles (the harness skips other scenes).
+    rotating : the dimensions in which it plans for a rotating robot (SE(2) in 2, SE(3)
+        in 3); default: both for SAMPLING planners (they only ask OMPL's checkers),
+        none for the others (translation only).  Other rigid-body scenes are "not
+        applicable" to it: never run, never counted as a failure.
+    meshes : whether it plans among 3D mesh obstacles (SAMPLING: yes; the others take
+        the map as convex shapes).
     limitation : empty for planners expected to solve every ``basic`` scene; otherwise
         the documented reason some scenes defeat the algorithm.
     expected_failures : the ``basic`` scenes (keys such as ``basic/wall.yaml``) where the
@@ -123,6 +129,19 @@ class PlannerSpec:
     limitation: str = ""
     expected_failures: tuple[str, ...] = ()
     source: str = "user"
+    rotating: tuple[int, ...] = ()
+    meshes: bool = False
+
+    def not_applicable(self, dim: int, rotates: bool, meshes: bool) -> str:
+        """Why the planner does not run on such a scene ('' when it does)."""
+        if dim not in self.dims:
+            return f"{self.name} does not plan in {dim}D"
+        if rotates and dim not in self.rotating:
+            return (f"{self.name} plans for a translating robot only (no "
+                    f"{'SE(2)' if dim == 2 else 'SE(3)'})")
+        if meshes and not self.meshes:
+            return f"{self.name} does not plan among mesh obstacles"
+        return ""
 
     @property
     def simulated(self) -> bool:
@@ -172,7 +191,9 @@ def register(name: str, factory: Callable[..., Any] | str, config: Any = None,
              description: str = "", *, kind: PlannerKind = PlannerKind.SAMPLING,
              tags=(), simplify: bool = False, deterministic: bool = True,
              dims: tuple[int, ...] = (2, 3), limitation: str = "",
-             expected_failures: tuple[str, ...] = (), replace: bool = False) -> PlannerSpec:
+             expected_failures: tuple[str, ...] = (), replace: bool = False,
+             rotating: tuple[int, ...] | None = None,
+             meshes: bool | None = None) -> PlannerSpec:
     """Register a planner under ``name``; returns its spec.
 
     Raises
@@ -205,9 +226,11 @@ def register(name: str, factory: Callable[..., Any] | str, config: Any = None,
         raise RegistryError(f"config of {name!r} must be a frozen dataclass instance")
     if expected_failures and not limitation:
         raise RegistryError(f"{name!r}: expected_failures need a limitation that explains them")
+    sampling = kind is PlannerKind.SAMPLING
+    rotating = tuple(dims) if rotating is None and sampling else tuple(rotating or ())
     spec = PlannerSpec(name, factory, config, kind, description, frozenset(tags), simplify,
                        deterministic, tuple(dims), limitation, tuple(sorted(expected_failures)),
-                       loading)
+                       loading, rotating, sampling if meshes is None else bool(meshes))
     _REGISTRY[name] = spec
     if loading == "builtin":
         _BUILTIN.add(name)

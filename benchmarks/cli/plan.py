@@ -62,7 +62,7 @@ def run(args) -> int:
     if ss.haveSolutionPath():
         if spec.simplify and exact:
             ss.simplifySolution()
-        states = path_states(ss.getSolutionPath(), scene.dim)
+        states = path_states(ss.getSolutionPath(), scene.space)
     certified = exact and len(states) >= 2 and ss.world.path_valid_at(states, 0.0)
     print(f"scene      {scene.name}  ({scene.path})")
     print(f"planner    {spec.name}  seed {args.seed}  time limit {args.time_limit:g} s  "

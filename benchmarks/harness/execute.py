@@ -114,9 +114,10 @@ def execute(spec: RunSpec) -> RunRecord:
     rec.kind, rec.tags = planner_spec.kind.value, sorted(planner_spec.tags)
     rec.scene_tags = [str(t) for t in scene.tags]
     rec.config = planner_spec.config_dict(config)
-    if scene.dim not in planner_spec.dims:
+    refused = planner_spec.not_applicable(scene.dim, scene.rotates, scene.has_meshes)
+    if refused:
         rec.status, rec.reason_code = RunStatus.INVALID, FailureCode.INVALID_INPUT.value
-        rec.message = f"{spec.planner} does not plan in {scene.dim}D"
+        rec.message = refused
         return rec
     if not applicable(planner_spec, scene):
         from baselines.human import NOT_APPLICABLE
@@ -132,11 +133,13 @@ def execute(spec: RunSpec) -> RunRecord:
 
 
 def applicable(planner_spec, scene) -> bool:
-    """Whether the planner runs on the scene at all: its dimension, and for the ``human``
-    row (:attr:`baselines.registry.PlannerKind.REPLAY`) a recorded walk to replay."""
+    """Whether the planner runs on the scene at all: its dimension, a rotating robot or
+    mesh obstacles it does not plan for (:meth:`baselines.registry.PlannerSpec.not_applicable`),
+    and for the ``human`` row (:attr:`baselines.registry.PlannerKind.REPLAY`) a recorded
+    walk to replay."""
     from baselines.registry import PlannerKind
 
-    if scene.dim not in planner_spec.dims:
+    if planner_spec.not_applicable(scene.dim, scene.rotates, scene.has_meshes):
         return False
     return planner_spec.kind is not PlannerKind.REPLAY or scene.human is not None
 
@@ -166,7 +169,7 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
     exact = ss.haveExactSolutionPath()
     raw, t_simplify = [], math.nan
     if exact and planner_spec.simplify:  # as OMPL's Benchmark: time it apart from the solve
-        raw = path_states(ss.getSolutionPath(), scene.dim)
+        raw = path_states(ss.getSolutionPath(), scene.space)
         t1 = time.perf_counter()
         ss.simplifySolution()
         t_simplify = time.perf_counter() - t1
@@ -180,7 +183,7 @@ def _produce_static(spec: RunSpec, scene, planner_spec, config) -> Outcome:
     if report is not None:
         out.reason, out.counters, out.reason_code = report.reason, report.counters, report.code
     if exact:
-        out.path = path_states(ss.getSolutionPath(), scene.dim)
+        out.path = path_states(ss.getSolutionPath(), scene.space)
     elif getattr(planner, "trajectory", None):  # a reactive planner's drive before failing
         out.path = [tuple(s) for s in planner.trajectory]
     return out
@@ -251,7 +254,7 @@ def _dynamic_fields(res, cfg, scene) -> dict:
 
 def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
     """Certify ``out`` and fill ``rec``: status, metrics, reference, reason."""
-    from ..world.collision import CollisionWorld
+    from ..world.rigid import world_for
     from .metrics import path_length, path_metrics, smoothness, turning_angle
 
     rec.time_s, rec.cpu_s = out.time_s, out.cpu_s
@@ -259,15 +262,17 @@ def score(rec: RunRecord, out: Outcome, scene) -> RunRecord:
     rec.ompl_status = out.ompl_status.value if out.dynamic is None else ""
     rec.message, rec.counters = out.reason, out.counters
     rec.path = [list(map(float, q)) for q in out.path]
+    rec.space = scene.space.value
     _set_reference(rec, scene)
     rec.solved = out.reached
     if out.dynamic is None:
         if out.reached:
-            m = path_metrics(out.world or CollisionWorld(scene), out.path)
+            m = path_metrics(out.world or world_for(scene), out.path)
             rec.certified = m.certified
             rec.length_m, rec.segments = m.length_m, m.segments
             rec.clearance_min_m, rec.clearance_mean_m = m.clearance_min_m, m.clearance_mean_m
             rec.smoothness, rec.turning_rad = m.smoothness, m.turning_rad
+            rec.state_length = m.state_length
             rec.length_ratio = _ratio(rec.length_m, rec.reference_length_m)
         _set_simplification(rec, out)
         rec.progress = out.progress  # anytime planners: OMPL's progress samples

@@ -16,6 +16,7 @@ import numpy as np
 from potplan.globalmap.geometry import path_length
 
 from ..world.collision import CollisionWorld
+from ..world.poses import interpolate, state_path_length, travelled, turn_angle
 
 __all__ = ["PathMetrics", "clearance_along", "path_length", "path_metrics", "smoothness",
            "turning_angle"]
@@ -23,13 +24,14 @@ __all__ = ["PathMetrics", "clearance_along", "path_length", "path_metrics", "smo
 
 @dataclass(frozen=True)
 class PathMetrics:
-    length_m: float
+    length_m: float  # the reference point's travel
     segments: int
     certified: bool
     clearance_min_m: float
     clearance_mean_m: float
-    smoothness: float
+    smoothness: float  # of the reference point's polyline
     turning_rad: float
+    state_length: float = math.nan  # rotating robots: OMPL's length in the state space
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -78,11 +80,39 @@ def clearance_along(world: CollisionWorld, states, step: float) -> tuple[float, 
     return float(finite.min()), float(finite.mean())
 
 
+def rigid_clearance_along(world, states, step: float) -> tuple[float, float]:
+    """:func:`clearance_along` for a rotating robot: poses along OMPL's interpolation,
+    spaced so that no body point moves more than ``step`` between two of them."""
+    space, k = world.space, world.space.position_dim
+    samples = [states[0]]
+    for a, b in zip(states, states[1:]):
+        sweep = math.dist(a[:k], b[:k]) + world.radius * turn_angle(space, a, b)
+        n = max(1, int(math.ceil(sweep / step)))
+        samples.extend(interpolate(space, a, b, j / n) for j in range(1, n + 1))
+    values = np.array([world.clearance(q) for q in samples])
+    finite = values[np.isfinite(values)]
+    if len(finite) == 0:
+        return math.inf, math.inf
+    return float(finite.min()), float(finite.mean())
+
+
 def path_metrics(world: CollisionWorld, states, clearance_step: float | None = None) -> PathMetrics:
-    """All path metrics of one path in its scene's collision world."""
+    """All path metrics of one path in its scene's collision world (a rotating robot's
+    length, smoothness and turning are its reference point's; ``state_length`` is the
+    length in the state space's own metric, as OMPL measures it)."""
     states = [tuple(map(float, s)) for s in states]
     if clearance_step is None:
         clearance_step = max(float(np.max(world.hi - world.lo)) / 200, 1e-3)
+    space = getattr(world, "space", None)
+    if space is not None and space.rotates:
+        k = space.position_dim
+        points = [s[:k] for s in states]
+        cmin, cmean = rigid_clearance_along(world, states, clearance_step)
+        return PathMetrics(
+            length_m=travelled(space, states), segments=max(0, len(states) - 1),
+            certified=len(states) >= 2 and world.path_valid(states),
+            clearance_min_m=cmin, clearance_mean_m=cmean, smoothness=smoothness(points),
+            turning_rad=turning_angle(points), state_length=state_path_length(space, states))
     cmin, cmean = clearance_along(world, states, clearance_step)
     return PathMetrics(
         length_m=path_length(states),

@@ -182,7 +182,10 @@ class RunRecord:
     travel_s: float = math.nan  # driving the path at the robot's speed limit (simulated)
     time_to_goal_s: float = math.nan  # plan then drive (offline, reactive); interleaved
     peak_memory_mb: float = math.nan
-    length_m: float = math.nan
+    length_m: float = math.nan  # the distance the robot's reference point travels
+    # a rotating robot (SE(2), SE(3)): the path's length in OMPL's metric of the space
+    state_length: float = math.nan
+    space: str = ""  # the robot's state space: R2, R3, SE2, SE3
     reference_length_m: float = math.nan
     reference_kind: str = ""
     reference_lower_m: float = math.nan  # a lower bound, where the reference is an upper one

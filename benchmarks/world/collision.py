@@ -185,6 +185,12 @@ class CollisionWorld:
         elif isinstance(shape, BoxShape):
             lo, hi = np.asarray(shape.min), np.asarray(shape.max)
             yield ("box", lo, hi), float((hi - lo).min())
+        elif shape.kind == "mesh":  # a surface of triangles (as OMPL.app's FCL checker)
+            model = fcl.BVHModel()
+            model.beginModel(len(shape.vertices), len(shape.faces))
+            model.addSubModel(np.asarray(shape.vertices, float), np.asarray(shape.faces))
+            model.endModel()
+            yield model, 0.0
         else:
             pts = shape.points()
             yield convex3d(pts), float(np.ptp(pts, axis=0).min())

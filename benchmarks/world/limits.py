@@ -22,10 +22,13 @@ class LoadLimits:
     max_grid_cells : a grid layer with more cells than this is refused before its
         rows are read (default 2**26, an 8192 x 8192 grid: about 1 GB for potplan's
         15-byte-per-cell working arrays).
+    max_mesh_faces : a mesh with more triangles than this is refused after reading
+        (default 1,000,000: OMPL.app's largest, the alpha puzzle's, has about 16,000).
     """
 
     max_file_bytes: int = 64 * 1024 * 1024
     max_grid_cells: int = 2**26
+    max_mesh_faces: int = 1_000_000
 
 
 DEFAULT_LIMITS = LoadLimits()

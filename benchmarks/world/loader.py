@@ -20,6 +20,7 @@ from potplan.problem import Perception
 from ..errors import FieldProblem, SceneError
 from .fields import AXES, FieldReader, join_field, simple_polygon, type_name
 from .limits import DEFAULT_LIMITS, LoadLimits, map_allowed, read_text_limited
+from .loader_rigid import obstacle_mesh, parse_pose, read_rotates, rigid_problems, robot_mesh
 from .moving import parse_agents, parse_human, parse_present, parse_trajectory
 from .scene import (
     BLOCKED_CHARS,
@@ -65,12 +66,18 @@ _TOP_KEYS = {
 }
 _SHAPES_2D = ("polygon", "rectangle", "circle")
 _SHAPES_3D = ("box", "convex")
-def _shape(r: FieldReader, value, field: str, dim: int):
-    tagged = r.one_of(value, field, _SHAPES_2D + _SHAPES_3D)
+
+
+def _shape(r: FieldReader, value, field: str, dim: int, mesh=None):
+    """One shape; with ``mesh`` (``(base, limits, robot_z)``) also a ``mesh`` block,
+    which in a planar scene gives a tuple of polygons (its footprint's pieces)."""
+    tagged = r.one_of(value, field, _SHAPES_2D + _SHAPES_3D + (("mesh",) if mesh else ()))
     if tagged is None:
         return None
     kind, inner = tagged
     f = join_field(field, kind)
+    if kind == "mesh":
+        return obstacle_mesh(r, inner, f, dim, *mesh)
     if (kind in _SHAPES_2D) != (dim == 2):
         r.fail(f, f"a {3 if dim == 2 else 2}D shape in a {dim}D scene")
         return None
@@ -115,13 +122,25 @@ def _shape(r: FieldReader, value, field: str, dim: int):
     return ConvexShape(tuple(pts))
 
 
-def _robot(r: FieldReader, value, dim: int) -> Robot | None:
-    choices = ("polygon",) if dim == 2 else ("box", "convex")
-    tagged = r.one_of(value, "robot", ("polygon", "box", "convex"))
+def _robot(r: FieldReader, value, dim: int, base: Path, limits: LoadLimits):
+    """(the robot or None, the z-range of a planar robot's mesh or None)."""
+    value, rotates = read_rotates(r, value)
+    shape = _robot_shape(r, value, dim, base, limits)
+    z_range = None
+    if isinstance(shape, tuple):  # a planar mesh robot: (footprint polygon, z-range)
+        shape, z_range = shape
+    return (None if shape is None else Robot(shape, rotates)), z_range
+
+
+def _robot_shape(r: FieldReader, value, dim: int, base: Path, limits: LoadLimits):
+    choices = ("polygon", "mesh") if dim == 2 else ("box", "convex", "mesh")
+    tagged = r.one_of(value, "robot", ("polygon", "box", "convex", "mesh"))
     if tagged is None:
         return None
     kind, inner = tagged
     f = f"robot.{kind}"
+    if kind == "mesh":
+        return robot_mesh(r, inner, dim, base, limits)
     if kind not in choices:
         r.fail(f, f"a {'3' if dim == 2 else '2'}D robot in a {dim}D scene")
         return None
@@ -129,7 +148,7 @@ def _robot(r: FieldReader, value, dim: int) -> Robot | None:
         pts = r.points(inner, f, 2, 3)
         if pts is None or not simple_polygon(r, pts, f):
             return None
-        return Robot(PolygonShape(tuple(pts)))
+        return PolygonShape(tuple(pts))
     if kind == "box":
         size = r.vector(inner, f, 3)
         if size is None:
@@ -138,9 +157,8 @@ def _robot(r: FieldReader, value, dim: int) -> Robot | None:
             r.fail(f, "every box size must be > 0")
             return None
         half = tuple(s / 2 for s in size)
-        return Robot(BoxShape(tuple(-h for h in half), half))
-    shape = _shape(r, {"convex": inner}, "robot", dim)
-    return None if shape is None else Robot(shape)
+        return BoxShape(tuple(-h for h in half), half)
+    return _shape(r, {"convex": inner}, "robot", dim)
 
 
 def _workspace(r: FieldReader, value) -> Workspace | None:
@@ -297,12 +315,14 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
     if ws is None:
         raise SceneError(r.problems)
     dim = ws.dim
-    robot = _robot(r, m["robot"], dim)
-    start = r.vector(m["start"], "start", dim)
-    goal = r.vector(m["goal"], "goal", dim)
+    robot, robot_z = _robot(r, m["robot"], dim, base, limits)
+    rotates = robot is not None and robot.rotates
+    start = parse_pose(r, m["start"], "start", dim, rotates)
+    goal = parse_pose(r, m["goal"], "goal", dim, rotates)
     for label, q in (("start", start), ("goal", goal)):
-        if q is not None and not ws.contains(q):
-            r.fail(label, f"{list(q)} is outside the workspace {list(ws.min)}..{list(ws.max)}")
+        if q is not None and not ws.contains(q[:dim]):
+            r.fail(label, f"{list(q[:dim])} is outside the workspace "
+                   f"{list(ws.min)}..{list(ws.max)}")
 
     obstacles = []
     raw_obs = m.get("obstacles", [])
@@ -310,8 +330,10 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
         r.fail("obstacles", f"expected a list, got {type_name(raw_obs)}")
         raw_obs = []
     for i, o in enumerate(raw_obs):
-        shape = _shape(r, o, f"obstacles[{i}]", dim)
-        if shape is not None:
+        shape = _shape(r, o, f"obstacles[{i}]", dim, (base, limits, robot_z))
+        if isinstance(shape, tuple):  # a planar mesh: its footprint's pieces
+            obstacles.extend(shape)
+        elif shape is not None:
             obstacles.append(shape)
 
     grid = None
@@ -345,6 +367,7 @@ def parse_scene(data, path: str = "<scene>", *, base: Path | None = None,
 
     human = parse_human(r, m["human"], dim, start, goal) if "human" in m else None
     agents = parse_agents(r, m["agents"], dim) if "agents" in m else ()
+    rigid_problems(r, rotates, moving or raw_mov, agents, human)
 
     if r.problems:
         raise SceneError(r.problems)
@@ -369,9 +392,11 @@ def _check_endpoints(r: FieldReader, scene: Scene) -> None:
     that fails them builds the fcl world, which decides (touching is a collision there)
     and names what it hits.
     """
-    from .collision import CollisionWorld, static_batch_checker
+    from .collision import static_batch_checker
+    from .rigid import world_for
 
-    if scene.grid is not None and not scene.moving_obstacles:  # fcl is slow to build there
+    # a grid scene's fcl world is slow to build: the batch tests first
+    if scene.grid is not None and not scene.moving_obstacles and not scene.rotates:
         ends = np.array([scene.start, scene.goal], dtype=float)
         if static_batch_checker(scene, tol=-1e-9).states_free(ends).all():
             return
@@ -380,7 +405,7 @@ def _check_endpoints(r: FieldReader, scene: Scene) -> None:
 
         for f, why in agent_problems(scene):
             r.fail(f, why)
-    world = CollisionWorld(scene)
+    world = world_for(scene)
     for label in ("start", "goal"):
         q = getattr(scene, label)
         hit = world.first_collision(q, t=0.0)

@@ -23,6 +23,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from .collision import CollisionWorld
+from .poses import Space
 from .scene import Scene
 
 #: Fraction of the thinnest C-space obstacle used as the motion-sampling step.
@@ -54,13 +55,12 @@ class ExactMotionValidator(ob.MotionValidator):
     def __init__(self, si, world: CollisionWorld, t: float = 0.0):
         super().__init__(si)
         self._world = world
-        self._dim = world.dim
+        self._dim = world.scene.space if world.scene.rotates else world.dim
         self._t = float(t)
 
     def checkMotion(self, s1, s2, *last_valid):  # noqa: N802 (OMPL's name)
-        d = self._dim
-        return self._world.segment_valid_at([s1[i] for i in range(d)],
-                                            [s2[i] for i in range(d)], self._t)
+        return self._world.segment_valid_at(state_to_tuple(s1, self._dim),
+                                            state_to_tuple(s2, self._dim), self._t)
 
 
 class SceneValidityChecker(ob.StateValidityChecker):
@@ -76,7 +76,7 @@ class SceneValidityChecker(ob.StateValidityChecker):
     def __init__(self, si, world: CollisionWorld, t: float = 0.0):
         super().__init__(si)
         self._world = world
-        self._dim = world.dim
+        self._dim = world.scene.space if world.scene.rotates else world.dim
         self._t = float(t)
 
     def isValid(self, state) -> bool:  # noqa: N802 (OMPL's name)
@@ -86,8 +86,47 @@ class SceneValidityChecker(ob.StateValidityChecker):
         return self._world.valid_many(points, self._t)
 
 
-def state_to_tuple(state, dim: int) -> tuple[float, ...]:
-    return tuple(float(state[i]) for i in range(dim))
+def state_to_tuple(state, dim) -> tuple[float, ...]:
+    """An OMPL state as a tuple: ``dim`` numbers of an R^n state, or the pose of a
+    :class:`~benchmarks.world.poses.Space` (SE(2): x, y, yaw; SE(3): x, y, z, qx, qy,
+    qz, qw)."""
+    if dim is Space.SE2:
+        return float(state.getX()), float(state.getY()), float(state.getYaw())
+    if dim is Space.SE3:
+        r = state.rotation()
+        return (float(state.getX()), float(state.getY()), float(state.getZ()),
+                float(r.x), float(r.y), float(r.z), float(r.w))
+    n = dim.state_len if isinstance(dim, Space) else dim
+    return tuple(float(state[i]) for i in range(n))
+
+
+def set_state(state, q, space: Space) -> None:
+    """Write the tuple ``q`` into an OMPL state of ``space``."""
+    if space is Space.SE2:
+        state.setX(float(q[0]))
+        state.setY(float(q[1]))
+        state.setYaw(float(q[2]))
+    elif space is Space.SE3:
+        state.setXYZ(float(q[0]), float(q[1]), float(q[2]))
+        r = state.rotation()
+        r.x, r.y, r.z, r.w = (float(v) for v in q[3:7])
+    else:
+        for k in range(space.state_len):
+            state[k] = float(q[k])
+
+
+def state_space(scene: Scene):
+    """OMPL's state space of the scene's robot, bounded by the workspace:
+    ``RealVectorStateSpace(2|3)``, ``SE2StateSpace`` or ``SE3StateSpace``."""
+    dim = scene.dim
+    bounds = ob.RealVectorBounds(dim)
+    for k in range(dim):
+        bounds.setLow(k, float(scene.workspace.min[k]))
+        bounds.setHigh(k, float(scene.workspace.max[k]))
+    space = {Space.SE2: ob.SE2StateSpace, Space.SE3: ob.SE3StateSpace}.get(scene.space)
+    space = space() if space is not None else ob.RealVectorStateSpace(dim)
+    space.setBounds(bounds)
+    return space
 
 
 def motion_step(world: CollisionWorld) -> float:
@@ -121,15 +160,10 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
     """
     if motion not in ("resolution", "exact"):
         raise ValueError(f"motion must be 'resolution' or 'exact', got {motion!r}")
-    dim = scene.dim
-    space = ob.RealVectorStateSpace(dim)
-    bounds = ob.RealVectorBounds(dim)
-    for k in range(dim):
-        bounds.setLow(k, float(scene.workspace.min[k]))
-        bounds.setHigh(k, float(scene.workspace.max[k]))
-    space.setBounds(bounds)
-    ss = SceneSetup(space)
-    world = world if world is not None else CollisionWorld(scene)
+    from .rigid import world_for
+
+    ss = SceneSetup(state_space(scene))
+    world = world if world is not None else world_for(scene)
     ss.scene, ss.world = scene, world
 
     si = ss.getSpaceInformation()
@@ -144,9 +178,8 @@ def make_setup(scene: Scene, t: float = 0.0, *, motion: str = "exact",
         ss.motion_validator = ExactMotionValidator(si, world, t)
         si.setMotionValidator(ss.motion_validator)
     start, goal = si.allocState(), si.allocState()
-    for k in range(dim):
-        start[k] = float(scene.start[k])
-        goal[k] = float(scene.goal[k])
+    set_state(start, scene.start, scene.space)
+    set_state(goal, scene.goal, scene.space)
     ss.setStartAndGoalStates(start, goal)
     return ss
 

@@ -50,6 +50,8 @@ class Reference:
 _CACHE: dict[int, Reference] = {}
 #: the largest grid layer (cells) whose visibility-graph reference is computed
 MAX_VISIBILITY_CELLS = 128 * 128
+#: a rotating robot's lower bound: the most obstacle vertices its visibility graph takes
+MAX_LOWER_BOUND_VERTICES = 1500
 
 
 def cspace_union(scene: Scene):
@@ -123,7 +125,9 @@ def reference(scene: Scene) -> Reference:
         return _CACHE[key]
     large_grid = scene.dim == 2 and scene.grid is not None and \
         len(scene.grid.rows) * len(scene.grid.rows[0]) > MAX_VISIBILITY_CELLS
-    if scene.reference_length is not None:
+    if scene.rotates:
+        ref = _rigid_bounds(scene)
+    elif scene.reference_length is not None:
         octile = (scene.reference_length if scene.reference_length > 0 or
                   scene.start == scene.goal else math.inf)
         if large_grid or not math.isfinite(octile):
@@ -138,6 +142,36 @@ def reference(scene: Scene) -> Reference:
         ref = _bounds_3d(scene)
     _CACHE[key] = ref
     return ref
+
+
+def _rigid_bounds(scene: Scene) -> Reference:
+    """A rotating robot's bounds on its reference point's travel: the scene's
+    ``reference_length`` (a path certified when the scene was made or imported: an upper
+    bound, kind ``"rigid-upper"``; none: kind ``"none"``) and a lower bound, in 2D the
+    shortest path of a point kept off the obstacles by the largest disc about the
+    reference point inside the robot (it lies inside the robot at every orientation),
+    in 3D the straight line."""
+    length = scene.reference_length if scene.reference_length is not None else math.nan
+    kind = "rigid-upper" if scene.reference_length is not None else "none"
+    lower = math.dist(scene.start[:scene.dim], scene.goal[:scene.dim])
+    if scene.dim == 2:
+        from .scene import grid_rectangles, shape_polygon
+
+        robot = shapely.Polygon(scene.robot.points())
+        inside = robot.contains(shapely.Point(0, 0))
+        r_in = float(robot.exterior.distance(shapely.Point(0, 0))) if inside else 0.0
+        polys = [shape_polygon(o) for o in scene.obstacles]
+        if scene.grid is not None:
+            polys += [shapely.box(*r) for r in grid_rectangles(scene.grid)]
+        # the buffer's polygon lies inside the disc-grown obstacle: still a lower bound
+        blocked = shapely.union_all([p.buffer(r_in, quad_segs=1) if r_in else p
+                                     for p in polys])
+        if shapely.get_num_coordinates(blocked) <= MAX_LOWER_BOUND_VERTICES:
+            lo, hi = scene.workspace.min, scene.workspace.max
+            low, _ = visibility_shortest_path(blocked, shapely.box(*lo, *hi),
+                                              scene.start[:2], scene.goal[:2])
+            lower = max(lower, low) if math.isfinite(low) else lower
+    return Reference(length, kind, lower=lower)
 
 
 def _exact_2d(scene: Scene, grid_optimum: float = math.nan) -> Reference:

@@ -21,9 +21,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import Polygon as ShapelyPolygon
 
-from potplan.problem import Perception
-
+from .meshes import MeshShape
 from .moving import MAX_SPEED_MPS, TRAJECTORY_MODES, Agent, Trajectory  # noqa: F401 (re-exported)
+from .sensing import MISREAD_RATES, Sensor  # noqa: F401 (re-exported)
 
 Vec = tuple[float, ...]
 
@@ -138,7 +138,7 @@ class ConvexShape:
         return {"convex": [list(p) for p in self.point_set]}
 
 
-Shape = PolygonShape | RectangleShape | CircleShape | BoxShape | ConvexShape
+Shape = PolygonShape | RectangleShape | CircleShape | BoxShape | ConvexShape | MeshShape
 
 
 def shape_polygon(shape: Shape) -> ShapelyPolygon:
@@ -176,10 +176,14 @@ class Robot:
     """The robot's shape around its reference point (the origin of these coordinates).
 
     2D: a simple polygon.  3D: a box of the given size centred on the reference point,
-    or a convex point set.
+    a convex point set, or a triangle mesh (:class:`~benchmarks.world.meshes.MeshShape`).
+    ``rotates``: a rigid body whose states carry an orientation (SE(2): ``[x, y, theta]``;
+    SE(3): ``[x, y, z, qx, qy, qz, qw]``, a unit quaternion in OMPL's order); otherwise
+    it translates (R^2, R^3) and the shape keeps its orientation.
     """
 
-    shape: PolygonShape | BoxShape | ConvexShape
+    shape: PolygonShape | BoxShape | ConvexShape | MeshShape
+    rotates: bool = False
 
     @property
     def dim(self) -> int:
@@ -191,8 +195,10 @@ class Robot:
     def to_dict(self) -> dict:
         if isinstance(self.shape, BoxShape):
             size = np.asarray(self.shape.max) - np.asarray(self.shape.min)
-            return {"box": [float(s) for s in size]}
-        return self.shape.to_dict()
+            out = {"box": [float(s) for s in size]}
+        else:
+            out = self.shape.to_dict()
+        return {**out, "rotates": True} if self.rotates else out
 
     def min_width(self) -> float:
         from .shapes import width_2d
@@ -301,56 +307,6 @@ class MovingObstacle:
 
 
 
-#: the sonar's misreading rates (fields of :class:`Sensor`, keys of its YAML block)
-MISREAD_RATES = ("dropout_rate", "specular_rate", "crosstalk_rate")
-
-
-@dataclass(frozen=True)
-class Sensor:
-    """An ultrasonic-like range sensor for reactive planners.
-
-    ``beams`` evenly spaced beams, each a cone of ``beam_width_deg`` reporting the
-    nearest obstacle within ``max_range``; Gaussian range noise of ``noise_sigma``; and
-    per beam and reading the rates of the sonar's misreadings: no echo
-    (``dropout_rate``), a specular reflection reading long (``specular_rate``), a
-    crosstalk ghost reading short (``crosstalk_rate``); ``guard``: whether the simulator
-    refuses a colliding step (True) or the robot drives on its readings alone (False);
-    see :class:`potplan.problem.SensorConfig`.  ``perception``: how map-based planners
-    observe moving obstacles in this scene (:class:`potplan.problem.Perception`; None:
-    the sweep's ``--perception``), e.g. ``sonar`` to feed potplan's local map through
-    this sensor.  ``latency_s``: the age of the lidar perception's scans (0: current).
-    """
-
-    beams: int = 16
-    max_range: float = 2.0
-    beam_width_deg: float = 15.0
-    noise_sigma: float = 0.0
-    dropout_rate: float = 0.0
-    specular_rate: float = 0.0
-    crosstalk_rate: float = 0.0
-    guard: bool = True
-    perception: Perception | None = None
-    latency_s: float = 0.0
-
-    def to_dict(self) -> dict:
-        out = {
-            "beams": self.beams,
-            "max_range": self.max_range,
-            "beam_width_deg": self.beam_width_deg,
-            "noise_sigma": self.noise_sigma,
-        }
-        for k in MISREAD_RATES:
-            if getattr(self, k):
-                out[k] = getattr(self, k)
-        if not self.guard:
-            out["guard"] = False
-        if self.perception is not None:
-            out["perception"] = self.perception.value
-        if self.latency_s:
-            out["latency_s"] = self.latency_s
-        return out
-
-
 @dataclass(frozen=True)
 class Scene:
     """One planning problem.  See ``scenes/README.md`` for the file format.
@@ -384,6 +340,25 @@ class Scene:
     @property
     def is_dynamic(self) -> bool:
         return bool(self.moving_obstacles or self.agents)
+
+    @property
+    def rotates(self) -> bool:
+        """A rigid body with orientation (SE(2)/SE(3) states, :attr:`Robot.rotates`)."""
+        return self.robot.rotates
+
+    @property
+    def space(self):
+        """The robot's state space (:class:`benchmarks.world.poses.Space`)."""
+        from .poses import Space
+
+        return Space.of(self.dim, self.robot.rotates)
+
+    @property
+    def has_meshes(self) -> bool:
+        """Whether any obstacle (or the robot) is a triangle mesh (3D scenes only: a
+        planar problem's meshes are their footprints' polygons)."""
+        return isinstance(self.robot.shape, MeshShape) or any(
+            isinstance(o, MeshShape) for o in self.obstacles)
 
     def planning_geometry(self, t: float = 0.0, *, moving: bool = True):
         """The paper's planner inputs (:class:`potplan.PlanningGeometry`) for this scene.
@@ -446,5 +421,9 @@ def content_hash(scene: Scene) -> str:
     if scene.grid is not None:
         d["grid"] = {**scene.grid.to_dict(), "rows": list(scene.grid.rows)}
         d["grid"].pop("map", None)
+    digests = [s.sha256 for s in (scene.robot.shape, *scene.obstacles)
+               if isinstance(s, MeshShape)]
+    if digests:  # a mesh stands in the scene by its file name: its content counts
+        d["mesh_sha256"] = digests
     text = json.dumps(d, sort_keys=True, separators=(",", ":"), default=float)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
