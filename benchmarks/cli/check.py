@@ -40,6 +40,8 @@ def check_file(path: Path) -> tuple[list[str], str]:
             return [], ""
         if is_pedestrian_file(path):
             return [], _episodes_said(path)
+        if path.suffix == ".cfg":
+            return [], _cfg_said(path)
         scene = load_scene(path)
         if scene.agents:
             from ..world.blind import blind_drive
@@ -56,6 +58,22 @@ def check_file(path: Path) -> tuple[list[str], str]:
         return [], speeds(scene)
     except SceneError as e:
         return [str(p) for p in e.problems], ""
+
+
+def _cfg_said(path: Path) -> str:
+    """An OMPL.app problem: its space, its ``.path`` reference, the planners it names."""
+    from ..world.omplapp import load_cfg, registry_planners
+
+    scene = load_cfg(path)
+    known, unknown = registry_planners(scene)
+    ref = (f"its .path certified, reference {scene.reference_length:.2f} m"
+           if scene.reference_length is not None else
+           "no reference (no .path beside it, or it did not certify)")
+    said = f"{scene.space.value}, {len(scene.obstacles)} obstacle pieces; {ref}"
+    if known or unknown:
+        said += f"; [planner]: {', '.join(known) or 'none'} in the registry"
+        said += f", not: {', '.join(unknown)}" if unknown else ""
+    return said
 
 
 def _episodes_said(path: Path) -> str:

@@ -42,6 +42,7 @@ from .presets import (
     runs_per_scene,
     uses_seed,
 )
+from .problem_defaults import MIN_CFG_MEMORY_MB, problem_defaults, problem_planners
 from .progress import Progress, eta_text
 
 #: an offline solve's budget: no built-in offline planner's solved run of the quick sweep
@@ -129,9 +130,10 @@ def add_parser(sub, name: str) -> None:
                    help="runs per planner and scene, each with its own seed (default: 1; "
                         "with --preset full, runs whose result depends on the seed get enough "
                         "for 96 per set, at least 3)")
-    p.add_argument("--time-limit", type=positive_float, default=DEFAULT_TIME_LIMIT,
+    p.add_argument("--time-limit", type=positive_float, default=None,
                    help=f"planning time limit per run in seconds; dynamic scenes get "
-                        f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT})")
+                        f"--dynamic-time-limit (default {DEFAULT_TIME_LIMIT}, or an OMPL.app "
+                        f"problem's own [benchmark] time_limit)")
     p.add_argument("--drive-time-limit", type=positive_float, default=DEFAULT_DRIVE_LIMIT,
                    help="compute budget of a reactive or local planner's whole simulated drive "
                         "on a static scene (its controller calls summed over every cycle; an "
@@ -146,8 +148,9 @@ def add_parser(sub, name: str) -> None:
                         f"{DEFAULT_SIM_LIMIT:g})")
     _add_perception_option(p)
     _add_scale_options(p)
-    p.add_argument("--memory-limit", type=int, default=4096, metavar="MB",
-                   help="address-space limit per run in MB (default 4096)")
+    p.add_argument("--memory-limit", type=int, default=None, metavar="MB",
+                   help="address-space limit per run in MB (default 4096; an OMPL.app "
+                        f"problem's mem_limit raises it, never below {MIN_CFG_MEMORY_MB})")
     p.add_argument("--seed", type=int, default=1, help="sweep seed (default 1)")
     p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1),
                    help="concurrent worker processes (default: 2, or the CPU count if lower; "
@@ -206,9 +209,10 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
             sim = args.sim_time_limit if spec.simulated and not scene.is_dynamic else 0.0
             runs = args.runs or runs_per_scene(args.preset, uses_seed(spec, scene, args.perception),
                                                per_set[src.set_name])
+            limit, memory, runs = problem_defaults(scene, args, limit, runs)
             for i in range(runs):
                 specs.append(RunSpec(src.id, name, i, run_seed(args.seed, key, name, i),
-                                     limit, args.memory_limit, src.set_name, key, chash,
+                                     limit, memory, src.set_name, key, chash,
                                      identity["configs"][name], args.perception, sim,
                                      tuple(str(t) for t in scene.tags)))
     return specs
@@ -291,6 +295,9 @@ def _run_on_cluster(args, todo, scenes: dict, on_record) -> None:
 
 def run(args) -> int:
     args.preset = Preset(args.preset)
+    args.given = {k for k in ("time_limit", "memory_limit", "runs") if getattr(args, k) is not None}
+    args.time_limit = DEFAULT_TIME_LIMIT if args.time_limit is None else args.time_limit
+    args.memory_limit = 4096 if args.memory_limit is None else args.memory_limit
     if (args.runs is not None and args.runs < 1) or args.jobs < 1 or args.memory_limit < 64:
         raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
     if args.cluster:
@@ -359,6 +366,13 @@ def _sweep_warming(args, out: Path, planners: list[str], plugins: list[str], war
     sources, problems = collect_scenes(args.scenes, args.preset, selection)
     for line in problems:
         print(line, file=sys.stderr)
+    if not args.planners and not args.sweep:  # OMPL.app problems name their planners
+        named, unknown = problem_planners(sources)
+        if named:
+            planners[:] = named
+        if unknown:
+            print(f"[planner] names without a planner in the registry (not run): "
+                  f"{', '.join(unknown)}", file=sys.stderr)
     (out / "problems.txt").write_text("".join(p + "\n" for p in problems), encoding="utf-8")
     identity = sweep_identity(sources, planners)
     specs = build_specs(sources, planners, args, identity)

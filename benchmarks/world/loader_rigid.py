@@ -27,6 +27,8 @@ from .scene import PolygonShape
 
 #: how far a unit quaternion may be from unit length as written
 QUATERNION_TOLERANCE = 1e-6
+#: a planar mesh robot's footprint: gaps up to this fraction of its size are closed
+JOIN_FRACTION = 0.01
 #: what the robot's reference point of a mesh may be named as
 VERTEX_MEAN = "vertex-mean"
 
@@ -88,8 +90,10 @@ def _read(r: FieldReader, file: str, field: str, frame: MeshFrame, base: Path,
 def robot_mesh(r: FieldReader, inner, dim: int, base: Path, limits: LoadLimits):
     """The robot's shape from its ``mesh`` block: a 3D mesh about its origin, or in a
     planar scene ``(the footprint's outline as a polygon (holes filled), the mesh's
-    z-range)``.  A footprint in parts that do not touch is refused: the robot must be
-    one body."""
+    z-range)``.  A footprint in parts has its gaps narrower than :data:`JOIN_FRACTION`
+    of its size closed (a morphological closing: the robot only grows, so no colliding
+    motion becomes free; OMPL.app's ``Barriers`` robot is three boxes 0.07-0.17 apart);
+    parts farther apart are refused (one polygon per robot)."""
     block = _mesh_block(r, inner, "robot.mesh", robot=True)
     if block is None:
         return None
@@ -113,12 +117,13 @@ def robot_mesh(r: FieldReader, inner, dim: int, base: Path, limits: LoadLimits):
     if not parts:
         r.fail("robot.mesh", f"{file}: the mesh's footprint on the plane is empty")
         return None
-    if len(parts) > 1:  # parts that only touch: closed by a millionth of the size
+    if len(parts) > 1:  # gaps under 1% of the size closed: a bigger robot (conservative)
         import shapely
 
-        eps = 1e-6 * max(p.length for p in parts)
-        joined = shapely.unary_union(parts).buffer(eps, join_style="mitre").buffer(
-            -eps, join_style="mitre")
+        union = shapely.unary_union(parts)
+        x0, y0, x1, y1 = union.bounds
+        eps = JOIN_FRACTION / 2 * max(x1 - x0, y1 - y0)
+        joined = union.buffer(eps, join_style="mitre").buffer(-eps, join_style="mitre")
         parts = [p for p in getattr(joined, "geoms", [joined]) if p.area > 0]
         if len(parts) != 1:
             r.fail("robot.mesh", f"{file}: the footprint has {len(parts)} separate parts "

@@ -308,6 +308,18 @@ class MovingObstacle:
 
 
 @dataclass(frozen=True)
+class BenchmarkDefaults:
+    """An imported problem's own benchmark settings (OMPL.app's ``[benchmark]`` and
+    ``[planner]``), used unless the command line says otherwise: time limit (s), memory
+    limit (MB), runs, and the OMPL planner names it lists."""
+
+    time_limit_s: float | None = None
+    mem_limit_mb: int | None = None
+    run_count: int | None = None
+    planners: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
 class Scene:
     """One planning problem.  See ``scenes/README.md`` for the file format.
 
@@ -332,6 +344,7 @@ class Scene:
     human: Trajectory | None = None
     agents: tuple[Agent, ...] = ()
     path: str | None = field(default=None, compare=False)
+    benchmark: BenchmarkDefaults | None = field(default=None, compare=False)
 
     @property
     def dim(self) -> int:

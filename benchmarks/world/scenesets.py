@@ -6,7 +6,8 @@ A scene set is a sub-folder; its scenes are its ``*.yaml`` files, one scene per 
 each ``*.scen`` MovingAI scenario file (limited to the buckets named in the set's
 ``buckets.txt`` if present), and one episode per eligible pedestrian of each ``*.txt``
 pedestrian file (the ETH/UCY format, :mod:`benchmarks.world.pedestrians`).  A scene
-argument on the command line is a file, a folder, a set name, ``FILE.scen#LINE`` for
+argument on the command line is a file (a YAML scene, an OMPL.app ``.cfg`` problem), a
+folder, a set name, ``FILE.scen#LINE`` for
 one MovingAI scenario or ``FILE.txt#ID`` for one pedestrian's episode.
 """
 
@@ -51,6 +52,10 @@ class SceneSource:
         return scene_key(self.id)
 
     def load(self) -> Scene:
+        if self.line is None and is_cfg(self.path):
+            from .omplapp import load_cfg
+
+            return load_cfg(self.path)
         if self.line is None:
             return load_scene(self.path)
         if is_pedestrian_file(self.path):
@@ -92,6 +97,11 @@ def pedestrian_sources(path: Path, set_name: str = "") -> list[SceneSource]:
     return [SceneSource(path, ident, set_name, 0) for ident in episodes(path)[0]]
 
 
+def is_cfg(path) -> bool:
+    """An OMPL.app problem file (:mod:`benchmarks.world.omplapp`)."""
+    return Path(path).suffix == ".cfg"
+
+
 def set_names(root: Path | None = None) -> list[str]:
     root = root or scenes_root()
     if not root.is_dir():
@@ -121,6 +131,7 @@ def _buckets(folder: Path) -> set[int] | None:
 
 def sources_in_folder(folder: Path, set_name: str = "") -> list[SceneSource]:
     out = [SceneSource(p, None, set_name) for p in sorted(folder.glob("*.yaml"))]
+    out += [SceneSource(p, None, set_name) for p in sorted(folder.glob("*.cfg"))]
     buckets = _buckets(folder)
     for scen in sorted(folder.glob("*.scen")):
         from .movingai import read_scen
@@ -177,6 +188,7 @@ def iter_scene_files(paths: list[str]) -> Iterator[Path]:
         p = Path(arg)
         if p.is_dir():
             yield from sorted(p.rglob("*.yaml"))
+            yield from sorted(p.rglob("*.cfg"))
             yield from sorted(p.rglob("*.scen"))
             yield from (f for f in sorted(p.rglob("*.txt")) if is_pedestrian_file(f))
         else:
