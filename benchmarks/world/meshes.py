@@ -204,7 +204,8 @@ def footprint(mesh: MeshShape, z_range: tuple[float, float] | None = None):
     if len(tri) == 0:
         return shapely.Polygon()
     xy = tri[:, :, :2]
-    area = 0.5 * np.abs(np.cross(xy[:, 1] - xy[:, 0], xy[:, 2] - xy[:, 0]))
+    u, v = xy[:, 1] - xy[:, 0], xy[:, 2] - xy[:, 0]
+    area = 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
     scale = float(np.ptp(xy.reshape(-1, 2), axis=0).max()) or 1.0
     flat = area > 1e-12 * scale * scale
     polys = shapely.polygons(np.concatenate([xy[flat], xy[flat][:, :1]], axis=1))
