@@ -94,6 +94,13 @@ def _register_potplan() -> None:
     register("potplan+smooth", _POTPLAN, PotentialAStarConfig(hull="exact", smooth=True),
              "potplan (exact sum) with certified any-angle shortcutting", kind=GRID,
              tags={"paper-variant"})
+    from potplan.sliced import SlicedConfig
+
+    register("potplan-se2", "baselines.potplan_entry:make_potplan_se2", SlicedConfig(),
+             "potplan for a rotating robot in the plane (ours): the paper's growth, hull, "
+             "fill and search on K orientation slices of (x, y, theta), C-space slicing "
+             "(Lozano-Perez 1983)", kind=GRID, tags={"ours-rotating"}, dims=(2,),
+             rotating=(2,), translating=False)
 
 
 def _register_reactive_and_local() -> None:

@@ -14,3 +14,11 @@ from potplan import PotentialAStar, PotentialAStarConfig
 def make_potplan(si, problem, config: PotentialAStarConfig):
     geometry = problem.geometry if problem is not None else None
     return PotentialAStar(si, config, geometry=geometry)
+
+
+def make_potplan_se2(si, problem, config):
+    """Our extension over (x, y, theta) (:class:`potplan.sliced.SlicedPotentialAStar`)."""
+    from potplan.sliced import SlicedPotentialAStar
+
+    geometry = problem.geometry if problem is not None else None
+    return SlicedPotentialAStar(si, config, geometry=geometry)

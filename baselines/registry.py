@@ -108,6 +108,7 @@ class PlannerSpec:
         applicable" to it: never run, never counted as a failure.
     meshes : whether it plans among 3D mesh obstacles (SAMPLING: yes; the others take
         the map as convex shapes).
+    translating : whether it plans for a translating robot (False: rotating ones only).
     limitation : empty for planners expected to solve every ``basic`` scene; otherwise
         the documented reason some scenes defeat the algorithm.
     expected_failures : the ``basic`` scenes (keys such as ``basic/wall.yaml``) where the
@@ -131,11 +132,14 @@ class PlannerSpec:
     source: str = "user"
     rotating: tuple[int, ...] = ()
     meshes: bool = False
+    translating: bool = True
 
     def not_applicable(self, dim: int, rotates: bool, meshes: bool) -> str:
         """Why the planner does not run on such a scene ('' when it does)."""
         if dim not in self.dims:
             return f"{self.name} does not plan in {dim}D"
+        if not rotates and not self.translating:
+            return f"{self.name} plans for a rotating robot only"
         if rotates and dim not in self.rotating:
             return (f"{self.name} plans for a translating robot only (no "
                     f"{'SE(2)' if dim == 2 else 'SE(3)'})")
@@ -193,7 +197,7 @@ def register(name: str, factory: Callable[..., Any] | str, config: Any = None,
              dims: tuple[int, ...] = (2, 3), limitation: str = "",
              expected_failures: tuple[str, ...] = (), replace: bool = False,
              rotating: tuple[int, ...] | None = None,
-             meshes: bool | None = None) -> PlannerSpec:
+             meshes: bool | None = None, translating: bool = True) -> PlannerSpec:
     """Register a planner under ``name``; returns its spec.
 
     Raises
@@ -230,7 +234,8 @@ def register(name: str, factory: Callable[..., Any] | str, config: Any = None,
     rotating = tuple(dims) if rotating is None and sampling else tuple(rotating or ())
     spec = PlannerSpec(name, factory, config, kind, description, frozenset(tags), simplify,
                        deterministic, tuple(dims), limitation, tuple(sorted(expected_failures)),
-                       loading, rotating, sampling if meshes is None else bool(meshes))
+                       loading, rotating, sampling if meshes is None else bool(meshes),
+                       translating)
     _REGISTRY[name] = spec
     if loading == "builtin":
         _BUILTIN.add(name)

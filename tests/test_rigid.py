@@ -190,7 +190,78 @@ def test_translating_only_planners_are_not_applicable_to_rotating_robots():
 
     assert registry.get("rrtconnect").not_applicable(2, True, False) == ""
     assert registry.get("rrtconnect").not_applicable(3, True, True) == ""
-    for name in ("bug2", "dwa", "himm", "potplan-paper"):
+    for name in ("bug2", "dwa", "himm", "potplan-paper", "potplan"):
         why = registry.get(name).not_applicable(2, True, False)
         assert "translating robot only" in why, (name, why)
     assert "mesh" in registry.get("potplan").not_applicable(3, False, True)
+    se2 = registry.get("potplan-se2")
+    assert se2.not_applicable(2, True, False) == ""
+    assert "rotating robot only" in se2.not_applicable(2, False, False)
+    assert "3D" in se2.not_applicable(3, True, False)  # SE(3): refused with that reason
+
+
+# -- potplan over (x, y, theta), our extension ------------------------------------------
+
+def test_the_swept_robot_contains_the_robot_at_every_angle_of_its_slice():
+    from potplan.globalmap.ours.slices import swept_robot
+
+    robot = np.array([[-1.0, -0.1], [1.0, -0.1], [1.0, 0.1], [0.2, 0.1], [0.2, 0.6],
+                      [-0.2, 0.6], [-0.2, 0.1], [-1.0, 0.1]])  # a T: not convex
+    for lo, hi in ((0.0, 0.2), (1.0, 1.8), (-3.0, -2.9)):
+        enclosure = shapely.Polygon(swept_robot(robot, lo, hi)).buffer(1e-9)
+        for a in np.linspace(lo, hi, 41):
+            turned = shapely.Polygon(place(Space.SE2, robot, (0, 0, a)))
+            assert enclosure.contains(turned), (lo, hi, a)
+        # and not much more: within the sagitta of the chord hull
+        assert enclosure.area < shapely.Polygon(robot).convex_hull.buffer(
+            1.1 * (hi - lo)).area
+
+
+def _slot_scene():
+    return _scene(_bar(1.5, 0.2), [RectangleShape((0, 4.8), (4.6, 5.2)),
+                                   RectangleShape((5.4, 4.8), (10, 5.2))],
+                  start=(2, 2, 0), goal=(8, 8, 1.5707963))
+
+
+def test_potplan_se2_turns_the_bar_through_the_slot_on_a_certified_path():
+    from ompl import base as ob
+
+    from benchmarks.world.problem import scene_problem
+    from potplan.sliced import SlicedConfig, SlicedPotentialAStar
+
+    scene = _slot_scene()
+    ss = make_setup(scene)
+    planner = SlicedPotentialAStar(ss.getSpaceInformation(), SlicedConfig(resolution=0.05),
+                                   scene_problem(scene).geometry)
+    ss.setPlanner(planner)
+    assert ss.solve(ob.plannerNonTerminatingCondition()) == ob.PlannerStatus.EXACT_SOLUTION
+    from benchmarks.world.ompl_setup import path_states
+
+    path = path_states(ss.getSolutionPath(), Space.SE2)
+    assert path[0] == scene.start and path[-1] == pytest.approx(scene.goal)
+    assert RigidWorld(scene).path_valid(path)  # the judge agrees
+    crossing = [q for q in path if 4.8 <= q[1] <= 5.2]
+    # it passes the slot turned across it (the bar is 3 m long, the slot 0.8 m wide)
+    assert all(abs(math.cos(q[2])) < 0.2 for q in crossing)
+
+
+def test_potplan_se2_says_why_it_cannot_plan():
+    from ompl import base as ob
+
+    from potplan.sliced import SlicedConfig, SlicedPotentialAStar
+
+    scene = _slot_scene()
+    ss = make_setup(scene)
+    bare = SlicedPotentialAStar(ss.getSpaceInformation(), SlicedConfig())
+    ss.setPlanner(bare)
+    assert ss.solve(1.0) == ob.PlannerStatus.ABORT
+    assert "needs the robot and obstacle geometry" in bare.last_reason
+    from benchmarks.world.problem import scene_problem
+
+    coarse = SlicedPotentialAStar(ss.getSpaceInformation(), SlicedConfig(orientations=8),
+                                  scene_problem(scene).geometry)
+    ss.setPlanner(coarse)  # 45-degree slices sweep the bar wider than the slot
+    assert ss.solve(10.0) == ob.PlannerStatus.INFEASIBLE
+    assert "infinite" in coarse.last_reason
+    with pytest.raises(ValueError):
+        SlicedConfig(directions=16)
