@@ -40,6 +40,10 @@ class SlicedConfig:
     hull : "convex" (the paper's 6.2.2.3) or "exact", for each slice's grown obstacles.
     max_repairs : moves that may be forbidden after failing the exact check.
     max_cells : refuse more (x, y, theta) cells than this (memory and time).
+    refine : when no path exists over the slices, halve the cell side and the slices'
+        angle and search again, while the cells stay within ``max_cells`` (resolution
+        refinement, ours: a slice sweeps a long robot wider than a passage with little
+        slack, finer slices open it).
     """
 
     orientations: int = 32
@@ -47,7 +51,8 @@ class SlicedConfig:
     directions: int = 8
     hull: str = "convex"
     max_repairs: int = 50
-    max_cells: int = 2**23
+    max_cells: int = 2**22
+    refine: bool = True
 
     def __post_init__(self):
         if not 4 <= self.orientations <= 1024:
@@ -123,6 +128,7 @@ class SlicedPotentialAStar(ob.Planner):
         self.config = config if config is not None else SlicedConfig()
         self.geometry = geometry
         self._graph: SliceGraph | None = None
+        self._built_level = 0
         self.last_result: FindPathResult | None = None
         self.timings: dict[str, float] = {}
         self._checker = SE2Checker(si)
@@ -135,17 +141,23 @@ class SlicedPotentialAStar(ob.Planner):
         self.last_result = FindPathResult(status, reason)
         return PotentialAStar._status(status)
 
-    def _build(self, should_stop) -> None:
+    def _level(self, level: int) -> tuple[float, int, int]:
+        """(cell side, slices, (x, y, theta) cells) of refinement ``level``."""
         geo, cfg = self.geometry, self.config
         longest = max(h - lo for lo, h in zip(geo.lo, geo.hi))
-        res = cfg.resolution or geo.cell_hint or longest / 100.0
-        cells = cfg.orientations * math.prod(math.ceil((h - lo) / res)
-                                             for lo, h in zip(geo.lo, geo.hi))
-        if cells > cfg.max_cells:
+        res = (cfg.resolution or geo.cell_hint or longest / 100.0) / 2**level
+        k = cfg.orientations * 2**level
+        return res, k, k * math.prod(math.ceil((h - lo) / res) for lo, h in zip(geo.lo, geo.hi))
+
+    def _build(self, should_stop, level: int = 0) -> None:
+        res, k, cells = self._level(level)
+        if cells > self.config.max_cells:
             raise ValueError(f"{cells:,} (x, y, theta) cells is over max_cells="
-                             f"{cfg.max_cells:,}; raise the resolution or lower orientations")
-        spec, blocked = slice_masks(geo, cfg.orientations, res, cfg.hull, should_stop)
-        self._graph = SliceGraph(spec, blocked, cfg.directions)
+                             f"{self.config.max_cells:,}; raise the resolution or lower "
+                             "orientations")
+        spec, blocked = slice_masks(self.geometry, k, res, self.config.hull, should_stop)
+        self._graph = SliceGraph(spec, blocked, self.config.directions)
+        self._built_level = level
 
     def _join(self, q, to_node: bool) -> int | None:
         """The node a state joins the graph at by a certified motion (its cell and the
@@ -169,6 +181,9 @@ class SlicedPotentialAStar(ob.Planner):
 
     def solve(self, ptc):
         si = self.getSpaceInformation()
+        if not hasattr(si.allocState(), "getYaw"):
+            return self._fail("abort", "the sliced planner plans in an SE2StateSpace (a "
+                              "rotating robot in the plane); this space is not one")
         if self.geometry is None:
             return self._fail("abort", "the sliced planner needs the robot and obstacle "
                               "geometry (a PlanningGeometry), not only a validity checker")
@@ -191,7 +206,16 @@ class SlicedPotentialAStar(ob.Planner):
                 return self._fail("abort", str(e))
         t1 = time.perf_counter()
         result = self._search(start, goal, stop)
-        self.timings = {"grid_s": t1 - t0, "search_s": time.perf_counter() - t1}
+        while (result.status == "no_path" and self.config.refine
+               and self._level(self._built_level + 1)[2] <= self.config.max_cells):
+            try:  # finer cells and slices (ours): see SlicedConfig.refine
+                self._build(stop, self._built_level + 1)
+            except TimeoutError as e:
+                result = FindPathResult("timeout", str(e))
+                break
+            result = self._search(start, goal, stop)
+        self.timings = {"grid_s": t1 - t0, "search_s": time.perf_counter() - t1,
+                        "level": self._built_level}
         self.last_result = result
         if not result.solved:
             return PotentialAStar._status(result.status)

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import shapely
+from generate_rigid import se2_slots, se3_windows  # noqa: E402 (beside this file)
 
 from benchmarks.world.loader import dump_scene, parse_scene
 from benchmarks.world.scene import (
@@ -1090,7 +1091,9 @@ SETS = {
     "dynamic-families": dynamic_families,
     "scale": lambda rng: [],  # only its family
     "noisy": lambda rng: [],  # only its family (layouts of basic, cluttered and thick)
-    "social": social,  # last: a set added later must not change the seeds of the others
+    "social": social,  # a set added later must not change the seeds of the others
+    "se2": se2_slots,  # rigid bodies (scenes/generate_rigid.py)
+    "se3": se3_windows,
 }
 
 

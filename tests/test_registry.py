@@ -29,7 +29,10 @@ from support import BASE_2D, REPO, SCENES, iterations
 
 #: the planners: every entry but the human row (kind REPLAY, a recorded walk that plans
 #: nothing; test_the_human_row_refuses_to_plan holds what it does instead)
-SPECS = [s for s in registry.specs() if s.kind is not registry.PlannerKind.REPLAY]
+ALL_SPECS = [s for s in registry.specs() if s.kind is not registry.PlannerKind.REPLAY]
+#: the contract on the basic set: planners of a translating robot (the rotating-only ones
+#: meet it on the se2 set, tests/test_rigid_contract.py)
+SPECS = [s for s in ALL_SPECS if s.translating]
 BASIC_BY_KEY = {s.key: s.load() for s in resolve("basic", SCENES)}
 BASIC = list(BASIC_BY_KEY.values())
 OWN_SEEDED = [s for s in SPECS if s.config is not None and hasattr(s.config, "seed")]

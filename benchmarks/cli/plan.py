@@ -49,6 +49,9 @@ def run(args) -> int:
                          f"{spec.name}`")
     out = output_path(args.output) if args.output else None
     scene = load_one(args.scene)
+    refused = spec.not_applicable(scene.dim, scene.rotates, scene.has_meshes)
+    if refused:
+        raise UsageError(f"{scene.path or scene.name}: {refused}")
     ss = make_setup(scene, motion=args.motion)
     si = ss.getSpaceInformation()
     planner = spec.make(si, scene_problem(scene, freeze_at=0.0))
