@@ -165,7 +165,9 @@ def test_imports_point_down_the_layers(source, forbidden):
 #: warm-up, the finder of the 0.1 names, and the paper's two maps
 POTPLAN_TOP = {"potplan", "potplan._moved", "potplan.planner", "potplan.problem",
                "potplan.config", "potplan.errors", "potplan.warm", "potplan.globalmap",
-               "potplan.localmap"}
+               "potplan.localmap",
+               # our extension's OMPL planner for SE(2) (its steps: globalmap/ours/slices)
+               "potplan.sliced"}
 #: our extensions of the paper, each in an ``ours`` subpackage of the map it extends
 OURS = ("potplan.globalmap.ours", "potplan.localmap.ours")
 #: the modules that pick between the paper's step and ours by the config (and say so)

@@ -54,6 +54,8 @@ PROBE = textwrap.dedent("""
         for planner in grid:
             rec = execute(RunSpec(scene=scene, planner=planner, index=0, seed=1,
                                   time_limit_s=60, scene_key=scene))
+            if rec.status.value == "invalid":  # not applicable (potplan-se2 translating)
+                continue
             # a drive that reached the goal through a collision met every kernel too
             statuses[f"{scene} {planner}"] = ("solved" if rec.message.startswith(
                 "reached the goal after") else rec.status.value)
@@ -74,7 +76,8 @@ def test_warm_up_compiles_every_signature_the_scene_kinds_meet(tmp_path):
               str(grid),                                        # a grid layer
               str(SCENES / "movingai" / "arena.map.scen") + "#2",  # MovingAI
               str(SCENES / "3d" / "blobs.yaml"),                # 3D, not boxes
-              str(SCENES / "dynamic" / "one-crosser.yaml")]     # moving obstacles
+              str(SCENES / "dynamic" / "one-crosser.yaml"),     # moving obstacles
+              str(SCENES / "se2" / "slot-robotell-slack0.25-s0.yaml")]  # a rotating robot
     cache = tmp_path / "numba-cache"
     cache.mkdir()
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "PYTHONPATH": str(REPO)}
@@ -83,7 +86,9 @@ def test_warm_up_compiles_every_signature_the_scene_kinds_meet(tmp_path):
     assert out.returncode == 0, out.stderr[-3000:]
     result = json.loads(out.stdout.strip().splitlines()[-1])
     assert {"potplan", "potplan-paper"} <= set(result["planners"])
-    assert len(result["statuses"]) == len(scenes) * len(result["planners"])
+    # every planner on every scene it applies to: potplan-se2 on the rotating robot only,
+    # the others on the rest
+    assert len(result["statuses"]) == (len(scenes) - 1) * (len(result["planners"]) - 1) + 1
     assert result["added"] == {}, "compiled inside a timed run: " + json.dumps(
         result["added"], indent=1)[:3000]
     # the probe really drove them to the goal (a run that fails early meets few kernels;

@@ -93,7 +93,7 @@ def run(args) -> int:
         fig, ax = new_figure(scene)
         draw_scene(ax, scene)
         if states:
-            draw_path(ax, states, label=f"{spec.name} ({status.value})")
+            draw_path(ax, states, label=f"{spec.name} ({status.value})", scene=scene)
             ax.legend(loc="upper right", fontsize=7)
         save_figure(fig, out)
         print(f"wrote      {out}")

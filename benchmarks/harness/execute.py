@@ -309,7 +309,14 @@ def _set_simplification(rec: RunRecord, out: Outcome) -> None:
 
     rec.simplification_s = out.simplification_s
     if len(out.raw_path) >= 2 and out.world is not None and out.world.path_valid(out.raw_path):
-        rec.raw_length_m = path_length(out.raw_path)
+        space = getattr(out.world, "space", None)
+        if space is not None and space.rotates:
+            from ..world.poses import state_path_length, travelled
+
+            rec.raw_length_m = travelled(space, out.raw_path)
+            rec.raw_state_length = state_path_length(space, out.raw_path)
+        else:
+            rec.raw_length_m = path_length(out.raw_path)
 
 
 def _set_times(rec: RunRecord, out: Outcome) -> None:

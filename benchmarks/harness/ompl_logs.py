@@ -13,6 +13,9 @@ What the logs say, so that a Planner Arena database never contradicts our report
   not the static one).
 - One configuration per planner: run attributes (the seed) and unset values are not
   settings; planners appear in one fixed order in every log (the sweep's order).
+- ``solution length`` is OMPL's: for a rotating robot (SE(2), SE(3)) the path's length in
+  the state space's metric, turns included; ``distance travelled`` is its reference
+  point's (for a translating robot, the same number).
 - The seed and the reference length are not plottable run attributes (they are in
   ``runs.csv``; the length ratio to the reference is).
 - The ``human`` row of crowd episodes (kind ``replay``, a recorded walk) is no planner
@@ -98,7 +101,9 @@ RUN_PROPERTIES = [
     ("correct solution", "BOOLEAN", lambda r: r.certified),
     ("certified", "BOOLEAN", lambda r: r.certified),
     ("status", "ENUM", lambda r: log_status(r).code),
-    ("solution length", "REAL", lambda r: r.length_m if r.succeeded else math.nan),
+    # OMPL's: the length in the state space's metric (a rotating robot's turns count)
+    ("solution length", "REAL", lambda r: _ompl_length(r, "length_m", "state_length")),
+    ("distance travelled", "REAL", lambda r: r.length_m if r.succeeded else math.nan),
     ("length ratio", "REAL", lambda r: r.length_ratio if r.succeeded else math.nan),
     ("solution clearance", "REAL", lambda r: r.clearance_min_m),
     ("mean clearance", "REAL", lambda r: r.clearance_mean_m),
@@ -116,16 +121,26 @@ def _solution(attr: str):
     return lambda r: getattr(r, attr) if r.succeeded else math.nan
 
 
+def _ompl_length(r, travel: str, state: str) -> float:
+    """A certified path's length as OMPL measures it: the state-space length of a
+    rotating robot's path (``state``), else the reference point's (``travel``)."""
+    if not r.succeeded:
+        return math.nan
+    value = getattr(r, state)
+    return value if r.space in ("SE2", "SE3") else getattr(r, travel)
+
+
 #: a ``+simplify`` entry's properties: OMPL's time and length before simplification,
 #: then the simplified path's (our certified one)
 _RAW = {"time": lambda r: r.time_s - r.simplification_s,
-        "solution length": _solution("raw_length_m"),
+        "solution length": lambda r: _ompl_length(r, "raw_length_m", "raw_state_length"),
         "solution clearance": lambda r: math.nan, "mean clearance": lambda r: math.nan,
         "solution smoothness": lambda r: math.nan, "turning angle": lambda r: math.nan,
         "solution segments": lambda r: None}
 SIMPLIFIED_PROPERTIES = [
     ("simplification time", "REAL", lambda r: r.simplification_s),
-    ("simplified solution length", "REAL", _solution("length_m")),
+    ("simplified solution length", "REAL",
+     lambda r: _ompl_length(r, "length_m", "state_length")),
     ("simplified solution clearance", "REAL", _solution("clearance_min_m")),
     ("simplified solution smoothness", "REAL", _solution("smoothness")),
     ("simplified solution segments", "INTEGER", lambda r: r.segments if r.succeeded else None),

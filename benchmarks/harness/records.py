@@ -232,6 +232,7 @@ class RunRecord:
     jerk_mps3: float = math.nan
     simplification_s: float = math.nan  # +simplify: OMPL's simplifier (inside time_s)
     raw_length_m: float = math.nan  # +simplify: the planner's certified path before it
+    raw_state_length: float = math.nan  # ... and its state-space length (rotating robots)
     progress: list = field(default_factory=list)  # anytime: OMPL's progress samples
     message: str = ""
     config: dict = field(default_factory=dict)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import json
 import math
 from collections import defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -185,6 +185,7 @@ class SetSection:
     rows: list  # of Row, in table order
     comparisons: list  # of Comparison
     failures: list  # of (planner, status, reason code, message, runs, scenes)
+    not_applicable: list = field(default_factory=list)  # of (planner, why): never run here
 
     @property
     def order(self) -> list[str]:
@@ -331,13 +332,38 @@ def analyse(records: list[RunRecord], meta: dict) -> ReportModel:
     by_set = defaultdict(list)
     for r in records:
         by_set[r.set_name or "(no set)"].append(r)
-    sets = [SetSection(name, rs, table_rows(rs), compare(rs), failures_by_reason(rs))
+    sweep = list(meta.get("planners") or ())
+    sets = [SetSection(name, rs, table_rows(rs), compare(rs), failures_by_reason(rs),
+                       not_applicable_here(rs, sweep))
             for name, rs in sorted(by_set.items())]
     hosts: dict[str, int] = defaultdict(int)
     for r in records:
         hosts[r.host] += 1
     return ReportModel(provenance_rows(meta, len(records), hosts), judge_claims(records), sets,
                        len(records))
+
+
+def not_applicable_here(records, planners: list[str]) -> list[tuple[str, str]]:
+    """(planner, why) of the sweep's planners that ran on none of a set's scenes because
+    none applies to them (a translating planner and rotating robots: not a failure)."""
+    from baselines import registry
+
+    from ..world.poses import Space
+
+    present = {r.planner for r in records}
+    spaces = {Space(r.space) for r in records if r.space}
+    out = []
+    for name in planners:
+        if name in present or not spaces:
+            continue
+        try:
+            spec = registry.get(name)
+        except registry.RegistryError:
+            continue
+        why = {spec.not_applicable(sp.position_dim, sp.rotates, False) for sp in spaces}
+        if all(why):
+            out.append((name, sorted(why)[0]))
+    return out
 
 
 def summary_rows(records) -> list[tuple[str, Row]]:

@@ -169,10 +169,18 @@ def _present(block) -> list:
     return [] if block is None else [block]
 
 
+def _not_applicable(s):
+    if not s.not_applicable:
+        return None
+    return Text("Not applicable here (never run, not counted as failures): " + "; ".join(
+        f"{name} ({why.removeprefix(name + ' ')})" for name, why in s.not_applicable) + ".")
+
+
 def _set_section(s, loaded, drawn, figs, drawings: bool) -> list:
     """One scene set: table, figures, per-scene table, pairwise tests, failures, drawings."""
     out = [Heading(3, s.name), *_present(perception_line(s.records)),
-           *_present(limit_bound_caution(s)), set_table(s), *crowd_section(s.records, s.order)]
+           *_present(limit_bound_caution(s)), set_table(s), *_present(_not_applicable(s)),
+           *crowd_section(s.records, s.order)]
     out += [Image(title, uri) for title, uri in figs.get(("set", s.name), [])]
     out.append(Details(f"Per scene: solved of runs (median compute time of solved runs), "
                        f"{len({r.scene for r in s.records})} scenes",

@@ -29,12 +29,12 @@ def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
     aspect = min(2.0, max(0.4, float((w.max[1] - w.min[1]) / (w.max[0] - w.min[0]))))
     fig = Figure(figsize=(3.3 * cols, (3.3 * aspect + 0.4) * rows))
     axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
-    heat = _heat_map(scene) if scene.dim == 2 else None
+    heat = _heat_map(scene) if scene.dim == 2 and not scene.rotates else None
     for ax, (title, planners) in zip(axes, groups):
         if heat is not None:
             ax.imshow(heat[0], origin="lower", cmap="viridis", alpha=0.35, extent=heat[1])
         draw_scene(ax, scene)
-        _paths(ax, records, planners)
+        _paths(ax, records, planners, scene)
         ax.set_title(title, fontsize=8)
         ax.tick_params(labelsize=6)
         if ax.get_legend_handles_labels()[0]:
@@ -47,7 +47,9 @@ def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
     return png_uri(fig)
 
 
-def _paths(ax, records, planners) -> None:
+def _paths(ax, records, planners, scene=None) -> None:
+    from ..world.draw import draw_outlines
+
     styles = panel_styles(planners)
     for p in planners:
         rs = [r for r in records if r.planner == p and r.path]
@@ -58,6 +60,8 @@ def _paths(ax, records, planners) -> None:
         ok = sum(x.succeeded for x in records if x.planner == p)
         n = sum(1 for x in records if x.planner == p)
         ax.plot(pts[:, 0], pts[:, 1], lw=1.2, label=f"{p} ({ok}/{n} solved)", **style.kw)
+        if scene is not None and scene.rotates and r.succeeded:  # the body along the path
+            draw_outlines(ax, scene, r.path, style.color, count=12)
         if not r.succeeded:
             ax.plot(pts[-1, 0], pts[-1, 1], "x", color=style.color, ms=7, mew=2)
 

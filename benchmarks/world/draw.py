@@ -34,9 +34,20 @@ def cspace_outlines(scene: Scene):
                 yield np.asarray(hole.coords)
 
 
+def robot_outline(scene: Scene, q) -> np.ndarray:
+    """The robot's outline in the plane posed at state ``q`` (turned for a rotating
+    robot; a 3D robot's top view: the hull of its posed points)."""
+    from .poses import place
+
+    pts = place(scene.space, scene.robot.points(), q)
+    return convex_hull_2d(pts[:, :2]) if scene.dim == 3 else pts
+
+
 def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None:
-    """Obstacles (filled), C-space obstacles (dashed), robot at start and goal, moving
-    obstacles at time ``t`` with their trajectories.  3D scenes are drawn from above."""
+    """Obstacles (filled), C-space obstacles (dashed; not for a rotating robot, whose
+    C-space obstacles depend on its angle), robot at start and goal, moving obstacles at
+    time ``t`` with their trajectories.  3D scenes are drawn from above."""
+    cspace = cspace and not scene.rotates
     lo, hi = scene.workspace.min, scene.workspace.max
     ax.add_patch(Rectangle(lo[:2], hi[0] - lo[0], hi[1] - lo[1], fill=False, lw=1.2,
                            ec="black"))
@@ -66,11 +77,8 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
         ax.plot(way[:, 0] + ref[0], way[:, 1] + ref[1], ":", color=MOVING, lw=1.2)
         ax.annotate("", xy=way[-1] + ref, xytext=way[-2] + ref if len(way) > 1 else way[-1] + ref,
                     arrowprops={"arrowstyle": "->", "color": MOVING})
-    robot = scene.robot.points()[:, :2]
-    if scene.dim == 3:
-        robot = convex_hull_2d(robot)
     for q, color, label in ((scene.start, "tab:green", "start"), (scene.goal, "tab:red", "goal")):
-        ax.add_patch(MplPolygon(robot + np.asarray(q[:2]), closed=True, fc=color, ec="black",
+        ax.add_patch(MplPolygon(robot_outline(scene, q), closed=True, fc=color, ec="black",
                                 alpha=0.8, lw=0.5))
         ax.plot(q[0], q[1], "o" if label == "start" else "*", color="black", ms=3)
     ax.set_xlim(lo[0], hi[0])
@@ -104,11 +112,38 @@ def draw_grid(ax, grid, robot=None) -> None:
                linewidths=0.7, linestyles="--")
 
 
-def draw_path(ax, states, color: str = "tab:purple", label: str | None = None) -> None:
+def draw_path(ax, states, color: str = "tab:purple", label: str | None = None,
+              scene: Scene | None = None, **kw) -> None:
+    """The reference point's polyline; for a rotating robot of ``scene`` also its outline
+    at poses along OMPL's interpolation (:func:`draw_outlines`)."""
     pts = np.asarray(states, dtype=float)
     if len(pts):
-        ax.plot(pts[:, 0], pts[:, 1], "-", color=color, lw=1.5, label=label)
+        ax.plot(pts[:, 0], pts[:, 1], "-", color=color, lw=kw.pop("lw", 1.5), label=label,
+                **kw)
         ax.plot(pts[:, 0], pts[:, 1], ".", color=color, ms=3)
+        if scene is not None and scene.rotates:
+            draw_outlines(ax, scene, states, color)
+
+
+def draw_outlines(ax, scene: Scene, states, color, count: int = 24) -> None:
+    """The robot's outline at about ``count`` poses spread along the path by arc length
+    of its reference point and turns (OMPL's interpolation between the states)."""
+    from .poses import interpolate, turn_angle
+
+    states = [tuple(map(float, q)) for q in states]
+    radius = float(np.linalg.norm(scene.robot.points(), axis=1).max())
+    k = scene.space.position_dim
+    sweeps = [np.linalg.norm(np.subtract(b[:k], a[:k])) + radius * turn_angle(scene.space, a, b)
+              for a, b in zip(states, states[1:])]
+    total = float(sum(sweeps)) or 1.0
+    for (a, b), sweep in zip(zip(states, states[1:]), sweeps):
+        n = max(1, int(round(count * sweep / total)))
+        for j in range(n):
+            q = interpolate(scene.space, a, b, j / n)
+            ax.add_patch(MplPolygon(robot_outline(scene, q), closed=True, fill=False,
+                                    ec=color, lw=0.5, alpha=0.6))
+    ax.add_patch(MplPolygon(robot_outline(scene, states[-1]), closed=True, fill=False,
+                            ec=color, lw=0.8, alpha=0.9))
 
 
 def save_figure(fig, path) -> None:
