@@ -104,3 +104,31 @@ def test_benchmark_plan_refuses_a_translating_planner_on_a_rotating_robot():
                          "potplan-se2"], cwd=REPO, env=env, capture_output=True, text=True,
                         timeout=300)
     assert ok.returncode == 0 and "certified  yes" in ok.stdout, ok.stdout + ok.stderr
+
+
+def test_a_rotating_sweep_reports_not_applicable_planners_and_ompl_lengths(tmp_path):
+    import json
+
+    env = {**os.environ, "POTPLAN_SCENES": str(SCENES)}
+    out = tmp_path / "res"
+    res = subprocess.run([sys.executable, "-m", "benchmarks", "run",
+                          "scenes/se2/slot-robotbar-slack0.25-s0.yaml", "--planners",
+                          "potplan-se2,bug2", "--out", str(out), "-q"], cwd=REPO, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    (record,) = [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines()]
+    assert record["planner"] == "potplan-se2" and record["certified"]
+    assert record["state_length"] > record["length_m"] > 0  # the turns count in OMPL's
+    html = (out / "report.html").read_text()
+    assert "Not applicable here (never run, not counted as failures): bug2 (plans for a " \
+           "translating robot only (no SE(2)))" in html
+    (log,) = (out / "ompl").glob("*.log")
+    text = log.read_text()
+    assert "distance travelled REAL" in text and "solution length REAL" in text
+    from benchmarks.harness.ompl_logs import RUN_PROPERTIES
+
+    names = [n for n, _, _ in RUN_PROPERTIES]
+    row = [line for line in text.splitlines() if line.count(";") >= len(names) - 1][-1]
+    values = dict(zip(names, row.split("; ")))
+    assert float(values["solution length"]) == pytest.approx(record["state_length"])
+    assert float(values["distance travelled"]) == pytest.approx(record["length_m"])

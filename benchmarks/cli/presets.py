@@ -54,7 +54,8 @@ class Preset(str, enum.Enum):
 #: planner, the anytime planners (they use the whole limit on every scene) and Khatib's APF
 #: (an anchor of ours, not a planner the paper compares itself with)
 FULL_ONLY_TAGS = frozenset({"paper-variant"})
-FULL_ONLY_NAMES = frozenset({"bitstar", "rrtstar", "apf"})
+#: (potplan-se2 plans only for rotating robots, which no quick set has)
+FULL_ONLY_NAMES = frozenset({"bitstar", "rrtstar", "apf", "potplan-se2"})
 
 
 def default_planners(preset: Preset, specs) -> list[str]:
