@@ -51,3 +51,25 @@ def test_the_readmes_ompl_example_runs_as_written(tmp_path):
     shortest = 2 * math.hypot(3.0, 7.0) + 2.0
     assert status == "Exact solution"
     assert shortest - 1e-9 <= float(length) <= shortest / math.cos(math.pi / 8)
+
+
+def test_every_module_has_its_api_page_entry():
+    """Each module of the three packages is on an API page (docs/api/*.md), so the site
+    documents it and its cross-references resolve (``mkdocs build --strict``); the
+    private shim, the entry point and the perf scripts (run as scripts) are not."""
+    import importlib
+    import pkgutil
+    import re
+
+    pages = "".join(p.read_text(encoding="utf-8") for p in (REPO / "docs" / "api").glob("*.md"))
+    listed = set(re.findall(r"^::: (\S+)", pages, re.M))
+    missing = []
+    for package in ("potplan", "baselines", "benchmarks"):
+        root = importlib.import_module(package)
+        for info in pkgutil.walk_packages(root.__path__, package + "."):
+            name = info.name
+            if name in listed or name in {"potplan._moved", "benchmarks.__main__"} \
+                    or name.startswith("benchmarks.perf"):
+                continue
+            missing.append(name)
+    assert missing == []
