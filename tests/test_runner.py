@@ -77,8 +77,10 @@ def address_space_mb() -> int:
 
 def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
     room = address_space_mb() + 600  # the child starts with the parent's mappings
-    specs = [spec("t-raise"), spec("t-sleep", time_limit=0.5),
-             spec("t-hungry", time_limit=20.0, memory=room), spec("t-abort"),
+    # the raising and aborting planners fail at once: a generous limit, so that a child
+    # slow to start on a loaded machine (coverage, two workers) is not killed first
+    specs = [spec("t-raise", time_limit=30.0), spec("t-sleep", time_limit=0.5),
+             spec("t-hungry", time_limit=20.0, memory=room), spec("t-abort", time_limit=30.0),
              spec("rrtconnect")]
     store = ResultStore(tmp_path / "results.jsonl")
     assert run_many(specs, jobs=2, grace_s=1.0, on_record=store.append) == []  # streamed
