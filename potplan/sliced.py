@@ -27,7 +27,7 @@ from ompl import geometric as og
 from .globalmap.findpath import FindPathResult
 from .globalmap.ours.slices import SliceGraph, slice_masks
 from .globalmap.pipeline import HULLS, PlanningGeometry
-from .planner import _FAILURE_CODES, PotentialAStar
+from .planner import _FAILURE_CODES, PotentialAStar, SpaceInformationChecker
 
 
 @dataclass(frozen=True)
@@ -71,31 +71,14 @@ class SlicedConfig:
         return asdict(self)
 
 
-class SE2Checker:
+class SE2Checker(SpaceInformationChecker):
     """States and motions of an SE(2) problem through OMPL's own checkers."""
-
-    def __init__(self, si):
-        self.si = si
-        self._a, self._b = si.allocState(), si.allocState()
-        self.segment_checks = 0
 
     @staticmethod
     def _set(st, q):
         st.setX(float(q[0]))
         st.setY(float(q[1]))
         st.setYaw(float(q[2]))
-
-    def state_free(self, q) -> bool:
-        self._set(self._a, q)
-        return bool(self.si.satisfiesBounds(self._a) and self.si.isValid(self._a))
-
-    def segment_free(self, a, b) -> bool:
-        self.segment_checks += 1
-        self._set(self._a, a)
-        self._set(self._b, b)
-        return bool(self.si.satisfiesBounds(self._a) and self.si.satisfiesBounds(self._b)
-                    and self.si.isValid(self._a) and self.si.isValid(self._b)
-                    and self.si.checkMotion(self._a, self._b))
 
 
 def _pose(st) -> tuple[float, float, float]:
