@@ -163,21 +163,22 @@ def load_cfg(path, limits: LoadLimits = DEFAULT_LIMITS) -> Scene:
     path = Path(path)
     text = read_text_limited(path, limits, "problem file")
     beside = path.with_suffix(".path")
-    solution = beside.read_bytes() if beside.is_file() else b""
-    return _load(str(path), hashlib.sha256(text.encode() + solution).hexdigest(), limits)
+    solution = hashlib.sha256(beside.read_bytes()).hexdigest() if beside.is_file() else ""
+    return _load(str(path), text, solution, limits)
 
 
 @functools.lru_cache(maxsize=16)
-def _load(path_str: str, digest: str, limits: LoadLimits) -> Scene:
-    """One import per file content (the ``.path`` certification is the costly part)."""
+def _load(path_str: str, text: str, solution: str, limits: LoadLimits) -> Scene:
+    """One import per file content (``solution``: the ``.path`` file's digest, part of the
+    key; its certification is the costly part)."""
     import dataclasses
 
     from .loader import parse_scene
     from .rigid import world_for
 
-    del digest  # part of the cache key only
+    del solution  # part of the cache key only
     path = Path(path_str)
-    problem, bench, planners = _sections(path, read_text_limited(path, limits))
+    problem, bench, planners = _sections(path, text)
     scene = parse_scene(scene_data(path, problem), str(path), base=path.parent,
                         limits=limits)
     scene = dataclasses.replace(scene, benchmark=_benchmark(path, bench, planners))

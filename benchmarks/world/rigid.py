@@ -47,7 +47,7 @@ import numpy as np
 from .collision import _SOLVER, CollisionWorld, _collide, convex3d, prism
 from .meshes import MeshShape
 from .poses import Space, interpolate, place, rotation_2d, rotation_3d, turn_angle
-from .scene import BoxShape, Scene
+from .scene import Scene
 from .shapes import hull_2d, small_hull_2d
 
 #: the grazing tolerance as a fraction of the workspace's largest side
@@ -86,23 +86,13 @@ def _bvh(vertices, faces) -> fcl.BVHModel:
     return m
 
 
-def _box_triangles(lo, hi):
-    from .shapes import hull_3d
-
-    pts = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                    for z in (lo[2], hi[2])], float)
-    return hull_3d(pts)
-
-
 def _triangles(shape):
     """(vertices, triangles) of a 3D obstacle, for the mesh robot's BVH world."""
     from .shapes import hull_3d
 
     if isinstance(shape, MeshShape):
         return np.asarray(shape.vertices), np.asarray(shape.faces)
-    if isinstance(shape, BoxShape):
-        return _box_triangles(shape.min, shape.max)
-    v, f = hull_3d(shape.points())
+    v, f = hull_3d(shape.points())  # a box's corners or a convex point set
     return v, np.asarray(f)
 
 

@@ -110,6 +110,7 @@ class SliceGraph:
         self.ids = np.full(free.shape, -1, dtype=np.int64)
         self.ids[free] = np.arange(int(free.sum()))
         self.nodes = int(free.sum())
+        self._where = np.nonzero(free)  # node n is at (k, i, j) = self._where[.][n]
         self.angles = slice_angles(self.k)
         src, dst, w = self._edges(free)
         self.src, self.dst, self.w = src, dst, w
@@ -143,10 +144,8 @@ class SliceGraph:
         return int(self.ids[slice_k, cell[0], cell[1]])
 
     def _states(self, nodes: list[int]) -> list[tuple[float, float, float]]:
-        flat = self.ids.reshape(-1)
-        order = np.full(self.nodes, -1, dtype=np.int64)
-        order[flat[flat >= 0]] = np.flatnonzero(flat >= 0)
-        k, i, j = np.unravel_index(order[np.asarray(nodes)], self.ids.shape)
+        n = np.asarray(nodes)
+        k, i, j = (w[n] for w in self._where)
         lo, h = self.spec.lo, self.spec.resolution
         return [(float(lo[0] + (a + 0.5) * h), float(lo[1] + (b + 0.5) * h),
                  float(self.angles[c])) for c, a, b in zip(k, i, j)]
@@ -176,9 +175,7 @@ class SliceGraph:
         return found
 
     def _node_at(self, q) -> int:
-        cell = self.spec.cell_of(q[:2])
-        k = int(np.argmin(np.abs(np.angle(np.exp(1j * (self.angles - q[2]))))))
-        return self.node(k, cell)
+        return self.node(self.nearest_slices(q[2])[0], self.spec.cell_of(q[:2]))
 
     def nearest_slices(self, theta: float) -> list[int]:
         """The slices by the distance of their centre angle from ``theta``."""
