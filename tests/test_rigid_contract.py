@@ -102,8 +102,8 @@ def test_benchmark_plan_refuses_a_translating_planner_on_a_rotating_robot():
     assert "plans for a translating robot only (no SE(2))" in out.stderr
     # 1 s (plan's default) was once too short under CI's coverage; the limit is not the test
     ok = subprocess.run([sys.executable, "-m", "benchmarks", "plan", scene, "--planner",
-                         "potplan-se2", "--time-limit", "60"], cwd=REPO, env=env, capture_output=True, text=True,
-                        timeout=300)
+                         "potplan-se2", "--time-limit", "60"], cwd=REPO, env=env,
+                        capture_output=True, text=True, timeout=300)
     assert ok.returncode == 0 and "certified  yes" in ok.stdout, ok.stdout + ok.stderr
 
 
