@@ -8,9 +8,9 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from benchmarks.world.collision import CollisionWorld, grid_rectangles
+from benchmarks.world.collision import CollisionWorld
 from benchmarks.world.loader import parse_scene
-from benchmarks.world.scene import Grid, shape_polygon
+from benchmarks.world.scene import Grid, grid_rectangles, shape_polygon
 
 from support import BASE_2D
 

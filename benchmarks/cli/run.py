@@ -366,6 +366,8 @@ def _sweep_warming(args, out: Path, planners: list[str], plugins: list[str], war
     sources, problems = collect_scenes(args.scenes, args.preset, selection)
     for line in problems:
         print(line, file=sys.stderr)
+    if problems and not sources:
+        return 2  # every scene named was bad input: nothing to run
     if not args.planners and not args.sweep:  # OMPL.app problems name their planners
         named, unknown = problem_planners(sources)
         if named:

@@ -173,9 +173,16 @@ def print_table(rows, n, seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, 
     print(f"potplan 10 queries / pyastar2d 10 queries:  {t_pp10 / t_ast10:6.2f}x   "
           "(target <= 0.3)")
     print(f"MCP_Geometric / potplan single query:       {t_mcp / t_pp:6.1f}x   (target >= 20)")
-    potplan_query(field, (0, 0), (n - 1, n - 1))
+    waves = []
+    for _ in range(rep):
+        potplan_query(field, (0, 0), (n - 1, n - 1))
+        waves.append(field.wave_time_s)
+    wave_s = statistics.median(waves)
     print(f"potplan single query: {field.wave_expanded:,} cells waved, "
           f"{field.search.expanded:,} expanded by A* ({n * n:,} cells in the grid)")
+    print(f"potplan wave alone: {wave_s * 1e3:.2f} ms, {field.wave_expanded / wave_s / 1e3:,.0f} "
+          f"cells waved per ms, {wave_s / field.wave_expanded * 1e9:.1f} ns per cell settled "
+          "(target <= 10)")
     print(f"potplan memory: {field.bytes_per_cell():.1f} bytes per cell held after a query "
           "(target <= 16)")
     print(f"potplan grid construction (mask + A* arrays, not timed above): "

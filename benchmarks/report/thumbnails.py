@@ -66,6 +66,10 @@ def _paths(ax, records, planners, scene=None) -> None:
             ax.plot(pts[-1, 0], pts[-1, 1], "x", color=style.color, ms=7, mew=2)
 
 
+#: a scene whose field would have more cells is shown without its heat map
+MAX_HEAT_CELLS = 1 << 20
+
+
 def _heat_map(scene):
     """potplan's potential field (cells to the goal) and its extent, or None."""
     try:
@@ -73,7 +77,10 @@ def _heat_map(scene):
 
         geo = scene.planning_geometry(moving=False)
         res = float(np.max(np.asarray(geo.hi) - np.asarray(geo.lo))) / 100
-        f, _ = field_from_geometry(geo, geo.cell_hint or res, 8)
+        res = geo.cell_hint or res
+        if np.prod((np.asarray(geo.hi) - np.asarray(geo.lo)) / res) > MAX_HEAT_CELLS:
+            return None  # a picture of 300 pixels needs no field of millions of cells
+        f, _ = field_from_geometry(geo, res, 8)
         spec = f.spec
         goal = spec.flat(spec.cell_of(scene.goal))
         if f.blocked_mask[goal]:

@@ -3,7 +3,10 @@
 Every obstacle becomes one or more convex fcl objects in a single broad-phase manager:
 non-convex polygons are split into convex pieces (constrained Delaunay, then merged),
 2D shapes are extruded to prisms over ``z in [-1, 1]``, 3D boxes are ``fcl.Box``,
-convex point sets are ``fcl.Convex`` hulls, and grid layers become merged rectangles.
+convex point sets are ``fcl.Convex`` hulls.  A grid layer is not turned into fcl objects:
+it is tested cell by cell on its raster (:mod:`benchmarks.world.raster`, exact and
+conservative by 1e-12 of the map's size; one byte a cell), with the same placed robot
+pieces and swept hulls.
 The robot (the "inflated robot": its polygon placed at the state) is a set of convex
 fcl objects as well, so a state is valid when no robot piece overlaps any obstacle.
 
@@ -22,11 +25,10 @@ import math
 import fcl
 import numpy as np
 
-from .scene import BoxShape, Scene, grid_rectangles, shape_polygon
+from .raster import grid_raster, static_batch_checker
+from .scene import BoxShape, Scene, shape_polygon
 from .shapes import (
     PolygonClearance,
-    batch_state_checker,
-    box_polygon,
     convex_parts,
     hull_2d,
     hull_3d,
@@ -40,23 +42,6 @@ Z_HALF = 1.0  # half-height of the prisms that stand in for 2D shapes
 # hull of a robot piece along a long segment, seen in tests/test_collision.py); fcl's
 # own GJK implementation answers those correctly.
 _SOLVER = fcl.GJKSolverType.GST_INDEP
-
-
-def static_batch_checker(scene: Scene, tol: float = 1e-9):
-    """Exact, vectorised state tests of a 2D robot against a scene's static map, with
-    ``states_free(points)`` (:class:`benchmarks.world.shapes.batch_state_checker`: the
-    judge's own Minkowski sums of every obstacle and grid rectangle, tested by GEOS).  A
-    state collides when the robot enters an obstacle by more than ``tol``: touching is
-    free with the default (fcl calls it a collision); a negative ``tol`` asks for a
-    clearance of ``-tol``.  None for a 3D scene (its states are asked of fcl)."""
-    if scene.dim != 2:
-        return None
-    obstacles = [np.asarray(shape_polygon(o).exterior.coords)[:-1] for o in scene.obstacles]
-    if scene.grid is not None:
-        obstacles += [np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
-                      for x0, y0, x1, y1 in grid_rectangles(scene.grid)]
-    return batch_state_checker(obstacles, scene.robot.points(), scene.workspace.min,
-                               scene.workspace.max, tol=tol)
 
 
 def _request() -> fcl.CollisionRequest:
@@ -141,10 +126,11 @@ class CollisionWorld:
         for i, shape in enumerate(scene.obstacles):
             for geom, width in self._shape_geometries(shape):
                 self._add_static(geom, f"obstacles[{i}]", width)
-        if scene.grid is not None:
-            for x0, y0, x1, y1 in grid_rectangles(scene.grid):  # fcl boxes: cheap to build
-                box = ("box", np.array([x0, y0, -Z_HALF]), np.array([x1, y1, Z_HALF]))
-                self._add_static(box, "the grid layer", scene.grid.cell_size)
+        # a grid map is its raster, tested exactly cell by cell (benchmarks.world.raster):
+        # one byte a cell, not one fcl box per merged run of cells
+        self._raster = grid_raster(scene.grid) if scene.grid is not None else None
+        if self._raster is not None:
+            self._piece_widths.append(scene.grid.cell_size)
         self._manager = fcl.DynamicAABBTreeCollisionManager()
         self._manager.registerObjects(self._static)
         self._manager.setup()
@@ -211,7 +197,14 @@ class CollisionWorld:
         t[: self.dim] = q
         obj.setTranslation(t)
 
-    def _hits_static(self, obj: fcl.CollisionObject) -> bool:
+    def _hits_static(self, obj: fcl.CollisionObject, points=None) -> bool:
+        """``obj`` meets a static obstacle; ``points`` are the 2D vertices of the same
+        placed convex shape, which a grid map's raster is asked with."""
+        if self._raster is not None:
+            if points is None:
+                raise ValueError("a grid world is asked with the placed shape's vertices")
+            if self._raster.hits(points):
+                return True
         if any(_collide(obj, e) for e in self._extra):
             return True
         if not self._static:
@@ -252,9 +245,9 @@ class CollisionWorld:
         self.state_checks += 1
         if not self.in_bounds(q):
             return False
-        for obj in self._robot:
+        for obj, piece in zip(self._robot, self.robot_pieces):
             self._place(obj, q)
-            if self._hits_static(obj):
+            if self._hits_static(obj, piece[:, :2] + np.asarray(q, dtype=float)[:2]):
                 return False
         if self._moving:
             for _, offset, pieces in self._present(t):
@@ -292,6 +285,9 @@ class CollisionWorld:
         """Label of an obstacle the robot at ``q`` overlaps (for messages), else None."""
         if self.in_bounds(q) and self.is_valid(q, t):
             return None  # the broad phase says free: no obstacle to name
+        if self._raster is not None and any(self._raster.hits(p[:, :2] + np.asarray(q)[:2])
+                                            for p in self.robot_pieces):
+            return "the grid layer"
         for obj in self._robot:
             self._place(obj, q)
             for label, sobj in zip(self._labels, self._static):
@@ -326,7 +322,8 @@ class CollisionWorld:
         if not (self.in_bounds(q0) and self.in_bounds(q1)):
             return False  # the workspace is a box, so both ends in bounds => all in
         for piece in self.robot_pieces:
-            if self._hits_static(self._swept(piece, q0, q1)):
+            ends = np.vstack([piece + q0, piece + q1])
+            if self._hits_static(self._swept(piece, q0, q1), ends[:, :2]):
                 return False
         if t0 is None or not self._moving:
             return True
@@ -425,12 +422,15 @@ class CollisionWorld:
     def _clearance_2d(self, q, t: float) -> float:
         if self._clearance is None:
             polys = [shape_polygon(o) for o in self.scene.obstacles]
-            if self.scene.grid is not None:
-                polys += [box_polygon(*r) for r in grid_rectangles(self.scene.grid)]
             self._clearance = PolygonClearance(polys, self.scene.robot.points())
         movers = [(shape_polygon(self.scene.moving_obstacles[k].shape), offset)
                   for k, offset, _ in self._present(t)]
-        return self._clearance.at(q, movers)
+        best = self._clearance.at(q, movers)
+        if self._raster is not None:
+            at = np.asarray(q, dtype=float)[:2]
+            for piece in self.robot_pieces:
+                best = min(best, self._raster.clearance(piece + at, limit=best))
+        return best
 
     def thinnest_feature(self) -> float:
         """A lower bound on the thickness of every C-space obstacle.

@@ -87,12 +87,30 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0) -> None
     ax.set_title(scene.name + (" (top view)" if scene.dim == 3 else ""), fontsize=9)
 
 
+#: a grid drawn with more cells than this along an axis is drawn in blocks of cells (a
+#: block blocked when any of its cells is): a figure has about that many pixels anyway
+MAX_DRAWN_CELLS = 1024
+
+
+def pooled(mask: np.ndarray, limit: int = MAX_DRAWN_CELLS) -> tuple[np.ndarray, int]:
+    """``mask`` [x, y] in square blocks of ``k`` cells (``k`` the smallest factor that
+    keeps both axes within ``limit``; 1: unchanged), a block True when any cell is."""
+    k = max(1, -(-max(mask.shape) // limit))
+    if k == 1:
+        return mask, 1
+    nx, ny = -(-mask.shape[0] // k), -(-mask.shape[1] // k)
+    padded = np.zeros((nx * k, ny * k), dtype=bool)
+    padded[:mask.shape[0], :mask.shape[1]] = mask
+    return padded.reshape(nx, k, ny, k).any(axis=(1, 3)), k
+
+
 def draw_grid(ax, grid, robot=None) -> None:
     """A grid layer as one image; with ``robot``, its C-space obstacle's outline as one
     contour: the cells whose centre lies in the union of the blocked cells grown by the
     robot (:func:`potplan.globalmap.ours.raster_layers.grow_layer`, exact at cell centres; the
-    outline is drawn
-    through cell centres, so it is accurate to half a cell)."""
+    outline is drawn through cell centres, so it is accurate to half a cell).  A grid
+    over :data:`MAX_DRAWN_CELLS` a side is drawn in blocks of cells (:func:`pooled`), its
+    outline then accurate to half a block."""
     from potplan.globalmap.ours.raster_layers import footprint_kernel, grow_layer
 
     layer = grid.layer()
@@ -100,14 +118,19 @@ def draw_grid(ax, grid, robot=None) -> None:
     (ox, oy), s = layer.lo, layer.cell
     nx, ny = blocked.shape
     extent = (ox, ox + nx * s, oy, oy + ny * s)
-    ax.imshow(np.ma.masked_where(~blocked.T, blocked.T), origin="lower", extent=extent,
+    shown, k = pooled(blocked)
+    ax.imshow(np.ma.masked_where(~shown.T, shown.T), origin="lower",
+              extent=(ox, ox + shown.shape[0] * k * s, oy, oy + shown.shape[1] * k * s),
               cmap=ListedColormap([OBSTACLE_COLOR]), interpolation="nearest", aspect="auto")
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
     if robot is None or not blocked.any():
         return
-    grown = grow_layer(blocked, footprint_kernel(robot, s))
+    grown, k = pooled(grow_layer(blocked, footprint_kernel(robot, s)))
     if grown.all():
         return
-    xs, ys = ox + (np.arange(nx) + 0.5) * s, oy + (np.arange(ny) + 0.5) * s
+    xs = ox + (np.arange(grown.shape[0]) + 0.5) * k * s
+    ys = oy + (np.arange(grown.shape[1]) + 0.5) * k * s
     ax.contour(xs, ys, grown.T.astype(np.float32), levels=[0.5], colors=CSPACE,
                linewidths=0.7, linestyles="--")
 

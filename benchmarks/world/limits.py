@@ -17,8 +17,10 @@ from ..errors import FieldProblem, SceneError
 class LoadLimits:
     """Resource limits applied while loading.
 
-    max_file_bytes : a scene or .map/.scen file larger than this is refused unread
-        (default 64 MiB: a 4096 x 4096 map is 16 MiB).
+    max_file_bytes : a scene or .scen file larger than this is refused unread
+        (default 64 MiB); a .map file may be as large as a map of ``max_grid_cells``
+        cells with its line ends and header (:meth:`map_file_bytes`: an 8192 x 8192 map
+        is 64 MiB and 8 KiB).
     max_grid_cells : a grid layer with more cells than this is refused before its
         rows are read (default 2**26, an 8192 x 8192 grid: about 1 GB for potplan's
         15-byte-per-cell working arrays).
@@ -30,12 +32,21 @@ class LoadLimits:
     max_grid_cells: int = 2**26
     max_mesh_faces: int = 1_000_000
 
+    @property
+    def map_file_bytes(self) -> int:
+        """The largest .map file read: ``max_grid_cells`` cells plus 1 MiB of line ends
+        and header, or ``max_file_bytes`` if that is more."""
+        return max(self.max_file_bytes, self.max_grid_cells + (1 << 20))
+
 
 DEFAULT_LIMITS = LoadLimits()
 
 
-def read_text_limited(path: Path, limits: LoadLimits, what: str = "file") -> str:
-    """Read a text file, refusing one over the size limit before reading it."""
+def read_text_limited(path: Path, limits: LoadLimits, what: str = "file",
+                      max_bytes: int | None = None) -> str:
+    """Read a text file, refusing one over the size limit (``max_bytes``, by default
+    ``limits.max_file_bytes``) before reading it."""
+    limit = limits.max_file_bytes if max_bytes is None else max_bytes
     p = str(path)
     try:
         size = os.stat(path).st_size
@@ -43,9 +54,9 @@ def read_text_limited(path: Path, limits: LoadLimits, what: str = "file") -> str
         raise SceneError(FieldProblem(p, "", f"{what} not found")) from None
     except OSError as e:
         raise SceneError(FieldProblem(p, "", f"cannot read: {e.strerror}")) from None
-    if size > limits.max_file_bytes:
+    if size > limit:
         raise SceneError(FieldProblem(p, "", f"{size:,} bytes is over the limit of "
-                                        f"{limits.max_file_bytes:,} bytes"))
+                                        f"{limit:,} bytes"))
     try:
         return Path(path).read_text(encoding="utf-8")
     except UnicodeDecodeError:

@@ -43,7 +43,7 @@ class Scenario:
 def read_map(path, limits: LoadLimits = DEFAULT_LIMITS) -> tuple[str, ...]:
     """Rows of a .map file, top row first; validates header, sizes and characters."""
     p = str(path)
-    text = read_text_limited(Path(path), limits, "map file")
+    text = read_text_limited(Path(path), limits, "map file", limits.map_file_bytes)
     lines = text.splitlines()
     header: dict[str, str] = {}
     i = 0

@@ -146,12 +146,14 @@ class RigidWorld(CollisionWorld):
 
     def _robot_hits(self, q) -> bool:
         tf = self._transform(q)
-        for obj in self._robot:
+        if self.mesh_robot:
+            obj = self._robot[0]
             obj.setTransform(tf)
-            if self.mesh_robot:
-                if self._world_mesh is not None and _collide(obj, self._world_mesh):
-                    return True
-            elif self._hits_static(obj):
+            return self._world_mesh is not None and _collide(obj, self._world_mesh)
+        posed = self._posed_pieces(q) if self._raster is not None else self.robot_pieces
+        for obj, piece in zip(self._robot, posed):
+            obj.setTransform(tf)
+            if self._hits_static(obj, piece[:, :2] if self._raster is not None else None):
                 return True
         return False
 
@@ -175,6 +177,9 @@ class RigidWorld(CollisionWorld):
             return None
         if self.mesh_robot:
             return "the world mesh"
+        if self._raster is not None and any(self._raster.hits(p[:, :2])
+                                            for p in self._posed_pieces(q)):
+            return "the grid layer"
         tf = self._transform(q)
         for obj in self._robot:
             obj.setTransform(tf)
@@ -187,7 +192,8 @@ class RigidWorld(CollisionWorld):
     def _posed_pieces(self, q) -> list[np.ndarray]:
         return [place(self.space, piece, q) for piece in self.robot_pieces]
 
-    def _enclosure(self, p0: np.ndarray, p1: np.ndarray, delta: float) -> fcl.CollisionObject:
+    def _enclosure(self, p0: np.ndarray, p1: np.ndarray, delta: float):
+        """(fcl object, 2D vertices or None) of the enclosure of a sub-interval."""
         pts = np.vstack([p0, p1])
         if self.dim == 2:
             hull = np.asarray(small_hull_2d(pts.tolist()), dtype=float)
@@ -195,13 +201,13 @@ class RigidWorld(CollisionWorld):
                 hull = hull_2d(np.vstack([pts, pts + 1e-12]))
             if delta > 0:
                 hull = grown_convex(hull, delta)
-            return fcl.CollisionObject(prism(hull), fcl.Transform())
+            return fcl.CollisionObject(prism(hull), fcl.Transform()), hull
         pts = (pts[:, None, :] + max(delta, 1e-12) * _CUBE[None]).reshape(-1, 3)
-        return fcl.CollisionObject(convex3d(pts), fcl.Transform())
+        return fcl.CollisionObject(convex3d(pts), fcl.Transform()), None
 
     def _enclosure_free(self, a_pieces, b_pieces, delta: float) -> bool:
         self.sub_intervals += 1
-        return not any(self._hits_static(self._enclosure(p0, p1, delta))
+        return not any(self._hits_static(*self._enclosure(p0, p1, delta))
                        for p0, p1 in zip(a_pieces, b_pieces))
 
     def _pieces_motion_free(self, a, b) -> bool:
@@ -303,10 +309,13 @@ class RigidWorld(CollisionWorld):
             from .scene import shape_polygon
 
             polys = [shape_polygon(o) for o in self.scene.obstacles]
-            self._clearance = (shapely.STRtree(polys), polys) if polys else None
-        if self._clearance is None:
-            return math.inf
+            self._clearance = (shapely.STRtree(polys), polys) if polys else ()
+        grid = math.inf
+        if self._raster is not None:  # the grid map: its raster, piece by piece
+            grid = min(self._raster.clearance(p[:, :2]) for p in self._posed_pieces(q))
+        if not self._clearance:
+            return grid
         tree, polys = self._clearance
         robot = shapely.Polygon(place(self.space, self.scene.robot.points(), q))
         near = tree.query_nearest(robot, return_distance=True)
-        return float(near[1][0]) if len(near[1]) else math.inf
+        return min(grid, float(near[1][0]) if len(near[1]) else math.inf)

@@ -184,23 +184,30 @@ class batch_state_checker:  # noqa: N801 -- named for what it answers, like a fu
     it lies inside a C-space obstacle by more than ``tol`` (touching is free; a negative
     ``tol`` asks for a clearance of ``-tol``), its reference point within the workspace
     ``lo``-``hi`` (the state space's bounds, as the collision world's ``in_bounds``).
-    GEOS's vectorised point-in-polygon on the union of the grown obstacles.
+    GEOS's vectorised point-in-polygon on the union of the grown obstacles; with a
+    ``raster`` (a grid map's :class:`~benchmarks.world.raster.OccupancyRaster`) each
+    state's robot pieces are also asked of the raster, which calls touching a collision
+    and grows the cells by ``-tol`` when ``tol`` is negative.
     """
 
-    def __init__(self, obstacles, robot, lo, hi, tol: float = 1e-9):
+    def __init__(self, obstacles, robot, lo, hi, tol: float = 1e-9, raster=None):
         cspace = shapely.union_all([grown(o, robot) for o in obstacles]) if obstacles \
             else Polygon()
         self.region = cspace.buffer(-tol) if tol else cspace
         shapely.prepare(self.region)
         self.lo = np.asarray(lo, dtype=float)[:2]
         self.hi = np.asarray(hi, dtype=float)[:2]
+        self.raster, self.grow = raster, max(0.0, -tol)
+        self.pieces = convex_parts(np.asarray(robot, dtype=float)[:, :2])
 
     def states_free(self, points) -> np.ndarray:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        inside = np.all((p >= self.lo - 1e-12) & (p <= self.hi + 1e-12), axis=1)
-        if self.region.is_empty:
-            return inside
-        return inside & ~shapely.contains_xy(self.region, p[:, 0], p[:, 1])
+        free = np.all((p >= self.lo - 1e-12) & (p <= self.hi + 1e-12), axis=1)
+        if not self.region.is_empty:
+            free &= ~shapely.contains_xy(self.region, p[:, 0], p[:, 1])
+        if self.raster is not None and free.any():
+            free[free] = ~self.raster.states_hit(self.pieces, p[free], self.grow)
+        return free
 
 
 def cell_rectangles(blocked_xy: np.ndarray, origin, cell: float) -> np.ndarray:

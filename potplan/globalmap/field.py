@@ -200,7 +200,7 @@ class PotentialField:
         if self.pot is not None:
             held += self.pot.nbytes
         w = self._wave
-        for name in ("ring_c", "ring_d", "queue"):
+        for name in ("queues", "queue"):
             arr = getattr(w, name, None)
             if arr is not None:
                 held += arr.nbytes

@@ -2,7 +2,8 @@
 
 The paper's wavefront (:class:`potplan.globalmap.potentials.Wavefront`) counts moves; the
 potential here is the length of the shortest allowed path to the goal (same moves, no
-corner cutting), computed by Dijkstra's algorithm with a bucket queue in integer units of
+corner cutting), computed by Dijkstra's algorithm with one FIFO queue per step cost (no
+priority queue: :func:`fifo_kernel`) in integer units of
 ``1/scale`` cell, resumable, and stopped as soon as a query's start is settled.  A* on
 these potentials (:meth:`potplan.globalmap.astar.AStarSearch.search` with ``costs``) expands
 essentially only the path's cells.
@@ -21,6 +22,11 @@ from ..potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, move_allowed
 DISTANCE_LIMIT = 2**31 - 64
 
 SETTLED, RUNNING, EXHAUSTED, GROW, OVERFLOW = 0, 1, 2, 3, 4
+#: an entry of a queue is ``distance << CELL_BITS | cell``: one int64, ordered by distance
+CELL_BITS = 32
+CELL_MASK = (1 << CELL_BITS) - 1
+#: a queue whose tail is this close to its head (modulo its capacity) is grown first
+_ROOM = 32
 
 
 @numba.njit(cache=True)
@@ -37,157 +43,172 @@ def _targets_settled(pot, targets, radius):
     return True
 
 
-@numba.njit(cache=True)
-def _next_bucket(pot, sizes, k, shift, targets):
-    """Bucket ``k`` is done: EXHAUSTED when every bucket is empty (the wave is complete),
-    else bucket ``k + 1`` begins: SETTLED if every target is now final, else RUNNING."""
-    for j in range(sizes.shape[0]):
-        if sizes[j] > 0:
-            k += 1
-            if _targets_settled(pot, targets, (k + 1) << shift):
-                return SETTLED, k
-            return RUNNING, k
-    return EXHAUSTED, k
+@numba.njit(cache=True, inline="always")
+def _free(v):
+    """Neither OBSTACLE (-1) nor OUTSIDE: one unsigned comparison."""
+    return np.uint32(v) < np.uint32(OUTSIDE)
 
 
 @numba.njit(cache=True)
-def distance_kernel(pot, ring_c, ring_d, sizes, k, shift, costs, offsets, tstart, tcells,
-                    targets, budget):
-    """Dijkstra over the flat potential array with a ring of buckets; returns
-    (status, k, settled cells).
+def _pop_least(queues, head, tail):
+    """Index of the queue whose head entry is least, -1 when every queue is empty."""
+    best, which = np.int64(-1), -1
+    mask = queues.shape[1] - 1
+    for q in range(queues.shape[0]):
+        if head[q] < tail[q]:
+            e = queues[q, head[q] & mask]
+            if which < 0 or e < best:
+                best, which = e, q
+    return which
 
-    Bucket ``k`` holds cells of tentative distance in ``[k*width, (k+1)*width)`` (ring
-    slot ``k % B``, ``B`` a power of two), ``width = 2**shift`` being the smallest step
-    cost (a unit move; shifts and masks, as divisions would dominate the loop): a
-    cell's predecessor on a shortest path lies at least one bucket lower, so when
-    bucket ``k`` is reached every cell in it is final and the order inside a bucket
-    does not matter (Dial's queue with buckets as wide as the shortest edge; Dinitz
-    1978).  Every distance below
-    ``(k+1)*width`` is then final, and every cell not yet final is at least that far
-    (the radius A* may use for it).  An entry is (cell, distance); one whose distance is
-    no longer the cell's is stale and skipped, so each cell is expanded once.
+
+@numba.njit(cache=True)
+def _no_room(head, tail, cap):
+    for q in range(head.shape[0]):
+        if tail[q] - head[q] > cap - _ROOM:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def _is_target(c, targets):
+    for t in targets:
+        if t == c:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
+def fifo_kernel(pot, queues, head, tail, k, cls, costs, offsets, tstart, tcells, targets,
+                budget):
+    """Dijkstra over the flat potential array with one FIFO queue per step cost; returns
+    (status, k, cells settled).
+
+    Every move of class ``cls[d]`` costs ``costs[cls[d]]``.  Cells leave the wave in
+    order of distance, so the entries pushed onto one queue (a popped distance plus that
+    queue's fixed cost) are in order too: the least tentative distance is at the head of
+    one of the queues, and Dijkstra's algorithm needs no priority queue (one FIFO per
+    distinct edge cost; the technique of "multiple queues" for few edge lengths, e.g.
+    Cherkassky, Goldberg and Radzik 1996).  An entry whose distance is no longer its
+    cell's is stale and skipped, so each cell is expanded once.  ``k`` is the last
+    distance popped: every potential up to ``k`` is final.
 
     Stops with SETTLED as soon as every target is final, RUNNING after ``budget``
-    expansions, EXHAUSTED when the wave is complete, GROW when a bucket needs more room
-    (enlarge and call again), OVERFLOW when a distance would pass DISTANCE_LIMIT.
+    expansions, EXHAUSTED when the wave is complete, GROW when a queue needs more room
+    (enlarge and call again), OVERFLOW when a distance could pass DISTANCE_LIMIT.
     """
-    nb, cap = ring_c.shape
-    mask = nb - 1
-    ndirs = offsets.shape[0]
+    cap = queues.shape[1]
+    mask = cap - 1
+    few = targets.shape[0] <= 8
+    top = np.int64(costs.max())
     done = 0
-    if _targets_settled(pot, targets, (k + 1) << shift):
+    if _targets_settled(pot, targets, k + 1):
         return SETTLED, k, done
     while True:
-        b = k & mask
-        if sizes[b] == 0:
-            status, k = _next_bucket(pot, sizes, k, shift, targets)
-            if status != RUNNING:
-                return status, k, done
-            continue
+        q = _pop_least(queues, head, tail)
+        if q < 0:
+            return EXHAUSTED, k, done
         if done >= budget:
             return RUNNING, k, done
-        for j in range(nb):
-            if sizes[j] + ndirs > cap:
-                return GROW, k, done
-        sizes[b] -= 1
-        c = ring_c[b, sizes[b]]
-        dc = np.int64(ring_d[b, sizes[b]])
+        if _no_room(head, tail, cap):
+            return GROW, k, done
+        e = queues[q, head[q] & mask]
+        head[q] += 1
+        c = e & CELL_MASK
+        dc = e >> CELL_BITS
         if pot[c] != dc:
             continue  # stale: the cell was reached by a shorter path since
+        k = dc
         done += 1
-        for d in range(ndirs):
+        if dc + top > DISTANCE_LIMIT:
+            return OVERFLOW, k, done
+        for d in range(offsets.shape[0]):
             n = c + offsets[d]
-            pn = pot[n]
-            if pn == OBSTACLE or pn == OUTSIDE:
-                continue
-            nd = dc + costs[d]
-            if nd > DISTANCE_LIMIT:  # before the comparison: UNREACHED is below it
-                return OVERFLOW, k, done
-            if nd >= pn:
-                continue
-            if not move_allowed(pot, c, d, tstart, tcells):
+            j = cls[d]
+            nd = dc + costs[j]
+            if not (_free(pot[n]) and nd < pot[n] and move_allowed(pot, c, d, tstart, tcells)):
                 continue
             pot[n] = nd
-            j = (nd >> shift) & mask
-            ring_c[j, sizes[j]] = n
-            ring_d[j, sizes[j]] = nd
-            sizes[j] += 1
+            queues[j, tail[j] & mask] = (nd << CELL_BITS) | n
+            tail[j] += 1
+        if (few and _is_target(c, targets) or not few and (done & 255) == 0) \
+                and _targets_settled(pot, targets, k + 1):
+            return SETTLED, k, done
 
 
 @numba.njit(cache=True)
-def octile_kernel(pot, ring_c, ring_d, sizes, k, shift, straight, diagonal, row, targets,
-                  budget):
-    """:func:`distance_kernel` for the 2D 8-neighbourhood, unrolled: a diagonal move
-    needs both orthogonal cells free (the same rule as the touched-cell lists); ``row``
-    is the flat offset of one step along x (the padded array's row length).  About 20%
-    faster than the general kernel on a 1024^2 grid."""
-    nb, cap = ring_c.shape
-    mask = nb - 1
+def octile_kernel(pot, queues, head, tail, k, straight, diagonal, row, targets, budget):
+    """:func:`fifo_kernel` for the 2D 8-neighbourhood, unrolled: queue 0 takes the unit
+    moves, queue 1 the diagonal ones; a diagonal move needs both orthogonal cells free
+    (the same rule as the touched-cell lists); ``row`` is the flat offset of one step
+    along x (the padded array's row length; the padding is the sentinel border, so no
+    bounds are checked)."""
+    cap = queues.shape[1]
+    mask = cap - 1
+    few = targets.shape[0] <= 8
     done = 0
-    if _targets_settled(pot, targets, (k + 1) << shift):
+    if _targets_settled(pot, targets, k + 1):
         return SETTLED, k, done
-    ortho = np.empty(4, dtype=np.int64)
-    ortho[0], ortho[1], ortho[2], ortho[3] = row, 1, -row, -1
     while True:
-        b = k & mask
-        if sizes[b] == 0:
-            status, k = _next_bucket(pot, sizes, k, shift, targets)
-            if status != RUNNING:
-                return status, k, done
-            continue
+        h0, h1 = head[0], head[1]
+        e0 = queues[0, h0 & mask] if h0 < tail[0] else -1
+        e1 = queues[1, h1 & mask] if h1 < tail[1] else -1
+        if e0 < 0 and e1 < 0:
+            return EXHAUSTED, k, done
         if done >= budget:
             return RUNNING, k, done
-        sizes[b] -= 1
-        c = ring_c[b, sizes[b]]
-        dc = np.int64(ring_d[b, sizes[b]])
+        if tail[0] - h0 > cap - _ROOM or tail[1] - h1 > cap - _ROOM:
+            return GROW, k, done
+        if e1 < 0 or (e0 >= 0 and e0 <= e1):
+            e = e0
+            head[0] = h0 + 1
+        else:
+            e = e1
+            head[1] = h1 + 1
+        c = e & CELL_MASK
+        dc = e >> CELL_BITS
         if pot[c] != dc:
             continue
+        k = dc
         done += 1
-        free0 = free1 = free2 = free3 = False
-        for q in range(4):
-            n = c + ortho[q]
-            pn = pot[n]
-            free = pn != OBSTACLE and pn != OUTSIDE
-            if q == 0:
-                free0 = free
-            elif q == 1:
-                free1 = free
-            elif q == 2:
-                free2 = free
-            else:
-                free3 = free
-            nd = dc + straight
-            if nd > DISTANCE_LIMIT:  # before the comparison: UNREACHED is below it
-                return OVERFLOW, k, done
-            if free and nd < pn:
-                j = (nd >> shift) & mask
-                if sizes[j] >= cap:
-                    sizes[b] += 1  # put the cell back: it is expanded again after GROW
-                    return GROW, k, done - 1
-                pot[n] = nd
-                ring_c[j, sizes[j]] = n
-                ring_d[j, sizes[j]] = nd
-                sizes[j] += 1
-        for q in range(4):
-            a, e = (free0, free1) if q == 0 else (free1, free2) if q == 1 else \
-                (free2, free3) if q == 2 else (free3, free0)
-            if not (a and e):
-                continue
-            n = c + ortho[q] + ortho[(q + 1) % 4]
-            pn = pot[n]
-            nd = dc + diagonal
-            if nd > DISTANCE_LIMIT:
-                return OVERFLOW, k, done
-            if pn == OBSTACLE or pn == OUTSIDE or nd >= pn:
-                continue
-            j = (nd >> shift) & mask
-            if sizes[j] >= cap:
-                sizes[b] += 1
-                return GROW, k, done - 1
-            pot[n] = nd
-            ring_c[j, sizes[j]] = n
-            ring_d[j, sizes[j]] = nd
-            sizes[j] += 1
+        if dc + diagonal > DISTANCE_LIMIT:
+            return OVERFLOW, k, done
+        ns = dc + straight
+        nd = dc + diagonal
+        pe, pn, pw, ps = pot[c + row], pot[c + 1], pot[c - row], pot[c - 1]
+        fe, fn, fw, fs = _free(pe), _free(pn), _free(pw), _free(ps)
+        t0 = tail[0]
+        if fe and ns < pe:
+            pot[c + row] = ns
+            queues[0, t0 & mask] = (ns << CELL_BITS) | (c + row)
+            t0 += 1
+        if fn and ns < pn:
+            pot[c + 1] = ns
+            queues[0, t0 & mask] = (ns << CELL_BITS) | (c + 1)
+            t0 += 1
+        if fw and ns < pw:
+            pot[c - row] = ns
+            queues[0, t0 & mask] = (ns << CELL_BITS) | (c - row)
+            t0 += 1
+        if fs and ns < ps:
+            pot[c - 1] = ns
+            queues[0, t0 & mask] = (ns << CELL_BITS) | (c - 1)
+            t0 += 1
+        tail[0] = t0
+        t1 = tail[1]
+        for a, b, off in ((fe, fn, row + 1), (fn, fw, 1 - row), (fw, fs, -row - 1),
+                          (fs, fe, row - 1)):
+            if a and b:
+                m = c + off
+                pm = pot[m]
+                if _free(pm) and nd < pm:
+                    pot[m] = nd
+                    queues[1, t1 & mask] = (nd << CELL_BITS) | m
+                    t1 += 1
+        tail[1] = t1
+        if (few and _is_target(c, targets) or not few and (done & 255) == 0) \
+                and _targets_settled(pot, targets, k + 1):
+            return SETTLED, k, done
 
 
 def distance_scale(lengths, shape) -> int:
@@ -238,6 +259,9 @@ class DistanceWave:
     """
 
     def __init__(self, pot: np.ndarray, goal, offsets, tstart, tcells, lengths, shape):
+        if pot.size > CELL_MASK:
+            raise ValueError(f"a grid of {pot.size:,} cells (padded) is beyond the wave's "
+                             f"{CELL_MASK:,}")
         self.pot = pot
         self.offsets, self.tstart, self.tcells = offsets, tstart, tcells
         self.lengths = np.asarray(lengths, dtype=np.float64)
@@ -255,27 +279,31 @@ class DistanceWave:
         if self.restarts:  # back to the untouched grid: keep OBSTACLE and OUTSIDE
             self.pot[(self.pot >= 0) & (self.pot != OUTSIDE)] = UNREACHED
         self.costs = np.floor(self.lengths * self.scale).astype(np.int64)
-        self.width = int(self.costs.min())
-        if self.width != self.scale:
-            raise ValueError("the neighbour set needs a unit move (the bucket width)")
-        self.shift = self.scale.bit_length() - 1
-        span = int((self.width - 1 + self.costs.max()) // self.width) + 1
-        slots = 1 << (span - 1).bit_length()  # a power of two
-        cap = max(1024, 2 * len(self.goals))
-        self.ring_c = np.empty((slots, cap), dtype=np.int64)
-        self.ring_d = np.empty((slots, cap), dtype=np.int64)
-        self.sizes = np.zeros(slots, dtype=np.int64)
+        if self.costs.min() < 1:
+            raise ValueError("every move needs a positive cost")
+        # one FIFO queue per distinct step cost, the unrolled kernel's: unit, diagonal
+        levels, self.cls = np.unique(self.costs, return_inverse=True)
+        self.levels = levels.astype(np.int64)
+        self.cls = self.cls.astype(np.int64)
+        cap = 1 << max(10, int(2 * len(self.goals) + _ROOM).bit_length())
+        self.queues = np.empty((len(self.levels), cap), dtype=np.int64)
+        self.head = np.zeros(len(self.levels), dtype=np.int64)
+        self.tail = np.zeros(len(self.levels), dtype=np.int64)
         self.pot[self.goals] = 0
-        self.ring_c[0, :len(self.goals)] = self.goals
-        self.ring_d[0, :len(self.goals)] = 0
-        self.sizes[0] = len(self.goals)
-        self.k = 0
+        self.queues[0, :len(self.goals)] = self.goals  # distance 0
+        self.tail[0] = len(self.goals)
+        self.k = -1  # no distance popped yet
         self.done = False
+
+    @property
+    def width(self) -> int:
+        """The smallest step cost (potential units of a unit move)."""
+        return int(self.costs.min())
 
     @property
     def radius(self) -> int:
         """Every potential below this is final; cells not final are at least this far."""
-        return NO_RADIUS if self.done else (self.k + 1) * self.width
+        return NO_RADIUS if self.done else self.k + 1
 
     def run(self, targets=(), should_stop=None, budget: int = 1 << 18) -> bool:
         """Wave until every cell of ``targets`` is final (all cells when empty); False
@@ -284,18 +312,18 @@ class DistanceWave:
         while not self.done:
             if self.row:
                 status, self.k, n = octile_kernel(
-                    self.pot, self.ring_c, self.ring_d, self.sizes, self.k, self.shift,
-                    self.width, int(self.costs.max()), self.row, targets, budget)
+                    self.pot, self.queues, self.head, self.tail, self.k,
+                    int(self.levels[0]), int(self.levels[1]), self.row, targets, budget)
             else:
-                status, self.k, n = distance_kernel(
-                    self.pot, self.ring_c, self.ring_d, self.sizes, self.k, self.shift,
-                    self.costs, self.offsets, self.tstart, self.tcells, targets, budget)
+                status, self.k, n = fifo_kernel(
+                    self.pot, self.queues, self.head, self.tail, self.k, self.cls,
+                    self.levels, self.offsets, self.tstart, self.tcells, targets, budget)
             self.expanded += n
             if status == SETTLED:
                 return True
             if status == EXHAUSTED:
                 self.done = True
-                self.ring_c = self.ring_d = None  # release the frontier
+                self.queues = None  # release the frontier
             elif status == GROW:
                 self._grow()
             elif status == OVERFLOW:
@@ -307,9 +335,12 @@ class DistanceWave:
         return True
 
     def _grow(self) -> None:
-        cap = 2 * self.ring_c.shape[1]
-        for name in ("ring_c", "ring_d"):
-            old = getattr(self, name)
-            new = np.empty((old.shape[0], cap), dtype=np.int64)
-            new[:, :old.shape[1]] = old
-            setattr(self, name, new)
+        """Twice the capacity, every queue's entries kept in order from index 0."""
+        old, cap = self.queues, self.queues.shape[1]
+        new = np.empty((old.shape[0], 2 * cap), dtype=np.int64)
+        for q in range(old.shape[0]):
+            idx = np.arange(self.head[q], self.tail[q]) & (cap - 1)
+            new[q, :idx.size] = old[q, idx]
+            self.tail[q] -= self.head[q]
+            self.head[q] = 0
+        self.queues = new
