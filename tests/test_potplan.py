@@ -564,3 +564,38 @@ def test_a_distance_that_would_overflow_restarts_the_wave_at_a_coarser_scale(dir
     assert w.run()
     assert w.restarts == 1 and w.scale == 2**23 and w.expanded > occ.size
     assert pot[f.spec.flat((39, 0))] / w.scale == pytest.approx(39.0)
+
+
+def test_the_wave_grows_its_queues_and_stays_exact_on_a_large_open_grid():
+    # the front of a 400^2 open grid outgrows the queues' first capacity (1024 entries)
+    from potplan.globalmap.ours.exact_distance import DistanceWave
+
+    n = 400
+    f = PotentialField.from_occupancy(np.zeros((n, n), dtype=bool), 8)
+    pot = f.fresh_potentials()
+    w = DistanceWave(pot, f.spec.flat((0, 0)), f.offsets, f.tstart, f.tcells, f.lengths,
+                     f.padded_shape)
+    first = w.queues.shape[1]
+    assert w.run()
+    assert w.expanded == n * n and w.queues is None  # complete, the frontier released
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    octile = np.maximum(i, j) + (math.sqrt(2) - 1) * np.minimum(i, j)  # no obstacle
+    got = pot.reshape(f.padded_shape)[1:-1, 1:-1] / w.scale
+    assert np.all(got <= octile + 1e-12) and np.all(got >= octile - 2 * n / w.scale)
+    assert first == 1024
+
+
+@pytest.mark.parametrize("count", [3, 40])  # few targets tested on each pop, many in rounds
+def test_the_wave_stops_once_every_target_is_settled(count):
+    rng = np.random.default_rng(count)
+    occ = rng.random((120, 120)) < 0.2
+    occ[0, 0] = False
+    full = PotentialField.from_occupancy(occ, 8)
+    whole = full.potentials(full.spec.flat((0, 0))).copy()  # the complete wave
+    near = [full.spec.flat((x, y)) for x in range(40) for y in range(40)]
+    near = [c for c in near if 0 <= whole[c] < 2**31 - 2]  # reachable (an unreachable
+    cells = [int(c) for c in rng.choice(near, count, replace=False)]  # one needs it all)
+    f = PotentialField.from_occupancy(occ, 8)
+    f.potentials(f.spec.flat((0, 0)), until=cells)
+    assert all(f.settled(c) for c in cells) and f.wave_expanded < (~occ).sum() / 2
+    assert [int(f.pot[c]) for c in cells] == [int(whole[c]) for c in cells]
