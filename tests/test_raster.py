@@ -94,9 +94,25 @@ def test_a_grid_world_answers_as_fcl_on_the_same_cells_as_obstacles(seed):
         agree += 1
         hits += not ga
     assert 40 < hits < agree - 40
-    for q in states[:60]:
+    batch = gw.clearance_many(states[:60])  # the metrics' samples, in one call
+    for q, c in zip(states[:60], batch):
         assert gw.clearance(q) == pytest.approx(bw.clearance(q), abs=1e-9)
+        assert c == pytest.approx(bw.clearance(q), abs=1e-9)
         assert (gw.first_collision(q) is None) == (bw.first_collision(q) is None)
     blocked_q = next(q for q in states if not gw.is_valid(q) and gw.in_bounds(q))
     assert gw.first_collision(blocked_q) == "the grid layer"
     assert gw.thinnest_feature() == pytest.approx(0.5 + gw.robot_width)
+
+
+def test_the_runner_compiles_the_raster_kernels_before_any_run():
+    # a grid scene's first check inside a timed solve must not pay numba's compilation
+    # (it once took a 1 s RRTConnect solve to 4.6 s under coverage)
+    import subprocess
+    import sys
+
+    code = ("from benchmarks.harness.execute import preload\nfrom benchmarks.world import "
+            "raster\npreload()\nprint(all(len(k.signatures) > 0 for k in (raster.polygon_hits,"
+            " raster.polygon_clearance, raster.states_hit)))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.stdout.strip() == "True", out.stderr

@@ -60,10 +60,12 @@ def preload() -> None:
     from potplan.planner import warm_up
 
     from ..world import ompl_setup, reference, scenesets  # noqa: F401
+    from ..world.raster import warm_raster
     from . import dynamic, metrics  # noqa: F401
 
     registry.names()
     warm_up()
+    warm_raster()  # the judge's grid kernels: a grid scene's first check costs no compile
 
 
 @dataclass

@@ -38,20 +38,22 @@ class PathMetrics:
 
 
 def smoothness(states) -> float:
-    """OMPL's smoothness of a polyline (0 for a straight path; larger is jerkier)."""
+    """OMPL's smoothness of a polyline (0 for a straight path; larger is jerkier): for
+    each vertex, the turn ``pi - acos`` of the triangle with its neighbours (law of
+    cosines), as curvature ``2 angle / (a + b)`` squared, summed (one array pass)."""
     p = np.asarray(states, dtype=float)
-    total = 0.0
-    for i in range(2, len(p)):
-        a = float(np.linalg.norm(p[i - 1] - p[i - 2]))
-        b = float(np.linalg.norm(p[i] - p[i - 1]))
-        c = float(np.linalg.norm(p[i] - p[i - 2]))
-        if a > 1e-12 and b > 1e-12:
-            cos_v = (a * a + b * b - c * c) / (2.0 * a * b)
-            if -1.0 <= cos_v <= 1.0:
-                angle = math.pi - math.acos(cos_v)
-                k = 2.0 * angle / (a + b)
-                total += k * k
-    return total
+    if len(p) < 3:
+        return 0.0
+    a = np.linalg.norm(p[1:-1] - p[:-2], axis=1)
+    b = np.linalg.norm(p[2:] - p[1:-1], axis=1)
+    c = np.linalg.norm(p[2:] - p[:-2], axis=1)
+    ok = (a > 1e-12) & (b > 1e-12)
+    a, b, c = a[ok], b[ok], c[ok]
+    cos_v = (a * a + b * b - c * c) / (2.0 * a * b)
+    inside = (cos_v >= -1.0) & (cos_v <= 1.0)
+    angle = math.pi - np.arccos(cos_v[inside])
+    k = 2.0 * angle / (a[inside] + b[inside])
+    return float(np.sum(k * k))
 
 
 def turning_angle(states) -> float:
@@ -59,11 +61,12 @@ def turning_angle(states) -> float:
     p = np.asarray(states, dtype=float)
     d = np.diff(p, axis=0)
     d = d[np.linalg.norm(d, axis=1) > 1e-12]
-    total = 0.0
-    for u, v in zip(d, d[1:]):
-        cos_v = float(u @ v / (np.linalg.norm(u) * np.linalg.norm(v)))
-        total += math.acos(max(-1.0, min(1.0, cos_v)))
-    return total
+    if len(d) < 2:
+        return 0.0
+    u, v = d[:-1], d[1:]
+    cos_v = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) *
+                                           np.linalg.norm(v, axis=1))
+    return float(np.sum(np.arccos(np.clip(cos_v, -1.0, 1.0))))
 
 
 def clearance_along(world: CollisionWorld, states, step: float) -> tuple[float, float]:
@@ -73,7 +76,9 @@ def clearance_along(world: CollisionWorld, states, step: float) -> tuple[float, 
     for a, b in zip(p, p[1:]):
         n = max(1, int(math.ceil(np.linalg.norm(b - a) / step)))
         samples.extend(a + (b - a) * (k / n) for k in range(1, n + 1))
-    values = np.array([world.clearance(q) for q in samples])
+    many = getattr(world, "clearance_many", None)
+    values = many(samples) if many is not None else np.array([world.clearance(q)
+                                                               for q in samples])
     finite = values[np.isfinite(values)]
     if len(finite) == 0:
         return math.inf, math.inf

@@ -3,12 +3,10 @@
 Every obstacle becomes one or more convex fcl objects in a single broad-phase manager:
 non-convex polygons are split into convex pieces (constrained Delaunay, then merged),
 2D shapes are extruded to prisms over ``z in [-1, 1]``, 3D boxes are ``fcl.Box``,
-convex point sets are ``fcl.Convex`` hulls.  A grid layer is not turned into fcl objects:
-it is tested cell by cell on its raster (:mod:`benchmarks.world.raster`, exact and
-conservative by 1e-12 of the map's size; one byte a cell), with the same placed robot
-pieces and swept hulls.
-The robot (the "inflated robot": its polygon placed at the state) is a set of convex
-fcl objects as well, so a state is valid when no robot piece overlaps any obstacle.
+convex point sets are ``fcl.Convex`` hulls; a grid layer is tested on its raster
+(:mod:`benchmarks.world.raster`: exact, conservative by 1e-12 of the map's size).  The
+robot (its polygon placed at the state) is a set of convex fcl objects as well, so a
+state is valid when no robot piece overlaps any obstacle.
 
 ``segment_valid(q0, q1)`` is exact for a translating robot: the area swept by a convex
 piece moving along a segment is the convex hull of the piece at both ends, which is
@@ -126,8 +124,7 @@ class CollisionWorld:
         for i, shape in enumerate(scene.obstacles):
             for geom, width in self._shape_geometries(shape):
                 self._add_static(geom, f"obstacles[{i}]", width)
-        # a grid map is its raster, tested exactly cell by cell (benchmarks.world.raster):
-        # one byte a cell, not one fcl box per merged run of cells
+        # a grid map is its raster (benchmarks.world.raster), not one fcl box per run
         self._raster = grid_raster(scene.grid) if scene.grid is not None else None
         if self._raster is not None:
             self._piece_widths.append(scene.grid.cell_size)
@@ -198,17 +195,19 @@ class CollisionWorld:
         obj.setTranslation(t)
 
     def _hits_static(self, obj: fcl.CollisionObject, points=None) -> bool:
-        """``obj`` meets a static obstacle; ``points`` are the 2D vertices of the same
-        placed convex shape, which a grid map's raster is asked with."""
+        """``obj`` meets a static obstacle (a grid map's raster: ``points``, its 2D
+        vertices)."""
         if self._raster is not None:
             if points is None:
                 raise ValueError("a grid world is asked with the placed shape's vertices")
             if self._raster.hits(points):
                 return True
-        if any(_collide(obj, e) for e in self._extra):
-            return True
-        if not self._static:
-            return False
+        return self._hits_fcl(obj)
+
+    def _hits_fcl(self, obj: fcl.CollisionObject) -> bool:
+        hit_extra = any(_collide(obj, e) for e in self._extra)
+        if hit_extra or not self._static:
+            return hit_extra
         data = fcl.CollisionData(request=_request())
         self._manager.collide(obj, data, fcl.defaultCollisionCallback)
         return bool(data.result.is_collision)
@@ -322,8 +321,10 @@ class CollisionWorld:
         if not (self.in_bounds(q0) and self.in_bounds(q1)):
             return False  # the workspace is a box, so both ends in bounds => all in
         for piece in self.robot_pieces:
-            ends = np.vstack([piece + q0, piece + q1])
-            if self._hits_static(self._swept(piece, q0, q1), ends[:, :2]):
+            if self._raster is not None and self._raster.hits_swept(piece, q0, q1):
+                return False
+            if (self._static or self._extra) and \
+                    self._hits_fcl(self._swept(piece, q0, q1)):
                 return False
         if t0 is None or not self._moving:
             return True
@@ -418,6 +419,12 @@ class CollisionWorld:
                     req = fcl.DistanceRequest(gjk_solver_type=_SOLVER)
                     best = min(best, fcl.distance(obj, mobj, req, fcl.DistanceResult()))
         return max(best, 0.0)
+
+    def clearance_many(self, states) -> np.ndarray:
+        """:meth:`clearance` of each state (a 2D grid map alone: one compiled batch)."""
+        if self.dim == 2 and not (self._moving or self.scene.obstacles) and self._raster:
+            return self._raster.clearance_many(self.robot_pieces, states)
+        return np.array([self.clearance(q) for q in np.reshape(states, (-1, self.dim))])
 
     def _clearance_2d(self, q, t: float) -> float:
         if self._clearance is None:

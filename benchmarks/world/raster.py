@@ -24,6 +24,7 @@ polygons), and stops once the ring is farther than the best distance found.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -129,6 +130,65 @@ def polygon_clearance(blocked, xs, ys, ox, oy, cell, limit):
 
 
 @numba.njit(cache=True)
+def convex_hull_xy(px, py):
+    """The convex hull of a few points, counter-clockwise (Andrew's monotone chain; a
+    point or segment when they are collinear): arrays of x and y."""
+    n = px.shape[0]
+    order = np.argsort(px)  # then by (x, y) below
+    xs, ys = px[order].copy(), py[order].copy()
+    for i in range(1, n):  # insertion sort by (x, y): few points
+        j = i
+        while j > 0 and (xs[j - 1] > xs[j] or (xs[j - 1] == xs[j] and ys[j - 1] > ys[j])):
+            xs[j - 1], xs[j] = xs[j], xs[j - 1]
+            ys[j - 1], ys[j] = ys[j], ys[j - 1]
+            j -= 1
+    hx, hy = np.empty(2 * n + 1), np.empty(2 * n + 1)
+    m = 0
+    for sweep in range(2):
+        lo = m
+        for k in range(n):
+            i = k if sweep == 0 else n - 1 - k
+            while m >= lo + 2 and ((hx[m - 1] - hx[m - 2]) * (ys[i] - hy[m - 2])
+                                   - (hy[m - 1] - hy[m - 2]) * (xs[i] - hx[m - 2])) <= 0:
+                m -= 1
+            hx[m], hy[m] = xs[i], ys[i]
+            m += 1
+        m -= 1  # the last point of one chain is the first of the next
+    m = max(m, 1)
+    return hx[:m].copy(), hy[:m].copy()
+
+
+@numba.njit(cache=True)
+def swept_hits(blocked, piece_x, piece_y, ax, ay, bx, by, ox, oy, cell, eps):
+    """The convex piece translating from ``a`` to ``b`` (its swept area: the hull of
+    the piece at both ends) meets a blocked cell."""
+    n = piece_x.shape[0]
+    px, py = np.empty(2 * n), np.empty(2 * n)
+    px[:n], py[:n] = piece_x + ax, piece_y + ay
+    px[n:], py[n:] = piece_x + bx, piece_y + by
+    hx, hy = convex_hull_xy(px, py)
+    return polygon_hits(blocked, hx, hy, ox, oy, cell, eps)
+
+
+@numba.njit(cache=True)
+def clearances(blocked, px, py, pstart, states, ox, oy, cell):
+    """For each state, the distance from the robot's convex pieces translated there to
+    the nearest blocked cell (0 when one meets it)."""
+    out = np.empty(states.shape[0])
+    for s in range(states.shape[0]):
+        best = np.inf
+        for k in range(pstart.shape[0] - 1):
+            xs = px[pstart[k]:pstart[k + 1]] + states[s, 0]
+            ys = py[pstart[k]:pstart[k + 1]] + states[s, 1]
+            if polygon_hits(blocked, xs, ys, ox, oy, cell, 0.0):
+                best = 0.0
+                break
+            best = min(best, polygon_clearance(blocked, xs, ys, ox, oy, cell, best))
+        out[s] = best
+    return out
+
+
+@numba.njit(cache=True)
 def states_hit(blocked, px, py, pstart, states, ox, oy, cell, eps):
     """For each state (x, y) of a translating robot whose convex pieces are ``px[pstart[k]:
     pstart[k + 1]]`` (and ``py``), whether one of its pieces meets a blocked cell."""
@@ -141,6 +201,29 @@ def states_hit(blocked, px, py, pstart, states, ox, oy, cell, eps):
                 out[s] = True
                 break
     return out
+
+
+_WARM = False
+
+
+def warm_raster() -> None:
+    """Compile (or load from numba's cache) every raster kernel once per process, so no
+    planner's timed solve pays for it when its first state is checked (the runner calls
+    this before forking, and every raster on construction)."""
+    global _WARM
+    if _WARM:
+        return
+    b = np.zeros((2, 2), dtype=np.bool_)
+    b[1, 1] = True
+    xs, ys = np.array([0.2, 0.8, 0.5]), np.array([0.2, 0.2, 0.8])
+    polygon_hits(b, xs, ys, 0.0, 0.0, 1.0, 1e-12)
+    polygon_clearance(b, xs, ys, 0.0, 0.0, 1.0, np.inf)
+    starts = np.array([0, 3], dtype=np.int64)
+    states_hit(b, xs, ys, starts, np.zeros((1, 2)), 0.0, 0.0, 1.0, 1e-12)
+    clearances(b, xs, ys, starts, np.zeros((1, 2)), 0.0, 0.0, 1.0)
+    swept_hits(b, xs, ys, 0.0, 0.0, 0.1, 0.1, 0.0, 0.0, 1.0, 1e-12)
+    convex_hull_xy(xs, ys)
+    _WARM = True
 
 
 class OccupancyRaster:
@@ -171,6 +254,7 @@ class OccupancyRaster:
         size = max(self.blocked.shape) * self.cell + abs(self.ox) + abs(self.oy)
         self.eps = 1e-12 * size
         self.any = bool(self.blocked.any())
+        warm_raster()
 
     def hits(self, points) -> bool:
         """The convex hull of ``points`` (rows (x, y)) meets a blocked cell (grown by
@@ -180,16 +264,32 @@ class OccupancyRaster:
         xs, ys = _hull_xy(points)
         return bool(polygon_hits(self.blocked, xs, ys, self.ox, self.oy, self.cell, self.eps))
 
+    def hits_swept(self, piece, a, b) -> bool:
+        """The convex ``piece`` (rows x, y about the reference point) translating from
+        ``a`` to ``b`` meets a blocked cell (grown by ``eps``)."""
+        if not self.any:
+            return False
+        p = np.asarray(piece, dtype=float)
+        return bool(swept_hits(self.blocked, np.ascontiguousarray(p[:, 0]),
+                               np.ascontiguousarray(p[:, 1]), float(a[0]), float(a[1]),
+                               float(b[0]), float(b[1]), self.ox, self.oy, self.cell,
+                               self.eps))
+
+    def clearance_many(self, pieces, states) -> np.ndarray:
+        """:meth:`clearance` of the robot's convex ``pieces`` at each state (rows x, y)."""
+        states = np.ascontiguousarray(np.asarray(states, dtype=float).reshape(-1, 2))
+        if not self.any:
+            return np.full(len(states), np.inf)
+        px, py, pstart = _pieces_csr(pieces)
+        return clearances(self.blocked, px, py, pstart, states, self.ox, self.oy, self.cell)
+
     def states_hit(self, pieces, states, grow: float = 0.0) -> np.ndarray:
         """Per state (rows x, y), whether the robot's convex ``pieces`` translated there
         meet a blocked cell grown by ``max(eps, grow)``."""
         states = np.ascontiguousarray(np.asarray(states, dtype=float).reshape(-1, 2))
         if not self.any:
             return np.zeros(len(states), dtype=bool)
-        hulls = [_hull_xy(p) for p in pieces]
-        px = np.concatenate([h[0] for h in hulls])
-        py = np.concatenate([h[1] for h in hulls])
-        pstart = np.cumsum([0] + [len(h[0]) for h in hulls]).astype(np.int64)
+        px, py, pstart = _pieces_csr(pieces)
         return states_hit(self.blocked, px, py, pstart, states, self.ox, self.oy, self.cell,
                           max(self.eps, float(grow)))
 
@@ -204,16 +304,18 @@ class OccupancyRaster:
                                        float(limit)))
 
 
-def _hull_xy(points) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices of the convex hull in boundary order (monotone chain)."""
-    from .shapes import small_hull_2d
+def _pieces_csr(pieces):
+    """The hulls of the pieces as CSR arrays (x, y, start of each piece)."""
+    hulls = [_hull_xy(p) for p in pieces]
+    px = np.concatenate([h[0] for h in hulls])
+    py = np.concatenate([h[1] for h in hulls])
+    return px, py, np.cumsum([0] + [len(h[0]) for h in hulls]).astype(np.int64)
 
+
+def _hull_xy(points) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices of the convex hull in boundary order (:func:`convex_hull_xy`)."""
     p = np.asarray(points, dtype=float)[:, :2]
-    if len(p) > 2:
-        hull = np.asarray(small_hull_2d(p.tolist()), dtype=float)
-        if len(hull) >= 1:
-            p = hull
-    return np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1])
+    return convex_hull_xy(np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1]))
 
 
 def static_batch_checker(scene, tol: float = 1e-9):
@@ -235,7 +337,9 @@ def static_batch_checker(scene, tol: float = 1e-9):
                                scene.workspace.max, tol=tol, raster=raster)
 
 
+@functools.lru_cache(maxsize=4)
 def grid_raster(grid) -> OccupancyRaster:
     """The raster of a scene's :class:`~benchmarks.world.scene.Grid` (its rows are top
-    first: turned to ``[x, y]`` with y up)."""
+    first: turned to ``[x, y]`` with y up), built once per grid and process (read only:
+    a run's child inherits the runner's)."""
     return OccupancyRaster(grid.blocked()[::-1].T, grid.origin, grid.cell_size)
