@@ -42,9 +42,11 @@ FAULTY = textwrap.dedent('''
             super().__init__(si, "Hungry")
 
         def solve(self, ptc):
-            blocks = []
-            while True:
-                blocks.append(bytearray(64 * 1024 * 1024))
+            import numpy as np
+
+            blocks = []  # address space, untouched: the limit is met at once, not after
+            while True:  # gigabytes of page faults (a bytearray once outlasted 12 s in CI)
+                blocks.append(np.empty(64 * 1024 * 1024, dtype=np.uint8))
 
     register("t-segv", lambda si, problem, config: Segfault(si), kind=PlannerKind.SAMPLING)
     register("t-hungry", lambda si, problem, config: Hungry(si), kind=PlannerKind.SAMPLING)
