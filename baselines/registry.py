@@ -360,8 +360,11 @@ def load_entry_points(group: str = ENTRY_POINT_GROUP) -> list[str]:
     return added
 
 
-def load_plugin_file(path) -> list[str]:
+def load_plugin_file(path, code: bytes | None = None) -> list[str]:
     """Import a Python file that calls :func:`register`; returns the names it added.
+
+    With ``code``, those bytes are what runs (the file's content as read and hashed by
+    the caller: what was checked is what is executed, even if the file changes after).
 
     Raises
     ------
@@ -386,7 +389,10 @@ def load_plugin_file(path) -> list[str]:
         module = importlib.util.module_from_spec(spec)
         sys.modules[module_name] = module
         try:
-            spec.loader.exec_module(module)
+            if code is None:
+                spec.loader.exec_module(module)
+            else:
+                exec(compile(code, resolved, "exec"), module.__dict__)  # noqa: S102
         except BaseException:
             sys.modules.pop(module_name, None)
             raise

@@ -112,7 +112,8 @@ def test_a_store_of_another_schema_version_is_refused_in_one_line(tmp_path):
 
     out = tmp_path / "old"
     out.mkdir()
-    rec = json.loads(RunRecord("x", "s", "basic", "rrt", 0, 1, RunStatus.SOLVED).to_json())
+    rec = json.loads(RunRecord("x", "s", "basic", "rrt", 0, 1, RunStatus.SOLVED,
+                                certified=True).to_json())
     rec["schema_version"] = 1
     (out / "runs.jsonl").write_text(json.dumps(rec) + "\n")
     for command in (["report", str(out)], ["replay", "x", "--out", str(out)]):

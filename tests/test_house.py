@@ -42,7 +42,8 @@ def test_a_plugin_files_planner_is_listed_runs_isolated_and_is_recorded(tmp_path
     assert len(mine) == 2 and all(r["status"] == "solved" and r["certified"] for r in mine)
     assert mine[0]["config"] == {"range_fraction": 0.5, "goal_bias": 0.3}
     assert mine[0]["kind"] == "sampling" and mine[0]["peak_memory_mb"] > 0  # in a child
-    assert json.loads((out / "meta.json").read_text())["plugins"] == [str(PLUGIN)]
+    (plugin,) = json.loads((out / "meta.json").read_text())["plugins"]
+    assert plugin["path"] == str(PLUGIN) and len(plugin["sha256"]) == 64
     plan = bench("plan", "scenes/basic/wall.yaml", "--planner", "straight-rrt", "--plugin",
                  str(PLUGIN))
     assert plan.returncode == 0 and "certified  yes" in plan.stdout
@@ -250,7 +251,7 @@ def test_scene_content_hash_ignores_the_name_and_sees_every_obstacle():
 
 
 def test_records_refuse_other_schemas_and_unknown_fields():
-    rec = RunRecord("x", "s", "set", "rrt", 0, 1, RunStatus.SOLVED)
+    rec = RunRecord("x", "s", "set", "rrt", 0, 1, RunStatus.SOLVED, certified=True)
     back = RunRecord.from_json(rec.to_json())
     assert back.to_json() == rec.to_json() and back.status is RunStatus.SOLVED
     old = json.loads(rec.to_json())
@@ -278,7 +279,7 @@ def test_a_second_sweep_on_a_locked_folder_says_who_holds_it(tmp_path):
 
 def test_records_stored_twice_are_read_once(tmp_path):
     store = ResultStore(tmp_path / "runs.jsonl")
-    rec = RunRecord("same-id", "s", "set", "rrt", 0, 1, RunStatus.SOLVED)
+    rec = RunRecord("same-id", "s", "set", "rrt", 0, 1, RunStatus.SOLVED, certified=True)
     store.append(rec)
     store.append(rec)
     assert len(store.records()) == 1 and store.done_ids() == {"same-id"}
@@ -288,7 +289,7 @@ def test_a_lite_read_drops_only_the_per_step_lists_and_only_reads_the_ids_asked(
     store = ResultStore(tmp_path / "runs.jsonl")
     for k in range(3):
         rec = RunRecord(f"id-{k}", "s", "set", "rrt", k, 1, RunStatus.SOLVED, length_m=2.5,
-                        path=[[0.0, 0.0], [1.0, 1.0]], cycle_positions=[[0.0, 0.0]],
+                        certified=True, path=[[0.0, 0.0], [1.0, 1.0]], cycle_positions=[[0.0, 0.0]],
                         progress=[{"time REAL": 0.1}])
         store.append(rec)
     lite = store.records(lite=True)
@@ -296,7 +297,8 @@ def test_a_lite_read_drops_only_the_per_step_lists_and_only_reads_the_ids_asked(
     assert all(r.cycle_positions == [] and r.progress for r in lite)  # the logs use progress
     (one,) = store.iter_records(only={"id-1"})
     assert one.run_id == "id-1" and one.path == [[0.0, 0.0], [1.0, 1.0]]
-    cut = RunRecord("id-cut", "s", "set", "rrt", 9, 1, RunStatus.SOLVED, path=[[0.0, 0.0]] * 9)
+    cut = RunRecord("id-cut", "s", "set", "rrt", 9, 1, RunStatus.SOLVED, certified=True,
+                    path=[[0.0, 0.0]] * 9)
     with open(store.path, "a") as f:
         f.write(cut.to_json()[:-30] + "\n")  # a harness killed while writing its path
     assert "id-cut" not in store.done_ids() and len(store.records(lite=True)) == 3

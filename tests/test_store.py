@@ -28,7 +28,8 @@ from benchmarks.harness.store import (
 
 def record(run_id: str, index: int = 0, **kw) -> RunRecord:
     kw.setdefault("length_m", 2.5)
-    return RunRecord(run_id, "s.yaml", "set", "rrt", index, 1, RunStatus.SOLVED, **kw)
+    return RunRecord(run_id, "s.yaml", "set", "rrt", index, 1, RunStatus.SOLVED,
+                     **{"certified": True, **kw})
 
 
 def heavy(run_id: str, index: int = 0) -> RunRecord:
@@ -260,7 +261,8 @@ def test_a_record_of_another_schema_is_refused_naming_file_and_line(tmp_path):
 def test_lines_are_decoded_with_their_byte_offsets(tmp_path):
     path = tmp_path / "runs.jsonl"
     path.write_bytes(b"ab\n\xff\ncd")
-    assert list(ResultStore(path)._lines()) == [(0, "ab\n"), (3, "\ufffd\n"), (5, "cd")]
+    assert list(ResultStore(path)._lines()) == [(0, "ab\n", False), (3, "\ufffd\n", False),
+                                                (5, "cd", True)]
 
 
 # -- one writer -----------------------------------------------------------------------------

@@ -43,16 +43,33 @@ def positive_float(text: str) -> float:
     return v
 
 
-def plugin_argument(parser) -> None:
+def plugin_argument(parser, checked: bool = False) -> None:
+    """``--plugin FILE`` (repeatable); with ``checked`` (a command reading a folder
+    written elsewhere) also ``--plugin-changed-ok``."""
     parser.add_argument("--plugin", action="append", default=[], metavar="FILE.py",
                         help="import a Python file that registers planners with "
-                             "baselines.registry.register (repeatable; default none)")
+                             "baselines.registry.register (repeatable; default none)"
+                        + ("; its content must be that of a plugin the stored sweep used "
+                           "(meta.json records each one's sha256)" if checked else ""))
+    if checked:
+        parser.add_argument("--plugin-changed-ok", action="store_true",
+                            help="load a --plugin file even if its content differs from "
+                                 "every plugin the stored sweep recorded")
 
 
-def load_plugins(files) -> list[str]:
-    """Import each plugin file; returns their paths as given (for the provenance)."""
+def read_plugins(files) -> list:
+    """(:class:`~benchmarks.harness.folder.PluginFile`, bytes) of each file, read once."""
+    from ..harness.folder import PluginFile
+
+    return [PluginFile.read(f) for f in files]
+
+
+def load_plugins(files, read: list | None = None) -> list:
+    """Import each plugin file, running exactly the bytes hashed; returns their
+    :class:`~benchmarks.harness.folder.PluginFile` records (for the provenance)."""
     from baselines import registry
 
-    for f in files:
-        registry.load_plugin_file(f)
-    return [str(f) for f in files]
+    read = read_plugins(files) if read is None else read
+    for plugin, data in read:
+        registry.load_plugin_file(plugin.path, code=data)
+    return [plugin for plugin, _ in read]

@@ -44,6 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     import matplotlib
 
     matplotlib.use("Agg")  # the CLI draws to files only; libraries never pick a backend
+    # names from scenes and results folders are drawn as text, never parsed as mathtext
+    matplotlib.rcParams["text.parse_math"] = False
     parser = build_parser()
     args = parser.parse_args(argv)
     from ..world.ompl_setup import set_ompl_verbosity

@@ -7,10 +7,11 @@ import math
 from baselines import registry
 
 from ..errors import UsageError
+from ..harness.folder import check_plugins, plugins_of, read_meta
 from ..harness.isolation import run_many
 from ..harness.records import RunSpec
 from ..harness.store import ResultStore
-from ._common import load_plugins, output_path
+from ._common import load_plugins, output_path, plugin_argument, read_plugins
 
 
 def add_parser(sub, name: str) -> None:
@@ -18,31 +19,40 @@ def add_parser(sub, name: str) -> None:
                        description="Re-run one run of a stored sweep in its own worker with "
                                    "the same seed and limits, and compare the new path with "
                                    "the stored one (same length to 1e-9 for planners that "
-                                   "repeat under a seed). Exit 0 if reproduced, 1 if not.")
+                                   "repeat under a seed). Exit 0 if reproduced, 1 if not. "
+                                   "No code named by the folder is run: a run of a plugin's "
+                                   "planner needs that plugin given with --plugin (its "
+                                   "content must be the one the sweep recorded).")
     p.add_argument("run_id", help="a run id from DIR/runs.jsonl (or DIR/runs.csv)")
     p.add_argument("--out", default="results", metavar="DIR",
                    help="results folder of the sweep (default ./results)")
     p.add_argument("--animate", default=None, metavar="FILE.gif",
                    help="for a run of a scene with moving obstacles: write an animation of "
                         "the replayed drive, one frame per control cycle (default: none)")
+    plugin_argument(p, checked=True)
 
 
 def run(args) -> int:
-    import json
     from pathlib import Path
 
-    meta_path = Path(args.out) / "meta.json"
-    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    load_plugins(meta.get("plugins", []))  # the sweep's own plugins, if it had any
+    meta = read_meta(args.out)  # data only: the plugins it names are not imported
+    recorded = plugins_of(meta)
+    given = read_plugins(args.plugin)
+    check_plugins(given, recorded, args.plugin_changed_ok, str(Path(args.out) / "meta.json"))
+    load_plugins(args.plugin, given)
     store = ResultStore(f"{args.out}/runs.jsonl")
-    old = next((r for r in store.records() if r.run_id == args.run_id), None)
+    old = next((r for r in store.iter_records(only={args.run_id})), None)
     if old is None:
-        ids = [r.run_id for r in store.records()]
+        ids = [r.run_id for r in store.iter_records(lite=True)]
         import difflib
 
         close = difflib.get_close_matches(args.run_id, ids, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
-        raise UsageError(f"no run '{args.run_id}' in {store.path}{hint}")
+        faults = [u for u in store.unused if u.kind != "duplicate"]
+        skipped = f"; {len(faults)} stored line(s) not usable (first: {faults[0]})" \
+            if faults else ""
+        raise UsageError(f"no run '{args.run_id}' in {store.path}{hint}{skipped}")
+    _check_registered(old.planner, recorded)
     out = output_path(args.animate) if args.animate else None
     if out is not None and not old.dynamic:
         raise UsageError(f"--animate: run {old.run_id} is not a run among moving obstacles")
@@ -68,6 +78,18 @@ def run(args) -> int:
     print(f"NOT reproduced: the {', the '.join(what)} differ{'s' if len(what) == 1 else ''}"
           f"{note}")
     return 1
+
+
+def _check_registered(planner: str, recorded: list) -> None:
+    """Refuse (one line) to replay a run whose planner no loaded code registers, naming
+    the plugins the sweep used: they are never loaded from the folder's word."""
+    try:
+        registry.get(planner)
+    except registry.RegistryError:
+        used = ", ".join(map(str, recorded))
+        ask = (f"the sweep used the plugin(s) {used}: give the one that registers it with "
+               "--plugin FILE" if recorded else "the sweep recorded no plugin")
+        raise UsageError(f"planner '{planner}' is not registered here; {ask}") from None
 
 
 def _same_path(old, new, tol: float = 1e-9) -> bool:

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import errno
+import sys
 from pathlib import Path
 
 from ..errors import UsageError
 from ..harness.store import runs_path
 from ..report import write_report
+from ..report.intake import reading_lines
 
 
 def add_parser(sub, name: str) -> None:
@@ -32,6 +35,20 @@ def run(args) -> int:
             parent.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise UsageError(f"-o {args.output}: cannot create {parent} ({e.strerror})") from None
-    html, md = write_report(folder, args.output, thumbnails=not args.no_thumbnails)
+    try:
+        html, md = write_report(folder, args.output, thumbnails=not args.no_thumbnails,
+                                on_reading=print_reading)
+    except OSError as e:  # a read-only folder (write the report elsewhere with -o), EIO
+        where = e.filename or folder
+        raise UsageError(f"{where}: {e.strerror or e}"
+                         + ("; write the report elsewhere with -o FILE" if e.errno in
+                            (errno.EROFS, errno.EACCES, errno.EPERM, errno.ENOSPC) else "")
+                         ) from None
     print(f"wrote {html} and {md}")
     return 0
+
+
+def print_reading(reading) -> None:
+    """One line per stored line not used, on the error stream (the report lists all)."""
+    for line in reading_lines(reading):
+        print(line, file=sys.stderr)

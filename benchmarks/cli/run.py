@@ -9,7 +9,6 @@ already stored are skipped by run id.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -19,17 +18,17 @@ from pathlib import Path
 from baselines import registry
 from potplan.problem import Perception
 
-from ..errors import SceneError, UsageError
+from ..errors import SceneError, SweepInterrupted, UsageError
 from ..harness.execute import applicable, prepare_scene
 from ..harness.export import provenance, write_meta, write_tables
+from ..harness.folder import check_resumable, check_writable, sweep_identity
 from ..harness.isolation import run_many
 from ..harness.ompl_logs import LogIndex
-from ..harness.records import SCHEMA_VERSION, RunSpec, run_seed
+from ..harness.records import RunSpec, run_seed
 from ..harness.store import ResultStore, SweepLock
 from ..report.analysis import summary_rows
-from ..world.scene import content_hash
 from ..world.scenesets import resolve, select_scenarios, set_names
-from ._common import load_plugins, plugin_argument, positive_float
+from ._common import load_plugins, plugin_argument, positive_float, read_plugins
 from .planners import load_sweep, planner_names
 from .presets import (
     QUICK_SETS,
@@ -166,7 +165,7 @@ def add_parser(sub, name: str) -> None:
     p.add_argument("-v", "--verbose", action="store_true",
                    help="a line per finished run (default: one progress line on a terminal, "
                         "a status line every few percent otherwise)")
-    plugin_argument(p)
+    plugin_argument(p, checked=True)
 
 
 def collect_scenes(args_scenes, preset: Preset = Preset.QUICK,
@@ -218,36 +217,6 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
     return specs
 
 
-def sweep_identity(sources, planners) -> dict:
-    """What a resumed sweep must share with the stored one: schema, configs, scenes."""
-    return {"schema_version": SCHEMA_VERSION,
-            "configs": {n: registry.get(n).config_hash() for n in planners},
-            "scenes": {src.key: content_hash(scene) for src, scene in sources}}
-
-
-def check_resumable(out: Path, identity: dict) -> None:
-    """Refuse to resume a folder written with another schema, config or scene content."""
-    meta_path = out / "meta.json"
-    if not meta_path.exists() or not (out / "runs.jsonl").exists():
-        return
-    try:
-        old = json.loads(meta_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        raise UsageError(f"{meta_path}: unreadable; use --fresh to start over") from None
-    changed = []
-    if old.get("schema_version", 1) != identity["schema_version"]:
-        changed.append(f"schema version ({old.get('schema_version', 1)}, this suite writes "
-                       f"{identity['schema_version']})")
-    for kind, what in (("configs", "config of planner"), ("scenes", "content of scene")):
-        before = old.get(kind, {})
-        changed += [f"{what} {name}" for name, h in identity[kind].items()
-                    if name in before and before[name] != h]
-    if changed:
-        more = f" and {len(changed) - 3} more" if len(changed) > 3 else ""
-        raise UsageError(f"{out}: holds a sweep written with another {', '.join(changed[:3])}"
-                         f"{more}; use --fresh to discard it, or another --out")
-
-
 def print_summary(records) -> None:
     rows = summary_rows(records)
     w = max([20] + [len(row.planner) for _, row in rows])
@@ -269,21 +238,23 @@ def prepare_out(path: str) -> Path:
         raise UsageError(f"--out {path}: cannot create the folder ({e.strerror})") from None
     if not os.access(out, os.W_OK):
         raise UsageError(f"--out {path}: not writable")
+    check_writable(out)  # as root, or on a read-only mount, access() does not tell
     return out
 
 
 def _run_on_cluster(args, todo, scenes: dict, on_record) -> None:
     """The sweep's runs as Dask tasks (``--cluster``); see
-    :mod:`benchmarks.harness.cluster`."""
+    :mod:`benchmarks.harness.cluster`.  The workers get the plugins' bytes as this
+    process read, hashed and imported them."""
     from ..harness.cluster import Cluster, ClusterAddress, run_on_cluster
 
     address = ClusterAddress.parse(args.cluster)
     plugins = {}
-    for f in args.plugin:
+    for plugin, data in args.plugins_read:
         try:
-            plugins[str(f)] = Path(f).read_text(encoding="utf-8")
-        except OSError as e:
-            raise UsageError(f"--plugin {f}: cannot read it ({e.strerror})") from None
+            plugins[plugin.path] = data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise UsageError(f"--plugin {plugin.path}: not UTF-8 text") from None
     with Cluster(address) as cluster:
         if not args.quiet:
             where = f"local cluster of {address.workers} workers" if address.workers \
@@ -304,7 +275,8 @@ def run(args) -> int:
         from ..harness.cluster import ClusterAddress
 
         ClusterAddress.parse(args.cluster)  # a bad address is an error before any run
-    plugins = load_plugins(args.plugin)
+    args.plugins_read = read_plugins(args.plugin)
+    plugins = load_plugins(args.plugin, args.plugins_read)
     if args.planners:
         planners = planner_names(args.planners)
     elif args.sweep:
@@ -340,14 +312,15 @@ def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
     stored = write_tables(runs(logs), out, meta)
     logs.write(store, out, meta, {src.id: scene for src, scene in sources})
     from ..report import write_report
+    from .report import print_reading
 
-    html_path, _ = write_report(out)
+    html_path, _ = write_report(out, on_reading=print_reading)
     print_summary(runs())
     print(f"{stored} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
           f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
 
 
-def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
+def _sweep(args, out: Path, planners: list[str], plugins: list) -> int:
     from potplan.warm import start_warm_up
 
     warming = start_warm_up()  # numba compiles while the scenes load (a fresh install)
@@ -359,7 +332,40 @@ def _sweep(args, out: Path, planners: list[str], plugins: list[str]) -> int:
             warming.wait()
 
 
-def _sweep_warming(args, out: Path, planners: list[str], plugins: list[str], warming) -> int:
+def _done_ids(store: ResultStore) -> set[str]:
+    """The runs already stored whole; lines of the store that are not usable records are
+    said in one line (their runs, if of this sweep, run again)."""
+    done = store.done_ids()
+    unusable = [u for u in store.unused if u.kind == "invalid"]
+    if unusable:
+        print(f"{store.path}: {len(unusable)} stored line(s) not usable (first: {unusable[0]}); "
+              "their runs, if of this sweep, run again", file=sys.stderr)
+    return done
+
+
+def _write_meta(args, out: Path, planners, plugins, sources, problems, identity) -> dict:
+    """The sweep's provenance, written (with the scene problems) before any run: a
+    resumed sweep checks its identity against it."""
+    sweep = {"seed": args.seed, "runs": args.runs, "preset": args.preset.value,
+             "time_limit_s": args.time_limit,
+             "drive_time_limit_s": args.drive_time_limit,
+             "dynamic_time_limit_s": args.dynamic_time_limit,
+             "sim_time_limit_s": args.sim_time_limit,
+             "memory_limit_mb": args.memory_limit, "perception": args.perception,
+             "planners": planners, "plugins": [p.as_meta() for p in plugins],
+             "scene_ids": [s.id for s, _ in sources], **identity}
+    meta = provenance(sys.argv[1:], **sweep)
+    try:
+        (out / "problems.txt").write_text("".join(p + "\n" for p in problems),
+                                          encoding="utf-8")
+        write_meta(out, meta)
+    except OSError as e:
+        raise SweepInterrupted(f"{out}: cannot write the sweep's meta.json ({e.strerror}); "
+                               "nothing was run") from None
+    return meta
+
+
+def _sweep_warming(args, out: Path, planners: list[str], plugins: list, warming) -> int:
     selection = None
     if args.buckets is not None or args.sample is not None:
         selection = {"buckets": args.buckets, "sample": args.sample, "seed": args.seed}
@@ -375,24 +381,14 @@ def _sweep_warming(args, out: Path, planners: list[str], plugins: list[str], war
         if unknown:
             print(f"[planner] names without a planner in the registry (not run): "
                   f"{', '.join(unknown)}", file=sys.stderr)
-    (out / "problems.txt").write_text("".join(p + "\n" for p in problems), encoding="utf-8")
     identity = sweep_identity(sources, planners)
     specs = build_specs(sources, planners, args, identity)
     store = ResultStore(out / "runs.jsonl")
     if args.fresh and store.path.exists():
         store.path.unlink()
-    check_resumable(out, identity)
-    done = store.done_ids()
-    sweep = {"seed": args.seed, "runs": args.runs, "preset": args.preset.value,
-             "time_limit_s": args.time_limit,
-             "drive_time_limit_s": args.drive_time_limit,
-             "dynamic_time_limit_s": args.dynamic_time_limit,
-             "sim_time_limit_s": args.sim_time_limit,
-             "memory_limit_mb": args.memory_limit, "perception": args.perception,
-             "planners": planners, "plugins": plugins,
-             "scene_ids": [s.id for s, _ in sources], **identity}
-    meta = provenance(sys.argv[1:], **sweep)
-    write_meta(out, meta)  # before any run: a resumed sweep checks its identity against it
+    check_resumable(out, identity, args.plugins_read, args.plugin_changed_ok)
+    done = _done_ids(store)
+    meta = _write_meta(args, out, planners, plugins, sources, problems, identity)
     todo = [s for s in specs if s.run_id not in done]
     if done and not args.quiet:
         print(f"resuming: {len(specs) - len(todo)} of {len(specs)} runs already in {store.path}")
@@ -422,7 +418,13 @@ def _sweep_warming(args, out: Path, planners: list[str], plugins: list[str], war
         interrupted = True
     finally:
         progress.close()
-    _write_outputs(store, specs, out, meta, sources)
+    try:
+        _write_outputs(store, specs, out, meta, sources)
+    except OSError as e:
+        raise SweepInterrupted(f"{out}: cannot write the sweep's tables and report "
+                               f"({e.strerror}); the runs are stored in {store.path}: "
+                               f"`benchmark report {out}` writes the report once there is "
+                               "space") from None
     if interrupted:
         print("interrupted: run the same command again to finish the sweep", file=sys.stderr)
         return 130

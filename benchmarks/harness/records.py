@@ -10,7 +10,9 @@ path relative to the scenes folder, so the same checkout anywhere gives the same
 the planner name and the index.
 
 Records carry :data:`SCHEMA_VERSION`; :meth:`RunRecord.from_json` refuses a record of
-another schema and a record with unknown fields instead of dropping them.
+another schema, a record with unknown fields instead of dropping them, and a record
+whose fields break the schema's types (:mod:`.validation`: a stored folder may come from
+anyone).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import PotplanError
+from .validation import RecordFault, check_fields
 
 
 @functools.cache
@@ -83,6 +86,19 @@ class RunStatus(str, enum.Enum):
 
 class SchemaError(PotplanError):
     """A stored record that this version of the suite cannot read as it was written."""
+
+
+class UnknownFieldsError(SchemaError):
+    """A record with fields this schema lacks (``field``: the first, sorted): a store
+    skips that record and names it, a single record refuses to parse."""
+
+    def __init__(self, message: str, field: str, run_id: str = ""):
+        super().__init__(message)
+        self.field, self.run_id = field, run_id
+
+
+#: the names a stored status may have
+_STATUSES = frozenset(s.value for s in RunStatus)
 
 
 def run_seed(master_seed: int, scene_key: str, planner: str, index: int) -> int:
@@ -289,7 +305,11 @@ class RunRecord:
         Raises
         ------
         SchemaError
-            For a record of another schema version or with fields this schema lacks.
+            For a record of another schema version; :class:`UnknownFieldsError` for
+            one with fields this schema lacks.
+        RecordFault
+            For a field missing or of a type, value or size the schema does not allow
+            (:mod:`.validation`).
         ValueError
             For a line that is not a JSON object (e.g. cut by a crash).
         """
@@ -303,11 +323,19 @@ class RunRecord:
         plain, factories, required = _fields_of(cls)
         unknown = sorted(d.keys() - plain.keys() - factories.keys() - required)
         if unknown:
-            raise SchemaError(f"record {d.get('run_id', '?')} has unknown fields "
-                              f"{', '.join(unknown)}")
-        missing = required - d.keys()
-        if missing:
-            raise ValueError(f"a record without {', '.join(sorted(missing))}")
+            rid = d.get("run_id")
+            raise UnknownFieldsError(f"record {d.get('run_id', '?')} has unknown fields "
+                                     f"{', '.join(unknown)}", unknown[0],
+                                     rid[:200] if type(rid) is str else "")
+        try:
+            missing = required - d.keys()
+            if missing:
+                raise RecordFault(sorted(missing)[0], "missing")
+            check_fields(d, cls, _STATUSES)
+        except RecordFault as e:
+            rid = d.get("run_id")
+            e.run_id = rid[:200] if type(rid) is str else ""
+            raise
         d["status"] = RunStatus(d["status"])
         _share_strings(d)
         # what __init__ would do, without its 70 keyword arguments (a 100,000-run store

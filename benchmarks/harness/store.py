@@ -2,9 +2,16 @@
 
 Each finished run is appended as one JSON line, written with a single ``write`` on an
 ``O_APPEND`` descriptor and fsynced, so an interrupted sweep loses at most the runs in
-flight.  Reading skips a line cut by a crash of the harness itself and keeps one record
-per run id (the first stored), so a run stored twice (a retried job, two processes) is
-counted once everywhere records are read.
+flight.  A write that fails (a full disk, an I/O error) is taken back (the file is cut
+to where it was) and ends the sweep with :class:`StoreError`: every record before it
+stays whole and readable, and resuming runs exactly what is missing.
+
+Reading treats the file as untrusted (results folders travel): it keeps one record per
+run id (the first whole one stored), and a line that is not a record of this schema is
+skipped and *said*: :attr:`ResultStore.unused` lists each line not used with its reason
+(:class:`Unused`: a field of the wrong type or size, :mod:`.validation`; a line that is
+not JSON; a run id stored before; a line over the size limit; the last line cut, as by a
+writer still appending or killed while writing, which resuming also ignores).
 
 :class:`SweepLock` makes one ``benchmark run`` process the only writer of a folder: a
 second one is told which process holds it and stops.
@@ -17,14 +24,37 @@ import fcntl
 import gc
 import json
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import UsageError
-from .records import RunRecord, SchemaError
+from ..errors import SweepInterrupted, UsageError
+from .records import RunRecord, SchemaError, UnknownFieldsError
+from .validation import MAX_LINE_BYTES, RecordFault
 
 #: a record's per-step lists, which only drawings and replays use (a lite read drops them)
 HEAVY_FIELDS = ("path", "cycle_positions", "cycle_plans", "subgoals", "agent_positions")
 _RUN_ID = '{"run_id":"'
+
+
+class StoreError(SweepInterrupted):
+    """A record could not be stored (the disk is full, an I/O error): the sweep ends
+    (exit 1); what was stored before is whole, and rerunning the command resumes."""
+
+
+@dataclass(frozen=True)
+class Unused:
+    """A stored line a read did not use: its line number, the run id it names (if any),
+    the field at fault (if one) and why."""
+
+    line: int
+    run_id: str
+    field: str
+    reason: str
+    kind: str  # "invalid", "duplicate", "cut" (the last line, being written or cut)
+
+    def __str__(self) -> str:
+        where = f"line {self.line}" + (f": {self.field}" if self.field else "")
+        return f"{where}: {self.reason}"
 
 
 def _run_id_of(line: str) -> str | None:
@@ -103,26 +133,65 @@ class ResultStore:
     def locate(self, lite: bool = False, only: set[str] | None = None, whole=None):
         """(place, record) for each record :meth:`iter_records` yields: its place is the
         line's byte offset in the (uncompressed) file, which :meth:`read_at` reads back.
-        What lets a sweep's end group 100,000 runs by scene holding only their places."""
-        seen: set[str] = set()
-        for n, (place, line) in enumerate(self._lines(), 1):
+        What lets a sweep's end group 100,000 runs by scene holding only their places.
+
+        After the iteration, :attr:`unused` lists every line it did not use and why
+        (lines of run ids outside ``only`` are not listed: they were not asked for)."""
+        seen: dict[str, int] = {}
+        unused: list[Unused] = []
+        self.unused = unused
+        for n, (place, line, last) in enumerate(self._lines(), 1):
+            if line is None:
+                unused.append(Unused(n, "", "", f"longer than {MAX_LINE_BYTES:,} bytes: not "
+                                                "read", "invalid"))
+                continue
             if not line.strip():
                 continue
             rid = _run_id_of(line)
-            if rid is not None and (rid in seen or (only is not None and rid not in only)):
+            if rid is not None and only is not None and rid not in only:
                 continue
-            if lite and not line.rstrip().endswith("}"):
-                continue  # cut by a crash: a lite read must not take its head for whole
-            try:
-                rec = self._parse(line, lite, n)
-            except (ValueError, TypeError, KeyError):
-                continue  # a line cut by a crash of the harness itself
+            if rid is not None and rid in seen:
+                unused.append(_duplicate(n, rid, seen[rid]))
+                continue
+            rec = self._record(n, line, last, lite, unused)
+            if rec is None:
+                continue
             if rec.run_id in seen or (only is not None and rec.run_id not in only):
+                if rec.run_id in seen:
+                    unused.append(_duplicate(n, rec.run_id, seen[rec.run_id]))
                 continue
-            seen.add(rec.run_id)
             if lite and whole is not None and whole(rec):
-                rec = RunRecord.from_json(line)
+                try:
+                    rec = RunRecord.from_json(line)
+                except RecordFault as e:  # a fault in its per-step lists
+                    unused.append(Unused(n, rec.run_id, e.field, e.problem, "invalid"))
+                    continue
+            seen[rec.run_id] = n
             yield place, rec
+
+    #: what the last read did not use (see :meth:`locate`)
+    unused: list[Unused] = []
+
+    def _record(self, n: int, line: str, last: bool, lite: bool, unused: list):
+        """The record of stored line ``n``, or None (then ``unused`` says why)."""
+        cut = Unused(n, _run_id_of(line) or "", "", "the last line is cut (a record being "
+                     "written, or its writer was killed): not read", "cut")
+        if lite and not line.rstrip().endswith("}"):
+            unused.append(cut if last else _not_json(n, line))
+            return None  # a lite read must not take a cut line's head for whole
+        try:
+            return self._parse(line, lite, n)
+        except UnknownFieldsError as e:
+            unused.append(Unused(n, e.run_id or _run_id_of(line) or "", e.field, str(e),
+                                 "invalid"))
+        except RecordFault as e:
+            unused.append(Unused(n, e.run_id or _run_id_of(line) or "", e.field, e.problem,
+                                 "invalid"))
+        except SchemaError:
+            raise
+        except (ValueError, TypeError, KeyError, RecursionError):
+            unused.append(cut if last else _not_json(n, line))
+        return None
 
     def read_at(self, places, lite: bool = False):
         """The records stored at ``places`` (from :meth:`locate`), in that order.  In a
@@ -137,6 +206,8 @@ class ResultStore:
         try:
             rec = RunRecord.from_json(_without_heavy(line) if lite else line)
         except SchemaError as e:
+            if isinstance(e, UnknownFieldsError):
+                raise
             where = f"line {n}" if n is not None else "a line"
             raise SchemaError(f"{self.path}: {where}: {e}") from None
         if lite:
@@ -152,28 +223,75 @@ class ResultStore:
         return open(self.path, "rb")
 
     def _lines(self):
-        """(byte offset, text) of each line of the store."""
+        """(byte offset, text, whether it is the file's last line and ends without a
+        line end) of each line; the text is None for a line over
+        :data:`~.validation.MAX_LINE_BYTES` (skipped unread)."""
         if not self.path.exists():
             return
         with self._open() as f:
             place = 0
-            for raw in f:
-                yield place, raw.decode("utf-8", errors="replace")  # a cut line fails later
-                place += len(raw)
+            while True:
+                raw = f.readline(MAX_LINE_BYTES + 1)
+                if not raw:
+                    return
+                size = len(raw)
+                if size > MAX_LINE_BYTES and not raw.endswith(b"\n"):
+                    while raw and not raw.endswith(b"\n"):  # the rest of the long line
+                        raw = f.readline(1 << 20)
+                        size += len(raw)
+                    yield place, None, False
+                else:  # a cut line fails later
+                    yield place, raw.decode("utf-8", errors="replace"), not raw.endswith(b"\n")
+                place += size
 
     def append(self, rec: RunRecord) -> None:
+        """Store one record as one line, fsynced.
+
+        Raises
+        ------
+        StoreError
+            When the line cannot be written whole (``ENOSPC``, ``EIO``, ...): the file is
+            cut back to where it was, so no partial line stays behind.
+        """
         data = (rec.to_json() + "\n").encode()
-        if self.path.exists() and self.path.stat().st_size:
-            with open(self.path, "rb") as f:  # a line cut by a killed harness: end it
-                f.seek(-1, os.SEEK_END)
-                if f.read(1) != b"\n":
-                    data = b"\n" + data
-        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         try:
-            os.write(fd, data)
-            os.fsync(fd)
+            fd = os.open(self.path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
+        except OSError as e:
+            raise StoreError(f"{self.path}: cannot open it to store run {rec.run_id} "
+                             f"({e.strerror})") from None
+        try:
+            end = os.lseek(fd, 0, os.SEEK_END)
+            if end and os.pread(fd, 1, end - 1) != b"\n":  # a line cut by a killed harness
+                data = b"\n" + data
+            try:
+                _write_all(fd, data)
+                os.fsync(fd)
+            except OSError as e:
+                with contextlib.suppress(OSError):
+                    os.ftruncate(fd, end)  # take the partial line back
+                raise StoreError(f"{self.path}: cannot store run {rec.run_id} ({e.strerror}); "
+                                 "every record before it is kept: free the space or fix the "
+                                 "disk, then run the same command again to resume") from None
         finally:
             os.close(fd)
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    """Write ``data`` whole (a full disk may take part of it first, then refuse)."""
+    view = memoryview(data)
+    while view:
+        n = os.write(fd, view)
+        view = view[n:]
+
+
+def _duplicate(n: int, run_id: str, first: int) -> Unused:
+    return Unused(n, run_id, "", f"run {run_id} was stored before (line {first}): the first "
+                  "is used", "duplicate")
+
+
+def _not_json(n: int, line: str) -> Unused:
+    return Unused(n, _run_id_of(line) or "", "", "not a whole JSON record (cut by a crash, "
+                  "or not written by the suite)", "invalid")
 
 
 class SweepLock:

@@ -22,7 +22,6 @@ Rules, stated once and used everywhere:
 
 from __future__ import annotations
 
-import json
 import math
 from collections import defaultdict
 from dataclasses import dataclass, field
@@ -30,9 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..harness.folder import plugins_of, read_meta
 from ..harness.records import RunRecord
 from ..harness.store import ResultStore, collector_paused, runs_path
 from .claims import judge_claims
+from .intake import Reading, reading_rows, sweep_filter
 from .stats import holm, pairs, smallest_p, wilson
 from .verdict import ALPHA, compute_time, fmt, median
 
@@ -200,10 +201,14 @@ class ReportModel:
     claims: list  # of Claim
     sets: list  # of SetSection
     runs: int
+    reading: Reading = field(default_factory=Reading)  # what was read and not used
 
 
-def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord], dict]:
-    """The records (once per run id) and provenance of a results folder.
+def load(folder, drawn_per_planner: int | None = None
+         ) -> tuple[list[RunRecord], dict, Reading]:
+    """The records (once per run id) of the sweep a results folder's ``meta.json``
+    describes, its provenance, and what was read but not used (:class:`Reading`:
+    lines skipped with their reasons, records not of this sweep by reason).
 
     With ``drawn_per_planner`` = k, every record is read without its per-step lists
     (``HEAVY_FIELDS``: paths, drives) but the first k of each planner on each scene,
@@ -211,24 +216,32 @@ def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord],
     numbers, not their paths."""
     folder = Path(folder)
     store = ResultStore(runs_path(folder) or folder / "runs.jsonl")
-    meta_path = folder / "meta.json"
-    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    wanted = set(meta.get("planners") or ())
-    keep = (lambda r: r.planner in wanted) if wanted else (lambda r: True)
+    meta = read_meta(folder)
+    why = sweep_filter(meta)
+    reading = Reading(str(store.path))
+
+    def keep(r) -> bool:
+        reason = why(r)
+        if reason is not None:
+            reading.foreign[reason] += 1
+        return reason is None
+
     if drawn_per_planner is None:
         with collector_paused():
-            return current_roles([r for r in store.iter_records() if keep(r)]), meta
-    shown: dict[tuple, int] = defaultdict(int)
+            records = [r for r in store.iter_records() if keep(r)]
+    else:
+        shown: dict[tuple, int] = defaultdict(int)
 
-    def drawn(r) -> bool:  # the first k of a planner on a scene, in store order
-        if not keep(r) or shown[r.scene, r.planner] >= drawn_per_planner:
-            return False
-        shown[r.scene, r.planner] += 1
-        return True
+        def drawn(r) -> bool:  # the first k of a planner on a scene, in store order
+            if why(r) is not None or shown[r.scene, r.planner] >= drawn_per_planner:
+                return False
+            shown[r.scene, r.planner] += 1
+            return True
 
-    with collector_paused():
-        return current_roles([r for r in store.iter_records(lite=True, whole=drawn)
-                              if keep(r)]), meta
+        with collector_paused():
+            records = [r for r in store.iter_records(lite=True, whole=drawn) if keep(r)]
+    reading.unused = list(store.unused)
+    return current_roles(records), meta, reading
 
 
 def current_roles(records: list[RunRecord]) -> list[RunRecord]:
@@ -266,10 +279,11 @@ def _runs_text(meta: dict):
             else 1)
 
 
-def provenance_rows(meta: dict, runs: int, hosts: dict[str, int] | None = None
-                    ) -> list[tuple[str, object]]:
+def provenance_rows(meta: dict, runs: int, hosts: dict[str, int] | None = None,
+                    reading: Reading | None = None) -> list[tuple[str, object]]:
     """The provenance table; ``hosts``: runs per machine they ran on (records' ``host``;
-    a cluster sweep's runs may have run on unlike machines, whose times differ)."""
+    a cluster sweep's runs may have run on unlike machines, whose times differ);
+    ``reading``: the stored records not used."""
     return [("suite version", meta.get("suite_version")), ("git commit", meta.get("git_commit")),
             ("versions", ", ".join(f"{k} {v}" for k, v in meta.get("versions", {}).items())),
             ("machine", ", ".join(f"{k}: {v}" for k, v in meta.get("machine", {}).items())),
@@ -279,8 +293,8 @@ def provenance_rows(meta: dict, runs: int, hosts: dict[str, int] | None = None
             ("runs per planner and scene", _runs_text(meta)),
             ("time limit", _limits_text(meta)),
             ("memory limit", f"{meta.get('memory_limit_mb')} MB"), ("date", meta.get("date")),
-            ("plugins", ", ".join(meta.get("plugins", [])) or "none"),
-            ("runs in this report", runs)]
+            ("plugins", ", ".join(map(str, plugins_of(meta))) or "none"),
+            ("runs in this report", runs), *reading_rows(reading or Reading())]
 
 
 def _limits_text(meta: dict) -> str:
@@ -327,8 +341,10 @@ def failures_by_reason(records) -> list[tuple]:
             for k, c in sorted(scenes.items())]
 
 
-def analyse(records: list[RunRecord], meta: dict) -> ReportModel:
-    """The report's content: provenance, claim verdicts, and a section per scene set."""
+def analyse(records: list[RunRecord], meta: dict, reading: Reading | None = None
+            ) -> ReportModel:
+    """The report's content: provenance, claim verdicts, and a section per scene set;
+    ``reading``: what the folder held that is not used (listed in the provenance)."""
     by_set = defaultdict(list)
     for r in records:
         by_set[r.set_name or "(no set)"].append(r)
@@ -339,8 +355,9 @@ def analyse(records: list[RunRecord], meta: dict) -> ReportModel:
     hosts: dict[str, int] = defaultdict(int)
     for r in records:
         hosts[r.host] += 1
-    return ReportModel(provenance_rows(meta, len(records), hosts), judge_claims(records), sets,
-                       len(records))
+    reading = reading or Reading()
+    return ReportModel(provenance_rows(meta, len(records), hosts, reading),
+                       judge_claims(records), sets, len(records), reading)
 
 
 def not_applicable_here(records, planners: list[str]) -> list[tuple[str, str]]:

@@ -5,9 +5,10 @@ The blocks (:class:`Heading`, :class:`Text`, :class:`Warning`, :class:`Links`,
 are what :mod:`benchmarks.report.render` assembles; :func:`to_html` and
 :func:`to_markdown` write the same blocks, so the two files never say different things.
 HTML: images embedded as data URIs (no network), every text from scenes, configs and
-messages escaped, headings with ids and a table of contents linking them.  Markdown: the
-same headings, text and tables (figures left out), with links GitHub's own heading ids
-resolve (:func:`slug` makes the ids GitHub makes).
+messages escaped, a Content-Security-Policy that lets the page load and run nothing
+else (:data:`CSP`), headings with ids and a table of contents linking them.  Markdown:
+the same headings, text and tables (figures left out), with links GitHub's own heading
+ids resolve (:func:`slug` makes the ids GitHub makes), and no raw HTML tag from data.
 """
 
 from __future__ import annotations
@@ -215,8 +216,15 @@ def _bold(html: str) -> str:
     return re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", html)
 
 
+#: what the page may load and run: nothing but its own inline styles and data-URI
+#: images (the report is self-contained; a string that slipped past escaping could
+#: still neither run a script nor reach the network)
+CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'; form-action 'none'"
+
+
 def to_html(doc: list) -> str:
     return ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            f"<meta http-equiv='Content-Security-Policy' content=\"{CSP}\">"
             "<meta name='viewport' content='width=device-width, initial-scale=1'>"
             f"<title>potplan benchmark report</title><style>{CSS}</style></head><body>\n"
             + "\n".join(_html_block(b) for b in doc) + "\n</body></html>")
@@ -261,5 +269,13 @@ def _md_block(b) -> list[str]:
     raise TypeError(f"unknown block {type(b).__name__}")
 
 
+#: the start of an HTML tag, comment or declaration (``<`` then a letter, ``/``, ``!``
+#: or ``?``): Markdown renderers pass raw HTML through, so it is written as ``&lt;``
+_TAG_START = re.compile(r"<(?=[A-Za-z/!?])")
+
+
 def to_markdown(doc: list) -> str:
-    return "\n".join(line for b in doc for line in _md_block(b)).rstrip() + "\n"
+    """The blocks as Markdown; text that would open an HTML tag (a planner named
+    ``<script>``) is written with ``&lt;``, which renderers show as ``<``."""
+    text = "\n".join(line for b in doc for line in _md_block(b)).rstrip() + "\n"
+    return _TAG_START.sub("&lt;", text)

@@ -301,6 +301,16 @@ def draw_many(tasks: list, jobs: int = 1, heavy=()) -> list:
     """The results of zero-argument drawing tasks, in order, drawn in up to ``jobs``
     forked processes (matplotlib draws in one thread; the figures are independent).  The
     tasks whose indices are in ``heavy`` are started first, so the workers end together."""
+    import matplotlib
+
+    # names and messages from a results folder are text, never mathtext ("$x$", "\\frac"):
+    # (a planner named "$\\frac{x$" made the report raise ParseSyntaxException); the forked
+    # workers inherit the setting
+    with matplotlib.rc_context({"text.parse_math": False}):
+        return _draw_many(tasks, jobs, heavy)
+
+
+def _draw_many(tasks: list, jobs: int, heavy) -> list:
     global _TASKS
     if jobs <= 1 or len(tasks) < 2:
         return [t() for t in tasks]

@@ -29,6 +29,7 @@ from .blocks import (
     to_markdown,
 )
 from .crowds import crowd_section
+from .intake import reading_tables
 from .sections import (
     DATA_FILES,
     data_section,
@@ -56,7 +57,8 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                  Text(f"{model.runs} runs of {len(planners)} planners on "
                       f"{sum(len({r.scene for r in s.records}) for s in model.sets)} scenes in "
                       f"{len(model.sets)} scene sets. Success is certified success "
-                      f"throughout: a colliding or unfinished path is a failure."),
+                      f"throughout: a colliding or unfinished path is a failure."
+                      + _not_used(model.reading)),
                  Contents()]
     doc += answers(model)
     doc += [Heading(2, "The paper's claims"),
@@ -95,8 +97,16 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     doc += [Heading(2, "Data files and Planner Arena"), *data_section(files or [])]
     doc += [Heading(2, "Provenance"),
             Table(["what", "value"],
-                  [[k, v if v is not None else "-"] for k, v in model.provenance], left={1})]
+                  [[k, v if v is not None else "-"] for k, v in model.provenance], left={1}),
+            *reading_tables(model.reading)]
     return number_headings(doc)
+
+
+def _not_used(reading) -> str:
+    if not reading.count:
+        return ""
+    return (f" The results folder also holds {reading.count:,} stored record(s) this report "
+            "does not use (each listed, with its reason, under Provenance).")
 
 
 def claim_rows(claims) -> list[list]:
@@ -295,8 +305,8 @@ def markdown_report(folder) -> str:
     """The Markdown report of a results folder, without drawing anything (what
     :func:`write_report` writes as ``report.md``)."""
     folder = Path(folder)
-    records, meta = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
-    return to_markdown(document(analyse(records, meta), figures=False,
+    records, meta, reading = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
+    return to_markdown(document(analyse(records, meta, reading), figures=False,
                                 files=data_files(folder, folder / "report.html")))
 
 
@@ -306,16 +316,19 @@ DRAWN_PER_PLANNER = 3
 
 
 def write_report(folder, output=None, thumbnails: bool = True,
-                 jobs: int | None = None) -> tuple[Path, Path]:
+                 jobs: int | None = None, on_reading=None) -> tuple[Path, Path]:
     """Write ``report.html`` and ``report.md`` for a results folder; returns both paths.
     Per-scene drawings are made in ``jobs`` processes (default: up to 2, the CPU count if
-    lower); the documents do not depend on it."""
+    lower); the documents do not depend on it.  ``on_reading(reading)``, if given, is
+    told what the folder held that the report does not use, before anything is drawn."""
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     folder = Path(folder)
-    records, meta = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
+    records, meta, reading = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
+    if on_reading is not None:
+        on_reading(reading)
     html_path = Path(output) if output else folder / "report.html"
     md_path = html_path.with_suffix(".md")
-    doc = document(analyse(records, meta), thumbnails, jobs,
+    doc = document(analyse(records, meta, reading), thumbnails, jobs,
                    files=data_files(folder, html_path))
     html_path.write_text(to_html(doc), encoding="utf-8")
     md_path.write_text(to_markdown(doc), encoding="utf-8")
