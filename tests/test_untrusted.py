@@ -486,3 +486,46 @@ def test_the_hostile_report_runs_nothing_in_a_browser(hostile_report):
     assert title == "potplan benchmark report" and dialogs == []
     assert all(u == page_url or u.startswith("data:") for u in requests), requests
     assert os.path.getsize(hostile_report / "report.html") > 0
+
+
+# -- links and devices planted in a folder -------------------------------------------------
+def test_outputs_replace_links_planted_in_the_folder_and_never_write_through_them(
+        tmp_path):
+    out = report_folder(tmp_path, [])
+    target = tmp_path / "bashrc"
+    target.write_text("precious\n")
+    for name in ("report.html", "report.md"):
+        (out / name).symlink_to(target)
+    res = bench("report", out, "--no-thumbnails")
+    assert res.returncode == 0, res.stderr
+    assert target.read_text() == "precious\n"
+    assert not (out / "report.html").is_symlink() and "<html" in (out / "report.html").read_text()
+
+
+@pytest.mark.parametrize("planted, says", [(".lock", "cannot take the folder's lock"),
+                                           ("runs.jsonl", "a symbolic link")])
+def test_a_sweep_refuses_a_lock_or_store_that_is_a_link(tmp_path, planted, says):
+    out = tmp_path / "r"
+    out.mkdir()
+    target = tmp_path / "bashrc"
+    target.write_text("precious\n")
+    (out / planted).symlink_to(target)
+    res = bench("run", "scenes/basic/open.yaml", "--planners", "rrtconnect", "--out", out)
+    assert res.returncode == 2 and says in one_line(res)
+    assert target.read_text() == "precious\n"
+    assert not (out / "runs.csv").exists()  # nothing ran
+
+
+def test_a_device_named_as_a_folder_file_or_scene_is_refused_unread(tmp_path):
+    from benchmarks.errors import SceneError, UsageError
+    from benchmarks.harness.folder import read_meta
+    from benchmarks.world.limits import DEFAULT_LIMITS, read_text_limited
+
+    with pytest.raises(SceneError, match="/dev/zero: not a regular file"):
+        read_text_limited(Path("/dev/zero"), DEFAULT_LIMITS)
+    (tmp_path / "meta.json").symlink_to("/dev/zero")
+    (tmp_path / "runs.jsonl").symlink_to("/dev/zero")
+    with pytest.raises(UsageError, match="meta.json: not a regular file"):
+        read_meta(tmp_path)
+    with pytest.raises(UsageError, match="runs.jsonl: not a regular file"):
+        ResultStore(tmp_path / "runs.jsonl").records()

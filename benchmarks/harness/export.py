@@ -144,10 +144,12 @@ def write_tables(records, out: Path, meta: dict) -> int:
 
     cols = table_columns()
     floats = {c: "float64" for c, t in cols.items() if t == "float"}
-    csv_tmp, pq_tmp = out / "runs.csv.tmp", out / "runs.parquet.tmp"
+    from .folder import fresh
+
+    csv_tmp, pq_tmp = fresh(out / "runs.csv.tmp"), fresh(out / "runs.parquet.tmp")
     parquet = _ParquetChunks(pq_tmp, cols)
     n = 0
-    with open(csv_tmp, "w", encoding="utf-8", newline="") as csv:
+    with open(csv_tmp, "x", encoding="utf-8", newline="") as csv:
         for chunk in _chunks((table_row(r, meta) for r in records), TABLE_CHUNK):
             # typed by the columns, not by the chunk's values: a float field holding 2
             # in a chunk of ints would be written "2" there and "2.0" elsewhere
@@ -213,6 +215,6 @@ class _ParquetChunks:
 
 
 def write_meta(out: Path, meta: dict) -> None:
-    tmp = out / "meta.json.tmp"
-    tmp.write_text(json.dumps(meta, indent=2, sort_keys=True), encoding="utf-8")
-    os.replace(tmp, out / "meta.json")
+    from .folder import write_atomic
+
+    write_atomic(out / "meta.json", json.dumps(meta, indent=2, sort_keys=True))

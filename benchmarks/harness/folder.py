@@ -13,6 +13,8 @@ run code it names, nor trust its values' types:
   unless told ``--plugin-changed-ok`` (:func:`check_plugins`);
 - :func:`check_writable`: a sweep's folder is written to once before any run starts
   (a read-only mount is refused then, not after the first run);
+- :func:`write_atomic`, :func:`fresh`: outputs written into a folder that may hold
+  links planted by its sender replace those links instead of writing through them;
 - :func:`sweep_identity`, :func:`check_resumable`: what a resumed sweep must share
   with the one stored in the folder (schema, configs, scene content, plugins).
 """
@@ -96,10 +98,13 @@ def read_meta(folder) -> dict:
     try:
         if not path.exists():
             return {}
-        if path.stat().st_size > META_LIMIT:
-            raise UsageError(f"{path}: {path.stat().st_size:,} bytes is over the limit of "
-                             f"{META_LIMIT:,}")
-        text = path.read_text(encoding="utf-8")
+        if not path.is_file():
+            raise UsageError(f"{path}: not a regular file")
+        with open(path, "rb") as f:
+            data = f.read(META_LIMIT + 1)
+        if len(data) > META_LIMIT:
+            raise UsageError(f"{path}: over the limit of {META_LIMIT:,} bytes")
+        text = data.decode("utf-8")
     except OSError as e:
         raise UsageError(f"{path}: cannot read it ({e.strerror})") from None
     except UnicodeDecodeError:
@@ -177,6 +182,34 @@ def check_plugins(given: list[tuple[PluginFile, bytes]], recorded: list[PluginFi
                          "pass --plugin-changed-ok to load it anyway")
 
 
+def write_atomic(path, text: str) -> None:
+    """Write ``path`` whole or not at all, never through a link planted there: the text
+    goes to a new temporary file beside it (created exclusively), which is then renamed
+    over ``path`` (a symbolic link at ``path`` is replaced, its target left alone)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        mask = os.umask(0)
+        os.umask(mask)
+        os.fchmod(fd, 0o666 & ~mask)  # as open() would have made it
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def fresh(path) -> Path:
+    """``path`` with whatever was there removed (a file a library will create anew, e.g.
+    a table's temporary file: a link planted there is not written through)."""
+    path = Path(path)
+    with contextlib.suppress(FileNotFoundError):
+        path.unlink()
+    return path
+
+
 def check_writable(folder: Path, option: str = "--out") -> None:
     """Write to ``folder`` once (a file created, synced and removed, and its store, if
     there is one, opened for appending) so that a read-only folder is refused before any
@@ -197,6 +230,9 @@ def check_writable(folder: Path, option: str = "--out") -> None:
             with contextlib.suppress(OSError):
                 os.unlink(probe)
         store = Path(folder) / "runs.jsonl"
+        if store.is_symlink():
+            raise UsageError(f"{store}: a symbolic link; a sweep appends only to a file of its "
+                             "own folder")
         if store.exists():  # a file of its own may be read-only in a writable folder
             os.close(os.open(store, os.O_WRONLY | os.O_APPEND))
     except OSError as e:

@@ -52,6 +52,7 @@ from potplan.problem import FailureCode
 
 from ..world.ompl_setup import OmplStatus
 from .anytime import TIME
+from .folder import write_atomic
 from .records import RunStatus
 
 
@@ -365,6 +366,6 @@ def _write_logs(set_names: dict, runs_of, out: Path, meta: dict, scenes) -> list
             lines += _planner_block(pname, prs)
         tail = "".join(f"--{k}-{v}" for k, v in swept)
         path = folder / f"{log_name(scene)}{re.sub(r'[^A-Za-z0-9_.=-]', '_', tail)}.log"
-        path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        write_atomic(path, "\n".join(lines) + "\n")
         written.append(path)
     return written

@@ -225,9 +225,16 @@ class ResultStore:
     def _lines(self):
         """(byte offset, text, whether it is the file's last line and ends without a
         line end) of each line; the text is None for a line over
-        :data:`~.validation.MAX_LINE_BYTES` (skipped unread)."""
+        :data:`~.validation.MAX_LINE_BYTES` (skipped unread).
+
+        Raises
+        ------
+        UsageError
+            For a store that is not a regular file (a device or pipe may never end)."""
         if not self.path.exists():
             return
+        if not self.path.is_file():
+            raise UsageError(f"{self.path}: not a regular file")
         with self._open() as f:
             place = 0
             while True:
@@ -255,7 +262,7 @@ class ResultStore:
         """
         data = (rec.to_json() + "\n").encode()
         try:
-            fd = os.open(self.path, os.O_RDWR | os.O_APPEND | os.O_CREAT, 0o644)
+            fd = os.open(self.path, os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW, 0o644)
         except OSError as e:
             raise StoreError(f"{self.path}: cannot open it to store run {rec.run_id} "
                              f"({e.strerror})") from None
@@ -311,7 +318,11 @@ class SweepLock:
         self._fd: int | None = None
 
     def __enter__(self) -> SweepLock:
-        fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        except OSError as e:  # ELOOP: a link planted as the lock would be truncated
+            raise UsageError(f"{self.path}: cannot take the folder's lock ({e.strerror})"
+                             ) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:

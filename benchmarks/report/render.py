@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from ..harness.folder import write_atomic
 from .analysis import ALPHA, ReportModel, analyse, fmt, load
 from .blocks import (
     Bullets,
@@ -330,6 +331,6 @@ def write_report(folder, output=None, thumbnails: bool = True,
     md_path = html_path.with_suffix(".md")
     doc = document(analyse(records, meta, reading), thumbnails, jobs,
                    files=data_files(folder, html_path))
-    html_path.write_text(to_html(doc), encoding="utf-8")
-    md_path.write_text(to_markdown(doc), encoding="utf-8")
+    write_atomic(html_path, to_html(doc))  # never through a link planted in the folder
+    write_atomic(md_path, to_markdown(doc))
     return html_path, md_path

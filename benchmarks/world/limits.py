@@ -7,6 +7,7 @@ so neither needs the other for its limits.
 from __future__ import annotations
 
 import os
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -45,20 +46,27 @@ DEFAULT_LIMITS = LoadLimits()
 def read_text_limited(path: Path, limits: LoadLimits, what: str = "file",
                       max_bytes: int | None = None) -> str:
     """Read a text file, refusing one over the size limit (``max_bytes``, by default
-    ``limits.max_file_bytes``) before reading it."""
+    ``limits.max_file_bytes``) before reading it, and anything but a regular file (a
+    scene named by someone else's results may point at ``/dev/zero``)."""
     limit = limits.max_file_bytes if max_bytes is None else max_bytes
     p = str(path)
     try:
-        size = os.stat(path).st_size
+        st = os.stat(path)
     except FileNotFoundError:
         raise SceneError(FieldProblem(p, "", f"{what} not found")) from None
     except OSError as e:
         raise SceneError(FieldProblem(p, "", f"cannot read: {e.strerror}")) from None
-    if size > limit:
-        raise SceneError(FieldProblem(p, "", f"{size:,} bytes is over the limit of "
+    if not stat.S_ISREG(st.st_mode):  # a device or pipe has no size and may never end
+        raise SceneError(FieldProblem(p, "", "not a regular file"))
+    if st.st_size > limit:
+        raise SceneError(FieldProblem(p, "", f"{st.st_size:,} bytes is over the limit of "
                                         f"{limit:,} bytes"))
     try:
-        return Path(path).read_text(encoding="utf-8")
+        with open(path, "rb") as f:
+            data = f.read(limit + 1)
+        if len(data) > limit:  # it grew after it was measured
+            raise SceneError(FieldProblem(p, "", f"over the limit of {limit:,} bytes"))
+        return data.decode("utf-8")
     except UnicodeDecodeError:
         raise SceneError(FieldProblem(p, "", "not a UTF-8 text file")) from None
     except OSError as e:
