@@ -11,8 +11,8 @@ the planner name and the index.
 
 Records carry :data:`SCHEMA_VERSION`; :meth:`RunRecord.from_json` refuses a record of
 another schema, a record with unknown fields instead of dropping them, and a record
-whose fields break the schema's types (:mod:`.validation`: a stored folder may come from
-anyone).
+whose fields break the schema's types (:mod:`benchmarks.harness.validation`: a stored
+folder may come from anyone).
 """
 
 from __future__ import annotations
@@ -309,7 +309,7 @@ class RunRecord:
             one with fields this schema lacks.
         RecordFault
             For a field missing or of a type, value or size the schema does not allow
-            (:mod:`.validation`).
+            (:mod:`benchmarks.harness.validation`).
         ValueError
             For a line that is not a JSON object (e.g. cut by a crash).
         """

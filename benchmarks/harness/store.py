@@ -9,9 +9,10 @@ stays whole and readable, and resuming runs exactly what is missing.
 Reading treats the file as untrusted (results folders travel): it keeps one record per
 run id (the first whole one stored), and a line that is not a record of this schema is
 skipped and *said*: :attr:`ResultStore.unused` lists each line not used with its reason
-(:class:`Unused`: a field of the wrong type or size, :mod:`.validation`; a line that is
-not JSON; a run id stored before; a line over the size limit; the last line cut, as by a
-writer still appending or killed while writing, which resuming also ignores).
+(:class:`Unused`: a field of the wrong type or size,
+:mod:`benchmarks.harness.validation`; a line that is not JSON; a run id stored before; a
+line over the size limit; the last line cut, as by a writer still appending or killed
+while writing, which resuming also ignores).
 
 :class:`SweepLock` makes one ``benchmark run`` process the only writer of a folder: a
 second one is told which process holds it and stops.
@@ -225,7 +226,7 @@ class ResultStore:
     def _lines(self):
         """(byte offset, text, whether it is the file's last line and ends without a
         line end) of each line; the text is None for a line over
-        :data:`~.validation.MAX_LINE_BYTES` (skipped unread).
+        :data:`~benchmarks.harness.validation.MAX_LINE_BYTES` (skipped unread).
 
         Raises
         ------

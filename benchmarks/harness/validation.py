@@ -2,11 +2,12 @@
 
 Results folders travel (``reports/example`` ships with the repository; people send each
 other sweeps to report, replay and export), so a record is read as untrusted input:
-:func:`check_fields` checks a parsed line against :class:`~.records.RunRecord`'s
-declared field types before a record is built from it, and names the first field that
-fails (:class:`RecordFault`).  The store skips such a record and says so
-(:class:`~.store.ResultStore`'s ``unused``); nothing downstream (tables, tests, claims,
-logs, drawings) ever sees a string where a number belongs.
+:func:`check_fields` checks a parsed line against the declared field types of
+:class:`~benchmarks.harness.records.RunRecord` before a record is built from it, and
+names the first field that fails (:class:`RecordFault`).  The store skips such a record
+and says so (:class:`~benchmarks.harness.store.ResultStore`'s ``unused``); nothing
+downstream (tables, tests, claims, logs, drawings) ever sees a string where a number
+belongs.
 
 The rules, per declared type:
 
@@ -17,7 +18,7 @@ The rules, per declared type:
   range, the reference of an unreachable goal), never a negative one;
 - ``bool``: ``true`` or ``false``;
 - ``RunStatus``: one of the statuses' names; ``solved`` only with ``certified`` true
-  (only a certified path is a success, :class:`~.records.RunStatus`);
+  (only a certified path is a success, :class:`~benchmarks.harness.records.RunStatus`);
 - ``list``: at most :data:`MAX_ITEMS` items, each as :data:`ITEMS` says for that field
   (points are lists of finite numbers);
 - ``dict``: at most :data:`MAX_KEYS` string keys; ``counters`` hold numbers, ``config``

@@ -1,8 +1,9 @@
 """What a report reads of a results folder, and every stored record it does not use.
 
 A folder may come from anyone, and nothing is dropped without a word: the store's
-reader skips lines that are not records of this schema (:class:`~benchmarks.harness.
-store.Unused`: a field of the wrong type, not JSON, stored twice, the last line cut),
+reader skips lines that are not records of this schema
+(:class:`~benchmarks.harness.store.Unused`: a field of the wrong type, not JSON, stored
+twice, the last line cut),
 and :func:`sweep_filter` sets aside records that are not of the sweep ``meta.json``
 describes (another planner, scene, planner config or scene content).  :class:`Reading`
 holds both; the report's provenance lists each skipped line with its reason and counts
