@@ -105,6 +105,8 @@ class ResultStore:
 
     def __init__(self, path):
         self.path = Path(path)
+        #: what the last read did not use (see :meth:`locate`)
+        self.unused: list[Unused] = []
 
     def done_ids(self) -> set[str]:
         """The run ids of the records stored whole (a line cut by a crash is none)."""
@@ -167,18 +169,16 @@ class ResultStore:
                 except RecordFault as e:  # a fault in its per-step lists
                     unused.append(Unused(n, rec.run_id, e.field, e.problem, "invalid"))
                     continue
+                except (ValueError, RecursionError):
+                    unused.append(_not_json(n, line))
+                    continue
             seen[rec.run_id] = n
             yield place, rec
 
-    #: what the last read did not use (see :meth:`locate`)
-    unused: list[Unused] = []
-
     def _record(self, n: int, line: str, last: bool, lite: bool, unused: list):
         """The record of stored line ``n``, or None (then ``unused`` says why)."""
-        cut = Unused(n, _run_id_of(line) or "", "", "the last line is cut (a record being "
-                     "written, or its writer was killed): not read", "cut")
         if lite and not line.rstrip().endswith("}"):
-            unused.append(cut if last else _not_json(n, line))
+            unused.append(_cut(n, line) if last else _not_json(n, line))
             return None  # a lite read must not take a cut line's head for whole
         try:
             return self._parse(line, lite, n)
@@ -191,7 +191,7 @@ class ResultStore:
         except SchemaError:
             raise
         except (ValueError, TypeError, KeyError, RecursionError):
-            unused.append(cut if last else _not_json(n, line))
+            unused.append(_cut(n, line) if last else _not_json(n, line))
         return None
 
     def read_at(self, places, lite: bool = False):
@@ -295,6 +295,11 @@ def _write_all(fd: int, data: bytes) -> None:
 def _duplicate(n: int, run_id: str, first: int) -> Unused:
     return Unused(n, run_id, "", f"run {run_id} was stored before (line {first}): the first "
                   "is used", "duplicate")
+
+
+def _cut(n: int, line: str) -> Unused:
+    return Unused(n, _run_id_of(line) or "", "", "the last line is cut (a record being "
+                  "written, or its writer was killed): not read", "cut")
 
 
 def _not_json(n: int, line: str) -> Unused:

@@ -38,7 +38,7 @@ from .stats import holm, pairs, smallest_p, wilson
 from .verdict import ALPHA, compute_time, fmt, median
 
 __all__ = ["ALPHA", "analyse", "compare", "compute_time", "fmt", "judge_claims", "load",
-           "median", "table_rows"]
+           "median", "read_folder", "table_rows"]
 
 
 def iqr(xs):
@@ -204,8 +204,14 @@ class ReportModel:
     reading: Reading = field(default_factory=Reading)  # what was read and not used
 
 
-def load(folder, drawn_per_planner: int | None = None
-         ) -> tuple[list[RunRecord], dict, Reading]:
+def load(folder, drawn_per_planner: int | None = None) -> tuple[list[RunRecord], dict]:
+    """The records and provenance of :func:`read_folder`, without what was not used."""
+    records, meta, _ = read_folder(folder, drawn_per_planner)
+    return records, meta
+
+
+def read_folder(folder, drawn_per_planner: int | None = None
+                ) -> tuple[list[RunRecord], dict, Reading]:
     """The records (once per run id) of the sweep a results folder's ``meta.json``
     describes, its provenance, and what was read but not used (:class:`Reading`:
     lines skipped with their reasons, records not of this sweep by reason).

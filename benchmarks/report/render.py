@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 
 from ..harness.folder import write_atomic
-from .analysis import ALPHA, ReportModel, analyse, fmt, load
+from .analysis import ALPHA, ReportModel, analyse, fmt, read_folder
 from .blocks import (
     Bullets,
     Contents,
@@ -306,7 +306,7 @@ def markdown_report(folder) -> str:
     """The Markdown report of a results folder, without drawing anything (what
     :func:`write_report` writes as ``report.md``)."""
     folder = Path(folder)
-    records, meta, reading = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
+    records, meta, reading = read_folder(folder, drawn_per_planner=DRAWN_PER_PLANNER)
     return to_markdown(document(analyse(records, meta, reading), figures=False,
                                 files=data_files(folder, folder / "report.html")))
 
@@ -324,7 +324,7 @@ def write_report(folder, output=None, thumbnails: bool = True,
     told what the folder held that the report does not use, before anything is drawn."""
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     folder = Path(folder)
-    records, meta, reading = load(folder, drawn_per_planner=DRAWN_PER_PLANNER)
+    records, meta, reading = read_folder(folder, drawn_per_planner=DRAWN_PER_PLANNER)
     if on_reading is not None:
         on_reading(reading)
     html_path = Path(output) if output else folder / "report.html"
