@@ -100,10 +100,13 @@ def read_meta(folder) -> dict:
             return {}
         if not path.is_file():
             raise UsageError(f"{path}: not a regular file")
+        size = path.stat().st_size
+        if size > META_LIMIT:
+            raise UsageError(f"{path}: {size:,} bytes is over the limit of {META_LIMIT:,}")
         with open(path, "rb") as f:
-            data = f.read(META_LIMIT + 1)
-        if len(data) > META_LIMIT:
-            raise UsageError(f"{path}: over the limit of {META_LIMIT:,} bytes")
+            data = f.read(size + 1)
+        if len(data) > size:
+            raise UsageError(f"{path}: changed while it was read")
         text = data.decode("utf-8")
     except OSError as e:
         raise UsageError(f"{path}: cannot read it ({e.strerror})") from None

@@ -62,10 +62,12 @@ def read_text_limited(path: Path, limits: LoadLimits, what: str = "file",
         raise SceneError(FieldProblem(p, "", f"{st.st_size:,} bytes is over the limit of "
                                         f"{limit:,} bytes"))
     try:
-        with open(path, "rb") as f:
-            data = f.read(limit + 1)
-        if len(data) > limit:  # it grew after it was measured
-            raise SceneError(FieldProblem(p, "", f"over the limit of {limit:,} bytes"))
+        with open(path, "rb") as f:  # its measured size, and a byte to see it grow (a
+            # read of the limit's size allocates the limit: 64 MiB in a run's child, which
+            # met its memory limit at once)
+            data = f.read(st.st_size + 1)
+        if len(data) > st.st_size:
+            raise SceneError(FieldProblem(p, "", "changed while it was read"))
         return data.decode("utf-8")
     except UnicodeDecodeError:
         raise SceneError(FieldProblem(p, "", "not a UTF-8 text file")) from None
