@@ -294,6 +294,27 @@ def test_a_report_read_while_a_sweep_appends_sees_only_whole_records(tmp_path):
     assert 34 <= shown <= total
 
 
+def test_a_line_finished_while_it_is_read_is_not_read_as_two(tmp_path, monkeypatch):
+    """The reader meets the head of a record at the end of the file; the writer then
+    finishes it: the reader stops at the cut line (its rest is no line of its own)."""
+    import io
+
+    first = json.dumps({**good(), "run_id": "a"}, separators=(",", ":")) + "\n"
+    late = json.dumps({**good(), "run_id": "late"}, separators=(",", ":")) + "\n"
+
+    class Growing(io.BytesIO):
+        chunks = [first.encode(), late[:30].encode(), late[30:].encode()]
+
+        def readline(self, size=-1):
+            return self.chunks.pop(0) if self.chunks else b""
+
+    (tmp_path / "runs.jsonl").write_text(first + late)
+    monkeypatch.setattr(ResultStore, "_open", lambda self: Growing())
+    store = ResultStore(tmp_path / "runs.jsonl")
+    assert [r.run_id for r in store.records()] == ["a"]
+    assert [(u.line, u.kind) for u in store.unused] == [(2, "cut")]
+
+
 APPENDER = """
 import sys
 from benchmarks.harness.store import ResultStore

@@ -249,7 +249,10 @@ class ResultStore:
                         size += len(raw)
                     yield place, None, False
                 else:  # a cut line fails later
-                    yield place, raw.decode("utf-8", errors="replace"), not raw.endswith(b"\n")
+                    cut = not raw.endswith(b"\n")
+                    yield place, raw.decode("utf-8", errors="replace"), cut
+                    if cut:  # the end as it was: a writer still appending may finish this
+                        return  # line while we read, and its rest is no line of its own
                 place += size
 
     def append(self, rec: RunRecord) -> None:
