@@ -64,12 +64,12 @@ def read_plugins(files) -> list:
     return [PluginFile.read(f) for f in files]
 
 
-def load_plugins(files, read: list | None = None) -> list:
-    """Import each plugin file, running exactly the bytes hashed; returns their
-    :class:`~benchmarks.harness.folder.PluginFile` records (for the provenance)."""
+def load_plugins(read: list) -> list:
+    """Import each plugin :func:`read_plugins` read, running exactly the bytes hashed;
+    returns their :class:`~benchmarks.harness.folder.PluginFile` records (for the
+    provenance)."""
     from baselines import registry
 
-    read = read_plugins(files) if read is None else read
     for plugin, data in read:
         registry.load_plugin_file(plugin.path, code=data)
     return [plugin for plugin, _ in read]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from baselines import registry
 
 from ..world.scenesets import resolve, scenes_root, set_description, set_names
-from ._common import load_plugins, plugin_argument
+from ._common import load_plugins, plugin_argument, read_plugins
 
 
 def add_parser(sub, name: str) -> None:
@@ -18,7 +18,7 @@ def add_parser(sub, name: str) -> None:
 
 
 def run(args) -> int:
-    load_plugins(args.plugin)
+    load_plugins(read_plugins(args.plugin))
     print("planners:")
     for spec in registry.specs():
         dims = "/".join(f"{d}D" for d in spec.dims)

@@ -13,7 +13,14 @@ from ..errors import UsageError
 from ..world.draw import draw_path, draw_scene, new_figure, save_figure
 from ..world.ompl_setup import OmplStatus, make_setup, path_states
 from ..world.problem import scene_problem
-from ._common import load_one, load_plugins, output_path, plugin_argument, positive_float
+from ._common import (
+    load_one,
+    load_plugins,
+    output_path,
+    plugin_argument,
+    positive_float,
+    read_plugins,
+)
 
 
 def add_parser(sub, name: str) -> None:
@@ -41,7 +48,7 @@ def add_parser(sub, name: str) -> None:
 
 def run(args) -> int:
     ou.RNG.setSeed(args.seed)  # before OMPL creates any generator
-    load_plugins(args.plugin)
+    load_plugins(read_plugins(args.plugin))
     spec = registry.get(args.planner)
     if spec.kind is registry.PlannerKind.REPLAY:
         raise UsageError(f"{spec.name} is no planner: it replays a crowd episode's recorded "

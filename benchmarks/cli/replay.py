@@ -39,7 +39,7 @@ def run(args) -> int:
     recorded = plugins_of(meta)
     given = read_plugins(args.plugin)
     check_plugins(given, recorded, args.plugin_changed_ok, str(Path(args.out) / "meta.json"))
-    load_plugins(args.plugin, given)
+    load_plugins(given)
     store = ResultStore(f"{args.out}/runs.jsonl")
     old = next((r for r in store.iter_records(only={args.run_id})), None)
     if old is None:

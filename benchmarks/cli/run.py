@@ -236,9 +236,7 @@ def prepare_out(path: str) -> Path:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise UsageError(f"--out {path}: cannot create the folder ({e.strerror})") from None
-    if not os.access(out, os.W_OK):
-        raise UsageError(f"--out {path}: not writable")
-    check_writable(out)  # as root, or on a read-only mount, access() does not tell
+    check_writable(out)  # by writing: as root, or on a read-only mount, access() cannot tell
     return out
 
 
@@ -276,7 +274,7 @@ def run(args) -> int:
 
         ClusterAddress.parse(args.cluster)  # a bad address is an error before any run
     args.plugins_read = read_plugins(args.plugin)
-    plugins = load_plugins(args.plugin, args.plugins_read)
+    plugins = load_plugins(args.plugins_read)
     if args.planners:
         planners = planner_names(args.planners)
     elif args.sweep:

@@ -94,24 +94,16 @@ def read_meta(folder) -> dict:
         For a file over :data:`META_LIMIT`, not JSON, not an object, or with a field of
         :data:`META_FIELDS` of the wrong type (the message names the file and field).
     """
+    from ..errors import SceneError
+    from ..world.limits import LoadLimits, read_text_limited
+
     path = Path(folder) / "meta.json"
-    try:
-        if not path.exists():
-            return {}
-        if not path.is_file():
-            raise UsageError(f"{path}: not a regular file")
-        size = path.stat().st_size
-        if size > META_LIMIT:
-            raise UsageError(f"{path}: {size:,} bytes is over the limit of {META_LIMIT:,}")
-        with open(path, "rb") as f:
-            data = f.read(size + 1)
-        if len(data) > size:
-            raise UsageError(f"{path}: changed while it was read")
-        text = data.decode("utf-8")
-    except OSError as e:
-        raise UsageError(f"{path}: cannot read it ({e.strerror})") from None
-    except UnicodeDecodeError:
-        raise UsageError(f"{path}: not UTF-8 text") from None
+    if not path.exists():
+        return {}
+    try:  # regular file, size limit, UTF-8: as a scene file is read
+        text = read_text_limited(path, LoadLimits(max_file_bytes=META_LIMIT), "meta.json")
+    except SceneError as e:
+        raise UsageError(str(e)) from None
     try:
         meta = json.loads(text)
     except json.JSONDecodeError as e:

@@ -97,6 +97,12 @@ class UnknownFieldsError(SchemaError):
         self.field, self.run_id = field, run_id
 
 
+def _named_id(d: dict) -> str:
+    """The run id a parsed line names, for a message about it ("" if it is no string)."""
+    rid = d.get("run_id")
+    return rid[:200] if type(rid) is str else ""
+
+
 #: the names a stored status may have
 _STATUSES = frozenset(s.value for s in RunStatus)
 
@@ -323,18 +329,15 @@ class RunRecord:
         plain, factories, required = _fields_of(cls)
         unknown = sorted(d.keys() - plain.keys() - factories.keys() - required)
         if unknown:
-            rid = d.get("run_id")
             raise UnknownFieldsError(f"record {d.get('run_id', '?')} has unknown fields "
-                                     f"{', '.join(unknown)}", unknown[0],
-                                     rid[:200] if type(rid) is str else "")
+                                     f"{', '.join(unknown)}", unknown[0], _named_id(d))
         try:
             missing = required - d.keys()
             if missing:
                 raise RecordFault(sorted(missing)[0], "missing")
             check_fields(d, cls, _STATUSES)
         except RecordFault as e:
-            rid = d.get("run_id")
-            e.run_id = rid[:200] if type(rid) is str else ""
+            e.run_id = _named_id(d)
             raise
         d["status"] = RunStatus(d["status"])
         _share_strings(d)

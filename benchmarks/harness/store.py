@@ -182,14 +182,10 @@ class ResultStore:
             return None  # a lite read must not take a cut line's head for whole
         try:
             return self._parse(line, lite, n)
-        except UnknownFieldsError as e:
-            unused.append(Unused(n, e.run_id or _run_id_of(line) or "", e.field, str(e),
+        except (UnknownFieldsError, RecordFault) as e:
+            reason = e.problem if isinstance(e, RecordFault) else str(e)
+            unused.append(Unused(n, e.run_id or _run_id_of(line) or "", e.field, reason,
                                  "invalid"))
-        except RecordFault as e:
-            unused.append(Unused(n, e.run_id or _run_id_of(line) or "", e.field, e.problem,
-                                 "invalid"))
-        except SchemaError:
-            raise
         except (ValueError, TypeError, KeyError, RecursionError):
             unused.append(_cut(n, line) if last else _not_json(n, line))
         return None

@@ -51,6 +51,7 @@ UNBOUNDED = frozenset({
     "grid_optimum_m", "length_ratio", "min_distance_m", "min_ttc_s", "oracle_arrival_s",
     "free_arrival_s", "arrival_ratio"})
 _INT64 = 1 << 63
+_INFINITE = (math.inf, -math.inf)
 
 
 class RecordFault(PotplanError):
@@ -87,7 +88,7 @@ def _integer(name: str, v) -> None:
 def _number(name: str, v, unbounded: bool = False) -> None:
     t = type(v)
     if t is float:
-        if v == v and v in (math.inf, -math.inf) and not (unbounded and v > 0):
+        if v in _INFINITE and not (unbounded and v > 0):
             raise RecordFault(name, f"must be finite, got {v}")
         return
     if t is not int:
@@ -198,10 +199,11 @@ DICTS = {"counters": _numbers_dict, "config": _config}
 
 
 @functools.cache
-def _plan(cls) -> tuple[frozenset, frozenset, frozenset, frozenset, dict]:
+def _plan(cls, statuses: frozenset[str]) -> tuple[frozenset, frozenset, frozenset, frozenset,
+                                                  dict]:
     """(float fields, int fields, str fields, bool fields, field -> its full check) of a
-    dataclass: a plain value of the declared type is decided by a lookup or two, the
-    rest by the field's own check."""
+    dataclass whose status may be one of ``statuses``: a plain value of the declared type
+    is decided by a lookup or two, the rest by the field's own check."""
     kinds = {f.name: str(f.type) for f in dataclasses.fields(cls)}
     checks = {}
     for name, kind in kinds.items():
@@ -212,7 +214,8 @@ def _plan(cls) -> tuple[frozenset, frozenset, frozenset, frozenset, dict]:
         elif kind == "dict":
             checks[name] = DICTS.get(name, _config)
         else:
-            checks[name] = {"str": _text, "int": _integer, "bool": _flag}.get(kind, _status)
+            checks[name] = {"str": _text, "int": _integer, "bool": _flag}.get(
+                kind, functools.partial(_status, statuses=statuses))
     by = {k: frozenset(n for n, t in kinds.items() if t == k)
           for k in ("float", "int", "str", "bool")}
     return by["float"], by["int"], by["str"], by["bool"], checks
@@ -226,14 +229,9 @@ def _list(name: str, v, check) -> None:
         check(name, v)
 
 
-def _status(name: str, v) -> None:
-    if type(v) is not str or v not in _STATUS_NAMES:
-        raise RecordFault(name, f"not a status ({', '.join(sorted(_STATUS_NAMES))}): "
-                                f"{_shown(v)}")
-
-
-_STATUS_NAMES: frozenset[str] = frozenset()
-_INFINITE = (math.inf, -math.inf)
+def _status(name: str, v, statuses: frozenset[str]) -> None:
+    if type(v) is not str or v not in statuses:
+        raise RecordFault(name, f"not a status ({', '.join(sorted(statuses))}): {_shown(v)}")
 
 
 def check_fields(d: dict, cls, statuses: frozenset[str]) -> None:
@@ -245,9 +243,7 @@ def check_fields(d: dict, cls, statuses: frozenset[str]) -> None:
     RecordFault
         For the first field that fails, naming it.
     """
-    global _STATUS_NAMES
-    _STATUS_NAMES = statuses
-    floats, ints, texts, flags, checks = _plan(cls)
+    floats, ints, texts, flags, checks = _plan(cls, statuses)
     for name, v in d.items():
         t = type(v)
         if t is float:

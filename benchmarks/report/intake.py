@@ -33,8 +33,12 @@ class Reading:
     foreign: Counter = field(default_factory=Counter)  # reason -> records not of the sweep
 
     @property
+    def foreign_count(self) -> int:
+        return sum(self.foreign.values())
+
+    @property
     def count(self) -> int:
-        return len(self.unused) + sum(self.foreign.values())
+        return len(self.unused) + self.foreign_count
 
 
 def sweep_filter(meta: dict):
@@ -74,10 +78,9 @@ def reading_lines(reading: Reading) -> list[str]:
     if twice:
         out.append(f"{reading.store}: {twice:,} record(s) of a run stored before (the first "
                    "stored is used)")
-    foreign = sum(reading.foreign.values())
-    if foreign:
-        out.append(f"{reading.store}: {foreign:,} record(s) not of this sweep (not in the "
-                   "report; counted in its provenance)")
+    if reading.foreign_count:
+        out.append(f"{reading.store}: {reading.foreign_count:,} record(s) not of this sweep "
+                   "(not in the report; counted in its provenance)")
     return out
 
 
@@ -87,9 +90,8 @@ def reading_rows(reading: Reading) -> list[tuple[str, str]]:
         return [("stored records not used", "none")]
     kinds = Counter(u.kind for u in reading.unused)
     parts = [f"{n:,} {_KINDS[k]}" for k, n in sorted(kinds.items())]
-    foreign = sum(reading.foreign.values())
-    if foreign:
-        parts.append(f"{foreign:,} not of this sweep")
+    if reading.foreign_count:
+        parts.append(f"{reading.foreign_count:,} not of this sweep")
     return [("stored records not used", f"{reading.count:,}: " + ", ".join(parts) +
              " (each listed below)")]
 
@@ -105,7 +107,7 @@ def reading_tables(reading: Reading) -> list:
             [[u.line, u.run_id or "-", u.field or "-", u.reason] for u in reading.unused],
             left={1, 2, 3})]))
     if reading.foreign:
-        out.append(Details(f"Records not of this sweep ({sum(reading.foreign.values()):,})",
+        out.append(Details(f"Records not of this sweep ({reading.foreign_count:,})",
                            [Table(["why", "records"],
                                   [[why, n] for why, n in sorted(reading.foreign.items())],
                                   left={0})]))
