@@ -567,17 +567,18 @@ def test_a_distance_that_would_overflow_restarts_the_wave_at_a_coarser_scale(dir
 
 
 def test_the_wave_grows_its_queues_and_stays_exact_on_a_large_open_grid():
-    # the front of a 400^2 open grid outgrows the queues' first capacity (1024 entries)
+    # the front of an 800^2 open grid outgrows the buckets' first capacity (1024 entries)
     from potplan.globalmap.ours.exact_distance import DistanceWave
 
-    n = 400
+    n = 800
     f = PotentialField.from_occupancy(np.zeros((n, n), dtype=bool), 8)
     pot = f.fresh_potentials()
     w = DistanceWave(pot, f.spec.flat((0, 0)), f.offsets, f.tstart, f.tcells, f.lengths,
                      f.padded_shape)
-    first = w.queues.shape[1]
+    first = w.buckets.shape[1]
     assert w.run()
-    assert w.expanded == n * n and w.queues is None  # complete, the frontier released
+    assert w.expanded == n * n and w.buckets is None  # complete, the frontier released
+    assert w.grown >= 1
     i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
     octile = np.maximum(i, j) + (math.sqrt(2) - 1) * np.minimum(i, j)  # no obstacle
     got = pot.reshape(f.padded_shape)[1:-1, 1:-1] / w.scale

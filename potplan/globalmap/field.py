@@ -200,7 +200,7 @@ class PotentialField:
         if self.pot is not None:
             held += self.pot.nbytes
         w = self._wave
-        for name in ("queues", "queue"):
+        for name in ("buckets", "queue"):
             arr = getattr(w, name, None)
             if arr is not None:
                 held += arr.nbytes

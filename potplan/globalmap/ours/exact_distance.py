@@ -2,11 +2,11 @@
 
 The paper's wavefront (:class:`potplan.globalmap.potentials.Wavefront`) counts moves; the
 potential here is the length of the shortest allowed path to the goal (same moves, no
-corner cutting), computed by Dijkstra's algorithm with one FIFO queue per step cost (no
-priority queue: :func:`fifo_kernel`) in integer units of
-``1/scale`` cell, resumable, and stopped as soon as a query's start is settled.  A* on
-these potentials (:meth:`potplan.globalmap.astar.AStarSearch.search` with ``costs``) expands
-essentially only the path's cells.
+corner cutting), computed by Dijkstra's algorithm over a ring of buckets one unit move
+wide (no priority queue: :func:`bucket_kernel`) in integer units of ``1/scale`` cell,
+resumable, and stopped as soon as a query's start is settled.  A* on these potentials
+(:meth:`potplan.globalmap.astar.AStarSearch.search` with ``costs``) expands essentially
+only the path's cells.
 """
 
 from __future__ import annotations
@@ -22,11 +22,9 @@ from ..potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, move_allowed
 DISTANCE_LIMIT = 2**31 - 64
 
 SETTLED, RUNNING, EXHAUSTED, GROW, OVERFLOW = 0, 1, 2, 3, 4
-#: an entry of a queue is ``distance << CELL_BITS | cell``: one int64, ordered by distance
+#: an entry of a bucket is ``distance << CELL_BITS | cell``: one int64
 CELL_BITS = 32
 CELL_MASK = (1 << CELL_BITS) - 1
-#: a queue whose tail is this close to its head (modulo its capacity) is grown first
-_ROOM = 32
 
 
 @numba.njit(cache=True)
@@ -50,165 +48,216 @@ def _free(v):
 
 
 @numba.njit(cache=True)
-def _pop_least(queues, head, tail):
-    """Index of the queue whose head entry is least, -1 when every queue is empty."""
-    best, which = np.int64(-1), -1
-    mask = queues.shape[1] - 1
-    for q in range(queues.shape[0]):
-        if head[q] < tail[q]:
-            e = queues[q, head[q] & mask]
-            if which < 0 or e < best:
-                best, which = e, q
-    return which
+def _bucket_start(pot, tails, b, sh, top, targets, check):
+    """The checks made when bucket ``b`` becomes the lowest: EXHAUSTED (every bucket
+    empty), OVERFLOW (a distance could pass DISTANCE_LIMIT), SETTLED (every target below
+    the radius ``(b + 1) << sh``; only when ``check``), else RUNNING."""
+    if tails.max() == 0:
+        return EXHAUSTED
+    if ((b + 1) << sh) + top > DISTANCE_LIMIT:
+        return OVERFLOW
+    if check and _targets_settled(pot, targets, (b + 1) << sh):
+        return SETTLED
+    return RUNNING
+
+
+@numba.njit(cache=True, inline="always")
+def _push(pot, buckets, tails, ring, sh, n, nd):
+    pot[n] = nd
+    q = (nd >> sh) & ring
+    buckets[q, tails[q]] = (nd << CELL_BITS) | n
+    tails[q] += 1
 
 
 @numba.njit(cache=True)
-def _no_room(head, tail, cap):
-    for q in range(head.shape[0]):
-        if tail[q] - head[q] > cap - _ROOM:
-            return True
-    return False
+def _expand_masked(pot, buckets, tails, ring, sh, c, dc, costs, offsets, need, pn):
+    """Relax the neighbours of ``c``: each loaded once, each move one mask test."""
+    free = np.int64(0)
+    for d in range(offsets.shape[0]):
+        v = pot[c + offsets[d]]
+        pn[d] = v
+        free |= np.int64(_free(v)) << d
+    for d in range(offsets.shape[0]):
+        nd = dc + costs[d]
+        if (free & need[d]) == need[d] and nd < pn[d]:
+            _push(pot, buckets, tails, ring, sh, c + offsets[d], nd)
 
 
 @numba.njit(cache=True)
-def _is_target(c, targets):
-    for t in targets:
-        if t == c:
-            return True
-    return False
+def _expand_listed(pot, buckets, tails, ring, sh, c, dc, costs, offsets, tstart, tcells):
+    """Relax the neighbours of ``c``, walking each move's touched-cell list."""
+    for d in range(offsets.shape[0]):
+        n = c + offsets[d]
+        nd = dc + costs[d]
+        if _free(pot[n]) and nd < pot[n] and move_allowed(pot, c, d, tstart, tcells):
+            _push(pot, buckets, tails, ring, sh, n, nd)
 
 
 @numba.njit(cache=True)
-def fifo_kernel(pot, queues, head, tail, k, cls, costs, offsets, tstart, tcells, targets,
-                budget):
-    """Dijkstra over the flat potential array with one FIFO queue per step cost; returns
-    (status, k, cells settled).
+def bucket_kernel(pot, buckets, tails, state, sh, costs, offsets, need, tstart, tcells,
+                  targets, budget):
+    """Dijkstra over the flat potential array with a ring of buckets one unit move wide;
+    returns (status, cells settled).
 
-    Every move of class ``cls[d]`` costs ``costs[cls[d]]``.  Cells leave the wave in
-    order of distance, so the entries pushed onto one queue (a popped distance plus that
-    queue's fixed cost) are in order too: the least tentative distance is at the head of
-    one of the queues, and Dijkstra's algorithm needs no priority queue (one FIFO per
-    distinct edge cost; the technique of "multiple queues" for few edge lengths, e.g.
-    Cherkassky, Goldberg and Radzik 1996).  An entry whose distance is no longer its
-    cell's is stale and skipped, so each cell is expanded once.  ``k`` is the last
-    distance popped: every potential up to ``k`` is final.
+    Every step costs at least the unit move's cost ``1 << sh``, so a cell whose tentative
+    distance lies in the lowest non-empty bucket ``[b, b + 1) << sh`` can be improved by
+    no other cell (that would take a shorter step): every cell of that bucket is final
+    and the bucket is expanded in any order, without a priority queue (Dial's buckets
+    of the least edge length: Dinitz 1978; Cherkassky, Goldberg and Radzik 1996).  A
+    step of cost ``w`` lands ``w >> sh`` or one more buckets ahead, so the ring holds
+    ``buckets.shape[0]`` (a power of two above the largest step) buckets.  An entry
+    whose distance is no longer its cell's is stale and skipped, so each cell is
+    expanded once.  ``state`` is ``[b, i]``: the lowest bucket and its next entry;
+    every potential below ``(b + 1) << sh`` is final.
 
-    Stops with SETTLED as soon as every target is final, RUNNING after ``budget``
-    expansions, EXHAUSTED when the wave is complete, GROW when a queue needs more room
+    ``need[d]`` (when ``need[0] >= 0``) is the bitmask of the neighbours that move ``d``
+    needs free (its end cell and every cell its segment touches, all of them among the
+    neighbours: the 3D 26-neighbourhood): one load of each neighbour, one mask test a
+    move (:func:`_expand_masked`); otherwise the touched-cell lists are walked.
+
+    Stops with SETTLED as soon as every target is final, RUNNING after about ``budget``
+    entries, EXHAUSTED when the wave is complete, GROW when a bucket needs more room
     (enlarge and call again), OVERFLOW when a distance could pass DISTANCE_LIMIT.
     """
-    cap = queues.shape[1]
-    mask = cap - 1
-    few = targets.shape[0] <= 8
-    top = np.int64(costs.max())
-    done = 0
-    if _targets_settled(pot, targets, k + 1):
-        return SETTLED, k, done
+    ring = buckets.shape[0] - 1  # a power of two, minus one
+    moves = offsets.shape[0]
+    pn = np.empty(moves, dtype=pot.dtype)
+    b, i = state[0], state[1]
+    done = popped = last = 0
+    if _targets_settled(pot, targets, (b + 1) << sh):
+        return SETTLED, done
     while True:
-        q = _pop_least(queues, head, tail)
-        if q < 0:
-            return EXHAUSTED, k, done
-        if done >= budget:
-            return RUNNING, k, done
-        if _no_room(head, tail, cap):
-            return GROW, k, done
-        e = queues[q, head[q] & mask]
-        head[q] += 1
-        c = e & CELL_MASK
-        dc = e >> CELL_BITS
-        if pot[c] != dc:
-            continue  # stale: the cell was reached by a shorter path since
-        k = dc
-        done += 1
-        if dc + top > DISTANCE_LIMIT:
-            return OVERFLOW, k, done
-        for d in range(offsets.shape[0]):
-            n = c + offsets[d]
-            j = cls[d]
-            nd = dc + costs[j]
-            if not (_free(pot[n]) and nd < pot[n] and move_allowed(pot, c, d, tstart, tcells)):
-                continue
-            pot[n] = nd
-            queues[j, tail[j] & mask] = (nd << CELL_BITS) | n
-            tail[j] += 1
-        if (few and _is_target(c, targets) or not few and (done & 255) == 0) \
-                and _targets_settled(pot, targets, k + 1):
-            return SETTLED, k, done
+        cur = b & ring
+        if i == 0:
+            check = targets.shape[0] <= 8 or done - last >= targets.shape[0]
+            last = done if check else last
+            s = _bucket_start(pot, tails, b, sh, np.int64(costs.max()), targets, check)
+            if s != RUNNING:
+                state[0], state[1] = b, i
+                return s, done
+        end = tails[cur]
+        while i < end:  # in chunks that cannot overfill a bucket
+            room = min((buckets.shape[1] - tails.max()) // moves, budget - popped)
+            if room <= 0:
+                state[0], state[1] = b, i
+                return (RUNNING if popped >= budget else GROW), done
+            stop = min(end, i + room)
+            popped += stop - i
+            for j in range(i, stop):
+                c, dc = buckets[cur, j] & CELL_MASK, buckets[cur, j] >> CELL_BITS
+                if pot[c] != dc:
+                    continue  # stale: the cell was reached by a shorter path since
+                done += 1
+                if need[0] >= 0:
+                    _expand_masked(pot, buckets, tails, ring, sh, c, dc, costs, offsets,
+                                   need, pn)
+                else:
+                    _expand_listed(pot, buckets, tails, ring, sh, c, dc, costs, offsets,
+                                   tstart, tcells)
+            i = stop
+        tails[cur] = 0
+        b += 1
+        i = 0
 
 
 @numba.njit(cache=True)
-def octile_kernel(pot, queues, head, tail, k, straight, diagonal, row, targets, budget):
-    """:func:`fifo_kernel` for the 2D 8-neighbourhood, unrolled: queue 0 takes the unit
-    moves, queue 1 the diagonal ones; a diagonal move needs both orthogonal cells free
-    (the same rule as the touched-cell lists); ``row`` is the flat offset of one step
-    along x (the padded array's row length; the padding is the sentinel border, so no
-    bounds are checked)."""
-    cap = queues.shape[1]
-    mask = cap - 1
-    few = targets.shape[0] <= 8
-    done = 0
-    if _targets_settled(pot, targets, k + 1):
-        return SETTLED, k, done
+def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget):
+    """:func:`bucket_kernel` for the 2D 8-neighbourhood, unrolled: a unit move lands in
+    the next bucket, a diagonal one in the next or the one after; a diagonal move needs
+    both orthogonal cells free (the same rule as the touched-cell lists); ``row`` is the
+    flat offset of one step along x (the padded array's row length; the padding is the
+    sentinel border, so no bounds are checked)."""
+    cap = buckets.shape[1]
+    straight = np.int64(1) << sh
+    b, i = state[0], state[1]
+    done = popped = last = 0
+    if _targets_settled(pot, targets, (b + 1) << sh):
+        return SETTLED, done
     while True:
-        h0, h1 = head[0], head[1]
-        e0 = queues[0, h0 & mask] if h0 < tail[0] else -1
-        e1 = queues[1, h1 & mask] if h1 < tail[1] else -1
-        if e0 < 0 and e1 < 0:
-            return EXHAUSTED, k, done
-        if done >= budget:
-            return RUNNING, k, done
-        if tail[0] - h0 > cap - _ROOM or tail[1] - h1 > cap - _ROOM:
-            return GROW, k, done
-        if e1 < 0 or (e0 >= 0 and e0 <= e1):
-            e = e0
-            head[0] = h0 + 1
-        else:
-            e = e1
-            head[1] = h1 + 1
-        c = e & CELL_MASK
-        dc = e >> CELL_BITS
-        if pot[c] != dc:
-            continue
-        k = dc
-        done += 1
-        if dc + diagonal > DISTANCE_LIMIT:
-            return OVERFLOW, k, done
-        ns = dc + straight
-        nd = dc + diagonal
-        pe, pn, pw, ps = pot[c + row], pot[c + 1], pot[c - row], pot[c - 1]
-        fe, fn, fw, fs = _free(pe), _free(pn), _free(pw), _free(ps)
-        t0 = tail[0]
-        if fe and ns < pe:
-            pot[c + row] = ns
-            queues[0, t0 & mask] = (ns << CELL_BITS) | (c + row)
-            t0 += 1
-        if fn and ns < pn:
-            pot[c + 1] = ns
-            queues[0, t0 & mask] = (ns << CELL_BITS) | (c + 1)
-            t0 += 1
-        if fw and ns < pw:
-            pot[c - row] = ns
-            queues[0, t0 & mask] = (ns << CELL_BITS) | (c - row)
-            t0 += 1
-        if fs and ns < ps:
-            pot[c - 1] = ns
-            queues[0, t0 & mask] = (ns << CELL_BITS) | (c - 1)
-            t0 += 1
-        tail[0] = t0
-        t1 = tail[1]
-        for a, b, off in ((fe, fn, row + 1), (fn, fw, 1 - row), (fw, fs, -row - 1),
-                          (fs, fe, row - 1)):
-            if a and b:
-                m = c + off
-                pm = pot[m]
-                if _free(pm) and nd < pm:
-                    pot[m] = nd
-                    queues[1, t1 & mask] = (nd << CELL_BITS) | m
+        cur, n1, n2 = b & 3, (b + 1) & 3, (b + 2) & 3
+        if i == 0:
+            check = targets.shape[0] <= 8 or done - last >= targets.shape[0]
+            last = done if check else last
+            s = _bucket_start(pot, tails, b, sh, diagonal, targets, check)
+            if s != RUNNING:
+                state[0], state[1] = b, i
+                return s, done
+        end = tails[cur]
+        lim = (b + 2) << sh  # a diagonal step to this distance or more lands in n2
+        while i < end:  # in chunks that cannot overfill a bucket
+            t1, t2 = tails[n1], tails[n2]
+            room = min((cap - t1) // 8, (cap - t2) // 4, budget - popped)
+            if room <= 0:
+                state[0], state[1] = b, i
+                return (RUNNING if popped >= budget else GROW), done
+            stop = min(end, i + room)
+            popped += stop - i
+            for j in range(i, stop):
+                e = buckets[cur, j]
+                c = e & CELL_MASK
+                dc = e >> CELL_BITS
+                if pot[c] != dc:
+                    continue
+                done += 1
+                ns = dc + straight
+                nd = dc + diagonal
+                pe, pn, pw, ps = pot[c + row], pot[c + 1], pot[c - row], pot[c - 1]
+                fe, fn, fw, fs = _free(pe), _free(pn), _free(pw), _free(ps)
+                hs = ns << CELL_BITS
+                if fe and ns < pe:
+                    pot[c + row] = ns
+                    buckets[n1, t1] = hs | (c + row)
                     t1 += 1
-        tail[1] = t1
-        if (few and _is_target(c, targets) or not few and (done & 255) == 0) \
-                and _targets_settled(pot, targets, k + 1):
-            return SETTLED, k, done
+                if fn and ns < pn:
+                    pot[c + 1] = ns
+                    buckets[n1, t1] = hs | (c + 1)
+                    t1 += 1
+                if fw and ns < pw:
+                    pot[c - row] = ns
+                    buckets[n1, t1] = hs | (c - row)
+                    t1 += 1
+                if fs and ns < ps:
+                    pot[c - 1] = ns
+                    buckets[n1, t1] = hs | (c - 1)
+                    t1 += 1
+                hd = nd << CELL_BITS
+                far = nd >= lim
+                for a, z, off in ((fe, fn, row + 1), (fn, fw, 1 - row), (fw, fs, -row - 1),
+                                  (fs, fe, row - 1)):
+                    if a and z:
+                        m = c + off
+                        pm = pot[m]
+                        if _free(pm) and nd < pm:
+                            pot[m] = nd
+                            if far:
+                                buckets[n2, t2] = hd | m
+                                t2 += 1
+                            else:
+                                buckets[n1, t1] = hd | m
+                                t1 += 1
+            tails[n1], tails[n2] = t1, t2
+            i = stop
+        tails[cur] = 0
+        b += 1
+        i = 0
+
+
+def neighbour_masks(offsets, tstart, tcells) -> np.ndarray:
+    """Per move, the bitmask of the neighbours it needs free (its own end cell and each
+    touched cell, by their index among ``offsets``); ``[-1]`` when some touched cell is
+    no neighbour (16 directions and more) or there are more than 63 neighbours."""
+    index = {int(o): k for k, o in enumerate(np.asarray(offsets).tolist())}
+    if len(index) > 63:
+        return np.array([-1], dtype=np.int64)
+    need = np.zeros(len(index), dtype=np.int64)
+    for d in range(len(index)):
+        bits = 1 << d
+        for t in tcells[tstart[d]:tstart[d + 1]]:
+            if int(t) not in index:
+                return np.array([-1], dtype=np.int64)
+            bits |= 1 << index[int(t)]
+        need[d] = bits
+    return need
 
 
 def distance_scale(lengths, shape) -> int:
@@ -264,6 +313,7 @@ class DistanceWave:
                              f"{CELL_MASK:,}")
         self.pot = pot
         self.offsets, self.tstart, self.tcells = offsets, tstart, tcells
+        self.need = neighbour_masks(offsets, tstart, tcells)
         self.lengths = np.asarray(lengths, dtype=np.float64)
         self.goals = np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64)))
         self.scale = distance_scale(self.lengths, shape)
@@ -272,6 +322,7 @@ class DistanceWave:
         self.row = row if len(shape) == 2 and set(np.asarray(offsets).tolist()) == eight \
             and len(offsets) == 8 else 0  # the unrolled 2D 8-neighbour kernel
         self.restarts = 0
+        self.grown = 0  # times the buckets were enlarged
         self.expanded = 0  # cells expanded, over restarts too (a restart redoes them)
         self._start_over()
 
@@ -279,31 +330,34 @@ class DistanceWave:
         if self.restarts:  # back to the untouched grid: keep OBSTACLE and OUTSIDE
             self.pot[(self.pot >= 0) & (self.pot != OUTSIDE)] = UNREACHED
         self.costs = np.floor(self.lengths * self.scale).astype(np.int64)
-        if self.costs.min() < 1:
+        width = int(self.costs.min())
+        if width < 1:
             raise ValueError("every move needs a positive cost")
-        # one FIFO queue per distinct step cost, the unrolled kernel's: unit, diagonal
-        levels, self.cls = np.unique(self.costs, return_inverse=True)
-        self.levels = levels.astype(np.int64)
-        self.cls = self.cls.astype(np.int64)
-        cap = 1 << max(10, int(2 * len(self.goals) + _ROOM).bit_length())
-        self.queues = np.empty((len(self.levels), cap), dtype=np.int64)
-        self.head = np.zeros(len(self.levels), dtype=np.int64)
-        self.tail = np.zeros(len(self.levels), dtype=np.int64)
+        # buckets one unit move wide: the width must be a power of two (it is: the scale
+        # is one and every unit move has length 1)
+        self.shift = width.bit_length() - 1
+        if 1 << self.shift != width:
+            raise ValueError(f"the unit move's cost {width} is no power of two")
+        ring = 1 << (int(self.costs.max()) // width + 1).bit_length()
+        cap = 1 << max(10, int(2 * len(self.goals) + 2 * len(self.offsets)).bit_length())
+        self.buckets = np.empty((ring, cap), dtype=np.int64)
+        self.tails = np.zeros(ring, dtype=np.int64)
         self.pot[self.goals] = 0
-        self.queues[0, :len(self.goals)] = self.goals  # distance 0
-        self.tail[0] = len(self.goals)
-        self.k = -1  # no distance popped yet
+        self.buckets[0, :len(self.goals)] = self.goals  # distance 0
+        self.tails[0] = len(self.goals)
+        self.state = np.zeros(2, dtype=np.int64)  # the lowest bucket, the next entry of it
         self.done = False
 
     @property
     def width(self) -> int:
         """The smallest step cost (potential units of a unit move)."""
-        return int(self.costs.min())
+        return 1 << self.shift
 
     @property
     def radius(self) -> int:
-        """Every potential below this is final; cells not final are at least this far."""
-        return NO_RADIUS if self.done else self.k + 1
+        """Every potential below this is final; cells not final are at least this far
+        (the end of the lowest bucket)."""
+        return NO_RADIUS if self.done else int(self.state[0] + 1) << self.shift
 
     def run(self, targets=(), should_stop=None, budget: int = 1 << 18) -> bool:
         """Wave until every cell of ``targets`` is final (all cells when empty); False
@@ -311,21 +365,22 @@ class DistanceWave:
         targets = np.asarray(targets, dtype=np.int64)
         while not self.done:
             if self.row:
-                status, self.k, n = octile_kernel(
-                    self.pot, self.queues, self.head, self.tail, self.k,
-                    int(self.levels[0]), int(self.levels[1]), self.row, targets, budget)
+                status, n = octile_kernel(self.pot, self.buckets, self.tails, self.state,
+                                          self.shift, int(self.costs.max()), self.row,
+                                          targets, budget)
             else:
-                status, self.k, n = fifo_kernel(
-                    self.pot, self.queues, self.head, self.tail, self.k, self.cls,
-                    self.levels, self.offsets, self.tstart, self.tcells, targets, budget)
+                status, n = bucket_kernel(self.pot, self.buckets, self.tails, self.state,
+                                          self.shift, self.costs, self.offsets, self.need,
+                                          self.tstart, self.tcells, targets, budget)
             self.expanded += n
             if status == SETTLED:
                 return True
             if status == EXHAUSTED:
                 self.done = True
-                self.queues = None  # release the frontier
+                self.buckets = None  # release the frontier
             elif status == GROW:
                 self._grow()
+                self.grown += 1
             elif status == OVERFLOW:
                 self.scale = max(1, self.scale // 16)
                 self.restarts += 1
@@ -335,12 +390,8 @@ class DistanceWave:
         return True
 
     def _grow(self) -> None:
-        """Twice the capacity, every queue's entries kept in order from index 0."""
-        old, cap = self.queues, self.queues.shape[1]
-        new = np.empty((old.shape[0], 2 * cap), dtype=np.int64)
+        """Twice the capacity, every bucket's entries kept."""
+        old = self.buckets
+        self.buckets = np.empty((old.shape[0], 2 * old.shape[1]), dtype=np.int64)
         for q in range(old.shape[0]):
-            idx = np.arange(self.head[q], self.tail[q]) & (cap - 1)
-            new[q, :idx.size] = old[q, idx]
-            self.tail[q] -= self.head[q]
-            self.head[q] = 0
-        self.queues = new
+            self.buckets[q, :self.tails[q]] = old[q, :self.tails[q]]
