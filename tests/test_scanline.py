@@ -134,6 +134,49 @@ def test_a_box_is_filled_with_the_cells_the_layer_by_layer_fill_marks():
         assert (a == b).all(), (lo, hi)
 
 
+def test_regions_filled_at_once_are_the_cells_each_region_fills_alone():
+    # boxes are detected and filled all together; every other convex set (a tilted box,
+    # a tetrahedron, a box with a corner missing or repeated) by the layer fill: the
+    # cells must be those of filling each region alone, and detection that of box_bounds
+    from potplan.globalmap.geometry import box_bounds, box_bounds_many
+    from potplan.globalmap.potentials import new_potential_array
+    from potplan.globalmap.scanline import fill_regions_3d
+
+    rng = np.random.default_rng(11)
+    regions = []
+    for k in range(60):
+        lo = np.round(rng.uniform(-1, 6, 3), 1)
+        hi = lo + np.round(rng.uniform(0.1, 3, 3), 1)
+        box = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                        for z in (lo[2], hi[2])])
+        kind = k % 5
+        if kind == 1:  # tilted about z
+            c, s_ = np.cos(0.3), np.sin(0.3)
+            box = box @ np.array([[c, -s_, 0], [s_, c, 0], [0, 0, 1]])
+        elif kind == 2:
+            box = box[:4] + [[0, 0, 0], [0.4, 0, 0], [0, 0.4, 0], [0, 0, 0.4]]
+        elif kind == 3:
+            box = box[:7]  # a corner missing
+        elif kind == 4:
+            box = np.vstack([box, box[:1]])  # a corner twice: still a box
+        regions.append(box[rng.permutation(len(box))])
+    ok, lo, hi = box_bounds_many(regions)
+    for r, o, a, b in zip(regions, ok, lo, hi):
+        want = box_bounds(r)
+        assert o == (want is not None)
+        if o:
+            assert a.tolist() == want[0] and b.tolist() == want[1]
+    assert 0 < ok.sum() < len(regions)
+    at_once = new_potential_array((10, 9, 8), 1)
+    fill_regions_3d(at_once, regions, (0, 0, 0), 0.5, 1)
+    alone = new_potential_array((10, 9, 8), 1)
+    for r in regions:
+        one = new_potential_array((10, 9, 8), 1)
+        fill_convex_3d(one, r, (0, 0, 0), 0.5, 1)
+        alone[one == OBSTACLE] = OBSTACLE
+    assert (at_once == alone).all()
+
+
 def test_grown_boxes_are_the_minkowski_sum_of_the_boxes():
     from potplan.globalmap.grown import modify_obstacles
     from potplan.globalmap.pipeline import PlanningGeometry

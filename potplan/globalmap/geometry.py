@@ -147,6 +147,37 @@ def box_bounds(points, tol: float = 1e-12):
     return lo.tolist(), hi.tolist()
 
 
+def box_bounds_many(point_sets, tol: float = 1e-12):
+    """:func:`box_bounds` of many point sets at once: ``(is_box, lo, hi)``, a mask and
+    the ``(m, d)`` corners (NaN where no box).  Sets of exactly ``2**d`` points are
+    tested together; any other set by :func:`box_bounds` itself.
+
+    >>> ok, lo, hi = box_bounds_many([[[x, y] for x in (0, 2) for y in (1, 3)],
+    ...                               [[0, 0], [1, 0], [0, 1]]])
+    >>> ok.tolist(), lo[0].tolist(), hi[0].tolist()
+    ([True, False], [0.0, 1.0], [2.0, 3.0])
+    """
+    sets = [np.asarray(q, dtype=float) for q in point_sets]
+    d = sets[0].shape[1] if sets else 2
+    lo, hi = np.full((len(sets), d), np.nan), np.full((len(sets), d), np.nan)
+    ok = np.zeros(len(sets), dtype=bool)
+    even = np.array([len(q) == 2 ** d and q.shape[1] == d for q in sets], dtype=bool)
+    for i in np.flatnonzero(~even):  # any other count: one at a time
+        b = box_bounds(sets[i], tol)
+        if b is not None:
+            ok[i], lo[i], hi[i] = True, b[0], b[1]
+    idx = np.flatnonzero(even)
+    if len(idx):
+        p = np.stack([sets[i] for i in idx])  # (k, 2**d, d)
+        a, b = p.min(axis=1), p.max(axis=1)
+        at_lo, at_hi = np.abs(p - a[:, None]) <= tol, np.abs(p - b[:, None]) <= tol
+        code = (at_hi * (1 << np.arange(d))).sum(axis=2)  # the corner each point is
+        every = (np.sort(code, axis=1) == np.arange(2 ** d)).all(axis=1)
+        box = (at_lo | at_hi).all(axis=(1, 2)) & (b - a > tol).all(axis=1) & every
+        ok[idx[box]], lo[idx[box]], hi[idx[box]] = True, a[box], b[box]
+    return ok, lo, hi
+
+
 def reflect(points) -> np.ndarray:
     """The robot reflected through its reference point, ``-R`` (paper 6.2.2.2).
 

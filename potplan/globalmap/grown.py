@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numba
 import numpy as np
 
-from .geometry import box_bounds, convex_pieces, hull_3d, reflect
+from .geometry import box_bounds, box_bounds_many, convex_pieces, hull_3d, reflect
 from .ragged import convex_hulls_2d, halfspaces_2d, minkowski_sums_2d, ragged, split, triangles_2d
 
 HULLS = ("convex", "exact")
@@ -118,24 +118,28 @@ def _grow_3d(geometry) -> GrownObstacles:
     robot = reflect(hull_3d(geometry.robot)[0])
     rbox = box_bounds(robot)
     count = len(geometry.obstacles)
-    pieces, normals, offsets, owner = [None] * count, [], [], []
-    boxes = [box_bounds(o) for o in geometry.obstacles] if rbox else [None] * count
-    for i, (obs, b) in enumerate(zip(geometry.obstacles, boxes)):
-        if b is not None:
-            lo, hi = np.add(b[0], rbox[0]), np.add(b[1], rbox[1])
-            pieces[i] = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                                  for z in (lo[2], hi[2])])
-            n, d = np.vstack([-np.eye(3), np.eye(3)]), np.r_[-lo, hi]
-        else:  # a qhull call per other convex obstacle
-            o = hull_3d(obs)[0]
-            pieces[i], _, (n, d) = hull_3d((o[:, None, :] + robot[None, :, :]).reshape(-1, 3))
-        normals.append(n)
-        offsets.append(d)
-        owner.append(np.full(len(d), i))
-    if not pieces:
+    if not count:
         return GrownObstacles(np.zeros((0, 3)), np.zeros(0, np.int64), np.zeros(0, np.int64), 0)
+    is_box, lo, hi = box_bounds_many(geometry.obstacles)
+    if rbox is None:
+        is_box[:] = False
+    else:
+        lo, hi = lo + rbox[0], hi + rbox[1]
+    pieces, normals, offsets = [None] * count, [None] * count, [None] * count
+    corner = (np.arange(8)[:, None] >> np.array([2, 1, 0])) & 1  # x outer, z inner
+    boxes = np.flatnonzero(is_box)
+    verts = np.where(corner[None].astype(bool), hi[boxes, None, :], lo[boxes, None, :])
+    box_normals = np.vstack([-np.eye(3), np.eye(3)])
+    box_offsets = np.concatenate([-lo, hi], axis=1)
+    for k, i in enumerate(boxes.tolist()):
+        pieces[i], normals[i], offsets[i] = verts[k], box_normals, box_offsets[i]
+    for i in np.flatnonzero(~is_box):  # a qhull call per other convex obstacle
+        o = hull_3d(geometry.obstacles[i])[0]
+        pieces[i], _, (normals[i], offsets[i]) = hull_3d(
+            (o[:, None, :] + robot[None, :, :]).reshape(-1, 3))
+    owner = np.repeat(np.arange(count), [len(d) for d in offsets])
     verts, own = ragged(pieces)
-    planes = (np.vstack(normals), np.concatenate(offsets), np.concatenate(owner))
+    planes = (np.vstack(normals), np.concatenate(offsets), owner)
     return GrownObstacles(verts, own, np.arange(count), count, planes)
 
 

@@ -75,7 +75,7 @@ from .grid import GridSpec, neighbourhood
 from .grown import HULLS, GeometryChecker, GrownObstacles, modify_obstacles, obstacle_regions
 from .ours.raster_layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
 from .potentials import OBSTACLE, Potentials, new_potential_array
-from .scanline import fill_convex_3d, fill_polygons
+from .scanline import fill_polygons, fill_regions_3d
 
 __all__ = ["HULLS", "MODES", "GeometryChecker", "GrownObstacles", "PlanningGeometry",
            "PotentialField", "default_resolution", "field_from_geometry", "fill_obstacles",
@@ -144,17 +144,16 @@ def fill_obstacles(spec: GridSpec, regions: list[np.ndarray], should_stop=None) 
     obstacle cells -1, other inside cells "infinity", padding "infinity" (6.2.2.1).
 
     Raises TimeoutError when ``should_stop()`` becomes true between two slices of
-    regions (2D: 4096 polygons a compiled call; 3D: one convex region at a time).
+    regions (2D: 4096 polygons a compiled call; 3D: before each region that is no axis-aligned box).
     """
     pot = new_potential_array(spec.padded_shape, spec.pad)
-    step = 4096 if spec.dim == 2 else 1
-    for k in range(0, len(regions), step):
+    if spec.dim == 3:
+        fill_regions_3d(pot, regions, spec.lo, spec.resolution, spec.pad, should_stop)
+        return pot
+    for k in range(0, len(regions), 4096):
         if should_stop is not None and should_stop():
             raise TimeoutError("stopped while filling obstacles")
-        if spec.dim == 2:
-            fill_polygons(pot, regions[k:k + step], spec.lo, spec.resolution, spec.pad)
-        else:
-            fill_convex_3d(pot, regions[k], spec.lo, spec.resolution, spec.pad)
+        fill_polygons(pot, regions[k:k + 4096], spec.lo, spec.resolution, spec.pad)
     return pot
 
 

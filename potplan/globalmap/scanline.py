@@ -28,7 +28,7 @@ import math
 import numba
 import numpy as np
 
-from .geometry import box_bounds, convex_hull_3d
+from .geometry import box_bounds, box_bounds_many, convex_hull_3d
 from .potentials import OBSTACLE
 
 _EPS = 1e-9
@@ -221,6 +221,35 @@ def fill_box_3d(pot: np.ndarray, lo_box, hi_box, lo, resolution: float, pad: int
             return
         index.append(slice(pad + i0, pad + i1 + 1))
     pot[tuple(index)] = OBSTACLE
+
+
+def fill_boxes_3d(pot: np.ndarray, lo_boxes, hi_boxes, lo, resolution: float,
+                  pad: int) -> None:
+    """:func:`fill_box_3d` for many boxes (rows of ``lo_boxes``, ``hi_boxes``): the same
+    cells, their index ranges computed for all boxes at once."""
+    a = to_cell_coords(np.asarray(lo_boxes, dtype=float), lo, resolution)
+    b = to_cell_coords(np.asarray(hi_boxes, dtype=float), lo, resolution)
+    inner = np.array([s - 2 * pad for s in pot.shape])
+    i0 = np.maximum(0, np.ceil(a - _EPS)).astype(np.int64) + pad
+    i1 = np.minimum(inner - 1, np.floor(b + _EPS)).astype(np.int64) + pad + 1
+    for (x0, y0, z0), (x1, y1, z1) in zip(i0[(i1 > i0).all(axis=1)].tolist(),
+                                          i1[(i1 > i0).all(axis=1)].tolist()):
+        pot[x0:x1, y0:y1, z0:z1] = OBSTACLE
+
+
+def fill_regions_3d(pot: np.ndarray, regions, lo, resolution: float, pad: int,
+                    should_stop=None) -> None:
+    """Fill many convex 3D point sets: the axis-aligned boxes among them at once
+    (:func:`fill_boxes_3d`), any other one by :func:`fill_convex_3d`; ``should_stop()``
+    is polled before each of those (raises TimeoutError)."""
+    if not len(regions):
+        return
+    is_box, lo_b, hi_b = box_bounds_many(regions)
+    fill_boxes_3d(pot, lo_b[is_box], hi_b[is_box], lo, resolution, pad)
+    for i in np.flatnonzero(~is_box):
+        if should_stop is not None and should_stop():
+            raise TimeoutError("stopped while filling obstacles")
+        fill_convex_3d(pot, regions[i], lo, resolution, pad)
 
 
 def fill_convex_3d(pot: np.ndarray, points, lo, resolution: float, pad: int) -> None:
