@@ -346,19 +346,31 @@ class AStarSearch:
             self._reset(start, nseen)
 
     def _path(self, start: int, goal: int):
-        out = []
-        c = goal
-        while True:
-            code = int(self.parent[c])
-            if code >= CLOSED:
-                code -= CLOSED
-            if code == START_DIR:
-                out.append((c, -1))
-                break
-            out.append((c, code))
-            c -= int(self.offsets[code])
-        out.reverse()
-        return out
+        cells, dirs = _trace(self.parent, self.offsets, goal)
+        return list(zip(cells.tolist(), dirs.tolist()))
+
+
+@numba.njit(cache=True)
+def _trace(parent, offsets, goal):
+    """The path from the start to ``goal`` by the parents' directions: (cells, the
+    direction that entered each; -1 at the start)."""
+    n, c = 1, goal
+    while True:  # its length first
+        code = parent[c] - CLOSED if parent[c] >= CLOSED else parent[c]
+        if code == START_DIR:
+            break
+        c -= offsets[code]
+        n += 1
+    cells = np.empty(n, dtype=np.int64)
+    dirs = np.empty(n, dtype=np.int64)
+    c = goal
+    for k in range(n - 1, -1, -1):
+        code = parent[c] - CLOSED if parent[c] >= CLOSED else parent[c]
+        cells[k] = c
+        dirs[k] = -1 if code == START_DIR else code
+        if code != START_DIR:
+            c -= offsets[code]
+    return cells, dirs
 
 
 def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tcells,
