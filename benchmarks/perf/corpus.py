@@ -178,6 +178,9 @@ def main(argv=None) -> int:
         wall = time.perf_counter() - t0
         if res.returncode != 0:
             print(f"benchmark run exited {res.returncode}: {res.stderr.strip()[-500:]}")
+        if not (out / "runs.jsonl").is_file():
+            print(f"no runs stored in {out}")
+            return 1
         recs = [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines() if x]
     solve = sum(r["time_s"] for r in recs if math.isfinite(r.get("time_s", math.nan)))
     n = len(recs)
