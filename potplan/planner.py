@@ -358,12 +358,15 @@ class PotentialAStar(ob.Planner):
         """Work done by the last solve: grid cells, wave and A* expansions, repairs, the
         exact segment checks the planner made itself, and where its time went
         (:attr:`timings`: growing and filling the grid, the wave, the search with the
-        joins and the path's points, the exact checks of the grid paths)."""
+        joins and the path's points, the exact checks of the grid paths), and the wave's
+        speed, ``wave_cells_per_ms`` (when it settled any cell)."""
         r = self.last_result
         out = {"cells": self._field.spec.cells if self._field is not None else 0}
         out.update(self.timings)
         if r is not None:
             out.update(expanded=r.expanded, wave_expanded=r.wave_expanded, repairs=r.repairs)
+            if r.wave_expanded and self.timings.get("wave_s", 0.0) > 0:
+                out["wave_cells_per_ms"] = r.wave_expanded / (self.timings["wave_s"] * 1e3)
         if self._checker is not None:
             out["own_segment_checks"] = self._checker.segment_checks
         return out

@@ -404,6 +404,8 @@ def test_a_new_problem_definition_on_the_same_space_reuses_the_map():
             "exact_solution"
         assert p.field is grid and p.timings["grid_s"] == 0.0
         assert p.counters["wave_expanded"] > 0  # resumed (same goal) or new goal
+        assert p.counters["wave_cells_per_ms"] == pytest.approx(
+            p.counters["wave_expanded"] / (p.timings["wave_s"] * 1e3))
         path = pdef.getSolutionPath()
         assert (path.getState(0)[0], path.getState(0)[1]) == start
     p.clear()

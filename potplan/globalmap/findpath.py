@@ -15,6 +15,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from .astar import descent
@@ -79,15 +80,35 @@ def compress(points: list) -> list:
     """
     if len(points) <= 2:
         return list(points)
-    p = np.asarray(points, dtype=float)
-    u, v = p[1:-1] - p[:-2], p[2:] - p[1:-1]
-    if p.shape[1] == 3:
-        cross = np.linalg.norm(np.cross(u, v), axis=1)
-    else:
-        cross = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
-    scale = np.maximum(1.0, np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
-    turn = (cross > 1e-12 * scale) | (np.einsum("ij,ij->i", u, v) < 0)
-    return [points[i] for i in np.flatnonzero(np.r_[True, turn, True])]
+    keep = _corners(np.asarray(points, dtype=float))
+    return [points[i] for i in np.flatnonzero(keep).tolist()]
+
+
+@numba.njit(cache=True)
+def _corners(p):
+    """Which points of a polyline to keep: both ends, and every point where the
+    direction turns (cross product above 1e-12 of the legs' lengths' product, or the
+    legs point back)."""
+    n, dim = p.shape
+    keep = np.ones(n, dtype=np.bool_)
+    for i in range(1, n - 1):
+        uu = vv = uv = 0.0
+        u = p[i] - p[i - 1]
+        v = p[i + 1] - p[i]
+        for k in range(dim):
+            uu += u[k] * u[k]
+            vv += v[k] * v[k]
+            uv += u[k] * v[k]
+        if dim == 3:
+            cx = u[1] * v[2] - u[2] * v[1]
+            cy = u[2] * v[0] - u[0] * v[2]
+            cz = u[0] * v[1] - u[1] * v[0]
+            cross = math.sqrt(cx * cx + cy * cy + cz * cz)
+        else:
+            cross = abs(u[0] * v[1] - u[1] * v[0])
+        scale = max(1.0, math.sqrt(uu) * math.sqrt(vv))
+        keep[i] = cross > 1e-12 * scale or uv < 0
+    return keep
 
 
 def shortcut(points: list, checker) -> list:

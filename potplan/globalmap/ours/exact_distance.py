@@ -242,10 +242,22 @@ def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget
         i = 0
 
 
+_MASKS: dict[bytes, np.ndarray] = {}  # neighbour_masks by neighbourhood (a handful)
+
+
 def neighbour_masks(offsets, tstart, tcells) -> np.ndarray:
     """Per move, the bitmask of the neighbours it needs free (its own end cell and each
     touched cell, by their index among ``offsets``); ``[-1]`` when some touched cell is
     no neighbour (16 directions and more) or there are more than 63 neighbours."""
+    key = b"|".join(np.asarray(a, dtype=np.int64).tobytes() for a in (offsets, tstart, tcells))
+    if key not in _MASKS:
+        if len(_MASKS) > 64:
+            _MASKS.clear()
+        _MASKS[key] = _masks(offsets, tstart, tcells)
+    return _MASKS[key]
+
+
+def _masks(offsets, tstart, tcells) -> np.ndarray:
     index = {int(o): k for k, o in enumerate(np.asarray(offsets).tolist())}
     if len(index) > 63:
         return np.array([-1], dtype=np.int64)
