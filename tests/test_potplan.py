@@ -26,7 +26,7 @@ from potplan.globalmap.pipeline import (
 )
 from potplan.globalmap.potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, Potentials
 
-from support import BASE_2D, SCENES
+from support import BASE_2D, REPO, SCENES
 
 # -- neighbour sets (6.2.1.1 (iv), 6.2.2.4) --
 
@@ -586,6 +586,43 @@ def test_the_wave_grows_its_queues_and_stays_exact_on_a_large_open_grid():
     got = pot.reshape(f.padded_shape)[1:-1, 1:-1] / w.scale
     assert np.all(got <= octile + 1e-12) and np.all(got >= octile - 2 * n / w.scale)
     assert first == 1024
+
+
+@pytest.mark.parametrize("shape,directions,kind", [((24, 21, 17), 26, "26"),
+                                                  ((90, 70), 8, "octile")])
+def test_the_written_out_kernels_give_the_general_kernels_potentials(shape, directions, kind):
+    # the unrolled kernels hard-code each move's rule; they must settle exactly what the
+    # general kernel settles from the touched-cell lists: stopped at a target, resumed in
+    # small budgets (RUNNING), with the buckets grown from a tiny capacity, and complete
+    from potplan.globalmap.ours.exact_distance import DistanceWave
+
+    rng = np.random.default_rng(directions)
+    occ = rng.random(shape) < 0.25
+    goal = tuple(s // 2 for s in shape)
+    far = tuple(0 for _ in shape)
+    occ[goal] = occ[far] = False
+    f = PotentialField.from_occupancy(occ, directions)
+    waves = []
+    for unrolled in (True, False):
+        pot = f.fresh_potentials()
+        w = DistanceWave(pot, f.spec.flat(goal), f.offsets, f.tstart, f.tcells, f.lengths,
+                         f.padded_shape, unrolled=unrolled)
+        w.buckets = w.buckets[:, :64]  # grow from 64 entries
+        assert w.kernel == (kind if unrolled else "general")
+        assert w.run([f.spec.flat(far)], budget=97)
+        waves.append((pot.copy(), w.radius, w.expanded))
+        assert w.run()
+        waves.append((pot.copy(), w.radius, w.expanded))
+        assert w.grown >= 1
+    (a, ra, ea), (b, rb, eb), (c, rc, ec), (d, rd, ed) = waves
+    assert ra == rc and ea == ec and np.array_equal(a, c)  # stopped at the same point
+    assert rb == rd == NO_RADIUS and eb == ed and np.array_equal(b, d)
+
+
+def test_the_written_out_3d_kernel_is_its_generators_output():
+    from potplan.globalmap.ours import unroll
+
+    assert (REPO / "potplan/globalmap/ours/wave26.py").read_text() == unroll.source()
 
 
 @pytest.mark.parametrize("count", [3, 40])  # few targets tested on each pop, many in rounds

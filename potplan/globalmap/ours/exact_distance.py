@@ -16,49 +16,21 @@ import math
 import numba
 import numpy as np
 
-from ..potentials import NO_RADIUS, OBSTACLE, OUTSIDE, UNREACHED, move_allowed
-
-#: the largest distance a :class:`DistanceWave` stores (below the sentinels)
-DISTANCE_LIMIT = 2**31 - 64
-
-SETTLED, RUNNING, EXHAUSTED, GROW, OVERFLOW = 0, 1, 2, 3, 4
-#: an entry of a bucket is ``distance << CELL_BITS | cell``: one int64
-CELL_BITS = 32
-CELL_MASK = (1 << CELL_BITS) - 1
-
-
-@numba.njit(cache=True)
-def _targets_settled(pot, targets, radius):
-    """Every target is an obstacle, outside, or has a final potential below ``radius``."""
-    if targets.shape[0] == 0:
-        return False  # no targets: run the wave to completion
-    for t in targets:
-        v = pot[t]
-        if v == OBSTACLE or v == OUTSIDE:
-            continue
-        if v >= radius:
-            return False
-    return True
-
-
-@numba.njit(cache=True, inline="always")
-def _free(v):
-    """Neither OBSTACLE (-1) nor OUTSIDE: one unsigned comparison."""
-    return np.uint32(v) < np.uint32(OUTSIDE)
-
-
-@numba.njit(cache=True)
-def _bucket_start(pot, tails, b, sh, top, targets, check):
-    """The checks made when bucket ``b`` becomes the lowest: EXHAUSTED (every bucket
-    empty), OVERFLOW (a distance could pass DISTANCE_LIMIT), SETTLED (every target below
-    the radius ``(b + 1) << sh``; only when ``check``), else RUNNING."""
-    if tails.max() == 0:
-        return EXHAUSTED
-    if ((b + 1) << sh) + top > DISTANCE_LIMIT:
-        return OVERFLOW
-    if check and _targets_settled(pot, targets, (b + 1) << sh):
-        return SETTLED
-    return RUNNING
+from ..potentials import NO_RADIUS, OUTSIDE, UNREACHED, move_allowed
+from .bucket_ring import (
+    CELL_BITS,
+    CELL_MASK,
+    DISTANCE_LIMIT,
+    EXHAUSTED,
+    GROW,
+    OVERFLOW,
+    RUNNING,
+    SETTLED,
+    bucket_start,
+    free_value,
+    targets_settled,
+)
+from .wave26 import kernel26
 
 
 @numba.njit(cache=True, inline="always")
@@ -76,7 +48,7 @@ def _expand_masked(pot, buckets, tails, ring, sh, c, dc, costs, offsets, need, p
     for d in range(offsets.shape[0]):
         v = pot[c + offsets[d]]
         pn[d] = v
-        free |= np.int64(_free(v)) << d
+        free |= np.int64(free_value(v)) << d
     for d in range(offsets.shape[0]):
         nd = dc + costs[d]
         if (free & need[d]) == need[d] and nd < pn[d]:
@@ -89,7 +61,7 @@ def _expand_listed(pot, buckets, tails, ring, sh, c, dc, costs, offsets, tstart,
     for d in range(offsets.shape[0]):
         n = c + offsets[d]
         nd = dc + costs[d]
-        if _free(pot[n]) and nd < pot[n] and move_allowed(pot, c, d, tstart, tcells):
+        if free_value(pot[n]) and nd < pot[n] and move_allowed(pot, c, d, tstart, tcells):
             _push(pot, buckets, tails, ring, sh, n, nd)
 
 
@@ -113,7 +85,7 @@ def bucket_kernel(pot, buckets, tails, state, sh, costs, offsets, need, tstart, 
     ``need[d]`` (when ``need[0] >= 0``) is the bitmask of the neighbours that move ``d``
     needs free (its end cell and every cell its segment touches, all of them among the
     neighbours: the 3D 26-neighbourhood): one load of each neighbour, one mask test a
-    move (:func:`_expand_masked`); otherwise the touched-cell lists are walked.
+    move (``_expand_masked``); otherwise the touched-cell lists are walked.
 
     Stops with SETTLED as soon as every target is final, RUNNING after about ``budget``
     entries, EXHAUSTED when the wave is complete, GROW when a bucket needs more room
@@ -124,14 +96,14 @@ def bucket_kernel(pot, buckets, tails, state, sh, costs, offsets, need, tstart, 
     pn = np.empty(moves, dtype=pot.dtype)
     b, i = state[0], state[1]
     done = popped = last = 0
-    if _targets_settled(pot, targets, (b + 1) << sh):
+    if targets_settled(pot, targets, (b + 1) << sh):
         return SETTLED, done
     while True:
         cur = b & ring
         if i == 0:
             check = targets.shape[0] <= 8 or done - last >= targets.shape[0]
             last = done if check else last
-            s = _bucket_start(pot, tails, b, sh, np.int64(costs.max()), targets, check)
+            s = bucket_start(pot, tails, b, sh, np.int64(costs.max()), targets, check)
             if s != RUNNING:
                 state[0], state[1] = b, i
                 return s, done
@@ -171,14 +143,14 @@ def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget
     straight = np.int64(1) << sh
     b, i = state[0], state[1]
     done = popped = last = 0
-    if _targets_settled(pot, targets, (b + 1) << sh):
+    if targets_settled(pot, targets, (b + 1) << sh):
         return SETTLED, done
     while True:
         cur, n1, n2 = b & 3, (b + 1) & 3, (b + 2) & 3
         if i == 0:
             check = targets.shape[0] <= 8 or done - last >= targets.shape[0]
             last = done if check else last
-            s = _bucket_start(pot, tails, b, sh, diagonal, targets, check)
+            s = bucket_start(pot, tails, b, sh, diagonal, targets, check)
             if s != RUNNING:
                 state[0], state[1] = b, i
                 return s, done
@@ -202,7 +174,7 @@ def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget
                 ns = dc + straight
                 nd = dc + diagonal
                 pe, pn, pw, ps = pot[c + row], pot[c + 1], pot[c - row], pot[c - 1]
-                fe, fn, fw, fs = _free(pe), _free(pn), _free(pw), _free(ps)
+                fe, fn, fw, fs = free_value(pe), free_value(pn), free_value(pw), free_value(ps)
                 hs = ns << CELL_BITS
                 if fe and ns < pe:
                     pot[c + row] = ns
@@ -227,7 +199,7 @@ def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget
                     if a and z:
                         m = c + off
                         pm = pot[m]
-                        if _free(pm) and nd < pm:
+                        if free_value(pm) and nd < pm:
                             pot[m] = nd
                             if far:
                                 buckets[n2, t2] = hd | m
@@ -270,6 +242,35 @@ def _masks(offsets, tstart, tcells) -> np.ndarray:
             bits |= 1 << index[int(t)]
         need[d] = bits
     return need
+
+
+def unrolled_kind(offsets, need, shape) -> str:
+    """"octile" or "26" when the neighbourhood is the full 2D or 3D one with its usual
+    rule (a diagonal needs the orthogonal cells it passes: the faces, and in 3D the
+    edges, of its segment), compared by the neighbour masks; else "general"."""
+    from .unroll import MOVES, touched
+
+    offs = [int(o) for o in np.asarray(offsets).tolist()]
+    if len(shape) == 2:
+        row = int(shape[-1])
+        moves = [(a, b, 0) for a in (-1, 0, 1) for b in (-1, 0, 1) if (a, b) != (0, 0)]
+        flat = {m: m[0] * row + m[1] for m in moves}
+        kind = "octile"
+    elif len(shape) == 3:
+        sx, sy = int(shape[1] * shape[2]), int(shape[2])
+        moves = MOVES
+        flat = {m: m[0] * sx + m[1] * sy + m[2] for m in moves}
+        kind = "26"
+    else:
+        return "general"
+    if sorted(offs) != sorted(flat.values()) or need[0] < 0:
+        return "general"
+    index = {o: k for k, o in enumerate(offs)}
+    for m in moves:
+        want = sum(1 << index[flat[t]] for t in [m] + touched(m))
+        if int(need[index[flat[m]]]) != want:
+            return "general"
+    return kind
 
 
 def distance_scale(lengths, shape) -> int:
@@ -319,7 +320,8 @@ class DistanceWave:
     [2.8284, 2.4142]
     """
 
-    def __init__(self, pot: np.ndarray, goal, offsets, tstart, tcells, lengths, shape):
+    def __init__(self, pot: np.ndarray, goal, offsets, tstart, tcells, lengths, shape, *,
+                 unrolled: bool = True):
         if pot.size > CELL_MASK:
             raise ValueError(f"a grid of {pot.size:,} cells (padded) is beyond the wave's "
                              f"{CELL_MASK:,}")
@@ -329,10 +331,11 @@ class DistanceWave:
         self.lengths = np.asarray(lengths, dtype=np.float64)
         self.goals = np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64)))
         self.scale = distance_scale(self.lengths, shape)
-        row = int(shape[-1])
-        eight = {row, 1, -row, -1, row + 1, row - 1, 1 - row, -row - 1}
-        self.row = row if len(shape) == 2 and set(np.asarray(offsets).tolist()) == eight \
-            and len(offsets) == 8 else 0  # the unrolled 2D 8-neighbour kernel
+        #: the kernel: "octile" (2D 8-neighbourhood), "26" (3D 26-neighbourhood), both
+        #: written out, or "general" (:func:`bucket_kernel`; always when not ``unrolled``)
+        self.kernel = unrolled_kind(offsets, self.need, shape) if unrolled else "general"
+        self.row = int(shape[-1])
+        self.strides = (int(shape[1] * shape[2]), int(shape[2])) if len(shape) == 3 else ()
         self.restarts = 0
         self.grown = 0  # times the buckets were enlarged
         self.expanded = 0  # cells expanded, over restarts too (a restart redoes them)
@@ -376,14 +379,7 @@ class DistanceWave:
         if ``should_stop()`` became true first."""
         targets = np.asarray(targets, dtype=np.int64)
         while not self.done:
-            if self.row:
-                status, n = octile_kernel(self.pot, self.buckets, self.tails, self.state,
-                                          self.shift, int(self.costs.max()), self.row,
-                                          targets, budget)
-            else:
-                status, n = bucket_kernel(self.pot, self.buckets, self.tails, self.state,
-                                          self.shift, self.costs, self.offsets, self.need,
-                                          self.tstart, self.tcells, targets, budget)
+            status, n = self._kernel(targets, budget)
             self.expanded += n
             if status == SETTLED:
                 return True
@@ -400,6 +396,19 @@ class DistanceWave:
             elif should_stop is not None and should_stop():
                 return False
         return True
+
+    def _kernel(self, targets, budget):
+        if self.kernel == "octile":
+            return octile_kernel(self.pot, self.buckets, self.tails, self.state, self.shift,
+                                 int(self.costs.max()), self.row, targets, budget)
+        if self.kernel == "26":
+            c1, c2, c3 = (int(self.costs[np.argmin(np.abs(self.lengths - math.sqrt(k)))])
+                          for k in (1, 2, 3))  # by move length (they are equal at scale 1)
+            return kernel26(self.pot, self.buckets, self.tails, self.state, self.shift,
+                            c1, c2, c3, *self.strides, targets, budget)
+        return bucket_kernel(self.pot, self.buckets, self.tails, self.state, self.shift,
+                             self.costs, self.offsets, self.need, self.tstart, self.tcells,
+                             targets, budget)
 
     def _grow(self) -> None:
         """Twice the capacity, every bucket's entries kept."""

@@ -1,0 +1,53 @@
+"""What the bucket kernels of the exact wave (our extension of the paper's wavefront,
+6.2.2.1: :mod:`potplan.globalmap.ours.exact_distance`, :mod:`potplan.globalmap.ours.wave26`)
+share: the entries' layout, the statuses, and the checks made when a bucket becomes the
+lowest."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..potentials import OBSTACLE, OUTSIDE
+
+#: the largest distance a :class:`DistanceWave` stores (below the sentinels)
+DISTANCE_LIMIT = 2**31 - 64
+
+SETTLED, RUNNING, EXHAUSTED, GROW, OVERFLOW = 0, 1, 2, 3, 4
+#: an entry of a bucket is ``distance << CELL_BITS | cell``: one int64
+CELL_BITS = 32
+CELL_MASK = (1 << CELL_BITS) - 1
+
+
+@numba.njit(cache=True)
+def targets_settled(pot, targets, radius):
+    """Every target is an obstacle, outside, or has a final potential below ``radius``."""
+    if targets.shape[0] == 0:
+        return False  # no targets: run the wave to completion
+    for t in targets:
+        v = pot[t]
+        if v == OBSTACLE or v == OUTSIDE:
+            continue
+        if v >= radius:
+            return False
+    return True
+
+
+@numba.njit(cache=True, inline="always")
+def free_value(v):
+    """Neither OBSTACLE (-1) nor OUTSIDE: one unsigned comparison."""
+    return np.uint32(v) < np.uint32(OUTSIDE)
+
+
+@numba.njit(cache=True)
+def bucket_start(pot, tails, b, sh, top, targets, check):
+    """The checks made when bucket ``b`` becomes the lowest: EXHAUSTED (every bucket
+    empty), OVERFLOW (a distance could pass DISTANCE_LIMIT), SETTLED (every target below
+    the radius ``(b + 1) << sh``; only when ``check``), else RUNNING."""
+    if tails.max() == 0:
+        return EXHAUSTED
+    if ((b + 1) << sh) + top > DISTANCE_LIMIT:
+        return OVERFLOW
+    if check and targets_settled(pot, targets, (b + 1) << sh):
+        return SETTLED
+    return RUNNING
