@@ -102,6 +102,8 @@ def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
     assert ok.status == "solved" and ok.certified and ok.length_ratio >= 1.0
     assert ok.reference_kind == "exact" and ok.motion_checks > 0 and ok.path[0] == [0.8, 5.0]
     assert len(store.records()) == 5
+    with pytest.raises(ChildProcessError):  # every run's child was reaped (no zombie left)
+        os.waitpid(-1, os.WNOHANG)
 
 
 def test_same_seed_reproduces_the_path():

@@ -16,6 +16,7 @@ the child sends its record back as one JSON line through a pipe.
 from __future__ import annotations
 
 import faulthandler
+import gc
 import os
 import resource
 import select
@@ -67,6 +68,7 @@ def _start(spec: RunSpec) -> _Child:
             while view:
                 n = os.write(w, view)
                 view = view[n:]
+            os.close(w)  # the parent reads its end now, not after this process's teardown
         except BaseException:
             code = 3
         finally:
@@ -75,11 +77,23 @@ def _start(spec: RunSpec) -> _Child:
     return _Child(spec, pid, r, time.monotonic())
 
 
-def _finish(child: _Child, killed: bool) -> RunRecord:
-    _, status = os.waitpid(child.pid, 0)
-    os.close(child.fd)
+def _finish(child: _Child, killed: bool, zombies: list | None = None) -> RunRecord:
+    """The run's record: the line the child sent, or why there is none.  A child that
+    sent a whole record is reaped later (``zombies``, :func:`_reap`): its teardown then
+    overlaps the next run instead of delaying it."""
     data = b"".join(child.chunks)
     spec = child.spec
+    if not killed and data.strip() and zombies is not None:
+        try:
+            rec = RunRecord.from_json(data.decode().strip().splitlines()[-1])
+        except (ValueError, TypeError):
+            pass  # unreadable: the exit status may say why
+        else:
+            os.close(child.fd)
+            zombies.append(child.pid)
+            return rec
+    _, status = os.waitpid(child.pid, 0)
+    os.close(child.fd)
     if killed:
         return RunRecord.for_spec(spec, RunStatus.TIMEOUT,
                                   f"killed {time.monotonic() - child.started:.1f} s after start "
@@ -101,6 +115,17 @@ def _finish(child: _Child, killed: bool) -> RunRecord:
                               f"{os.WEXITSTATUS(status)} and no result", FailureCode.CRASH.value)
 
 
+def _reap(zombies: list, block: bool = False) -> None:
+    """Collect the exit of children whose records are in (``block``: wait for all)."""
+    for pid in list(zombies):
+        try:
+            done, _ = os.waitpid(pid, 0 if block else os.WNOHANG)
+        except ChildProcessError:
+            done = pid
+        if done:
+            zombies.remove(pid)
+
+
 def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list[RunRecord]:
     """Run specs in up to ``jobs`` concurrent isolated children; calls ``on_record(rec)``
     as each finishes (in finishing order).  Returns all records when there is no
@@ -108,10 +133,12 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
     preload()
     pending = list(specs)
     running: dict[int, _Child] = {}
+    zombies: list[int] = []
     out: list[RunRecord] = []
+    gc.freeze()  # what exists now is never scanned by a child's collector (fewer copied pages)
 
     def done(child, killed):
-        rec = _finish(child, killed)
+        rec = _finish(child, killed, zombies)
         rec.host = rec.host or HOST
         if on_record is None:
             out.append(rec)
@@ -120,6 +147,7 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
 
     try:
         while pending or running:
+            _reap(zombies)
             while pending and len(running) < max(1, jobs):
                 c = _start(pending.pop(0))
                 running[c.fd] = c
@@ -147,4 +175,6 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
                 os.waitpid(c.pid, 0)
             except OSError:
                 pass
+        _reap(zombies, block=True)
+        gc.unfreeze()
     return out
