@@ -49,6 +49,17 @@ def prepare_scene(scene_id: str, scene) -> None:
     remember_scene(scene_id, scene)
 
 
+def warm_scene(scene_id: str) -> None:
+    """Before forking a run of a remembered grid scene: its blocked cells and the judge's
+    raster of them, built once in this process (cached per grid) so that every child of
+    the map's runs inherits them instead of building them again."""
+    scene = _SCENES.get(scene_id)
+    if scene is not None and scene.grid is not None:
+        from ..world.raster import grid_raster
+
+        grid_raster(scene.grid)
+
+
 def preload() -> None:
     """Import and warm everything a run needs, in the parent, before any fork.
 
@@ -59,13 +70,26 @@ def preload() -> None:
     from baselines import registry
     from potplan.planner import warm_up
 
-    from ..world import ompl_setup, reference, scenesets  # noqa: F401
+    from ..world import ompl_setup, reference, rigid, scenesets  # noqa: F401
     from ..world.raster import warm_raster
-    from . import dynamic, metrics  # noqa: F401
+    from . import anytime, dynamic, metrics  # noqa: F401
 
     registry.names()
     warm_up()
     warm_raster()  # the judge's grid kernels: a grid scene's first check costs no compile
+
+
+def preload_planners(names) -> None:
+    """Import the factories of these planners in this process, before any fork (a child
+    would otherwise import the module on every run).  A factory that cannot be loaded is
+    left to the run, which records why."""
+    from baselines import registry
+
+    for name in sorted(set(names)):
+        try:
+            registry.get(name).resolve_factory()
+        except Exception:  # noqa: BLE001 - the run records it
+            continue
 
 
 @dataclass

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 from potplan.problem import FailureCode
 
-from .execute import execute, preload
+from .execute import execute, preload, preload_planners, warm_scene
 from .records import RunRecord, RunSpec, RunStatus
 
 #: where this process's runs run (a record's ``host``; the sweep's machine is in its meta,
@@ -46,6 +46,7 @@ class _Child:
 
 
 def _start(spec: RunSpec) -> _Child:
+    warm_scene(spec.scene)  # what the child would build for its map, built here once
     r, w = os.pipe()
     pid = os.fork()
     if pid == 0:  # child
@@ -132,6 +133,7 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
     ``on_record`` (with one, none are kept: a long sweep's memory stays flat)."""
     preload()
     pending = list(specs)
+    preload_planners(s.planner for s in pending)
     running: dict[int, _Child] = {}
     zombies: list[int] = []
     out: list[RunRecord] = []

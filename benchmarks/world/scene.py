@@ -230,11 +230,17 @@ class Grid:
 
     def blocked(self) -> np.ndarray:
         """Boolean array (rows, cols), True where the cell blocks; row 0 on top (one byte
-        a cell, from the rows' bytes at once: an 8192^2 map in about a tenth of a second)."""
-        table = np.zeros(256, dtype=bool)
-        table[[ord(c) for c in BLOCKED_CHARS]] = True
-        data = "".join(self.rows).encode("latin-1", errors="replace")
-        return table[np.frombuffer(data, dtype=np.uint8)].reshape(len(self.rows), -1)
+        a cell, from the rows' bytes at once: an 8192^2 map in about a tenth of a second).
+        Computed once per grid and read-only: the scenes of a map share their grid, and a
+        run's child inherits the array its runner computed."""
+        if "_blocked" not in self.__dict__:
+            table = np.zeros(256, dtype=bool)
+            table[[ord(c) for c in BLOCKED_CHARS]] = True
+            data = "".join(self.rows).encode("latin-1", errors="replace")
+            arr = table[np.frombuffer(data, dtype=np.uint8)].reshape(len(self.rows), -1)
+            arr.flags.writeable = False
+            self.__dict__["_blocked"] = arr  # a frozen dataclass: set past __setattr__
+        return self.__dict__["_blocked"]
 
     def layer(self):
         """The grid as a :class:`potplan.globalmap.ours.raster_layers.OccupancyLayer` (x-major, y
