@@ -19,8 +19,10 @@ and it prints the sweep's wall time, runs per second, the sum of the runs' own s
 times (``time_s``) and the harness's overhead per run: ``(jobs * wall - sum of solve
 times) / runs``, i.e. everything that is not a planner's solve: loading and scoring the
 scenes, the fork per run, the run's set-up (OMPL, the collision world), certification,
-metrics, storage and the sweep's tables and report.  It also prints the overhead of a
-bare ``fork`` and exit of a process as large as the runner, for scale.
+metrics, storage and the sweep's tables and report.  It also prints the steady state,
+from the store's growth (sampled every 0.2 s) between the first and the last tenth of
+the runs: runs per second and the overhead per run without the sweep's start and end;
+and the overhead of a bare ``fork`` and exit of a process as large as the runner.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -141,6 +144,33 @@ def write_corpus(folder: Path, scenarios: int, sizes, seed: int = 0,
     return total
 
 
+class StoreWatch(threading.Thread):
+    """Counts a growing store's lines every 0.2 s: when each run was stored."""
+
+    def __init__(self, path: Path):
+        super().__init__(daemon=True)
+        self.path, self.samples, self._done = path, [], threading.Event()
+
+    def run(self) -> None:
+        while not self._done.wait(0.2):
+            try:
+                with open(self.path, "rb") as f:
+                    self.samples.append((time.perf_counter(), f.read().count(b"\n")))
+            except OSError:
+                continue
+
+    def stop(self) -> None:
+        self._done.set()
+        self.join()
+
+    def steady_rate(self, total: int) -> float:
+        """Runs per second between the samples at a tenth and nine tenths of ``total``."""
+        inside = [(t, k) for t, k in self.samples if total / 10 <= k <= 9 * total / 10]
+        if len(inside) < 2 or inside[-1][1] == inside[0][1]:
+            return 0.0
+        return (inside[-1][1] - inside[0][1]) / (inside[-1][0] - inside[0][0])
+
+
 def bare_fork_ms(repeat: int = 15) -> float:
     """Fork and exit of a process holding what a run's child holds (potplan's kernels)."""
     code = ("import os, time, statistics\nfrom potplan.planner import warm_up\nwarm_up()\n"
@@ -174,8 +204,11 @@ def main(argv=None) -> int:
                args.planners, "--jobs", str(args.jobs), "--time-limit", str(args.time_limit),
                "--out", str(out), "-q", "--fresh", "--preset", "full"]
         t0 = time.perf_counter()
+        watch = StoreWatch(out / "runs.jsonl")
+        watch.start()
         res = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
         wall = time.perf_counter() - t0
+        watch.stop()
         if res.returncode != 0:
             print(f"benchmark run exited {res.returncode}: {res.stderr.strip()[-500:]}")
         if not (out / "runs.jsonl").is_file():
@@ -195,6 +228,13 @@ def main(argv=None) -> int:
     overhead = (args.jobs * wall - solve) / max(1, n)
     print(f"harness overhead per run: {overhead * 1e3:.1f} ms (jobs x wall minus the runs' "
           f"solve times, over the runs; target <= 5)")
+    rate = watch.steady_rate(n)
+    if rate > 0:
+        mean_solve = solve / max(1, n)
+        print(f"steady state (the runs between the first and last tenth, the sweep's loading, "
+              f"warm-up and report left out): {rate:.1f} runs/s, overhead per run "
+              f"{(args.jobs / rate - mean_solve) * 1e3:.1f} ms (jobs / rate minus the mean "
+              f"solve, {mean_solve * 1e3:.1f} ms)")
     print(f"for scale: fork and exit of a process holding potplan's kernels: "
           f"{bare_fork_ms():.1f} ms (pid {os.getpid()})")
     return 0
