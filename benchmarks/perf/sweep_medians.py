@@ -1,0 +1,61 @@
+"""potplan against RRTConnect through ``benchmark run`` itself: the median compute time
+of each scene set and their ratio, as the report's claims see them.
+
+    python benchmarks/perf/sweep_medians.py [--sets basic cluttered thick] [--runs 5]
+                                            [--planners potplan,rrtconnect] [--jobs 1]
+
+Runs ``python -m benchmarks run SETS --planners A,B --runs N --jobs J -q`` into a
+temporary folder (each run in its own child process, as a user's sweep) and prints, per
+set, each planner's median ``compute_s`` over its runs and the first planner's median
+over the second's (target of the speed issue: <= 1.0 on each set).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+from collections import defaultdict
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sets", nargs="+", default=["basic", "cluttered", "thick"])
+    ap.add_argument("--planners", default="potplan,rrtconnect")
+    ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--jobs", type=int, default=1)
+    args = ap.parse_args(argv)
+    first, second = args.planners.split(",")[:2]
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "benchmarks", "run", *args.sets, "--planners",
+               args.planners, "--runs", str(args.runs), "--jobs", str(args.jobs), "--out",
+               tmp, "-q"]
+        res = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+        if res.returncode != 0:
+            print(f"benchmark run exited {res.returncode}: {res.stderr.strip()[-500:]}")
+            return 1
+        records = [json.loads(x) for x in (Path(tmp) / "runs.jsonl").read_text().splitlines()
+                   if x]
+    by = defaultdict(list)
+    for r in records:
+        by[(r["set_name"], r["planner"])].append(r["compute_s"])
+    print(f"{'set':10s} {first + ' ms':>14s} {second + ' ms':>16s} {'ratio':>7s}  (median "
+          f"compute_s, {args.runs} runs per scene, {args.jobs} job(s))")
+    for s in args.sets:
+        a, b = by.get((s, first)), by.get((s, second))
+        if not a or not b:
+            print(f"{s:10s} no runs of both planners")
+            continue
+        ma, mb = statistics.median(a), statistics.median(b)
+        print(f"{s:10s} {ma * 1e3:14.2f} {mb * 1e3:16.2f} {ma / mb:6.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
