@@ -37,18 +37,22 @@ DEFAULT = ["3d/boxes150.yaml", "basic/boxes.yaml", "basic/open.yaml", "cluttered
 def solve_times(scene, name: str, repeat: int):
     spec = registry.get(name)
     problem = scene_problem(scene)
-    times, lengths = [], []
+    times, lengths, phases = [], [], {}
     for _ in range(repeat):
         ss = make_setup(scene)
-        ss.setPlanner(spec.make(ss.getSpaceInformation(), problem, spec.config))
+        planner = spec.make(ss.getSpaceInformation(), problem, spec.config)
+        ss.setPlanner(planner)
         ss.setup()
         t0 = time.perf_counter()
         ss.solve(ob.timedPlannerTerminationCondition(10.0))
         times.append(time.perf_counter() - t0)
         if ss.haveExactSolutionPath():
             lengths.append(ss.getSolutionPath().length())
+        for key, value in getattr(planner, "timings", {}).items():
+            phases.setdefault(key, []).append(value)
     length = statistics.median(lengths) if lengths else float("nan")
-    return statistics.median(times), length, len(lengths)
+    return statistics.median(times), length, len(lengths), \
+        {k: statistics.median(v) for k, v in phases.items()}
 
 
 def main(argv=None) -> int:
@@ -61,13 +65,19 @@ def main(argv=None) -> int:
     warm_up()
     print(f"{'scene':26s} {'potplan ms':>11s} {'rrtconnect ms':>14s} {'ratio':>7s} "
           f"{'potplan m':>10s} {'rrtconnect m':>13s} {'solved':>9s}")
+    phases = {}
     for name in args.scenes:
         path = Path(name) if Path(name).exists() else ROOT / name
         scene = load_scene(path)
-        tp, lp, sp = solve_times(scene, "potplan", args.repeat)
-        tr, lr, sr = solve_times(scene, "rrtconnect", args.repeat)
+        tp, lp, sp, phases[name] = solve_times(scene, "potplan", args.repeat)
+        tr, lr, sr, _ = solve_times(scene, "rrtconnect", args.repeat)
         print(f"{name:26s} {tp * 1e3:11.2f} {tr * 1e3:14.2f} {tp / tr:6.2f}x "
               f"{lp:10.2f} {lr:13.2f} {sp:>4d}/{sr:<4d}")
+    print("\npotplan's solve by phase (medians, ms; the planner's own timings: growing and "
+          "filling the grid, the wave, the search with joins and path points, its exact "
+          "checks)")
+    for name, ph in phases.items():
+        print(f"{name:26s} " + "  ".join(f"{k[:-2]} {v * 1e3:.2f}" for k, v in ph.items()))
     return 0
 
 
