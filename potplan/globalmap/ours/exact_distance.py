@@ -30,6 +30,7 @@ from .bucket_ring import (
     free_value,
     targets_settled,
 )
+from .unroll import MOVES, touched
 from .wave26 import kernel26
 
 
@@ -248,8 +249,6 @@ def unrolled_kind(offsets, need, shape) -> str:
     """"octile" or "26" when the neighbourhood is the full 2D or 3D one with its usual
     rule (a diagonal needs the orthogonal cells it passes: the faces, and in 3D the
     edges, of its segment), compared by the neighbour masks; else "general"."""
-    from .unroll import MOVES, touched
-
     offs = [int(o) for o in np.asarray(offsets).tolist()]
     if len(shape) == 2:
         row = int(shape[-1])
@@ -348,8 +347,8 @@ class DistanceWave:
         width = int(self.costs.min())
         if width < 1:
             raise ValueError("every move needs a positive cost")
-        # buckets one unit move wide: the width must be a power of two (it is: the scale
-        # is one and every unit move has length 1)
+        # buckets one unit move wide, the width a power of two (it is: the scale is a
+        # power of two and every unit move has length 1)
         self.shift = width.bit_length() - 1
         if 1 << self.shift != width:
             raise ValueError(f"the unit move's cost {width} is no power of two")
