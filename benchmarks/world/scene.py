@@ -229,10 +229,9 @@ class Grid:
         return len(self.rows), len(self.rows[0]) if self.rows else 0
 
     def blocked(self) -> np.ndarray:
-        """Boolean array (rows, cols), True where the cell blocks; row 0 on top (one byte
-        a cell, from the rows' bytes at once: an 8192^2 map in about a tenth of a second).
-        Computed once per grid and read-only: the scenes of a map share their grid, and a
-        run's child inherits the array its runner computed."""
+        """Boolean array (rows, cols), True where the cell blocks; row 0 on top (from the
+        rows' bytes at once); computed once per grid and read-only (a map's scenes share
+        their grid, and a run's child inherits the array its runner computed)."""
         if "_blocked" not in self.__dict__:
             table = np.zeros(256, dtype=bool)
             table[[ord(c) for c in BLOCKED_CHARS]] = True
