@@ -78,17 +78,18 @@ def _start(spec: RunSpec) -> _Child:
     return _Child(spec, pid, r, time.monotonic())
 
 
-def _finish(child: _Child, killed: bool, zombies: list | None = None) -> RunRecord:
+def _finish(child: _Child, killed: bool, zombies: list) -> RunRecord:
     """The run's record: the line the child sent, or why there is none.  A child that
     sent a whole record is reaped later (``zombies``, :func:`_reap`): its teardown then
     overlaps the next run instead of delaying it."""
     data = b"".join(child.chunks)
     spec = child.spec
-    if not killed and data.strip() and zombies is not None:
+    problem = None
+    if not killed and data.strip():
         try:
             rec = RunRecord.from_json(data.decode().strip().splitlines()[-1])
-        except (ValueError, TypeError):
-            pass  # unreadable: the exit status may say why
+        except (ValueError, TypeError) as e:
+            problem = f"unreadable result from the worker: {e}"
         else:
             os.close(child.fd)
             zombies.append(child.pid)
@@ -100,13 +101,8 @@ def _finish(child: _Child, killed: bool, zombies: list | None = None) -> RunReco
                                   f"killed {time.monotonic() - child.started:.1f} s after start "
                                   f"(wall limit {spec.wall_limit_s:g} s plus grace)",
                                   FailureCode.TIMEOUT.value)
-    if data.strip():
-        try:
-            return RunRecord.from_json(data.decode().strip().splitlines()[-1])
-        except (ValueError, TypeError) as e:
-            return RunRecord.for_spec(spec, RunStatus.CRASH,
-                                      f"unreadable result from the worker: {e}",
-                                      FailureCode.CRASH.value)
+    if problem is not None:
+        return RunRecord.for_spec(spec, RunStatus.CRASH, problem, FailureCode.CRASH.value)
     if os.WIFSIGNALED(status):
         sig = os.WTERMSIG(status)
         name = signal.Signals(sig).name if sig in signal.Signals._value2member_map_ else sig

@@ -152,12 +152,18 @@ class StoreWatch(threading.Thread):
         self.path, self.samples, self._done = path, [], threading.Event()
 
     def run(self) -> None:
+        offset, lines = 0, 0
         while not self._done.wait(0.2):
             try:
                 with open(self.path, "rb") as f:
-                    self.samples.append((time.perf_counter(), f.read().count(b"\n")))
+                    if os.fstat(f.fileno()).st_size < offset:  # --fresh: a new store
+                        offset, lines = 0, 0
+                    f.seek(offset)
+                    new = f.read()  # only what was appended since the last sample
             except OSError:
                 continue
+            offset, lines = offset + len(new), lines + new.count(b"\n")
+            self.samples.append((time.perf_counter(), lines))
 
     def stop(self) -> None:
         self._done.set()

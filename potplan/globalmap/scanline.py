@@ -210,30 +210,20 @@ def fill_convex_layers(pot, v, edges, k0, k1, pad, nx, ny, value):
 def fill_box_3d(pot: np.ndarray, lo_box, hi_box, lo, resolution: float, pad: int) -> None:
     """Fill an axis-aligned box: the cells whose centre lies in it (closed, to 1e-9 of a
     cell, as the layer-by-layer fill of :func:`fill_convex_3d` marks them)."""
-    a = to_cell_coords(np.asarray(lo_box, dtype=float), lo, resolution)
-    b = to_cell_coords(np.asarray(hi_box, dtype=float), lo, resolution)
-    inner = tuple(s - 2 * pad for s in pot.shape)
-    index = []
-    for k in range(3):
-        i0 = max(0, math.ceil(a[k] - _EPS))
-        i1 = min(inner[k] - 1, math.floor(b[k] + _EPS))
-        if i1 < i0:
-            return
-        index.append(slice(pad + i0, pad + i1 + 1))
-    pot[tuple(index)] = OBSTACLE
+    fill_boxes_3d(pot, [lo_box], [hi_box], lo, resolution, pad)
 
 
 def fill_boxes_3d(pot: np.ndarray, lo_boxes, hi_boxes, lo, resolution: float,
                   pad: int) -> None:
-    """:func:`fill_box_3d` for many boxes (rows of ``lo_boxes``, ``hi_boxes``): the same
-    cells, their index ranges computed for all boxes at once."""
-    a = to_cell_coords(np.asarray(lo_boxes, dtype=float), lo, resolution)
-    b = to_cell_coords(np.asarray(hi_boxes, dtype=float), lo, resolution)
+    """:func:`fill_box_3d` for many boxes (rows of ``lo_boxes``, ``hi_boxes``): the
+    cells' index ranges computed for all boxes at once."""
+    a = to_cell_coords(np.asarray(lo_boxes, dtype=float).reshape(-1, 3), lo, resolution)
+    b = to_cell_coords(np.asarray(hi_boxes, dtype=float).reshape(-1, 3), lo, resolution)
     inner = np.array([s - 2 * pad for s in pot.shape])
     i0 = np.maximum(0, np.ceil(a - _EPS)).astype(np.int64) + pad
     i1 = np.minimum(inner - 1, np.floor(b + _EPS)).astype(np.int64) + pad + 1
-    for (x0, y0, z0), (x1, y1, z1) in zip(i0[(i1 > i0).all(axis=1)].tolist(),
-                                          i1[(i1 > i0).all(axis=1)].tolist()):
+    some = (i1 > i0).all(axis=1)
+    for (x0, y0, z0), (x1, y1, z1) in zip(i0[some].tolist(), i1[some].tolist()):
         pot[x0:x1, y0:y1, z0:z1] = OBSTACLE
 
 

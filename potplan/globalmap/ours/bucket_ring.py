@@ -40,14 +40,20 @@ def free_value(v):
 
 
 @numba.njit(cache=True)
-def bucket_start(pot, tails, b, sh, top, targets, check):
-    """The checks made when bucket ``b`` becomes the lowest: EXHAUSTED (every bucket
-    empty), OVERFLOW (a distance could pass DISTANCE_LIMIT), SETTLED (every target below
-    the radius ``(b + 1) << sh``; only when ``check``), else RUNNING."""
+def bucket_start(pot, tails, b, sh, top, targets, done, last):
+    """The checks made when bucket ``b`` becomes the lowest; returns (status, ``last``).
+
+    EXHAUSTED (every bucket empty), OVERFLOW (a distance could pass DISTANCE_LIMIT),
+    SETTLED (every target below the radius ``(b + 1) << sh``), else RUNNING.  A few
+    targets (at most 8) are tested at every bucket, more only once ``done - last`` (the
+    cells settled since the last test, returned updated) reaches their number, so the
+    tests cost O(1) per settled cell."""
     if tails.max() == 0:
-        return EXHAUSTED
+        return EXHAUSTED, last
     if ((b + 1) << sh) + top > DISTANCE_LIMIT:
-        return OVERFLOW
-    if check and targets_settled(pot, targets, (b + 1) << sh):
-        return SETTLED
-    return RUNNING
+        return OVERFLOW, last
+    if targets.shape[0] > 8 and done - last < targets.shape[0]:
+        return RUNNING, last
+    if targets_settled(pot, targets, (b + 1) << sh):
+        return SETTLED, done
+    return RUNNING, done

@@ -11,6 +11,7 @@ only the path's cells.
 
 from __future__ import annotations
 
+import enum
 import math
 
 import numba
@@ -94,6 +95,7 @@ def bucket_kernel(pot, buckets, tails, state, sh, costs, offsets, need, tstart, 
     """
     ring = buckets.shape[0] - 1  # a power of two, minus one
     moves = offsets.shape[0]
+    top = np.int64(costs.max())
     pn = np.empty(moves, dtype=pot.dtype)
     b, i = state[0], state[1]
     done = popped = last = 0
@@ -102,9 +104,7 @@ def bucket_kernel(pot, buckets, tails, state, sh, costs, offsets, need, tstart, 
     while True:
         cur = b & ring
         if i == 0:
-            check = targets.shape[0] <= 8 or done - last >= targets.shape[0]
-            last = done if check else last
-            s = bucket_start(pot, tails, b, sh, np.int64(costs.max()), targets, check)
+            s, last = bucket_start(pot, tails, b, sh, top, targets, done, last)
             if s != RUNNING:
                 state[0], state[1] = b, i
                 return s, done
@@ -149,9 +149,7 @@ def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget
     while True:
         cur, n1, n2 = b & 3, (b + 1) & 3, (b + 2) & 3
         if i == 0:
-            check = targets.shape[0] <= 8 or done - last >= targets.shape[0]
-            last = done if check else last
-            s = bucket_start(pot, tails, b, sh, diagonal, targets, check)
+            s, last = bucket_start(pot, tails, b, sh, diagonal, targets, done, last)
             if s != RUNNING:
                 state[0], state[1] = b, i
                 return s, done
@@ -245,30 +243,38 @@ def _masks(offsets, tstart, tcells) -> np.ndarray:
     return need
 
 
-def unrolled_kind(offsets, need, shape) -> str:
-    """"octile" or "26" when the neighbourhood is the full 2D or 3D one with its usual
+class Kernel(str, enum.Enum):
+    """Which kernel a :class:`DistanceWave` runs."""
+
+    OCTILE = "octile"  #: the 2D 8-neighbourhood, written out (:func:`octile_kernel`)
+    MOVES26 = "26"  #: the 3D 26-neighbourhood, written out (``wave26.kernel26``)
+    GENERAL = "general"  #: any neighbourhood (:func:`bucket_kernel`)
+
+
+def unrolled_kind(offsets, need, shape) -> Kernel:
+    """OCTILE or MOVES26 when the neighbourhood is the full 2D or 3D one with its usual
     rule (a diagonal needs the orthogonal cells it passes: the faces, and in 3D the
-    edges, of its segment), compared by the neighbour masks; else "general"."""
+    edges, of its segment), compared by the neighbour masks; else GENERAL."""
     offs = [int(o) for o in np.asarray(offsets).tolist()]
     if len(shape) == 2:
         row = int(shape[-1])
         moves = [(a, b, 0) for a in (-1, 0, 1) for b in (-1, 0, 1) if (a, b) != (0, 0)]
         flat = {m: m[0] * row + m[1] for m in moves}
-        kind = "octile"
+        kind = Kernel.OCTILE
     elif len(shape) == 3:
         sx, sy = int(shape[1] * shape[2]), int(shape[2])
         moves = MOVES
         flat = {m: m[0] * sx + m[1] * sy + m[2] for m in moves}
-        kind = "26"
+        kind = Kernel.MOVES26
     else:
-        return "general"
+        return Kernel.GENERAL
     if sorted(offs) != sorted(flat.values()) or need[0] < 0:
-        return "general"
+        return Kernel.GENERAL
     index = {o: k for k, o in enumerate(offs)}
     for m in moves:
         want = sum(1 << index[flat[t]] for t in [m] + touched(m))
         if int(need[index[flat[m]]]) != want:
-            return "general"
+            return Kernel.GENERAL
     return kind
 
 
@@ -330,9 +336,8 @@ class DistanceWave:
         self.lengths = np.asarray(lengths, dtype=np.float64)
         self.goals = np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64)))
         self.scale = distance_scale(self.lengths, shape)
-        #: the kernel: "octile" (2D 8-neighbourhood), "26" (3D 26-neighbourhood), both
-        #: written out, or "general" (:func:`bucket_kernel`; always when not ``unrolled``)
-        self.kernel = unrolled_kind(offsets, self.need, shape) if unrolled else "general"
+        #: the :class:`Kernel` (GENERAL whenever not ``unrolled``)
+        self.kernel = unrolled_kind(offsets, self.need, shape) if unrolled else Kernel.GENERAL
         self.row = int(shape[-1])
         self.strides = (int(shape[1] * shape[2]), int(shape[2])) if len(shape) == 3 else ()
         self.restarts = 0
@@ -352,6 +357,10 @@ class DistanceWave:
         self.shift = width.bit_length() - 1
         if 1 << self.shift != width:
             raise ValueError(f"the unit move's cost {width} is no power of two")
+        # the unit, face-diagonal and body-diagonal costs, by move length (the written-out
+        # kernels' arguments; equal at scale 1)
+        self.class_costs = tuple(int(self.costs[np.argmin(np.abs(self.lengths - math.sqrt(k)))])
+                                 for k in (1, 2, 3))
         ring = 1 << (int(self.costs.max()) // width + 1).bit_length()
         cap = 1 << max(10, int(2 * len(self.goals) + 2 * len(self.offsets)).bit_length())
         self.buckets = np.empty((ring, cap), dtype=np.int64)
@@ -397,14 +406,12 @@ class DistanceWave:
         return True
 
     def _kernel(self, targets, budget):
-        if self.kernel == "octile":
+        if self.kernel is Kernel.OCTILE:
             return octile_kernel(self.pot, self.buckets, self.tails, self.state, self.shift,
-                                 int(self.costs.max()), self.row, targets, budget)
-        if self.kernel == "26":
-            c1, c2, c3 = (int(self.costs[np.argmin(np.abs(self.lengths - math.sqrt(k)))])
-                          for k in (1, 2, 3))  # by move length (they are equal at scale 1)
+                                 self.class_costs[1], self.row, targets, budget)
+        if self.kernel is Kernel.MOVES26:
             return kernel26(self.pot, self.buckets, self.tails, self.state, self.shift,
-                            c1, c2, c3, *self.strides, targets, budget)
+                            *self.class_costs, *self.strides, targets, budget)
         return bucket_kernel(self.pot, self.buckets, self.tails, self.state, self.shift,
                              self.costs, self.offsets, self.need, self.tstart, self.tcells,
                              targets, budget)

@@ -90,9 +90,7 @@ def kernel26(pot, buckets, tails, state, sh, c1, c2, c3, sx, sy, targets, budget
     while True:
         cur, n1, n2 = b & 3, (b + 1) & 3, (b + 2) & 3
         if i == 0:
-            check = targets.shape[0] <= 8 or done - last >= targets.shape[0]
-            last = done if check else last
-            s = bucket_start(pot, tails, b, sh, c3, targets, check)
+            s, last = bucket_start(pot, tails, b, sh, c3, targets, done, last)
             if s != RUNNING:
                 state[0], state[1] = b, i
                 return s, done
