@@ -99,6 +99,22 @@ def test_replay_reproduces_a_run(tmp_path):
     assert bad.returncode == 2 and "did you mean" in bad.stderr
 
 
+def test_a_worker_sweep_is_recorded_as_such_and_replays_in_a_fresh_child(tmp_path):
+    out = tmp_path / "w"
+    res = bench("run", SMALL[0], "--planners", "rrtconnect,bug2", "--out", str(out),
+                "--isolation", "worker", "--jobs", "1")
+    assert res.returncode == 0, res.stderr
+    assert json.loads((out / "meta.json").read_text())["isolation"] == "worker"
+    assert "long-lived workers" in (out / "report.html").read_text()
+    last = records(out)[-1]  # run by a worker after every other run of the sweep
+    res = bench("replay", last["run_id"], "--out", str(out))
+    assert res.returncode == 0 and "reproduced" in res.stdout, res.stdout + res.stderr
+    both = bench("run", SMALL[0], "--out", str(tmp_path / "c"), "--isolation", "worker",
+                 "--cluster", "local:1")
+    assert both.returncode == 2 and "--isolation worker" in both.stderr
+    assert "Traceback" not in both.stderr and len(both.stderr.strip().splitlines()) == 1
+
+
 def test_bad_scene_is_reported_and_the_others_still_run(tmp_path):
     broken = tmp_path / "broken.yaml"
     broken.write_text("name: b\nworkspace: {min: [0, 0], max: [1, 1]}\n")

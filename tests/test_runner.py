@@ -10,7 +10,7 @@ import pytest
 from ompl import base as ob
 
 from baselines import registry
-from benchmarks.harness.isolation import run_many
+from benchmarks.harness.isolation import Isolation, run_many
 from benchmarks.harness.records import RunRecord, RunSpec, run_seed
 from benchmarks.harness.store import ResultStore
 
@@ -75,7 +75,8 @@ def address_space_mb() -> int:
         return int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE") // (1024 * 1024)
 
 
-def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
+@pytest.mark.parametrize("isolation", list(Isolation))
+def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path, isolation):
     room = address_space_mb() + 600  # the child starts with the parent's mappings
     # the raising and aborting planners fail at once: a generous limit, so that a child
     # slow to start on a loaded machine (coverage, two workers) is not killed first
@@ -83,7 +84,8 @@ def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
              spec("t-hungry", time_limit=20.0, memory=room), spec("t-abort", time_limit=30.0),
              spec("rrtconnect")]
     store = ResultStore(tmp_path / "results.jsonl")
-    assert run_many(specs, jobs=2, grace_s=1.0, on_record=store.append) == []  # streamed
+    assert run_many(specs, jobs=2, grace_s=1.0, on_record=store.append,
+                    isolation=isolation) == []  # streamed
     records = store.records()
     by = {r.planner: r for r in records}
     assert by["t-raise"].status == "error" and "planner bug" in by["t-raise"].message
@@ -104,6 +106,39 @@ def test_faults_are_recorded_and_the_sweep_goes_on(tmp_path):
     assert len(store.records()) == 5
     with pytest.raises(ChildProcessError):  # every run's child was reaped (no zombie left)
         os.waitpid(-1, os.WNOHANG)
+
+
+#: planners whose runs depend on their seed alone (not the anytime ones, which refine
+#: for their whole time limit, nor PRM, whose roadmap thread races its solve)
+DETERMINISTIC = ["rrt", "rrtconnect", "rrtconnect+simplify", "potplan-paper", "potplan",
+                 "potplan+smooth", "bug2", "ga", "dwa"]
+
+
+def test_worker_runs_equal_fresh_children_whatever_ran_before():
+    # one worker runs all of them in turn (its second runs after every planner's first):
+    # each run's record is that of a fresh child of the same spec
+    specs = [spec(n, i, time_limit=2.0) for i in range(2) for n in DETERMINISTIC]
+    worker = run_many(specs, jobs=1, isolation=Isolation.WORKER)
+    fresh = {r.run_id: r for r in run_many(specs, jobs=2)}
+    assert [r.run_id for r in worker] == [s.run_id for s in specs]  # the sweep's order
+    for r in worker:
+        f = fresh[r.run_id]
+        assert (r.status, r.path, r.length_m, r.seed) == (f.status, f.path, f.length_m,
+                                                         f.seed), r.planner
+        assert r.status == "solved" or r.planner == "ga", r.planner  # ga: out of time
+    with pytest.raises(ChildProcessError):  # every worker ended and was reaped
+        os.waitpid(-1, os.WNOHANG)
+
+
+def test_a_faulty_run_ends_its_worker_and_the_next_run_gets_a_new_one():
+    specs = [spec("t-raise", time_limit=30.0), spec("rrtconnect", 0),
+             spec("t-abort", time_limit=30.0), spec("rrtconnect", 1),
+             spec("t-sleep", time_limit=0.5), spec("potplan")]
+    recs = run_many(specs, jobs=1, grace_s=1.0, isolation=Isolation.WORKER)
+    assert [r.status for r in recs] == ["error", "solved", "crash", "solved", "timeout",
+                                        "solved"]
+    fresh = run_many([specs[1], specs[3]], jobs=2)
+    assert [r.path for r in fresh] == [recs[1].path, recs[3].path]
 
 
 def test_same_seed_reproduces_the_path():

@@ -22,7 +22,7 @@ from ..errors import SceneError, SweepInterrupted, UsageError
 from ..harness.execute import applicable, prepare_scene
 from ..harness.export import provenance, write_meta, write_tables
 from ..harness.folder import check_resumable, check_writable, sweep_identity
-from ..harness.isolation import run_many
+from ..harness.isolation import Isolation, run_many
 from ..harness.ompl_logs import LogIndex
 from ..harness.records import RunSpec, run_seed
 from ..harness.store import ResultStore, SweepLock
@@ -87,6 +87,11 @@ def _add_scale_options(p) -> None:
                         "single-threaded worker processes here, tcp://HOST:PORT connects to "
                         "a running scheduler; each run still forks its own limited child "
                         "inside its task (default: the forking runner, --jobs)")
+    p.add_argument("--isolation", choices=[m.value for m in Isolation], default=Isolation.RUN.value,
+                   help="'run' (default): every run in a fresh forked child; 'worker': --jobs "
+                        "long-lived workers run one run after another, each run seeded anew "
+                        "and a worker replaced after a crash, hang, error or memory limit "
+                        "(no fork per run: for corpora of short runs; docs/sweeps.md)")
 
 
 def _add_perception_option(p) -> None:
@@ -269,6 +274,10 @@ def run(args) -> int:
     args.memory_limit = 4096 if args.memory_limit is None else args.memory_limit
     if (args.runs is not None and args.runs < 1) or args.jobs < 1 or args.memory_limit < 64:
         raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
+    args.isolation = Isolation(args.isolation)
+    if args.cluster and args.isolation is not Isolation.RUN:
+        raise UsageError("--isolation worker runs on this machine's --jobs workers; with "
+                         "--cluster every run forks its own child in its task")
     if args.cluster:
         from ..harness.cluster import ClusterAddress
 
@@ -350,6 +359,7 @@ def _write_meta(args, out: Path, planners, plugins, sources, problems, identity)
              "dynamic_time_limit_s": args.dynamic_time_limit,
              "sim_time_limit_s": args.sim_time_limit,
              "memory_limit_mb": args.memory_limit, "perception": args.perception,
+             "isolation": args.isolation.value,
              "planners": planners, "plugins": [p.as_meta() for p in plugins],
              "scene_ids": [s.id for s, _ in sources], **identity}
     meta = provenance(sys.argv[1:], **sweep)
@@ -411,7 +421,7 @@ def _sweep_warming(args, out: Path, planners: list[str], plugins: list, warming)
         if args.cluster:
             _run_on_cluster(args, todo, {src.id: scene for src, scene in sources}, on_record)
         else:
-            run_many(todo, jobs=args.jobs, on_record=on_record)
+            run_many(todo, jobs=args.jobs, on_record=on_record, isolation=args.isolation)
     except KeyboardInterrupt:
         interrupted = True
     finally:

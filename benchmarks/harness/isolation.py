@@ -10,11 +10,14 @@ One forked child process per run, so that
   message and the sweep goes on.
 
 The parent never creates OMPL objects, so every child starts from the same clean state;
-the child sends its record back as one JSON line through a pipe.
+the child sends its record back as one JSON line through a pipe.  This is
+:attr:`Isolation.RUN`, the default; :attr:`Isolation.WORKER` (our extension) runs the
+runs one after another in long-lived workers instead (:mod:`benchmarks.harness.workers`).
 """
 
 from __future__ import annotations
 
+import enum
 import faulthandler
 import gc
 import os
@@ -23,13 +26,11 @@ import select
 import signal
 import socket
 import time
-import traceback
 from dataclasses import dataclass, field
 
-from potplan.problem import FailureCode
-
-from .execute import execute, preload, preload_planners, warm_scene
-from .records import RunRecord, RunSpec, RunStatus
+from .child import lost_record, record_line, write_all
+from .execute import preload, preload_planners, warm_scene
+from .records import RunRecord, RunSpec
 
 #: where this process's runs run (a record's ``host``; the sweep's machine is in its meta,
 #: but on a cluster each run's worker may be another machine)
@@ -56,19 +57,7 @@ def _start(spec: RunSpec) -> _Child:
         try:
             limit = spec.memory_limit_mb * 1024 * 1024
             resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
-            try:
-                rec = execute(spec)
-            except MemoryError:
-                rec = RunRecord.for_spec(spec, RunStatus.MEMORY, "out of memory (limit "
-                                         f"{spec.memory_limit_mb} MB)", FailureCode.MEMORY.value)
-            except BaseException as e:  # a planner that raises ends its run, not the sweep
-                tb = traceback.format_exception_only(type(e), e)[-1].strip()
-                rec = RunRecord.for_spec(spec, RunStatus.ERROR, tb, FailureCode.ERROR.value)
-            data = (rec.to_json() + "\n").encode()
-            view = memoryview(data)
-            while view:
-                n = os.write(w, view)
-                view = view[n:]
+            write_all(w, record_line(spec)[0])
             os.close(w)  # the parent reads its end now, not after this process's teardown
         except BaseException:
             code = 3
@@ -96,20 +85,8 @@ def _finish(child: _Child, killed: bool, zombies: list) -> RunRecord:
             return rec
     _, status = os.waitpid(child.pid, 0)
     os.close(child.fd)
-    if killed:
-        return RunRecord.for_spec(spec, RunStatus.TIMEOUT,
-                                  f"killed {time.monotonic() - child.started:.1f} s after start "
-                                  f"(wall limit {spec.wall_limit_s:g} s plus grace)",
-                                  FailureCode.TIMEOUT.value)
-    if problem is not None:
-        return RunRecord.for_spec(spec, RunStatus.CRASH, problem, FailureCode.CRASH.value)
-    if os.WIFSIGNALED(status):
-        sig = os.WTERMSIG(status)
-        name = signal.Signals(sig).name if sig in signal.Signals._value2member_map_ else sig
-        return RunRecord.for_spec(spec, RunStatus.CRASH, f"worker died from signal {name}",
-                                  FailureCode.CRASH.value)
-    return RunRecord.for_spec(spec, RunStatus.CRASH, f"worker exited with code "
-                              f"{os.WEXITSTATUS(status)} and no result", FailureCode.CRASH.value)
+    return lost_record(spec, status, time.monotonic() - child.started if killed else None,
+                       problem)
 
 
 def _reap(zombies: list, block: bool = False) -> None:
@@ -123,30 +100,61 @@ def _reap(zombies: list, block: bool = False) -> None:
             zombies.remove(pid)
 
 
-def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list[RunRecord]:
+class Isolation(str, enum.Enum):
+    """How runs are separated from each other (``benchmark run --isolation``)."""
+
+    #: a fresh child forked for every run (default): nothing of one run reaches the next
+    RUN = "run"
+    #: ``--jobs`` long-lived forked workers run one run after another (ours, for corpora of
+    #: short runs: no fork, teardown and copy-on-write faults per run); each run is seeded
+    #: before it creates its OMPL objects, as in a fresh child, and a run that crashes,
+    #: hangs or exhausts memory ends its worker, which is replaced
+    #: (:mod:`benchmarks.harness.workers`)
+    WORKER = "worker"
+
+
+def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None,
+             isolation: Isolation = Isolation.RUN) -> list[RunRecord]:
     """Run specs in up to ``jobs`` concurrent isolated children; calls ``on_record(rec)``
     as each finishes (in finishing order).  Returns all records when there is no
     ``on_record`` (with one, none are kept: a long sweep's memory stays flat)."""
     preload()
     pending = list(specs)
     preload_planners(s.planner for s in pending)
-    running: dict[int, _Child] = {}
-    zombies: list[int] = []
     out: list[RunRecord] = []
-    gc.freeze()  # what exists now is never scanned by a child's collector (fewer copied pages)
 
-    def done(child, killed):
-        rec = _finish(child, killed, zombies)
+    def deliver(rec: RunRecord) -> None:
         rec.host = rec.host or HOST
         if on_record is None:
             out.append(rec)
         else:
             on_record(rec)
 
+    gc.freeze()  # what exists now is never scanned by a child's collector (fewer copied pages)
+    try:
+        if isolation is Isolation.WORKER:
+            from .workers import run_in_workers
+
+            run_in_workers(pending, max(1, jobs), grace_s, deliver)
+        else:
+            _run_forked(pending, max(1, jobs), grace_s, deliver)
+    finally:
+        gc.unfreeze()
+    return out
+
+
+def _run_forked(pending: list, jobs: int, grace_s: float, deliver) -> None:
+    """A fresh child per run, ``jobs`` at a time."""
+    running: dict[int, _Child] = {}
+    zombies: list[int] = []
+
+    def done(child, killed):
+        deliver(_finish(child, killed, zombies))
+
     try:
         while pending or running:
             _reap(zombies)
-            while pending and len(running) < max(1, jobs):
+            while pending and len(running) < jobs:
                 c = _start(pending.pop(0))
                 running[c.fd] = c
             now = time.monotonic()
@@ -174,5 +182,3 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None) -> list
             except OSError:
                 pass
         _reap(zombies, block=True)
-        gc.unfreeze()
-    return out

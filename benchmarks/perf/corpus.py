@@ -3,7 +3,8 @@ maps and scenarios, runs per second and the harness's overhead per run.
 
     python benchmarks/perf/corpus.py [--scenarios 10000] [--sizes 256 512 1024]
                                      [--planners potplan,rrtconnect] [--jobs 2]
-                                     [--time-limit 1] [--keep DIR]
+                                     [--time-limit 1] [--isolation run worker]
+                                     [--keep DIR]
 
 The corpus (seeded, written to a temporary folder or ``--keep DIR``): per size, maps of
 three kinds in MovingAI's ``.map`` format, ``random`` (20% of the cells blocked),
@@ -13,7 +14,7 @@ line (8-connected, no corner cutting: MovingAI's rule) is computed by scipy's Di
 on the map's own graph, one search from each goal, so the lines are MovingAI scenario
 lines in every field.  Then, as a user would:
 
-    python -m benchmarks run CORPUS --planners P --jobs J --time-limit T -q
+    python -m benchmarks run CORPUS --planners P --jobs J --time-limit T -q --isolation I
 
 and it prints the sweep's wall time, runs per second, the sum of the runs' own solve
 times (``time_s``) and the harness's overhead per run: ``(jobs * wall - sum of solve
@@ -22,7 +23,10 @@ scenes, the fork per run, the run's set-up (OMPL, the collision world), certific
 metrics, storage and the sweep's tables and report.  It also prints the steady state,
 from the store's growth (sampled every 0.2 s) between the first and the last tenth of
 the runs: runs per second and the overhead per run without the sweep's start and end;
-and the overhead of a bare ``fork`` and exit of a process as large as the runner.
+and the overhead of a bare ``fork`` and exit of a process as large as the runner.  By
+default it sweeps the corpus twice, ``--isolation run`` (a fresh child per run) and
+``--isolation worker`` (long-lived workers), and prints their ratio and how many runs
+the two recorded alike (status and path, run by run).
 """
 
 from __future__ import annotations
@@ -187,6 +191,56 @@ def bare_fork_ms(repeat: int = 15) -> float:
     return float(out.stdout.strip() or "nan")
 
 
+def sweep(corpus: Path, out: Path, args, isolation: str) -> dict:
+    """One ``benchmark run`` of the corpus with ``--isolation isolation``; prints its
+    figures and returns its records by run id and its steady-state overhead."""
+    cmd = [sys.executable, "-m", "benchmarks", "run", str(corpus), "--planners",
+           args.planners, "--jobs", str(args.jobs), "--time-limit", str(args.time_limit),
+           "--out", str(out), "-q", "--fresh", "--preset", "full", "--isolation", isolation]
+    t0 = time.perf_counter()
+    watch = StoreWatch(out / "runs.jsonl")
+    watch.start()
+    res = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    watch.stop()
+    if res.returncode != 0:
+        print(f"benchmark run exited {res.returncode}: {res.stderr.strip()[-500:]}")
+    if not (out / "runs.jsonl").is_file():
+        print(f"no runs stored in {out}")
+        return {}
+    recs = [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines() if x]
+    solve = sum(r["time_s"] for r in recs if math.isfinite(r.get("time_s", math.nan)))
+    n = len(recs)
+    print(f"benchmark run --isolation {isolation}: {n:,} runs in {wall:.1f} s on {args.jobs} "
+          f"workers = {n / wall:.1f} runs/s")
+    for p in args.planners.split(","):
+        mine = [r for r in recs if r["planner"] == p]
+        ok = sum(r["certified"] for r in mine)
+        med = statistics.median(r["time_s"] for r in mine) if mine else math.nan
+        print(f"  {p:12s} {len(mine):6,d} runs, {ok:6,d} certified, median solve "
+              f"{med * 1e3:.1f} ms")
+    overhead = (args.jobs * wall - solve) / max(1, n)
+    print(f"  harness overhead per run: {overhead * 1e3:.1f} ms (jobs x wall minus the runs' "
+          f"solve times, over the runs; target <= 5)")
+    rate = watch.steady_rate(n)
+    steady = math.nan
+    if rate > 0:
+        mean_solve = solve / max(1, n)
+        steady = args.jobs / rate - mean_solve
+        print(f"  steady state (the runs between the first and last tenth, the sweep's "
+              f"loading, warm-up and report left out): {rate:.1f} runs/s, overhead per run "
+              f"{steady * 1e3:.1f} ms (jobs / rate minus the mean solve, "
+              f"{mean_solve * 1e3:.1f} ms)")
+    return {"records": {r["run_id"]: r for r in recs}, "steady": steady, "wall": wall}
+
+
+def agreement(a: dict, b: dict) -> str:
+    """How many runs two sweeps of the same corpus recorded alike (status, path)."""
+    same = sum(1 for k, r in a.items() if k in b and r["status"] == b[k]["status"]
+               and r["path"] == b[k]["path"])
+    return f"{same:,} of {len(a):,} runs recorded alike (status and path) in both"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", type=int, default=10000)
@@ -194,6 +248,8 @@ def main(argv=None) -> int:
     ap.add_argument("--planners", default="potplan,rrtconnect")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--time-limit", type=float, default=1.0)
+    ap.add_argument("--isolation", nargs="+", choices=["run", "worker"],
+                    default=["run", "worker"], help="one sweep per isolation, side by side")
     ap.add_argument("--keep", type=Path, help="write the corpus and results here")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
@@ -205,42 +261,14 @@ def main(argv=None) -> int:
         print(f"corpus: {lines:,} scenarios on {len(list(corpus.glob('*.map')))} maps "
               f"({', '.join(f'{n}^2' for n in args.sizes)}), written in "
               f"{time.perf_counter() - t0:.0f} s")
-        out = root / "results"
-        cmd = [sys.executable, "-m", "benchmarks", "run", str(corpus), "--planners",
-               args.planners, "--jobs", str(args.jobs), "--time-limit", str(args.time_limit),
-               "--out", str(out), "-q", "--fresh", "--preset", "full"]
-        t0 = time.perf_counter()
-        watch = StoreWatch(out / "runs.jsonl")
-        watch.start()
-        res = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        watch.stop()
-        if res.returncode != 0:
-            print(f"benchmark run exited {res.returncode}: {res.stderr.strip()[-500:]}")
-        if not (out / "runs.jsonl").is_file():
-            print(f"no runs stored in {out}")
-            return 1
-        recs = [json.loads(x) for x in (out / "runs.jsonl").read_text().splitlines() if x]
-    solve = sum(r["time_s"] for r in recs if math.isfinite(r.get("time_s", math.nan)))
-    n = len(recs)
-    print(f"benchmark run: {n:,} runs in {wall:.1f} s on {args.jobs} workers = "
-          f"{n / wall:.1f} runs/s")
-    for p in args.planners.split(","):
-        mine = [r for r in recs if r["planner"] == p]
-        ok = sum(r["certified"] for r in mine)
-        med = statistics.median(r["time_s"] for r in mine) if mine else math.nan
-        print(f"  {p:12s} {len(mine):6,d} runs, {ok:6,d} certified, median solve "
-              f"{med * 1e3:.1f} ms")
-    overhead = (args.jobs * wall - solve) / max(1, n)
-    print(f"harness overhead per run: {overhead * 1e3:.1f} ms (jobs x wall minus the runs' "
-          f"solve times, over the runs; target <= 5)")
-    rate = watch.steady_rate(n)
-    if rate > 0:
-        mean_solve = solve / max(1, n)
-        print(f"steady state (the runs between the first and last tenth, the sweep's loading, "
-              f"warm-up and report left out): {rate:.1f} runs/s, overhead per run "
-              f"{(args.jobs / rate - mean_solve) * 1e3:.1f} ms (jobs / rate minus the mean "
-              f"solve, {mean_solve * 1e3:.1f} ms)")
+        done = {m: sweep(corpus, root / f"results-{m}", args, m) for m in args.isolation}
+    if not all(done.values()):
+        return 1
+    if len(done) == 2:
+        run, worker = done["run"], done["worker"]
+        print(f"worker / run: wall {worker['wall'] / run['wall']:.2f}x, steady-state overhead "
+              f"{worker['steady'] / run['steady']:.2f}x; "
+              f"{agreement(run['records'], worker['records'])}")
     print(f"for scale: fork and exit of a process holding potplan's kernels: "
           f"{bare_fork_ms():.1f} ms (pid {os.getpid()})")
     return 0

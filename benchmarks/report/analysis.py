@@ -298,9 +298,20 @@ def provenance_rows(meta: dict, runs: int, hosts: dict[str, int] | None = None,
             ("seed", meta.get("seed")),
             ("runs per planner and scene", _runs_text(meta)),
             ("time limit", _limits_text(meta)),
-            ("memory limit", f"{meta.get('memory_limit_mb')} MB"), ("date", meta.get("date")),
+            ("memory limit", f"{meta.get('memory_limit_mb')} MB"),
+            ("isolation", _isolation_text(meta)), ("date", meta.get("date")),
             ("plugins", ", ".join(map(str, plugins_of(meta))) or "none"),
             ("runs in this report", runs), *reading_rows(reading or Reading())]
+
+
+def _isolation_text(meta: dict) -> str:
+    """How the sweep's runs were separated (``benchmark run --isolation``; folders written
+    before the option: a fresh child per run)."""
+    if meta.get("isolation") == "worker":
+        return ("long-lived workers (--isolation worker): each run seeded anew, but a run "
+                "after a worker's first finds warm caches, so its compute time is not "
+                "comparable with that of a run in a fresh child")
+    return "every run in a fresh forked child"
 
 
 def _limits_text(meta: dict) -> str:
