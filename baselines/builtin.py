@@ -71,7 +71,8 @@ def register_builtins() -> None:
 def _register_potplan() -> None:
     """The paper's planner and its variants (each a config of one factory)."""
     register("potplan-paper", _POTPLAN,
-             PotentialAStarConfig(prediction_horizon_s=0.0, potentials="wavefront"),
+             PotentialAStarConfig(prediction_horizon_s=0.0, potentials="wavefront",
+                                  direct=False),
              "Gupta & Jaiswal 2013 as written (6.2): grown obstacles, convex hulls, scan-line "
              "fill, the move-count wavefront, A*, and the sub-goal local map of 6.2.3 on the "
              "current snapshot of the moving obstacles", kind=GRID, tags={"paper"})

@@ -41,6 +41,10 @@ class PotentialAStarConfig:
         settled) or "wavefront" (the paper's 6.2.2.1: the number of moves).  Both give
         A* the same shortest path length.
     smooth : shortcut the grid path with certified straight segments (any-angle).
+    direct : before building the map, try the neighbour set's shortest moves from the
+        start to the goal (one straight segment with ``smooth``), certified by the exact
+        checker (our extension, :mod:`potplan.globalmap.ours.direct`; the paper always
+        builds and waves its map, ``potplan-paper`` keeps that).  ``astar`` mode only.
     max_repairs : moves that may be forbidden after failing the exact check.
     max_cells : refuse grids with more cells (memory: about 15 bytes a cell; the default
         2**26 is an 8192 x 8192 grid, about 1 GB).
@@ -73,6 +77,7 @@ class PotentialAStarConfig:
     mode: str = "astar"
     potentials: Potentials = Potentials.EXACT
     smooth: bool = False
+    direct: bool = True
     max_repairs: int = 200
     max_cells: int = 2**26
     descent_visited_weight: float = 0.5

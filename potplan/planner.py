@@ -51,6 +51,8 @@ from ompl import geometric as og
 from .config import PotentialAStarConfig
 from .globalmap.findpath import FindPathResult, find_path
 from .globalmap.grid import GridSpec, neighbourhood
+from .globalmap.grown import GeometryChecker, modify_obstacles
+from .globalmap.ours.direct import direct_path
 from .globalmap.pipeline import (
     PlanningGeometry,
     PotentialField,
@@ -148,6 +150,8 @@ class PotentialAStar(ob.Planner):
         self.geometry = geometry
         self._field: PotentialField | None = None
         self._checker = None
+        self._grown = None  # the grown obstacles (point-set maps), once computed
+        self._direct_checks = 0
         self.last_result: FindPathResult | None = None
         self.timings: dict[str, float] = {}
         self._path_states: list = []
@@ -161,6 +165,7 @@ class PotentialAStar(ob.Planner):
         super().clear()
         self._field = None
         self._checker = None
+        self._grown = None
         self._path_states = []
 
     def solve(self, ptc):
@@ -181,6 +186,8 @@ class PotentialAStar(ob.Planner):
                                   "ob.GoalSampleableRegion)")
             return self._fail("invalid_goal", "no valid goal state was given")
         goal = goals[0] if len(goals) == 1 else goals
+        if self._field is None and len(goals) == 1 and self._solve_direct(si, start, goal):
+            return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
         grid_s = 0.0
         if self._field is None:
             t0 = time.perf_counter()
@@ -209,15 +216,48 @@ class PotentialAStar(ob.Planner):
         self.last_result = result
         if not result.solved:
             return self._status(result.status)
+        self._add_solution(si, result.path)
+        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
+
+    def _add_solution(self, si, points) -> None:
+        dim = si.getStateDimension()
         path = og.PathGeometric(si)
         st = si.allocState()
-        for q in result.path:
+        for q in points:
             for k in range(dim):
                 st[k] = q[k]
             path.append(st)
-        self._path_states = list(result.path)
+        self._path_states = list(points)
         self.getProblemDefinition().addSolutionPath(path)
-        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
+
+    def _solve_direct(self, si, start, goal) -> bool:
+        """The direct connection (``config.direct``, our extension:
+        :mod:`potplan.globalmap.ours.direct`): the neighbour set's shortest moves from
+        the start to the goal (one straight segment with ``smooth``), certified by the
+        exact checker, before any grid is built.  Only in ``astar`` mode and on maps of
+        point sets or of ``si`` alone (an occupancy layer's grid semantics stay the
+        grid's)."""
+        cfg, geo = self.config, self.geometry
+        if not cfg.direct or cfg.mode != "astar" or (geo is not None and geo.layers):
+            return False
+        t0 = time.perf_counter()
+        dim = si.getStateDimension()
+        if geo is not None:
+            if self._grown is None:
+                self._grown = modify_obstacles(geo.as_polygons())
+            checker = GeometryChecker(self._grown, geo.lo, geo.hi)
+        else:
+            checker = SpaceInformationChecker(si)
+        moves = None if cfg.smooth else neighbourhood(cfg.directions_for(dim), dim).offsets
+        points = direct_path(checker, start, goal, moves)
+        self.timings = {"grid_s": 0.0, "wave_s": 0.0, "search_s": 0.0,
+                        "certify_s": time.perf_counter() - t0}
+        self._direct_checks = checker.segment_checks
+        if points is None:
+            return False
+        self.last_result = FindPathResult("exact", path=points, direct=True)
+        self._add_solution(si, points)
+        return True
 
     def fill_planner_data(self, data) -> None:
         """Add the last path to an ``ob.PlannerData`` as a chain of vertices and edges.
@@ -298,7 +338,7 @@ class PotentialAStar(ob.Planner):
         if geo is not None:
             self._field, self._checker = field_from_geometry(
                 geo, self.resolution_for(geo.lo, geo.hi), directions, self.config.hull,
-                should_stop, self.config.max_cells, self.config.potentials)
+                should_stop, self.config.max_cells, self.config.potentials, self._grown)
             return
         lo, hi = bounds_of(si)
         spec = GridSpec.covering(lo, hi, self.resolution_for(lo, hi),
@@ -367,8 +407,10 @@ class PotentialAStar(ob.Planner):
             out.update(expanded=r.expanded, wave_expanded=r.wave_expanded, repairs=r.repairs)
             if r.wave_expanded and self.timings.get("wave_s", 0.0) > 0:
                 out["wave_cells_per_ms"] = r.wave_expanded / (self.timings["wave_s"] * 1e3)
-        if self._checker is not None:
-            out["own_segment_checks"] = self._checker.segment_checks
+            out["direct"] = int(r.direct)
+        checks = self._direct_checks + (self._checker.segment_checks if self._checker else 0)
+        if checks or self._checker is not None:
+            out["own_segment_checks"] = checks
         return out
 
     @property

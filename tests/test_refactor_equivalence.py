@@ -10,7 +10,11 @@ Since then one change of results was deliberate: issue 11 gave potplan's A* exac
 distance potentials (``potentials="exact"``), so among the grid's shortest paths it
 follows another one.  For the planners on them (:data:`EXACT_POTENTIALS`) the status
 and the grid path's length must stay; a smoothed path must be no longer than before
-plus the grid's rounding.
+plus the grid's rounding.  And issue 28 gave them the direct connection (ours,
+``potplan.globalmap.ours.direct``): where the neighbour set's shortest moves from the
+start to the goal are free, that is the path, whose length is the neighbour set's
+distance between the start and the goal themselves, within the grid's rounding of the
+grid path's (which joins them to cell centres).
 """
 
 from __future__ import annotations
@@ -52,6 +56,9 @@ def test_basic_sweep_gives_the_same_records_as_before_the_refactor():
             assert r.status.value == g["status"], (g["scene"], g["planner"])
             if r.status is RunStatus.SOLVED and "smooth" in g["planner"]:
                 assert r.length_m <= g["length_m"] * (1 + 1e-3), (g["scene"], r.length_m)
+            elif r.status is RunStatus.SOLVED and r.counters.get("direct"):
+                cell = 10.0 / 200  # the basic scenes: 10 m rooms, 200 cells a side
+                assert abs(r.length_m - g["length_m"]) <= 2 * 2**0.5 * cell, g["scene"]
             elif r.status is RunStatus.SOLVED:
                 assert abs(r.length_m - g["length_m"]) <= 1e-6 * g["length_m"], g["scene"]
             continue

@@ -41,6 +41,7 @@ class FindPathResult:
     repairs: int = 0
     certify_s: float = 0.0  # seconds in the exact checks of the grid paths (and repairs)
     start_potential: float | None = None  # in cells (moves for the paper's wavefront)
+    direct: bool = False  # found by the direct connection (potplan.globalmap.ours.direct)
 
     @property
     def solved(self) -> bool:

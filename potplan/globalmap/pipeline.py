@@ -174,11 +174,12 @@ def check_cells(spec: GridSpec, max_cells: int | None) -> None:
 
 def field_from_geometry(geometry: PlanningGeometry, resolution: float, directions: int,
                         hull: str = "convex", should_stop=None, max_cells: int | None = None,
-                        potentials: Potentials = Potentials.EXACT):
+                        potentials: Potentials = Potentials.EXACT, grown=None):
     """Steps 2-4 on the paper's inputs: grow, hull (or exact pieces), scan-line fill.
 
     Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
-    grown obstacles.
+    grown obstacles.  ``grown``: the obstacles of a geometry without occupancy layers,
+    already grown (:func:`modify_obstacles` of its polygons), to reuse.
     """
     nb = neighbourhood(directions, geometry.dim)
     spec = GridSpec.covering(geometry.lo, geometry.hi, resolution, nb.radius)
@@ -187,7 +188,7 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
                if (off := lay.aligned_with(spec.lo, spec.resolution)) is not None]
     others = [lay for lay in geometry.layers if all(lay is not a for a, _ in aligned)]
     polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons()
-    grown = modify_obstacles(polygons)
+    grown = grown if grown is not None and not geometry.layers else modify_obstacles(polygons)
     template = fill_obstacles(spec, obstacle_regions(grown, hull), should_stop)
     checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:

@@ -1,0 +1,87 @@
+"""The direct connection (our extension; not in Gupta & Jaiswal 2013): before the map
+is built, try the path A* on the grid would at best return, the shortest path of the
+neighbour set's moves from the start to the goal in free space.
+
+The paper always builds its map (grow, hull, fill: 6.2.2.1-6.2.2.4) and waves it
+before searching.  When the goal is in reach of a few straight moves, that is a fixed
+cost the problem does not call for: an empty room's solve waved some 33,000 cells to
+find a path of two segments.  So :class:`potplan.planner.PotentialAStar` with
+``direct=True`` (the default of ``potplan``; ``potplan-paper`` keeps the paper's order)
+first asks for the least-length combination of the neighbour set's moves that takes the
+start to the goal, a linear programme whose optimum uses at most ``dim`` move
+directions (:func:`shortest_moves`; in 2D with 8 moves the octile path: diagonal,
+then straight), and certifies each of its orderings as straight segments with the exact
+checker of the grown obstacles (the one that certifies every grid path). The first
+ordering that passes is the answer; none passing, the paper's pipeline runs as before.
+
+The answer's length is the neighbour set's distance between the start and the goal
+themselves, which no path of grid moves beats; a grid path joins the start and goal to
+cell centres first, so the two lengths agree to within the grid's rounding.
+"""
+
+from __future__ import annotations
+
+import itertools
+from functools import cache
+
+import numpy as np
+
+#: tolerance on a move's coefficient (in the moves' own units)
+_EPS = 1e-12
+
+
+@cache
+def _bases(vectors: tuple[tuple[int, ...], ...]):
+    """Every set of ``dim`` linearly independent move vectors: their inverse matrices
+    (k, dim, dim), the vectors (k, dim, dim, rows are the moves) and their lengths."""
+    dim = len(vectors[0])
+    units = {}
+    for v in vectors:  # one vector per direction (the shortest, its length the cost)
+        a = np.asarray(v, dtype=float)
+        key = tuple(np.round(a / np.linalg.norm(a), 12))
+        if key not in units or np.linalg.norm(a) < np.linalg.norm(units[key]):
+            units[key] = a
+    vs = list(units.values())
+    inv, rows = [], []
+    for combo in itertools.combinations(range(len(vs)), dim):
+        m = np.array([vs[i] for i in combo])
+        if abs(np.linalg.det(m)) > 1e-9:
+            inv.append(np.linalg.inv(m))
+            rows.append(m)
+    rows = np.array(rows)
+    return np.array(inv), rows, np.linalg.norm(rows, axis=2)
+
+
+def shortest_moves(delta, vectors) -> list[np.ndarray]:
+    """The moves of least total length, each a multiple of one of ``vectors``, whose sum
+    is ``delta``: at most ``dim`` nonzero displacements (an optimal basic solution of
+    ``min sum c_i |v_i|, sum c_i v_i = delta, c >= 0``)."""
+    d = np.asarray(delta, dtype=float)
+    if not np.any(d):
+        return []
+    inv, rows, lengths = _bases(tuple(tuple(int(x) for x in v) for v in vectors))
+    coeffs = np.einsum("kij,i->kj", inv, d)  # delta = coeffs @ rows, per basis
+    feasible = np.all(coeffs >= -_EPS, axis=1)
+    cost = np.where(feasible, np.sum(np.clip(coeffs, 0, None) * lengths, axis=1), np.inf)
+    k = int(np.argmin(cost))
+    return [c * v for c, v in zip(coeffs[k], rows[k]) if c > _EPS]
+
+
+def direct_path(checker, start, goal, vectors) -> list[tuple] | None:
+    """The start, the corners and the goal of the first ordering of
+    :func:`shortest_moves` whose segments all pass ``checker.segment_free``; None if
+    none does.  ``vectors`` None: the straight segment (any-angle paths)."""
+    a = np.asarray(start, dtype=float)
+    delta = np.asarray(goal, dtype=float) - a
+    moves = (shortest_moves(delta, vectors) if vectors is not None
+             else [delta] if np.any(delta) else [])
+    if not moves:  # the start is the goal
+        return [tuple(float(x) for x in a)] * 2 if checker.state_free(a) else None
+    for order in itertools.permutations(range(len(moves))):
+        points = [a]
+        for i in order:
+            points.append(points[-1] + moves[i])
+        points[-1] = np.asarray(goal, dtype=float)  # exactly the goal, not a rounding of it
+        if all(checker.segment_free(p, q) for p, q in zip(points, points[1:])):
+            return [tuple(float(x) for x in p) for p in points]
+    return None
