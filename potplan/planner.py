@@ -42,6 +42,7 @@ gets UNRECOGNIZED_GOAL_TYPE: the potentials need goal cells to start from.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -52,7 +53,7 @@ from .config import PotentialAStarConfig
 from .globalmap.findpath import FindPathResult, find_path
 from .globalmap.grid import GridSpec, neighbourhood
 from .globalmap.grown import GeometryChecker, modify_obstacles
-from .globalmap.ours.direct import direct_path
+from .globalmap.ours.direct import candidate_paths, first_free, near
 from .globalmap.pipeline import (
     PlanningGeometry,
     PotentialField,
@@ -125,7 +126,8 @@ class PotentialAStar(ob.Planner):
     timings : dict
         Seconds of the last solve spent building the grid (``grid_s``: growth and fill),
         on the wave (``wave_s``), on the search (``search_s``: A*, the joins, the path's
-        points) and on certifying the grid paths (``certify_s``).
+        points) and on certifying the grid paths (``certify_s``; after a direct connection,
+        ``config.direct``, all its time: the near obstacles grown and its segments checked).
 
     Examples
     --------
@@ -230,6 +232,19 @@ class PotentialAStar(ob.Planner):
         self._path_states = list(points)
         self.getProblemDefinition().addSolutionPath(path)
 
+    def _grown_near(self, geo, paths):
+        """The grown obstacles that can touch the robot on ``paths``: all of them (kept
+        for the pipeline) when every obstacle is near, else only the near ones."""
+        if self._grown is not None:
+            return self._grown
+        reach = float(np.max(np.linalg.norm(np.asarray(geo.robot, dtype=float), axis=1)))
+        idx = near(geo.obstacles, paths, reach)
+        if len(idx) == len(geo.obstacles):
+            self._grown = modify_obstacles(geo)
+            return self._grown
+        return modify_obstacles(dataclasses.replace(
+            geo, obstacles=tuple(geo.obstacles[i] for i in idx)))
+
     def _solve_direct(self, si, start, goal) -> bool:
         """The direct connection (``config.direct``, our extension:
         :mod:`potplan.globalmap.ours.direct`): the neighbour set's shortest moves from
@@ -242,14 +257,11 @@ class PotentialAStar(ob.Planner):
             return False
         t0 = time.perf_counter()
         dim = si.getStateDimension()
-        if geo is not None:
-            if self._grown is None:
-                self._grown = modify_obstacles(geo.as_polygons())
-            checker = GeometryChecker(self._grown, geo.lo, geo.hi)
-        else:
-            checker = SpaceInformationChecker(si)
         moves = None if cfg.smooth else neighbourhood(cfg.directions_for(dim), dim).offsets
-        points = direct_path(checker, start, goal, moves)
+        paths = candidate_paths(start, goal, moves)
+        checker = (SpaceInformationChecker(si) if geo is None
+                   else GeometryChecker(self._grown_near(geo, paths), geo.lo, geo.hi))
+        points = first_free(checker, paths)
         self.timings = {"grid_s": 0.0, "wave_s": 0.0, "search_s": 0.0,
                         "certify_s": time.perf_counter() - t0}
         self._direct_checks = checker.segment_checks

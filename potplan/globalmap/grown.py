@@ -90,10 +90,10 @@ def modify_obstacles(geometry) -> GrownObstacles:
     """
     if geometry.dim == 3:
         return _grow_3d(geometry)
-    robot_pieces = [reflect(p) for p in convex_pieces(np.asarray(geometry.robot, float))]
     n = len(geometry.obstacles)
     if n == 0:
         return GrownObstacles(np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64), 0)
+    robot_pieces = [reflect(p) for p in convex_pieces(np.asarray(geometry.robot, float))]
     verts, owner = ragged(geometry.obstacles)
     convex = convex_mask(verts, owner, n)
     keep = convex[owner]

@@ -59,29 +59,64 @@ def shortest_moves(delta, vectors) -> list[np.ndarray]:
     d = np.asarray(delta, dtype=float)
     if not np.any(d):
         return []
-    inv, rows, lengths = _bases(tuple(tuple(int(x) for x in v) for v in vectors))
-    coeffs = np.einsum("kij,i->kj", inv, d)  # delta = coeffs @ rows, per basis
-    feasible = np.all(coeffs >= -_EPS, axis=1)
-    cost = np.where(feasible, np.sum(np.clip(coeffs, 0, None) * lengths, axis=1), np.inf)
+    key = vectors if isinstance(vectors, tuple) else tuple(tuple(int(x) for x in v)
+                                                           for v in vectors)
+    inv, rows, lengths = _bases(key)
+    coeffs = np.matmul(d, inv)  # delta = coeffs @ rows, per basis
+    cost = (coeffs * lengths).sum(axis=1)
+    cost[coeffs.min(axis=1) < -_EPS] = np.inf
     k = int(np.argmin(cost))
     return [c * v for c, v in zip(coeffs[k], rows[k]) if c > _EPS]
 
 
-def direct_path(checker, start, goal, vectors) -> list[tuple] | None:
-    """The start, the corners and the goal of the first ordering of
-    :func:`shortest_moves` whose segments all pass ``checker.segment_free``; None if
-    none does.  ``vectors`` None: the straight segment (any-angle paths)."""
-    a = np.asarray(start, dtype=float)
-    delta = np.asarray(goal, dtype=float) - a
-    moves = (shortest_moves(delta, vectors) if vectors is not None
-             else [delta] if np.any(delta) else [])
-    if not moves:  # the start is the goal
-        return [tuple(float(x) for x in a)] * 2 if checker.state_free(a) else None
+def candidate_paths(start, goal, vectors) -> list[list[np.ndarray]]:
+    """The polylines to try, in order: :func:`shortest_moves` in each of their orders
+    (``vectors`` None: the straight segment); one polyline ``[start, start]`` when the
+    start is the goal."""
+    a, b = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+    moves = shortest_moves(b - a, vectors) if vectors is not None else \
+        ([b - a] if np.any(b - a) else [])
+    if not moves:
+        return [[a, a]]
+    paths = []
     for order in itertools.permutations(range(len(moves))):
         points = [a]
         for i in order:
             points.append(points[-1] + moves[i])
-        points[-1] = np.asarray(goal, dtype=float)  # exactly the goal, not a rounding of it
-        if all(checker.segment_free(p, q) for p, q in zip(points, points[1:])):
+        points[-1] = b  # exactly the goal, not a rounding of it
+        paths.append(points)
+    return paths
+
+
+def near(obstacles, paths, reach: float) -> list[int]:
+    """Indices of the obstacles (point sets) whose bounding box comes within ``reach``
+    (the robot's farthest point from its reference) of the bounding box of ``paths``:
+    no other obstacle can touch the robot on them."""
+    if not len(obstacles):
+        return []
+    pts = np.vstack([np.asarray(path) for path in paths])
+    lo, hi = pts.min(axis=0) - reach, pts.max(axis=0) + reach
+    out = []
+    for i, ob in enumerate(obstacles):
+        o = np.asarray(ob, dtype=float)
+        if np.all(o.max(axis=0) >= lo) and np.all(o.min(axis=0) <= hi):
+            out.append(i)
+    return out
+
+
+def first_free(checker, paths) -> list[tuple] | None:
+    """The first of ``paths`` whose segments all pass ``checker.segment_free`` (a
+    one-point path: its state passes ``state_free``), as tuples; None if none does."""
+    for points in paths:
+        ok = (checker.state_free(points[0]) if len(points) == 2 and
+              np.array_equal(points[0], points[1]) else
+              all(checker.segment_free(p, q) for p, q in zip(points, points[1:])))
+        if ok:
             return [tuple(float(x) for x in p) for p in points]
     return None
+
+
+def direct_path(checker, start, goal, vectors) -> list[tuple] | None:
+    """The start, the corners and the goal of the first of :func:`candidate_paths` that
+    ``checker`` passes; None if none does.  ``vectors`` None: the straight segment."""
+    return first_free(checker, candidate_paths(start, goal, vectors))
