@@ -53,7 +53,7 @@ from .config import PotentialAStarConfig
 from .globalmap.findpath import FindPathResult, find_path
 from .globalmap.grid import GridSpec, neighbourhood
 from .globalmap.grown import GeometryChecker, modify_obstacles
-from .globalmap.ours.direct import candidate_paths, first_free, near
+from .globalmap.ours.direct import any_near, candidate_paths, first_free
 from .globalmap.pipeline import (
     PlanningGeometry,
     PotentialField,
@@ -153,6 +153,7 @@ class PotentialAStar(ob.Planner):
         self._field: PotentialField | None = None
         self._checker = None
         self._grown = None  # the grown obstacles (point-set maps), once computed
+        self._grown_checker = None  # and their exact checker
         self._direct_checks = 0
         self.last_result: FindPathResult | None = None
         self.timings: dict[str, float] = {}
@@ -168,6 +169,7 @@ class PotentialAStar(ob.Planner):
         self._field = None
         self._checker = None
         self._grown = None
+        self._grown_checker = None
         self._path_states = []
 
     def solve(self, ptc):
@@ -233,17 +235,15 @@ class PotentialAStar(ob.Planner):
         self.getProblemDefinition().addSolutionPath(path)
 
     def _grown_near(self, geo, paths):
-        """The grown obstacles that can touch the robot on ``paths``: all of them (kept
-        for the pipeline) when every obstacle is near, else only the near ones."""
+        """The grown obstacles to certify ``paths`` against: none when no obstacle comes
+        near them, else all of them, kept for the pipeline should the paths fail."""
         if self._grown is not None:
             return self._grown
         reach = float(np.max(np.linalg.norm(np.asarray(geo.robot, dtype=float), axis=1)))
-        idx = near(geo.obstacles, paths, reach)
-        if len(idx) == len(geo.obstacles):
-            self._grown = modify_obstacles(geo)
-            return self._grown
-        return modify_obstacles(dataclasses.replace(
-            geo, obstacles=tuple(geo.obstacles[i] for i in idx)))
+        if not any_near(geo.obstacles, paths, reach):
+            return modify_obstacles(dataclasses.replace(geo, obstacles=()))
+        self._grown = modify_obstacles(geo)
+        return self._grown
 
     def _solve_direct(self, si, start, goal) -> bool:
         """The direct connection (``config.direct``, our extension:
@@ -259,8 +259,13 @@ class PotentialAStar(ob.Planner):
         dim = si.getStateDimension()
         moves = None if cfg.smooth else neighbourhood(cfg.directions_for(dim), dim).offsets
         paths = candidate_paths(start, goal, moves)
-        checker = (SpaceInformationChecker(si) if geo is None
-                   else GeometryChecker(self._grown_near(geo, paths), geo.lo, geo.hi))
+        if geo is None:
+            checker = SpaceInformationChecker(si)
+        else:
+            grown = self._grown_near(geo, paths)
+            checker = GeometryChecker(grown, geo.lo, geo.hi)
+            if grown is self._grown:  # the pipeline's checker, should the paths fail
+                self._grown_checker = checker
         points = first_free(checker, paths)
         self.timings = {"grid_s": 0.0, "wave_s": 0.0, "search_s": 0.0,
                         "certify_s": time.perf_counter() - t0}
@@ -350,7 +355,10 @@ class PotentialAStar(ob.Planner):
         if geo is not None:
             self._field, self._checker = field_from_geometry(
                 geo, self.resolution_for(geo.lo, geo.hi), directions, self.config.hull,
-                should_stop, self.config.max_cells, self.config.potentials, self._grown)
+                should_stop, self.config.max_cells, self.config.potentials, self._grown,
+                self._grown_checker)
+            if self._checker is self._grown_checker:  # it counted the direct checks too
+                self._direct_checks = 0
             return
         lo, hi = bounds_of(si)
         spec = GridSpec.covering(lo, hi, self.resolution_for(lo, hi),

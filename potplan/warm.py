@@ -50,7 +50,17 @@ def warm_up() -> None:
     _warm_2d()
     _warm_3d()
     _warm_local_maps()
+    _warm_direct()
     _WARM = True
+
+
+def _warm_direct() -> None:
+    """The direct connection's bases of every neighbour set a config can name."""
+    from .globalmap.grid import neighbourhood
+    from .globalmap.ours.direct import warm_bases
+
+    warm_bases([neighbourhood(d, 2) for d in (4, 8, 16, 32, 48)] +
+               [neighbourhood(d, 3) for d in (6, 18, 26)])
 
 
 def start_warm_up():

@@ -3,11 +3,14 @@ of each scene set and their ratio, as the report's claims see them.
 
     python benchmarks/perf/sweep_medians.py [--sets basic cluttered thick] [--runs 5]
                                             [--planners potplan,rrtconnect] [--jobs 1]
+                                            [--isolation run worker]
 
 Runs ``python -m benchmarks run SETS --planners A,B --runs N --jobs J -q`` into a
 temporary folder (each run in its own child process, as a user's sweep) and prints, per
 set, each planner's median ``compute_s`` over its runs and the first planner's median
-over the second's (target of the speed issue: <= 1.0 on each set).
+over the second's (target of the speed issue: <= 1.0 on each set); by default once with a
+fresh child per run (``--isolation run``, the default of ``benchmark run``) and once in
+long-lived workers (``--isolation worker``), whose runs pay no cold process.
 """
 
 from __future__ import annotations
@@ -24,36 +27,48 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 
 
+def medians(args, isolation: str) -> dict | None:
+    """``benchmark run`` of the sets with ``--isolation isolation``: the median
+    ``compute_s`` per (set, planner)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "benchmarks", "run", *args.sets, "--planners",
+               args.planners, "--runs", str(args.runs), "--jobs", str(args.jobs), "--out",
+               tmp, "-q", "--isolation", isolation]
+        res = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+        if res.returncode != 0:
+            print(f"benchmark run exited {res.returncode}: {res.stderr.strip()[-500:]}")
+            return None
+        records = [json.loads(x) for x in (Path(tmp) / "runs.jsonl").read_text().splitlines()
+                   if x]
+    by = defaultdict(list)
+    for r in records:
+        by[(r["set_name"], r["planner"])].append(r["compute_s"])
+    return {k: statistics.median(v) for k, v in by.items()}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sets", nargs="+", default=["basic", "cluttered", "thick"])
     ap.add_argument("--planners", default="potplan,rrtconnect")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--isolation", nargs="+", choices=["run", "worker"],
+                    default=["run", "worker"], help="one sweep per isolation, side by side")
     args = ap.parse_args(argv)
     first, second = args.planners.split(",")[:2]
-    with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "benchmarks", "run", *args.sets, "--planners",
-               args.planners, "--runs", str(args.runs), "--jobs", str(args.jobs), "--out",
-               tmp, "-q"]
-        res = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
-        if res.returncode != 0:
-            print(f"benchmark run exited {res.returncode}: {res.stderr.strip()[-500:]}")
+    for isolation in args.isolation:
+        med = medians(args, isolation)
+        if med is None:
             return 1
-        records = [json.loads(x) for x in (Path(tmp) / "runs.jsonl").read_text().splitlines()
-                   if x]
-    by = defaultdict(list)
-    for r in records:
-        by[(r["set_name"], r["planner"])].append(r["compute_s"])
-    print(f"{'set':10s} {first + ' ms':>14s} {second + ' ms':>16s} {'ratio':>7s}  (median "
-          f"compute_s, {args.runs} runs per scene, {args.jobs} job(s))")
-    for s in args.sets:
-        a, b = by.get((s, first)), by.get((s, second))
-        if not a or not b:
-            print(f"{s:10s} no runs of both planners")
-            continue
-        ma, mb = statistics.median(a), statistics.median(b)
-        print(f"{s:10s} {ma * 1e3:14.2f} {mb * 1e3:16.2f} {ma / mb:6.2f}x")
+        print(f"--isolation {isolation}")
+        print(f"{'set':10s} {first + ' ms':>14s} {second + ' ms':>16s} {'ratio':>7s}  (median "
+              f"compute_s, {args.runs} runs per scene, {args.jobs} job(s))")
+        for s in args.sets:
+            a, b = med.get((s, first)), med.get((s, second))
+            if a is None or b is None:
+                print(f"{s:10s} no runs of both planners")
+                continue
+            print(f"{s:10s} {a * 1e3:14.2f} {b * 1e3:16.2f} {a / b:6.2f}x")
     return 0
 
 

@@ -174,12 +174,13 @@ def check_cells(spec: GridSpec, max_cells: int | None) -> None:
 
 def field_from_geometry(geometry: PlanningGeometry, resolution: float, directions: int,
                         hull: str = "convex", should_stop=None, max_cells: int | None = None,
-                        potentials: Potentials = Potentials.EXACT, grown=None):
+                        potentials: Potentials = Potentials.EXACT, grown=None, checker=None):
     """Steps 2-4 on the paper's inputs: grow, hull (or exact pieces), scan-line fill.
 
     Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
     grown obstacles.  ``grown``: the obstacles of a geometry without occupancy layers,
-    already grown (:func:`modify_obstacles` of its polygons), to reuse.
+    already grown (:func:`modify_obstacles` of its polygons), and ``checker``, their
+    :class:`GeometryChecker`, to reuse.
     """
     nb = neighbourhood(directions, geometry.dim)
     spec = GridSpec.covering(geometry.lo, geometry.hi, resolution, nb.radius)
@@ -190,7 +191,8 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons()
     grown = grown if grown is not None and not geometry.layers else modify_obstacles(polygons)
     template = fill_obstacles(spec, obstacle_regions(grown, hull), should_stop)
-    checker = GeometryChecker(grown, geometry.lo, geometry.hi)
+    if checker is None or geometry.layers:
+        checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:
         return PotentialField(spec, directions, template, potentials), checker
     blocked = np.zeros(spec.shape, dtype=bool)

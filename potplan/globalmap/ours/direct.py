@@ -26,6 +26,8 @@ from functools import cache
 
 import numpy as np
 
+from ..ragged import ragged
+
 #: tolerance on a move's coefficient (in the moves' own units)
 _EPS = 1e-12
 
@@ -41,15 +43,18 @@ def _bases(vectors: tuple[tuple[int, ...], ...]):
         key = tuple(np.round(a / np.linalg.norm(a), 12))
         if key not in units or np.linalg.norm(a) < np.linalg.norm(units[key]):
             units[key] = a
-    vs = list(units.values())
-    inv, rows = [], []
-    for combo in itertools.combinations(range(len(vs)), dim):
-        m = np.array([vs[i] for i in combo])
-        if abs(np.linalg.det(m)) > 1e-9:
-            inv.append(np.linalg.inv(m))
-            rows.append(m)
-    rows = np.array(rows)
-    return np.array(inv), rows, np.linalg.norm(rows, axis=2)
+    vs = np.array(list(units.values()))
+    combos = np.array(list(itertools.combinations(range(len(vs)), dim)), dtype=np.int64)
+    rows = vs[combos]  # (k, dim, dim): each basis's moves as rows
+    rows = rows[np.abs(np.linalg.det(rows)) > 1e-9]
+    return np.linalg.inv(rows), rows, np.linalg.norm(rows, axis=2)
+
+
+def warm_bases(neighbourhoods) -> None:
+    """Compute the bases of these neighbour sets now (a process that forks runs does it
+    once, so that no run pays for it)."""
+    for nb in neighbourhoods:
+        _bases(nb.offsets)
 
 
 def shortest_moves(delta, vectors) -> list[np.ndarray]:
@@ -88,20 +93,19 @@ def candidate_paths(start, goal, vectors) -> list[list[np.ndarray]]:
     return paths
 
 
-def near(obstacles, paths, reach: float) -> list[int]:
-    """Indices of the obstacles (point sets) whose bounding box comes within ``reach``
-    (the robot's farthest point from its reference) of the bounding box of ``paths``:
-    no other obstacle can touch the robot on them."""
+def any_near(obstacles, paths, reach: float) -> bool:
+    """Whether any obstacle (point set) has a bounding box within ``reach`` (the robot's
+    farthest point from its reference) of the bounding box of ``paths``: when none has,
+    no obstacle can touch the robot on them."""
     if not len(obstacles):
-        return []
+        return False
     pts = np.vstack([np.asarray(path) for path in paths])
     lo, hi = pts.min(axis=0) - reach, pts.max(axis=0) + reach
-    out = []
-    for i, ob in enumerate(obstacles):
-        o = np.asarray(ob, dtype=float)
-        if np.all(o.max(axis=0) >= lo) and np.all(o.min(axis=0) <= hi):
-            out.append(i)
-    return out
+    verts, owner = ragged(obstacles)
+    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+    omin = np.minimum.reduceat(verts, starts, axis=0)
+    omax = np.maximum.reduceat(verts, starts, axis=0)
+    return bool(np.any(np.all(omax >= lo, axis=1) & np.all(omin <= hi, axis=1)))
 
 
 def first_free(checker, paths) -> list[tuple] | None:
