@@ -9,13 +9,16 @@ through OMPL's ``solve`` on a fresh ``SimpleSetup`` per run, in this process (ke
 warmed first), with the suite's exact motion validator, as ``benchmark run`` sets them up
 (but without its per-run child process, whose start-up costs are the harness's).  The
 lengths are OMPL's path lengths; RRTConnect is random (OMPL's generator seeded once with
-1), so its median over the runs is shown.  Targets (issue 11): 3D <= 2x RRTConnect's
-time with potplan's shorter path kept; 2D <= 1.0x.
+1), so its median over the runs is shown.  The last column: potplan without its direct
+connection (``direct=False``: the grid is always built), for what that costs or saves.
+Targets (issue 11): 3D <= 2x RRTConnect's time with potplan's shorter path kept; 2D <=
+1.0x.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import time
 from pathlib import Path
@@ -34,13 +37,16 @@ DEFAULT = ["3d/boxes150.yaml", "basic/boxes.yaml", "basic/open.yaml", "cluttered
            "cluttered/sparse-1.yaml", "thick/wide-block.yaml"]
 
 
-def solve_times(scene, name: str, repeat: int):
+def solve_times(scene, name: str, repeat: int, **changes):
+    """Median solve time, path length, solved runs and phases of planner ``name`` (its
+    registered config with ``changes``)."""
     spec = registry.get(name)
+    config = dataclasses.replace(spec.config, **changes) if changes else spec.config
     problem = scene_problem(scene)
     times, lengths, phases = [], [], {}
     for _ in range(repeat):
         ss = make_setup(scene)
-        planner = spec.make(ss.getSpaceInformation(), problem, spec.config)
+        planner = spec.make(ss.getSpaceInformation(), problem, config)
         ss.setPlanner(planner)
         ss.setup()
         t0 = time.perf_counter()
@@ -64,15 +70,16 @@ def main(argv=None) -> int:
     ou.RNG.setSeed(1)  # once, before OMPL samples anything: the runs are reproducible
     warm_up()
     print(f"{'scene':26s} {'potplan ms':>11s} {'rrtconnect ms':>14s} {'ratio':>7s} "
-          f"{'potplan m':>10s} {'rrtconnect m':>13s} {'solved':>9s}")
+          f"{'potplan m':>10s} {'rrtconnect m':>13s} {'solved':>9s} {'no direct ms':>13s}")
     phases = {}
     for name in args.scenes:
         path = Path(name) if Path(name).exists() else ROOT / name
         scene = load_scene(path)
         tp, lp, sp, phases[name] = solve_times(scene, "potplan", args.repeat)
         tr, lr, sr, _ = solve_times(scene, "rrtconnect", args.repeat)
+        tn, *_ = solve_times(scene, "potplan", args.repeat, direct=False)
         print(f"{name:26s} {tp * 1e3:11.2f} {tr * 1e3:14.2f} {tp / tr:6.2f}x "
-              f"{lp:10.2f} {lr:13.2f} {sp:>4d}/{sr:<4d}")
+              f"{lp:10.2f} {lr:13.2f} {sp:>4d}/{sr:<4d} {tn * 1e3:13.2f}")
     print("\npotplan's solve by phase (medians, ms; the planner's own timings: growing and "
           "filling the grid, the wave, the search with joins and path points, its exact "
           "checks)")
