@@ -267,3 +267,31 @@ def test_a_recorded_walk_runs_from_start_to_goal_and_survives_the_round_trip(tmp
             ({"waypoints": [[0, 1, 1], [1, 9, 9]]}, "human.waypoints", "faster than 3 m/s")):
         (problem,) = problems_of(write(tmp_path, mutate(lambda d, b=bad: d.update(human=b))))
         assert f": {field}: " in problem and fragment in problem, problem
+
+
+def test_content_hash_is_the_sha256_of_the_scene_with_its_grid_rows_inline():
+    # stored sweeps are resumed by these hashes: the text hashed is the scene's dict with
+    # the grid's rows written inline, however content_hash builds it
+    import hashlib
+    import json
+
+    from benchmarks.world.scene import content_hash, scene_to_dict
+    from benchmarks.world.scenesets import resolve
+
+    from support import SCENES
+
+    def spelled_out(scene) -> str:
+        d = scene_to_dict(scene)
+        d.pop("name", None)
+        if scene.grid is not None:
+            d["grid"] = {**scene.grid.to_dict(), "rows": list(scene.grid.rows)}
+            d["grid"].pop("map", None)
+        text = json.dumps(d, sort_keys=True, separators=(",", ":"), default=float)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+    grids = [src.load() for src in resolve(str(SCENES / "movingai" / "arena.map.scen"))][:3]
+    assert grids and all(s.grid is not None for s in grids)
+    assert grids[0].grid is grids[1].grid  # a map's scenarios share the grid (and its text)
+    for scene in grids + [load_scene(SCENES / "basic" / "wall.yaml")]:
+        assert content_hash(scene) == spelled_out(scene)
+        assert content_hash(scene) == content_hash(scene)  # once cached, the same

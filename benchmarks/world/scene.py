@@ -27,10 +27,9 @@ from .sensing import MISREAD_RATES, Sensor  # noqa: F401 (re-exported)
 
 Vec = tuple[float, ...]
 
-#: Characters of a grid layer (MovingAI convention) that block the robot.
-BLOCKED_CHARS = frozenset("@OTW")
-#: Characters of a grid layer that are free.
-FREE_CHARS = frozenset(".GS")
+#: Characters of a grid layer (MovingAI convention) that block the robot, and those free.
+BLOCKED_CHARS, FREE_CHARS = frozenset("@OTW"), frozenset(".GS")
+_ROWS = "\x00rows\x00"  # content_hash: where the grid's rows go in its text
 
 
 @dataclass(frozen=True)
@@ -92,13 +91,8 @@ class CircleShape:
         return np.c_[self.center[0] + big * np.cos(ang), self.center[1] + big * np.sin(ang)]
 
     def to_dict(self) -> dict:
-        return {
-            "circle": {
-                "center": list(self.center),
-                "radius": self.radius,
-                "tolerance": self.tolerance,
-            }
-        }
+        return {"circle": {"center": list(self.center), "radius": self.radius,
+                           "tolerance": self.tolerance}}
 
 
 @dataclass(frozen=True)
@@ -112,10 +106,8 @@ class BoxShape:
 
     def points(self) -> np.ndarray:
         lo, hi = self.min, self.max
-        return np.array(
-            [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])],
-            dtype=float,
-        )
+        return np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                         for z in (lo[2], hi[2])], dtype=float)
 
     def to_dict(self) -> dict:
         return {"box": {"min": list(self.min), "max": list(self.max)}}
@@ -205,8 +197,7 @@ class Robot:
 
         if self.dim == 2:
             return width_2d(self.points())
-        pts = self.points()
-        return float(np.ptp(pts, axis=0).min())
+        return float(np.ptp(self.points(), axis=0).min())
 
 
 @dataclass(frozen=True)
@@ -436,15 +427,23 @@ def scene_to_dict(scene: Scene) -> dict:
 
 def content_hash(scene: Scene) -> str:
     """Twelve hex digits of the scene's content: every field that changes a run (grid
-    rows inlined even when they come from a map file; not the file's path or name)."""
+    rows inlined even when they come from a map file; not the file's path or name).  The
+    rows' JSON text is built once per grid (a corpus's scenarios of a map share it)."""
     d = scene_to_dict(scene)
     d.pop("name", None)
     if scene.grid is not None:
-        d["grid"] = {**scene.grid.to_dict(), "rows": list(scene.grid.rows)}
+        d["grid"] = {**scene.grid.to_dict(), "rows": _ROWS}
         d["grid"].pop("map", None)
     digests = [s.sha256 for s in (scene.robot.shape, *scene.obstacles)
                if isinstance(s, MeshShape)]
     if digests:  # a mesh stands in the scene by its file name: its content counts
         d["mesh_sha256"] = digests
     text = json.dumps(d, sort_keys=True, separators=(",", ":"), default=float)
-    return hashlib.sha256(text.encode()).hexdigest()[:12]
+    head, rows, tail = text.partition(json.dumps(_ROWS))
+    h = hashlib.sha256(head.encode())
+    if rows:  # the text json.dumps writes for the rows inline, hashed in its place
+        g = scene.grid.__dict__
+        h.update(g.get("_rows") or g.setdefault("_rows", json.dumps(
+            list(scene.grid.rows), separators=(",", ":")).encode()))
+    h.update(tail.encode())
+    return h.hexdigest()[:12]
