@@ -94,6 +94,13 @@ def test_a_grid_world_answers_as_fcl_on_the_same_cells_as_obstacles(seed):
         agree += 1
         hits += not ga
     assert 40 < hits < agree - 40
+    # a whole polyline in one compiled call (the raster alone) answers as fcl's segments
+    lines = [np.clip(q + np.cumsum(rng.normal(scale=0.3, size=(5, 2)), axis=0), 0, [8, 6])
+             for q in states[:80]]
+    answers = [gw.path_valid(line) for line in lines]
+    assert answers == [all(bw.segment_valid(a, b) for a, b in zip(line, line[1:]))
+                       for line in lines]
+    assert 5 <= sum(answers) <= 75, sum(answers)  # valid and colliding lines both
     batch = gw.clearance_many(states[:60])  # the metrics' samples, in one call
     for q, c in zip(states[:60], batch):
         assert gw.clearance(q) == pytest.approx(bw.clearance(q), abs=1e-9)

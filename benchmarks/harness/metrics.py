@@ -72,10 +72,11 @@ def turning_angle(states) -> float:
 def clearance_along(world: CollisionWorld, states, step: float) -> tuple[float, float]:
     """(min, mean) clearance at points every ``step`` along the path (vertices included)."""
     p = np.asarray(states, dtype=float)
-    samples = [p[0]]
-    for a, b in zip(p, p[1:]):
-        n = max(1, int(math.ceil(np.linalg.norm(b - a) / step)))
-        samples.extend(a + (b - a) * (k / n) for k in range(1, n + 1))
+    seg = np.diff(p, axis=0)
+    n = np.maximum(1, np.ceil(np.linalg.norm(seg, axis=1) / step)).astype(np.int64)
+    which = np.repeat(np.arange(len(seg)), n)  # each sample's segment, k/n along it
+    frac = (np.arange(len(which)) - np.repeat(np.cumsum(n) - n, n) + 1) / n[which]
+    samples = np.vstack([p[:1], p[which] + seg[which] * frac[:, None]])
     many = getattr(world, "clearance_many", None)
     values = many(samples) if many is not None else np.array([world.clearance(q)
                                                                for q in samples])

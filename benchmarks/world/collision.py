@@ -378,14 +378,13 @@ class CollisionWorld:
         states = np.asarray(states, dtype=float).reshape(-1, self.dim)
         if len(states) == 1:
             return self.is_valid(states[0], 0.0 if times is None else times[0])
-        for k in range(len(states) - 1):
-            if times is None:
-                ok = self.segment_valid(states[k], states[k + 1])
-            else:
-                ok = self.segment_valid(states[k], states[k + 1], times[k], times[k + 1])
-            if not ok:
-                return False
-        return True
+        if times is None and not (self._static or self._extra):  # a raster alone: one call
+            self.segment_checks += len(states) - 1
+            return all(self.in_bounds(q) for q in states) and not (self._raster is not None and
+                any(self._raster.path_hits(p, states) for p in self.robot_pieces))
+        ts = [None] * len(states) if times is None else times
+        return all(self.segment_valid(states[k], states[k + 1], ts[k], ts[k + 1])
+                   for k in range(len(states) - 1))
 
     def path_valid_at(self, states, t: float) -> bool:
         """Every segment valid with the moving obstacles frozen at time ``t`` (a snapshot,

@@ -171,6 +171,17 @@ def swept_hits(blocked, piece_x, piece_y, ax, ay, bx, by, ox, oy, cell, eps):
 
 
 @numba.njit(cache=True)
+def path_hits(blocked, piece_x, piece_y, states, ox, oy, cell, eps):
+    """Index of the first segment of the polyline ``states`` (rows x, y) along which the
+    convex piece, translating, meets a blocked cell; -1 if none does."""
+    for k in range(states.shape[0] - 1):
+        if swept_hits(blocked, piece_x, piece_y, states[k, 0], states[k, 1],
+                      states[k + 1, 0], states[k + 1, 1], ox, oy, cell, eps):
+            return k
+    return -1
+
+
+@numba.njit(cache=True)
 def clearances(blocked, px, py, pstart, states, ox, oy, cell):
     """For each state, the distance from the robot's convex pieces translated there to
     the nearest blocked cell (0 when one meets it)."""
@@ -222,6 +233,7 @@ def warm_raster() -> None:
     states_hit(b, xs, ys, starts, np.zeros((1, 2)), 0.0, 0.0, 1.0, 1e-12)
     clearances(b, xs, ys, starts, np.zeros((1, 2)), 0.0, 0.0, 1.0)
     swept_hits(b, xs, ys, 0.0, 0.0, 0.1, 0.1, 0.0, 0.0, 1.0, 1e-12)
+    path_hits(b, xs, ys, np.zeros((2, 2)), 0.0, 0.0, 1.0, 1e-12)
     convex_hull_xy(xs, ys)
     _WARM = True
 
@@ -274,6 +286,17 @@ class OccupancyRaster:
                                np.ascontiguousarray(p[:, 1]), float(a[0]), float(a[1]),
                                float(b[0]), float(b[1]), self.ox, self.oy, self.cell,
                                self.eps))
+
+    def path_hits(self, piece, states) -> bool:
+        """:meth:`hits_swept` along every segment of the polyline ``states`` (rows x, y),
+        in one compiled call."""
+        if not self.any:
+            return False
+        p = np.asarray(piece, dtype=float)
+        pts = np.ascontiguousarray(np.asarray(states, dtype=float)[:, :2])
+        return path_hits(self.blocked, np.ascontiguousarray(p[:, 0]),
+                         np.ascontiguousarray(p[:, 1]), pts, self.ox, self.oy, self.cell,
+                         self.eps) >= 0
 
     def clearance_many(self, pieces, states) -> np.ndarray:
         """:meth:`clearance` of the robot's convex ``pieces`` at each state (rows x, y)."""
