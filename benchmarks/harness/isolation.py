@@ -148,15 +148,21 @@ def _run_forked(pending: list, jobs: int, grace_s: float, deliver) -> None:
     running: dict[int, _Child] = {}
     zombies: list[int] = []
 
+    finished: list[tuple[_Child, bool]] = []
+
     def done(child, killed):
-        deliver(_finish(child, killed, zombies))
+        finished.append((child, killed))
 
     try:
-        while pending or running:
+        while pending or running or finished:
             _reap(zombies)
             while pending and len(running) < jobs:
                 c = _start(pending.pop(0))
                 running[c.fd] = c
+            while finished:  # stored once the next runs have started: storing overlaps them
+                deliver(_finish(*finished.pop(0), zombies))
+            if not running:
+                continue
             now = time.monotonic()
             deadline = min(c.started + c.spec.wall_limit_s + grace_s for c in running.values())
             ready, _, _ = select.select(list(running), [], [], max(0.0, deadline - now))
@@ -174,11 +180,15 @@ def _run_forked(pending: list, jobs: int, grace_s: float, deliver) -> None:
                     os.kill(c.pid, signal.SIGKILL)
                     del running[fd]
                     done(c, killed=True)
-    finally:  # interrupted: take no orphan along
+    finally:  # interrupted: no orphan is taken along, and what finished is stored
         for c in running.values():
             try:
                 os.kill(c.pid, signal.SIGKILL)
                 os.waitpid(c.pid, 0)
             except OSError:
                 pass
-        _reap(zombies, block=True)
+        try:
+            while finished:
+                deliver(_finish(*finished.pop(0), zombies))
+        finally:
+            _reap(zombies, block=True)

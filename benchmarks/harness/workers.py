@@ -186,11 +186,13 @@ def run_in_workers(specs: list, jobs: int, grace_s: float, deliver) -> None:
                 if rec is None:
                     continue
                 del busy[fd]
-                deliver(rec)
                 if leaves:
                     _close(w)
+                elif queue:
+                    give(w)  # its next run first: storing this record overlaps it
                 else:
                     idle.append(w)
+                deliver(rec)
             now = time.monotonic()
             for fd, w in list(busy.items()):
                 if now > w.started + specs[w.index].wall_limit_s + grace_s:
