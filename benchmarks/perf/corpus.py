@@ -219,11 +219,10 @@ def sweep(corpus: Path, out: Path, args, isolation: str) -> dict:
         med = statistics.median(r["time_s"] for r in mine) if mine else math.nan
         print(f"  {p:12s} {len(mine):6,d} runs, {ok:6,d} certified, median solve "
               f"{med * 1e3:.1f} ms")
-    ratios = [r["length_ratio"] for r in recs if r["certified"]]
-    if ratios:
-        worst = max(abs(x - 1.0) for x in ratios)
-        print(f"  lengths: {len(ratios):,} certified paths, the farthest from its scenario's "
-              f"optimal length by a factor {worst:.1e} (MovingAI's optimum: 1 exactly)")
+        ratios = [r["length_ratio"] for r in mine if r["certified"]]
+        if ratios:
+            print(f"  {'':12s} lengths / the scenario's optimum: {min(ratios):.9f} to "
+                  f"{max(ratios):.9f}")
     overhead = (args.jobs * wall - solve) / max(1, n)
     print(f"  harness overhead per run: {overhead * 1e3:.1f} ms (jobs x wall minus the runs' "
           f"solve times, over the runs; target <= 5)")
