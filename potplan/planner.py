@@ -18,9 +18,11 @@ Planner data: call ``planner.fill_planner_data(ob.PlannerData(si))`` from Python
 
 OMPL contract (``base/Planner.h``): a planner belongs to one ``SpaceInformation``, so to
 one map.  ``setup()`` only warms the compiled kernels; the grid (grown obstacles,
-scan-line fill, or the cells classified by ``si``) is built by the first ``solve()`` (its
-cost is part of that query's time) and kept for every later query: another ``solve()``,
-or a new ``ob.ProblemDefinition`` on the same ``si`` (``setProblemDefinition``).  A
+scan-line fill, or the cells classified by ``si``) is built by the first ``solve()`` that
+the direct connection (``config.direct``, ours: :mod:`potplan.globalmap.ours.direct`)
+does not answer (its cost is part of that query's time) and kept for every later
+query: another ``solve()``, or a new ``ob.ProblemDefinition`` on the same ``si``
+(``setProblemDefinition``).  A
 query to the same goal cell reuses the potentials (the wave only resumes when the new
 start lies beyond what it settled; then A* runs); another goal recomputes the
 potentials on the same grid.  ``clear()`` (also called by ``SimpleSetup.clear()``) drops
