@@ -137,8 +137,8 @@ def test_a_faulty_run_ends_its_worker_and_the_next_run_gets_a_new_one():
     recs = run_many(specs, jobs=1, grace_s=1.0, isolation=Isolation.WORKER)
     assert [r.status for r in recs] == ["error", "solved", "crash", "solved", "timeout",
                                         "solved"]
-    fresh = run_many([specs[1], specs[3]], jobs=2)
-    assert [r.path for r in fresh] == [recs[1].path, recs[3].path]
+    fresh = {r.run_id: r.path for r in run_many([specs[1], specs[3]], jobs=2)}  # any order
+    assert fresh == {recs[1].run_id: recs[1].path, recs[3].run_id: recs[3].path}
 
 
 def test_same_seed_reproduces_the_path():
