@@ -44,7 +44,6 @@ gets UNRECOGNIZED_GOAL_TYPE: the potentials need goal cells to start from.
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
@@ -237,13 +236,14 @@ class PotentialAStar(ob.Planner):
         self.getProblemDefinition().addSolutionPath(path)
 
     def _grown_near(self, geo, paths):
-        """The grown obstacles to certify ``paths`` against: none when no obstacle comes
-        near them, else all of them, kept for the pipeline should the paths fail."""
+        """The grown obstacles to certify ``paths`` against: none (``[]``) when no
+        obstacle comes near them, else all of them, kept for the pipeline should the
+        paths fail."""
         if self._grown is not None:
             return self._grown
         reach = float(np.max(np.linalg.norm(np.asarray(geo.robot, dtype=float), axis=1)))
         if not any_near(geo.obstacles, paths, reach):
-            return modify_obstacles(dataclasses.replace(geo, obstacles=()))
+            return []
         self._grown = modify_obstacles(geo)
         return self._grown
 
