@@ -44,6 +44,7 @@ gets UNRECOGNIZED_GOAL_TYPE: the potentials need goal cells to start from.
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -54,7 +55,7 @@ from .config import PotentialAStarConfig
 from .globalmap.findpath import FindPathResult, find_path
 from .globalmap.grid import GridSpec, neighbourhood
 from .globalmap.grown import GeometryChecker, modify_obstacles
-from .globalmap.ours.direct import any_near, candidate_paths, first_free
+from .globalmap.ours.direct import BoxChecker, any_near, candidate_paths, first_free
 from .globalmap.pipeline import (
     PlanningGeometry,
     PotentialField,
@@ -241,7 +242,7 @@ class PotentialAStar(ob.Planner):
         paths fail."""
         if self._grown is not None:
             return self._grown
-        reach = float(np.max(np.linalg.norm(np.asarray(geo.robot, dtype=float), axis=1)))
+        reach = max(math.hypot(*p) for p in geo.robot)
         if not any_near(geo.obstacles, paths, reach):
             return []
         self._grown = modify_obstacles(geo)
@@ -265,9 +266,10 @@ class PotentialAStar(ob.Planner):
             checker = SpaceInformationChecker(si)
         else:
             grown = self._grown_near(geo, paths)
-            checker = GeometryChecker(grown, geo.lo, geo.hi)
             if grown is self._grown:  # the pipeline's checker, should the paths fail
-                self._grown_checker = checker
+                checker = self._grown_checker = GeometryChecker(grown, geo.lo, geo.hi)
+            else:  # no obstacle near the paths: the workspace box alone
+                checker = BoxChecker(geo.lo, geo.hi)
         points = first_free(checker, paths)
         self.timings = {"grid_s": 0.0, "wave_s": 0.0, "search_s": 0.0,
                         "certify_s": time.perf_counter() - t0}

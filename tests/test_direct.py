@@ -20,7 +20,8 @@ from benchmarks.world.ompl_setup import make_setup, path_states
 from benchmarks.world.problem import scene_problem
 from benchmarks.world.rigid import world_for
 from potplan.globalmap.grid import neighbourhood
-from potplan.globalmap.ours.direct import direct_path, shortest_moves
+from potplan.globalmap.grown import GeometryChecker
+from potplan.globalmap.ours.direct import BoxChecker, direct_path, shortest_moves
 from potplan.problem import report_of
 
 from support import SCENES
@@ -132,3 +133,19 @@ def test_a_blocked_direct_connection_leaves_the_papers_pipeline_unchanged():
     ss.setup()
     assert ss.solve(ob.timedPlannerTerminationCondition(10.0))
     assert path_states(ss.getSolutionPath(), scene.space) == path
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1.0, 11.0, allow_nan=False), min_size=6, max_size=6))
+def test_the_box_checker_agrees_with_the_exact_checker_of_no_pieces(xs):
+    """With no obstacle near the paths the direct connection certifies them against the
+    workspace box alone (BoxChecker, pure Python): the same answers as the compiled
+    exact checker given no pieces, for 2D and 3D segments in, out of and on the box."""
+    lo, hi = (0.0, 0.0, 0.0), (10.0, 10.0, 5.0)
+    grid = [round(x) if abs(x - round(x)) < 0.05 else x for x in xs]  # often on the faces
+    for dim in (2, 3):
+        a, b = grid[:dim], grid[3:3 + dim]
+        box, exact = BoxChecker(lo[:dim], hi[:dim]), GeometryChecker([], lo[:dim], hi[:dim])
+        assert box.segment_free(a, b) == exact.segment_free(a, b)
+        assert box.state_free(a) == exact.state_free(a)
+        assert box.segment_checks == exact.segment_checks == 2  # a state counts as one

@@ -24,6 +24,7 @@ from __future__ import annotations
 import itertools
 from functools import cache
 
+import numba
 import numpy as np
 
 from ..ragged import ragged
@@ -54,24 +55,55 @@ def warm_bases(neighbourhoods) -> None:
     """Compute the bases of these neighbour sets now (a process that forks runs does it
     once, so that no run pays for it)."""
     for nb in neighbourhoods:
-        _bases(nb.offsets)
+        inv, rows, lengths = _bases(nb.offsets)
+        _best_moves(np.ones(inv.shape[1]), inv, rows, lengths)  # compiled (or loaded) now
+
+
+@numba.njit(cache=True)
+def _best_moves(d, inv, rows, lengths):
+    """The nonzero moves ``c_i v_i`` (rows) of the basis of least cost ``sum c_i |v_i|``
+    among those whose coefficients ``c = d @ inv[k]`` are all >= -_EPS (the first on
+    ties); no rows when ``d`` is zero."""
+    dim = d.shape[0]
+    best, arg = np.inf, -1
+    coeffs = np.empty(dim)
+    for k in range(inv.shape[0]):
+        cost = 0.0
+        for i in range(dim):
+            c = 0.0
+            for j in range(dim):
+                c += d[j] * inv[k, j, i]
+            if c < -_EPS:
+                cost = np.inf
+                break
+            cost += c * lengths[k, i]
+        if cost < best:
+            best, arg = cost, k
+    out = np.zeros((0, dim))
+    if arg < 0 or not np.any(d != 0.0):
+        return out
+    for i in range(dim):
+        coeffs[i] = 0.0
+        for j in range(dim):
+            coeffs[i] += d[j] * inv[arg, j, i]
+    keep = coeffs > _EPS
+    out = np.empty((int(keep.sum()), dim))
+    m = 0
+    for i in range(dim):
+        if keep[i]:
+            out[m] = coeffs[i] * rows[arg, i]
+            m += 1
+    return out
 
 
 def shortest_moves(delta, vectors) -> list[np.ndarray]:
     """The moves of least total length, each a multiple of one of ``vectors``, whose sum
     is ``delta``: at most ``dim`` nonzero displacements (an optimal basic solution of
     ``min sum c_i |v_i|, sum c_i v_i = delta, c >= 0``)."""
-    d = np.asarray(delta, dtype=float)
-    if not np.any(d):
-        return []
     key = vectors if isinstance(vectors, tuple) else tuple(tuple(int(x) for x in v)
                                                            for v in vectors)
     inv, rows, lengths = _bases(key)
-    coeffs = np.matmul(d, inv)  # delta = coeffs @ rows, per basis
-    cost = (coeffs * lengths).sum(axis=1)
-    cost[coeffs.min(axis=1) < -_EPS] = np.inf
-    k = int(np.argmin(cost))
-    return [c * v for c, v in zip(coeffs[k], rows[k]) if c > _EPS]
+    return list(_best_moves(np.asarray(delta, dtype=float), inv, rows, lengths))
 
 
 def candidate_paths(start, goal, vectors) -> list[list[np.ndarray]]:
@@ -106,6 +138,28 @@ def any_near(obstacles, paths, reach: float) -> bool:
     omin = np.minimum.reduceat(verts, starts, axis=0)
     omax = np.maximum.reduceat(verts, starts, axis=0)
     return bool(np.any(np.all(omax >= lo, axis=1) & np.all(omin <= hi, axis=1)))
+
+
+class BoxChecker:
+    """The exact checker of a map with no obstacle near the paths (:func:`any_near` says
+    none is): a segment is free when it stays in the workspace box, i.e. both its ends
+    are in it (the box is convex; boundaries are free, as for
+    :class:`potplan.globalmap.grown.GeometryChecker`, with the same 1e-12 slack)."""
+
+    def __init__(self, lo, hi):
+        self.lo = tuple(float(x) - 1e-12 for x in lo)
+        self.hi = tuple(float(x) + 1e-12 for x in hi)
+        self.segment_checks = 0
+
+    def _inside(self, q) -> bool:
+        return all(lo <= x <= hi for lo, x, hi in zip(self.lo, q, self.hi))
+
+    def state_free(self, q) -> bool:
+        return self.segment_free(q, q)  # counted as a segment check, as the exact checker does
+
+    def segment_free(self, a, b) -> bool:
+        self.segment_checks += 1
+        return self._inside(a) and self._inside(b)
 
 
 def first_free(checker, paths) -> list[tuple] | None:
