@@ -10,7 +10,7 @@ from dataclasses import asdict, dataclass
 
 from .globalmap.grid import directions_for_angle
 from .globalmap.pipeline import HULLS, MODES
-from .globalmap.potentials import Potentials
+from .globalmap.potentials import Potentials, WaveOrder
 
 
 class LocalSearch(enum.Enum):
@@ -40,6 +40,11 @@ class PotentialAStarConfig:
         expands essentially only the path, and the wave stops once the start is
         settled) or "wavefront" (the paper's 6.2.2.1: the number of moves).  Both give
         A* the same shortest path length.
+    wave_order : :class:`potplan.globalmap.potentials.WaveOrder` of the exact wave:
+        "auto" (default: "toward" in 3D, "distance" in 2D), "distance" (every cell
+        nearer the goal than the start is settled) or "toward" (our extension: A* from
+        the goal toward the start, the same potentials on the cells it settles), for
+        the global map of a solve (the local map of 6.2.3 keeps the distance order).
     smooth : shortcut the grid path with certified straight segments (any-angle).
     direct : before building the map, try the neighbour set's shortest moves from the
         start to the goal (one straight segment with ``smooth``), certified by the exact
@@ -76,6 +81,7 @@ class PotentialAStarConfig:
     hull: str = "convex"
     mode: str = "astar"
     potentials: Potentials = Potentials.EXACT
+    wave_order: WaveOrder = WaveOrder.AUTO
     smooth: bool = False
     direct: bool = True
     max_repairs: int = 200
@@ -110,6 +116,8 @@ class PotentialAStarConfig:
             raise ValueError("max_goal_samples must be >= 1")
         if isinstance(self.potentials, str):
             object.__setattr__(self, "potentials", Potentials(self.potentials))
+        if isinstance(self.wave_order, str):
+            object.__setattr__(self, "wave_order", WaveOrder(self.wave_order))
         if isinstance(self.local_search, str):
             object.__setattr__(self, "local_search", LocalSearch(self.local_search))
         if not (self.prediction_max_accel_mps2 >= 0 and self.prediction_max_margin_m >= 0):
@@ -131,4 +139,5 @@ class PotentialAStarConfig:
         out = asdict(self)
         out["local_search"] = self.local_search.value
         out["potentials"] = self.potentials.value
+        out["wave_order"] = self.wave_order.value
         return out

@@ -9,7 +9,8 @@ each code path a planner of this package can take, on small inputs of the same a
 types the scenes give: the 2D pipeline on polygons and on an occupancy layer aligned
 with the grid (the MovingAI path: dilation and the raster checker's swept test), the 3D
 pipeline on a box and on a convex polytope that is not a box (the layer-by-layer
-scan-line fill), both kinds of potentials, A* and the descent rule, and the local map of
+scan-line fill), both kinds of potentials and both orders of the exact wave, A* and the
+descent rule, and the local map of
 6.2.3 in each of its searches (the paper's snapshot, the swept region, the space-time
 search) with a moving obstacle in view.  ``tests/test_warm.py`` proves the coverage: with
 an empty cache, after :func:`warm_up`, one solve of each scene kind adds no signature to
@@ -31,7 +32,7 @@ from .globalmap.pipeline import (
     PotentialField,
     field_from_geometry,
 )
-from .globalmap.potentials import Potentials
+from .globalmap.potentials import Potentials, WaveOrder
 from .problem import Observation
 
 __all__ = ["start_warm_up", "warm_up"]
@@ -80,12 +81,19 @@ def _warm_fields() -> None:
     """Both potentials, 4 and 8 directions, A* on an occupancy grid."""
     occ = np.zeros((6, 5), dtype=bool)
     occ[2, 1:4] = True
-    for kind in Potentials:
+    for kind, order in ((k, WaveOrder.DISTANCE) for k in Potentials):
         for d in (4, 8):
-            f = PotentialField.from_occupancy(occ, d, potentials=kind)
+            f = PotentialField.from_occupancy(occ, d, potentials=kind, order=order)
             goal = f.spec.flat((5, 4))
             f.potentials(goal, until=[f.spec.flat((0, 0))])
             f.shortest_cells(f.spec.flat((0, 0)), goal)
+    for d in (8, 16):  # the wave toward the start: a bound, and the touched-cell lists
+        f = PotentialField.from_occupancy(occ, d, order=WaveOrder.TOWARD)
+        goal = f.spec.flat((5, 4))
+        f.potentials(goal, until=[f.spec.flat((0, 0))])
+        f.shortest_cells(f.spec.flat((0, 0)), goal)
+        f.potentials(goal, until=[f.spec.flat((0, 4))])  # re-keyed to another start
+        f.distance_grid()
     RasterChecker(occ, (0.0, 0.0), 1.0, _SQUARE).states_free(np.array([[0.5, 0.5]]))
 
 
@@ -124,8 +132,9 @@ def _warm_3d() -> None:
     robot = np.vstack([robot, robot - [0, 0, 0.8]])
     geo3 = PlanningGeometry((box, tetra), robot, (0.0, 0.0, 0.0), (5.0, 5.0, 2.0))
     for hull in ("convex", "exact"):
-        field_, checker = field_from_geometry(geo3, 0.5, 26, hull)
-        find_path(field_, (0.5, 0.5, 1.0), (4.5, 4.5, 1.0), checker, smooth=True)
+        for order in (WaveOrder.DISTANCE, WaveOrder.TOWARD):
+            field_, checker = field_from_geometry(geo3, 0.5, 26, hull, order=order)
+            find_path(field_, (0.5, 0.5, 1.0), (4.5, 4.5, 1.0), checker, smooth=True)
 
 
 def _warm_local_maps() -> None:

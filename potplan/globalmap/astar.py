@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from .potentials import NO_RADIUS, OUTSIDE, UNREACHED, move_allowed
+from .potentials import NO_RADIUS, NO_TOWARD, OUTSIDE, UNREACHED, move_allowed, toward_bound
 
 START_DIR = 48  # parent code of the start cell; real directions are 0..47
 CLOSED = 64  # added to a parent code when the cell is expanded
@@ -126,12 +126,15 @@ def _line_offset(n, start_xyz, goal_xyz, strides, pshape):
 
 @numba.njit(cache=True)
 def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover, exact, radius,
-               start_xyz):
+               start_xyz, toward):
     if exact:  # distances in the wave's units (DistanceWave): the potential, capped
         v = np.int64(pot[n])
-        h = float(radius if v > radius else v)
-        if goal >= 0:  # among equal f, prefer cells near the straight line (< 1 unit)
+        cap = radius - toward_bound(n, toward, strides, pshape)  # TowardWave: F - bound
+        h = float(cap if v > cap else v)
+        if goal >= 0:  # among equal f, prefer cells near the straight line (< 1/2 unit)
             h += _line_offset(n, start_xyz, goal_xyz, strides, pshape)
+        if toward[0] != 0 and v > cap:  # and (ordered wave) settled cells first (+1/2)
+            h += 0.5
         return h
     if goal < 0:  # several goal cells (potential 0): the potential's bound alone
         return lp_bound(float(pot[n]), 0.0, cost, cover)
@@ -148,12 +151,12 @@ def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover, exact, radi
 @numba.njit(cache=True)
 def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz, strides,
                  pshape, offsets, lengths, tstart, tcells, blocked, use_blocked, mcost,
-                 mcover, exact, radius, start_xyz, budget):
+                 mcover, exact, radius, start_xyz, toward, budget):
     """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded, cell).
 
     ``goal`` is the goal cell, or -1 for "any cell of potential 0" (several goals);
-    ``cell`` is the goal cell reached when status is FOUND.  ``exact`` and ``radius``:
-    the kind of potentials, as in :meth:`AStarSearch.search`.
+    ``cell`` is the goal cell reached when status is FOUND.  ``exact``, ``radius`` and
+    ``toward``: the kind of potentials, as in :meth:`AStarSearch.search`.
     """
     ndirs = offsets.shape[0]
     done = 0
@@ -189,7 +192,7 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                 parent[n] = d
                 hsize = _push(hf, hg, hi, hsize,
                               ng + _heuristic(pot, n, goal, goal_xyz, strides, pshape, mcost,
-                                              mcover, exact, radius, start_xyz),
+                                              mcover, exact, radius, start_xyz, toward),
                               ng, n)
     return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done, -1
 
@@ -276,7 +279,7 @@ class AStarSearch:
         self.parent[start] = UNSEEN
 
     def search(self, pot: np.ndarray, start: int, goal: int, should_stop=None,
-               budget: int = 1 << 17, costs=None, radius: int = NO_RADIUS):
+               budget: int = 1 << 17, costs=None, radius: int = NO_RADIUS, toward=None):
         """Shortest path of flat cells from ``start`` to ``goal``.
 
         ``goal`` is one flat cell, or -1 for the nearest of several goal cells (every
@@ -285,12 +288,13 @@ class AStarSearch:
         ``costs=None``: ``pot`` is the paper's wavefront (moves), ``g`` the Euclidean
         length and the heuristic the least length of that many moves (:func:`lp_bound`).
         ``costs`` given: ``pot`` holds distances of a
-        :class:`~potplan.globalmap.ours.exact_distance.DistanceWave` and ``costs`` are its integer
-        step
-        costs (exact integer arithmetic, so ``f`` is constant along every shortest
-        path), the heuristic is ``min(pot, radius)`` plus a fraction below one unit
+        :class:`~potplan.globalmap.ours.exact_distance.DistanceWave` and ``costs`` are its
+        integer step costs (exact integer arithmetic, so ``f`` is constant along every
+        shortest path), the heuristic is ``min(pot, radius)`` plus a fraction below one unit
         that grows with the distance from the straight start-goal line, and cells the
-        incomplete wave has not settled (at or above ``radius``) may be entered.  The
+        incomplete wave has not settled (at or above ``radius``; with ``toward``, a
+        :class:`~potplan.globalmap.ours.toward.TowardWave`'s, ``radius - toward_bound``,
+        and they come after settled cells of equal ``f``) may be entered.  The
         fraction keeps the order of the integer ``f`` values (the path stays a shortest
         one) and makes A* follow, among the shortest paths, the one nearest the straight
         line, which shortcuts best (``smooth``); it costs a band of expansions along
@@ -309,8 +313,7 @@ class AStarSearch:
         TimeoutError
             When ``should_stop()`` became true before the search ended.
         """
-        goal_xyz = np.array([(max(goal, 0) // s) % p for s, p in zip(self.strides,
-                                                                     self.pshape)],
+        goal_xyz = np.array([(max(goal, 0) // s) % p for s, p in zip(self.strides, self.pshape)],
                             dtype=np.float64)
         start_xyz = np.array([(start // s) % p for s, p in zip(self.strides, self.pshape)]
                              + [1.0 / (2.0 * (float(self.pshape.sum()) + 1.0))],
@@ -327,7 +330,8 @@ class AStarSearch:
                     pot, self.g, self.parent, self.seen, nseen, self.hf, self.hg, self.hi,
                     hsize, goal, goal_xyz, self.strides, self.pshape, self.offsets,
                     lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
-                    self.mcost, self.mcover, costs is not None, radius, start_xyz, budget)
+                    self.mcost, self.mcover, costs is not None, radius, start_xyz,
+                    NO_TOWARD if toward is None else toward, budget)
                 self.expanded += done
                 if status == FOUND:
                     return self._path(start, reached)

@@ -18,6 +18,7 @@ import numpy as np
 from .astar import AStarSearch
 from .grid import GridSpec, neighbourhood
 from .ours.exact_distance import DistanceWave
+from .ours.toward import TowardWave
 from .potentials import (
     NO_RADIUS,
     OBSTACLE,
@@ -25,6 +26,7 @@ from .potentials import (
     UNREACHED,
     Potentials,
     Wavefront,
+    WaveOrder,
     new_potential_array,
 )
 
@@ -48,6 +50,7 @@ class PotentialField:
     directions : neighbour set (:func:`potplan.globalmap.grid.neighbourhood`)
     template : padded potential array of the filled grid (OBSTACLE, OUTSIDE, UNREACHED)
     potentials : :class:`Potentials`, what a cell's potential counts
+    order : :class:`WaveOrder`, the order the exact wave settles cells in
 
     Attributes
     ----------
@@ -56,9 +59,11 @@ class PotentialField:
     """
 
     def __init__(self, spec: GridSpec, directions: int, template: np.ndarray,
-                 potentials: Potentials = Potentials.EXACT):
+                 potentials: Potentials = Potentials.EXACT,
+                 order: WaveOrder = WaveOrder.DISTANCE):
         self.spec = spec
         self.kind = Potentials(potentials)
+        self.order = WaveOrder(order).resolve(spec.dim)
         self.nb = neighbourhood(directions, spec.dim)
         if spec.pad < self.nb.radius:
             raise ValueError("grid padding is smaller than the neighbourhood radius")
@@ -79,7 +84,8 @@ class PotentialField:
     @classmethod
     def from_occupancy(cls, occupied: np.ndarray, directions: int = 8, lo=None,
                        resolution: float = 1.0,
-                       potentials: Potentials = Potentials.EXACT) -> PotentialField:
+                       potentials: Potentials = Potentials.EXACT,
+                       order: WaveOrder = WaveOrder.DISTANCE) -> PotentialField:
         """A field over a boolean occupancy array indexed ``[x, y(, z)]`` (True blocked)."""
         occupied = np.asarray(occupied, dtype=bool)
         dim = occupied.ndim
@@ -89,7 +95,7 @@ class PotentialField:
         template = new_potential_array(spec.padded_shape, spec.pad)
         inner = tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)
         template[inner][occupied] = OBSTACLE
-        return cls(spec, directions, template, potentials)
+        return cls(spec, directions, template, potentials, order)
 
     # -- the potentials ----------------------------------------------------------------
     @property
@@ -105,6 +111,8 @@ class PotentialField:
 
     def settled(self, cell: int) -> bool:
         """The cell has its final, finite potential."""
+        if isinstance(self._wave, TowardWave):
+            return self._wave.final(cell)
         v = int(self.pot[cell])
         return 0 <= v < UNREACHED and v < self.radius
 
@@ -148,8 +156,9 @@ class PotentialField:
                 raise ValueError("the goal cell is not a free cell inside the workspace")
             self.pot, self.goal_cell = pot, goal
             if self.kind is Potentials.EXACT:
-                self._wave = DistanceWave(pot, goal, self.offsets, self.tstart, self.tcells,
-                                          self.lengths, self.padded_shape)
+                wave = TowardWave if self.order is WaveOrder.TOWARD else DistanceWave
+                self._wave = wave(pot, goal, self.offsets, self.tstart, self.tcells,
+                                  self.lengths, self.padded_shape)
             else:
                 self._wave = Wavefront(pot, goal, self.offsets, self.tstart, self.tcells)
         before = self._wave.expanded
@@ -172,7 +181,8 @@ class PotentialField:
         (:meth:`potplan.globalmap.astar.AStarSearch.search`)."""
         exact = isinstance(self._wave, DistanceWave)
         return self.search.search(self.pot, start, goal, should_stop,
-                                  costs=self._wave.costs if exact else None, radius=self.radius)
+                                  costs=self._wave.costs if exact else None, radius=self.radius,
+                                  toward=getattr(self._wave, "toward", None))
 
     def potential_grid(self) -> np.ndarray | None:
         """Potentials of the inside cells, indexed [x, y(, z)] (None before a query)."""
@@ -189,6 +199,11 @@ class PotentialField:
         if grid is None:
             return None
         out = grid.astype(float) / self.scale
+        if isinstance(self._wave, TowardWave):  # final: within F less the cell's bound
+            p = self.spec.pad
+            final = self._wave.final_cells().reshape(self.padded_shape)
+            out[~final[tuple(slice(p, s - p) for s in self.padded_shape)]] = np.nan
+            return out
         out[(grid < 0) | (grid >= min(self.radius, int(UNREACHED)))] = np.nan
         return out
 
@@ -200,7 +215,7 @@ class PotentialField:
         if self.pot is not None:
             held += self.pot.nbytes
         w = self._wave
-        for name in ("buckets", "queue"):
+        for name in ("buckets", "queue", "hk", "hc"):
             arr = getattr(w, name, None)
             if arr is not None:
                 held += arr.nbytes

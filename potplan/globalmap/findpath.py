@@ -20,6 +20,7 @@ import numpy as np
 
 from .astar import descent
 from .pipeline import MODES, PotentialField
+from .potentials import WaveOrder
 
 
 @dataclass
@@ -163,11 +164,17 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     # the descent rule reads potentials all the way, so it waits for the whole wave)
     joins = _candidates(field_, start)
     until = () if mode == "descent" else joins
+    # a wave ordered toward the start (ours) settles the start's own cell first and the
+    # cells behind it only after a lens around the path: the others when that one fails
+    first = until[:1] if field_.order is WaveOrder.TOWARD else until
     try:
-        pot = field_.potentials(tuple(goal_of_cell), should_stop, until)
+        pot = field_.potentials(tuple(goal_of_cell), should_stop, first)
+        start_cell = _join(field_, start, checker, field_.settled, joins)
+        if start_cell is None and len(first) < len(until):
+            pot = field_.potentials(tuple(goal_of_cell), should_stop, until)
+            start_cell = _join(field_, start, checker, field_.settled, joins)
     except TimeoutError as e:
         return FindPathResult("timeout", str(e))
-    start_cell = _join(field_, start, checker, field_.settled, joins)
     if start_cell is None:
         own = spec.flat(spec.cell_of(start))
         value = int(pot[own])

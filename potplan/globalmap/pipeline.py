@@ -74,7 +74,7 @@ from .field import PotentialField
 from .grid import GridSpec, neighbourhood
 from .grown import HULLS, GeometryChecker, GrownObstacles, modify_obstacles, obstacle_regions
 from .ours.raster_layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
-from .potentials import OBSTACLE, Potentials, new_potential_array
+from .potentials import OBSTACLE, Potentials, WaveOrder, new_potential_array
 from .scanline import fill_polygons, fill_regions_3d
 
 __all__ = ["HULLS", "MODES", "GeometryChecker", "GrownObstacles", "PlanningGeometry",
@@ -174,13 +174,14 @@ def check_cells(spec: GridSpec, max_cells: int | None) -> None:
 
 def field_from_geometry(geometry: PlanningGeometry, resolution: float, directions: int,
                         hull: str = "convex", should_stop=None, max_cells: int | None = None,
-                        potentials: Potentials = Potentials.EXACT, grown=None, checker=None):
+                        potentials: Potentials = Potentials.EXACT, grown=None, checker=None,
+                        order: WaveOrder = WaveOrder.DISTANCE):
     """Steps 2-4 on the paper's inputs: grow, hull (or exact pieces), scan-line fill.
 
     Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
     grown obstacles.  ``grown``: the obstacles of a geometry without occupancy layers,
     already grown (:func:`modify_obstacles` of its polygons), and ``checker``, their
-    :class:`GeometryChecker`, to reuse.
+    :class:`GeometryChecker`, to reuse.  ``order``: the exact wave's :class:`WaveOrder`.
     """
     nb = neighbourhood(directions, geometry.dim)
     spec = GridSpec.covering(geometry.lo, geometry.hi, resolution, nb.radius)
@@ -194,7 +195,7 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     if checker is None or geometry.layers:
         checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:
-        return PotentialField(spec, directions, template, potentials), checker
+        return PotentialField(spec, directions, template, potentials, order), checker
     blocked = np.zeros(spec.shape, dtype=bool)
     for lay, (oi, oj) in aligned:  # the layer's cells on the planner's grid (clipped)
         src = lay.blocked[max(0, -oi):, max(0, -oj):]
@@ -207,4 +208,4 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     template[pad:-pad, pad:-pad][raster] = OBSTACLE
     checker = AllCheckers([checker, RasterChecker(blocked, spec.lo, spec.resolution,
                                                   geometry.robot)])
-    return PotentialField(spec, directions, template, potentials), checker
+    return PotentialField(spec, directions, template, potentials, order), checker

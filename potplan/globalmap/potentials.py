@@ -26,6 +26,7 @@ resume, so the OMPL planner can poll its termination condition between slices.
 from __future__ import annotations
 
 import enum
+import math
 
 import numba
 import numpy as np
@@ -52,6 +53,27 @@ class Potentials(enum.Enum):
     WAVEFRONT = "wavefront"
 
 
+class WaveOrder(enum.Enum):
+    """The order in which the exact wave settles cells (``PotentialAStarConfig.wave_order``;
+    the paper's wavefront is always breadth-first)."""
+
+    #: by distance to the goal (:class:`potplan.globalmap.ours.exact_distance.DistanceWave`):
+    #: every cell nearer than the query's start
+    DISTANCE = "distance"
+    #: by distance plus a bound of the distance to the query's start (our extension,
+    #: :class:`potplan.globalmap.ours.toward.TowardWave`): A* from the goal
+    TOWARD = "toward"
+    #: TOWARD in 3D, DISTANCE in 2D (measured: ``benchmarks/perf/potplan_grid.py``,
+    #: ``potplan_scenes.py``)
+    AUTO = "auto"
+
+    def resolve(self, dim: int) -> WaveOrder:
+        """DISTANCE or TOWARD for a grid of ``dim`` dimensions."""
+        if self is WaveOrder.AUTO:
+            return WaveOrder.TOWARD if dim == 3 else WaveOrder.DISTANCE
+        return self
+
+
 def new_potential_array(padded_shape, pad: int) -> np.ndarray:
     """All cells inside the workspace at UNREACHED, the padding at OUTSIDE (6.2.2.1)."""
     pot = np.full(padded_shape, OUTSIDE, dtype=np.int32)
@@ -68,6 +90,53 @@ def move_allowed(pot, c, d, tstart, tcells):
         if v == OBSTACLE or v == OUTSIDE:
             return False
     return True
+
+
+#: kinds of :func:`toward_bound` (the first entry of its ``toward`` array)
+NO_BOUND, OCTILE_BOUND, MOVES26_BOUND, EUCLID_BOUND = 0, 1, 2, 3
+#: ``toward`` of no target: :func:`toward_bound` is 0 everywhere
+NO_TOWARD = np.zeros(8, dtype=np.int64)
+
+
+@numba.njit(cache=True)
+def toward_bound(c, toward, strides, pshape):
+    """A consistent lower bound, in integer potential units, of the length of an allowed
+    path from flat cell ``c`` to the target cell of ``toward``, less a slack: ``toward``
+    is ``[kind, slack, c1, c2, c3, x0, x1, x2]`` (the costs of the unit, face-diagonal
+    and body-diagonal moves, the target's padded coordinates).
+
+    OCTILE_BOUND (2D 8 moves) and MOVES26_BOUND (3D 26 moves) are the free-space path
+    lengths with those integer costs (``lo c2 + (hi - lo) c1``;
+    ``lo c3 + (mid - lo) c2 + (hi - mid) c1`` over the sorted coordinate differences):
+    obstacles only lengthen a path, and one move changes a free-space distance by at
+    most its cost, so the bound is consistent.  EUCLID_BOUND (any neighbour set) is
+    ``floor(euclidean * (c1 - 1))`` with ``c1`` the unit move's cost: every move of
+    length ``L >= 1`` costs ``floor(L c1) >= L (c1 - 1)``.  The bound less ``slack``
+    (at least 0) is consistent too.  NO_BOUND: 0."""
+    kind = toward[0]
+    if kind == NO_BOUND:
+        return np.int64(0)
+    a = b = e = np.int64(0)
+    d2 = 0.0
+    for k in range(strides.shape[0]):
+        dk = abs((c // strides[k]) % pshape[k] - toward[5 + k])
+        d2 += float(dk * dk)
+        if k == 0:
+            a = dk
+        elif k == 1:
+            b = dk
+        else:
+            e = dk
+    if kind == OCTILE_BOUND:
+        lo, hi = min(a, b), max(a, b)
+        h = lo * toward[3] + (hi - lo) * toward[2]
+    elif kind == MOVES26_BOUND:
+        lo, hi = min(a, b, e), max(a, b, e)
+        mid = a + b + e - lo - hi
+        h = lo * toward[4] + (mid - lo) * toward[3] + (hi - mid) * toward[2]
+    else:
+        h = np.int64(math.floor(math.sqrt(d2) * float(toward[2] - 1)))
+    return max(h - toward[1], np.int64(0))
 
 
 @numba.njit(cache=True)

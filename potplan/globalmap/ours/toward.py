@@ -1,0 +1,316 @@
+"""The exact wave ordered toward the query's start (our extension of the paper's
+wavefront, 6.2.2.1; not in Gupta & Jaiswal 2013).
+
+The paper's wave, and :class:`potplan.globalmap.ours.exact_distance.DistanceWave`, settle
+cells in order of their distance to the goal, so a query whose start lies at distance
+``D`` settles every cell nearer than ``D``: in a 3D volume with the start across it,
+nearly all of them (428,069 of 541,008 cells on ``scenes/3d/boxes150.yaml`` for a path of
+199 cells).  :class:`TowardWave` settles them in order of distance plus a consistent lower
+bound of the distance to the start (:func:`potplan.globalmap.potentials.toward_bound`):
+A* run from the goal toward the start, on the same cells, moves and integer costs.  With
+a consistent bound every cell it closes has its exact distance (the same potential as
+the distance-ordered wave's), and a cell it has not closed is at least ``F - bound(cell)``
+away, ``F`` the least key of its open list: :meth:`TowardWave.final` and the cap of the
+search's heuristic (``AStarSearch.search`` with ``toward``) use that in place of the
+distance-ordered wave's radius.  Both hold for any consistent bound, so a later query
+with another start re-keys the open list to the new bound and resumes (the closed cells
+stay exact); a run to completion is Dijkstra's algorithm (bound 0).
+
+Deviation: the potentials of the cells it leaves unclosed are not computed; where a
+caller needs the whole map (the paper's descent rule, a complete wave) it runs to
+completion as before.  The open list is a binary heap (``O(log n)`` per cell where the
+bucket ring costs ``O(1)``): where the bound is loose (2D maps of scattered obstacles)
+it settles fewer cells but takes longer (``benchmarks/perf/potplan_grid.py``), which is
+why ``PotentialAStarConfig.wave_order`` picks it by default in 3D only.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..potentials import (
+    EUCLID_BOUND,
+    MOVES26_BOUND,
+    NO_RADIUS,
+    NO_TOWARD,
+    OBSTACLE,
+    OCTILE_BOUND,
+    OUTSIDE,
+    UNREACHED,
+    move_allowed,
+    toward_bound,
+)
+from .bucket_ring import DISTANCE_LIMIT, EXHAUSTED, GROW, OVERFLOW, RUNNING, SETTLED, free_value
+from .exact_distance import DistanceWave, Kernel, unrolled_kind
+
+#: a key is ``f << TIE_BITS | tie``: among equal ``f``, the larger distance first
+TIE_BITS = 24
+_TIE_MASK = (1 << TIE_BITS) - 1
+_TIE_SHIFT = 7  # distances are below 2**31: shifted, they fit the tie bits
+
+
+@numba.njit(cache=True, inline="always")
+def _key(g, h):
+    return ((g + h) << TIE_BITS) | (_TIE_MASK - (g >> _TIE_SHIFT))
+
+
+@numba.njit(cache=True)
+def _sift_down(hk, hc, i, size):
+    k, c = hk[i], hc[i]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and hk[child + 1] < hk[child]:
+            child += 1
+        if hk[child] >= k:
+            break
+        hk[i], hc[i] = hk[child], hc[child]
+        i = child
+    hk[i], hc[i] = k, c
+
+
+@numba.njit(cache=True)
+def _push(hk, hc, size, key, cell):
+    i = size
+    while i > 0:
+        parent = (i - 1) >> 1
+        if hk[parent] <= key:
+            break
+        hk[i], hc[i] = hk[parent], hc[parent]
+        i = parent
+    hk[i], hc[i] = key, cell
+    return size + 1
+
+
+@numba.njit(cache=True)
+def _pop(hk, hc, size):
+    key, cell = hk[0], hc[0]
+    size -= 1
+    if size > 0:
+        hk[0], hc[0] = hk[size], hc[size]
+        _sift_down(hk, hc, 0, size)
+    return key, cell, size
+
+
+@numba.njit(cache=True)
+def targets_final(pot, targets, toward, strides, pshape, f):
+    """Every target is an obstacle, outside, or final: potential + bound <= ``f`` (the
+    least key of the open list, or a lower bound of it).  No targets: False."""
+    if targets.shape[0] == 0:
+        return False
+    for t in targets:
+        v = pot[t]
+        if v == OBSTACLE or v == OUTSIDE:
+            continue
+        if v == UNREACHED or np.int64(v) + toward_bound(t, toward, strides, pshape) > f:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def toward_kernel(pot, hk, hc, hsize, state, costs, offsets, need, tstart, tcells, toward,
+                  strides, pshape, targets, budget):
+    """A* from the goal cells over the flat potential array, keyed by distance +
+    ``toward_bound``; returns (status, open-list size, cells closed).
+
+    An entry whose key no longer matches its cell's potential is stale and skipped.
+    ``state[0]`` is the key ``f`` of the last cell closed (every key left is at least
+    that: the bound is consistent).  Statuses as the bucket kernels': SETTLED once
+    every target is final (tested every 8 cells closed), RUNNING after ``budget``
+    entries, EXHAUSTED, GROW (the heap needs room: enlarge and call again), OVERFLOW.
+    """
+    moves = offsets.shape[0]
+    top = np.int64(costs.max())
+    pn = np.empty(moves, dtype=pot.dtype)
+    done = popped = 0
+    if targets_final(pot, targets, toward, strides, pshape, state[0]):
+        return SETTLED, hsize, done
+    while hsize > 0:
+        if hsize + moves > hk.shape[0]:
+            return GROW, hsize, done
+        if popped >= budget:
+            return RUNNING, hsize, done
+        key, c, hsize = _pop(hk, hc, hsize)
+        popped += 1
+        dc = np.int64(pot[c])
+        h = toward_bound(c, toward, strides, pshape)
+        if dc + h != key >> TIE_BITS:
+            continue  # stale: the cell was reached by a shorter path since
+        if dc + top > DISTANCE_LIMIT:
+            return OVERFLOW, hsize, done  # the caller starts again at a smaller scale
+        state[0] = dc + h
+        done += 1
+        free = np.int64(0)
+        if need[0] >= 0:
+            for d in range(moves):
+                v = pot[c + offsets[d]]
+                pn[d] = v
+                free |= np.int64(free_value(v)) << d
+        for d in range(moves):
+            n = c + offsets[d]
+            nd = dc + costs[d]
+            if need[0] >= 0:
+                ok = (free & need[d]) == need[d] and nd < pn[d]
+            else:
+                ok = free_value(pot[n]) and nd < pot[n] and move_allowed(pot, c, d, tstart,
+                                                                          tcells)
+            if ok:
+                pot[n] = nd
+                hsize = _push(hk, hc, hsize, _key(nd, toward_bound(n, toward, strides, pshape)),
+                              n)
+        if (done & 7) == 0 and targets_final(pot, targets, toward, strides, pshape, state[0]):
+            return SETTLED, hsize, done
+    return EXHAUSTED, hsize, done
+
+
+@numba.njit(cache=True)
+def rekey(pot, hk, hc, hsize, old, new, strides, pshape):
+    """The open list keyed by the bound ``new`` instead of ``old`` (stale entries
+    dropped); returns its size."""
+    m = 0
+    for i in range(hsize):
+        c = hc[i]
+        g = np.int64(pot[c])
+        if hk[i] >> TIE_BITS != g + toward_bound(c, old, strides, pshape):
+            continue
+        hk[m], hc[m] = _key(g, toward_bound(c, new, strides, pshape)), c
+        m += 1
+    for i in range(m // 2 - 1, -1, -1):
+        _sift_down(hk, hc, i, m)
+    return m
+
+
+@numba.njit(cache=True)
+def final_mask(pot, toward, strides, pshape, f):
+    """Cells with a final potential: finite and potential + bound <= ``f``."""
+    out = np.zeros(pot.shape[0], dtype=np.bool_)
+    for c in range(pot.shape[0]):
+        v = np.int64(pot[c])
+        out[c] = 0 <= v < UNREACHED and v + toward_bound(c, toward, strides, pshape) <= f
+    return out
+
+
+_BOUNDS = {Kernel.OCTILE: OCTILE_BOUND, Kernel.MOVES26: MOVES26_BOUND}
+
+
+class TowardWave(DistanceWave):
+    """:class:`DistanceWave`'s potentials, settled toward the targets of each ``run``
+    (our extension: A* from the goal, see the module).  Same parameters; ``radius`` is
+    the least key ``F`` of the open list, and a cell is final (:meth:`final`) when its
+    potential plus :attr:`toward`'s bound is at most ``F``.
+
+    Examples
+    --------
+    >>> from potplan.globalmap.grid import GridSpec, neighbourhood
+    >>> from potplan.globalmap.potentials import new_potential_array
+    >>> g = GridSpec((0.0, 0.0), 1.0, (40, 40), pad=1)
+    >>> nb = neighbourhood(8)
+    >>> pot = new_potential_array(g.padded_shape, 1).reshape(-1)
+    >>> w = TowardWave(pot, g.flat((0, 0)), g.offsets_flat(nb), *g.touched_flat(nb),
+    ...                nb.lengths, g.padded_shape)
+    >>> w.run([g.flat((30, 10))]), round(float(pot[g.flat((30, 10))]) / w.scale, 4)
+    (True, 34.1421)
+    >>> w.expanded < 100  # the distance-ordered wave settles ~1,300 cells for this
+    True
+    """
+
+    def __init__(self, pot, goal, offsets, tstart, tcells, lengths, shape, **kw):
+        shape = tuple(int(s) for s in shape)
+        self.grid_shape = np.asarray(shape, dtype=np.int64)
+        self.grid_strides = np.array([int(np.prod(shape[k + 1:])) for k in range(len(shape))],
+                                     dtype=np.int64)
+        super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, **kw)
+        self.bound_kind = _BOUNDS.get(unrolled_kind(offsets, self.need, shape), EUCLID_BOUND)
+
+    def _start_over(self) -> None:
+        super()._start_over()
+        self.buckets = None  # a heap instead of the bucket ring
+        goals = self.goals
+        cap = 1 << max(10, int(2 * len(goals) + 2 * len(self.offsets)).bit_length())
+        self.hk = np.empty(cap, dtype=np.int64)
+        self.hc = np.empty(cap, dtype=np.int64)
+        self.toward = NO_TOWARD.copy()  # no targets yet: bound 0
+        self._targets = ()
+        self.hk[:len(goals)] = _key(0, 0)  # distance 0
+        self.hc[:len(goals)] = goals
+        self.hsize = len(goals)
+        self.state = np.array([-1, 0], dtype=np.int64)  # F: no cell closed yet
+
+    def bound_for(self, targets) -> np.ndarray:
+        """The ``toward`` array for these target cells (none: NO_BOUND): the bound to the
+        first, less the largest bound between it and the others (so it is a lower bound
+        to each)."""
+        out = NO_TOWARD.copy()
+        if len(targets) == 0:
+            return out
+        c1, c2, c3 = self.class_costs
+        t0 = int(targets[0])
+        xyz = [(t0 // int(s)) % int(p) for s, p in zip(self.grid_strides, self.grid_shape)]
+        out[:5] = (self.bound_kind, 0, c1, c2, c3)
+        out[5:5 + len(xyz)] = xyz
+        out[1] = max(int(toward_bound(int(t), out, self.grid_strides, self.grid_shape))
+                     for t in targets)
+        return out
+
+    @property
+    def radius(self) -> int:
+        """``F``: every cell not final is at least ``F - bound`` away (NO_RADIUS once the
+        wave is complete)."""
+        return NO_RADIUS if self.done else int(self.state[0])
+
+    def final(self, cell: int) -> bool:
+        """The cell has its final, finite potential."""
+        v = int(self.pot[cell])
+        if not 0 <= v < UNREACHED:
+            return False
+        return self.done or v + int(toward_bound(cell, self.toward, self.grid_strides,
+                                                 self.grid_shape)) <= int(self.state[0])
+
+    def final_cells(self) -> np.ndarray:
+        """:meth:`final` of every cell, as a flat boolean array."""
+        f = NO_RADIUS if self.done else int(self.state[0])
+        return final_mask(self.pot, self.toward, self.grid_strides, self.grid_shape, f)
+
+    def run(self, targets=(), should_stop=None, budget: int = 1 << 18) -> bool:
+        targets = np.asarray(targets, dtype=np.int64)
+        if not self.done and tuple(targets.tolist()) != self._targets:
+            self._retarget(targets)
+        while not self.done:
+            status, self.hsize, n = toward_kernel(
+                self.pot, self.hk, self.hc, self.hsize, self.state, self.costs, self.offsets,
+                self.need, self.tstart, self.tcells, self.toward, self.grid_strides,
+                self.grid_shape, targets, budget)
+            self.expanded += n
+            if status == SETTLED:
+                return True
+            if status == EXHAUSTED:
+                self.done = True
+                self.hk = self.hc = None  # release the open list
+            elif status == GROW:
+                self._grow()
+                self.grown += 1
+            elif status == OVERFLOW:
+                self.scale = max(1, self.scale // 16)
+                self.restarts += 1
+                self._start_over()
+                self._retarget(targets)
+            elif should_stop is not None and should_stop():
+                return False
+        return True
+
+    def _retarget(self, targets) -> None:
+        new = self.bound_for(targets)
+        self.hsize = rekey(self.pot, self.hk, self.hc, self.hsize, self.toward, new,
+                           self.grid_strides, self.grid_shape)
+        self.toward = new
+        self._targets = tuple(int(t) for t in targets)
+        if self.hsize:  # F: the least key (the bound changed, so the last F does not hold)
+            self.state[0] = int(self.hk[0]) >> TIE_BITS
+
+    def _grow(self) -> None:
+        cap = 2 * self.hk.size
+        hk, hc = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
+        hk[:self.hsize], hc[:self.hsize] = self.hk[:self.hsize], self.hc[:self.hsize]
+        self.hk, self.hc = hk, hc

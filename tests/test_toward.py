@@ -1,0 +1,174 @@
+"""The exact wave ordered toward the query's start (potplan.globalmap.ours.toward, our
+extension): its bound is consistent, every cell it calls final has the distance-ordered
+wave's potential, unsettled cells respect the lower bound the search caps with, and the
+planner finds paths of the same length while settling far fewer cells."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from ompl import base as ob
+
+from baselines import registry
+from benchmarks.world.loader import load_scene
+from benchmarks.world.ompl_setup import make_setup, path_states
+from benchmarks.world.problem import scene_problem
+from benchmarks.world.rigid import world_for
+from potplan import PotentialAStarConfig, PotentialField
+from potplan.globalmap.grid import GridSpec, neighbourhood
+from potplan.globalmap.ours.exact_distance import DistanceWave
+from potplan.globalmap.ours.toward import TowardWave
+from potplan.globalmap.potentials import (
+    OBSTACLE,
+    UNREACHED,
+    WaveOrder,
+    new_potential_array,
+    toward_bound,
+)
+from potplan.problem import report_of
+
+from support import SCENES
+
+
+def _grid(shape, directions, occupied=None):
+    nb = neighbourhood(directions, len(shape))
+    g = GridSpec((0.0,) * len(shape), 1.0, shape, pad=nb.radius)
+    pot = new_potential_array(g.padded_shape, g.pad)
+    if occupied is not None:
+        pot[tuple(slice(g.pad, s - g.pad) for s in g.padded_shape)][occupied] = OBSTACLE
+    return g, nb, pot.reshape(-1), (g.offsets_flat(nb), *g.touched_flat(nb), nb.lengths,
+                                    g.padded_shape)
+
+
+@pytest.mark.parametrize("shape, directions", [((9, 9), 8), ((7, 7, 7), 26), ((9, 9), 16),
+                                               ((9, 9), 4), ((7, 7, 7), 6)])
+def test_the_bound_is_consistent_and_below_the_free_space_distance(shape, directions):
+    """For every cell and move: bound(c) <= cost(move) + bound(c + move) (consistency),
+    and bound(c) <= the exact distance to the target (checked against a complete wave
+    from it), at the scale the wave picks and at scale 1."""
+    g, nb, pot, args = _grid(shape, directions)
+    target = g.flat(tuple(s // 2 for s in shape))
+    ref = pot.copy()
+    wave = TowardWave(ref, target, *args)
+    wave.run()
+    strides, pshape = wave.grid_strides, wave.grid_shape
+    for scale_costs in (wave.class_costs, (1, 1, 1)):
+        toward = wave.bound_for([target])
+        toward[2:5] = scale_costs
+        costs = wave.costs if scale_costs == wave.class_costs else np.ones_like(wave.costs)
+        for cell in itertools.product(*(range(s) for s in shape)):
+            c = g.flat(cell)
+            h = toward_bound(c, toward, strides, pshape)
+            if scale_costs == wave.class_costs:
+                assert 0 <= h <= ref[c]
+            for d, off in enumerate(g.offsets_flat(nb)):
+                n = c + int(off)
+                if ref[n] < UNREACHED:
+                    assert h <= costs[d] + toward_bound(n, toward, strides, pshape)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([(2, 8), (2, 16), (2, 4), (3, 26), (3, 6)]))
+def test_final_cells_have_the_distance_waves_potentials_for_any_sequence_of_starts(seed, kind):
+    """A wave asked for several starts in turn (re-keyed each time), then completed: every
+    cell it calls final holds the distance-ordered wave's potential, every reachable
+    start is final when ``run`` returns, and a cell not final is no nearer than
+    ``radius - bound`` (what the search's heuristic is capped with)."""
+    rng = np.random.default_rng(seed)
+    dim, directions = kind
+    shape = tuple(int(rng.integers(4, 16 if dim == 2 else 8)) for _ in range(dim))
+    occupied = rng.random(shape) < rng.uniform(0.0, 0.4)
+    g, nb, base, args = _grid(shape, directions, occupied)
+    free = np.flatnonzero(base == UNREACHED)
+    if len(free) < 2:
+        return
+    goal = int(rng.choice(free))
+    ref = base.copy()
+    DistanceWave(ref, goal, *args).run()
+    pot = base.copy()
+    wave = TowardWave(pot, goal, *args)
+    for _ in range(3):
+        starts = [int(c) for c in rng.choice(free, size=int(rng.integers(1, 4)))]
+        assert wave.run(starts)
+        final = wave.final_cells()
+        assert np.array_equal(pot[final], ref[final])
+        assert all(final[s] for s in starts if ref[s] < UNREACHED)
+        assert all(wave.final(int(c)) == final[c] for c in range(0, pot.size, 7))
+        if not wave.done:
+            loose = np.flatnonzero(~final & (ref >= 0) & (ref < UNREACHED))
+            for c in loose:
+                bound = toward_bound(int(c), wave.toward, wave.grid_strides, wave.grid_shape)
+                assert ref[c] >= wave.radius - bound
+    assert wave.run([]) and wave.done
+    reached = (ref >= 0) & (ref < UNREACHED)
+    assert np.array_equal(pot[reached], ref[reached])
+
+
+def _path_cost(field, cells):
+    return sum(int(field._wave.costs[d]) for _, d in cells[1:])
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_the_search_on_the_ordered_wave_finds_a_shortest_path_settling_fewer_cells(dim):
+    rng = np.random.default_rng(3)
+    shape = (60, 60) if dim == 2 else (24, 24, 12)
+    occupied = rng.random(shape) < 0.1
+    corner = tuple(slice(0, 2) for _ in shape)
+    occupied[corner] = False
+    occupied[tuple(slice(-2, None) for _ in shape)] = False
+    fields = {order: PotentialField.from_occupancy(occupied, 8 if dim == 2 else 26,
+                                                   order=order)
+              for order in (WaveOrder.DISTANCE, WaveOrder.TOWARD)}
+    start = fields[WaveOrder.DISTANCE].spec.flat(tuple(s - 1 for s in shape))
+    goal = fields[WaveOrder.DISTANCE].spec.flat((0,) * dim)
+    costs, settled = {}, {}
+    for order, f in fields.items():
+        f.potentials(goal, until=[start])
+        settled[order] = f.wave_expanded
+        cells = f.shortest_cells(start, goal)
+        assert cells[0][0] == start and cells[-1][0] == goal
+        costs[order] = _path_cost(f, cells)
+    assert costs[WaveOrder.TOWARD] == costs[WaveOrder.DISTANCE]
+    assert settled[WaveOrder.TOWARD] < settled[WaveOrder.DISTANCE] / 4
+
+
+def _solve(scene, config):
+    ss = make_setup(scene)
+    planner = registry.get("potplan").make(ss.getSpaceInformation(), scene_problem(scene),
+                                           config)
+    ss.setPlanner(planner)
+    ss.setup()
+    assert ss.solve(ob.timedPlannerTerminationCondition(30.0))
+    return path_states(ss.getSolutionPath(), scene.space), planner
+
+
+def test_the_planner_in_3d_settles_a_lens_not_the_ball_and_keeps_the_grid_paths_length():
+    """``wave_order`` auto is toward in 3D: on the 150-box volume the planner settles a
+    few hundred cells where the distance order settles ~430,000, and the grid path's
+    length (the start's potential) is the same; the path is certified by the judge."""
+    scene = load_scene(Path(SCENES) / "3d" / "boxes150.yaml")
+    base = dataclasses.replace(registry.get("potplan").config, direct=False)
+    assert base.wave_order is WaveOrder.AUTO
+    runs = {order: _solve(scene, dataclasses.replace(base, wave_order=order))
+            for order in (WaveOrder.AUTO, WaveOrder.DISTANCE)}
+    (path, ours), (_, ref) = runs[WaveOrder.AUTO], runs[WaveOrder.DISTANCE]
+    assert world_for(scene).path_valid(path)
+    assert report_of(ours).counters["wave_expanded"] * 100 < \
+        report_of(ref).counters["wave_expanded"]
+    assert ours.last_result.start_potential == ref.last_result.start_potential
+
+
+def test_wave_order_is_an_enum_of_the_config_and_is_in_its_dict():
+    config = PotentialAStarConfig(wave_order="toward")
+    assert config.wave_order is WaveOrder.TOWARD
+    assert config.to_dict()["wave_order"] == "toward"
+    assert WaveOrder.AUTO.resolve(3) is WaveOrder.TOWARD
+    assert WaveOrder.AUTO.resolve(2) is WaveOrder.DISTANCE
+    with pytest.raises(ValueError):
+        PotentialAStarConfig(wave_order="sideways")
