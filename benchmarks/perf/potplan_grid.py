@@ -11,6 +11,8 @@ corner-to-corner query it times, as medians of ``--repeat`` runs:
 - potplan ten queries to one goal: one wave (resumed as far as each start needs), ten
   A* searches from random starts;
 - potplan with the paper's integer wavefront (moves) + A*, single query;
+- potplan with its exact wave ordered toward the start (``wave_order="toward"``, ours: A*
+  from the goal; the planner's default in 3D only) + A*, single query;
 - pyastar2d (C++ A*, 8-connected), single query and ten queries;
 - scikit-image ``MCP_Geometric`` (Cython Dijkstra, fully connected), single query;
 - a pure-Python 4-neighbour BFS, for scale;
@@ -32,7 +34,7 @@ from collections import deque
 import numpy as np
 
 from potplan import PotentialField
-from potplan.globalmap.potentials import Potentials
+from potplan.globalmap.potentials import Potentials, WaveOrder
 from potplan.planner import warm_up
 
 
@@ -151,6 +153,11 @@ def main(argv=None) -> int:
     t_paper = median_time(lambda: potplan_query(paper, start, goal), rep)
     rows.append(("potplan, paper's wavefront (moves) + A*", t_paper,
                  potplan_length(paper, potplan_query(paper, start, goal))))
+    toward = PotentialField.from_occupancy(occ, 8, order=WaveOrder.TOWARD)
+    t_tw = median_time(lambda: potplan_query(toward, start, goal), rep)
+    rows.append(("potplan, wave toward the start (ours) + A*", t_tw,
+                 potplan_length(toward, potplan_query(toward, start, goal))))
+    print(f"wave toward the start: {toward.wave_expanded:,} cells settled", flush=True)
     rows.append(("pure-Python 4-dir BFS", median_time(lambda: python_bfs(occ, goal), 1),
                  float("nan")))
 

@@ -113,20 +113,21 @@ def toward_bound(c, toward, strides, pshape):
     ``floor(euclidean * (c1 - 1))`` with ``c1`` the unit move's cost: every move of
     length ``L >= 1`` costs ``floor(L c1) >= L (c1 - 1)``.  The bound less ``slack``
     (at least 0) is consistent too.  NO_BOUND: 0."""
+    if toward[0] == NO_BOUND:
+        return np.int64(0)
+    d = np.zeros(3, dtype=np.int64)
+    for k in range(strides.shape[0]):
+        d[k] = (c // strides[k]) % pshape[k] - toward[5 + k]
+    return bound_of_offset(d[0], d[1], d[2], toward)
+
+
+@numba.njit(cache=True, inline="always")
+def bound_of_offset(a, b, e, toward):
+    """:func:`toward_bound` of a cell ``(a, b, e)`` away from the target (``e`` 0 in 2D)."""
     kind = toward[0]
+    a, b, e = abs(a), abs(b), abs(e)
     if kind == NO_BOUND:
         return np.int64(0)
-    a = b = e = np.int64(0)
-    d2 = 0.0
-    for k in range(strides.shape[0]):
-        dk = abs((c // strides[k]) % pshape[k] - toward[5 + k])
-        d2 += float(dk * dk)
-        if k == 0:
-            a = dk
-        elif k == 1:
-            b = dk
-        else:
-            e = dk
     if kind == OCTILE_BOUND:
         lo, hi = min(a, b), max(a, b)
         h = lo * toward[3] + (hi - lo) * toward[2]
@@ -135,7 +136,7 @@ def toward_bound(c, toward, strides, pshape):
         mid = a + b + e - lo - hi
         h = lo * toward[4] + (mid - lo) * toward[3] + (hi - mid) * toward[2]
     else:
-        h = np.int64(math.floor(math.sqrt(d2) * float(toward[2] - 1)))
+        h = np.int64(math.floor(math.sqrt(float(a * a + b * b + e * e)) * float(toward[2] - 1)))
     return max(h - toward[1], np.int64(0))
 
 

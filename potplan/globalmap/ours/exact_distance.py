@@ -251,10 +251,22 @@ class Kernel(str, enum.Enum):
     GENERAL = "general"  #: any neighbourhood (:func:`bucket_kernel`)
 
 
+_KINDS: dict[bytes, Kernel] = {}  # unrolled_kind by neighbourhood and grid (a handful)
+
+
 def unrolled_kind(offsets, need, shape) -> Kernel:
     """OCTILE or MOVES26 when the neighbourhood is the full 2D or 3D one with its usual
     rule (a diagonal needs the orthogonal cells it passes: the faces, and in 3D the
     edges, of its segment), compared by the neighbour masks; else GENERAL."""
+    key = b"|".join(np.asarray(a, dtype=np.int64).tobytes() for a in (offsets, need, shape))
+    if key not in _KINDS:
+        if len(_KINDS) > 64:
+            _KINDS.clear()
+        _KINDS[key] = _unrolled_kind(offsets, need, shape)
+    return _KINDS[key]
+
+
+def _unrolled_kind(offsets, need, shape) -> Kernel:
     offs = [int(o) for o in np.asarray(offsets).tolist()]
     if len(shape) == 2:
         row = int(shape[-1])

@@ -38,6 +38,7 @@ from ..potentials import (
     OCTILE_BOUND,
     OUTSIDE,
     UNREACHED,
+    bound_of_offset,
     move_allowed,
     toward_bound,
 )
@@ -110,20 +111,23 @@ def targets_final(pot, targets, toward, strides, pshape, f):
 
 
 @numba.njit(cache=True)
-def toward_kernel(pot, hk, hc, hsize, state, costs, offsets, need, tstart, tcells, toward,
-                  strides, pshape, targets, budget):
+def toward_kernel(pot, hk, hc, hsize, state, costs, offsets, vectors, need, tstart, tcells,
+                  toward, strides, pshape, targets, budget):
     """A* from the goal cells over the flat potential array, keyed by distance +
     ``toward_bound``; returns (status, open-list size, cells closed).
 
     An entry whose key no longer matches its cell's potential is stale and skipped.
     ``state[0]`` is the key ``f`` of the last cell closed (every key left is at least
-    that: the bound is consistent).  Statuses as the bucket kernels': SETTLED once
+    that: the bound is consistent).  ``vectors``: the moves as (moves, 3) coordinate
+    steps, so a neighbour's bound needs no division.  Statuses as the bucket kernels': SETTLED once
     every target is final (tested every 8 cells closed), RUNNING after ``budget``
     entries, EXHAUSTED, GROW (the heap needs room: enlarge and call again), OVERFLOW.
     """
     moves = offsets.shape[0]
     top = np.int64(costs.max())
     pn = np.empty(moves, dtype=pot.dtype)
+    xyz = np.zeros(3, dtype=np.int64)  # the cell's offset from the target
+    dims = strides.shape[0]
     done = popped = 0
     if targets_final(pot, targets, toward, strides, pshape, state[0]):
         return SETTLED, hsize, done
@@ -135,7 +139,9 @@ def toward_kernel(pot, hk, hc, hsize, state, costs, offsets, need, tstart, tcell
         key, c, hsize = _pop(hk, hc, hsize)
         popped += 1
         dc = np.int64(pot[c])
-        h = toward_bound(c, toward, strides, pshape)
+        for k in range(dims):
+            xyz[k] = (c // strides[k]) % pshape[k] - toward[5 + k]
+        h = bound_of_offset(xyz[0], xyz[1], xyz[2], toward)
         if dc + h != key >> TIE_BITS:
             continue  # stale: the cell was reached by a shorter path since
         if dc + top > DISTANCE_LIMIT:
@@ -158,8 +164,9 @@ def toward_kernel(pot, hk, hc, hsize, state, costs, offsets, need, tstart, tcell
                                                                           tcells)
             if ok:
                 pot[n] = nd
-                hsize = _push(hk, hc, hsize, _key(nd, toward_bound(n, toward, strides, pshape)),
-                              n)
+                hn = bound_of_offset(xyz[0] + vectors[d, 0], xyz[1] + vectors[d, 1],
+                                     xyz[2] + vectors[d, 2], toward)
+                hsize = _push(hk, hc, hsize, _key(nd, hn), n)
         if (done & 7) == 0 and targets_final(pot, targets, toward, strides, pshape, state[0]):
             return SETTLED, hsize, done
     return EXHAUSTED, hsize, done
@@ -195,6 +202,19 @@ def final_mask(pot, toward, strides, pshape, f):
 _BOUNDS = {Kernel.OCTILE: OCTILE_BOUND, Kernel.MOVES26: MOVES26_BOUND}
 
 
+def _vectors(offsets, strides, shape) -> np.ndarray:
+    """The flat ``offsets`` as coordinate steps (moves, 3), read off around the grid's
+    centre cell (the padding is at least a move wide, so no step wraps)."""
+    centre = np.asarray(shape) // 2
+    flat = int(centre @ strides)
+    out = np.zeros((len(offsets), 3), dtype=np.int64)
+    for d, off in enumerate(np.asarray(offsets).tolist()):
+        n = flat + int(off)
+        out[d, :len(shape)] = [(n // int(s)) % int(p) - int(x)
+                               for s, p, x in zip(strides, shape, centre)]
+    return out
+
+
 class TowardWave(DistanceWave):
     """:class:`DistanceWave`'s potentials, settled toward the targets of each ``run``
     (our extension: A* from the goal, see the module).  Same parameters; ``radius`` is
@@ -223,6 +243,7 @@ class TowardWave(DistanceWave):
                                      dtype=np.int64)
         super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, **kw)
         self.bound_kind = _BOUNDS.get(unrolled_kind(offsets, self.need, shape), EUCLID_BOUND)
+        self.vectors = _vectors(offsets, self.grid_strides, self.grid_shape)
 
     def _start_over(self) -> None:
         super()._start_over()
@@ -280,7 +301,7 @@ class TowardWave(DistanceWave):
         while not self.done:
             status, self.hsize, n = toward_kernel(
                 self.pot, self.hk, self.hc, self.hsize, self.state, self.costs, self.offsets,
-                self.need, self.tstart, self.tcells, self.toward, self.grid_strides,
+                self.vectors, self.need, self.tstart, self.tcells, self.toward, self.grid_strides,
                 self.grid_shape, targets, budget)
             self.expanded += n
             if status == SETTLED:
