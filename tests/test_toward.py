@@ -172,3 +172,24 @@ def test_wave_order_is_an_enum_of_the_config_and_is_in_its_dict():
     assert WaveOrder.AUTO.resolve(2) is WaveOrder.DISTANCE
     with pytest.raises(ValueError):
         PotentialAStarConfig(wave_order="sideways")
+
+
+def test_a_path_longer_than_the_scale_allows_restarts_the_wave_with_the_same_potentials():
+    """A serpentine corridor makes distances pass the limit the scale was chosen for
+    (four times the perimeter): the ordered wave starts again at a smaller scale, as the
+    distance-ordered one does, and both end with the same potentials."""
+    n = 201  # scale 2**19: distances up to 4,096 cells; the corridor is ~20,000 long
+    occupied = np.zeros((n, n), dtype=bool)
+    for row in range(1, n - 1, 2):  # walls across, a gap at alternate ends
+        occupied[row, :] = True
+        occupied[row, 0 if (row // 2) % 2 else n - 1] = False
+    g, nb, base, args = _grid((n, n), 8, occupied)
+    goal, start = g.flat((0, 0)), g.flat((n - 1, n - 1))
+    ref, pot = base.copy(), base.copy()
+    dist = DistanceWave(ref, goal, *args)
+    dist.run([start])
+    wave = TowardWave(pot, goal, *args)
+    assert wave.run([start])
+    assert wave.restarts >= 1 and dist.restarts == wave.restarts
+    assert wave.scale == dist.scale and pot[start] == ref[start]
+    assert wave.final(start)
