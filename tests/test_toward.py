@@ -22,6 +22,7 @@ from benchmarks.world.problem import scene_problem
 from benchmarks.world.rigid import world_for
 from potplan import PotentialAStarConfig, PotentialField
 from potplan.globalmap.grid import GridSpec, neighbourhood
+from potplan.globalmap.ours import radix_heap
 from potplan.globalmap.ours.exact_distance import DistanceWave
 from potplan.globalmap.ours.toward import TowardWave
 from potplan.globalmap.potentials import (
@@ -193,3 +194,29 @@ def test_a_path_longer_than_the_scale_allows_restarts_the_wave_with_the_same_pot
     assert wave.restarts >= 1 and dist.restarts == wave.restarts
     assert wave.scale == dist.scale and pot[start] == ref[start]
     assert wave.final(start)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 3), st.integers(0, 2**33)), min_size=1, max_size=300))
+def test_the_radix_heap_pops_in_key_order_and_the_last_pushed_of_equal_keys_first(ops):
+    """Interleaved pushes (keys at least the last popped, as A*'s are) and pops, through
+    pool growth: every pop is the least key held, among equal keys the last pushed; the
+    payload comes back with its cell; ``entries`` returns what is left."""
+    heap = radix_heap.new_heap(4)
+    held, last, serial = [], 0, 0
+    for pops, step in ops:
+        for _ in range(3):  # three pushes, then up to ``pops`` pops
+            if not radix_heap.room(heap[0], heap[-1], 1):
+                heap = radix_heap.grown(heap)
+            key = last + step % 1000 if step % 3 else last  # often equal to the last
+            radix_heap.push(*heap, key, serial, -serial)
+            held.append((key, serial))
+            serial += 1
+        for _ in range(min(pops, len(held))):
+            want = min(held, key=lambda e: (e[0], -e[1]))
+            key, cell, payload = radix_heap.pop(*heap)
+            assert (key, cell, payload) == (want[0], want[1], -want[1])
+            held.remove(want)
+            last = key
+    keys, cells = radix_heap.entries(*heap)
+    assert sorted(zip(keys.tolist(), cells.tolist())) == sorted(held)

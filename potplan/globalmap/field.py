@@ -215,8 +215,9 @@ class PotentialField:
         if self.pot is not None:
             held += self.pot.nbytes
         w = self._wave
-        for name in ("buckets", "queue", "hk", "hc"):
+        for name in ("buckets", "queue"):
             arr = getattr(w, name, None)
             if arr is not None:
                 held += arr.nbytes
+        held += sum(a.nbytes for a in getattr(w, "heap", None) or ())  # TowardWave's
         return held / self.spec.cells

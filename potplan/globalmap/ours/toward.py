@@ -44,55 +44,7 @@ from ..potentials import (
 )
 from .bucket_ring import DISTANCE_LIMIT, EXHAUSTED, GROW, OVERFLOW, RUNNING, SETTLED, free_value
 from .exact_distance import DistanceWave, Kernel, unrolled_kind
-
-#: a key is ``f << TIE_BITS | tie``: among equal ``f``, the larger distance first
-TIE_BITS = 24
-_TIE_MASK = (1 << TIE_BITS) - 1
-_TIE_SHIFT = 7  # distances are below 2**31: shifted, they fit the tie bits
-
-
-@numba.njit(cache=True, inline="always")
-def _key(g, h):
-    return ((g + h) << TIE_BITS) | (_TIE_MASK - (g >> _TIE_SHIFT))
-
-
-@numba.njit(cache=True)
-def _sift_down(hk, hc, i, size):
-    k, c = hk[i], hc[i]
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and hk[child + 1] < hk[child]:
-            child += 1
-        if hk[child] >= k:
-            break
-        hk[i], hc[i] = hk[child], hc[child]
-        i = child
-    hk[i], hc[i] = k, c
-
-
-@numba.njit(cache=True)
-def _push(hk, hc, size, key, cell):
-    i = size
-    while i > 0:
-        parent = (i - 1) >> 1
-        if hk[parent] <= key:
-            break
-        hk[i], hc[i] = hk[parent], hc[parent]
-        i = parent
-    hk[i], hc[i] = key, cell
-    return size + 1
-
-
-@numba.njit(cache=True)
-def _pop(hk, hc, size):
-    key, cell = hk[0], hc[0]
-    size -= 1
-    if size > 0:
-        hk[0], hc[0] = hk[size], hc[size]
-        _sift_down(hk, hc, 0, size)
-    return key, cell, size
+from .radix_heap import LAST, entries, grown, new_heap, pop, push, room
 
 
 @numba.njit(cache=True)
@@ -111,42 +63,41 @@ def targets_final(pot, targets, toward, strides, pshape, f):
 
 
 @numba.njit(cache=True)
-def toward_kernel(pot, hk, hc, hsize, state, costs, offsets, vectors, need, tstart, tcells,
-                  toward, strides, pshape, targets, budget):
-    """A* from the goal cells over the flat potential array, keyed by distance +
-    ``toward_bound``; returns (status, open-list size, cells closed).
+def toward_kernel(pot, keys, cells, aux, nxt, heads, meta, state, costs, offsets, vectors,
+                  need, tstart, tcells, toward, strides, pshape, targets, budget):
+    """A* from the goal cells over the flat potential array, keyed by ``f`` = distance +
+    ``toward_bound`` in a radix heap (:mod:`potplan.globalmap.ours.radix_heap`: among
+    equal ``f`` the last pushed first, i.e. deeper); returns (status, cells closed).
 
     An entry whose key no longer matches its cell's potential is stale and skipped.
     ``state[0]`` is the key ``f`` of the last cell closed (every key left is at least
     that: the bound is consistent).  ``vectors``: the moves as (moves, 3) coordinate
-    steps, so a neighbour's bound needs no division.  Statuses as the bucket kernels': SETTLED once
-    every target is final (tested every 8 cells closed), RUNNING after ``budget``
-    entries, EXHAUSTED, GROW (the heap needs room: enlarge and call again), OVERFLOW.
+    steps; each entry carries its cell's offset from the target (:func:`pack`), so no
+    bound needs a division.  Statuses as the bucket kernels':
+    SETTLED once every target is final (tested every 8 cells closed), RUNNING after
+    ``budget`` entries, EXHAUSTED, GROW (the pool needs room: enlarge and call again),
+    OVERFLOW.
     """
     moves = offsets.shape[0]
     top = np.int64(costs.max())
     pn = np.empty(moves, dtype=pot.dtype)
-    xyz = np.zeros(3, dtype=np.int64)  # the cell's offset from the target
-    dims = strides.shape[0]
     done = popped = 0
     if targets_final(pot, targets, toward, strides, pshape, state[0]):
-        return SETTLED, hsize, done
-    while hsize > 0:
-        if hsize + moves > hk.shape[0]:
-            return GROW, hsize, done
+        return SETTLED, done
+    while meta[3] > 0:
+        if not room(keys, meta, moves):
+            return GROW, done
         if popped >= budget:
-            return RUNNING, hsize, done
-        key, c, hsize = _pop(hk, hc, hsize)
+            return RUNNING, done
+        f, c, p = pop(keys, cells, aux, nxt, heads, meta)
         popped += 1
         dc = np.int64(pot[c])
-        for k in range(dims):
-            xyz[k] = (c // strides[k]) % pshape[k] - toward[5 + k]
-        h = bound_of_offset(xyz[0], xyz[1], xyz[2], toward)
-        if dc + h != key >> TIE_BITS:
+        x, y, z = _unpack(p)
+        if dc + bound_of_offset(x, y, z, toward) != f:
             continue  # stale: the cell was reached by a shorter path since
         if dc + top > DISTANCE_LIMIT:
-            return OVERFLOW, hsize, done  # the caller starts again at a smaller scale
-        state[0] = dc + h
+            return OVERFLOW, done  # the caller starts again at a smaller scale
+        state[0] = f
         done += 1
         free = np.int64(0)
         if need[0] >= 0:
@@ -164,29 +115,57 @@ def toward_kernel(pot, hk, hc, hsize, state, costs, offsets, vectors, need, tsta
                                                                           tcells)
             if ok:
                 pot[n] = nd
-                hn = bound_of_offset(xyz[0] + vectors[d, 0], xyz[1] + vectors[d, 1],
-                                     xyz[2] + vectors[d, 2], toward)
-                hsize = _push(hk, hc, hsize, _key(nd, hn), n)
+                a, b, e = x + vectors[d, 0], y + vectors[d, 1], z + vectors[d, 2]
+                push(keys, cells, aux, nxt, heads, meta, nd + bound_of_offset(a, b, e, toward),
+                     n, _pack(a, b, e))
         if (done & 7) == 0 and targets_final(pot, targets, toward, strides, pshape, state[0]):
-            return SETTLED, hsize, done
-    return EXHAUSTED, hsize, done
+            return SETTLED, done
+    return EXHAUSTED, done
 
 
 @numba.njit(cache=True)
-def rekey(pot, hk, hc, hsize, old, new, strides, pshape):
+def rekey(pot, keys, cells, aux, nxt, heads, meta, old, new, strides, pshape):
     """The open list keyed by the bound ``new`` instead of ``old`` (stale entries
-    dropped); returns its size."""
+    dropped); returns the least new key (-1 when the list is empty)."""
+    ok, oc = entries(keys, cells, aux, nxt, heads, meta)
+    least = np.int64(-1)
     m = 0
-    for i in range(hsize):
-        c = hc[i]
-        g = np.int64(pot[c])
-        if hk[i] >> TIE_BITS != g + toward_bound(c, old, strides, pshape):
+    for i in range(ok.shape[0]):
+        g = np.int64(pot[oc[i]])
+        if ok[i] != g + toward_bound(oc[i], old, strides, pshape):
             continue
-        hk[m], hc[m] = _key(g, toward_bound(c, new, strides, pshape)), c
+        ok[m] = g + toward_bound(oc[i], new, strides, pshape)
+        oc[m] = oc[i]
+        least = ok[m] if least < 0 else min(least, ok[m])
         m += 1
-    for i in range(m // 2 - 1, -1, -1):
-        _sift_down(hk, hc, i, m)
-    return m
+    meta[LAST] = max(least, 0)
+    for i in range(m):
+        push(keys, cells, aux, nxt, heads, meta, ok[i], oc[i],
+             offset_of(oc[i], new, strides, pshape))
+    return least
+
+
+_BIAS = 1 << 20  # coordinate offsets are packed 21 bits each, biased to be >= 0
+_FIELD = (1 << 21) - 1
+
+
+@numba.njit(cache=True, inline="always")
+def _pack(a, b, e):
+    return (a + _BIAS) | ((b + _BIAS) << 21) | ((e + _BIAS) << 42)
+
+
+@numba.njit(cache=True, inline="always")
+def _unpack(p):
+    return (p & _FIELD) - _BIAS, ((p >> 21) & _FIELD) - _BIAS, ((p >> 42) & _FIELD) - _BIAS
+
+
+@numba.njit(cache=True)
+def offset_of(c, toward, strides, pshape):
+    """Flat cell ``c``'s offset from the target of ``toward``, packed."""
+    d = np.zeros(3, dtype=np.int64)
+    for k in range(strides.shape[0]):
+        d[k] = (c // strides[k]) % pshape[k] - toward[5 + k]
+    return _pack(d[0], d[1], d[2])
 
 
 @numba.njit(cache=True)
@@ -247,16 +226,14 @@ class TowardWave(DistanceWave):
 
     def _start_over(self) -> None:
         super()._start_over()
-        self.buckets = None  # a heap instead of the bucket ring
+        self.buckets = None  # a radix heap instead of the bucket ring
         goals = self.goals
-        cap = 1 << max(10, int(2 * len(goals) + 2 * len(self.offsets)).bit_length())
-        self.hk = np.empty(cap, dtype=np.int64)
-        self.hc = np.empty(cap, dtype=np.int64)
+        self.heap = new_heap(1 << max(10, int(2 * len(goals) + 2 * len(self.offsets))
+                                      .bit_length()))
+        for g in goals:  # distance 0, bound 0; its offset from a target set by _retarget
+            push(*self.heap, 0, int(g), 0)
         self.toward = NO_TOWARD.copy()  # no targets yet: bound 0
         self._targets = ()
-        self.hk[:len(goals)] = _key(0, 0)  # distance 0
-        self.hc[:len(goals)] = goals
-        self.hsize = len(goals)
         self.state = np.array([-1, 0], dtype=np.int64)  # F: no cell closed yet
 
     def bound_for(self, targets) -> np.ndarray:
@@ -299,18 +276,18 @@ class TowardWave(DistanceWave):
         if not self.done and tuple(targets.tolist()) != self._targets:
             self._retarget(targets)
         while not self.done:
-            status, self.hsize, n = toward_kernel(
-                self.pot, self.hk, self.hc, self.hsize, self.state, self.costs, self.offsets,
-                self.vectors, self.need, self.tstart, self.tcells, self.toward, self.grid_strides,
+            status, n = toward_kernel(
+                self.pot, *self.heap, self.state, self.costs, self.offsets, self.vectors,
+                self.need, self.tstart, self.tcells, self.toward, self.grid_strides,
                 self.grid_shape, targets, budget)
             self.expanded += n
             if status == SETTLED:
                 return True
             if status == EXHAUSTED:
                 self.done = True
-                self.hk = self.hc = None  # release the open list
+                self.heap = None  # release the open list
             elif status == GROW:
-                self._grow()
+                self.heap = grown(self.heap)
                 self.grown += 1
             elif status == OVERFLOW:
                 self.scale = max(1, self.scale // 16)
@@ -323,15 +300,9 @@ class TowardWave(DistanceWave):
 
     def _retarget(self, targets) -> None:
         new = self.bound_for(targets)
-        self.hsize = rekey(self.pot, self.hk, self.hc, self.hsize, self.toward, new,
-                           self.grid_strides, self.grid_shape)
+        least = rekey(self.pot, *self.heap, self.toward, new, self.grid_strides,
+                      self.grid_shape)
         self.toward = new
         self._targets = tuple(int(t) for t in targets)
-        if self.hsize:  # F: the least key (the bound changed, so the last F does not hold)
-            self.state[0] = int(self.hk[0]) >> TIE_BITS
-
-    def _grow(self) -> None:
-        cap = 2 * self.hk.size
-        hk, hc = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
-        hk[:self.hsize], hc[:self.hsize] = self.hk[:self.hsize], self.hc[:self.hsize]
-        self.hk, self.hc = hk, hc
+        if least >= 0:  # F: the least key (the bound changed, so the last F does not hold)
+            self.state[0] = least
