@@ -220,3 +220,25 @@ def test_the_radix_heap_pops_in_key_order_and_the_last_pushed_of_equal_keys_firs
             last = key
     keys, cells = radix_heap.entries(*heap)
     assert sorted(zip(keys.tolist(), cells.tolist())) == sorted(held)
+
+
+def test_a_wave_from_several_goals_toward_the_start_ends_at_the_nearest_goal():
+    """Several goal cells (OMPL's GoalStates): the ordered wave is seeded from all of
+    them, and the search ends at whichever it reaches first, at the same cost as over
+    the distance-ordered wave's potentials."""
+    rng = np.random.default_rng(5)
+    occupied = rng.random((16, 16, 8)) < 0.1
+    goals_xyz = [(0, 0, 0), (15, 0, 7)]
+    start_xyz = (10, 15, 4)
+    for c in goals_xyz + [start_xyz]:
+        occupied[c] = False
+    out = {}
+    for order in (WaveOrder.DISTANCE, WaveOrder.TOWARD):
+        f = PotentialField.from_occupancy(occupied, 26, order=order)
+        goals = tuple(f.spec.flat(c) for c in goals_xyz)
+        start = f.spec.flat(start_xyz)
+        f.potentials(goals, until=[start])
+        cells = f.shortest_cells(start, -1)
+        assert cells[-1][0] in goals
+        out[order] = (_path_cost(f, cells), cells[-1][0])
+    assert out[WaveOrder.TOWARD] == out[WaveOrder.DISTANCE]
