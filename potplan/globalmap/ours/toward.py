@@ -77,7 +77,7 @@ def toward_kernel(pot, keys, cells, aux, nxt, heads, meta, state, costs, offsets
     An entry whose key no longer matches its cell's potential is stale and skipped.
     ``state[0]`` is the key ``f`` of the last cell closed (every key left is at least
     that: the bound is consistent).  ``vectors``: the moves as (moves, 3) coordinate
-    steps; each entry carries its cell's offset from the target (:func:`pack`), so no
+    steps; each entry carries its cell's offset from the target (``_pack``), so no
     bound needs a division.  Statuses as the bucket kernels':
     SETTLED once every target is final (tested every 8 cells closed), RUNNING after
     ``budget`` entries, EXHAUSTED, GROW (the pool needs room: enlarge and call again),
