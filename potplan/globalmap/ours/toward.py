@@ -19,11 +19,12 @@ stay exact); a run to completion is Dijkstra's algorithm (bound 0).
 Deviation: the potentials of the cells it leaves unclosed are not computed; where a
 caller needs the whole map (the paper's descent rule, a complete wave) it runs to
 completion as before.  The open list is a radix heap
-(:mod:`potplan.globalmap.ours.radix_heap`: A*'s keys never decrease), about four times
+(:mod:`potplan.globalmap.ours.radix_heap`: A*'s keys never decrease), about five times
 the bucket ring's cost per cell: where the bound is loose (2D maps of scattered
 obstacles) it settles fewer cells but takes longer (``benchmarks/perf/potplan_grid.py``:
-257,466 cells in 34.7 ms against 890,871 in 29.5 ms on the 1024^2 random map), which is
-why ``PotentialAStarConfig.wave_order`` picks it by default in 3D only.  The search over
+the query on the 1024^2 random map settles 256,314 cells in 38.0 ms, against 890,871
+in 30.4 ms), which is why ``PotentialAStarConfig.wave_order`` picks it by default in 3D
+only.  The search over
 its potentials puts unsettled cells after settled ones of equal ``f`` (half a unit, see
 ``AStarSearch.search``); without that the bound's ties (every cell reachable by a
 straight free-space path) made it expand ten times the path's cells.
