@@ -81,9 +81,9 @@ def _warm_fields() -> None:
     """Both potentials, 4 and 8 directions, A* on an occupancy grid."""
     occ = np.zeros((6, 5), dtype=bool)
     occ[2, 1:4] = True
-    for kind, order in ((k, WaveOrder.DISTANCE) for k in Potentials):
+    for kind in Potentials:
         for d in (4, 8):
-            f = PotentialField.from_occupancy(occ, d, potentials=kind, order=order)
+            f = PotentialField.from_occupancy(occ, d, potentials=kind)
             goal = f.spec.flat((5, 4))
             f.potentials(goal, until=[f.spec.flat((0, 0))])
             f.shortest_cells(f.spec.flat((0, 0)), goal)

@@ -111,10 +111,9 @@ class PotentialField:
 
     def settled(self, cell: int) -> bool:
         """The cell has its final, finite potential."""
-        if isinstance(self._wave, TowardWave):
+        if isinstance(self._wave, DistanceWave):  # either order: the wave knows
             return self._wave.final(cell)
-        v = int(self.pot[cell])
-        return 0 <= v < UNREACHED and v < self.radius
+        return 0 <= int(self.pot[cell]) < UNREACHED
 
     def fresh_potentials(self) -> np.ndarray:
         """The filled grid before any wave: obstacles -1, padding and free cells infinite."""
@@ -199,12 +198,13 @@ class PotentialField:
         if grid is None:
             return None
         out = grid.astype(float) / self.scale
-        if isinstance(self._wave, TowardWave):  # final: within F less the cell's bound
+        if isinstance(self._wave, DistanceWave):  # either order: the wave knows
             p = self.spec.pad
             final = self._wave.final_cells().reshape(self.padded_shape)
-            out[~final[tuple(slice(p, s - p) for s in self.padded_shape)]] = np.nan
-            return out
-        out[(grid < 0) | (grid >= min(self.radius, int(UNREACHED)))] = np.nan
+            final = final[tuple(slice(p, s - p) for s in self.padded_shape)]
+        else:
+            final = (grid >= 0) & (grid < UNREACHED)
+        out[~final] = np.nan
         return out
 
     def bytes_per_cell(self) -> float:

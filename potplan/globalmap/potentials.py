@@ -115,10 +115,24 @@ def toward_bound(c, toward, strides, pshape):
     (at least 0) is consistent too.  NO_BOUND: 0."""
     if toward[0] == NO_BOUND:
         return np.int64(0)
-    d = np.zeros(3, dtype=np.int64)
+    a, b, e = target_offset(c, toward, strides, pshape)
+    return bound_of_offset(a, b, e, toward)
+
+
+@numba.njit(cache=True, inline="always")
+def target_offset(c, toward, strides, pshape):
+    """Flat cell ``c``'s coordinates less those of the target of ``toward`` (``e`` 0 in
+    2D)."""
+    a = b = e = np.int64(0)
     for k in range(strides.shape[0]):
-        d[k] = (c // strides[k]) % pshape[k] - toward[5 + k]
-    return bound_of_offset(d[0], d[1], d[2], toward)
+        d = (c // strides[k]) % pshape[k] - toward[5 + k]
+        if k == 0:
+            a = d
+        elif k == 1:
+            b = d
+        else:
+            e = d
+    return a, b, e
 
 
 @numba.njit(cache=True, inline="always")

@@ -216,16 +216,21 @@ def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget
 _MASKS: dict[bytes, np.ndarray] = {}  # neighbour_masks by neighbourhood (a handful)
 
 
+def _memo(table: dict, compute, *arrays):
+    """``compute(*arrays)``, kept in ``table`` by the arrays' bytes (emptied past 64)."""
+    key = b"|".join(np.asarray(a, dtype=np.int64).tobytes() for a in arrays)
+    if key not in table:
+        if len(table) > 64:
+            table.clear()
+        table[key] = compute(*arrays)
+    return table[key]
+
+
 def neighbour_masks(offsets, tstart, tcells) -> np.ndarray:
     """Per move, the bitmask of the neighbours it needs free (its own end cell and each
     touched cell, by their index among ``offsets``); ``[-1]`` when some touched cell is
     no neighbour (16 directions and more) or there are more than 63 neighbours."""
-    key = b"|".join(np.asarray(a, dtype=np.int64).tobytes() for a in (offsets, tstart, tcells))
-    if key not in _MASKS:
-        if len(_MASKS) > 64:
-            _MASKS.clear()
-        _MASKS[key] = _masks(offsets, tstart, tcells)
-    return _MASKS[key]
+    return _memo(_MASKS, _masks, offsets, tstart, tcells)
 
 
 def _masks(offsets, tstart, tcells) -> np.ndarray:
@@ -258,12 +263,7 @@ def unrolled_kind(offsets, need, shape) -> Kernel:
     """OCTILE or MOVES26 when the neighbourhood is the full 2D or 3D one with its usual
     rule (a diagonal needs the orthogonal cells it passes: the faces, and in 3D the
     edges, of its segment), compared by the neighbour masks; else GENERAL."""
-    key = b"|".join(np.asarray(a, dtype=np.int64).tobytes() for a in (offsets, need, shape))
-    if key not in _KINDS:
-        if len(_KINDS) > 64:
-            _KINDS.clear()
-        _KINDS[key] = _unrolled_kind(offsets, need, shape)
-    return _KINDS[key]
+    return _memo(_KINDS, _unrolled_kind, offsets, need, shape)
 
 
 def _unrolled_kind(offsets, need, shape) -> Kernel:
@@ -405,7 +405,7 @@ class DistanceWave:
                 return True
             if status == EXHAUSTED:
                 self.done = True
-                self.buckets = None  # release the frontier
+                self._release()
             elif status == GROW:
                 self._grow()
                 self.grown += 1
@@ -416,6 +416,17 @@ class DistanceWave:
             elif should_stop is not None and should_stop():
                 return False
         return True
+
+    def final(self, cell: int) -> bool:
+        """The cell has its final, finite potential."""
+        return 0 <= int(self.pot[cell]) < min(self.radius, int(UNREACHED))
+
+    def final_cells(self) -> np.ndarray:
+        """:meth:`final` of every cell, as a flat boolean array."""
+        return (self.pot >= 0) & (self.pot < min(self.radius, int(UNREACHED)))
+
+    def _release(self) -> None:
+        self.buckets = None  # the wave is complete: release the frontier
 
     def _kernel(self, targets, budget):
         if self.kernel is Kernel.OCTILE:

@@ -46,6 +46,7 @@ from ..potentials import (
     UNREACHED,
     bound_of_offset,
     move_allowed,
+    target_offset,
     toward_bound,
 )
 from .bucket_ring import DISTANCE_LIMIT, EXHAUSTED, GROW, OVERFLOW, RUNNING, SETTLED, free_value
@@ -168,10 +169,8 @@ def _unpack(p):
 @numba.njit(cache=True)
 def offset_of(c, toward, strides, pshape):
     """Flat cell ``c``'s offset from the target of ``toward``, packed."""
-    d = np.zeros(3, dtype=np.int64)
-    for k in range(strides.shape[0]):
-        d[k] = (c // strides[k]) % pshape[k] - toward[5 + k]
-    return _pack(d[0], d[1], d[2])
+    a, b, e = target_offset(c, toward, strides, pshape)
+    return _pack(a, b, e)
 
 
 @numba.njit(cache=True)
@@ -238,9 +237,12 @@ class TowardWave(DistanceWave):
                                       .bit_length()))
         for g in goals:  # distance 0, bound 0; its offset from a target set by _retarget
             push(*self.heap, 0, int(g), 0)
+        targets = getattr(self, "_targets", ())  # a restart keeps the targets it had
         self.toward = NO_TOWARD.copy()  # no targets yet: bound 0
         self._targets = ()
         self.state = np.array([-1, 0], dtype=np.int64)  # F: no cell closed yet
+        if targets:
+            self._retarget(np.asarray(targets, dtype=np.int64))
 
     def bound_for(self, targets) -> np.ndarray:
         """The ``toward`` array for these target cells (none: NO_BOUND): the bound to the
@@ -278,31 +280,23 @@ class TowardWave(DistanceWave):
         return final_mask(self.pot, self.toward, self.grid_strides, self.grid_shape, f)
 
     def run(self, targets=(), should_stop=None, budget: int = 1 << 18) -> bool:
+        """:meth:`DistanceWave.run`, the open list first re-keyed when the targets
+        changed."""
         targets = np.asarray(targets, dtype=np.int64)
         if not self.done and tuple(targets.tolist()) != self._targets:
             self._retarget(targets)
-        while not self.done:
-            status, n = toward_kernel(
-                self.pot, *self.heap, self.state, self.costs, self.offsets, self.vectors,
-                self.need, self.tstart, self.tcells, self.toward, self.grid_strides,
-                self.grid_shape, targets, budget)
-            self.expanded += n
-            if status == SETTLED:
-                return True
-            if status == EXHAUSTED:
-                self.done = True
-                self.heap = None  # release the open list
-            elif status == GROW:
-                self.heap = grown(self.heap)
-                self.grown += 1
-            elif status == OVERFLOW:
-                self.scale = max(1, self.scale // 16)
-                self.restarts += 1
-                self._start_over()
-                self._retarget(targets)
-            elif should_stop is not None and should_stop():
-                return False
-        return True
+        return super().run(targets, should_stop, budget)
+
+    def _kernel(self, targets, budget):
+        return toward_kernel(self.pot, *self.heap, self.state, self.costs, self.offsets,
+                             self.vectors, self.need, self.tstart, self.tcells, self.toward,
+                             self.grid_strides, self.grid_shape, targets, budget)
+
+    def _release(self) -> None:
+        self.heap = None  # the wave is complete: release the open list
+
+    def _grow(self) -> None:
+        self.heap = grown(self.heap)
 
     def _retarget(self, targets) -> None:
         new = self.bound_for(targets)
