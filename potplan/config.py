@@ -41,7 +41,8 @@ class PotentialAStarConfig:
         settled) or "wavefront" (the paper's 6.2.2.1: the number of moves).  Both give
         A* the same shortest path length.
     wave_order : :class:`potplan.globalmap.potentials.WaveOrder` of the exact wave:
-        "auto" (default: "toward" in 3D, "distance" in 2D), "distance" (every cell
+        "auto" (default: "toward" in 3D and with the 2D 8 moves, "distance" with other
+        2D neighbour sets), "distance" (every cell
         nearer the goal than the start is settled) or "toward" (our extension: A* from
         the goal toward the start, the same potentials on the cells it settles), for
         the global map of a solve (the local map of 6.2.3 keeps the distance order).

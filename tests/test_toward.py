@@ -22,7 +22,8 @@ from benchmarks.world.problem import scene_problem
 from benchmarks.world.rigid import world_for
 from potplan import PotentialAStarConfig, PotentialField
 from potplan.globalmap.grid import GridSpec, neighbourhood
-from potplan.globalmap.ours import radix_heap
+from potplan.globalmap.ours import radix_heap, toward_ring
+from potplan.globalmap.ours.bucket_ring import CELL_BITS, CELL_MASK
 from potplan.globalmap.ours.exact_distance import DistanceWave
 from potplan.globalmap.ours.toward import TowardWave
 from potplan.globalmap.potentials import (
@@ -170,7 +171,11 @@ def test_wave_order_is_an_enum_of_the_config_and_is_in_its_dict():
     assert config.wave_order is WaveOrder.TOWARD
     assert config.to_dict()["wave_order"] == "toward"
     assert WaveOrder.AUTO.resolve(3) is WaveOrder.TOWARD
-    assert WaveOrder.AUTO.resolve(2) is WaveOrder.DISTANCE
+    assert WaveOrder.AUTO.resolve(3, 6) is WaveOrder.TOWARD
+    assert WaveOrder.AUTO.resolve(2, 8) is WaveOrder.TOWARD  # the ring kernel
+    assert WaveOrder.AUTO.resolve(2, 16) is WaveOrder.DISTANCE
+    assert WaveOrder.AUTO.resolve(2, 4) is WaveOrder.DISTANCE
+    assert WaveOrder.DISTANCE.resolve(3) is WaveOrder.DISTANCE
     with pytest.raises(ValueError):
         PotentialAStarConfig(wave_order="sideways")
 
@@ -242,3 +247,91 @@ def test_a_wave_from_several_goals_toward_the_start_ends_at_the_nearest_goal():
         assert cells[-1][0] in goals
         out[order] = (_path_cost(f, cells), cells[-1][0])
     assert out[WaveOrder.TOWARD] == out[WaveOrder.DISTANCE]
+
+
+def _ring_to_heap(wave):
+    """Every live entry of the wave's ring moved into its heap (keyed as the ring keys
+    them), the ring replaced by one of a single slot per bucket."""
+    bk, _, tails = wave.ring
+    for q in range(bk.shape[0]):
+        for e in bk[q, :tails[q]].tolist():
+            c, dist = e & CELL_MASK, e >> CELL_BITS
+            if wave.pot[c] == dist:
+                key = dist + toward_bound(c, wave.toward, wave.grid_strides, wave.grid_shape)
+                if not radix_heap.room(wave.heap[0], wave.heap[-1], 1):
+                    wave.heap = radix_heap.grown(wave.heap)
+                radix_heap.push(*wave.heap, key, c, toward_ring.offset_of(
+                    c, wave.toward, wave.grid_strides, wave.grid_shape))
+    wave.ring = toward_ring.new_ring(bk.shape[0], 1)
+
+
+def test_the_2d_ordered_wave_keeps_exact_potentials_through_its_rings_overflow_and_growth():
+    """2D with 8 moves the ordered wave runs the ring of narrow buckets: a re-key sends
+    keys past the ring's window, and past a full bucket, to the heap; the kernel moves
+    them back into the ring when their bucket is the lowest, and enlarges a full ring.
+    Forced here (every open entry in the heap, a ring of one slot a bucket), then three
+    starts in turn and completion: every final cell has the distance wave's potential."""
+    rng = np.random.default_rng(11)
+    occupied = rng.random((40, 40)) < 0.2
+    g, nb, base, args = _grid((40, 40), 8, occupied)
+    free = np.flatnonzero(base == UNREACHED)
+    goal = int(free[0])
+    ref = base.copy()
+    DistanceWave(ref, goal, *args).run()
+    pot = base.copy()
+    wave = TowardWave(pot, goal, *args)
+    assert wave.ring is not None  # 2D, 8 moves: the ring kernel
+    assert wave.run([int(free[len(free) // 3])])
+    width = toward_ring.ring_size(wave.class_costs[1], wave.ring_shift)
+    assert wave.ring[0].shape[0] == width
+    grown = wave.grown
+    for start in (int(free[-1]), int(free[len(free) // 2]), int(free[10])):
+        _ring_to_heap(wave)
+        assert int(wave.heap[-1][radix_heap.COUNT]) > 0
+        assert wave.run([start])
+        final = wave.final_cells()
+        assert final[start] and np.array_equal(pot[final], ref[final])
+    assert wave.grown > grown  # the one-slot rings were enlarged
+    assert wave.run([]) and wave.done
+    reached = (ref >= 0) & (ref < UNREACHED)
+    assert np.array_equal(pot[reached], ref[reached])
+
+
+def test_the_ring_rekey_keeps_each_live_entry_once_with_its_new_key():
+    """``ring_rekey``: stale entries dropped, every live one in the ring or the heap with
+    distance + the new bound; F is the least new key."""
+    rng = np.random.default_rng(2)
+    occupied = rng.random((30, 30)) < 0.15
+    g, nb, base, args = _grid((30, 30), 8, occupied)
+    free = np.flatnonzero(base == UNREACHED)
+    pot = base.copy()
+    wave = TowardWave(pot, int(free[0]), *args)
+    wave.run([int(free[200])])
+    bk, _, tails = wave.ring
+    live = {e & CELL_MASK: e >> CELL_BITS for q in range(bk.shape[0])
+            for e in bk[q, :tails[q]].tolist() if pot[e & CELL_MASK] == e >> CELL_BITS}
+    assert live
+    target = int(free[-1])
+    wave.run([target])  # re-keys, then waves on
+    new = wave.bound_for([target])
+    fresh = TowardWave(base.copy(), int(free[0]), *args)
+    fresh.run([int(free[200])])
+    least = toward_ring.ring_rekey(fresh.pot, *fresh.ring, *fresh.heap, fresh.state,
+                                   fresh.ring_shift, fresh.toward, new, fresh.grid_strides,
+                                   fresh.grid_shape)
+    bk, ba, tails = fresh.ring
+    got = {}
+    for q in range(bk.shape[0]):
+        for e, p in zip(bk[q, :tails[q]].tolist(), ba[q, :tails[q]].tolist()):
+            c = e & CELL_MASK
+            assert c not in got
+            got[c] = e >> CELL_BITS
+            assert p == toward_ring.offset_of(c, new, fresh.grid_strides, fresh.grid_shape)
+    keys, cells = radix_heap.entries(*fresh.heap)
+    for k, c in zip(keys.tolist(), cells.tolist()):
+        assert c not in got
+        got[c] = k - toward_bound(c, new, fresh.grid_strides, fresh.grid_shape)
+    assert got == live
+    assert least == min(d + toward_bound(c, new, fresh.grid_strides, fresh.grid_shape)
+                        for c, d in live.items())
+    assert fresh.state[toward_ring.F] == least

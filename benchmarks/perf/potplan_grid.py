@@ -6,13 +6,15 @@
 On an N x N grid with 15% random obstacles (seeded; corners kept free) and a
 corner-to-corner query it times, as medians of ``--repeat`` runs:
 
-- potplan single query: exact distance potentials from the goal (stopped once the start
-  is settled) + A* (8 directions, no corner cutting), as the planner runs it;
-- potplan ten queries to one goal: one wave (resumed as far as each start needs), ten
-  A* searches from random starts;
+- potplan single query: exact distance potentials from the goal, settled in the
+  planner's default order (``wave_order="auto"``: with 8 moves ordered toward the start,
+  ours: A* from the goal over a ring of narrow buckets), stopped once the start is
+  settled, + A* (8 directions, no corner cutting), as the planner runs it;
+- potplan ten queries to one goal: one wave (re-keyed to each start and resumed as far
+  as it needs), ten A* searches from random starts;
 - potplan with the paper's integer wavefront (moves) + A*, single query;
-- potplan with its exact wave ordered toward the start (``wave_order="toward"``, ours: A*
-  from the goal; the planner's default in 3D only) + A*, single query;
+- potplan with its exact wave in the distance order (``wave_order="distance"``: every
+  cell nearer the goal than the start) + A*, single and ten queries;
 - pyastar2d (C++ A*, 8-connected), single query and ten queries;
 - scikit-image ``MCP_Geometric`` (Cython Dijkstra, fully connected), single query;
 - a pure-Python 4-neighbour BFS, for scale;
@@ -123,7 +125,7 @@ def main(argv=None) -> int:
             starts.append(s)
 
     t0 = time.perf_counter()
-    field = PotentialField.from_occupancy(occ, 8)
+    field = PotentialField.from_occupancy(occ, 8, order=WaveOrder.AUTO)
     build_s = time.perf_counter() - t0
     weights = np.where(occ, np.inf, 1.0).astype(np.float32)
     costs = np.where(occ, -1.0, 1.0)  # MCP: negative = impassable
@@ -153,15 +155,17 @@ def main(argv=None) -> int:
     t_paper = median_time(lambda: potplan_query(paper, start, goal), rep)
     rows.append(("potplan, paper's wavefront (moves) + A*", t_paper,
                  potplan_length(paper, potplan_query(paper, start, goal))))
-    toward = PotentialField.from_occupancy(occ, 8, order=WaveOrder.TOWARD)
-    t_tw = median_time(lambda: potplan_query(toward, start, goal), rep)
-    rows.append(("potplan, wave toward the start (ours) + A*", t_tw,
-                 potplan_length(toward, potplan_query(toward, start, goal))))
-    print(f"wave toward the start: {toward.wave_expanded:,} cells settled", flush=True)
+    dist = PotentialField.from_occupancy(occ, 8, order=WaveOrder.DISTANCE)
+    t_dist = median_time(lambda: potplan_query(dist, start, goal), rep)
+    rows.append(("potplan, wave in distance order + A*", t_dist,
+                 potplan_length(dist, potplan_query(dist, start, goal))))
+    rows.append(("potplan, distance order, 10 queries", median_time(
+        lambda: potplan_multi(dist, starts, goal), rep), float("nan")))
     rows.append(("pure-Python 4-dir BFS", median_time(lambda: python_bfs(occ, goal), 1),
                  float("nan")))
 
     print_table(rows, n, args.seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, build_s)
+    print_waves(field, dist, n, rep)
     if not args.no_scaling:
         print_scaling(args.seed, rep)
     return 0
@@ -180,16 +184,6 @@ def print_table(rows, n, seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, 
     print(f"potplan 10 queries / pyastar2d 10 queries:  {t_pp10 / t_ast10:6.2f}x   "
           "(target <= 0.3)")
     print(f"MCP_Geometric / potplan single query:       {t_mcp / t_pp:6.1f}x   (target >= 20)")
-    waves = []
-    for _ in range(rep):
-        potplan_query(field, (0, 0), (n - 1, n - 1))
-        waves.append(field.wave_time_s)
-    wave_s = statistics.median(waves)
-    print(f"potplan single query: {field.wave_expanded:,} cells waved, "
-          f"{field.search.expanded:,} expanded by A* ({n * n:,} cells in the grid)")
-    print(f"potplan wave alone: {wave_s * 1e3:.2f} ms, {field.wave_expanded / wave_s / 1e3:,.0f} "
-          f"cells waved per ms, {wave_s / field.wave_expanded * 1e9:.1f} ns per cell settled "
-          "(target <= 10)")
     print(f"potplan memory: {field.bytes_per_cell():.1f} bytes per cell held after a query "
           "(target <= 16)")
     print(f"potplan grid construction (mask + A* arrays, not timed above): "
@@ -198,13 +192,27 @@ def print_table(rows, n, seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, 
           "moves may cut corners, so its paths can be shorter")
 
 
+def print_waves(field, dist, n: int, rep: int) -> None:
+    """The wave alone, in both orders: cells settled, time, cells per ms, ns a cell."""
+    for name, f in (("default order (toward the start)", field), ("distance order", dist)):
+        waves = []
+        for _ in range(rep):
+            potplan_query(f, (0, 0), (n - 1, n - 1))
+            waves.append(f.wave_time_s)
+        wave_s = statistics.median(waves)
+        print(f"potplan wave, {name}: {f.wave_expanded:,} cells settled, "
+              f"{f.search.expanded:,} expanded by A*; {wave_s * 1e3:.2f} ms, "
+              f"{f.wave_expanded / wave_s / 1e3:,.0f} cells per ms, "
+              f"{wave_s / f.wave_expanded * 1e9:.1f} ns per cell settled (target <= 10)")
+
+
 def print_scaling(seed: int, rep: int) -> None:
     """Single-query time of potplan against the number of cells."""
     print()
     print(f"{'cells':>12s} {'single query ms':>16s} {'ns per cell':>12s}")
     for m in (256, 512, 1024, 2048):
         o = make_grid(m, seed)
-        f = PotentialField.from_occupancy(o, 8)
+        f = PotentialField.from_occupancy(o, 8, order=WaveOrder.AUTO)
         t = median_time(lambda f=f, m=m: potplan_query(f, (0, 0), (m - 1, m - 1)), max(3, rep // 2))
         print(f"{m * m:12,d} {t * 1e3:16.2f} {t / (m * m) * 1e9:12.1f}")
 

@@ -63,7 +63,7 @@ class PotentialField:
                  order: WaveOrder = WaveOrder.DISTANCE):
         self.spec = spec
         self.kind = Potentials(potentials)
-        self.order = WaveOrder(order).resolve(spec.dim)
+        self.order = WaveOrder(order).resolve(spec.dim, directions)
         self.nb = neighbourhood(directions, spec.dim)
         if spec.pad < self.nb.radius:
             raise ValueError("grid padding is smaller than the neighbourhood radius")

@@ -17,9 +17,10 @@
    (:mod:`potplan.globalmap.field`): exact path lengths by default
    (:mod:`potplan.globalmap.ours.exact_distance`), the paper's move counts with
    ``potentials="wavefront"``.  The exact wave settles cells by distance (as the paper's
-   wave spreads) or, ours and the default in 3D (``wave_order``), toward the query's
-   start (:mod:`potplan.globalmap.ours.toward`: A* from the goal; the cells it settles
-   have the same potentials, the rest are left uncomputed).
+   wave spreads) or, ours and the default in 3D and with the 2D 8 moves
+   (``wave_order``), toward the query's start (:mod:`potplan.globalmap.ours.toward`:
+   A* from the goal; the cells it settles have the same potentials, the rest are left
+   uncomputed).
 6. Failure when the potential at start or goal is infinite or negative ("Procedure Find
    Path") -> :func:`potplan.globalmap.findpath.find_path` returns a
    :class:`~potplan.globalmap.findpath.FindPathResult` with the reason.

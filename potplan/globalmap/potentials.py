@@ -63,14 +63,15 @@ class WaveOrder(enum.Enum):
     #: by distance plus a bound of the distance to the query's start (our extension,
     #: :class:`potplan.globalmap.ours.toward.TowardWave`): A* from the goal
     TOWARD = "toward"
-    #: TOWARD in 3D, DISTANCE in 2D (measured: ``benchmarks/perf/potplan_grid.py``,
-    #: ``potplan_scenes.py``)
+    #: TOWARD in 3D and with the 2D 8 moves (its ring kernel), else DISTANCE (measured:
+    #: ``benchmarks/perf/potplan_grid.py``, ``potplan_scenes.py``)
     AUTO = "auto"
 
-    def resolve(self, dim: int) -> WaveOrder:
-        """DISTANCE or TOWARD for a grid of ``dim`` dimensions."""
+    def resolve(self, dim: int, directions: int = 8) -> WaveOrder:
+        """DISTANCE or TOWARD for a grid of ``dim`` dimensions and that many moves."""
         if self is WaveOrder.AUTO:
-            return WaveOrder.TOWARD if dim == 3 else WaveOrder.DISTANCE
+            toward = dim == 3 or directions == 8
+            return WaveOrder.TOWARD if toward else WaveOrder.DISTANCE
         return self
 
 

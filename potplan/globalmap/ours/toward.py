@@ -18,13 +18,16 @@ stay exact); a run to completion is Dijkstra's algorithm (bound 0).
 
 Deviation: the potentials of the cells it leaves unclosed are not computed; where a
 caller needs the whole map (the paper's descent rule, a complete wave) it runs to
-completion as before.  The open list is a radix heap
-(:mod:`potplan.globalmap.ours.radix_heap`: A*'s keys never decrease), about five times
-the bucket ring's cost per cell: where the bound is loose (2D maps of scattered
-obstacles) it settles fewer cells but takes longer (``benchmarks/perf/potplan_grid.py``:
-the query on the 1024^2 random map settles 256,314 cells in 38.0 ms, against 890,871
-in 30.4 ms), which is why ``PotentialAStarConfig.wave_order`` picks it by default in 3D
-only.  The search over
+completion as before.  The open list: with the 2D 8 moves a ring of buckets a quarter
+of a unit move wide (:mod:`potplan.globalmap.ours.toward_ring`, its kernel written out;
+the query on the 1024^2 random map of ``benchmarks/perf/potplan_grid.py`` settles
+258,103 cells in ~13 ms, against the distance order's 890,871 in ~30 ms); otherwise a
+radix heap (:mod:`potplan.globalmap.ours.radix_heap`: A*'s keys never decrease), about
+five times the bucket ring's cost per cell, which pays where the bound is tight (3D:
+``scenes/3d/boxes150.yaml`` 399 cells).  ``PotentialAStarConfig.wave_order`` ``auto``
+picks this wave in 3D and with the 2D 8 moves, the distance order with 4, 16 or more
+2D moves (the heap kernel there: 2D maps of scattered obstacles settle fewer cells
+but take longer).  The search over
 its potentials puts unsettled cells after settled ones of equal ``f`` (half a unit, see
 ``AStarSearch.search``); without that the bound's ties (every cell reachable by a
 straight free-space path) made it expand ten times the path's cells.
@@ -40,33 +43,27 @@ from ..potentials import (
     MOVES26_BOUND,
     NO_RADIUS,
     NO_TOWARD,
-    OBSTACLE,
     OCTILE_BOUND,
-    OUTSIDE,
     UNREACHED,
     bound_of_offset,
     move_allowed,
-    target_offset,
     toward_bound,
 )
 from .bucket_ring import DISTANCE_LIMIT, EXHAUSTED, GROW, OVERFLOW, RUNNING, SETTLED, free_value
 from .exact_distance import DistanceWave, Kernel, unrolled_kind
-from .radix_heap import LAST, entries, grown, new_heap, pop, push, room
-
-
-@numba.njit(cache=True)
-def targets_final(pot, targets, toward, strides, pshape, f):
-    """Every target is an obstacle, outside, or final: potential + bound <= ``f`` (the
-    least key of the open list, or a lower bound of it).  No targets: False."""
-    if targets.shape[0] == 0:
-        return False
-    for t in targets:
-        v = pot[t]
-        if v == OBSTACLE or v == OUTSIDE:
-            continue
-        if v == UNREACHED or np.int64(v) + toward_bound(t, toward, strides, pshape) > f:
-            return False
-    return True
+from .radix_heap import COUNT, LAST, entries, grown, new_heap, pop, push, room
+from .toward_ring import (
+    _pack,
+    _unpack,
+    grown_ring,
+    new_ring,
+    offset_of,
+    ring_kernel,
+    ring_rekey,
+    ring_size,
+    ring_width_shift,
+    targets_final,
+)
 
 
 @numba.njit(cache=True)
@@ -152,27 +149,6 @@ def rekey(pot, keys, cells, aux, nxt, heads, meta, old, new, strides, pshape):
     return least
 
 
-_BIAS = 1 << 20  # coordinate offsets are packed 21 bits each, biased to be >= 0
-_FIELD = (1 << 21) - 1
-
-
-@numba.njit(cache=True, inline="always")
-def _pack(a, b, e):
-    return (a + _BIAS) | ((b + _BIAS) << 21) | ((e + _BIAS) << 42)
-
-
-@numba.njit(cache=True, inline="always")
-def _unpack(p):
-    return (p & _FIELD) - _BIAS, ((p >> 21) & _FIELD) - _BIAS, ((p >> 42) & _FIELD) - _BIAS
-
-
-@numba.njit(cache=True)
-def offset_of(c, toward, strides, pshape):
-    """Flat cell ``c``'s offset from the target of ``toward``, packed."""
-    a, b, e = target_offset(c, toward, strides, pshape)
-    return _pack(a, b, e)
-
-
 @numba.njit(cache=True)
 def final_mask(pot, toward, strides, pshape, f):
     """Cells with a final potential: finite and potential + bound <= ``f``."""
@@ -237,10 +213,16 @@ class TowardWave(DistanceWave):
                                       .bit_length()))
         for g in goals:  # distance 0, bound 0; its offset from a target set by _retarget
             push(*self.heap, 0, int(g), 0)
+        #: 2D 8 moves: the ring of narrow buckets (``toward_ring``), the heap its overflow
+        self.ring = None
+        if self.kernel is Kernel.OCTILE:
+            self.ring_shift = ring_width_shift(self.shift)
+            self.ring = new_ring(ring_size(self.class_costs[1], self.ring_shift))
         targets = getattr(self, "_targets", ())  # a restart keeps the targets it had
         self.toward = NO_TOWARD.copy()  # no targets yet: bound 0
         self._targets = ()
-        self.state = np.array([-1, 0], dtype=np.int64)  # F: no cell closed yet
+        # F (none closed yet), and the ring's lowest bucket and the heap's least key
+        self.state = np.array([-1, 0, 0], dtype=np.int64)
         if targets:
             self._retarget(np.asarray(targets, dtype=np.int64))
 
@@ -288,18 +270,34 @@ class TowardWave(DistanceWave):
         return super().run(targets, should_stop, budget)
 
     def _kernel(self, targets, budget):
+        if self.ring is not None:
+            c1, c2, _ = self.class_costs
+            return ring_kernel(self.pot, *self.ring, *self.heap, self.state, self.ring_shift,
+                               c1, c2, self.row, self.toward, self.grid_strides,
+                               self.grid_shape, targets, budget)
         return toward_kernel(self.pot, *self.heap, self.state, self.costs, self.offsets,
                              self.vectors, self.need, self.tstart, self.tcells, self.toward,
                              self.grid_strides, self.grid_shape, targets, budget)
 
     def _release(self) -> None:
-        self.heap = None  # the wave is complete: release the open list
+        self.heap = self.ring = None  # the wave is complete: release the open list
 
     def _grow(self) -> None:
-        self.heap = grown(self.heap)
+        if self.ring is not None:
+            self.ring = grown_ring(self.ring)
+        else:
+            self.heap = grown(self.heap)
 
     def _retarget(self, targets) -> None:
         new = self.bound_for(targets)
+        if self.ring is not None:
+            while self.heap[0].size < int(self.heap[-1][COUNT] + self.ring[2].sum()):
+                self.heap = grown(self.heap)
+            least = ring_rekey(self.pot, *self.ring, *self.heap, self.state, self.ring_shift,
+                               self.toward, new, self.grid_strides, self.grid_shape)
+            self.toward = new
+            self._targets = tuple(int(t) for t in targets)
+            return
         least = rekey(self.pot, *self.heap, self.toward, new, self.grid_strides,
                       self.grid_shape)
         self.toward = new

@@ -1,0 +1,294 @@
+"""The 2D wave ordered toward the start over a ring of narrow buckets (our extension of
+the paper's wavefront, 6.2.2.1; not in Gupta & Jaiswal 2013).
+
+:class:`potplan.globalmap.ours.toward.TowardWave` settles cells by ``f`` = distance +
+a consistent bound of the distance to the start.  Its radix heap costs ~150 ns a cell
+(``benchmarks/perf/potplan_grid.py``).  On the 2D 8-neighbourhood this kernel keeps the
+open list in a ring of buckets a quarter of a unit move wide instead (Dial's buckets, as
+the distance-ordered wave's, but keyed by ``f``).  A bucket is narrower than a move's
+reduced cost can be (zero along a straight free path toward the start), so its cells are
+not final when it becomes the lowest: it is emptied as a stack (the last pushed first:
+deeper along moves that keep ``f``, as the heap's ties), and a cell improved after its
+expansion is pushed again and expanded again (label correcting within the bucket; on the
+1024^2 random map 258,103 expansions for 258,079 cells closed).  What makes the result
+exact is the textbook argument for any order of expansion: every cell whose potential
+is not final has a predecessor on its shortest path in the open list, whose key is at
+most the cell's ``f``; so once every open key is at least ``F``, every cell with
+potential + bound <= ``F`` is final.  ``F`` is the start of the lowest non-empty bucket,
+stored where the heap kernel stores the last key closed, so :meth:`TowardWave.final`,
+the field and the search (``AStarSearch.search`` with ``toward``) read it unchanged.
+
+A step raises ``f`` by at most twice the diagonal's cost (the move, and the bound's
+change), so every key pushed lies within the ring's window of buckets.  After a re-key
+(a new start) the keys of the open list spread wider; those past the window, or past a
+full bucket, wait in the radix heap (:mod:`potplan.globalmap.ours.radix_heap`) and are
+moved into the ring when their bucket becomes the lowest (``_spill``).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..potentials import (
+    NO_RADIUS,
+    OBSTACLE,
+    OCTILE_BOUND,
+    OUTSIDE,
+    UNREACHED,
+    target_offset,
+    toward_bound,
+)
+from .bucket_ring import (
+    CELL_BITS,
+    CELL_MASK,
+    DISTANCE_LIMIT,
+    EXHAUSTED,
+    GROW,
+    OVERFLOW,
+    RUNNING,
+    SETTLED,
+    free_value,
+)
+from .radix_heap import COUNT, LAST, entries, pop, push
+
+# -- what both kernels of the ordered wave share: the target test and the packed offsets
+
+@numba.njit(cache=True)
+def targets_final(pot, targets, toward, strides, pshape, f):
+    """Every target is an obstacle, outside, or final: potential + bound <= ``f`` (the
+    least key of the open list, or a lower bound of it).  No targets: False."""
+    if targets.shape[0] == 0:
+        return False
+    for t in targets:
+        v = pot[t]
+        if v == OBSTACLE or v == OUTSIDE:
+            continue
+        if v == UNREACHED or np.int64(v) + toward_bound(t, toward, strides, pshape) > f:
+            return False
+    return True
+
+
+_BIAS = 1 << 20  # coordinate offsets are packed 21 bits each, biased to be >= 0
+_FIELD = (1 << 21) - 1
+
+
+@numba.njit(cache=True, inline="always")
+def _pack(a, b, e):
+    return (a + _BIAS) | ((b + _BIAS) << 21) | ((e + _BIAS) << 42)
+
+
+@numba.njit(cache=True, inline="always")
+def _unpack(p):
+    return (p & _FIELD) - _BIAS, ((p >> 21) & _FIELD) - _BIAS, ((p >> 42) & _FIELD) - _BIAS
+
+
+@numba.njit(cache=True)
+def offset_of(c, toward, strides, pshape):
+    """Flat cell ``c``'s offset from the target of ``toward``, packed."""
+    a, b, e = target_offset(c, toward, strides, pshape)
+    return _pack(a, b, e)
+
+
+#: state of the ring kernel: [F, lowest bucket, least key in the heap]
+F, BUCKET, HEAP_MIN = 0, 1, 2
+#: buckets per unit move (a power of two)
+SUBDIVISION = 4
+
+
+def ring_width_shift(shift: int) -> int:
+    """log2 of a bucket's width: a quarter of the unit move's cost (``1 << shift``)."""
+    return max(0, shift - (SUBDIVISION.bit_length() - 1))
+
+
+def ring_size(diagonal: int, wsh: int) -> int:
+    """Buckets in the ring: a power of two above the widest rise of ``f`` in one step
+    (twice the diagonal's cost) plus the bucket it starts in."""
+    return 1 << ((2 * diagonal >> wsh) + 2).bit_length()
+
+
+def new_ring(size: int, capacity: int = 1 << 10):
+    """An empty ring: (entries, payloads, tails); an entry is ``distance << CELL_BITS |
+    cell``, its payload the cell's packed offset from the target."""
+    return (np.empty((size, capacity), dtype=np.int64),
+            np.empty((size, capacity), dtype=np.int64), np.zeros(size, dtype=np.int64))
+
+
+def grown_ring(ring):
+    """The ring with twice the capacity per bucket, every entry kept."""
+    bk, ba, tails = ring
+    out = new_ring(bk.shape[0], 2 * bk.shape[1])
+    out[0][:, :bk.shape[1]] = bk
+    out[1][:, :ba.shape[1]] = ba
+    out[2][:] = tails
+    return out
+
+
+@numba.njit(cache=True, inline="always")
+def _octile(a, b, c1, c2, slack):
+    """The octile bound of an offset ``(a, b)`` from the target, less ``slack``."""
+    a, b = abs(a), abs(b)
+    lo, hi = min(a, b), max(a, b)
+    return max(lo * c2 + (hi - lo) * c1 - slack, np.int64(0))
+
+
+@numba.njit(cache=True, inline="always")
+def _put(bk, ba, tails, q, dist, cell, payload):
+    t = tails[q]
+    bk[q, t] = (dist << CELL_BITS) | cell
+    ba[q, t] = payload
+    tails[q] = t + 1
+    return t + 1
+
+
+@numba.njit(cache=True)
+def _peek(keys, cells, aux, nxt, heads, meta):
+    """The heap's least key (the entry popped and pushed back); NO_RADIUS if empty."""
+    if meta[COUNT] == 0:
+        return np.int64(NO_RADIUS)
+    k, c, p = pop(keys, cells, aux, nxt, heads, meta)
+    push(keys, cells, aux, nxt, heads, meta, k, c, p)
+    return k
+
+
+@numba.njit(cache=True)
+def _spill(pot, bk, ba, tails, q, keys, cells, aux, nxt, heads, meta, state, c1, c2, slack):
+    """Move the heap's least entry into bucket ``q`` (dropped if stale)."""
+    k, c, p = pop(keys, cells, aux, nxt, heads, meta)
+    x, y, _ = _unpack(p)
+    dist = k - _octile(x, y, c1, c2, slack)
+    if np.int64(pot[c]) == dist:
+        _put(bk, ba, tails, q, dist, c, p)
+    state[HEAP_MIN] = _peek(keys, cells, aux, nxt, heads, meta)
+
+
+@numba.njit(cache=True, inline="always")
+def _next_bucket(tails, meta, state, b, wsh):
+    """The bucket after ``b`` holding an entry, in the ring or the heap (-1: none); it
+    becomes the lowest: ``state``'s F is its start."""
+    if tails.max() == 0:
+        if meta[COUNT] == 0:
+            return np.int64(-1)
+        b = max(b + 1, state[HEAP_MIN] >> wsh)
+    else:
+        b += 1
+    state[BUCKET], state[F] = b, b << wsh
+    return b
+
+
+@numba.njit(cache=True)
+def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, wsh, c1, c2,
+                row, toward, strides, pshape, targets, budget):
+    """A* from the goal over the 2D 8 moves (written out as ``octile_kernel``: a diagonal
+    needs both orthogonal cells free), the open list in the ring (module docstring);
+    returns (status, cells expanded).  ``state``: [F, lowest bucket, least key in the
+    heap]; buckets ``1 << wsh`` units wide; ``c1``, ``c2`` the unit and diagonal costs;
+    ``toward`` the bound (OCTILE_BOUND or none).  Statuses as the other kernels':
+    SETTLED once every target is final (tested when a bucket becomes the lowest),
+    RUNNING after ``budget`` entries, EXHAUSTED, GROW (a bucket needs room: enlarge and
+    call again), OVERFLOW."""
+    octile = toward[0] == OCTILE_BOUND
+    b1, b2, slack = (toward[2], toward[3], toward[1]) if octile else (0, 0, 0)
+    mask = bk.shape[0] - 1
+    cap = bk.shape[1]
+    done = popped = 0
+    b = state[BUCKET]
+    hi = tails.max()
+    if targets_final(pot, targets, toward, strides, pshape, state[F]):
+        return SETTLED, done
+    while True:
+        cur = b & mask
+        if meta[COUNT] > 0 and state[HEAP_MIN] < (b + 1) << wsh:
+            if tails[cur] >= cap:
+                return GROW, done
+            _spill(pot, bk, ba, tails, cur, keys, cells, aux, nxt, heads, meta, state,
+                   b1, b2, slack)
+            hi = max(hi, tails[cur])
+            continue
+        if tails[cur] == 0:  # the lowest bucket is empty: the next one becomes the lowest
+            b = _next_bucket(tails, meta, state, b, wsh)
+            if b < 0:
+                return EXHAUSTED, done
+            if targets_final(pot, targets, toward, strides, pshape, state[F]):
+                return SETTLED, done
+            continue
+        if hi + 8 > cap:
+            hi = tails.max()
+            if hi + 8 > cap:
+                return GROW, done
+        if popped >= budget:
+            return RUNNING, done
+        t = tails[cur] - 1
+        tails[cur] = t
+        e, p = bk[cur, t], ba[cur, t]
+        popped += 1
+        c, dc = e & CELL_MASK, e >> CELL_BITS
+        if np.int64(pot[c]) != dc:
+            continue  # stale: the cell was reached by a shorter path since
+        if dc + c2 > DISTANCE_LIMIT:
+            return OVERFLOW, done
+        done += 1
+        x, y, _ = _unpack(p)
+        ns, nd = dc + c1, dc + c2
+        pe, pn, pw, ps = pot[c + row], pot[c + 1], pot[c - row], pot[c - 1]
+        fe, fn, fw, fs = free_value(pe), free_value(pn), free_value(pw), free_value(ps)
+        for ok, pv, off, dx, dy in ((fe, pe, row, 1, 0), (fn, pn, 1, 0, 1),
+                                    (fw, pw, -row, -1, 0), (fs, ps, -1, 0, -1)):
+            if ok and ns < pv:
+                pot[c + off] = ns
+                q = ((ns + _octile(x + dx, y + dy, b1, b2, slack)) >> wsh) & mask
+                hi = max(hi, _put(bk, ba, tails, q, ns, c + off, _pack(x + dx, y + dy, 0)))
+        for u, v, off, dx, dy in ((fe, fn, row + 1, 1, 1), (fn, fw, 1 - row, -1, 1),
+                                  (fw, fs, -row - 1, -1, -1), (fs, fe, row - 1, 1, -1)):
+            if u and v:
+                m = c + off
+                pm = pot[m]
+                if free_value(pm) and nd < pm:
+                    pot[m] = nd
+                    q = ((nd + _octile(x + dx, y + dy, b1, b2, slack)) >> wsh) & mask
+                    hi = max(hi, _put(bk, ba, tails, q, nd, m, _pack(x + dx, y + dy, 0)))
+
+
+@numba.njit(cache=True)
+def ring_rekey(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, wsh, old, new,
+               strides, pshape):
+    """The open list (ring and heap) keyed by the bound ``new`` instead of ``old``, stale
+    entries dropped: keys within the ring's window from the least go to the ring, the
+    others (and any past a full bucket) to the heap, which must have room for every
+    entry.  Sets ``state`` (F = the least key); returns the least key (-1: empty)."""
+    hk, hc = entries(keys, cells, aux, nxt, heads, meta)
+    n = hk.shape[0] + tails.sum()
+    dist, cell = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    m = 0
+    for i in range(hk.shape[0]):
+        dist[m], cell[m] = hk[i] - toward_bound(hc[i], old, strides, pshape), hc[i]
+        m += 1
+    for q in range(bk.shape[0]):
+        for t in range(tails[q]):
+            dist[m], cell[m] = bk[q, t] >> CELL_BITS, bk[q, t] & CELL_MASK
+            m += 1
+        tails[q] = 0
+    least = np.int64(-1)
+    for i in range(m):
+        if np.int64(pot[cell[i]]) != dist[i]:
+            dist[i] = -1  # stale
+            continue
+        k = dist[i] + toward_bound(cell[i], new, strides, pshape)
+        least = k if least < 0 else min(least, k)
+    if least < 0:
+        state[HEAP_MIN] = NO_RADIUS
+        return least
+    b = least >> wsh
+    meta[LAST] = least
+    for i in range(m):
+        if dist[i] < 0:
+            continue
+        k = dist[i] + toward_bound(cell[i], new, strides, pshape)
+        q, p = (k >> wsh) & (bk.shape[0] - 1), offset_of(cell[i], new, strides, pshape)
+        if (k >> wsh) < b + bk.shape[0] and tails[q] < bk.shape[1]:
+            _put(bk, ba, tails, q, dist[i], cell[i], p)
+        else:
+            push(keys, cells, aux, nxt, heads, meta, k, cell[i], p)
+    state[F], state[BUCKET] = least, b
+    state[HEAP_MIN] = _peek(keys, cells, aux, nxt, heads, meta)
+    return least
