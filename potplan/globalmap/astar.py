@@ -32,7 +32,15 @@ import math
 import numba
 import numpy as np
 
-from .potentials import NO_RADIUS, NO_TOWARD, OUTSIDE, UNREACHED, move_allowed, toward_bound
+from .grid import move_steps
+from .potentials import (
+    NO_RADIUS,
+    NO_TOWARD,
+    OUTSIDE,
+    UNREACHED,
+    bound_of_offset,
+    move_allowed,
+)
 
 START_DIR = 48  # parent code of the start cell; real directions are 0..47
 CLOSED = 64  # added to a parent code when the cell is expanded
@@ -107,16 +115,16 @@ def lp_bound(p, m, cost, cover):
 
 
 @numba.njit(cache=True)
-def _line_offset(n, start_xyz, goal_xyz, strides, pshape):
-    """Distance of cell ``n`` from the start-goal line, scaled into [0, 1/2) by the
-    factor stored after the start's coordinates (``1 / (2 * (sum(pshape) + 1))``)."""
-    dim = strides.shape[0]
+def _line_offset(xyz, start_xyz, goal_xyz, dim):
+    """Distance of the cell at padded coordinates ``xyz`` from the start-goal line,
+    scaled into [0, 1/2) by the factor stored after the start's coordinates
+    (``1 / (2 * (sum(pshape) + 1))``)."""
     uu = 0.0
     pu = 0.0
     pp = 0.0
     for k in range(dim):
         u = goal_xyz[k] - start_xyz[k]
-        q = (n // strides[k]) % pshape[k] - start_xyz[k]
+        q = xyz[k] - start_xyz[k]
         uu += u * u
         pu += q * u
         pp += q * q
@@ -125,14 +133,17 @@ def _line_offset(n, start_xyz, goal_xyz, strides, pshape):
 
 
 @numba.njit(cache=True)
-def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover, exact, radius,
-               start_xyz, toward):
+def _heuristic(pot, n, xyz, goal, goal_xyz, dim, cost, cover, exact, radius, start_xyz,
+               toward):
+    """h of cell ``n`` at padded coordinates ``xyz`` (module docstring; ``search``)."""
     if exact:  # distances in the wave's units (DistanceWave): the potential, capped
         v = np.int64(pot[n])
-        cap = radius - toward_bound(n, toward, strides, pshape)  # TowardWave: F - bound
+        bound = bound_of_offset(xyz[0] - toward[5], xyz[1] - toward[6], xyz[2] - toward[7],
+                                toward) if toward[0] != 0 else np.int64(0)
+        cap = radius - bound  # TowardWave: F - bound
         h = float(cap if v > cap else v)
         if goal >= 0:  # among equal f, prefer cells near the straight line (< 1/2 unit)
-            h += _line_offset(n, start_xyz, goal_xyz, strides, pshape)
+            h += _line_offset(xyz, start_xyz, goal_xyz, dim)
         if toward[0] != 0 and v > cap:  # and (ordered wave) settled cells first (+1/2)
             h += 0.5
         return h
@@ -140,9 +151,8 @@ def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover, exact, radi
         return lp_bound(float(pot[n]), 0.0, cost, cover)
     d2 = 0.0
     manhattan = 0.0
-    for k in range(strides.shape[0]):
-        x = (n // strides[k]) % pshape[k]
-        d = abs(x - goal_xyz[k])
+    for k in range(dim):
+        d = abs(xyz[k] - goal_xyz[k])
         d2 += d * d
         manhattan += d
     return max(lp_bound(float(pot[n]), manhattan, cost, cover), math.sqrt(d2))
@@ -150,8 +160,8 @@ def _heuristic(pot, n, goal, goal_xyz, strides, pshape, cost, cover, exact, radi
 
 @numba.njit(cache=True)
 def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz, strides,
-                 pshape, offsets, lengths, tstart, tcells, blocked, use_blocked, mcost,
-                 mcover, exact, radius, start_xyz, toward, budget):
+                 pshape, offsets, steps, lengths, tstart, tcells, blocked, use_blocked,
+                 mcost, mcover, exact, radius, start_xyz, toward, budget):
     """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded, cell).
 
     ``goal`` is the goal cell, or -1 for "any cell of potential 0" (several goals);
@@ -159,8 +169,11 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
     ``toward``: the kind of potentials, as in :meth:`AStarSearch.search`.
     """
     ndirs = offsets.shape[0]
+    dim = strides.shape[0]
     done = 0
     cap = hf.shape[0]
+    cxyz = np.zeros(3, dtype=np.int64)  # the expanded cell's padded coordinates
+    nxyz = np.zeros(3, dtype=np.int64)  # a neighbour's (steps: no division a neighbour)
     while hsize > 0 and done < budget:
         if hsize + ndirs > cap:
             return GROW, hsize, nseen, done, -1
@@ -171,6 +184,8 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
         done += 1
         if c == goal or (goal < 0 and pot[c] == 0):
             return FOUND, hsize, nseen, done, c
+        for k in range(dim):
+            cxyz[k] = (c // strides[k]) % pshape[k]
         for d in range(ndirs):
             n = c + offsets[d]
             pn = pot[n]
@@ -190,9 +205,11 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                     nseen += 1
                 g[n] = ng
                 parent[n] = d
+                for k in range(3):
+                    nxyz[k] = cxyz[k] + steps[d, k]
                 hsize = _push(hf, hg, hi, hsize,
-                              ng + _heuristic(pot, n, goal, goal_xyz, strides, pshape, mcost,
-                                              mcover, exact, radius, start_xyz, toward),
+                              ng + _heuristic(pot, n, nxyz, goal, goal_xyz, dim, mcost, mcover,
+                                              exact, radius, start_xyz, toward),
                               ng, n)
     return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done, -1
 
@@ -237,6 +254,7 @@ class AStarSearch:
         self.strides = np.array([int(np.prod(shape[k + 1:])) for k in range(len(shape))],
                                 dtype=np.int64)
         self.offsets = offsets
+        self.steps = move_steps(offsets, self.strides, self.pshape)  # (moves, 3)
         self.lengths = np.asarray(lengths, dtype=np.float64)
         self.tstart, self.tcells = tstart, tcells
         self.reverse = np.asarray(reverse, dtype=np.int64)
@@ -329,7 +347,7 @@ class AStarSearch:
                 status, hsize, nseen, done, reached = astar_kernel(
                     pot, self.g, self.parent, self.seen, nseen, self.hf, self.hg, self.hi,
                     hsize, goal, goal_xyz, self.strides, self.pshape, self.offsets,
-                    lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
+                    self.steps, lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
                     self.mcost, self.mcover, costs is not None, radius, start_xyz,
                     NO_TOWARD if toward is None else toward, budget)
                 self.expanded += done

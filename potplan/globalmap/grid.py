@@ -143,6 +143,19 @@ def neighbourhood(directions: int, dim: int = 2) -> Neighbourhood:
     )
 
 
+def move_steps(offsets, strides, shape) -> np.ndarray:
+    """The flat ``offsets`` as coordinate steps (moves, 3), read off around the grid's
+    centre cell (the padding is at least a move wide, so no step wraps)."""
+    centre = np.asarray(shape) // 2
+    flat = int(centre @ strides)
+    out = np.zeros((len(offsets), 3), dtype=np.int64)
+    for d, off in enumerate(np.asarray(offsets).tolist()):
+        n = flat + int(off)
+        out[d, :len(shape)] = [(n // int(s)) % int(p) - int(x)
+                               for s, p, x in zip(strides, shape, centre)]
+    return out
+
+
 @dataclass(frozen=True)
 class GridSpec:
     """Geometry of a padded planning grid.

@@ -38,6 +38,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ..grid import move_steps
 from ..potentials import (
     EUCLID_BOUND,
     MOVES26_BOUND,
@@ -162,19 +163,6 @@ def final_mask(pot, toward, strides, pshape, f):
 _BOUNDS = {Kernel.OCTILE: OCTILE_BOUND, Kernel.MOVES26: MOVES26_BOUND}
 
 
-def _vectors(offsets, strides, shape) -> np.ndarray:
-    """The flat ``offsets`` as coordinate steps (moves, 3), read off around the grid's
-    centre cell (the padding is at least a move wide, so no step wraps)."""
-    centre = np.asarray(shape) // 2
-    flat = int(centre @ strides)
-    out = np.zeros((len(offsets), 3), dtype=np.int64)
-    for d, off in enumerate(np.asarray(offsets).tolist()):
-        n = flat + int(off)
-        out[d, :len(shape)] = [(n // int(s)) % int(p) - int(x)
-                               for s, p, x in zip(strides, shape, centre)]
-    return out
-
-
 class TowardWave(DistanceWave):
     """:class:`DistanceWave`'s potentials, settled toward the targets of each ``run``
     (our extension: A* from the goal, see the module).  Same parameters; ``radius`` is
@@ -203,7 +191,7 @@ class TowardWave(DistanceWave):
                                      dtype=np.int64)
         super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, **kw)
         self.bound_kind = _BOUNDS.get(unrolled_kind(offsets, self.need, shape), EUCLID_BOUND)
-        self.vectors = _vectors(offsets, self.grid_strides, self.grid_shape)
+        self.vectors = move_steps(offsets, self.grid_strides, self.grid_shape)
 
     def _start_over(self) -> None:
         super()._start_over()
