@@ -25,6 +25,7 @@ LONG_FUNCTIONS = {
     "potplan.globalmap.astar.astar_kernel", "benchmarks.report.render.document",
     "benchmarks.harness.isolation.run_many",
     "potplan.globalmap.ours.exact_distance.octile_kernel",
+    "potplan.globalmap.ours.toward_ring.ring_kernel",  # the 8 moves written out
     "potplan.globalmap.ours.wave26.kernel26",  # generated: every move written out
 }
 

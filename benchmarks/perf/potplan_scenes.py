@@ -11,9 +11,9 @@ warmed first), with the suite's exact motion validator, as ``benchmark run`` set
 lengths are OMPL's path lengths; RRTConnect is random (OMPL's generator seeded once with
 1), so its median over the runs is shown.  The last columns: potplan without its direct
 connection (``direct=False``: the grid is always built), for what that costs or saves,
-and potplan with the other order of its exact wave (``wave_order``: "distance" in 3D,
-"toward" in 2D, where the default ``auto`` has the other; the cells each settles are in
-the phase table).
+and potplan with the other order of its exact wave (``wave_order``: "distance", where
+the default ``auto`` orders it toward the start in 3D and with the 2D 8 moves, else
+"toward"; the cells each settles are in the phase table).
 Targets (issue 11): 3D <= 2x RRTConnect's time with potplan's shorter path kept; 2D <=
 1.0x.
 """
@@ -85,7 +85,9 @@ def main(argv=None) -> int:
         tp, lp, sp, phases[name] = solve_times(scene, "potplan", args.repeat)
         tr, lr, sr, _ = solve_times(scene, "rrtconnect", args.repeat)
         tn, *_ = solve_times(scene, "potplan", args.repeat, direct=False)
-        other = WaveOrder.DISTANCE if scene.dim == 3 else WaveOrder.TOWARD
+        config = registry.get("potplan").config
+        default = config.wave_order.resolve(scene.dim, config.directions)
+        other = WaveOrder.TOWARD if default is WaveOrder.DISTANCE else WaveOrder.DISTANCE
         to, _, _, phases[f"{name} ({other.value})"] = solve_times(
             scene, "potplan", args.repeat, direct=False, wave_order=other)
         print(f"{name:26s} {tp * 1e3:11.2f} {tr * 1e3:14.2f} {tp / tr:6.2f}x "

@@ -17,6 +17,11 @@ most the cell's ``f``; so once every open key is at least ``F``, every cell with
 potential + bound <= ``F`` is final.  ``F`` is the start of the lowest non-empty bucket,
 stored where the heap kernel stores the last key closed, so :meth:`TowardWave.final`,
 the field and the search (``AStarSearch.search`` with ``toward``) read it unchanged.
+Cells on the shortest paths between goal and start share one ``f`` in free space (the
+bound is exact there), so they all fall in one bucket; a single target is therefore
+also tested when it is expanded: it is final once no live entry of its bucket has a
+smaller key (``_least_above``; the other buckets and the heap hold larger ones), and ``F``
+becomes its key, without emptying the bucket.
 
 A step raises ``f`` by at most twice the diagonal's cost (the move, and the bound's
 change), so every key pushed lies within the ring's window of buckets.  After a re-key
@@ -153,13 +158,33 @@ def _peek(keys, cells, aux, nxt, heads, meta):
 
 @numba.njit(cache=True)
 def _spill(pot, bk, ba, tails, q, keys, cells, aux, nxt, heads, meta, state, c1, c2, slack):
-    """Move the heap's least entry into bucket ``q`` (dropped if stale)."""
+    """Move the heap's least entry into bucket ``q`` (dropped if stale); False if the
+    bucket is full."""
+    if tails[q] >= bk.shape[1]:
+        return False
     k, c, p = pop(keys, cells, aux, nxt, heads, meta)
     x, y, _ = _unpack(p)
     dist = k - _octile(x, y, c1, c2, slack)
     if np.int64(pot[c]) == dist:
         _put(bk, ba, tails, q, dist, c, p)
     state[HEAP_MIN] = _peek(keys, cells, aux, nxt, heads, meta)
+    return True
+
+
+@numba.njit(cache=True)
+def _least_above(pot, bk, ba, tails, q, f, c1, c2, slack):
+    """Whether every live entry of bucket ``q`` has a key of at least ``f``; if so, ``f``
+    is a lower bound of the whole open list (the other buckets' and the heap's keys are
+    past bucket ``q``'s)."""
+    for t in range(tails[q]):
+        e = bk[q, t]
+        dist = e >> CELL_BITS
+        if np.int64(pot[e & CELL_MASK]) != dist:
+            continue
+        x, y, _ = _unpack(ba[q, t])
+        if dist + _octile(x, y, c1, c2, slack) < f:
+            return False
+    return True
 
 
 @numba.njit(cache=True, inline="always")
@@ -194,15 +219,15 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
     done = popped = 0
     b = state[BUCKET]
     hi = tails.max()
+    one = targets[0] if targets.shape[0] == 1 else -1  # a single target: tested when closed
     if targets_final(pot, targets, toward, strides, pshape, state[F]):
         return SETTLED, done
     while True:
         cur = b & mask
         if meta[COUNT] > 0 and state[HEAP_MIN] < (b + 1) << wsh:
-            if tails[cur] >= cap:
-                return GROW, done
-            _spill(pot, bk, ba, tails, cur, keys, cells, aux, nxt, heads, meta, state,
-                   b1, b2, slack)
+            if not _spill(pot, bk, ba, tails, cur, keys, cells, aux, nxt, heads, meta, state,
+                          b1, b2, slack):
+                return GROW, done  # the bucket is full
             hi = max(hi, tails[cur])
             continue
         if tails[cur] == 0:  # the lowest bucket is empty: the next one becomes the lowest
@@ -247,6 +272,10 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
                     pot[m] = nd
                     q = ((nd + _octile(x + dx, y + dy, b1, b2, slack)) >> wsh) & mask
                     hi = max(hi, _put(bk, ba, tails, q, nd, m, _pack(x + dx, y + dy, 0)))
+        fc = dc + _octile(x, y, b1, b2, slack)
+        if c == one and _least_above(pot, bk, ba, tails, cur, fc, b1, b2, slack):
+            state[F] = fc  # no open key below the target's: it is final
+            return SETTLED, done
 
 
 @numba.njit(cache=True)
