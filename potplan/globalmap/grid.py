@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cache, cached_property, lru_cache
 
 import numpy as np
 
@@ -145,14 +145,22 @@ def neighbourhood(directions: int, dim: int = 2) -> Neighbourhood:
 
 def move_steps(offsets, strides, shape) -> np.ndarray:
     """The flat ``offsets`` as coordinate steps (moves, 3), read off around the grid's
-    centre cell (the padding is at least a move wide, so no step wraps)."""
-    centre = np.asarray(shape) // 2
-    flat = int(centre @ strides)
+    centre cell (the padding is at least a move wide, so no step wraps); a read-only
+    array, kept per neighbourhood and grid (a solve asks twice: the wave and A*)."""
+    return _move_steps(tuple(np.asarray(offsets).tolist()),
+                       tuple(int(s) for s in np.asarray(strides).tolist()),
+                       tuple(int(p) for p in np.asarray(shape).tolist()))
+
+
+@lru_cache(maxsize=64)
+def _move_steps(offsets: tuple, strides: tuple, shape: tuple) -> np.ndarray:
+    centre = [p // 2 for p in shape]
+    flat = sum(x * s for x, s in zip(centre, strides))
     out = np.zeros((len(offsets), 3), dtype=np.int64)
-    for d, off in enumerate(np.asarray(offsets).tolist()):
-        n = flat + int(off)
-        out[d, :len(shape)] = [(n // int(s)) % int(p) - int(x)
-                               for s, p, x in zip(strides, shape, centre)]
+    for d, off in enumerate(offsets):
+        n = flat + off
+        out[d, :len(shape)] = [(n // s) % p - x for s, p, x in zip(strides, shape, centre)]
+    out.setflags(write=False)
     return out
 
 
