@@ -20,7 +20,7 @@ the field and the search (``AStarSearch.search`` with ``toward``) read it unchan
 Cells on the shortest paths between goal and start share one ``f`` in free space (the
 bound is exact there), so they all fall in one bucket; a single target is therefore
 also tested when it is expanded: it is final once no live entry of its bucket has a
-smaller key (``_least_above``; the other buckets and the heap hold larger ones), and ``F``
+smaller key (``_target_closed``; the other buckets and the heap hold larger ones), and ``F``
 becomes its key, without emptying the bucket.
 
 A step raises ``f`` by at most twice the diagonal's cost (the move, and the bound's
@@ -172,18 +172,20 @@ def _spill(pot, bk, ba, tails, q, keys, cells, aux, nxt, heads, meta, state, c1,
 
 
 @numba.njit(cache=True)
-def _least_above(pot, bk, ba, tails, q, f, c1, c2, slack):
-    """Whether every live entry of bucket ``q`` has a key of at least ``f``; if so, ``f``
-    is a lower bound of the whole open list (the other buckets' and the heap's keys are
-    past bucket ``q``'s)."""
+def _target_closed(pot, bk, ba, tails, q, state, dist, x, y, c1, c2, slack):
+    """Whether the target just expanded (at ``dist``, offset ``(x, y)``) is final: no
+    live entry of its bucket ``q`` has a smaller key (the other buckets' and the heap's
+    keys are past bucket ``q``'s); if so its key becomes ``state``'s F."""
+    f = dist + _octile(x, y, c1, c2, slack)
     for t in range(tails[q]):
         e = bk[q, t]
-        dist = e >> CELL_BITS
-        if np.int64(pot[e & CELL_MASK]) != dist:
+        d = e >> CELL_BITS
+        if np.int64(pot[e & CELL_MASK]) != d:
             continue
-        x, y, _ = _unpack(ba[q, t])
-        if dist + _octile(x, y, c1, c2, slack) < f:
+        a, b, _ = _unpack(ba[q, t])
+        if d + _octile(a, b, c1, c2, slack) < f:
             return False
+    state[F] = f
     return True
 
 
@@ -272,9 +274,7 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
                     pot[m] = nd
                     q = ((nd + _octile(x + dx, y + dy, b1, b2, slack)) >> wsh) & mask
                     hi = max(hi, _put(bk, ba, tails, q, nd, m, _pack(x + dx, y + dy, 0)))
-        fc = dc + _octile(x, y, b1, b2, slack)
-        if c == one and _least_above(pot, bk, ba, tails, cur, fc, b1, b2, slack):
-            state[F] = fc  # no open key below the target's: it is final
+        if c == one and _target_closed(pot, bk, ba, tails, cur, state, dc, x, y, b1, b2, slack):
             return SETTLED, done
 
 
