@@ -219,5 +219,6 @@ class PotentialField:
             arr = getattr(w, name, None)
             if arr is not None:
                 held += arr.nbytes
-        held += sum(a.nbytes for a in getattr(w, "heap", None) or ())  # TowardWave's
+        for name in ("heap", "ring"):  # TowardWave's open list
+            held += sum(a.nbytes for a in getattr(w, name, None) or ())
         return held / self.spec.cells
