@@ -120,11 +120,11 @@ def new_ring(size: int, capacity: int = 1 << 10):
 
 
 def grown_ring(ring):
-    """The ring with four times the capacity per bucket, every entry kept.  Only the
+    """The ring with twice the capacity per bucket, every entry kept.  Only the
     entries are copied: the new arrays' pages past them are not touched (a lens of equal
     ``f`` fills one bucket; the others stay small)."""
     bk, ba, tails = ring
-    out = new_ring(bk.shape[0], 4 * bk.shape[1])
+    out = new_ring(bk.shape[0], 2 * bk.shape[1])
     for q, n in enumerate(tails.tolist()):
         out[0][q, :n] = bk[q, :n]
         out[1][q, :n] = ba[q, :n]
