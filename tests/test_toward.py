@@ -23,7 +23,6 @@ from benchmarks.world.rigid import world_for
 from potplan import PotentialAStarConfig, PotentialField
 from potplan.globalmap.grid import GridSpec, neighbourhood
 from potplan.globalmap.ours import radix_heap, toward_ring
-from potplan.globalmap.ours.bucket_ring import CELL_BITS, CELL_MASK
 from potplan.globalmap.ours.exact_distance import DistanceWave
 from potplan.globalmap.ours.toward import TowardWave
 from potplan.globalmap.potentials import (
@@ -249,20 +248,32 @@ def test_a_wave_from_several_goals_toward_the_start_ends_at_the_nearest_goal():
     assert out[WaveOrder.TOWARD] == out[WaveOrder.DISTANCE]
 
 
+def _ring_entries(wave, toward):
+    """(cell, distance) of every entry of the wave's ring, bucket by bucket (a ring entry
+    holds the cell's offset from the target of ``toward``)."""
+    bk, tails = wave.ring
+    base = toward_ring.target_base(toward, wave.grid_strides[0])
+    out = []
+    for q in range(bk.shape[0]):
+        for e in bk[q, :tails[q]].tolist():
+            dist, a, b = toward_ring.entry_fields(e)
+            assert toward_ring.entry(dist, a, b) == e
+            out.append((base + a * int(wave.grid_strides[0]) + b, dist))
+    return out
+
+
 def _ring_to_heap(wave):
     """Every live entry of the wave's ring moved into its heap (keyed as the ring keys
     them), the ring replaced by one of a single slot per bucket."""
-    bk, _, tails = wave.ring
-    for q in range(bk.shape[0]):
-        for e in bk[q, :tails[q]].tolist():
-            c, dist = e & CELL_MASK, e >> CELL_BITS
-            if wave.pot[c] == dist:
-                key = dist + toward_bound(c, wave.toward, wave.grid_strides, wave.grid_shape)
-                if not radix_heap.room(wave.heap[0], wave.heap[-1], 1):
-                    wave.heap = radix_heap.grown(wave.heap)
-                radix_heap.push(*wave.heap, key, c, toward_ring.offset_of(
-                    c, wave.toward, wave.grid_strides, wave.grid_shape))
-    wave.ring = toward_ring.new_ring(bk.shape[0], 1)
+    size = wave.ring[0].shape[0]
+    for c, dist in _ring_entries(wave, wave.toward):
+        if wave.pot[c] == dist:
+            key = dist + toward_bound(c, wave.toward, wave.grid_strides, wave.grid_shape)
+            if not radix_heap.room(wave.heap[0], wave.heap[-1], 1):
+                wave.heap = radix_heap.grown(wave.heap)
+            radix_heap.push(*wave.heap, key, c, toward_ring.offset_of(
+                c, wave.toward, wave.grid_strides, wave.grid_shape))
+    wave.ring = toward_ring.new_ring(size, 1)
 
 
 def test_the_2d_ordered_wave_keeps_exact_potentials_through_its_rings_overflow_and_growth():
@@ -278,6 +289,9 @@ def test_the_2d_ordered_wave_keeps_exact_potentials_through_its_rings_overflow_a
     goal = int(free[0])
     ref = base.copy()
     DistanceWave(ref, goal, *args).run()
+    complete = base.copy()  # no target at all: Dijkstra to completion over the ring
+    assert TowardWave(complete, goal, *args).run([])
+    assert np.array_equal(complete, ref)
     pot = base.copy()
     wave = TowardWave(pot, goal, *args)
     assert wave.ring is not None  # 2D, 8 moves: the ring kernel
@@ -307,9 +321,7 @@ def test_the_ring_rekey_keeps_each_live_entry_once_with_its_new_key():
     pot = base.copy()
     wave = TowardWave(pot, int(free[0]), *args)
     wave.run([int(free[200])])
-    bk, _, tails = wave.ring
-    live = {e & CELL_MASK: e >> CELL_BITS for q in range(bk.shape[0])
-            for e in bk[q, :tails[q]].tolist() if pot[e & CELL_MASK] == e >> CELL_BITS}
+    live = {c: d for c, d in _ring_entries(wave, wave.toward) if pot[c] == d}
     assert live
     target = int(free[-1])
     wave.run([target])  # re-keys, then waves on
@@ -319,14 +331,10 @@ def test_the_ring_rekey_keeps_each_live_entry_once_with_its_new_key():
     least = toward_ring.ring_rekey(fresh.pot, *fresh.ring, *fresh.heap, fresh.state,
                                    fresh.ring_shift, fresh.toward, new, fresh.grid_strides,
                                    fresh.grid_shape)
-    bk, ba, tails = fresh.ring
     got = {}
-    for q in range(bk.shape[0]):
-        for e, p in zip(bk[q, :tails[q]].tolist(), ba[q, :tails[q]].tolist()):
-            c = e & CELL_MASK
-            assert c not in got
-            got[c] = e >> CELL_BITS
-            assert p == toward_ring.offset_of(c, new, fresh.grid_strides, fresh.grid_shape)
+    for c, d in _ring_entries(fresh, new):  # the offsets now from the new target
+        assert c not in got
+        got[c] = d
     keys, cells = radix_heap.entries(*fresh.heap)
     for k, c in zip(keys.tolist(), cells.tolist()):
         assert c not in got
@@ -335,3 +343,18 @@ def test_the_ring_rekey_keeps_each_live_entry_once_with_its_new_key():
     assert least == min(d + toward_bound(c, new, fresh.grid_strides, fresh.grid_shape)
                         for c, d in live.items())
     assert fresh.state[toward_ring.F] == least
+
+
+def test_a_grid_too_long_for_the_rings_offsets_keeps_the_heap_and_the_same_potentials():
+    """A ring entry holds its cell's offset from the target in 16 bits: a grid with a
+    side of 2**15 cells or more is waved with the radix heap instead, exactly."""
+    shape = (3, toward_ring.SIDE_LIMIT + 10)
+    g, nb, base, args = _grid(shape, 8)
+    goal, start = g.flat((1, 0)), g.flat((1, shape[1] - 1))
+    ref, pot = base.copy(), base.copy()
+    DistanceWave(ref, goal, *args).run([start])
+    wave = TowardWave(pot, goal, *args)
+    assert wave.ring is None
+    assert wave.run([start]) and pot[start] == ref[start]
+    g, nb, base, args = _grid((3, 500), 8)
+    assert TowardWave(base, g.flat((1, 0)), *args).ring is not None

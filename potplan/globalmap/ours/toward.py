@@ -18,8 +18,8 @@ stay exact); a run to completion is Dijkstra's algorithm (bound 0).
 
 Deviation: the potentials of the cells it leaves unclosed are not computed; where a
 caller needs the whole map (the paper's descent rule, a complete wave) it runs to
-completion as before.  The open list: with the 2D 8 moves a ring of buckets a quarter
-of a unit move wide (:mod:`potplan.globalmap.ours.toward_ring`, its kernel written out;
+completion as before.  The open list: with the 2D 8 moves (sides below 2**15 cells) a
+ring of buckets a quarter of a unit move wide (:mod:`potplan.globalmap.ours.toward_ring`, its kernel written out;
 the query on the 1024^2 random map of ``benchmarks/perf/potplan_grid.py`` settles
 258,103 cells in ~13 ms, against the distance order's 890,871 in ~30 ms); otherwise a
 radix heap (:mod:`potplan.globalmap.ours.radix_heap`: A*'s keys never decrease), about
@@ -54,6 +54,7 @@ from .bucket_ring import DISTANCE_LIMIT, EXHAUSTED, GROW, OVERFLOW, RUNNING, SET
 from .exact_distance import DistanceWave, Kernel, unrolled_kind
 from .radix_heap import COUNT, LAST, entries, grown, new_heap, pop, push, room
 from .toward_ring import (
+    SIDE_LIMIT,
     _pack,
     _unpack,
     grown_ring,
@@ -199,11 +200,12 @@ class TowardWave(DistanceWave):
         goals = self.goals
         self.heap = new_heap(1 << max(10, int(2 * len(goals) + 2 * len(self.offsets))
                                       .bit_length()))
-        for g in goals:  # distance 0, bound 0; its offset from a target set by _retarget
-            push(*self.heap, 0, int(g), 0)
+        for g in goals:  # distance 0, bound 0, no target yet: its offset is its position
+            push(*self.heap, 0, int(g), offset_of(int(g), NO_TOWARD, self.grid_strides,
+                                                  self.grid_shape))
         #: 2D 8 moves: the ring of narrow buckets (``toward_ring``), the heap its overflow
         self.ring = None
-        if self.kernel is Kernel.OCTILE:
+        if self.kernel is Kernel.OCTILE and int(self.grid_shape.max()) < SIDE_LIMIT:
             self.ring_shift = ring_width_shift(self.shift)
             self.ring = new_ring(ring_size(self.class_costs[1], self.ring_shift))
         targets = getattr(self, "_targets", ())  # a restart keeps the targets it had
@@ -279,7 +281,7 @@ class TowardWave(DistanceWave):
     def _retarget(self, targets) -> None:
         new = self.bound_for(targets)
         if self.ring is not None:
-            while self.heap[0].size < int(self.heap[-1][COUNT] + self.ring[2].sum()):
+            while self.heap[0].size < int(self.heap[-1][COUNT] + self.ring[1].sum()):
                 self.heap = grown(self.heap)
             least = ring_rekey(self.pot, *self.ring, *self.heap, self.state, self.ring_shift,
                                self.toward, new, self.grid_strides, self.grid_shape)

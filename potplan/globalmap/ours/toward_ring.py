@@ -28,6 +28,11 @@ change), so every key pushed lies within the ring's window of buckets.  After a 
 (a new start) the keys of the open list spread wider; those past the window, or past a
 full bucket, wait in the radix heap (:mod:`potplan.globalmap.ours.radix_heap`) and are
 moved into the ring when their bucket becomes the lowest (``_spill``).
+
+An entry is one int64: the distance and the cell's offset from the target in 16 bits
+each (the cell is the target's flat index plus the offset; the bound needs the offset,
+not the cell), so grids with a padded side of ``SIDE_LIMIT`` (2**15) cells or more take
+the heap kernel.
 """
 
 from __future__ import annotations
@@ -45,8 +50,6 @@ from ..potentials import (
     toward_bound,
 )
 from .bucket_ring import (
-    CELL_BITS,
-    CELL_MASK,
     DISTANCE_LIMIT,
     EXHAUSTED,
     GROW,
@@ -112,23 +115,46 @@ def ring_size(diagonal: int, wsh: int) -> int:
     return 1 << ((2 * diagonal >> wsh) + 2).bit_length()
 
 
+#: a ring entry's offsets from the target are 16 bits each, biased to be >= 0: the ring
+#: serves grids of padded sides below this
+SIDE_LIMIT = 1 << 15
+
+
 def new_ring(size: int, capacity: int = 1 << 10):
-    """An empty ring: (entries, payloads, tails); an entry is ``distance << CELL_BITS |
-    cell``, its payload the cell's packed offset from the target."""
-    return (np.empty((size, capacity), dtype=np.int64),
-            np.empty((size, capacity), dtype=np.int64), np.zeros(size, dtype=np.int64))
+    """An empty ring: (entries, tails); an entry is one int64, ``distance << 32`` and the
+    cell's offset ``(a, b)`` from the target in 16 bits each (:func:`entry`)."""
+    return np.empty((size, capacity), dtype=np.int64), np.zeros(size, dtype=np.int64)
+
+
+@numba.njit(cache=True, inline="always")
+def entry(dist, a, b):
+    """A ring entry: distance ``dist`` of the cell at offset ``(a, b)`` from the target."""
+    return (dist << 32) | ((a + SIDE_LIMIT) << 16) | (b + SIDE_LIMIT)
+
+
+@numba.njit(cache=True, inline="always")
+def entry_fields(e):
+    """(distance, a, b) of a ring entry; the cell is ``base + a * row + b``, ``base`` the
+    target's flat index (:func:`target_base`)."""
+    return e >> 32, ((e >> 16) & 0xFFFF) - SIDE_LIMIT, (e & 0xFFFF) - SIDE_LIMIT
+
+
+@numba.njit(cache=True, inline="always")
+def target_base(toward, row):
+    """The flat index of the target of ``toward`` (2D; 0 without a target: the offsets
+    are then the cell's own coordinates)."""
+    return toward[5] * row + toward[6]
 
 
 def grown_ring(ring):
     """The ring with twice the capacity per bucket, every entry kept.  Only the
     entries are copied: the new arrays' pages past them are not touched (a lens of equal
     ``f`` fills one bucket; the others stay small)."""
-    bk, ba, tails = ring
+    bk, tails = ring
     out = new_ring(bk.shape[0], 2 * bk.shape[1])
     for q, n in enumerate(tails.tolist()):
         out[0][q, :n] = bk[q, :n]
-        out[1][q, :n] = ba[q, :n]
-    out[2][:] = tails
+    out[1][:] = tails
     return out
 
 
@@ -141,10 +167,9 @@ def _octile(a, b, c1, c2, slack):
 
 
 @numba.njit(cache=True, inline="always")
-def _put(bk, ba, tails, q, dist, cell, payload):
+def _put(bk, tails, q, dist, a, b):
     t = tails[q]
-    bk[q, t] = (dist << CELL_BITS) | cell
-    ba[q, t] = payload
+    bk[q, t] = entry(dist, a, b)
     tails[q] = t + 1
     return t + 1
 
@@ -160,7 +185,7 @@ def _peek(keys, cells, aux, nxt, heads, meta):
 
 
 @numba.njit(cache=True)
-def _spill(pot, bk, ba, tails, q, keys, cells, aux, nxt, heads, meta, state, c1, c2, slack):
+def _spill(pot, bk, tails, q, keys, cells, aux, nxt, heads, meta, state, c1, c2, slack):
     """Move the heap's least entry into bucket ``q`` (dropped if stale); False if the
     bucket is full."""
     if tails[q] >= bk.shape[1]:
@@ -169,23 +194,21 @@ def _spill(pot, bk, ba, tails, q, keys, cells, aux, nxt, heads, meta, state, c1,
     x, y, _ = _unpack(p)
     dist = k - _octile(x, y, c1, c2, slack)
     if np.int64(pot[c]) == dist:
-        _put(bk, ba, tails, q, dist, c, p)
+        _put(bk, tails, q, dist, x, y)
     state[HEAP_MIN] = _peek(keys, cells, aux, nxt, heads, meta)
     return True
 
 
 @numba.njit(cache=True)
-def _target_closed(pot, bk, ba, tails, q, state, dist, x, y, c1, c2, slack):
+def _target_closed(pot, bk, tails, q, state, base, row, dist, x, y, c1, c2, slack):
     """Whether the target just expanded (at ``dist``, offset ``(x, y)``) is final: no
     live entry of its bucket ``q`` has a smaller key (the other buckets' and the heap's
     keys are past bucket ``q``'s); if so its key becomes ``state``'s F."""
     f = dist + _octile(x, y, c1, c2, slack)
     for t in range(tails[q]):
-        e = bk[q, t]
-        d = e >> CELL_BITS
-        if np.int64(pot[e & CELL_MASK]) != d:
+        d, a, b = entry_fields(bk[q, t])
+        if np.int64(pot[base + a * row + b]) != d:
             continue
-        a, b, _ = _unpack(ba[q, t])
         if d + _octile(a, b, c1, c2, slack) < f:
             return False
     state[F] = f
@@ -207,8 +230,8 @@ def _next_bucket(tails, meta, state, b, wsh):
 
 
 @numba.njit(cache=True)
-def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, wsh, c1, c2,
-                row, toward, strides, pshape, targets, budget):
+def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, c1, c2, row,
+                toward, strides, pshape, targets, budget):
     """A* from the goal over the 2D 8 moves (written out as ``octile_kernel``: a diagonal
     needs both orthogonal cells free), the open list in the ring (module docstring);
     returns (status, cells expanded).  ``state``: [F, lowest bucket, least key in the
@@ -221,6 +244,7 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
     b1, b2, slack = (toward[2], toward[3], toward[1]) if octile else (0, 0, 0)
     mask = bk.shape[0] - 1
     cap = bk.shape[1]
+    base = target_base(toward, row)
     done = popped = 0
     b = state[BUCKET]
     hi = tails.max()
@@ -230,8 +254,8 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
     while True:
         cur = b & mask
         if meta[COUNT] > 0 and state[HEAP_MIN] < (b + 1) << wsh:
-            if not _spill(pot, bk, ba, tails, cur, keys, cells, aux, nxt, heads, meta, state,
-                          b1, b2, slack):
+            if not _spill(pot, bk, tails, cur, keys, cells, aux, nxt, heads, meta, state, b1,
+                          b2, slack):
                 return GROW, done  # the bucket is full
             hi = max(hi, tails[cur])
             continue
@@ -250,15 +274,14 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
             return RUNNING, done
         t = tails[cur] - 1
         tails[cur] = t
-        e, p = bk[cur, t], ba[cur, t]
+        dc, x, y = entry_fields(bk[cur, t])
+        c = base + x * row + y
         popped += 1
-        c, dc = e & CELL_MASK, e >> CELL_BITS
         if np.int64(pot[c]) != dc:
             continue  # stale: the cell was reached by a shorter path since
         if dc + c2 > DISTANCE_LIMIT:
             return OVERFLOW, done
         done += 1
-        x, y, _ = _unpack(p)
         ns, nd = dc + c1, dc + c2
         pe, pn, pw, ps = pot[c + row], pot[c + 1], pot[c - row], pot[c - 1]
         fe, fn, fw, fs = free_value(pe), free_value(pn), free_value(pw), free_value(ps)
@@ -267,7 +290,7 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
             if ok and ns < pv:
                 pot[c + off] = ns
                 q = ((ns + _octile(x + dx, y + dy, b1, b2, slack)) >> wsh) & mask
-                hi = max(hi, _put(bk, ba, tails, q, ns, c + off, _pack(x + dx, y + dy, 0)))
+                hi = max(hi, _put(bk, tails, q, ns, x + dx, y + dy))
         for u, v, off, dx, dy in ((fe, fn, row + 1, 1, 1), (fn, fw, 1 - row, -1, 1),
                                   (fw, fs, -row - 1, -1, -1), (fs, fe, row - 1, 1, -1)):
             if u and v:
@@ -276,13 +299,14 @@ def ring_kernel(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, w
                 if free_value(pm) and nd < pm:
                     pot[m] = nd
                     q = ((nd + _octile(x + dx, y + dy, b1, b2, slack)) >> wsh) & mask
-                    hi = max(hi, _put(bk, ba, tails, q, nd, m, _pack(x + dx, y + dy, 0)))
-        if c == one and _target_closed(pot, bk, ba, tails, cur, state, dc, x, y, b1, b2, slack):
+                    hi = max(hi, _put(bk, tails, q, nd, x + dx, y + dy))
+        if c == one and _target_closed(pot, bk, tails, cur, state, base, row, dc, x, y, b1, b2,
+                                       slack):
             return SETTLED, done
 
 
 @numba.njit(cache=True)
-def ring_rekey(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, wsh, old, new,
+def ring_rekey(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, old, new,
                strides, pshape):
     """The open list (ring and heap) keyed by the bound ``new`` instead of ``old``, stale
     entries dropped: keys within the ring's window from the least go to the ring, the
@@ -295,9 +319,11 @@ def ring_rekey(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, ws
     for i in range(hk.shape[0]):
         dist[m], cell[m] = hk[i] - toward_bound(hc[i], old, strides, pshape), hc[i]
         m += 1
+    base, row = target_base(old, strides[0]), strides[0]
     for q in range(bk.shape[0]):
         for t in range(tails[q]):
-            dist[m], cell[m] = bk[q, t] >> CELL_BITS, bk[q, t] & CELL_MASK
+            d, a, b = entry_fields(bk[q, t])
+            dist[m], cell[m] = d, base + a * row + b
             m += 1
         tails[q] = 0
     least = np.int64(-1)
@@ -318,7 +344,8 @@ def ring_rekey(pot, bk, ba, tails, keys, cells, aux, nxt, heads, meta, state, ws
         k = dist[i] + toward_bound(cell[i], new, strides, pshape)
         q, p = (k >> wsh) & (bk.shape[0] - 1), offset_of(cell[i], new, strides, pshape)
         if (k >> wsh) < b + bk.shape[0] and tails[q] < bk.shape[1]:
-            _put(bk, ba, tails, q, dist[i], cell[i], p)
+            x, y, _ = _unpack(p)
+            _put(bk, tails, q, dist[i], x, y)
         else:
             push(keys, cells, aux, nxt, heads, meta, k, cell[i], p)
     state[F], state[BUCKET] = least, b
