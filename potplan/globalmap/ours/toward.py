@@ -19,9 +19,10 @@ stay exact); a run to completion is Dijkstra's algorithm (bound 0).
 Deviation: the potentials of the cells it leaves unclosed are not computed; where a
 caller needs the whole map (the paper's descent rule, a complete wave) it runs to
 completion as before.  The open list: with the 2D 8 moves (sides below 2**15 cells) a
-ring of buckets a quarter of a unit move wide (:mod:`potplan.globalmap.ours.toward_ring`, its kernel written out;
-the query on the 1024^2 random map of ``benchmarks/perf/potplan_grid.py`` settles
-258,103 cells in ~13 ms, against the distance order's 890,871 in ~30 ms); otherwise a
+ring of buckets a quarter of a unit move wide
+(:mod:`potplan.globalmap.ours.toward_ring`, its kernel written out; the query on the
+1024^2 random map of ``benchmarks/perf/potplan_grid.py`` settles 258,103 cells in ~10
+ms, against the distance order's 890,871 in ~29 ms); otherwise a
 radix heap (:mod:`potplan.globalmap.ours.radix_heap`: A*'s keys never decrease), about
 five times the bucket ring's cost per cell, which pays where the bound is tight (3D:
 ``scenes/3d/boxes150.yaml`` 399 cells).  ``PotentialAStarConfig.wave_order`` ``auto``

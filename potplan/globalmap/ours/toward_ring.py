@@ -15,7 +15,7 @@ exact is the textbook argument for any order of expansion: every cell whose pote
 is not final has a predecessor on its shortest path in the open list, whose key is at
 most the cell's ``f``; so once every open key is at least ``F``, every cell with
 potential + bound <= ``F`` is final.  ``F`` is the start of the lowest non-empty bucket,
-stored where the heap kernel stores the last key closed, so :meth:`TowardWave.final`,
+stored where the heap kernel stores the last key closed, so ``TowardWave.final``,
 the field and the search (``AStarSearch.search`` with ``toward``) read it unchanged.
 Cells on the shortest paths between goal and start share one ``f`` in free space (the
 bound is exact there), so they all fall in one bucket; a single target is therefore
