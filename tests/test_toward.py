@@ -23,6 +23,7 @@ from benchmarks.world.rigid import world_for
 from potplan import PotentialAStarConfig, PotentialField
 from potplan.globalmap.grid import GridSpec, neighbourhood
 from potplan.globalmap.ours import radix_heap, toward_ring
+from potplan.globalmap.ours import toward as toward_module
 from potplan.globalmap.ours.exact_distance import DistanceWave
 from potplan.globalmap.ours.toward import TowardWave
 from potplan.globalmap.potentials import (
@@ -358,3 +359,49 @@ def test_a_grid_too_long_for_the_rings_offsets_keeps_the_heap_and_the_same_poten
     assert wave.run([start]) and pot[start] == ref[start]
     g, nb, base, args = _grid((3, 500), 8)
     assert TowardWave(base, g.flat((1, 0)), *args).ring is not None
+
+
+#: the compiled functions run as Python: (module that calls it, name, module defining it)
+_KERNELS = [(toward_module, name, toward_ring) for name in ("ring_kernel", "ring_rekey")] + \
+    [(toward_module, name, toward_module) for name in ("toward_kernel", "rekey", "final_mask")] + \
+    [(toward_ring, name, toward_ring) for name in ("_spill", "_target_closed", "_next_bucket",
+                                                    "_peek", "targets_final")]
+
+
+@pytest.mark.parametrize("shape, directions", [((14, 14), 8), ((6, 6, 5), 26), ((12, 12), 16)])
+def test_the_kernels_source_run_as_python_does_what_the_compiled_kernels_do(
+        monkeypatch, shape, directions):
+    """The ordered wave's kernels (the ring's in 2D with 8 moves, the heap's otherwise),
+    their re-keys and final mask, run as plain Python (numba's ``py_func``: the source as
+    written, uncompiled), give the compiled kernels' potentials, expansions, F and final
+    cells through three starts (with 8 moves the ring's overflow and growth forced as
+    above) and completion: the compiled code does what its source says (and coverage
+    can see the source)."""
+    rng = np.random.default_rng(11)
+    occupied = rng.random(shape) < 0.2
+    g, nb, base, args = _grid(shape, directions, occupied)
+    free = np.flatnonzero(base == UNREACHED)
+    goal = int(free[0])
+    starts = [int(free[len(free) // 3]), int(free[-1]), int(free[len(free) // 2])]
+
+    def run(python: bool):
+        if python:
+            for caller, name, module in _KERNELS:
+                monkeypatch.setattr(caller, name, getattr(module, name).py_func)
+        pot = base.copy()
+        wave = TowardWave(pot, goal, *args)
+        assert (wave.ring is not None) == (directions == 8)
+        trace = []
+        for k, start in enumerate(starts):
+            if k and wave.ring is not None:
+                _ring_to_heap(wave)
+            assert wave.run([start])
+            trace.append((wave.expanded, int(wave.state[0]), wave.grown,
+                          wave.final_cells().tolist()))
+        assert wave.run([]) and wave.done
+        monkeypatch.undo()
+        return pot, trace
+
+    compiled, python = run(False), run(True)
+    assert np.array_equal(compiled[0], python[0])
+    assert compiled[1] == python[1]
