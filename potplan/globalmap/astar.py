@@ -138,9 +138,9 @@ def _heuristic(pot, n, xyz, goal, goal_xyz, dim, cost, cover, exact, radius, sta
     """h of cell ``n`` at padded coordinates ``xyz`` (module docstring; ``search``)."""
     if exact:  # distances in the wave's units (DistanceWave): the potential, capped
         v = np.int64(pot[n])
-        bound = bound_of_offset(xyz[0] - toward[5], xyz[1] - toward[6], xyz[2] - toward[7],
-                                toward) if toward[0] != 0 else np.int64(0)
-        cap = radius - bound  # TowardWave: F - bound
+        # TowardWave: F - bound (NO_TOWARD: the bound is 0)
+        cap = radius - bound_of_offset(xyz[0] - toward[5], xyz[1] - toward[6],
+                                       xyz[2] - toward[7], toward)
         h = float(cap if v > cap else v)
         if goal >= 0:  # among equal f, prefer cells near the straight line (< 1/2 unit)
             h += _line_offset(xyz, start_xyz, goal_xyz, dim)

@@ -281,17 +281,15 @@ class TowardWave(DistanceWave):
 
     def _retarget(self, targets) -> None:
         new = self.bound_for(targets)
-        if self.ring is not None:
+        if self.ring is not None:  # sets the state itself (F, the bucket, the heap's least)
             while self.heap[0].size < int(self.heap[-1][COUNT] + self.ring[1].sum()):
                 self.heap = grown(self.heap)
-            least = ring_rekey(self.pot, *self.ring, *self.heap, self.state, self.ring_shift,
-                               self.toward, new, self.grid_strides, self.grid_shape)
-            self.toward = new
-            self._targets = tuple(int(t) for t in targets)
-            return
-        least = rekey(self.pot, *self.heap, self.toward, new, self.grid_strides,
-                      self.grid_shape)
+            ring_rekey(self.pot, *self.ring, *self.heap, self.state, self.ring_shift,
+                       self.toward, new, self.grid_strides, self.grid_shape)
+        else:
+            least = rekey(self.pot, *self.heap, self.toward, new, self.grid_strides,
+                          self.grid_shape)
+            if least >= 0:  # F: the least key (the bound changed: the last F does not hold)
+                self.state[0] = least
         self.toward = new
         self._targets = tuple(int(t) for t in targets)
-        if least >= 0:  # F: the least key (the bound changed, so the last F does not hold)
-            self.state[0] = least

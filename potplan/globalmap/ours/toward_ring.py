@@ -185,17 +185,23 @@ def _peek(keys, cells, aux, nxt, heads, meta):
 
 
 @numba.njit(cache=True)
-def _spill(pot, bk, tails, q, keys, cells, aux, nxt, heads, meta, state, c1, c2, slack):
-    """Move the heap's least entry into bucket ``q`` (dropped if stale); False if the
-    bucket is full."""
-    if tails[q] >= bk.shape[1]:
-        return False
-    k, c, p = pop(keys, cells, aux, nxt, heads, meta)
-    x, y, _ = _unpack(p)
-    dist = k - _octile(x, y, c1, c2, slack)
-    if np.int64(pot[c]) == dist:
-        _put(bk, tails, q, dist, x, y)
-    state[HEAP_MIN] = _peek(keys, cells, aux, nxt, heads, meta)
+def _spill(pot, bk, tails, q, limit, keys, cells, aux, nxt, heads, meta, state, c1, c2, slack):
+    """Move the heap's entries of keys below ``limit`` into bucket ``q`` (stale ones
+    dropped), the first past it pushed back as the heap's least; False if the bucket
+    filled first (``state``'s least key is then still a lower bound)."""
+    while meta[COUNT] > 0:
+        if tails[q] >= bk.shape[1]:
+            return False
+        k, c, p = pop(keys, cells, aux, nxt, heads, meta)
+        if k >= limit:
+            push(keys, cells, aux, nxt, heads, meta, k, c, p)
+            state[HEAP_MIN] = k
+            return True
+        x, y, _ = _unpack(p)
+        dist = k - _octile(x, y, c1, c2, slack)
+        if np.int64(pot[c]) == dist:
+            _put(bk, tails, q, dist, x, y)
+    state[HEAP_MIN] = NO_RADIUS
     return True
 
 
@@ -254,8 +260,8 @@ def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, 
     while True:
         cur = b & mask
         if meta[COUNT] > 0 and state[HEAP_MIN] < (b + 1) << wsh:
-            if not _spill(pot, bk, tails, cur, keys, cells, aux, nxt, heads, meta, state, b1,
-                          b2, slack):
+            if not _spill(pot, bk, tails, cur, (b + 1) << wsh, keys, cells, aux, nxt, heads,
+                          meta, state, b1, b2, slack):
                 return GROW, done  # the bucket is full
             hi = max(hi, tails[cur])
             continue
@@ -326,22 +332,21 @@ def ring_rekey(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, o
             dist[m], cell[m] = d, base + a * row + b
             m += 1
         tails[q] = 0
+    key = np.full(m, -1, dtype=np.int64)  # -1: stale
     least = np.int64(-1)
     for i in range(m):
-        if np.int64(pot[cell[i]]) != dist[i]:
-            dist[i] = -1  # stale
-            continue
-        k = dist[i] + toward_bound(cell[i], new, strides, pshape)
-        least = k if least < 0 else min(least, k)
+        if np.int64(pot[cell[i]]) == dist[i]:
+            key[i] = dist[i] + toward_bound(cell[i], new, strides, pshape)
+            least = key[i] if least < 0 else min(least, key[i])
     if least < 0:
         state[HEAP_MIN] = NO_RADIUS
         return least
     b = least >> wsh
     meta[LAST] = least
     for i in range(m):
-        if dist[i] < 0:
+        k = key[i]
+        if k < 0:
             continue
-        k = dist[i] + toward_bound(cell[i], new, strides, pshape)
         q, p = (k >> wsh) & (bk.shape[0] - 1), offset_of(cell[i], new, strides, pshape)
         if (k >> wsh) < b + bk.shape[0] and tails[q] < bk.shape[1]:
             x, y, _ = _unpack(p)
