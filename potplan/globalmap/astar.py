@@ -1,4 +1,4 @@
-"""A* over the potentials (paper 6.2.2.5), and the paper's descent rule.
+"""A* over the potentials (paper 6.2.2.5).
 
 A* keeps an open list (generated, not yet expanded: a binary heap on ``f = g + h``) and a
 closed list (expanded), as the paper describes; ``g`` is the Euclidean length of the
@@ -15,14 +15,14 @@ gives a feasible path from ``n``, so the bound is consistent, and so is the maxi
 the straight-line distance.  A* with a closed list and a consistent heuristic returns a
 shortest path for the neighbour set (ties go to larger ``g``).
 
-The paper also states its motion rule as forces (6.2.2.5): the robot moves to a
-neighbour of lower potential, pulled by the goal (F_G), pushed by obstacles (F_O, never
-entered), by cells it already visited (F_P) and by worse surroundings (F_S, neighbours of
-infinite or higher potential).  :func:`descent` is that rule as a planner mode.
+The paper also states its motion rule as forces: :mod:`potplan.globalmap.descent`.
 
 The search kernel is compiled and resumable (it stops after a budget of expansions so
 the caller can poll a termination condition) and keeps its arrays between queries,
-resetting only the cells a query touched.
+resetting only the cells a query touched.  Its helpers (the heap, the heuristic) are
+compiled without numba's reference counting (``_nrt=False``: they neither allocate nor
+return arrays).  With it each call counted every array argument up and down with atomic
+instructions, which took about two thirds of the search on a 1024^2 grid (``perf``).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ UNSEEN = -2
 RUNNING, FOUND, EXHAUSTED, GROW = 0, 1, 2, 3
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _push(hf, hg, hi, size, f, g, i):
     k = size
     hf[k] = f
@@ -66,7 +66,7 @@ def _push(hf, hg, hi, size, f, g, i):
     return size + 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _pop(hf, hg, hi, size):
     f, g, i = hf[0], hg[0], hi[0]
     size -= 1
@@ -89,7 +89,7 @@ def _pop(hf, hg, hi, size):
     return f, g, i, size
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def lp_bound(p, m, cost, cover):
     """Least length of ``p`` or more moves covering an L1 displacement ``m``.
 
@@ -114,7 +114,7 @@ def lp_bound(p, m, cost, cover):
     return best
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _line_offset(xyz, start_xyz, goal_xyz, dim):
     """Distance of the cell at padded coordinates ``xyz`` from the start-goal line,
     scaled into [0, 1/2) by the factor stored after the start's coordinates
@@ -132,7 +132,7 @@ def _line_offset(xyz, start_xyz, goal_xyz, dim):
     return math.sqrt(max(d2, 0.0)) * start_xyz[dim]  # start_xyz[dim]: the scale factor
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _heuristic(pot, n, xyz, goal, goal_xyz, dim, cost, cover, exact, radius, start_xyz,
                toward):
     """h of cell ``n`` at padded coordinates ``xyz`` (module docstring; ``search``)."""
@@ -161,8 +161,10 @@ def _heuristic(pot, n, xyz, goal, goal_xyz, dim, cost, cover, exact, radius, sta
 @numba.njit(cache=True)
 def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz, strides,
                  pshape, offsets, steps, lengths, tstart, tcells, blocked, use_blocked,
-                 mcost, mcover, exact, radius, start_xyz, toward, budget):
+                 mcost, mcover, exact, radius, start_xyz, toward, prune, budget):
     """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded, cell).
+
+    A neighbour whose ``f`` is ``prune`` or more is not pushed (``inf``: every one is).
 
     ``goal`` is the goal cell, or -1 for "any cell of potential 0" (several goals);
     ``cell`` is the goal cell reached when status is FOUND.  ``exact``, ``radius`` and
@@ -207,10 +209,10 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                 parent[n] = d
                 for k in range(3):
                     nxyz[k] = cxyz[k] + steps[d, k]
-                hsize = _push(hf, hg, hi, hsize,
-                              ng + _heuristic(pot, n, nxyz, goal, goal_xyz, dim, mcost, mcover,
-                                              exact, radius, start_xyz, toward),
-                              ng, n)
+                fn = ng + _heuristic(pot, n, nxyz, goal, goal_xyz, dim, mcost, mcover, exact,
+                                     radius, start_xyz, toward)
+                if fn < prune:
+                    hsize = _push(hf, hg, hi, hsize, fn, ng, n)
     return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done, -1
 
 
@@ -271,6 +273,11 @@ class AStarSearch:
         self.hf = np.empty(cap)
         self.hg = np.empty(cap)
         self.hi = np.empty(cap, dtype=np.int64)
+
+    def _grow_heap(self, hsize: int) -> None:
+        hf, hg, hi = self.hf, self.hg, self.hi
+        self._heap(2 * hf.size)
+        self.hf[:hsize], self.hg[:hsize], self.hi[:hsize] = hf[:hsize], hg[:hsize], hi[:hsize]
 
     def block_edge(self, a: int, d: int) -> None:
         """Forbid the move ``a -> a + offsets[d]`` and its reverse (path repair)."""
@@ -340,6 +347,7 @@ class AStarSearch:
         self.g[start] = 0.0
         self.parent[start] = START_DIR
         hsize = _push(self.hf, self.hg, self.hi, 0, 0.0, 0.0, start)
+        prune = self._prune_at(pot, start, costs)
         nseen = 0
         self.expanded = 0
         try:
@@ -349,23 +357,32 @@ class AStarSearch:
                     hsize, goal, goal_xyz, self.strides, self.pshape, self.offsets,
                     self.steps, lengths, self.tstart, self.tcells, self.blocked, self.use_blocked,
                     self.mcost, self.mcover, costs is not None, radius, start_xyz,
-                    NO_TOWARD if toward is None else toward, budget)
+                    NO_TOWARD if toward is None else toward, prune, budget)
                 self.expanded += done
                 if status == FOUND:
                     return self._path(start, reached)
                 if status == EXHAUSTED:
                     return None
                 if status == GROW:
-                    cap = 2 * self.hf.size
-                    hf, hg, hi = self.hf, self.hg, self.hi
-                    self._heap(cap)
-                    self.hf[:hsize], self.hg[:hsize], self.hi[:hsize] = \
-                        hf[:hsize], hg[:hsize], hi[:hsize]
+                    self._grow_heap(hsize)
                     continue
                 if should_stop is not None and should_stop():
                     raise TimeoutError("A* stopped by the termination condition")
         finally:
             self._reset(start, nseen)
+
+    def _prune_at(self, pot: np.ndarray, start: int, costs) -> float:
+        """The ``f`` from which a neighbour need not be pushed (ours): with distances
+        (``costs``) the start's potential ``U`` is the length of a path to the goal (a
+        final or a tentative label), so no shortest path has a cell of integer ``g + h``
+        above ``U``; ``h``'s fraction is below 1, so ``f >= U + 1`` is such a cell.  Those
+        entries would come after the goal's (``f`` at most ``U``), so leaving them out
+        changes no expansion.  Forbidden moves (path repair) make paths longer than ``U``:
+        no pruning then, nor for the paper's wavefront (moves, not lengths)."""
+        u = int(pot[start])
+        if costs is None or self.use_blocked or not 0 <= u < UNREACHED:
+            return math.inf
+        return float(u + 1)
 
     def _path(self, start: int, goal: int):
         cells, dirs = _trace(self.parent, self.offsets, goal)
@@ -393,52 +410,3 @@ def _trace(parent, offsets, goal):
         if code != START_DIR:
             c -= offsets[code]
     return cells, dirs
-
-
-def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tcells,
-            w_visited: float = 0.5, w_surround: float = 0.25, max_steps: int | None = None,
-            blocked=None, scale: int = 1):
-    """The paper's motion rule: step to the best neighbour of lower potential.
-
-    Each candidate neighbour ``n`` is scored ``potential(n) + w_visited * visits(n) +
-    w_surround * worse(n)``, where ``visits`` counts earlier visits (F_P) and ``worse``
-    is the fraction of ``n``'s neighbours with infinite potential or a potential above
-    the current cell's (F_S); obstacles (F_O) are never entered and the goal's pull
-    (F_G) is the potential itself, in cells (``potential / scale``: moves for the
-    paper's wavefront).  Returns the path as (cell, direction) pairs, or None
-    when the robot is stuck (no admissible neighbour) or exceeds ``max_steps`` (a loop).
-    """
-    if max_steps is None:
-        max_steps = 4 * int(pot[start]) // scale + 16
-    visits: dict[int, int] = {start: 1}
-    path = [(start, -1)]
-    c = start
-    ndirs = len(offsets)
-    for _ in range(max_steps):
-        if c == goal or (goal < 0 and pot[c] == 0):
-            return path
-        best, best_d = math.inf, -1
-        pc = int(pot[c])
-        for d in range(ndirs):
-            n = c + int(offsets[d])
-            pn = int(pot[n])
-            if pn < 0 or pn >= UNREACHED:
-                continue
-            if blocked is not None and (int(blocked[c]) >> d) & 1:
-                continue
-            if not move_allowed(pot, c, d, tstart, tcells):
-                continue
-            worse = 0
-            for e in range(ndirs):
-                pe = int(pot[n + int(offsets[e])])
-                if pe < 0 or pe >= UNREACHED or pe > pc:
-                    worse += 1
-            score = pn / scale + w_visited * visits.get(n, 0) + w_surround * worse / ndirs
-            if score < best or (score == best and lengths[d] < lengths[best_d]):
-                best, best_d = score, d
-        if best_d < 0:
-            return None
-        c += int(offsets[best_d])
-        visits[c] = visits.get(c, 0) + 1
-        path.append((c, best_d))
-    return path if c == goal or (goal < 0 and pot[c] == 0) else None

@@ -31,7 +31,7 @@ from .potentials import (
 )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _reset(pot, blocked):
     """Every cell UNREACHED or OBSTACLE (the padding is set by the caller)."""
     for i in range(pot.shape[0]):

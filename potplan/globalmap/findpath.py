@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from .astar import descent
+from .descent import descent
 from .pipeline import MODES, PotentialField
 from .potentials import WaveOrder
 

@@ -83,7 +83,7 @@ def new_potential_array(padded_shape, pad: int) -> np.ndarray:
     return pot
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def move_allowed(pot, c, d, tstart, tcells):
     """No corner cutting: every cell the move's segment touches must be in free space."""
     for t in range(tstart[d], tstart[d + 1]):
@@ -99,7 +99,7 @@ NO_BOUND, OCTILE_BOUND, MOVES26_BOUND, EUCLID_BOUND = 0, 1, 2, 3
 NO_TOWARD = np.zeros(8, dtype=np.int64)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def toward_bound(c, toward, strides, pshape):
     """A consistent lower bound, in integer potential units, of the length of an allowed
     path from flat cell ``c`` to the target cell of ``toward``, less a slack: ``toward``
@@ -155,7 +155,7 @@ def bound_of_offset(a, b, e, toward):
     return max(h - toward[1], np.int64(0))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def wavefront_kernel(pot, queue, head, tail, offsets, tstart, tcells, budget):
     """Breadth-first wave over the flat potential array; returns (head, tail).
 

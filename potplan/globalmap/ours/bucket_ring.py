@@ -19,7 +19,7 @@ CELL_BITS = 32
 CELL_MASK = (1 << CELL_BITS) - 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def targets_settled(pot, targets, radius):
     """Every target is an obstacle, outside, or has a final potential below ``radius``."""
     if targets.shape[0] == 0:
@@ -39,7 +39,7 @@ def free_value(v):
     return np.uint32(v) < np.uint32(OUTSIDE)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def bucket_start(pot, tails, b, sh, top, targets, done, last):
     """The checks made when bucket ``b`` becomes the lowest; returns (status, ``last``).
 

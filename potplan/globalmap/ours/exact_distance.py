@@ -43,7 +43,7 @@ def _push(pot, buckets, tails, ring, sh, n, nd):
     tails[q] += 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _expand_masked(pot, buckets, tails, ring, sh, c, dc, costs, offsets, need, pn):
     """Relax the neighbours of ``c``: each loaded once, each move one mask test."""
     free = np.int64(0)
@@ -57,7 +57,7 @@ def _expand_masked(pot, buckets, tails, ring, sh, c, dc, costs, offsets, need, p
             _push(pot, buckets, tails, ring, sh, c + offsets[d], nd)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _expand_listed(pot, buckets, tails, ring, sh, c, dc, costs, offsets, tstart, tcells):
     """Relax the neighbours of ``c``, walking each move's touched-cell list."""
     for d in range(offsets.shape[0]):
@@ -133,7 +133,7 @@ def bucket_kernel(pot, buckets, tails, state, sh, costs, offsets, need, tstart, 
         i = 0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def octile_kernel(pot, buckets, tails, state, sh, diagonal, row, targets, budget):
     """:func:`bucket_kernel` for the 2D 8-neighbourhood, unrolled: a unit move lands in
     the next bucket, a diagonal one in the next or the one after; a diagonal move needs

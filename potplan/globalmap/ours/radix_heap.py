@@ -80,7 +80,7 @@ def _link(keys, nxt, heads, meta, s):
     meta[MASK] |= np.int64(1) << b
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def push(keys, cells, aux, nxt, heads, meta, key, cell, payload):
     """Add an entry; ``key`` must be at least the last key popped."""
     s = meta[FREE]
@@ -96,7 +96,7 @@ def push(keys, cells, aux, nxt, heads, meta, key, cell, payload):
     meta[COUNT] += 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def pop(keys, cells, aux, nxt, heads, meta):
     """The entry of least key (among equal keys the last pushed): (key, cell, payload);
     the heap must not be empty."""

@@ -62,7 +62,7 @@ from .radix_heap import COUNT, LAST, entries, pop, push
 
 # -- what both kernels of the ordered wave share: the target test and the packed offsets
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def targets_final(pot, targets, toward, strides, pshape, f):
     """Every target is an obstacle, outside, or final: potential + bound <= ``f`` (the
     least key of the open list, or a lower bound of it).  No targets: False."""
@@ -91,7 +91,7 @@ def _unpack(p):
     return (p & _FIELD) - _BIAS, ((p >> 21) & _FIELD) - _BIAS, ((p >> 42) & _FIELD) - _BIAS
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def offset_of(c, toward, strides, pshape):
     """Flat cell ``c``'s offset from the target of ``toward``, packed."""
     a, b, e = target_offset(c, toward, strides, pshape)
@@ -174,7 +174,7 @@ def _put(bk, tails, q, dist, a, b):
     return t + 1
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _peek(keys, cells, aux, nxt, heads, meta):
     """The heap's least key (the entry popped and pushed back); NO_RADIUS if empty."""
     if meta[COUNT] == 0:
@@ -184,7 +184,7 @@ def _peek(keys, cells, aux, nxt, heads, meta):
     return k
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _spill(pot, bk, tails, q, limit, keys, cells, aux, nxt, heads, meta, state, c1, c2, slack):
     """Move the heap's entries of keys below ``limit`` into bucket ``q`` (stale ones
     dropped), the first past it pushed back as the heap's least; False if the bucket
@@ -205,7 +205,7 @@ def _spill(pot, bk, tails, q, limit, keys, cells, aux, nxt, heads, meta, state, 
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _target_closed(pot, bk, tails, q, state, base, row, dist, x, y, c1, c2, slack):
     """Whether the target just expanded (at ``dist``, offset ``(x, y)``) is final: no
     live entry of its bucket ``q`` has a smaller key (the other buckets' and the heap's

@@ -76,7 +76,7 @@ from .bucket_ring import (
 )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kernel26(pot, buckets, tails, state, sh, c1, c2, c3, sx, sy, targets, budget):
     """:func:`potplan.globalmap.ours.exact_distance.bucket_kernel` for the 3D
     26-neighbourhood, every move written out: ``c1``, ``c2``, ``c3`` are the costs of the
