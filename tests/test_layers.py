@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from potplan import PlanningGeometry
-from potplan.globalmap.ours.raster_layers import OccupancyLayer, RasterChecker
+from potplan.globalmap.ours.raster_layers import (
+    AllCheckers,
+    OccupancyLayer,
+    RasterChecker,
+    grow_layer,
+)
 from potplan.globalmap.pipeline import GeometryChecker, field_from_geometry, modify_obstacles
 
 ROBOTS = {"square": np.array([[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]]),
@@ -89,3 +94,45 @@ def test_a_grid_layer_is_drawn_as_one_image_and_one_contour():
     assert (~ax.images[0].get_array().mask).sum() == sum(r.count("@") for r in rows)
     assert len(ax.collections) == 1  # the C-space outline: one contour set
     assert len(ax.patches) < 10  # the workspace frame and the robot at start and goal
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_layer_growth_is_the_dilation_by_any_kernel_of_offsets(seed):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((int(rng.integers(1, 30)), int(rng.integers(1, 30)))) < 0.1
+    kernel = np.unique(rng.integers(-4, 5, size=(int(rng.integers(1, 12)), 2)), axis=0)
+    expected = np.zeros_like(blocked)
+    for i, j in zip(*np.nonzero(blocked)):
+        for di, dj in kernel:
+            if 0 <= i + di < blocked.shape[0] and 0 <= j + dj < blocked.shape[1]:
+                expected[i + di, j + dj] = True
+    assert np.array_equal(grow_layer(blocked, kernel), expected)
+
+
+@pytest.mark.parametrize("robot", ["square", "triangle"])
+def test_a_batch_of_segments_fails_first_where_one_by_one_checks_fail_first(robot):
+    lay = layer(4)
+    n = lay.blocked.shape[0]
+    geo = PlanningGeometry((np.array([[3.0, 3.0], [6.0, 3.0], [6.0, 7.0]]),), ROBOTS[robot],
+                           (0.0, 0.0), (n, n))
+    pieces = [p for ps in modify_obstacles(geo) for p in ps]
+
+    def polygon():
+        return GeometryChecker(pieces, (0, 0), (n, n))
+
+    def raster():
+        return RasterChecker(lay.blocked, (0.0, 0.0), 1.0, ROBOTS[robot])
+
+    rng = np.random.default_rng(5)
+    failed = 0
+    for trial in range(60):
+        m = int(rng.integers(1, 8))
+        a = rng.uniform(-0.5, n + 0.5, (m, 2))  # some ends outside the workspace
+        b = a + rng.normal(0, 0.6 if trial % 2 else 3.0, (m, 2))
+        for make in (polygon, raster, lambda: AllCheckers([polygon(), raster()])):
+            one, batch = make(), make()
+            expected = next((k for k in range(m) if not one.segment_free(a[k], b[k])), -1)
+            assert batch.first_blocked(a, b) == expected
+            assert batch.segment_checks == one.segment_checks
+            failed += expected >= 0
+    assert 20 < failed < 150  # both outcomes were tried

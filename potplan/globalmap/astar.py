@@ -200,7 +200,7 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
             if not move_allowed(pot, c, d, tstart, tcells):
                 continue
             ng = g[c] + lengths[d]
-            if ng < g[n]:
+            if parent[n] == UNSEEN or ng < g[n]:  # g of a cell not seen is not set
                 if parent[n] == UNSEEN:
                     if nseen < seen.shape[0]:
                         seen[nseen] = n
@@ -261,7 +261,7 @@ class AStarSearch:
         self.tstart, self.tcells = tstart, tcells
         self.reverse = np.asarray(reverse, dtype=np.int64)
         self.mcost, self.mcover = move_types(offsets_vectors, self.lengths)
-        self.g = np.full(n, np.inf)
+        self.g = np.empty(n)  # read only where ``parent`` says a cell was seen
         self.parent = np.full(n, UNSEEN, dtype=np.int8)
         self.seen = np.empty(max(1024, n // 16), dtype=np.int64)
         self._heap(4096)
@@ -294,13 +294,9 @@ class AStarSearch:
 
     def _reset(self, start: int, nseen: int) -> None:
         if nseen > self.seen.size:
-            self.g.fill(np.inf)
             self.parent.fill(UNSEEN)
         else:
-            idx = self.seen[:nseen]
-            self.g[idx] = np.inf
-            self.parent[idx] = UNSEEN
-        self.g[start] = np.inf
+            self.parent[self.seen[:nseen]] = UNSEEN
         self.parent[start] = UNSEEN
 
     def search(self, pot: np.ndarray, start: int, goal: int, should_stop=None,

@@ -19,6 +19,7 @@ import numba
 import numpy as np
 
 from .descent import descent
+from .grown import first_blocked
 from .pipeline import MODES, PotentialField
 from .potentials import WaveOrder
 
@@ -258,22 +259,23 @@ def _goal_cells(field_: PotentialField, goals: list[tuple], checker):
 def _first_bad_move(cells, centres, checker):
     """(cell, direction) of the first move whose segment fails the exact check.
 
-    Straight runs (consecutive moves in one direction) are checked as one segment; only
-    a failing run is checked move by move.
+    Straight runs (consecutive moves in one direction) are checked as one segment, all
+    in one batch (:func:`~potplan.globalmap.grown.first_blocked`); only the first
+    failing run is checked move by move.
     """
     if len(cells) < 2:
         return None
     dirs = np.array([d for _, d in cells[1:]])
     starts = np.flatnonzero(np.r_[True, dirs[1:] != dirs[:-1]])  # first move of each run
     ends = np.r_[starts[1:], len(dirs)]
-    for a, b in zip(starts.tolist(), ends.tolist()):  # moves a..b-1: cells a -> b
-        if checker.segment_free(centres[a], centres[b]):
-            continue
-        for k in range(a, b):
-            if not checker.segment_free(centres[k], centres[k + 1]):
-                return cells[k][0], cells[k + 1][1]
-        return cells[a][0], cells[a + 1][1]  # the run fails only as a whole: be safe
-    return None
+    pts = np.asarray(centres, dtype=float)
+    run = first_blocked(checker, pts[starts], pts[ends])  # moves a..b-1: cells a -> b
+    if run < 0:
+        return None
+    a, b = int(starts[run]), int(ends[run])
+    k = first_blocked(checker, pts[a:b], pts[a + 1:b + 1])
+    k = a if k < 0 else a + k  # the run fails only as a whole: be safe
+    return cells[k][0], cells[k + 1][1]
 
 
 def _dedupe(points: list) -> list:

@@ -196,6 +196,36 @@ class GeometryChecker:
         return _states_free(self.normals, self.offsets, self.starts, self.lo, self.hi, pts,
                             self.tol)
 
+    def first_blocked(self, a, b) -> int:
+        """The first ``k`` whose segment ``a[k] -> b[k]`` is not free (-1: all are free),
+        in one compiled call; counted as the segment checks made one by one up to it."""
+        a, b = (np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, len(self.lo)))
+                for x in (a, b))
+        k = _first_blocked(self.normals, self.offsets, self.starts, self.lo, self.hi, a, b,
+                           self.tol)
+        self.segment_checks += len(a) if k < 0 else k + 1
+        return k
+
+
+def first_blocked(checker, a, b) -> int:
+    """The first ``k`` whose segment ``a[k] -> b[k]`` fails ``checker`` (-1: none): its
+    ``first_blocked`` batch when it has one, else ``segment_free`` one by one."""
+    batch = getattr(checker, "first_blocked", None)
+    if batch is not None:
+        return int(batch(a, b))
+    for k in range(len(a)):
+        if not checker.segment_free(a[k], b[k]):
+            return k
+    return -1
+
+
+@numba.njit(cache=True)
+def _first_blocked(normals, offsets, starts, lo, hi, a, b, tol):
+    for k in range(a.shape[0]):
+        if not _segment_free(normals, offsets, starts, lo, hi, a[k], b[k], tol):
+            return k
+    return -1
+
 
 @numba.njit(cache=True)
 def _states_free(normals, offsets, starts, lo, hi, points, tol):

@@ -77,7 +77,13 @@ import numpy as np
 from .field import PotentialField
 from .grid import GridSpec, neighbourhood
 from .grown import HULLS, GeometryChecker, GrownObstacles, modify_obstacles, obstacle_regions
-from .ours.raster_layers import AllCheckers, RasterChecker, footprint_kernel, grow_layer
+from .ours.raster_layers import (
+    AllCheckers,
+    RasterChecker,
+    footprint_kernel,
+    grow_layer,
+    mark_cells,
+)
 from .potentials import OBSTACLE, Potentials, WaveOrder, new_potential_array
 from .scanline import fill_polygons, fill_regions_3d
 
@@ -208,8 +214,7 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
         if w > 0 and h > 0:
             blocked[i0:i0 + w, j0:j0 + h] |= src[:w, :h]
     raster = grow_layer(blocked, footprint_kernel(geometry.robot, spec.resolution))
-    pad = spec.pad
-    template[pad:-pad, pad:-pad][raster] = OBSTACLE
+    mark_cells(template, raster, spec.pad, OBSTACLE)
     checker = AllCheckers([checker, RasterChecker(blocked, spec.lo, spec.resolution,
                                                   geometry.robot)])
     return PotentialField(spec, directions, template, potentials, order), checker

@@ -36,8 +36,10 @@ import shapely
 import shapely.geometry.polygon
 
 from ..geometry import convex_hull_2d
+from ..grown import first_blocked
 
-__all__ = ["AllCheckers", "OccupancyLayer", "RasterChecker", "footprint_kernel", "grow_layer"]
+__all__ = ["AllCheckers", "OccupancyLayer", "RasterChecker", "footprint_kernel", "grow_layer",
+           "mark_cells"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,8 +52,8 @@ class OccupancyLayer:
     cell: float
 
     def __post_init__(self):
-        b = np.asarray(self.blocked, dtype=bool)
-        if b.ndim != 2:
+        b = np.ascontiguousarray(self.blocked, dtype=bool)  # rows in memory order: the
+        if b.ndim != 2:  # growth and the checker read them so (a loader's view may not be)
             raise ValueError("an occupancy layer is a 2D boolean array")
         object.__setattr__(self, "blocked", b)
         object.__setattr__(self, "lo", (float(self.lo[0]), float(self.lo[1])))
@@ -119,28 +121,46 @@ def footprint_kernel(robot, cell: float) -> np.ndarray:
 @numba.njit(cache=True)
 def _dilate_rows(src, out, dj, lo, hi):
     """``out[t, j] |= any(src[t - hi .. t - lo, j - dj])`` for each kernel row
-    ``(dj[r], lo[r], hi[r])``, by prefix sums along the first axis."""
+    ``(dj[r], lo[r], hi[r])``: a count per column of the blocked cells in the window of
+    rows, slid along the first axis (a row enters, one leaves), so every pass reads and
+    writes whole rows in memory order."""
     nx, ny = src.shape
-    prefix = np.zeros(nx + 1, dtype=np.int64)
+    count = np.zeros(ny, dtype=np.int32)
     for r in range(dj.shape[0]):
-        for j in range(ny):
-            s = j - dj[r]
-            if s < 0 or s >= ny:
-                continue
-            for k in range(nx):
-                prefix[k + 1] = prefix[k] + src[k, s]
-            if prefix[nx] == 0:
-                continue
-            for t in range(nx):
-                first, last = max(0, t - hi[r]), min(nx - 1, t - lo[r])
-                if first <= last and prefix[last + 1] - prefix[first] > 0:
-                    out[t, j] = True
+        d, a, b = dj[r], lo[r], hi[r]
+        j0, j1 = max(0, d), min(ny, ny + d)  # out[t, j] reads src[., j - d]
+        if a == b:  # one offset: a shifted copy
+            for t in range(max(0, a), min(nx, nx + a)):
+                for j in range(j0, j1):
+                    out[t, j] = out[t, j] | (src[t - a, j - d] != 0)
+            continue
+        count[:] = 0
+        for t in range(min(0, a), nx):
+            if 0 <= t - a < nx:
+                for j in range(ny):
+                    count[j] += src[t - a, j]
+            if 0 <= t - b - 1 < nx:
+                for j in range(ny):
+                    count[j] -= src[t - b - 1, j]
+            if t >= 0:
+                for j in range(j0, j1):
+                    out[t, j] = out[t, j] | (count[j - d] > 0)
+
+
+@numba.njit(cache=True, _nrt=False)
+def mark_cells(grid, cells, pad, value):
+    """``grid[i + pad, j + pad] = value`` wherever ``cells[i, j]`` (a padded potential
+    grid's obstacles from a raster: one pass, no mask of indices)."""
+    for i in range(cells.shape[0]):
+        for j in range(cells.shape[1]):
+            if cells[i, j]:
+                grid[i + pad, j + pad] = value
 
 
 def grow_layer(blocked: np.ndarray, kernel: np.ndarray) -> np.ndarray:
     """The dilation of ``blocked`` (bool [i, j]) by ``kernel`` offsets: ``out[c]`` when
     ``c - d`` is blocked for some ``d`` in the kernel."""
-    src = np.ascontiguousarray(blocked, dtype=np.uint8)
+    src = np.ascontiguousarray(blocked, dtype=bool).view(np.uint8)  # no copy if it is
     out = np.zeros(blocked.shape, dtype=np.bool_)
     if len(kernel) == 0:
         return out
@@ -276,6 +296,29 @@ class RasterChecker:
         return not _swept_hits(self.blocked, self.lo[0], self.lo[1], self.cell, self._hull,
                                float(a[0]), float(a[1]), float(b[0]), float(b[1]), self.tol)
 
+    def first_blocked(self, a, b) -> int:
+        """The first ``k`` whose segment ``a[k] -> b[k]`` is not free (-1: all are free),
+        in one compiled call; counted as the segment checks made one by one up to it."""
+        a, b = (np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, 2)) for x in (a, b))
+        k = _first_blocked(self.blocked, self.lo[0], self.lo[1], self.cell, self._hull,
+                           np.asarray(self._box, dtype=float), a, b, self.tol)
+        self.segment_checks += len(a) if k < 0 else k + 1
+        return k
+
+
+@numba.njit(cache=True)
+def _first_blocked(blocked, x0, y0, h, hull, box, a, b, tol):
+    """:meth:`RasterChecker.segment_free` of each segment in turn, the first failing one's
+    index returned (-1: none)."""
+    for k in range(a.shape[0]):
+        for q in (a[k], b[k]):
+            if not (box[0] - 1e-12 <= q[0] <= box[2] + 1e-12 and
+                    box[1] - 1e-12 <= q[1] <= box[3] + 1e-12):
+                return k
+        if _swept_hits(blocked, x0, y0, h, hull, a[k, 0], a[k, 1], b[k, 0], b[k, 1], tol):
+            return k
+    return -1
+
 
 @numba.njit(cache=True)
 def _swept_hits(blocked, x0, y0, h, hull, ax, ay, bx, by, tol):
@@ -329,6 +372,18 @@ class AllCheckers:
     def segment_free(self, a, b) -> bool:
         self.segment_checks += 1
         return all(c.segment_free(a, b) for c in self.checkers)
+
+    def first_blocked(self, a, b) -> int:
+        """The first ``k`` whose segment ``a[k] -> b[k]`` some checker finds not free
+        (-1: none), one batch call per checker (each over the segments before the
+        earliest failure found so far); counted as the checks made one by one up to it."""
+        n = first = len(a)
+        for c in self.checkers:
+            k = first_blocked(c, a[:first], b[:first])
+            if k >= 0:
+                first = k
+        self.segment_checks += n if first == n else first + 1
+        return -1 if first == n else first
 
     def states_free(self, points) -> np.ndarray:
         """:meth:`state_free` for every row of ``points``, one batch call per checker."""
