@@ -371,7 +371,7 @@ class PotentialAStar(ob.Planner):
         template = self._template_from_checker(si, spec, should_stop)
         self._checker = SpaceInformationChecker(si)
         self._field = PotentialField(spec, directions, template, self.config.potentials,
-                                     self.config.wave_order)
+                                     self.config.wave_order, own_template=True)
 
     @staticmethod
     def _template_from_checker(si, spec: GridSpec, should_stop=None) -> np.ndarray:

@@ -51,6 +51,8 @@ class PotentialField:
     template : padded potential array of the filled grid (OBSTACLE, OUTSIDE, UNREACHED)
     potentials : :class:`Potentials`, what a cell's potential counts
     order : :class:`WaveOrder`, the order the exact wave settles cells in
+    own_template : the field may write into ``template`` (its first wave then starts on
+        it, not on a copy rebuilt from the mask); for callers that drop it after this
 
     Attributes
     ----------
@@ -60,7 +62,7 @@ class PotentialField:
 
     def __init__(self, spec: GridSpec, directions: int, template: np.ndarray,
                  potentials: Potentials = Potentials.EXACT,
-                 order: WaveOrder = WaveOrder.DISTANCE):
+                 order: WaveOrder = WaveOrder.DISTANCE, own_template: bool = False):
         self.spec = spec
         self.kind = Potentials(potentials)
         self.order = WaveOrder(order).resolve(spec.dim, directions)
@@ -71,6 +73,8 @@ class PotentialField:
         self.tstart, self.tcells = spec.touched_flat(self.nb)
         self.lengths = np.asarray(self.nb.lengths)
         self.blocked_mask = (template == OBSTACLE).reshape(-1)
+        flat = template.reshape(-1)
+        self._unused = flat if own_template and np.shares_memory(flat, template) else None
         self.padded_shape = spec.padded_shape
         self.goal_cell = None
         self.pot: np.ndarray | None = None
@@ -95,7 +99,7 @@ class PotentialField:
         template = new_potential_array(spec.padded_shape, spec.pad)
         inner = tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)
         template[inner][occupied] = OBSTACLE
-        return cls(spec, directions, template, potentials, order)
+        return cls(spec, directions, template, potentials, order, own_template=True)
 
     # -- the potentials ----------------------------------------------------------------
     @property
@@ -149,7 +153,8 @@ class PotentialField:
         t0 = time.perf_counter()
         if self.goal_cell != goal or self._wave is None:
             self._wave = None
-            pot = self.fresh_potentials()
+            pot, self._unused = (self._unused, None) if self._unused is not None else \
+                (self.fresh_potentials(), None)
             if np.any(pot[np.atleast_1d(goal)] != UNREACHED):
                 self.pot = None
                 raise ValueError("the goal cell is not a free cell inside the workspace")

@@ -205,7 +205,8 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     if checker is None or geometry.layers:
         checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:
-        return PotentialField(spec, directions, template, potentials, order), checker
+        return PotentialField(spec, directions, template, potentials, order,
+                              own_template=True), checker
     blocked = np.zeros(spec.shape, dtype=bool)
     for lay, (oi, oj) in aligned:  # the layer's cells on the planner's grid (clipped)
         src = lay.blocked[max(0, -oi):, max(0, -oj):]
@@ -217,4 +218,5 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     mark_cells(template, raster, spec.pad, OBSTACLE)
     checker = AllCheckers([checker, RasterChecker(blocked, spec.lo, spec.resolution,
                                                   geometry.robot)])
-    return PotentialField(spec, directions, template, potentials, order), checker
+    return PotentialField(spec, directions, template, potentials, order,
+                          own_template=True), checker
