@@ -257,18 +257,23 @@ def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, 
     one = targets[0] if targets.shape[0] == 1 else -1  # a single target: tested when closed
     if targets_final(pot, targets, toward, strides, pshape, state[F]):
         return SETTLED, done
+    # the heap's count and least key change only in _spill and _next_bucket: kept in
+    # registers, not reloaded after every store to the ring
+    spill_below = state[HEAP_MIN] if meta[COUNT] > 0 else np.int64(NO_RADIUS)
     while True:
         cur = b & mask
-        if meta[COUNT] > 0 and state[HEAP_MIN] < (b + 1) << wsh:
+        if spill_below < (b + 1) << wsh:
             if not _spill(pot, bk, tails, cur, (b + 1) << wsh, keys, cells, aux, nxt, heads,
                           meta, state, b1, b2, slack):
                 return GROW, done  # the bucket is full
+            spill_below = state[HEAP_MIN] if meta[COUNT] > 0 else np.int64(NO_RADIUS)
             hi = max(hi, tails[cur])
             continue
         if tails[cur] == 0:  # the lowest bucket is empty: the next one becomes the lowest
             b = _next_bucket(tails, meta, state, b, wsh)
             if b < 0:
                 return EXHAUSTED, done
+            spill_below = state[HEAP_MIN] if meta[COUNT] > 0 else np.int64(NO_RADIUS)
             if targets_final(pot, targets, toward, strides, pshape, state[F]):
                 return SETTLED, done
             continue
