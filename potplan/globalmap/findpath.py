@@ -69,7 +69,14 @@ def _candidates(field_: PotentialField, q) -> list[int]:
 
 def _join(field_: PotentialField, q, checker, usable, candidates=None) -> int | None:
     """The cell a state joins the grid at: certified segment, usable potential."""
-    for c in _candidates(field_, q) if candidates is None else candidates:
+    spec = field_.spec
+    if candidates is None:  # its own cell first, the others (sorted) only if it fails
+        own = spec.cell_of(q)
+        c = spec.flat(own)
+        if usable(c) and checker.segment_free(q, spec.center_of(own)):
+            return c
+        candidates = _candidates(field_, q)[1:]
+    for c in candidates:
         if usable(c) and checker.segment_free(q, field_.spec.center_of(field_.spec.unflat(c))):
             return c
     return None

@@ -16,6 +16,7 @@ point set whose sum is one qhull call.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numba
@@ -77,6 +78,20 @@ def convex_mask(vertices: np.ndarray, owner: np.ndarray, count: int,
         (np.maximum.reduceat(cross, starts) <= tol)
 
 
+def _key(polygon) -> tuple:
+    return tuple(map(tuple, np.asarray(polygon, dtype=float).tolist()))
+
+
+@functools.lru_cache(maxsize=64)
+def _reflected_pieces(robot: tuple) -> tuple:
+    """The convex pieces of ``-R`` (a robot's polygon as a tuple of vertices): the same
+    for every solve of a problem, so computed once (read-only arrays)."""
+    pieces = [reflect(p) for p in convex_pieces(np.asarray(robot, dtype=float))]
+    for p in pieces:
+        p.setflags(write=False)
+    return tuple(pieces)
+
+
 def modify_obstacles(geometry) -> GrownObstacles:
     """Grow every obstacle by the robot's shape (paper 6.2.2.2).
 
@@ -93,7 +108,7 @@ def modify_obstacles(geometry) -> GrownObstacles:
     n = len(geometry.obstacles)
     if n == 0:
         return GrownObstacles(np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64), 0)
-    robot_pieces = [reflect(p) for p in convex_pieces(np.asarray(geometry.robot, float))]
+    robot_pieces = list(_reflected_pieces(_key(geometry.robot)))
     verts, owner = ragged(geometry.obstacles)
     convex = convex_mask(verts, owner, n)
     keep = convex[owner]
