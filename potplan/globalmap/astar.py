@@ -133,18 +133,24 @@ def _line_offset(xyz, start_xyz, goal_xyz, dim):
 
 
 @numba.njit(cache=True, _nrt=False)
+def _exact_part(pot, n, xyz, radius, toward):
+    """The integer part of h over distances: (the potential capped by ``radius`` less
+    the TowardWave's bound, NO_TOWARD's being 0; whether the potential was under it)."""
+    v = np.int64(pot[n])
+    cap = radius - bound_of_offset(xyz[0] - toward[5], xyz[1] - toward[6],
+                                   xyz[2] - toward[7], toward)
+    return float(cap if v > cap else v), v <= cap
+
+
+@numba.njit(cache=True, _nrt=False)
 def _heuristic(pot, n, xyz, goal, goal_xyz, dim, cost, cover, exact, radius, start_xyz,
                toward):
     """h of cell ``n`` at padded coordinates ``xyz`` (module docstring; ``search``)."""
     if exact:  # distances in the wave's units (DistanceWave): the potential, capped
-        v = np.int64(pot[n])
-        # TowardWave: F - bound (NO_TOWARD: the bound is 0)
-        cap = radius - bound_of_offset(xyz[0] - toward[5], xyz[1] - toward[6],
-                                       xyz[2] - toward[7], toward)
-        h = float(cap if v > cap else v)
+        h, settled = _exact_part(pot, n, xyz, radius, toward)
         if goal >= 0:  # among equal f, prefer cells near the straight line (< 1/2 unit)
             h += _line_offset(xyz, start_xyz, goal_xyz, dim)
-        if toward[0] != 0 and v > cap:  # and (ordered wave) settled cells first (+1/2)
+        if toward[0] != 0 and not settled:  # and (ordered wave) settled cells first (+1/2)
             h += 0.5
         return h
     if goal < 0:  # several goal cells (potential 0): the potential's bound alone
@@ -197,9 +203,14 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                 continue
             if use_blocked and (blocked[c] >> np.uint64(d)) & np.uint64(1):
                 continue
+            for k in range(3):
+                nxyz[k] = cxyz[k] + steps[d, k]
+            ng = g[c] + lengths[d]
+            # h's fraction is below 1: f >= prune (an integer) iff its integer part is
+            if exact and ng + _exact_part(pot, n, nxyz, radius, toward)[0] >= prune:
+                continue  # no shortest path through n: before the move's checks and h
             if not move_allowed(pot, c, d, tstart, tcells):
                 continue
-            ng = g[c] + lengths[d]
             if parent[n] == UNSEEN or ng < g[n]:  # g of a cell not seen is not set
                 if parent[n] == UNSEEN:
                     if nseen < seen.shape[0]:
@@ -207,8 +218,6 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                     nseen += 1
                 g[n] = ng
                 parent[n] = d
-                for k in range(3):
-                    nxyz[k] = cxyz[k] + steps[d, k]
                 fn = ng + _heuristic(pot, n, nxyz, goal, goal_xyz, dim, mcost, mcover, exact,
                                      radius, start_xyz, toward)
                 if fn < prune:
