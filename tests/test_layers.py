@@ -13,6 +13,7 @@ from potplan.globalmap.ours.raster_layers import (
     OccupancyLayer,
     RasterChecker,
     grow_layer,
+    mark_grown,
 )
 from potplan.globalmap.pipeline import GeometryChecker, field_from_geometry, modify_obstacles
 
@@ -107,6 +108,11 @@ def test_the_layer_growth_is_the_dilation_by_any_kernel_of_offsets(seed):
             if 0 <= i + di < blocked.shape[0] and 0 <= j + dj < blocked.shape[1]:
                 expected[i + di, j + dj] = True
     assert np.array_equal(grow_layer(blocked, kernel), expected)
+    grid = rng.integers(0, 9, size=(blocked.shape[0] + 4, blocked.shape[1] + 4)).astype(np.int32)
+    before = grid.copy()
+    mark_grown(grid, blocked, kernel, 2, -1)  # into a padded grid: the grown cells only
+    before[2:-2, 2:-2][expected] = -1
+    assert np.array_equal(grid, before)
 
 
 @pytest.mark.parametrize("robot", ["square", "triangle"])

@@ -81,8 +81,7 @@ from .ours.raster_layers import (
     AllCheckers,
     RasterChecker,
     footprint_kernel,
-    grow_layer,
-    mark_cells,
+    mark_grown,
 )
 from .potentials import OBSTACLE, Potentials, WaveOrder, new_potential_array
 from .scanline import fill_polygons, fill_regions_3d
@@ -214,8 +213,8 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
         w, h = min(src.shape[0], spec.shape[0] - i0), min(src.shape[1], spec.shape[1] - j0)
         if w > 0 and h > 0:
             blocked[i0:i0 + w, j0:j0 + h] |= src[:w, :h]
-    raster = grow_layer(blocked, footprint_kernel(geometry.robot, spec.resolution))
-    mark_cells(template, raster, spec.pad, OBSTACLE)
+    mark_grown(template, blocked, footprint_kernel(geometry.robot, spec.resolution), spec.pad,
+               OBSTACLE)
     checker = AllCheckers([checker, RasterChecker(blocked, spec.lo, spec.resolution,
                                                   geometry.robot)])
     return PotentialField(spec, directions, template, potentials, order,

@@ -39,7 +39,7 @@ from ..geometry import convex_hull_2d
 from ..grown import first_blocked
 
 __all__ = ["AllCheckers", "OccupancyLayer", "RasterChecker", "footprint_kernel", "grow_layer",
-           "mark_cells"]
+           "mark_grown"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,21 +118,30 @@ def footprint_kernel(robot, cell: float) -> np.ndarray:
     return cand[inside]
 
 
+@numba.njit(cache=True, inline="always")
+def _select_row(out, hit, value):
+    """``out[j] = value`` where ``hit[j] > 0`` (a select: no branch per cell)."""
+    for j in range(out.shape[0]):
+        out[j] = value if hit[j] > 0 else out[j]
+
+
 @numba.njit(cache=True)
-def _dilate_rows(src, out, dj, lo, hi):
-    """``out[t, j] |= any(src[t - hi .. t - lo, j - dj])`` for each kernel row
-    ``(dj[r], lo[r], hi[r])``: a count per column of the blocked cells in the window of
-    rows, slid along the first axis (a row enters, one leaves), so every pass reads and
-    writes whole rows in memory order."""
+def _dilate_rows(src, out, dj, lo, hi, pad, value):
+    """``out[t + pad, j + pad] = value`` where ``any(src[t - hi .. t - lo, j - dj])``
+    for some kernel row ``(dj[r], lo[r], hi[r])``, other cells left as they are: a count
+    per column of the blocked cells in the window of rows, slid along the first axis (a
+    row enters, one leaves), so every pass reads and writes whole rows in memory order
+    (and the writes are selects, not branches)."""
     nx, ny = src.shape
     count = np.zeros(ny, dtype=np.int32)
     for r in range(dj.shape[0]):
         d, a, b = dj[r], lo[r], hi[r]
         j0, j1 = max(0, d), min(ny, ny + d)  # out[t, j] reads src[., j - d]
+        if j1 <= j0:
+            continue  # the offset moves every cell off the grid (and slices must not wrap)
         if a == b:  # one offset: a shifted copy
             for t in range(max(0, a), min(nx, nx + a)):
-                for j in range(j0, j1):
-                    out[t, j] = out[t, j] | (src[t - a, j - d] != 0)
+                _select_row(out[t + pad, j0 + pad:j1 + pad], src[t - a, j0 - d:j1 - d], value)
             continue
         count[:] = 0
         for t in range(min(0, a), nx):
@@ -143,27 +152,12 @@ def _dilate_rows(src, out, dj, lo, hi):
                 for j in range(ny):
                     count[j] -= src[t - b - 1, j]
             if t >= 0:
-                for j in range(j0, j1):
-                    out[t, j] = out[t, j] | (count[j - d] > 0)
+                _select_row(out[t + pad, j0 + pad:j1 + pad], count[j0 - d:j1 - d], value)
 
 
-@numba.njit(cache=True, _nrt=False)
-def mark_cells(grid, cells, pad, value):
-    """``grid[i + pad, j + pad] = value`` wherever ``cells[i, j]`` (a padded potential
-    grid's obstacles from a raster: one pass, no mask of indices)."""
-    for i in range(cells.shape[0]):
-        for j in range(cells.shape[1]):
-            if cells[i, j]:
-                grid[i + pad, j + pad] = value
-
-
-def grow_layer(blocked: np.ndarray, kernel: np.ndarray) -> np.ndarray:
-    """The dilation of ``blocked`` (bool [i, j]) by ``kernel`` offsets: ``out[c]`` when
-    ``c - d`` is blocked for some ``d`` in the kernel."""
-    src = np.ascontiguousarray(blocked, dtype=bool).view(np.uint8)  # no copy if it is
-    out = np.zeros(blocked.shape, dtype=np.bool_)
-    if len(kernel) == 0:
-        return out
+def _kernel_rows(kernel: np.ndarray):
+    """The kernel's offsets as runs along the first axis, per offset along the second:
+    arrays (dj, lo, hi)."""
     rows_dj, rows_lo, rows_hi = [], [], []
     first = int(kernel[:, 0].min())
     for dj in np.unique(kernel[:, 1]):
@@ -173,9 +167,26 @@ def grow_layer(blocked: np.ndarray, kernel: np.ndarray) -> np.ndarray:
             rows_dj.append(dj)
             rows_lo.append(a + first)
             rows_hi.append(b - 1 + first)
-    _dilate_rows(src, out, np.array(rows_dj, dtype=np.int64),
-                 np.array(rows_lo, dtype=np.int64), np.array(rows_hi, dtype=np.int64))
+    return (np.array(rows_dj, dtype=np.int64), np.array(rows_lo, dtype=np.int64),
+            np.array(rows_hi, dtype=np.int64))
+
+
+def grow_layer(blocked: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """The dilation of ``blocked`` (bool [i, j]) by ``kernel`` offsets: ``out[c]`` when
+    ``c - d`` is blocked for some ``d`` in the kernel."""
+    out = np.zeros(blocked.shape, dtype=np.bool_)
+    mark_grown(out, blocked, kernel, 0, True)
     return out
+
+
+def mark_grown(grid: np.ndarray, blocked: np.ndarray, kernel: np.ndarray, pad: int,
+               value) -> None:
+    """``grid[c + pad] = value`` on :func:`grow_layer`'s cells, without the grown layer
+    itself (a padded potential grid's obstacles written in the dilation's pass)."""
+    if len(kernel) == 0:
+        return
+    src = np.ascontiguousarray(blocked, dtype=bool).view(np.uint8)  # no copy if it is
+    _dilate_rows(src, grid, *_kernel_rows(kernel), pad, grid.dtype.type(value))
 
 
 @numba.njit(cache=True)
