@@ -168,9 +168,10 @@ def _octile(a, b, c1, c2, slack):
 
 @numba.njit(cache=True, inline="always")
 def _put(bk, tails, q, dist, a, b):
-    t = tails[q]
-    bk[q, t] = entry(dist, a, b)
-    tails[q] = t + 1
+    uq = np.uint64(q)  # unsigned indices: no test for a negative index
+    t = tails[uq]
+    bk[uq, np.uint64(t)] = entry(dist, a, b)
+    tails[uq] = t + 1
     return t + 1
 
 
@@ -285,27 +286,28 @@ def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, 
             return RUNNING, done
         t = tails[cur] - 1
         tails[cur] = t
-        dc, x, y = entry_fields(bk[cur, t])
+        dc, x, y = entry_fields(bk[np.uint64(cur), np.uint64(t)])
         c = base + x * row + y
         popped += 1
-        if np.int64(pot[c]) != dc:
+        if np.int64(pot[np.uint64(c)]) != dc:
             continue  # stale: the cell was reached by a shorter path since
         if dc + c2 > DISTANCE_LIMIT:
             return OVERFLOW, done
         done += 1
         ns, nd = dc + c1, dc + c2
-        pe, pn, pw, ps = pot[c + row], pot[c + 1], pot[c - row], pot[c - 1]
+        pe, pn = pot[np.uint64(c + row)], pot[np.uint64(c + 1)]
+        pw, ps = pot[np.uint64(c - row)], pot[np.uint64(c - 1)]
         fe, fn, fw, fs = free_value(pe), free_value(pn), free_value(pw), free_value(ps)
         for ok, pv, off, dx, dy in ((fe, pe, row, 1, 0), (fn, pn, 1, 0, 1),
                                     (fw, pw, -row, -1, 0), (fs, ps, -1, 0, -1)):
             if ok and ns < pv:
-                pot[c + off] = ns
+                pot[np.uint64(c + off)] = ns
                 q = ((ns + _octile(x + dx, y + dy, b1, b2, slack)) >> wsh) & mask
                 hi = max(hi, _put(bk, tails, q, ns, x + dx, y + dy))
         for u, v, off, dx, dy in ((fe, fn, row + 1, 1, 1), (fn, fw, 1 - row, -1, 1),
                                   (fw, fs, -row - 1, -1, -1), (fs, fe, row - 1, 1, -1)):
             if u and v:
-                m = c + off
+                m = np.uint64(c + off)
                 pm = pot[m]
                 if free_value(pm) and nd < pm:
                     pot[m] = nd
