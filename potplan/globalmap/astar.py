@@ -196,8 +196,9 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
             cxyz[k] = (c // strides[k]) % pshape[k]
         for d in range(ndirs):
             n = c + offsets[d]
-            pn = pot[n]
-            if pn < 0 or pn == OUTSIDE or parent[n] >= CLOSED:
+            un = np.uint64(n)  # unsigned: numba tests no index for a wrap-around
+            pn = pot[un]
+            if pn < 0 or pn == OUTSIDE or parent[un] >= CLOSED:
                 continue
             if pn == UNREACHED and radius == NO_RADIUS:  # a complete wave never got here
                 continue
@@ -211,13 +212,13 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                 continue  # no shortest path through n: before the move's checks and h
             if not move_allowed(pot, c, d, tstart, tcells):
                 continue
-            if parent[n] == UNSEEN or ng < g[n]:  # g of a cell not seen is not set
-                if parent[n] == UNSEEN:
+            if parent[un] == UNSEEN or ng < g[un]:  # g of a cell not seen is not set
+                if parent[un] == UNSEEN:
                     if nseen < seen.shape[0]:
                         seen[nseen] = n
                     nseen += 1
-                g[n] = ng
-                parent[n] = d
+                g[un] = ng
+                parent[un] = d
                 fn = ng + _heuristic(pot, n, nxyz, goal, goal_xyz, dim, mcost, mcover, exact,
                                      radius, start_xyz, toward)
                 if fn < prune:
