@@ -223,8 +223,9 @@ def test_the_radix_heap_pops_in_key_order_and_the_last_pushed_of_equal_keys_firs
             assert (key, cell, payload) == (want[0], want[1], -want[1])
             held.remove(want)
             last = key
-    keys, cells = radix_heap.entries(*heap)
+    keys, cells, payloads = radix_heap.entries(*heap)
     assert sorted(zip(keys.tolist(), cells.tolist())) == sorted(held)
+    assert payloads.tolist() == [-c for c in cells.tolist()]  # each entry's own payload
 
 
 def test_a_wave_from_several_goals_toward_the_start_ends_at_the_nearest_goal():
@@ -336,10 +337,11 @@ def test_the_ring_rekey_keeps_each_live_entry_once_with_its_new_key():
     for c, d in _ring_entries(fresh, new):  # the offsets now from the new target
         assert c not in got
         got[c] = d
-    keys, cells = radix_heap.entries(*fresh.heap)
-    for k, c in zip(keys.tolist(), cells.tolist()):
+    keys, cells, offsets = radix_heap.entries(*fresh.heap)
+    for k, c, p in zip(keys.tolist(), cells.tolist(), offsets.tolist()):
         assert c not in got
         got[c] = k - toward_bound(c, new, fresh.grid_strides, fresh.grid_shape)
+        assert p == toward_ring.offset_of(c, new, fresh.grid_strides, fresh.grid_shape)
     assert got == live
     assert least == min(d + toward_bound(c, new, fresh.grid_strides, fresh.grid_shape)
                         for c, d in live.items())

@@ -136,16 +136,17 @@ def room(keys, meta, k):
 
 @numba.njit(cache=True)
 def entries(keys, cells, aux, nxt, heads, meta):
-    """Every entry, as (keys, cells) arrays, and the heap emptied (its pool kept)."""
+    """Every entry, as (keys, cells, aux) arrays, and the heap emptied (its pool kept)."""
     n = meta[COUNT]
-    ok, oc = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    ok, oc, oa = (np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64),
+                  np.empty(n, dtype=np.int64))
     m = 0
     for b in range(BUCKETS):
         s = heads[b]
         while s >= 0:
-            ok[m], oc[m] = keys[s], cells[s]
+            ok[m], oc[m], oa[m] = keys[s], cells[s], aux[s]
             m += 1
             s = nxt[s]
         heads[b] = -1
     meta[USED], meta[FREE], meta[COUNT], meta[MASK] = 0, -1, 0, 0
-    return ok[:m], oc[:m]
+    return ok[:m], oc[:m], oa[:m]

@@ -134,7 +134,7 @@ def toward_kernel(pot, keys, cells, aux, nxt, heads, meta, state, costs, offsets
 def rekey(pot, keys, cells, aux, nxt, heads, meta, old, new, strides, pshape):
     """The open list keyed by the bound ``new`` instead of ``old`` (stale entries
     dropped); returns the least new key (-1 when the list is empty)."""
-    ok, oc = entries(keys, cells, aux, nxt, heads, meta)
+    ok, oc, _ = entries(keys, cells, aux, nxt, heads, meta)
     least = np.int64(-1)
     m = 0
     for i in range(ok.shape[0]):

@@ -318,32 +318,50 @@ def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, 
             return SETTLED, done
 
 
+@numba.njit(cache=True, inline="always")
+def _costs(toward):
+    """(unit cost, diagonal cost, slack) of ``toward``'s octile bound; zeros without one
+    (:func:`_octile` is then 0)."""
+    if toward[0] == OCTILE_BOUND:
+        return toward[2], toward[3], toward[1]
+    return np.int64(0), np.int64(0), np.int64(0)
+
+
 @numba.njit(cache=True)
 def ring_rekey(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, old, new,
                strides, pshape):
     """The open list (ring and heap) keyed by the bound ``new`` instead of ``old``, stale
     entries dropped: keys within the ring's window from the least go to the ring, the
     others (and any past a full bucket) to the heap, which must have room for every
-    entry.  Sets ``state`` (F = the least key); returns the least key (-1: empty)."""
-    hk, hc = entries(keys, cells, aux, nxt, heads, meta)
+    entry.  Sets ``state`` (F = the least key); returns the least key (-1: empty).  An
+    entry's offset from the new target is its offset from the old one plus the shift
+    between the targets, so no key needs the cell's coordinates (no division)."""
+    hk, hc, hp = entries(keys, cells, aux, nxt, heads, meta)
     n = hk.shape[0] + tails.sum()
     dist, cell = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    xs, ys = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    o1, o2, oslack = _costs(old)
+    dx, dy = old[5] - new[5], old[6] - new[6]
     m = 0
     for i in range(hk.shape[0]):
-        dist[m], cell[m] = hk[i] - toward_bound(hc[i], old, strides, pshape), hc[i]
+        a, b, _ = _unpack(hp[i])
+        dist[m], cell[m] = hk[i] - _octile(a, b, o1, o2, oslack), hc[i]
+        xs[m], ys[m] = a + dx, b + dy
         m += 1
     base, row = target_base(old, strides[0]), strides[0]
     for q in range(bk.shape[0]):
         for t in range(tails[q]):
             d, a, b = entry_fields(bk[q, t])
             dist[m], cell[m] = d, base + a * row + b
+            xs[m], ys[m] = a + dx, b + dy
             m += 1
         tails[q] = 0
+    n1, n2, nslack = _costs(new)
     key = np.full(m, -1, dtype=np.int64)  # -1: stale
     least = np.int64(-1)
     for i in range(m):
         if np.int64(pot[cell[i]]) == dist[i]:
-            key[i] = dist[i] + toward_bound(cell[i], new, strides, pshape)
+            key[i] = dist[i] + _octile(xs[i], ys[i], n1, n2, nslack)
             least = key[i] if least < 0 else min(least, key[i])
     if least < 0:
         state[HEAP_MIN] = NO_RADIUS
@@ -354,12 +372,11 @@ def ring_rekey(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, o
         k = key[i]
         if k < 0:
             continue
-        q, p = (k >> wsh) & (bk.shape[0] - 1), offset_of(cell[i], new, strides, pshape)
+        q = (k >> wsh) & (bk.shape[0] - 1)
         if (k >> wsh) < b + bk.shape[0] and tails[q] < bk.shape[1]:
-            x, y, _ = _unpack(p)
-            _put(bk, tails, q, dist[i], x, y)
+            _put(bk, tails, q, dist[i], xs[i], ys[i])
         else:
-            push(keys, cells, aux, nxt, heads, meta, k, cell[i], p)
+            push(keys, cells, aux, nxt, heads, meta, k, cell[i], _pack(xs[i], ys[i], 0))
     state[F], state[BUCKET] = least, b
     state[HEAP_MIN] = _peek(keys, cells, aux, nxt, heads, meta)
     return least
