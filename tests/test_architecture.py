@@ -328,3 +328,48 @@ def test_the_judge_rule_refuses_a_planner_import_in_the_certifier():
         broken = certifier.replace("import fcl\n", "import fcl\n" + line.strip() + "\n", 1)
         assert _not_data(_potplan_imports(broken)), line
     assert _not_data(_potplan_imports(certifier)) == []
+
+
+def _compiled_without_refcounts_calls_only_likewise(module_names) -> list[str]:
+    """Functions compiled with ``_nrt=False`` (numba without reference counting: the hot
+    helpers) whose compiled callees are neither ``_nrt=False`` nor inlined at numba's IR
+    level.  Such a callee is compiled in the caller's context the first time it is
+    needed: if it allocates, that fails, or not, depending on which path compiled it
+    first (a 3D wave's re-key did, in a process that had not run a 2D wave before)."""
+    import importlib
+    import inspect
+
+    from numba.core.registry import CPUDispatcher
+
+    bad = []
+    for name in module_names:
+        module = importlib.import_module(name)
+        for attr, fn in vars(module).items():
+            if not isinstance(fn, CPUDispatcher) or fn.py_func.__module__ != name:
+                continue
+            if fn.targetoptions.get("_nrt", True):
+                continue
+            todo, seen = [fn], set()
+            while todo:
+                f = todo.pop()
+                if id(f) in seen:
+                    continue
+                seen.add(id(f))
+                tree = ast.parse(inspect.getsource(f.py_func).lstrip())
+                for node in ast.walk(tree):
+                    if not isinstance(node, ast.Call) or not isinstance(node.func, ast.Name):
+                        continue
+                    callee = f.py_func.__globals__.get(node.func.id)
+                    if not isinstance(callee, CPUDispatcher):
+                        continue
+                    opts = callee.targetoptions
+                    if opts.get("inline") == "always":
+                        todo.append(callee)  # compiled inside the caller: its callees too
+                    elif opts.get("_nrt", True):
+                        bad.append(f"{name}.{attr} -> {node.func.id}")
+    return sorted(set(bad))
+
+
+def test_functions_without_reference_counting_call_only_functions_without_it():
+    names = [n for n in MODULES if n.startswith("potplan")]
+    assert _compiled_without_refcounts_calls_only_likewise(names) == []

@@ -407,3 +407,30 @@ def test_the_kernels_source_run_as_python_does_what_the_compiled_kernels_do(
     compiled, python = run(False), run(True)
     assert np.array_equal(compiled[0], python[0])
     assert compiled[1] == python[1]
+
+
+def test_a_fresh_process_runs_the_heap_kernels_first(tmp_path):
+    """A 3D and a 2D 16-move ordered wave, with a second start (a re-key), in a process
+    with an empty numba cache that has run nothing else: the order kernels are first
+    compiled in must not matter (plain OMPL code calls no warm-up)."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np\n"
+        "from potplan import PotentialField\n"
+        "from potplan.globalmap.potentials import WaveOrder\n"
+        "for shape, k in (((6, 6, 6), 26), ((9, 9), 16)):\n"
+        "    f = PotentialField.from_occupancy(np.zeros(shape, bool), k,\n"
+        "                                      order=WaveOrder.TOWARD)\n"
+        "    goal = f.spec.flat(tuple(s - 1 for s in shape))\n"
+        "    for start in ((0,) * len(shape), (1,) * len(shape)):\n"
+        "        f.potentials(goal, until=[f.spec.flat(start)])\n"
+        "        assert f.shortest_cells(f.spec.flat(start), goal)\n"
+        "print('ok')\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, cwd=str(Path(__file__).resolve().parents[1]), timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip() == "ok"

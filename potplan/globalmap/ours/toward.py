@@ -130,7 +130,7 @@ def toward_kernel(pot, keys, cells, aux, nxt, heads, meta, state, costs, offsets
     return EXHAUSTED, done
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True)  # it allocates (entries): reference counting stays on
 def rekey(pot, keys, cells, aux, nxt, heads, meta, old, new, strides, pshape):
     """The open list keyed by the bound ``new`` instead of ``old`` (stale entries
     dropped); returns the least new key (-1 when the list is empty)."""
