@@ -143,16 +143,20 @@ def _exact_part(pot, n, xyz, radius, toward):
 
 
 @numba.njit(cache=True, _nrt=False)
-def _heuristic(pot, n, xyz, goal, goal_xyz, dim, cost, cover, exact, radius, start_xyz,
-               toward):
-    """h of cell ``n`` at padded coordinates ``xyz`` (module docstring; ``search``)."""
-    if exact:  # distances in the wave's units (DistanceWave): the potential, capped
-        h, settled = _exact_part(pot, n, xyz, radius, toward)
-        if goal >= 0:  # among equal f, prefer cells near the straight line (< 1/2 unit)
-            h += _line_offset(xyz, start_xyz, goal_xyz, dim)
-        if toward[0] != 0 and not settled:  # and (ordered wave) settled cells first (+1/2)
-            h += 0.5
-        return h
+def _exact_fraction(settled, xyz, goal, goal_xyz, dim, start_xyz, toward):
+    """The fraction h adds to :func:`_exact_part` (below 1): among equal ``f``, cells
+    near the straight line first (< 1/2 unit) and, with the ordered wave, settled cells
+    first (+1/2 for the others)."""
+    h = _line_offset(xyz, start_xyz, goal_xyz, dim) if goal >= 0 else 0.0
+    if toward[0] != 0 and not settled:
+        h += 0.5
+    return h
+
+
+@numba.njit(cache=True, _nrt=False)
+def _moves_heuristic(pot, n, xyz, goal, goal_xyz, dim, cost, cover):
+    """h of cell ``n`` at padded coordinates ``xyz`` over the paper's wavefront (module
+    docstring)."""
     if goal < 0:  # several goal cells (potential 0): the potential's bound alone
         return lp_bound(float(pot[n]), 0.0, cost, cover)
     d2 = 0.0
@@ -170,7 +174,8 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                  mcost, mcover, exact, radius, start_xyz, toward, prune, budget):
     """Expand up to ``budget`` cells.  Returns (status, hsize, nseen, expanded, cell).
 
-    A neighbour whose ``f`` is ``prune`` or more is not pushed (``inf``: every one is).
+    A neighbour whose ``f`` is ``prune`` or more is not pushed (``inf``: every one is;
+    only distances are pruned).
 
     ``goal`` is the goal cell, or -1 for "any cell of potential 0" (several goals);
     ``cell`` is the goal cell reached when status is FOUND.  ``exact``, ``radius`` and
@@ -207,9 +212,12 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
             for k in range(3):
                 nxyz[k] = cxyz[k] + steps[d, k]
             ng = g[c] + lengths[d]
-            # h's fraction is below 1: f >= prune (an integer) iff its integer part is
-            if exact and ng + _exact_part(pot, n, nxyz, radius, toward)[0] >= prune:
-                continue  # no shortest path through n: before the move's checks and h
+            h, settled = 0.0, True
+            if exact:  # distances: the potential, capped (module docstring; ``search``)
+                h, settled = _exact_part(pot, n, nxyz, radius, toward)
+                # h's fraction is below 1: f >= prune (an integer) iff its integer part is
+                if ng + h >= prune:
+                    continue  # no shortest path through n: before the move's checks
             if not move_allowed(pot, c, d, tstart, tcells):
                 continue
             if parent[un] == UNSEEN or ng < g[un]:  # g of a cell not seen is not set
@@ -219,10 +227,11 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
                     nseen += 1
                 g[un] = ng
                 parent[un] = d
-                fn = ng + _heuristic(pot, n, nxyz, goal, goal_xyz, dim, mcost, mcover, exact,
-                                     radius, start_xyz, toward)
-                if fn < prune:
-                    hsize = _push(hf, hg, hi, hsize, fn, ng, n)
+                if exact:
+                    h += _exact_fraction(settled, nxyz, goal, goal_xyz, dim, start_xyz, toward)
+                else:
+                    h = _moves_heuristic(pot, n, nxyz, goal, goal_xyz, dim, mcost, mcover)
+                hsize = _push(hf, hg, hi, hsize, ng + h, ng, n)
     return (RUNNING if hsize > 0 else EXHAUSTED), hsize, nseen, done, -1
 
 

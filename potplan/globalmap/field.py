@@ -153,8 +153,8 @@ class PotentialField:
         t0 = time.perf_counter()
         if self.goal_cell != goal or self._wave is None:
             self._wave = None
-            pot, self._unused = (self._unused, None) if self._unused is not None else \
-                (self.fresh_potentials(), None)
+            pot = self._unused if self._unused is not None else self.fresh_potentials()
+            self._unused = None  # an owned template serves the first wave only
             if np.any(pot[np.atleast_1d(goal)] != UNREACHED):
                 self.pot = None
                 raise ValueError("the goal cell is not a free cell inside the workspace")

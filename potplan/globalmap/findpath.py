@@ -54,29 +54,24 @@ _BLOCK = {d: [tuple(int(x) for x in off) for off in itertools.product((-1, 0, 1)
           for d in (2, 3)}
 
 
-def _candidates(field_: PotentialField, q) -> list[int]:
-    """Flat cells to join a state to: its own cell, then its neighbours by distance."""
+def _candidates(field_: PotentialField, q):
+    """Flat cells to join a state to: its own cell, then its neighbours by distance
+    (computed only when the own cell is not taken)."""
     spec = field_.spec
     own = spec.cell_of(q)
+    yield spec.flat(own)
     cells = []
     for off in _BLOCK[spec.dim]:
         c = tuple(o + d for o, d in zip(own, off))
-        if all(0 <= c[k] < spec.shape[k] for k in range(spec.dim)):
+        if c != own and all(0 <= c[k] < spec.shape[k] for k in range(spec.dim)):
             cells.append(c)
-    cells.sort(key=lambda c: (c != own, math.dist(spec.center_of(c), q)))
-    return [spec.flat(c) for c in cells]
+    cells.sort(key=lambda c: math.dist(spec.center_of(c), q))
+    yield from (spec.flat(c) for c in cells)
 
 
 def _join(field_: PotentialField, q, checker, usable, candidates=None) -> int | None:
     """The cell a state joins the grid at: certified segment, usable potential."""
-    spec = field_.spec
-    if candidates is None:  # its own cell first, the others (sorted) only if it fails
-        own = spec.cell_of(q)
-        c = spec.flat(own)
-        if usable(c) and checker.segment_free(q, spec.center_of(own)):
-            return c
-        candidates = _candidates(field_, q)[1:]
-    for c in candidates:
+    for c in _candidates(field_, q) if candidates is None else candidates:
         if usable(c) and checker.segment_free(q, field_.spec.center_of(field_.spec.unflat(c))):
             return c
     return None
@@ -170,7 +165,7 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     goal_cell = next(iter(goal_of_cell)) if len(goal_of_cell) == 1 else -1  # -1: any goal
     # the wave stops once the cells the start may join are settled (exact potentials;
     # the descent rule reads potentials all the way, so it waits for the whole wave)
-    joins = _candidates(field_, start)
+    joins = list(_candidates(field_, start))
     until = () if mode == "descent" else joins
     # a wave ordered toward the start (ours) settles the start's own cell first and the
     # cells behind it only after a lens around the path: the others when that one fails

@@ -300,33 +300,37 @@ class RasterChecker:
 
     def segment_free(self, a, b) -> bool:
         self.segment_checks += 1
-        for q in (a, b):
-            if not (self._box[0] - 1e-12 <= q[0] <= self._box[2] + 1e-12 and
-                    self._box[1] - 1e-12 <= q[1] <= self._box[3] + 1e-12):
-                return False
-        return not _swept_hits(self.blocked, self.lo[0], self.lo[1], self.cell, self._hull,
-                               float(a[0]), float(a[1]), float(b[0]), float(b[1]), self.tol)
+        return not _segment_blocked(self.blocked, self.lo[0], self.lo[1], self.cell,
+                                    self._hull, self._box, float(a[0]), float(a[1]),
+                                    float(b[0]), float(b[1]), self.tol)
 
     def first_blocked(self, a, b) -> int:
         """The first ``k`` whose segment ``a[k] -> b[k]`` is not free (-1: all are free),
         in one compiled call; counted as the segment checks made one by one up to it."""
         a, b = (np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1, 2)) for x in (a, b))
         k = _first_blocked(self.blocked, self.lo[0], self.lo[1], self.cell, self._hull,
-                           np.asarray(self._box, dtype=float), a, b, self.tol)
+                           self._box, a, b, self.tol)
         self.segment_checks += len(a) if k < 0 else k + 1
         return k
 
 
 @numba.njit(cache=True)
+def _segment_blocked(blocked, x0, y0, h, hull, box, ax, ay, bx, by, tol):
+    """Not :meth:`RasterChecker.segment_free`: an end outside the box ``(x0, y0, x1,
+    y1)`` (1e-12 slack), or the swept robot overlaps a blocked cell."""
+    for qx, qy in ((ax, ay), (bx, by)):
+        if not (box[0] - 1e-12 <= qx <= box[2] + 1e-12 and
+                box[1] - 1e-12 <= qy <= box[3] + 1e-12):
+            return True
+    return _swept_hits(blocked, x0, y0, h, hull, ax, ay, bx, by, tol)
+
+
+@numba.njit(cache=True)
 def _first_blocked(blocked, x0, y0, h, hull, box, a, b, tol):
-    """:meth:`RasterChecker.segment_free` of each segment in turn, the first failing one's
-    index returned (-1: none)."""
+    """The first segment ``a[k] -> b[k]`` :func:`_segment_blocked` (-1: none)."""
     for k in range(a.shape[0]):
-        for q in (a[k], b[k]):
-            if not (box[0] - 1e-12 <= q[0] <= box[2] + 1e-12 and
-                    box[1] - 1e-12 <= q[1] <= box[3] + 1e-12):
-                return k
-        if _swept_hits(blocked, x0, y0, h, hull, a[k, 0], a[k, 1], b[k, 0], b[k, 1], tol):
+        if _segment_blocked(blocked, x0, y0, h, hull, box, a[k, 0], a[k, 1], b[k, 0],
+                            b[k, 1], tol):
             return k
     return -1
 

@@ -236,6 +236,21 @@ def _next_bucket(tails, meta, state, b, wsh):
     return b
 
 
+@numba.njit(cache=True, inline="always")
+def _costs(toward):
+    """(unit cost, diagonal cost, slack) of ``toward``'s octile bound; zeros without one
+    (:func:`_octile` is then 0)."""
+    if toward[0] == OCTILE_BOUND:
+        return toward[2], toward[3], toward[1]
+    return np.int64(0), np.int64(0), np.int64(0)
+
+
+@numba.njit(cache=True, _nrt=False)
+def _heap_least(meta, state):
+    """The heap's least key, NO_RADIUS when it is empty."""
+    return state[HEAP_MIN] if meta[COUNT] > 0 else np.int64(NO_RADIUS)
+
+
 @numba.njit(cache=True)
 def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, c1, c2, row,
                 toward, strides, pshape, targets, budget):
@@ -260,21 +275,21 @@ def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, 
         return SETTLED, done
     # the heap's count and least key change only in _spill and _next_bucket: kept in
     # registers, not reloaded after every store to the ring
-    spill_below = state[HEAP_MIN] if meta[COUNT] > 0 else np.int64(NO_RADIUS)
+    spill_below = _heap_least(meta, state)
     while True:
         cur = b & mask
         if spill_below < (b + 1) << wsh:
             if not _spill(pot, bk, tails, cur, (b + 1) << wsh, keys, cells, aux, nxt, heads,
                           meta, state, b1, b2, slack):
                 return GROW, done  # the bucket is full
-            spill_below = state[HEAP_MIN] if meta[COUNT] > 0 else np.int64(NO_RADIUS)
+            spill_below = _heap_least(meta, state)
             hi = max(hi, tails[cur])
             continue
         if tails[cur] == 0:  # the lowest bucket is empty: the next one becomes the lowest
             b = _next_bucket(tails, meta, state, b, wsh)
             if b < 0:
                 return EXHAUSTED, done
-            spill_below = state[HEAP_MIN] if meta[COUNT] > 0 else np.int64(NO_RADIUS)
+            spill_below = _heap_least(meta, state)
             if targets_final(pot, targets, toward, strides, pshape, state[F]):
                 return SETTLED, done
             continue
@@ -316,15 +331,6 @@ def ring_kernel(pot, bk, tails, keys, cells, aux, nxt, heads, meta, state, wsh, 
         if c == one and _target_closed(pot, bk, tails, cur, state, base, row, dc, x, y, b1, b2,
                                        slack):
             return SETTLED, done
-
-
-@numba.njit(cache=True, inline="always")
-def _costs(toward):
-    """(unit cost, diagonal cost, slack) of ``toward``'s octile bound; zeros without one
-    (:func:`_octile` is then 0)."""
-    if toward[0] == OCTILE_BOUND:
-        return toward[2], toward[3], toward[1]
-    return np.int64(0), np.int64(0), np.int64(0)
 
 
 @numba.njit(cache=True)
