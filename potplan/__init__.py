@@ -28,10 +28,24 @@ _moved.install()
 
 __version__ = "0.1.0"
 
-from .config import PotentialAStarConfig  # noqa: E402
-from .globalmap.findpath import FindPathResult, find_path  # noqa: E402
-from .globalmap.pipeline import PlanningGeometry, PotentialField  # noqa: E402
-from .planner import PotentialAStar  # noqa: E402
+from typing import TYPE_CHECKING  # noqa: E402
+
+if TYPE_CHECKING:  # the names as type checkers and the API reference see them
+    from .config import PotentialAStarConfig
+    from .globalmap.findpath import FindPathResult, find_path
+    from .globalmap.pipeline import PlanningGeometry, PotentialField
+    from .planner import PotentialAStar
+
+#: the package's public names and the modules they live in: imported on first use (PEP 562),
+#: so ``import potplan.errors`` or ``potplan.problem`` does not load numba and the kernels
+_PUBLIC = {
+    "FindPathResult": "potplan.globalmap.findpath",
+    "PlanningGeometry": "potplan.globalmap.pipeline",
+    "PotentialAStar": "potplan.planner",
+    "PotentialAStarConfig": "potplan.config",
+    "PotentialField": "potplan.globalmap.pipeline",
+    "find_path": "potplan.globalmap.findpath",
+}
 
 __all__ = [
     "FindPathResult",
@@ -41,3 +55,18 @@ __all__ = [
     "PotentialField",
     "find_path",
 ]
+
+
+def __getattr__(name: str):
+    """A public name, its module imported on first use."""
+    import importlib
+
+    if name not in _PUBLIC:
+        raise AttributeError(f"module 'potplan' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_PUBLIC[name]), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_PUBLIC))

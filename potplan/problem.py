@@ -27,11 +27,12 @@ from __future__ import annotations
 import enum
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
-from .globalmap.pipeline import PlanningGeometry
+if TYPE_CHECKING:  # the seam loads no kernels: scene readers and reports import it
+    from .globalmap.pipeline import PlanningGeometry
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,7 @@ class Problem:
     Examples
     --------
     >>> import numpy as np
+    >>> from potplan.globalmap.pipeline import PlanningGeometry
     >>> geo = PlanningGeometry((np.array([[4.0, 0], [6, 0], [6, 8], [4, 8]]),),
     ...                        np.array([[-0.2, -0.2], [0.2, -0.2], [0.2, 0.2], [-0.2, 0.2]]),
     ...                        (0.0, 0.0), (10.0, 10.0))

@@ -15,11 +15,23 @@ descent rule, and the local map of
 search) with a moving obstacle in view.  ``tests/test_warm.py`` proves the coverage: with
 an empty cache, after :func:`warm_up`, one solve of each scene kind adds no signature to
 any dispatcher.
+
+A complete :func:`warm_up` leaves a stamp beside numba's cache of the kernels
+(:func:`cache_is_warm`): numba's and Python's versions and the size and modification
+time of every potplan source, what numba's own cache checks per file.  While the stamp
+matches, :func:`start_warm_up` starts no process (ours: a sweep of a warm install then
+waits for no compiler process).  A stamp that lies (part of the cache deleted by hand)
+costs only the overlap: the caller's own :func:`warm_up` compiles what is missing, still
+before any timed run.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import os
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -35,7 +47,7 @@ from .globalmap.pipeline import (
 from .globalmap.potentials import Potentials, WaveOrder
 from .problem import Observation
 
-__all__ = ["start_warm_up", "warm_up"]
+__all__ = ["cache_is_warm", "start_warm_up", "warm_up"]
 
 _WARM = False
 _SQUARE = np.array([[-0.4, -0.4], [0.4, -0.4], [0.4, 0.4], [-0.4, 0.4]])
@@ -53,6 +65,7 @@ def warm_up() -> None:
     _warm_local_maps()
     _warm_direct()
     _WARM = True
+    _write_stamp()
 
 
 def _warm_direct() -> None:
@@ -64,14 +77,80 @@ def _warm_direct() -> None:
                [neighbourhood(d, 3) for d in (6, 18, 26)])
 
 
+_STAMP = "potplan-warm-up.stamp"
+
+
+def sources_stamp(root: Path = Path(__file__).parent) -> str:
+    """A digest of numba's and Python's versions and the relative path, size and
+    modification time of every ``.py`` file under ``root`` (potplan's sources)."""
+    import numba
+
+    digest = hashlib.sha256(f"{numba.__version__} {sys.version}\n".encode())
+    for path in sorted(root.rglob("*.py")):
+        st = path.stat()
+        digest.update(f"{path.relative_to(root)} {st.st_size} {st.st_mtime_ns}\n".encode())
+    return digest.hexdigest()
+
+
+def _stamp_file() -> Path | None:
+    """The stamp's place: numba's cache folder of :mod:`potplan.globalmap`'s kernels (in
+    the tree, or under ``NUMBA_CACHE_DIR``), so that deleting that cache deletes it; None
+    if numba does not say where it caches."""
+    from .globalmap.field import _reset
+
+    folder = getattr(getattr(_reset, "_cache", None), "_cache_path", None)
+    return Path(folder) / _STAMP if folder else None
+
+
+def cache_is_warm() -> bool:
+    """Whether a complete :func:`warm_up` stamped numba's cache for these sources."""
+    stamp = _stamp_file()
+    try:
+        return stamp is not None and stamp.read_text() == sources_stamp()
+    except OSError:
+        return False
+
+
+def _write_stamp() -> None:
+    """Stamp the cache after a complete warm-up (atomically; a read-only cache folder
+    keeps no stamp, and sweeps then start the warm-up process as before)."""
+    stamp = _stamp_file()
+    if stamp is None or cache_is_warm():
+        return
+    tmp = stamp.with_name(f"{stamp.name}.{os.getpid()}")
+    try:
+        tmp.write_text(sources_stamp())
+        os.replace(tmp, stamp)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+
+
+class _Finished:
+    """What :func:`start_warm_up` returns when the cache is warm: the handle of a
+    warm-up that has ended well (``poll``, ``wait`` and ``kill`` as a ``Popen``'s)."""
+
+    returncode = 0
+
+    def poll(self) -> int:
+        return 0
+
+    def wait(self, timeout: float | None = None) -> int:
+        return 0
+
+    def kill(self) -> None:
+        pass
+
+
 def start_warm_up():
     """Compile (or load) the kernels into numba's cache in another process, now: a caller
     with other work first (a sweep loading its scenes) overlaps the compilation with it,
     then calls ``.wait()`` on the returned handle and :func:`warm_up`, which then only
-    loads the cache.  Returns a ``subprocess.Popen`` (its output discarded)."""
+    loads the cache.  Returns a ``subprocess.Popen`` (its output discarded), or, when
+    :func:`cache_is_warm`, a handle of a warm-up already finished (no process)."""
     import subprocess
-    import sys
 
+    if cache_is_warm():
+        return _Finished()
     return subprocess.Popen([sys.executable, "-c", "from potplan.warm import warm_up; "
                              "warm_up()"], stdin=subprocess.DEVNULL,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

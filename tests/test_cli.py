@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+
 import pytest
 
-from support import REPO, assert_clean, bench
+from support import REPO, assert_clean, bench, cli_env
 
 
 @pytest.mark.parametrize("cmd", [[], ["check"], ["show"], ["plan"]])
@@ -118,3 +122,25 @@ def test_malformed_scene_in_plan(tmp_path):
 def test_bad_option_value():
     out = bench("plan", "scenes/basic/wall.yaml", "--time-limit", "-3")
     assert out.returncode == 2 and "must be a positive number" in out.stderr
+
+
+HEAVY = ("numba", "ompl", "matplotlib", "scipy", "pandas", "fcl", "potplan.globalmap")
+
+
+def test_the_parser_and_the_scene_readers_load_no_planner_kernel_or_plotting():
+    """``benchmark --help``, ``check`` and bad input answer without importing numba,
+    OMPL or matplotlib: what they need (the parser, the scene readers, the error types,
+    the planner's seam) stays light, and the package's names load on first use."""
+    probe = ("import json, sys\n"
+             "import benchmarks.cli.main as m, benchmarks.world.loader, potplan.problem\n"
+             "m.build_parser()\n"
+             f"print(json.dumps([k for k in {HEAVY!r} if k in sys.modules]))\n"
+             "import potplan\n"
+             "print(potplan.PotentialAStar.__module__, sorted(potplan.__all__) == "
+             "sorted(n for n in dir(potplan) if n in potplan.__all__))\n")
+    out = subprocess.run([sys.executable, "-c", probe], cwd=REPO, env=cli_env(),
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    loaded, names = out.stdout.splitlines()
+    assert json.loads(loaded) == []
+    assert names == "potplan.planner True"

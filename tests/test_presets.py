@@ -22,7 +22,7 @@ from benchmarks.cli.presets import (
     runs_per_scene,
     uses_seed,
 )
-from benchmarks.cli.run import collect_scenes
+from benchmarks.cli.sweep import collect_scenes
 from benchmarks.harness.records import RunSpec
 from benchmarks.world.scenesets import resolve, set_names
 

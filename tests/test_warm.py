@@ -42,8 +42,13 @@ PROBE = textwrap.dedent("""
                     out[name] = sorted(map(str, value.signatures))
         return out
 
-    from potplan.warm import warm_up
+    import subprocess
+    from potplan.warm import cache_is_warm, start_warm_up, warm_up
+    cold = cache_is_warm()  # an empty cache: no stamp
     warm_up()
+    warm = cache_is_warm()
+    handle = start_warm_up()  # warm: no process started
+    started = isinstance(handle, subprocess.Popen)
     before = signatures()
     from baselines import registry
     from benchmarks.harness.execute import execute
@@ -65,7 +70,8 @@ PROBE = textwrap.dedent("""
             if new:
                 added[f"{scene} {planner}"] = new
             before = after
-    print(json.dumps({"planners": grid, "statuses": statuses, "added": added}))
+    print(json.dumps({"planners": grid, "statuses": statuses, "added": added,
+                      "stamp": [cold, warm, started, handle.wait()]}))
 """)
 
 
@@ -89,9 +95,29 @@ def test_warm_up_compiles_every_signature_the_scene_kinds_meet(tmp_path):
     # every planner on every scene it applies to: potplan-se2 on the rotating robot only,
     # the others on the rest
     assert len(result["statuses"]) == (len(scenes) - 1) * (len(result["planners"]) - 1) + 1
+    # the complete warm-up stamped the empty cache, and a sweep's warm-up then starts no
+    # process
+    assert result["stamp"] == [False, True, False, 0]
     assert result["added"] == {}, "compiled inside a timed run: " + json.dumps(
         result["added"], indent=1)[:3000]
     # the probe really drove them to the goal (a run that fails early meets few kernels;
     # under the loop's robot model the paper's local map collides on the way in
     # one-crosser: it counts, it drove all the way)
     assert all(s == "solved" for s in result["statuses"].values()), result["statuses"]
+
+
+def test_the_warm_up_stamp_changes_with_any_source_and_only_with_sources(tmp_path):
+    from potplan.warm import sources_stamp
+
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "a.py").write_text("x = 1\n")
+    (tmp_path / "b.py").write_text("y = 2\n")
+    first = sources_stamp(tmp_path)
+    assert sources_stamp(tmp_path) == first
+    (tmp_path / "notes.txt").write_text("not a source")
+    assert sources_stamp(tmp_path) == first
+    (tmp_path / "pkg" / "a.py").write_text("x = 10\n")  # an edited kernel module
+    edited = sources_stamp(tmp_path)
+    assert edited != first
+    (tmp_path / "pkg" / "c.py").write_text("")  # a new module
+    assert sources_stamp(tmp_path) not in (first, edited)

@@ -22,6 +22,8 @@ from . import run as run_cmd
 COMMANDS = {"run": run_cmd, "report": report, "list": list_cmd, "replay": replay,
             "check": check, "show": show, "plan": plan, "arena": arena,
             "train-ga": train_ga}
+#: commands that draw nothing: they answer without importing matplotlib
+NO_DRAWING = frozenset({"check", "list", "arena", "train-ga"})
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -41,13 +43,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; returns the exit code (0 ok, 1 no result, 2 bad input)."""
-    import matplotlib
-
-    matplotlib.use("Agg")  # the CLI draws to files only; libraries never pick a backend
-    # names from scenes and results folders are drawn as text, never parsed as mathtext
-    matplotlib.rcParams["text.parse_math"] = False
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command not in NO_DRAWING:
+        _configure_matplotlib()
     from ..world.ompl_setup import set_ompl_verbosity
 
     set_ompl_verbosity(args.verbose)
@@ -66,6 +65,14 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+
+
+def _configure_matplotlib() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")  # the CLI draws to files only; libraries never pick a backend
+    # names from scenes and results folders are drawn as text, never parsed as mathtext
+    matplotlib.rcParams["text.parse_math"] = False
 
 
 def entry() -> None:

@@ -1,18 +1,17 @@
-"""``benchmark plan SCENE --planner NAME``: plan once, certify the path, draw it."""
+"""``benchmark plan SCENE --planner NAME``: plan once, certify the path, draw it.
+
+OMPL, the planners and matplotlib are imported when the command runs, not when the
+parser is built (``benchmark --help`` and bad input answer without loading them).
+"""
 
 from __future__ import annotations
 
 import time
 
-from ompl import util as ou
-
 from baselines import registry
 from potplan.problem import report_of
 
 from ..errors import UsageError
-from ..world.draw import draw_path, draw_scene, new_figure, save_figure
-from ..world.ompl_setup import OmplStatus, make_setup, path_states
-from ..world.problem import scene_problem
 from ._common import (
     load_one,
     load_plugins,
@@ -47,6 +46,11 @@ def add_parser(sub, name: str) -> None:
 
 
 def run(args) -> int:
+    from ompl import util as ou
+
+    from ..world.ompl_setup import OmplStatus, make_setup, path_states
+    from ..world.problem import scene_problem
+
     ou.RNG.setSeed(args.seed)  # before OMPL creates any generator
     load_plugins(read_plugins(args.plugin))
     spec = registry.get(args.planner)
@@ -97,11 +101,18 @@ def run(args) -> int:
             else "NO: a segment collides under the exact swept check"
         print(f"certified  {verdict}")
     if out is not None:
-        fig, ax = new_figure(scene)
-        draw_scene(ax, scene)
-        if states:
-            draw_path(ax, states, label=f"{spec.name} ({status.value})", scene=scene)
-            ax.legend(loc="upper right", fontsize=7)
-        save_figure(fig, out)
+        _draw(out, scene, states, f"{spec.name} ({status.value})")
         print(f"wrote      {out}")
     return 0 if certified else 1
+
+
+def _draw(out, scene, states, label: str) -> None:
+    """The scene and the path (if any) to the PNG ``out``."""
+    from ..world.draw import draw_path, draw_scene, new_figure, save_figure
+
+    fig, ax = new_figure(scene)
+    draw_scene(ax, scene)
+    if states:
+        draw_path(ax, states, label=label, scene=scene)
+        ax.legend(loc="upper right", fontsize=7)
+    save_figure(fig, out)

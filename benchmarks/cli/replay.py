@@ -8,7 +8,6 @@ from baselines import registry
 
 from ..errors import UsageError
 from ..harness.folder import check_plugins, plugins_of, read_meta
-from ..harness.isolation import run_many
 from ..harness.records import RunSpec
 from ..harness.store import ResultStore
 from ._common import load_plugins, output_path, plugin_argument, read_plugins
@@ -34,6 +33,8 @@ def add_parser(sub, name: str) -> None:
 
 def run(args) -> int:
     from pathlib import Path
+
+    from ..harness.isolation import run_many  # the planners and kernels: only to re-run
 
     meta = read_meta(args.out)  # data only: the plugins it names are not imported
     recorded = plugins_of(meta)

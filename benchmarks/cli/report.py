@@ -8,7 +8,6 @@ from pathlib import Path
 
 from ..errors import UsageError
 from ..harness.store import runs_path
-from ..report import write_report
 from ..report.intake import reading_lines
 
 
@@ -26,6 +25,8 @@ def add_parser(sub, name: str) -> None:
 
 
 def run(args) -> int:
+    from ..report import write_report  # matplotlib: only when a report is written
+
     folder = Path(args.folder)
     if runs_path(folder) is None:
         raise UsageError(f"{folder}: no runs.jsonl (run `benchmark run --out {folder}` first)")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from ..world.draw import draw_scene, new_figure, save_figure
 from ._common import load_one, output_path
 
 
@@ -19,6 +18,8 @@ def add_parser(sub, name: str) -> None:
 
 
 def run(args) -> int:
+    from ..world.draw import draw_scene, new_figure, save_figure  # matplotlib: only to draw
+
     out = output_path(args.output)
     scene = load_one(args.scene)
     fig, ax = new_figure(scene)

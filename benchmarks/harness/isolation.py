@@ -17,7 +17,6 @@ runs one after another in long-lived workers instead (:mod:`benchmarks.harness.w
 
 from __future__ import annotations
 
-import enum
 import faulthandler
 import gc
 import os
@@ -30,7 +29,7 @@ from dataclasses import dataclass, field
 
 from .child import lost_record, record_line, write_all
 from .execute import preload, preload_planners, warm_scene
-from .records import RunRecord, RunSpec
+from .records import Isolation, RunRecord, RunSpec  # noqa: F401 (Isolation re-exported)
 
 #: where this process's runs run (a record's ``host``; the sweep's machine is in its meta,
 #: but on a cluster each run's worker may be another machine)
@@ -100,17 +99,6 @@ def _reap(zombies: list, block: bool = False) -> None:
             zombies.remove(pid)
 
 
-class Isolation(str, enum.Enum):
-    """How runs are separated from each other (``benchmark run --isolation``)."""
-
-    #: a fresh child forked for every run (default): nothing of one run reaches the next
-    RUN = "run"
-    #: ``--jobs`` long-lived forked workers run one run after another (ours, for corpora of
-    #: short runs: no fork, teardown and copy-on-write faults per run); each run is seeded
-    #: before it creates its OMPL objects, as in a fresh child, and a run that crashes,
-    #: hangs or exhausts memory ends its worker, which is replaced
-    #: (:mod:`benchmarks.harness.workers`)
-    WORKER = "worker"
 
 
 def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None,

@@ -355,3 +355,16 @@ class RunRecord:
         for k, v in d.items():
             put(rec, k, v)
         return rec
+
+
+class Isolation(str, enum.Enum):
+    """How runs are separated from each other (``benchmark run --isolation``)."""
+
+    #: a fresh child forked for every run (default): nothing of one run reaches the next
+    RUN = "run"
+    #: ``--jobs`` long-lived forked workers run one run after another (ours, for corpora of
+    #: short runs: no fork, teardown and copy-on-write faults per run); each run is seeded
+    #: before it creates its OMPL objects, as in a fresh child, and a run that crashes,
+    #: hangs or exhausts memory ends its worker, which is replaced
+    #: (:mod:`benchmarks.harness.workers`)
+    WORKER = "worker"

@@ -10,6 +10,14 @@ May import: :mod:`benchmarks.harness` (records, store), :mod:`benchmarks.world`
 :mod:`benchmarks.cli`.
 """
 
-from .render import write_report
-
 __all__ = ["write_report"]
+
+
+def __getattr__(name: str):
+    """``write_report``, imported on first use: :mod:`.analysis` and :mod:`.stats` load
+    without matplotlib (``benchmark run`` prints its summary through them)."""
+    if name != "write_report":
+        raise AttributeError(f"module 'benchmarks.report' has no attribute {name!r}")
+    from .render import write_report
+
+    return write_report
