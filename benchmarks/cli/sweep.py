@@ -83,8 +83,8 @@ def build_specs(sources, planners, args, identity: dict) -> list[RunSpec]:
     return specs
 
 
-def print_summary(records) -> None:
-    rows = summary_rows(records)
+def print_summary(rows) -> None:
+    """The summary table of ``summary_rows``' rows, one line per set and planner."""
     w = max([20] + [len(row.planner) for _, row in rows])
     print(f"{'set':10s} {'planner':{w}s} {'runs':>5s} {'success':>8s} {'compute s':>9s} "
           f"{'len ratio':>10s} {'(n)':>5s}")
@@ -121,25 +121,28 @@ def _run_on_cluster(args, todo, scenes: dict, on_record) -> None:
 def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
     """The sweep's tables, OMPL logs, report and summary from its stored runs, each read
     from the store as it writes: one read without paths streams the tables and indexes
-    the logs, which then hold one scene's runs at a time; the report reads paths only
-    for what it draws."""
+    the logs, which then hold one scene's runs at a time, and gives the summary's rows
+    (printed last); the report reads paths only for what it draws."""
     wanted = {s.run_id for s in specs}
     logs = LogIndex()
+    read: list = []
 
-    def runs(index=None):
+    def runs():
         for place, r in store.locate(lite=True):
             if r.run_id in wanted:
-                if index is not None:
-                    index.add(place, r)
+                logs.add(place, r)
+                read.append(r)
                 yield r
 
-    stored = write_tables(runs(logs), out, meta)
+    stored = write_tables(runs(), out, meta)
+    rows = summary_rows(read)
+    read.clear()
     logs.write(store, out, meta, {src.id: scene for src, scene in sources})
     from ..report import write_report
     from .report import print_reading
 
     html_path, _ = write_report(out, on_reading=print_reading)
-    print_summary(runs())
+    print_summary(rows)
     print(f"{stored} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
           f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
 

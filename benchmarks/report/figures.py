@@ -44,8 +44,10 @@ def cdf_steps(ts: list[float], n: int, most: int = 400) -> tuple[list, list]:
     return xs, (k / max(1, n)).tolist()
 
 
-def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str]]:
-    """(title, SVG data URI) of each plot of one scene set, planners in ``order``."""
+def set_plots(records: list[RunRecord], order: list[str], loaded=()) -> list[tuple[str, str]]:
+    """(title, SVG data URI) of each plot of one scene set, planners in ``order``;
+    ``loaded``: the set's (scene, records) as :func:`scenes_of` gives them (the scene
+    sizes are read from them: a corpus's scenes are loaded once per report)."""
     out = []
     by = {p: [r for r in records if r.planner == p] for p in order}
     fig = Figure(figsize=(15, max(3, 0.28 * len(order) + 1)))
@@ -93,7 +95,7 @@ def set_plots(records: list[RunRecord], order: list[str]) -> list[tuple[str, str
     axes[0].set_ylabel("fraction of runs solved")
     out.append(("Solved runs against compute time (cumulative, as Planner Arena draws it; "
                 "a reactive planner's simulated sensing excluded)", svg_uri(fig)))
-    sizes = scene_sizes(records)
+    sizes = scene_sizes(loaded)
     if len(set(sizes.values())) >= 3:
         fig, axes = _group_axes(groups, sharey=True)
         for ax, (title, planners) in zip(axes, groups):
@@ -159,15 +161,19 @@ def _panel(ax, title: str, xlabel: str) -> None:
                   frameon=False)
 
 
-def scene_sizes(records: list[RunRecord]) -> dict[str, int]:
-    """Size of each scene of the records: obstacle vertices plus blocked grid cells."""
+def scene_sizes(loaded) -> dict[str, int]:
+    """Size of each scene of ``loaded`` ((scene, records) pairs): obstacle vertices plus
+    blocked grid cells."""
     from ..world.scene import shape_points
 
-    out = {}
-    for scene, _ in scenes_of(records):
+    out, blocked = {}, {}  # blocked cells by grid: a map's scenarios share their grid
+    for scene, _ in loaded:  # (``loaded`` holds every grid: no id is reused meanwhile)
         n = sum(len(shape_points(o)) for o in scene.obstacles)
         if scene.grid is not None:
-            n += int(scene.grid.blocked().sum())
+            g = id(scene.grid)
+            if g not in blocked:
+                blocked[g] = int(scene.grid.blocked().sum())
+            n += blocked[g]
         out[scene.path if scene.path else scene.name] = n
     return out
 

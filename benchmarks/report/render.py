@@ -250,7 +250,7 @@ def _draw_figures(model, loaded, drawn, thumbnails: bool, jobs: int) -> dict:
     keys, tasks, heavy = [], [], []
     for s in model.sets:
         keys += [("set", s.name), ("family", s.name)]
-        tasks += [partial(set_plots, s.records, s.order),
+        tasks += [partial(set_plots, s.records, s.order, loaded[s.name]),
                   partial(family_plot, loaded[s.name], s.order)]
         for k, (scene, rs) in enumerate(drawn[s.name] if thumbnails else []):
             keys.append(("thumb", s.name, k))

@@ -48,8 +48,11 @@ class SceneSource:
     def key(self) -> str:
         """The scene's name for seeds and run ids: its path relative to the scenes folder
         (``basic/wall.yaml``, ``movingai/x.map.scen#12``), so a checkout anywhere gives the
-        same seeds; the resolved absolute path for a file outside the scenes folder."""
-        return scene_key(self.id)
+        same seeds; the resolved absolute path for a file outside the scenes folder.
+        Worked out once per source (a sweep asks for it several times a run)."""
+        if "_key" not in self.__dict__:
+            self.__dict__["_key"] = scene_key(self.id)  # frozen: set past __setattr__
+        return self.__dict__["_key"]
 
     def load(self) -> Scene:
         if self.line is None and is_cfg(self.path):
