@@ -344,3 +344,42 @@ def test_the_provenance_says_which_machines_the_runs_ran_on():
     many = hosts_row([a, b, c])
     assert many.startswith("2 machines: node-1 (1 run), node-2 (2 runs)")
     assert "compare fairly only within one machine" in many
+
+
+def test_the_report_reads_paths_only_of_the_runs_it_draws(tmp_path, monkeypatch):
+    """A corpus whose every scenario is a scene of its own: of the scenes the report
+    draws, the first runs of each planner are read with their per-step lists (in one
+    read); every other run is held as its numbers only."""
+    import benchmarks.report.render as render
+    from benchmarks.report.figures import DRAWN_SCENES
+
+    store = ResultStore(tmp_path / "runs.jsonl")
+    scen = SCENES / "movingai" / "arena.map.scen"
+    for line in range(1, DRAWN_SCENES + 5):
+        for i in range(render.DRAWN_PER_PLANNER + 1):
+            r = rec("potplan", "movingai", index=i)
+            r.run_id, r.scene = f"{line}-{i}", f"{scen}#{line}"
+            r.scene_key = f"movingai/arena.map.scen#{line}"
+            r.path = [[1.5, 1.5], [2.5, 2.5]]
+            store.append(r)
+    asked, seen = [], {}
+    read = render.whole_records
+    monkeypatch.setattr(render, "whole_records",
+                        lambda folder, ids: asked.append(set(ids)) or read(folder, ids))
+
+    class Blank(dict):  # a blank figure of each kind
+        def __missing__(self, key):
+            return {"set": [], "thumb": "data:,"}.get(key[0])
+
+    monkeypatch.setattr(render, "_draw_figures",  # what would be drawn, not drawn
+                        lambda model, loaded, drawn, *_: seen.update(drawn) or Blank())
+    write_report(tmp_path)
+    (ids,) = asked  # one read for every scene drawn
+    (items,) = seen.values()
+    assert len(items) == DRAWN_SCENES
+    for scene, rs in items:
+        line = scene.path.rsplit("#", 1)[1]
+        first = {f"{line}-{i}" for i in range(render.DRAWN_PER_PLANNER)}
+        assert first <= ids
+        assert {r.run_id for r in rs if r.path} == first  # the fourth: numbers only
+    assert len(ids) == DRAWN_SCENES * render.DRAWN_PER_PLANNER

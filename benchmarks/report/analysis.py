@@ -38,7 +38,7 @@ from .stats import holm, pairs, smallest_p, wilson
 from .verdict import ALPHA, compute_time, fmt, median
 
 __all__ = ["ALPHA", "analyse", "compare", "compute_time", "fmt", "judge_claims", "load",
-           "median", "read_folder", "table_rows"]
+           "median", "read_folder", "table_rows", "whole_records"]
 
 
 def iqr(xs):
@@ -248,6 +248,16 @@ def read_folder(folder, drawn_per_planner: int | None = None
             records = [r for r in store.iter_records(lite=True, whole=drawn) if keep(r)]
     reading.unused = list(store.unused)
     return current_roles(records), meta, reading
+
+
+def whole_records(folder, run_ids: set[str]) -> dict[str, RunRecord]:
+    """The records of ``run_ids`` in a results folder read whole (with their per-step
+    lists), under their current names and roles (:func:`current_roles`), by run id.  A
+    record whose per-step lists do not read is left out (its numbers, read without
+    them, stay in the report; it is drawn without a path)."""
+    store = ResultStore(runs_path(Path(folder)) or Path(folder) / "runs.jsonl")
+    with collector_paused():
+        return {r.run_id: r for r in current_roles(list(store.iter_records(only=run_ids)))}
 
 
 def current_roles(records: list[RunRecord]) -> list[RunRecord]:

@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 
 from ..harness.folder import write_atomic
-from .analysis import ALPHA, ReportModel, analyse, fmt, read_folder
+from .analysis import ALPHA, ReportModel, analyse, fmt, read_folder, whole_records
 from .blocks import (
     Bullets,
     Contents,
@@ -47,10 +47,12 @@ from .sweeps import sweep_section
 
 
 def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
-             figures: bool = True, files: list | None = None) -> list:
+             figures: bool = True, files: list | None = None, whole=None) -> list:
     """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes.
     Without ``figures`` no figure is drawn (the Markdown report, which has none, is the
-    same either way).  ``files``: (name, relative address) of the data files to link."""
+    same either way).  ``files``: (name, relative address) of the data files to link.
+    ``whole(run ids) -> {run id: record}``: the records of the scenes drawn read with
+    their paths and drives (the model's may be read without them)."""
     from .figures import scenes_of, scenes_to_draw
 
     planners = list(dict.fromkeys(p for s in model.sets for p in s.order))
@@ -79,6 +81,8 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                             for c in model.claims], left={1, 2})])]
     loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
     drawn = {name: scenes_to_draw(items) for name, items in loaded.items()}
+    if whole is not None and figures and thumbnails:
+        drawn = _with_paths(drawn, whole)
     figs = _draw_figures(model, loaded, drawn, thumbnails, jobs) if figures else {}
     doc += _which_planner_when(model, loaded, figs)
     records = [r for s in model.sets for r in s.records]
@@ -306,14 +310,32 @@ def markdown_report(folder) -> str:
     """The Markdown report of a results folder, without drawing anything (what
     :func:`write_report` writes as ``report.md``)."""
     folder = Path(folder)
-    records, meta, reading = read_folder(folder, drawn_per_planner=DRAWN_PER_PLANNER)
+    records, meta, reading = read_folder(folder, drawn_per_planner=0)  # no drawing
     return to_markdown(document(analyse(records, meta, reading), figures=False,
                                 files=data_files(folder, folder / "report.html")))
 
 
-#: runs of each planner on each scene read with their paths and drives (the drawings
-#: show the first that has one); the others are read without them
+#: runs of each planner on each scene drawn read with their paths and drives (the
+#: drawings show the first that has one); the others are read without them
 DRAWN_PER_PLANNER = 3
+
+
+def _with_paths(drawn: dict, whole) -> dict:
+    """``drawn`` ({set: [(scene, records)]}) with the first :data:`DRAWN_PER_PLANNER`
+    records of each planner on each scene read whole, in one read for all of them: the
+    report of a corpus of 100,000 one-run scenarios holds the paths of the few scenes
+    it draws, not of every scene."""
+    wanted = set()
+    for items in drawn.values():
+        for _, rs in items:
+            shown: dict[str, int] = {}
+            for r in rs:
+                if shown.setdefault(r.planner, 0) < DRAWN_PER_PLANNER:
+                    shown[r.planner] += 1
+                    wanted.add(r.run_id)
+    got = whole(wanted) if wanted else {}
+    return {name: [(scene, [got.get(r.run_id, r) for r in rs]) for scene, rs in items]
+            for name, items in drawn.items()}
 
 
 def write_report(folder, output=None, thumbnails: bool = True,
@@ -324,13 +346,14 @@ def write_report(folder, output=None, thumbnails: bool = True,
     told what the folder held that the report does not use, before anything is drawn."""
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     folder = Path(folder)
-    records, meta, reading = read_folder(folder, drawn_per_planner=DRAWN_PER_PLANNER)
+    records, meta, reading = read_folder(folder, drawn_per_planner=0)  # numbers only
     if on_reading is not None:
         on_reading(reading)
     html_path = Path(output) if output else folder / "report.html"
     md_path = html_path.with_suffix(".md")
     doc = document(analyse(records, meta, reading), thumbnails, jobs,
-                   files=data_files(folder, html_path))
+                   files=data_files(folder, html_path),
+                   whole=lambda ids: whole_records(folder, ids))
     write_atomic(html_path, to_html(doc))  # never through a link planted in the folder
     write_atomic(md_path, to_markdown(doc))
     return html_path, md_path
