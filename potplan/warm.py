@@ -102,24 +102,31 @@ def _stamp_file() -> Path | None:
     return Path(folder) / _STAMP if folder else None
 
 
+def _stamped(stamp: Path, digest: str) -> bool:
+    try:
+        return stamp.read_text() == digest
+    except OSError:
+        return False
+
+
 def cache_is_warm() -> bool:
     """Whether a complete :func:`warm_up` stamped numba's cache for these sources."""
     stamp = _stamp_file()
-    try:
-        return stamp is not None and stamp.read_text() == sources_stamp()
-    except OSError:
-        return False
+    return stamp is not None and _stamped(stamp, sources_stamp())
 
 
 def _write_stamp() -> None:
     """Stamp the cache after a complete warm-up (atomically; a read-only cache folder
     keeps no stamp, and sweeps then start the warm-up process as before)."""
     stamp = _stamp_file()
-    if stamp is None or cache_is_warm():
+    if stamp is None:
+        return
+    digest = sources_stamp()
+    if _stamped(stamp, digest):
         return
     tmp = stamp.with_name(f"{stamp.name}.{os.getpid()}")
     try:
-        tmp.write_text(sources_stamp())
+        tmp.write_text(digest)
         os.replace(tmp, stamp)
     except OSError:
         tmp.unlink(missing_ok=True)

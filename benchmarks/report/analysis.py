@@ -221,7 +221,7 @@ def read_folder(folder, drawn_per_planner: int | None = None
     which the drawings use: the report of a sweep of 100,000 runs then holds their
     numbers, not their paths."""
     folder = Path(folder)
-    store = ResultStore(runs_path(folder) or folder / "runs.jsonl")
+    store = _store_of(folder)
     meta = read_meta(folder)
     why = sweep_filter(meta)
     reading = Reading(str(store.path))
@@ -250,12 +250,17 @@ def read_folder(folder, drawn_per_planner: int | None = None
     return current_roles(records), meta, reading
 
 
+def _store_of(folder: Path) -> ResultStore:
+    """The store of a results folder (``runs.jsonl``, or the shipped ``runs.jsonl.gz``)."""
+    return ResultStore(runs_path(folder) or folder / "runs.jsonl")
+
+
 def whole_records(folder, run_ids: set[str]) -> dict[str, RunRecord]:
     """The records of ``run_ids`` in a results folder read whole (with their per-step
     lists), under their current names and roles (:func:`current_roles`), by run id.  A
     record whose per-step lists do not read is left out (its numbers, read without
     them, stay in the report; it is drawn without a path)."""
-    store = ResultStore(runs_path(Path(folder)) or Path(folder) / "runs.jsonl")
+    store = _store_of(Path(folder))
     with collector_paused():
         return {r.run_id: r for r in current_roles(list(store.iter_records(only=run_ids)))}
 

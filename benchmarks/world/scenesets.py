@@ -44,15 +44,13 @@ class SceneSource:
     def id(self) -> str:
         return f"{self.path}#{self.line}" if self.line is not None else str(self.path)
 
-    @property
+    @functools.cached_property
     def key(self) -> str:
         """The scene's name for seeds and run ids: its path relative to the scenes folder
         (``basic/wall.yaml``, ``movingai/x.map.scen#12``), so a checkout anywhere gives the
         same seeds; the resolved absolute path for a file outside the scenes folder.
         Worked out once per source (a sweep asks for it several times a run)."""
-        if "_key" not in self.__dict__:
-            self.__dict__["_key"] = scene_key(self.id)  # frozen: set past __setattr__
-        return self.__dict__["_key"]
+        return scene_key(self.id)
 
     def load(self) -> Scene:
         if self.line is None and is_cfg(self.path):
