@@ -149,11 +149,13 @@ def test_a_mesh_over_the_face_limit_is_refused(tmp_path):
 
 
 def _omplapp_problem(folder):
-    """A planar OMPL.app-style problem: a wall with a slot narrower than the bar robot is
-    long, its meshes COLLADA (Z_UP, as OMPL.app's), with a [planner] and a .path."""
+    """A planar OMPL.app-style problem: a wall with a slot 10 wide, narrower than the bar
+    robot is long (12), its meshes COLLADA (Z_UP, as OMPL.app's), with a [planner] and a
+    .path. (With an 8-wide slot RRTConnect's solve times had a tail: 5.7 s in 200 runs,
+    and CI under coverage once passed the 7.5 s limit; at 10 wide 1.0 s in 200.)"""
     walls = trimesh.util.concatenate([
-        trimesh.creation.box(extents=(46, 2, 4)).apply_translation((-27, 0, 0)),
-        trimesh.creation.box(extents=(46, 2, 4)).apply_translation((27, 0, 0))])
+        trimesh.creation.box(extents=(46, 2, 4)).apply_translation((-28, 0, 0)),
+        trimesh.creation.box(extents=(46, 2, 4)).apply_translation((28, 0, 0))])
     # written Y-up by trimesh: declare Z_UP as OMPL.app's files do and store it turned,
     # so Assimp's turn (x, y, z) -> (x, z, -y) brings the plane back to x-y
     walls.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, (1, 0, 0)))
