@@ -46,6 +46,13 @@ class PotentialAStarConfig:
         nearer the goal than the start is settled) or "toward" (our extension: A* from
         the goal toward the start, the same potentials on the cells it settles), for
         the global map of a solve (the local map of 6.2.3 keeps the distance order).
+    read_off : with exact potentials, read the shortest path off them instead of
+        searching (our extension, :mod:`potplan.globalmap.ours.readoff`: from the start,
+        moves whose cost is exactly the drop in potential; A* when path repair leaves
+        none).  The same length as A*'s path, another shortest path (the wave's, not
+        the one along the start-goal line).  Not with ``smooth`` (A*'s path shortcuts
+        better) nor the move-count wavefront (it counts moves, not lengths): see
+        :attr:`reads_off`.  False: A* always (the paper's 6.2.2.5).
     smooth : shortcut the grid path with certified straight segments (any-angle).
     direct : before building the map, try the neighbour set's shortest moves from the
         start to the goal (one straight segment with ``smooth``), certified by the exact
@@ -83,6 +90,7 @@ class PotentialAStarConfig:
     mode: str = "astar"
     potentials: Potentials = Potentials.EXACT
     wave_order: WaveOrder = WaveOrder.AUTO
+    read_off: bool = True
     smooth: bool = False
     direct: bool = True
     max_repairs: int = 200
@@ -126,6 +134,12 @@ class PotentialAStarConfig:
                              "be >= 0")
         if not self.prediction_horizon_s >= 0:
             raise ValueError("prediction_horizon_s must be >= 0")
+
+    @property
+    def reads_off(self) -> bool:
+        """Whether the global and local maps read their paths off the potentials
+        (``read_off`` with exact potentials and without ``smooth``) instead of A*."""
+        return self.read_off and not self.smooth and self.potentials is Potentials.EXACT
 
     def directions_for(self, dim: int) -> int:
         if self.angle_resolution_deg is not None:

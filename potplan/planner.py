@@ -360,7 +360,8 @@ class PotentialAStar(ob.Planner):
             self._field, self._checker = field_from_geometry(
                 geo, self.resolution_for(geo.lo, geo.hi), directions, self.config.hull,
                 should_stop, self.config.max_cells, self.config.potentials, self._grown,
-                self._grown_checker, order=self.config.wave_order)
+                self._grown_checker, order=self.config.wave_order,
+                read_off=self.config.reads_off)
             if self._checker is self._grown_checker:  # it counted the direct checks too
                 self._direct_checks = 0
             return
@@ -371,7 +372,8 @@ class PotentialAStar(ob.Planner):
         template = self._template_from_checker(si, spec, should_stop)
         self._checker = SpaceInformationChecker(si)
         self._field = PotentialField(spec, directions, template, self.config.potentials,
-                                     self.config.wave_order, own_template=True)
+                                     self.config.wave_order, own_template=True,
+                                     read_off=self.config.reads_off)
 
     @staticmethod
     def _template_from_checker(si, spec: GridSpec, should_stop=None) -> np.ndarray:

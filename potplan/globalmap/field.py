@@ -18,6 +18,7 @@ import numpy as np
 from .astar import AStarSearch
 from .grid import GridSpec, neighbourhood
 from .ours.exact_distance import DistanceWave
+from .ours.readoff import read_off
 from .ours.toward import TowardWave
 from .potentials import (
     NO_RADIUS,
@@ -53,6 +54,9 @@ class PotentialField:
     order : :class:`WaveOrder`, the order the exact wave settles cells in
     own_template : the field may write into ``template`` (its first wave then starts on
         it, not on a copy rebuilt from the mask); for callers that drop it after this
+    read_off : with exact potentials, read the shortest path off them (ours,
+        :mod:`potplan.globalmap.ours.readoff`) and run A* only when that gives up; False:
+        A* always (the paper's search, 6.2.2.5)
 
     Attributes
     ----------
@@ -62,8 +66,10 @@ class PotentialField:
 
     def __init__(self, spec: GridSpec, directions: int, template: np.ndarray,
                  potentials: Potentials = Potentials.EXACT,
-                 order: WaveOrder = WaveOrder.DISTANCE, own_template: bool = False):
+                 order: WaveOrder = WaveOrder.DISTANCE, own_template: bool = False,
+                 read_off: bool = True):
         self.spec = spec
+        self.read_off = bool(read_off)
         self.kind = Potentials(potentials)
         self.order = WaveOrder(order).resolve(spec.dim, directions)
         self.nb = neighbourhood(directions, spec.dim)
@@ -89,7 +95,8 @@ class PotentialField:
     def from_occupancy(cls, occupied: np.ndarray, directions: int = 8, lo=None,
                        resolution: float = 1.0,
                        potentials: Potentials = Potentials.EXACT,
-                       order: WaveOrder = WaveOrder.DISTANCE) -> PotentialField:
+                       order: WaveOrder = WaveOrder.DISTANCE,
+                       read_off: bool = True) -> PotentialField:
         """A field over a boolean occupancy array indexed ``[x, y(, z)]`` (True blocked)."""
         occupied = np.asarray(occupied, dtype=bool)
         dim = occupied.ndim
@@ -99,7 +106,8 @@ class PotentialField:
         template = new_potential_array(spec.padded_shape, spec.pad)
         inner = tuple(slice(spec.pad, s - spec.pad) for s in spec.padded_shape)
         template[inner][occupied] = OBSTACLE
-        return cls(spec, directions, template, potentials, order, own_template=True)
+        return cls(spec, directions, template, potentials, order, own_template=True,
+                   read_off=read_off)
 
     # -- the potentials ----------------------------------------------------------------
     @property
@@ -181,9 +189,16 @@ class PotentialField:
         self.pot, self._wave, self.goal_cell = None, None, None
 
     def shortest_cells(self, start: int, goal: int, should_stop=None):
-        """A* from ``start`` to ``goal`` (-1: any goal cell) over the current potentials
-        (:meth:`potplan.globalmap.astar.AStarSearch.search`)."""
+        """A shortest path from ``start`` to ``goal`` (-1: any goal cell) over the current
+        potentials: read off exact potentials from a settled start (``read_off``, ours:
+        :func:`potplan.globalmap.ours.readoff.read_off`), else, or when that gives up,
+        A* (:meth:`potplan.globalmap.astar.AStarSearch.search`).  ``search.expanded``
+        counts the cells the one that answered expanded."""
         exact = isinstance(self._wave, DistanceWave)
+        if exact and self.read_off and self._wave.final(start):
+            path = read_off(self.search, self.pot, start, goal, self._wave.costs)
+            if path is not None:
+                return path
         return self.search.search(self.pot, start, goal, should_stop,
                                   costs=self._wave.costs if exact else None, radius=self.radius,
                                   toward=getattr(self._wave, "toward", None))

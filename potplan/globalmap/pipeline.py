@@ -184,13 +184,14 @@ def check_cells(spec: GridSpec, max_cells: int | None) -> None:
 def field_from_geometry(geometry: PlanningGeometry, resolution: float, directions: int,
                         hull: str = "convex", should_stop=None, max_cells: int | None = None,
                         potentials: Potentials = Potentials.EXACT, grown=None, checker=None,
-                        order: WaveOrder = WaveOrder.DISTANCE):
+                        order: WaveOrder = WaveOrder.DISTANCE, read_off: bool = True):
     """Steps 2-4 on the paper's inputs: grow, hull (or exact pieces), scan-line fill.
 
     Returns the :class:`PotentialField` and the exact :class:`GeometryChecker` of the
     grown obstacles.  ``grown``: the obstacles of a geometry without occupancy layers,
     already grown (:func:`modify_obstacles` of its polygons), and ``checker``, their
-    :class:`GeometryChecker`, to reuse.  ``order``: the exact wave's :class:`WaveOrder`.
+    :class:`GeometryChecker`, to reuse.  ``order``: the exact wave's :class:`WaveOrder`;
+    ``read_off``: :class:`PotentialField`'s.
     """
     nb = neighbourhood(directions, geometry.dim)
     spec = GridSpec.covering(geometry.lo, geometry.hi, resolution, nb.radius)
@@ -205,7 +206,7 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
         checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:
         return PotentialField(spec, directions, template, potentials, order,
-                              own_template=True), checker
+                              own_template=True, read_off=read_off), checker
     blocked = np.zeros(spec.shape, dtype=bool)
     for lay, (oi, oj) in aligned:  # the layer's cells on the planner's grid (clipped)
         src = lay.blocked[max(0, -oi):, max(0, -oj):]
@@ -218,4 +219,4 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     checker = AllCheckers([checker, RasterChecker(blocked, spec.lo, spec.resolution,
                                                   geometry.robot)])
     return PotentialField(spec, directions, template, potentials, order,
-                          own_template=True), checker
+                          own_template=True, read_off=read_off), checker

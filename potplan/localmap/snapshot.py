@@ -93,7 +93,8 @@ class SnapshotLocalMap(SubGoalLocalPlanner):
         lo = np.maximum(np.minimum(position, subgoal) - self.window_margin, geo.lo)
         hi = np.minimum(np.maximum(position, subgoal) + self.window_margin, geo.hi)
         spec, template = self.static.window_fill(lo, hi, sensed)
-        field_ = PotentialField(spec, self.directions, template, self.config.potentials)
+        field_ = PotentialField(spec, self.directions, template, self.config.potentials,
+                                read_off=self.config.reads_off)
         h = self.resolution
         window_checker = _Windowed(checker, spec.lo,
                                    np.asarray(spec.lo) + np.asarray(spec.shape) * h)

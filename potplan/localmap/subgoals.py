@@ -94,7 +94,7 @@ class GrownStaticMap:
         nb = neighbourhood(self.directions, self.dim)
         spec = GridSpec.covering(geo.lo, geo.hi, self.resolution, nb.radius)
         return PotentialField(spec, self.directions, fill_obstacles(spec, self.regions),
-                              self.config.potentials)
+                              self.config.potentials, read_off=self.config.reads_off)
 
     def with_sensed(self, sensed) -> GeometryChecker:
         """The exact checker of the static map plus the ``sensed`` point sets, grown."""
