@@ -55,7 +55,7 @@ from .config import PotentialAStarConfig
 from .globalmap.findpath import FindPathResult, find_path
 from .globalmap.grid import GridSpec, neighbourhood
 from .globalmap.grown import GeometryChecker, modify_obstacles
-from .globalmap.ours.direct import BoxChecker, any_near, candidate_paths, first_free
+from .globalmap.ours.direct import BoxChecker, candidate_paths, first_free, near_obstacles
 from .globalmap.pipeline import (
     PlanningGeometry,
     PotentialField,
@@ -237,13 +237,14 @@ class PotentialAStar(ob.Planner):
         self.getProblemDefinition().addSolutionPath(path)
 
     def _grown_near(self, geo, paths):
-        """The grown obstacles to certify ``paths`` against: none (``[]``) when no
-        obstacle comes near them, else all of them, kept for the pipeline should the
-        paths fail."""
+        """The grown obstacles to certify ``paths`` against: none (``[]``) when the robot
+        can touch no obstacle on them (:func:`~potplan.globalmap.ours.direct.near_obstacles`),
+        else all of them, kept for the pipeline should the paths fail (growing only the
+        near ones would grow those twice when the paths fail)."""
         if self._grown is not None:
             return self._grown
         reach = max(math.hypot(*p) for p in geo.robot)
-        if not any_near(geo.obstacles, paths, reach):
+        if len(near_obstacles(geo.obstacles, paths, reach)) == 0:
             return []
         self._grown = modify_obstacles(geo)
         return self._grown

@@ -21,7 +21,12 @@ from benchmarks.world.problem import scene_problem
 from benchmarks.world.rigid import world_for
 from potplan.globalmap.grid import neighbourhood
 from potplan.globalmap.grown import GeometryChecker
-from potplan.globalmap.ours.direct import BoxChecker, direct_path, shortest_moves
+from potplan.globalmap.ours.direct import (
+    BoxChecker,
+    direct_path,
+    near_obstacles,
+    shortest_moves,
+)
 from potplan.problem import report_of
 
 from support import SCENES
@@ -149,3 +154,39 @@ def test_the_box_checker_agrees_with_the_exact_checker_of_no_pieces(xs):
         assert box.segment_free(a, b) == exact.segment_free(a, b)
         assert box.state_free(a) == exact.state_free(a)
         assert box.segment_checks == exact.segment_checks == 2  # a state counts as one
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.floats(0.0, 10.0, allow_nan=False), min_size=4, max_size=4),
+       st.lists(st.tuples(st.floats(0.0, 9.0), st.floats(0.0, 9.0), st.floats(0.05, 1.0)),
+                min_size=1, max_size=8),
+       st.floats(0.0, 1.0))
+def test_the_obstacles_left_out_of_a_direct_check_are_beyond_the_robots_reach(xs, boxes,
+                                                                              reach):
+    """An obstacle the direct connection does not grow is farther than the robot's reach
+    from every point of the segments (shapely's distance), and exactly the obstacles whose
+    bounding box widened by the reach the segment crosses are kept."""
+    from shapely.geometry import LineString, Point, Polygon, box
+
+    a, b = (xs[0], xs[1]), (xs[2], xs[3])
+    obstacles = [np.array([[x, y], [x + w, y], [x + w / 2, y + w]]) for x, y, w in boxes]
+    near = set(near_obstacles(obstacles, [[np.array(a), np.array(b)]], reach).tolist())
+    seg = LineString([a, b]) if a != b else Point(a)
+    for i, o in enumerate(obstacles):
+        lo, hi = o.min(axis=0) - reach, o.max(axis=0) + reach
+        if i not in near:
+            assert Polygon(o).distance(seg) > reach
+            assert not box(*lo, *hi).buffer(-1e-7).intersects(seg)
+        else:
+            assert box(*lo, *hi).buffer(1e-7).intersects(seg)
+
+
+def test_a_direct_path_past_obstacles_out_of_reach_grows_none():
+    scene = load_scene(Path(SCENES) / "cluttered" / "sparse-1.yaml")
+    path, counters = _solve(scene, "potplan")
+    assert counters["direct"] == 1 and counters["cells"] == 0
+    assert world_for(scene).path_valid(path)  # the judge's own check
+    problem = scene_problem(scene)  # its 10 obstacles lie beyond reach of the diagonal
+    reach = max(math.hypot(*p) for p in problem.robot)
+    assert len(near_obstacles(problem.obstacles, [[np.array(problem.start),
+                                                   np.array(problem.goal)]], reach)) == 0

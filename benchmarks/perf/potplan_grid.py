@@ -9,9 +9,12 @@ corner-to-corner query it times, as medians of ``--repeat`` runs:
 - potplan single query: exact distance potentials from the goal, settled in the
   planner's default order (``wave_order="auto"``: with 8 moves ordered toward the start,
   ours: A* from the goal over a ring of narrow buckets), stopped once the start is
-  settled, + A* (8 directions, no corner cutting), as the planner runs it;
+  settled, + the path read off the potentials (8 directions, no corner cutting; ours,
+  ``read_off``), as the planner runs it;
 - potplan ten queries to one goal: one wave (re-keyed to each start and resumed as far
-  as it needs), ten A* searches from random starts;
+  as it needs), ten paths read off from random starts;
+- the same two with A* on the same potentials (``read_off=False``: the planner's search
+  when it smooths, and before the read-off);
 - potplan with the paper's integer wavefront (moves) + A*, single query;
 - potplan with its exact wave in the distance order (``wave_order="distance"``: every
   cell nearer the goal than the start) + A*, single and ten queries;
@@ -55,9 +58,21 @@ def median_time(fn, repeat: int) -> float:
     return statistics.median(times)
 
 
+def alternated(fns, repeat: int) -> list[float]:
+    """Median times of ``fns``, each run once per round, the rounds' order rotated."""
+    times = [[] for _ in fns]
+    for r in range(repeat):
+        for k in range(len(fns)):
+            i = (k + r) % len(fns)
+            t0 = time.perf_counter()
+            fns[i]()
+            times[i].append(time.perf_counter() - t0)
+    return [statistics.median(t) for t in times]
+
+
 def potplan_query(field: PotentialField, start, goal):
     """One query as the planner makes it: the wave from the goal until the start is
-    settled, then A*."""
+    settled, then the path (read off, or A*: the field's ``read_off``)."""
     field.drop_potentials()  # a new goal: the potentials are computed from scratch
     s, g = field.spec.flat(start), field.spec.flat(goal)
     field.potentials(g, until=[s])
@@ -130,19 +145,26 @@ def main(argv=None) -> int:
     weights = np.where(occ, np.inf, 1.0).astype(np.float32)
     costs = np.where(occ, -1.0, 1.0)  # MCP: negative = impassable
 
-    rows = []
-    t_pp = median_time(lambda: potplan_query(field, start, goal), rep)
-    pp_len = potplan_length(field, potplan_query(field, start, goal))
-    rows.append(("potplan wavefront + A* (8 dir)", t_pp, pp_len))
-    t_pp10 = median_time(lambda: potplan_multi(field, starts, goal), rep)
-    rows.append(("potplan 10 queries, one goal", t_pp10, float("nan")))
-    t_ast = median_time(lambda: pyastar2d.astar_path(weights, start, goal, allow_diagonal=True),
-                        rep)
+    searched = PotentialField.from_occupancy(occ, 8, order=WaveOrder.AUTO, read_off=False)
+    # the head-to-head rows, alternated round by round (this VM's speed drifts by 10-40%
+    # over a minute: timed one after the other, the first rows paid for it)
+    t_pp, t_pp10, t_a, t_a10, t_ast, t_ast10 = alternated([
+        lambda: potplan_query(field, start, goal),
+        lambda: potplan_multi(field, starts, goal),
+        lambda: potplan_query(searched, start, goal),
+        lambda: potplan_multi(searched, starts, goal),
+        lambda: pyastar2d.astar_path(weights, start, goal, allow_diagonal=True),
+        lambda: [pyastar2d.astar_path(weights, s, goal, allow_diagonal=True) for s in starts],
+    ], rep)
     ast_path = pyastar2d.astar_path(weights, start, goal, allow_diagonal=True)
-    rows.append(("pyastar2d A* (C++, 8-connected)", t_ast, polyline_length(ast_path)))
-    t_ast10 = median_time(lambda: [pyastar2d.astar_path(weights, s, goal, allow_diagonal=True)
-                                   for s in starts], rep)
-    rows.append(("pyastar2d 10 queries", t_ast10, float("nan")))
+    rows = [("potplan wave + read-off (8 dir)", t_pp,
+             potplan_length(field, potplan_query(field, start, goal))),
+            ("potplan 10 queries, one goal", t_pp10, float("nan")),
+            ("potplan wave + A* (read_off=False)", t_a,
+             potplan_length(searched, potplan_query(searched, start, goal))),
+            ("potplan 10 queries, A* (read_off=False)", t_a10, float("nan")),
+            ("pyastar2d A* (C++, 8-connected)", t_ast, polyline_length(ast_path)),
+            ("pyastar2d 10 queries", t_ast10, float("nan"))]
 
     def mcp():
         m = MCP_Geometric(costs, fully_connected=True)
@@ -157,7 +179,7 @@ def main(argv=None) -> int:
                  potplan_length(paper, potplan_query(paper, start, goal))))
     dist = PotentialField.from_occupancy(occ, 8, order=WaveOrder.DISTANCE)
     t_dist = median_time(lambda: potplan_query(dist, start, goal), rep)
-    rows.append(("potplan, wave in distance order + A*", t_dist,
+    rows.append(("potplan, wave in distance order + read-off", t_dist,
                  potplan_length(dist, potplan_query(dist, start, goal))))
     rows.append(("potplan, distance order, 10 queries", median_time(
         lambda: potplan_multi(dist, starts, goal), rep), float("nan")))
@@ -201,7 +223,7 @@ def print_waves(field, dist, n: int, rep: int) -> None:
             waves.append(f.wave_time_s)
         wave_s = statistics.median(waves)
         print(f"potplan wave, {name}: {f.wave_expanded:,} cells settled, "
-              f"{f.search.expanded:,} expanded by A*; {wave_s * 1e3:.2f} ms, "
+              f"{f.search.expanded:,} path cells read off; {wave_s * 1e3:.2f} ms, "
               f"{f.wave_expanded / wave_s / 1e3:,.0f} cells per ms, "
               f"{wave_s / f.wave_expanded * 1e9:.1f} ns per cell settled (target <= 10)")
 

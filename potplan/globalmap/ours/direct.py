@@ -125,24 +125,38 @@ def candidate_paths(start, goal, vectors) -> list[list[np.ndarray]]:
     return paths
 
 
-def any_near(obstacles, paths, reach: float) -> bool:
-    """Whether any obstacle (point set) has a bounding box within ``reach`` (the robot's
-    farthest point from its reference) of the bounding box of ``paths``: when none has,
-    no obstacle can touch the robot on them."""
+def near_obstacles(obstacles, paths, reach: float) -> np.ndarray:
+    """Indices of the obstacles (point sets) that the robot can touch on ``paths``: those
+    whose bounding box, widened by ``reach`` (the robot's farthest point from its
+    reference), a segment of the paths crosses.  The widened box holds every point within
+    ``reach`` of the obstacle, so an obstacle left out stays farther than ``reach`` from
+    every reference point on the paths (a slab test per segment and box, with a margin
+    of 1e-9 of the coordinates' scale against rounding)."""
     if not len(obstacles):
-        return False
-    pts = np.vstack([np.asarray(path) for path in paths])
-    lo, hi = pts.min(axis=0) - reach, pts.max(axis=0) + reach
+        return np.zeros(0, dtype=np.int64)
     verts, owner = ragged(obstacles)
     starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-    omin = np.minimum.reduceat(verts, starts, axis=0)
-    omax = np.maximum.reduceat(verts, starts, axis=0)
-    return bool(np.any(np.all(omax >= lo, axis=1) & np.all(omin <= hi, axis=1)))
+    a = np.vstack([np.asarray(path[:-1], dtype=float) for path in paths])
+    b = np.vstack([np.asarray(path[1:], dtype=float) for path in paths])
+    margin = reach + 1e-9 * (1.0 + max(np.abs(verts).max(), np.abs(a).max(), np.abs(b).max()))
+    omin = np.minimum.reduceat(verts, starts, axis=0)[None] - margin  # (1, boxes, dim)
+    omax = np.maximum.reduceat(verts, starts, axis=0)[None] + margin
+    a, d = a[:, None], (b - a)[:, None]  # (segments, 1, dim)
+    moving = d != 0
+    step = np.where(moving, d, 1.0)
+    with np.errstate(over="ignore"):  # a subnormal step: an infinite t, as it should be
+        t0, t1 = (omin - a) / step, (omax - a) / step
+    inside = (a >= omin) & (a <= omax)  # an axis the segment does not move along
+    enter = np.where(moving, np.minimum(t0, t1), np.where(inside, -np.inf, np.inf))
+    leave = np.where(moving, np.maximum(t0, t1), np.where(inside, np.inf, -np.inf))
+    first = np.maximum(enter.max(axis=2), 0.0)
+    last = np.minimum(leave.min(axis=2), 1.0)
+    return np.flatnonzero(np.any(first <= last, axis=0))
 
 
 class BoxChecker:
-    """The exact checker of a map with no obstacle near the paths (:func:`any_near` says
-    none is): a segment is free when it stays in the workspace box, i.e. both its ends
+    """The exact checker of a map with no obstacle near the paths (:func:`near_obstacles`
+    finds none): a segment is free when it stays in the workspace box, i.e. both its ends
     are in it (the box is convex; boundaries are free, as for
     :class:`potplan.globalmap.grown.GeometryChecker`, with the same 1e-12 slack)."""
 
