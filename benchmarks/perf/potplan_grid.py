@@ -145,26 +145,8 @@ def main(argv=None) -> int:
     weights = np.where(occ, np.inf, 1.0).astype(np.float32)
     costs = np.where(occ, -1.0, 1.0)  # MCP: negative = impassable
 
-    searched = PotentialField.from_occupancy(occ, 8, order=WaveOrder.AUTO, read_off=False)
-    # the head-to-head rows, alternated round by round (this VM's speed drifts by 10-40%
-    # over a minute: timed one after the other, the first rows paid for it)
-    t_pp, t_pp10, t_a, t_a10, t_ast, t_ast10 = alternated([
-        lambda: potplan_query(field, start, goal),
-        lambda: potplan_multi(field, starts, goal),
-        lambda: potplan_query(searched, start, goal),
-        lambda: potplan_multi(searched, starts, goal),
-        lambda: pyastar2d.astar_path(weights, start, goal, allow_diagonal=True),
-        lambda: [pyastar2d.astar_path(weights, s, goal, allow_diagonal=True) for s in starts],
-    ], rep)
-    ast_path = pyastar2d.astar_path(weights, start, goal, allow_diagonal=True)
-    rows = [("potplan wave + read-off (8 dir)", t_pp,
-             potplan_length(field, potplan_query(field, start, goal))),
-            ("potplan 10 queries, one goal", t_pp10, float("nan")),
-            ("potplan wave + A* (read_off=False)", t_a,
-             potplan_length(searched, potplan_query(searched, start, goal))),
-            ("potplan 10 queries, A* (read_off=False)", t_a10, float("nan")),
-            ("pyastar2d A* (C++, 8-connected)", t_ast, polyline_length(ast_path)),
-            ("pyastar2d 10 queries", t_ast10, float("nan"))]
+    rows = head_to_head(pyastar2d, occ, field, weights, start, goal, starts, rep)
+    t_pp, t_pp10, t_ast, t_ast10 = rows[0][1], rows[1][1], rows[4][1], rows[5][1]
 
     def mcp():
         m = MCP_Geometric(costs, fully_connected=True)
@@ -191,6 +173,30 @@ def main(argv=None) -> int:
     if not args.no_scaling:
         print_scaling(args.seed, rep)
     return 0
+
+
+def head_to_head(pyastar2d, occ, field, weights, start, goal, starts, rep: int) -> list:
+    """The rows potplan's targets are read from, alternated round by round (this VM's speed
+    drifts by 10-40% over a minute: timed one after the other, the first rows paid for
+    it): potplan with the read-off and with A*, and pyastar2d, single and ten queries."""
+    searched = PotentialField.from_occupancy(occ, 8, order=WaveOrder.AUTO, read_off=False)
+    t_pp, t_pp10, t_a, t_a10, t_ast, t_ast10 = alternated([
+        lambda: potplan_query(field, start, goal),
+        lambda: potplan_multi(field, starts, goal),
+        lambda: potplan_query(searched, start, goal),
+        lambda: potplan_multi(searched, starts, goal),
+        lambda: pyastar2d.astar_path(weights, start, goal, allow_diagonal=True),
+        lambda: [pyastar2d.astar_path(weights, s, goal, allow_diagonal=True) for s in starts],
+    ], rep)
+    ast_path = pyastar2d.astar_path(weights, start, goal, allow_diagonal=True)
+    return [("potplan wave + read-off (8 dir)", t_pp,
+             potplan_length(field, potplan_query(field, start, goal))),
+            ("potplan 10 queries, one goal", t_pp10, float("nan")),
+            ("potplan wave + A* (read_off=False)", t_a,
+             potplan_length(searched, potplan_query(searched, start, goal))),
+            ("potplan 10 queries, A* (read_off=False)", t_a10, float("nan")),
+            ("pyastar2d A* (C++, 8-connected)", t_ast, polyline_length(ast_path)),
+            ("pyastar2d 10 queries", t_ast10, float("nan"))]
 
 
 def print_table(rows, n, seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, build_s) -> None:
