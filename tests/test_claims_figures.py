@@ -303,6 +303,16 @@ def test_the_time_split_prints_the_summed_shares_per_set():
         "0.00781)")
 
 
+def test_our_extensions_search_stage_is_not_called_a_star():
+    """potplan (our extension) reads its path off the exact potentials and runs A* only
+    to repair a path: its figures name the stage "search", the paper's "A* search"."""
+    from benchmarks.report.time_split import time_split_rule
+
+    ours = time_split_rule(timed("basic", 8, 0.7, planner="potplan"), "ours")
+    assert ours.verdict == "supported" and "A*" not in ours.figures
+    assert "wave 10%, search 70%" in ours.figures and "search over half in 8 of 8" in ours.figures
+
+
 def test_the_time_split_can_come_out_every_way():
     from benchmarks.report.time_split import time_split_rule
 

@@ -17,7 +17,12 @@ RULE = ("per set, of the subject's solved static runs with timings (growth and f
         "sign test against half, in each set with enough runs for it: supported if "
         "significantly more than half in every such set, not supported if in none, else "
         "mixed; no set with enough runs: insufficient evidence. The summed shares are "
-        "reported")
+        "reported. Our extension's search stage reads its path off the exact potentials "
+        "and runs A* only to repair a path (potplan.globalmap.ours.readoff), so its stage "
+        "is named search, not A* search")
+#: the search stage's name in the figures: A* in the paper's method, our extension's own
+SEARCH = {"paper": "A* search"}
+OWN_SEARCH = "search"
 
 
 def time_split_claim(static):
@@ -34,6 +39,8 @@ def time_split_rule(runs, subject) -> Judgement:
     if not by_set:
         return Judgement("no solved run with timings", "not tested")
     parts, sides, n_max, small = [], [], 0, 0
+    search = SEARCH.get(subject, OWN_SEARCH)
+    labels = {k: search if k == "search_s" else label for k, label in STAGES}
     for name, timings in sorted(by_set.items()):
         totals = {k: sum(t[k] for t in timings) for k, _ in STAGES}
         whole = sum(totals.values()) or 1.0
@@ -45,9 +52,9 @@ def time_split_rule(runs, subject) -> Judgement:
         small += bool(why)
         if not why:
             sides.append("not shown" if p >= ALPHA else "above" if above > below else "below")
-        parts.append(f"{name}: " + ", ".join(f"{label} {fmt(totals[k] / whole, pct=True)}"
-                                             for k, label in STAGES)
-                     + f"; A* over half in {above} of {len(timings)} runs"
+        parts.append(f"{name}: " + ", ".join(f"{labels[k]} {fmt(totals[k] / whole, pct=True)}"
+                                             for k, _ in STAGES)
+                     + f"; {search.split()[0]} over half in {above} of {len(timings)} runs"
                      + (f" ({why})" if why else f" (sign test p = {p:.3g})"))
     figures = "; ".join(parts) + (f"; {small} set(s) too small to decide" if small else "")
     if not sides:
