@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from .grid import move_steps
+from .grid import CellPath, move_steps
 from .potentials import (
     NO_RADIUS,
     NO_TOWARD,
@@ -344,7 +344,7 @@ class AStarSearch:
 
         Returns
         -------
-        list of (cell, direction) or None
+        CellPath or None
             The path as flat cells with the direction index that reached each cell
             (-1 for the start); None if no path exists.
 
@@ -399,9 +399,8 @@ class AStarSearch:
             return math.inf
         return float(u + 1)
 
-    def _path(self, start: int, goal: int):
-        cells, dirs = _trace(self.parent, self.offsets, goal)
-        return list(zip(cells.tolist(), dirs.tolist()))
+    def _path(self, start: int, goal: int) -> CellPath:
+        return CellPath(*_trace(self.parent, self.offsets, goal))
 
 
 @numba.njit(cache=True)

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from .grid import CellPath
 from .potentials import UNREACHED, move_allowed
 
 
@@ -24,8 +25,9 @@ def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tc
     is the fraction of ``n``'s neighbours with infinite potential or a potential above
     the current cell's (F_S); obstacles (F_O) are never entered and the goal's pull
     (F_G) is the potential itself, in cells (``potential / scale``: moves for the
-    paper's wavefront).  Returns the path as (cell, direction) pairs, or None
-    when the robot is stuck (no admissible neighbour) or exceeds ``max_steps`` (a loop).
+    paper's wavefront).  Returns the path (a :class:`~potplan.globalmap.grid.CellPath`
+    of (cell, direction) pairs), or None when the robot is stuck (no admissible
+    neighbour) or exceeds ``max_steps`` (a loop).
     """
     if max_steps is None:
         max_steps = 4 * int(pot[start]) // scale + 16
@@ -35,7 +37,7 @@ def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tc
     ndirs = len(offsets)
     for _ in range(max_steps):
         if c == goal or (goal < 0 and pot[c] == 0):
-            return path
+            return CellPath.of(path)
         best, best_d = math.inf, -1
         pc = int(pot[c])
         for d in range(ndirs):
@@ -60,4 +62,4 @@ def descent(pot: np.ndarray, start: int, goal: int, offsets, lengths, tstart, tc
         c += int(offsets[best_d])
         visits[c] = visits.get(c, 0) + 1
         path.append((c, best_d))
-    return path if c == goal or (goal < 0 and pot[c] == 0) else None
+    return CellPath.of(path) if c == goal or (goal < 0 and pot[c] == 0) else None

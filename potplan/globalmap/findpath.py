@@ -19,6 +19,7 @@ import numba
 import numpy as np
 
 from .descent import descent
+from .grid import CellPath
 from .grown import first_blocked
 from .pipeline import MODES, PotentialField
 from .potentials import WaveOrder
@@ -208,12 +209,12 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
                     result.reason += f" after forbidding {result.repairs} moves that failed " \
                                      "the exact check"
                 return result
-            centres = [tuple(q) for q in spec.centers_of_flat([c for c, _ in cells]).tolist()]
+            centres = [tuple(q) for q in spec.centers_of_flat(cells.cells).tolist()]
             t_check = time.perf_counter()
             bad = _first_bad_move(cells, centres, checker)
             result.certify_s += time.perf_counter() - t_check
             if bad is None:
-                reached = goal_of_cell[cells[-1][0]]
+                reached = goal_of_cell[int(cells.cells[-1])]
                 points = _dedupe([start] + centres + [reached])
                 points = shortcut(points, checker) if smooth else compress(points)
                 result.status, result.path, result.cells = "exact", points, len(cells)
@@ -258,7 +259,7 @@ def _goal_cells(field_: PotentialField, goals: list[tuple], checker):
                           (f" (all {len(goals)} goals)" if several else ""))
 
 
-def _first_bad_move(cells, centres, checker):
+def _first_bad_move(cells: CellPath, centres, checker):
     """(cell, direction) of the first move whose segment fails the exact check.
 
     Straight runs (consecutive moves in one direction) are checked as one segment, all
@@ -267,7 +268,7 @@ def _first_bad_move(cells, centres, checker):
     """
     if len(cells) < 2:
         return None
-    dirs = np.array([d for _, d in cells[1:]])
+    dirs = cells.moves[1:]
     starts = np.flatnonzero(np.r_[True, dirs[1:] != dirs[:-1]])  # first move of each run
     ends = np.r_[starts[1:], len(dirs)]
     pts = np.asarray(centres, dtype=float)
@@ -277,7 +278,7 @@ def _first_bad_move(cells, centres, checker):
     a, b = int(starts[run]), int(ends[run])
     k = first_blocked(checker, pts[a:b], pts[a + 1:b + 1])
     k = a if k < 0 else a + k  # the run fails only as a whole: be safe
-    return cells[k][0], cells[k + 1][1]
+    return int(cells.cells[k]), int(cells.moves[k + 1])
 
 
 def _dedupe(points: list) -> list:

@@ -17,6 +17,7 @@ touches is free, so a diagonal needs both orthogonal cells free (no corner cutti
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache, cached_property, lru_cache
 
@@ -141,6 +142,52 @@ def neighbourhood(directions: int, dim: int = 2) -> Neighbourhood:
         lengths=tuple(math.sqrt(sum(x * x for x in v)) for v in vecs),
         touched=tuple(tuple(_touched_cells(v)) for v in vecs),
     )
+
+
+class CellPath(Sequence):
+    """A path over a grid: its flat cells and the move (direction index) entering each,
+    -1 at the start, as two int64 arrays (``cells``, ``moves``); as a sequence, the
+    ``(cell, move)`` pairs.  What the searches return (A*, the read-off, the descent),
+    so that a caller can take the arrays without a pair per cell.
+
+    >>> p = CellPath(np.array([5, 6, 16]), np.array([-1, 0, 2]))
+    >>> len(p), p[1], list(p) == [(5, -1), (6, 0), (16, 2)]
+    (3, (6, 0), True)
+    """
+
+    __slots__ = ("cells", "moves")
+
+    def __init__(self, cells: np.ndarray, moves: np.ndarray):
+        self.cells = np.asarray(cells, dtype=np.int64)
+        self.moves = np.asarray(moves, dtype=np.int64)
+
+    @classmethod
+    def of(cls, pairs) -> CellPath:
+        """The path of a list of ``(cell, move)`` pairs."""
+        arr = np.asarray(list(pairs), dtype=np.int64).reshape(-1, 2)
+        return cls(arr[:, 0].copy(), arr[:, 1].copy())
+
+    def __len__(self) -> int:
+        return self.cells.shape[0]
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return CellPath(self.cells[i], self.moves[i])
+        return int(self.cells[i]), int(self.moves[i])
+
+    def __iter__(self):
+        return zip(self.cells.tolist(), self.moves.tolist())
+
+    def __eq__(self, other) -> bool:
+        if isinstance(other, CellPath):
+            return np.array_equal(self.cells, other.cells) and \
+                np.array_equal(self.moves, other.moves)
+        return isinstance(other, Sequence) and list(self) == list(other)
+
+    __hash__ = None
+
+    def __repr__(self) -> str:
+        return f"CellPath({list(self)!r})"
 
 
 def move_steps(offsets, strides, shape) -> np.ndarray:

@@ -44,6 +44,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ..grid import CellPath
 from ..potentials import UNREACHED, move_allowed
 
 
@@ -57,25 +58,38 @@ def _line_offset(x, y, z, sx, sy, sz, ux, uy, uz):
 
 
 @numba.njit(cache=True, _nrt=False)
-def read_off_kernel(pot, start, goal, start_xyz, goal_xyz, offsets, steps, costs, tstart,
-                    tcells, blocked, use_blocked, cells, dirs):
+def _xyz(cell, strides, pshape):
+    """A flat cell's coordinates, three of them (0 past the grid's dimension)."""
+    x = (cell // strides[0]) % pshape[0]
+    y = (cell // strides[1]) % pshape[1]
+    z = (cell // strides[2]) % pshape[2] if strides.shape[0] > 2 else np.int64(0)
+    return x, y, z
+
+
+@numba.njit(cache=True)
+def read_off_kernel(pot, start, goal, strides, pshape, offsets, steps, costs, tstart, tcells,
+                    blocked, use_blocked):
     """Walk tight moves from ``start`` to a cell of potential 0 (``goal``, or any goal
-    cell when ``goal`` is -1), writing the cells and the moves entering them into
-    ``cells`` and ``dirs`` (-1 at the start).  Returns the path's cell count; -1 when a
-    cell has no tight move left (forbidden moves), the walk reaches another goal than
-    ``goal``, or the path outgrows the arrays."""
+    cell when ``goal`` is -1).  Returns the cells and the moves entering them (-1 at the
+    start); empty arrays when the start has no finite potential, a cell has no tight move
+    left (forbidden moves), or the walk reaches another goal than ``goal``."""
+    none = np.empty(0, dtype=np.int64)
+    pc = np.int64(pot[start])
+    if pc < 0 or pc >= UNREACHED:
+        return none, none
+    # a shortest path has at most one cell per unit of potential (the cheapest move's cost)
+    size = pc // costs.min() + 2
+    cells, dirs = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
     c = start
-    x, y, z = start_xyz[0], start_xyz[1], start_xyz[2]
-    sx, sy, sz = start_xyz[0], start_xyz[1], start_xyz[2]
-    ux, uy, uz = goal_xyz[0] - sx, goal_xyz[1] - sy, goal_xyz[2] - sz
+    sx, sy, sz = _xyz(start, strides, pshape)
+    gx, gy, gz = _xyz(goal if goal >= 0 else start, strides, pshape)
+    ux, uy, uz = gx - sx, gy - sy, gz - sz
+    x, y, z = sx, sy, sz
     cells[0], dirs[0] = c, -1
     n = 1
-    pc = np.int64(pot[c])
-    if pc < 0 or pc >= UNREACHED:
-        return np.int64(-1)
     while pc > 0:
-        if n >= cells.shape[0]:
-            return np.int64(-1)
+        if n >= size:
+            return none, none
         best, best_off = -1, np.int64(0)
         for d in range(offsets.shape[0]):
             m = c + offsets[d]
@@ -91,44 +105,25 @@ def read_off_kernel(pot, start, goal, start_xyz, goal_xyz, offsets, steps, costs
             if best < 0 or off < best_off:
                 best, best_off = d, off
         if best < 0:
-            return np.int64(-1)
+            return none, none
         c += offsets[best]
         x, y, z = x + steps[best, 0], y + steps[best, 1], z + steps[best, 2]
         pc -= costs[best]
         cells[n], dirs[n] = c, best
         n += 1
     if goal >= 0 and c != goal:
-        return np.int64(-1)
-    return np.int64(n)
-
-
-def cell_xyz(cell: int, strides: np.ndarray, pshape: np.ndarray) -> np.ndarray:
-    """A flat cell's coordinates, three of them (0 past the grid's dimension)."""
-    out = np.zeros(3, dtype=np.int64)
-    for k, (s, p) in enumerate(zip(strides.tolist(), pshape.tolist())):
-        out[k] = (cell // s) % p
-    return out
+        return none, none
+    return cells[:n], dirs[:n]
 
 
 def read_off(search, pot: np.ndarray, start: int, goal: int, costs: np.ndarray):
-    """The path of :func:`read_off_kernel` as A*'s result: a list of (flat cell, move
-    entering it; -1 at the start), or None when it gave up.  ``search``: the field's
+    """The path of :func:`read_off_kernel` (a :class:`~potplan.globalmap.grid.CellPath`,
+    as A*'s), or None when it gave up.  ``search``: the field's
     :class:`~potplan.globalmap.astar.AStarSearch` (its grid, moves and forbidden moves);
-    ``costs``: the wave's integer move costs.  Sets ``search.expanded`` to the cells the
-    walk looked around (the path's cells)."""
-    pc = int(pot[start])
-    if not 0 <= pc < UNREACHED:
-        return None
-    # a shortest path has at most one cell per unit of potential (the cheapest move's cost)
-    size = pc // int(costs.min()) + 2
-    cells = np.empty(size, dtype=np.int64)
-    dirs = np.empty(size, dtype=np.int64)
-    goal_xyz = cell_xyz(max(goal, 0) if goal >= 0 else start, search.strides, search.pshape)
-    n = int(read_off_kernel(pot, start, goal, cell_xyz(start, search.strides, search.pshape),
-                            goal_xyz, search.offsets, search.steps,
-                            np.asarray(costs, dtype=np.int64), search.tstart, search.tcells,
-                            search.blocked, search.use_blocked, cells, dirs))
-    search.expanded = max(n, 0)
-    if n < 0:
-        return None
-    return list(zip(cells[:n].tolist(), dirs[:n].tolist()))
+    ``costs``: the wave's integer move costs (int64).  Sets ``search.expanded`` to the
+    cells the walk looked around (the path's cells)."""
+    cells, moves = read_off_kernel(pot, start, goal, search.strides, search.pshape,
+                                   search.offsets, search.steps, costs, search.tstart,
+                                   search.tcells, search.blocked, search.use_blocked)
+    search.expanded = cells.shape[0]
+    return CellPath(cells, moves) if cells.shape[0] else None
