@@ -12,6 +12,7 @@ only the path's cells.
 from __future__ import annotations
 
 import enum
+import functools
 import math
 
 import numba
@@ -299,6 +300,27 @@ def distance_scale(lengths, shape) -> int:
     return int(2 ** max(0, min(20, math.floor(math.log2(DISTANCE_LIMIT / longest)))))
 
 
+@functools.lru_cache(maxsize=64)
+def move_costs(lengths: tuple, scale: int) -> tuple[np.ndarray, int, tuple]:
+    """(integer step costs, log2 of the unit move's cost, the unit, face-diagonal and
+    body-diagonal costs) of moves of ``lengths`` at ``scale``; the same for every wave of
+    a neighbourhood at a scale, so worked out once (a wave keeps a copy of the costs:
+    a read-only array would be another type to the compiled kernels)."""
+    lengths_ = np.asarray(lengths, dtype=np.float64)
+    costs = np.floor(lengths_ * scale).astype(np.int64)
+    width = int(costs.min())
+    if width < 1:
+        raise ValueError("every move needs a positive cost")
+    # buckets one unit move wide, the width a power of two (it is: the scale is a power
+    # of two and every unit move has length 1)
+    shift = width.bit_length() - 1
+    if 1 << shift != width:
+        raise ValueError(f"the unit move's cost {width} is no power of two")
+    # by move length (the written-out kernels' arguments; equal at scale 1)
+    classes = tuple(int(costs[np.argmin(np.abs(lengths_ - math.sqrt(k)))]) for k in (1, 2, 3))
+    return costs, shift, classes
+
+
 class DistanceWave:
     """The exact shortest-path distance to the goal (our extension of 6.2.2.1), resumable.
 
@@ -346,7 +368,8 @@ class DistanceWave:
         self.offsets, self.tstart, self.tcells = offsets, tstart, tcells
         self.need = neighbour_masks(offsets, tstart, tcells)
         self.lengths = np.asarray(lengths, dtype=np.float64)
-        self.goals = np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64)))
+        self.goals = (np.array([goal], dtype=np.int64) if isinstance(goal, (int, np.integer))
+                      else np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64))))
         self.scale = distance_scale(self.lengths, shape)
         #: the :class:`Kernel` (GENERAL whenever not ``unrolled``)
         self.kernel = unrolled_kind(offsets, self.need, shape) if unrolled else Kernel.GENERAL
@@ -360,19 +383,10 @@ class DistanceWave:
     def _start_over(self) -> None:
         if self.restarts:  # back to the untouched grid: keep OBSTACLE and OUTSIDE
             self.pot[(self.pot >= 0) & (self.pot != OUTSIDE)] = UNREACHED
-        self.costs = np.floor(self.lengths * self.scale).astype(np.int64)
-        width = int(self.costs.min())
-        if width < 1:
-            raise ValueError("every move needs a positive cost")
-        # buckets one unit move wide, the width a power of two (it is: the scale is a
-        # power of two and every unit move has length 1)
-        self.shift = width.bit_length() - 1
-        if 1 << self.shift != width:
-            raise ValueError(f"the unit move's cost {width} is no power of two")
-        # the unit, face-diagonal and body-diagonal costs, by move length (the written-out
-        # kernels' arguments; equal at scale 1)
-        self.class_costs = tuple(int(self.costs[np.argmin(np.abs(self.lengths - math.sqrt(k)))])
-                                 for k in (1, 2, 3))
+        costs, self.shift, self.class_costs = move_costs(tuple(self.lengths.tolist()),
+                                                         self.scale)
+        self.costs = costs.copy()
+        width = 1 << self.shift
         ring = 1 << (int(self.costs.max()) // width + 1).bit_length()
         cap = 1 << max(10, int(2 * len(self.goals) + 2 * len(self.offsets)).bit_length())
         self.buckets = np.empty((ring, cap), dtype=np.int64)

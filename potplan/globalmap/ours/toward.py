@@ -36,6 +36,8 @@ straight free-space path) made it expand ten times the path's cells.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -189,7 +191,7 @@ class TowardWave(DistanceWave):
     def __init__(self, pot, goal, offsets, tstart, tcells, lengths, shape, **kw):
         shape = tuple(int(s) for s in shape)
         self.grid_shape = np.asarray(shape, dtype=np.int64)
-        self.grid_strides = np.array([int(np.prod(shape[k + 1:])) for k in range(len(shape))],
+        self.grid_strides = np.array([math.prod(shape[k + 1:]) for k in range(len(shape))],
                                      dtype=np.int64)
         super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, **kw)
         self.bound_kind = _BOUNDS.get(unrolled_kind(offsets, self.need, shape), EUCLID_BOUND)
