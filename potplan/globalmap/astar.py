@@ -27,6 +27,7 @@ instructions, which took about two thirds of the search on a 1024^2 grid (``perf
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -238,8 +239,21 @@ def astar_kernel(pot, g, parent, seen, nseen, hf, hg, hi, hsize, goal, goal_xyz,
 def move_types(vectors, lengths) -> tuple[np.ndarray, np.ndarray]:
     """Distinct (length, L1 length) move types of a neighbour set, for :func:`lp_bound`.
 
-    Without the vectors, every move is taken to cover one cell (a weaker bound).
+    Without the vectors, every move is taken to cover one cell (a weaker bound).  The
+    same for every search of a neighbour set: worked out once for tuples of vectors.
     """
+    if isinstance(vectors, tuple):
+        mcost, mcover = _cached_move_types(vectors, tuple(float(c) for c in lengths))
+        return mcost.copy(), mcover.copy()
+    return _move_types(vectors, lengths)
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_move_types(vectors: tuple, lengths: tuple):
+    return _move_types(vectors, lengths)
+
+
+def _move_types(vectors, lengths) -> tuple[np.ndarray, np.ndarray]:
     if vectors is None:
         return np.array([float(np.min(lengths))]), np.array([1.0])
     best: dict[float, float] = {}
@@ -267,12 +281,12 @@ class AStarSearch:
     """
 
     def __init__(self, shape, offsets, lengths, tstart, tcells, reverse, offsets_vectors=None):
-        n = int(np.prod(shape))
+        n = math.prod(int(s) for s in shape)
         if len(offsets) > START_DIR:
             raise ValueError(f"at most {START_DIR} directions are supported")
         self.shape = tuple(shape)
         self.pshape = np.asarray(shape, dtype=np.int64)
-        self.strides = np.array([int(np.prod(shape[k + 1:])) for k in range(len(shape))],
+        self.strides = np.array([math.prod(shape[k + 1:]) for k in range(len(shape))],
                                 dtype=np.int64)
         self.offsets = offsets
         self.steps = move_steps(offsets, self.strides, self.pshape)  # (moves, 3)

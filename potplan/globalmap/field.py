@@ -87,9 +87,8 @@ class PotentialField:
         self._wave = None
         self.wave_expanded = 0
         self.wave_time_s = 0.0
-        reverse = [self.nb.offsets.index(tuple(-x for x in v)) for v in self.nb.offsets]
         self.search = AStarSearch(self.padded_shape, self.offsets, self.lengths, self.tstart,
-                                  self.tcells, reverse, self.nb.offsets)
+                                  self.tcells, self.nb.reverse, self.nb.offsets)
 
     @classmethod
     def from_occupancy(cls, occupied: np.ndarray, directions: int = 8, lo=None,

@@ -91,9 +91,14 @@ class Neighbourhood:
     lengths: tuple[float, ...]
     touched: tuple[tuple[tuple[int, ...], ...], ...]
 
-    @property
+    @cached_property
     def radius(self) -> int:
         return max(max(abs(x) for x in v) for v in self.offsets)
+
+    @cached_property
+    def reverse(self) -> tuple[int, ...]:
+        """The index of each move's opposite."""
+        return tuple(self.offsets.index(tuple(-x for x in v)) for v in self.offsets)
 
     @property
     def size(self) -> int:
@@ -211,6 +216,21 @@ def _move_steps(offsets: tuple, strides: tuple, shape: tuple) -> np.ndarray:
     return out
 
 
+@lru_cache(maxsize=64)
+def _offsets_flat(strides: tuple, offsets: tuple) -> np.ndarray:
+    return np.array([sum(o * s for o, s in zip(v, strides)) for v in offsets], dtype=np.int64)
+
+
+@lru_cache(maxsize=64)
+def _touched_flat(strides: tuple, touched: tuple) -> tuple[np.ndarray, np.ndarray]:
+    starts = [0]
+    flat = []
+    for cells in touched:
+        flat.extend(sum(o * s for o, s in zip(c, strides)) for c in cells)
+        starts.append(len(flat))
+    return np.array(starts, dtype=np.int64), np.array(flat, dtype=np.int64)
+
+
 @dataclass(frozen=True)
 class GridSpec:
     """Geometry of a padded planning grid.
@@ -287,14 +307,11 @@ class GridSpec:
         return tuple(out)
 
     def offsets_flat(self, nb: Neighbourhood) -> np.ndarray:
-        return np.array([sum(o * s for o, s in zip(v, self.strides)) for v in nb.offsets],
-                        dtype=np.int64)
+        """The moves as flat offsets (a copy of what is worked out once per grid and set)."""
+        return _offsets_flat(self.strides, nb.offsets).copy()
 
     def touched_flat(self, nb: Neighbourhood) -> tuple[np.ndarray, np.ndarray]:
-        """CSR arrays (start, flat offsets) of the cells each move must keep free."""
-        starts = [0]
-        flat = []
-        for cells in nb.touched:
-            flat.extend(sum(o * s for o, s in zip(c, self.strides)) for c in cells)
-            starts.append(len(flat))
-        return np.array(starts, dtype=np.int64), np.array(flat, dtype=np.int64)
+        """CSR arrays (start, flat offsets) of the cells each move must keep free (copies
+        of what is worked out once per grid and neighbour set)."""
+        starts, flat = _touched_flat(self.strides, nb.touched)
+        return starts.copy(), flat.copy()
