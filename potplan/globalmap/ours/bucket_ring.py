@@ -1,9 +1,12 @@
 """What the bucket kernels of the exact wave (our extension of the paper's wavefront,
 6.2.2.1: :mod:`potplan.globalmap.ours.exact_distance`, :mod:`potplan.globalmap.ours.wave26`)
-share: the entries' layout, the statuses, and the checks made when a bucket becomes the
-lowest."""
+share: the entries' layout, the statuses, the checks made when a bucket becomes the
+lowest, and the integer step costs of a neighbour set at a scale."""
 
 from __future__ import annotations
+
+import functools
+import math
 
 import numba
 import numpy as np
@@ -57,3 +60,24 @@ def bucket_start(pot, tails, b, sh, top, targets, done, last):
     if targets_settled(pot, targets, (b + 1) << sh):
         return SETTLED, done
     return RUNNING, done
+
+
+@functools.lru_cache(maxsize=64)
+def move_costs(lengths: tuple, scale: int) -> tuple[np.ndarray, int, tuple]:
+    """(integer step costs, log2 of the unit move's cost, the unit, face-diagonal and
+    body-diagonal costs) of moves of ``lengths`` at ``scale``; the same for every wave of
+    a neighbourhood at a scale, so worked out once (a wave keeps a copy of the costs:
+    a read-only array would be another type to the compiled kernels)."""
+    lengths_ = np.asarray(lengths, dtype=np.float64)
+    costs = np.floor(lengths_ * scale).astype(np.int64)
+    width = int(costs.min())
+    if width < 1:
+        raise ValueError("every move needs a positive cost")
+    # buckets one unit move wide, the width a power of two (it is: the scale is a power
+    # of two and every unit move has length 1)
+    shift = width.bit_length() - 1
+    if 1 << shift != width:
+        raise ValueError(f"the unit move's cost {width} is no power of two")
+    # by move length (the written-out kernels' arguments; equal at scale 1)
+    classes = tuple(int(costs[np.argmin(np.abs(lengths_ - math.sqrt(k)))]) for k in (1, 2, 3))
+    return costs, shift, classes

@@ -12,7 +12,6 @@ only the path's cells.
 from __future__ import annotations
 
 import enum
-import functools
 import math
 
 import numba
@@ -30,6 +29,7 @@ from .bucket_ring import (
     SETTLED,
     bucket_start,
     free_value,
+    move_costs,
     targets_settled,
 )
 from .unroll import MOVES, touched
@@ -298,27 +298,6 @@ def distance_scale(lengths, shape) -> int:
     sixteenth of the scale)."""
     longest = float(np.max(lengths)) * 4 * float(sum(shape))
     return int(2 ** max(0, min(20, math.floor(math.log2(DISTANCE_LIMIT / longest)))))
-
-
-@functools.lru_cache(maxsize=64)
-def move_costs(lengths: tuple, scale: int) -> tuple[np.ndarray, int, tuple]:
-    """(integer step costs, log2 of the unit move's cost, the unit, face-diagonal and
-    body-diagonal costs) of moves of ``lengths`` at ``scale``; the same for every wave of
-    a neighbourhood at a scale, so worked out once (a wave keeps a copy of the costs:
-    a read-only array would be another type to the compiled kernels)."""
-    lengths_ = np.asarray(lengths, dtype=np.float64)
-    costs = np.floor(lengths_ * scale).astype(np.int64)
-    width = int(costs.min())
-    if width < 1:
-        raise ValueError("every move needs a positive cost")
-    # buckets one unit move wide, the width a power of two (it is: the scale is a power
-    # of two and every unit move has length 1)
-    shift = width.bit_length() - 1
-    if 1 << shift != width:
-        raise ValueError(f"the unit move's cost {width} is no power of two")
-    # by move length (the written-out kernels' arguments; equal at scale 1)
-    classes = tuple(int(costs[np.argmin(np.abs(lengths_ - math.sqrt(k)))]) for k in (1, 2, 3))
-    return costs, shift, classes
 
 
 class DistanceWave:
