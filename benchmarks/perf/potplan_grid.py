@@ -208,8 +208,8 @@ def print_table(rows, n, seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, 
         ref = t_ast10 if "10 queries" in name else t_ast
         print(f"{name:44s} {t * 1e3:10.2f} {t / ref:12.2f}x {length:10.3f}")
     print()
-    print(f"potplan single query / pyastar2d:           {t_pp / t_ast:6.2f}x   (target <= 1.0)")
-    print(f"potplan 10 queries / pyastar2d 10 queries:  {t_pp10 / t_ast10:6.2f}x   "
+    print(f"potplan single query / pyastar2d:           {t_pp / t_ast:6.3f}x   (target <= 1.0)")
+    print(f"potplan 10 queries / pyastar2d 10 queries:  {t_pp10 / t_ast10:6.3f}x   "
           "(target <= 0.3)")
     print(f"MCP_Geometric / potplan single query:       {t_mcp / t_pp:6.1f}x   (target >= 20)")
     print(f"potplan memory: {field.bytes_per_cell():.1f} bytes per cell held after a query "
