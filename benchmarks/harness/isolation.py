@@ -99,8 +99,6 @@ def _reap(zombies: list, block: bool = False) -> None:
             zombies.remove(pid)
 
 
-
-
 def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None,
              isolation: Isolation = Isolation.RUN) -> list[RunRecord]:
     """Run specs in up to ``jobs`` concurrent isolated children; calls ``on_record(rec)``

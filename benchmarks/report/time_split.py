@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections import defaultdict
 
 from .stats import ALPHA, pairs_needed, sign_test, too_small
-from .verdict import Judgement, fmt, insufficient, of
+from .verdict import PAPER, Judgement, fmt, insufficient, of
 
 STAGES = (("grid_s", "growth and fill"), ("wave_s", "wave"), ("search_s", "A* search"),
           ("certify_s", "certification"))
@@ -20,9 +20,6 @@ RULE = ("per set, of the subject's solved static runs with timings (growth and f
         "reported. Our extension's search stage reads its path off the exact potentials "
         "and runs A* only to repair a path (potplan.globalmap.ours.readoff), so its stage "
         "is named search, not A* search")
-#: the search stage's name in the figures: A* in the paper's method, our extension's own
-SEARCH = {"paper": "A* search"}
-OWN_SEARCH = "search"
 
 
 def time_split_claim(static):
@@ -39,8 +36,9 @@ def time_split_rule(runs, subject) -> Judgement:
     if not by_set:
         return Judgement("no solved run with timings", "not tested")
     parts, sides, n_max, small = [], [], 0, 0
-    search = SEARCH.get(subject, OWN_SEARCH)
-    labels = {k: search if k == "search_s" else label for k, label in STAGES}
+    # the search stage: A* in the paper's method, our extension's own search otherwise
+    search, short = ("A* search", "A*") if subject == PAPER else ("search", "search")
+    labels = dict(STAGES, search_s=search)
     for name, timings in sorted(by_set.items()):
         totals = {k: sum(t[k] for t in timings) for k, _ in STAGES}
         whole = sum(totals.values()) or 1.0
@@ -54,7 +52,7 @@ def time_split_rule(runs, subject) -> Judgement:
             sides.append("not shown" if p >= ALPHA else "above" if above > below else "below")
         parts.append(f"{name}: " + ", ".join(f"{labels[k]} {fmt(totals[k] / whole, pct=True)}"
                                              for k, _ in STAGES)
-                     + f"; {search.split()[0]} over half in {above} of {len(timings)} runs"
+                     + f"; {short} over half in {above} of {len(timings)} runs"
                      + (f" ({why})" if why else f" (sign test p = {p:.3g})"))
     figures = "; ".join(parts) + (f"; {small} set(s) too small to decide" if small else "")
     if not sides:

@@ -240,20 +240,16 @@ def move_types(vectors, lengths) -> tuple[np.ndarray, np.ndarray]:
     """Distinct (length, L1 length) move types of a neighbour set, for :func:`lp_bound`.
 
     Without the vectors, every move is taken to cover one cell (a weaker bound).  The
-    same for every search of a neighbour set: worked out once for tuples of vectors.
+    same for every search of a neighbour set: worked out once (copies handed out).
     """
-    if isinstance(vectors, tuple):
-        mcost, mcover = _cached_move_types(vectors, tuple(float(c) for c in lengths))
-        return mcost.copy(), mcover.copy()
-    return _move_types(vectors, lengths)
+    if vectors is not None and not isinstance(vectors, tuple):
+        vectors = tuple(tuple(int(x) for x in v) for v in vectors)
+    mcost, mcover = _move_types(vectors, tuple(float(c) for c in lengths))
+    return mcost.copy(), mcover.copy()
 
 
 @functools.lru_cache(maxsize=64)
-def _cached_move_types(vectors: tuple, lengths: tuple):
-    return _move_types(vectors, lengths)
-
-
-def _move_types(vectors, lengths) -> tuple[np.ndarray, np.ndarray]:
+def _move_types(vectors: tuple | None, lengths: tuple) -> tuple[np.ndarray, np.ndarray]:
     if vectors is None:
         return np.array([float(np.min(lengths))]), np.array([1.0])
     best: dict[float, float] = {}
