@@ -295,3 +295,24 @@ def test_content_hash_is_the_sha256_of_the_scene_with_its_grid_rows_inline():
     for scene in grids + [load_scene(SCENES / "basic" / "wall.yaml")]:
         assert content_hash(scene) == spelled_out(scene)
         assert content_hash(scene) == content_hash(scene)  # once cached, the same
+
+
+def test_a_sweeps_scene_hashes_on_threads_are_each_scenes_own_in_order():
+    # a sweep's identity hashes its scenes on a thread per core: every hash must be the
+    # scene's own, in the scenes' order, however the scenes share maps
+    from benchmarks.harness.folder import content_hashes
+    from benchmarks.world.scene import content_hash
+    from benchmarks.world.scenesets import resolve
+
+    from support import SCENES
+
+    grids = [src.load() for src in resolve(str(SCENES / "movingai" / "arena.map.scen"))][:40]
+    plain = [load_scene(SCENES / "basic" / name) for name in ("wall.yaml", "open.yaml")]
+    scenes = plain[:1] + grids[:20] + plain[1:] + grids[20:]
+    for scene in scenes:
+        if scene.grid is not None:
+            scene.grid.__dict__.pop("_rows", None)  # the rows' text built anew
+    want = [content_hash(s) for s in scenes]
+    assert len(set(want)) == len(scenes)  # every scenario differs
+    assert content_hashes(scenes, threads=3) == want
+    assert content_hashes(scenes, threads=1) == want

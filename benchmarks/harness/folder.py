@@ -239,12 +239,44 @@ def sweep_identity(sources, planners) -> dict:
     """What a resumed sweep must share with the stored one: schema, configs, scenes."""
     from baselines import registry
 
-    from ..world.scene import content_hash
     from .records import SCHEMA_VERSION
 
+    hashes = content_hashes([scene for _, scene in sources])
     return {"schema_version": SCHEMA_VERSION,
             "configs": {n: registry.get(n).config_hash() for n in planners},
-            "scenes": {src.key: content_hash(scene) for src, scene in sources}}
+            "scenes": {src.key: h for (src, _), h in zip(sources, hashes)}}
+
+
+def content_hashes(scenes: list, threads: int | None = None) -> list[str]:
+    """:func:`~benchmarks.world.scene.content_hash` of each scene, in order, on up to
+    ``threads`` threads (default: one per core).  A grid scene's hash is mostly sha256
+    over its map's rows, which releases the GIL: a corpus's 10,000 scenarios of 256² to
+    1024² maps hash in about half the time on two cores.  The first scene of each grid
+    is hashed first, alone, so that its rows' text is built once, not once per thread."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ..world.scene import content_hash
+
+    out: list[str | None] = [None] * len(scenes)
+    seen: set[int] = set()
+    for i, scene in enumerate(scenes):
+        if scene.grid is not None and id(scene.grid) not in seen:
+            seen.add(id(scene.grid))
+            out[i] = content_hash(scene)
+    rest = [i for i, h in enumerate(out) if h is None]
+    threads = threads or os.cpu_count() or 1
+    if threads < 2 or len(rest) < 2 * threads:
+        for i in rest:
+            out[i] = content_hash(scenes[i])
+        return out
+
+    def hash_share(k: int) -> None:
+        for i in rest[k::threads]:
+            out[i] = content_hash(scenes[i])
+
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(hash_share, range(threads)))  # list(): a thread's error is raised
+    return out
 
 
 def check_resumable(out: Path, identity: dict, plugins: list | None = None,
