@@ -209,14 +209,15 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
                     result.reason += f" after forbidding {result.repairs} moves that failed " \
                                      "the exact check"
                 return result
-            centres = [tuple(q) for q in spec.centers_of_flat(cells.cells).tolist()]
+            centres = spec.centers_of_flat(cells.cells)
             t_check = time.perf_counter()
             bad = _first_bad_move(cells, centres, checker)
             result.certify_s += time.perf_counter() - t_check
             if bad is None:
                 reached = goal_of_cell[int(cells.cells[-1])]
-                points = _dedupe([start] + centres + [reached])
-                points = shortcut(points, checker) if smooth else compress(points)
+                points = _path_points(start, centres, reached)
+                points = shortcut([tuple(p) for p in points.tolist()], checker) if smooth \
+                    else _corner_points(points)
                 result.status, result.path, result.cells = "exact", points, len(cells)
                 return result
             search.block_edge(*bad)
@@ -259,6 +260,23 @@ def _goal_cells(field_: PotentialField, goals: list[tuple], checker):
                           (f" (all {len(goals)} goals)" if several else ""))
 
 
+def _path_points(start, centres: np.ndarray, reached) -> np.ndarray:
+    """The start, the cells' centres and the goal reached, as one (n, d) array without
+    repeated consecutive points (the start or goal at its cell's centre)."""
+    pts = np.concatenate((np.asarray(start, dtype=float)[None], centres,
+                          np.asarray(reached, dtype=float)[None]))
+    keep = np.ones(len(pts), dtype=bool)
+    keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
+    return pts[keep]
+
+
+def _corner_points(points: np.ndarray) -> list:
+    """:func:`compress` of an (n, d) array of points, as a list of tuples."""
+    if len(points) > 2:
+        points = points[_corners(points)]
+    return [tuple(p) for p in points.tolist()]
+
+
 def _first_bad_move(cells: CellPath, centres, checker):
     """(cell, direction) of the first move whose segment fails the exact check.
 
@@ -269,9 +287,10 @@ def _first_bad_move(cells: CellPath, centres, checker):
     if len(cells) < 2:
         return None
     dirs = cells.moves[1:]
-    starts = np.flatnonzero(np.r_[True, dirs[1:] != dirs[:-1]])  # first move of each run
-    ends = np.r_[starts[1:], len(dirs)]
-    pts = np.asarray(centres, dtype=float)
+    turns = np.flatnonzero(dirs[1:] != dirs[:-1]) + 1
+    starts = np.concatenate(([0], turns))  # the first move of each run
+    ends = np.concatenate((turns, [len(dirs)]))
+    pts = np.asarray(centres, dtype=float)  # (n, d): the cells' centres
     run = first_blocked(checker, pts[starts], pts[ends])  # moves a..b-1: cells a -> b
     if run < 0:
         return None
@@ -279,11 +298,3 @@ def _first_bad_move(cells: CellPath, centres, checker):
     k = first_blocked(checker, pts[a:b], pts[a + 1:b + 1])
     k = a if k < 0 else a + k  # the run fails only as a whole: be safe
     return int(cells.cells[k]), int(cells.moves[k + 1])
-
-
-def _dedupe(points: list) -> list:
-    out = [points[0]]
-    for p in points[1:]:
-        if p != out[-1]:
-            out.append(p)
-    return out
