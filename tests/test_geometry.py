@@ -103,3 +103,31 @@ def test_minimum_width():
     assert minimum_width_2d([[0, 0], [4, 0], [4, 1], [0, 1]]) == 1.0
     tri = [[0, 0], [2, 0], [1, np.sqrt(3)]]
     assert np.isclose(minimum_width_2d(tri), np.sqrt(3))
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(points2, min_size=1, max_size=5))
+def test_edge_halfspaces_of_many_hulls_are_each_polygon_exactly(sets):
+    # halfspaces_2d (the exact checker's faces): for each hull with area, one unit outward
+    # normal per edge, both ends of the edge on its line, and the hull is {x : n.x <= d};
+    # a hull without area (a point or a segment) has no faces
+    from potplan.globalmap.ragged import convex_hulls_2d, halfspaces_2d, ragged, split
+
+    verts, owner = ragged([np.asarray(s, dtype=float) for s in sets])
+    hv, ho = convex_hulls_2d(verts, owner, len(sets))
+    normals, offsets, face_owner = halfspaces_2d(hv, ho)
+    assert np.allclose(np.linalg.norm(normals, axis=1), 1.0)
+    rng = np.random.default_rng(len(hv))
+    for k, hull in enumerate(split(hv, ho, len(sets))):
+        n, d = normals[face_owner == k], offsets[face_owner == k]
+        if len(hull) < 3:
+            assert len(d) == 0
+            continue
+        assert len(d) == len(hull)
+        ends = np.stack([hull, np.roll(hull, -1, axis=0)], axis=1)  # edge i: i -> i + 1
+        assert np.allclose(np.einsum("ij,ikj->ik", n, ends), d[:, None])
+        poly = Polygon(hull)
+        for q in rng.uniform(-60, 60, size=(40, 2)):
+            inside = bool(np.all(n @ q <= d + 1e-9))
+            if poly.exterior.distance(shapely.Point(q)) > 1e-6:
+                assert inside == poly.contains(shapely.Point(q))

@@ -113,17 +113,41 @@ def halfspaces_2d(vertices: np.ndarray, owner: np.ndarray):
     (normals, offsets, owner of each edge); polygons without area give no edges."""
     if len(vertices) == 0:
         return np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=np.int64)
-    nxt = np.arange(1, len(vertices) + 1)
-    last = np.r_[owner[1:] != owner[:-1], True]
-    first = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-    nxt[last] = first
-    e = vertices[nxt] - vertices
-    n = np.c_[e[:, 1], -e[:, 0]]
-    norm = np.linalg.norm(n, axis=1)
-    sizes = np.bincount(owner, minlength=int(owner.max()) + 1 if len(owner) else 0)
-    keep = (norm > 0) & (sizes[owner] >= 3)
-    n = n[keep] / norm[keep, None]
-    return n, np.einsum("ij,ij->i", n, vertices[keep]), owner[keep]
+    n = len(vertices)
+    normals, offsets, out_owner = np.empty((n, 2)), np.empty(n), np.empty(n, dtype=np.int64)
+    m = _edge_halfspaces(np.ascontiguousarray(vertices, dtype=float),
+                         np.ascontiguousarray(owner, dtype=np.int64), normals, offsets,
+                         out_owner)
+    return normals[:m], offsets[:m], out_owner[:m]
+
+
+@numba.njit(cache=True, _nrt=False)
+def _edge_halfspaces(vertices, owner, normals, offsets, out_owner):
+    """:func:`halfspaces_2d` in one pass into the output arrays; returns how many edges
+    it wrote.  Each run of ``owner`` is a polygon, its edge ``k`` from vertex ``k`` to
+    the next (the last to the first); a polygon of fewer than three vertices and an edge
+    of length 0 give none."""
+    n = vertices.shape[0]
+    m = 0
+    first = 0
+    while first < n:
+        last = first
+        while last + 1 < n and owner[last + 1] == owner[first]:
+            last += 1
+        if last - first >= 2:
+            for k in range(first, last + 1):
+                j = k + 1 if k < last else first
+                nx = vertices[j, 1] - vertices[k, 1]
+                ny = -(vertices[j, 0] - vertices[k, 0])
+                norm = np.sqrt(nx * nx + ny * ny)
+                if norm > 0:
+                    nx, ny = nx / norm, ny / norm
+                    normals[m, 0], normals[m, 1] = nx, ny
+                    offsets[m] = nx * vertices[k, 0] + ny * vertices[k, 1]
+                    out_owner[m] = owner[k]
+                    m += 1
+        first = last + 1
+    return m
 
 
 def triangles_2d(points: np.ndarray, owner: np.ndarray, count: int):
