@@ -135,23 +135,47 @@ def near_obstacles(obstacles, paths, reach: float) -> np.ndarray:
     if not len(obstacles):
         return np.zeros(0, dtype=np.int64)
     verts, owner = ragged(obstacles)
-    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-    a = np.vstack([np.asarray(path[:-1], dtype=float) for path in paths])
-    b = np.vstack([np.asarray(path[1:], dtype=float) for path in paths])
+    starts = np.searchsorted(owner, np.arange(len(obstacles) + 1))
+    pts = [np.asarray(path, dtype=float) for path in paths]
+    a = np.concatenate([p[:-1] for p in pts])
+    b = np.concatenate([p[1:] for p in pts])
     margin = reach + 1e-9 * (1.0 + max(np.abs(verts).max(), np.abs(a).max(), np.abs(b).max()))
-    omin = np.minimum.reduceat(verts, starts, axis=0)[None] - margin  # (1, boxes, dim)
-    omax = np.maximum.reduceat(verts, starts, axis=0)[None] + margin
-    a, d = a[:, None], (b - a)[:, None]  # (segments, 1, dim)
-    moving = d != 0
-    step = np.where(moving, d, 1.0)
-    with np.errstate(over="ignore"):  # a subnormal step: an infinite t, as it should be
-        t0, t1 = (omin - a) / step, (omax - a) / step
-    inside = (a >= omin) & (a <= omax)  # an axis the segment does not move along
-    enter = np.where(moving, np.minimum(t0, t1), np.where(inside, -np.inf, np.inf))
-    leave = np.where(moving, np.maximum(t0, t1), np.where(inside, np.inf, -np.inf))
-    first = np.maximum(enter.max(axis=2), 0.0)
-    last = np.minimum(leave.min(axis=2), 1.0)
-    return np.flatnonzero(np.any(first <= last, axis=0))
+    near = np.empty(len(obstacles), dtype=np.bool_)
+    _near_boxes(verts, starts, a, b, margin, near, np.empty((2, verts.shape[1])))
+    return np.flatnonzero(near)
+
+
+@numba.njit(cache=True, _nrt=False)
+def _near_boxes(verts, starts, a, b, margin, near, box):
+    """``near[k]``: a segment ``a[s] -> b[s]`` crosses the bounding box of the points
+    ``verts[starts[k]:starts[k + 1]]`` widened by ``margin`` (Liang-Barsky slabs: per
+    axis the segment's parameter interval inside the slab, the whole line or none on an
+    axis it does not move along; they must overlap within [0, 1]).  ``box``: (2, dim)
+    room for a box."""
+    dim = verts.shape[1]
+    lo, hi = box[0], box[1]
+    for k in range(starts.shape[0] - 1):
+        for j in range(dim):
+            lo[j], hi[j] = np.inf, -np.inf
+        for v in range(starts[k], starts[k + 1]):
+            for j in range(dim):
+                lo[j] = min(lo[j], verts[v, j])
+                hi[j] = max(hi[j], verts[v, j])
+        near[k] = False
+        for s in range(a.shape[0]):
+            first, last = 0.0, 1.0
+            for j in range(dim):
+                omin, omax = lo[j] - margin, hi[j] + margin
+                d = b[s, j] - a[s, j]
+                if d != 0:
+                    t0, t1 = (omin - a[s, j]) / d, (omax - a[s, j]) / d
+                    first = max(first, min(t0, t1))
+                    last = min(last, max(t0, t1))
+                elif a[s, j] < omin or a[s, j] > omax:  # parallel to the slab, outside
+                    first, last = 1.0, 0.0
+            if first <= last:
+                near[k] = True
+                break
 
 
 class BoxChecker:
