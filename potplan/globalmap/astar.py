@@ -290,13 +290,26 @@ class AStarSearch:
         self.tstart, self.tcells = tstart, tcells
         self.reverse = np.asarray(reverse, dtype=np.int64)
         self.mcost, self.mcover = move_types(offsets_vectors, self.lengths)
+        self.cells = n
+        #: the search's per-cell arrays and open list, allocated by its first search (a
+        #: field whose paths are read off its potentials never needs them)
+        self.g = self.parent = self.seen = self.hf = self.hg = self.hi = None
+        self.blocked = np.zeros(1, dtype=np.uint64)
+        self.use_blocked = False
+        self.expanded = 0
+
+    def _allocate(self) -> None:
+        n = self.cells
         self.g = np.empty(n)  # read only where ``parent`` says a cell was seen
         self.parent = np.full(n, UNSEEN, dtype=np.int8)
         self.seen = np.empty(max(1024, n // 16), dtype=np.int64)
         self._heap(4096)
-        self.blocked = np.zeros(1, dtype=np.uint64)
-        self.use_blocked = False
-        self.expanded = 0
+
+    def held_bytes(self) -> int:
+        """Bytes of the arrays the search holds (none before its first search but the
+        forbidden moves)."""
+        arrays = (self.g, self.parent, self.seen, self.hf, self.hg, self.hi, self.blocked)
+        return sum(a.nbytes for a in arrays if a is not None)
 
     def _heap(self, cap: int) -> None:
         self.hf = np.empty(cap)
@@ -311,7 +324,7 @@ class AStarSearch:
     def block_edge(self, a: int, d: int) -> None:
         """Forbid the move ``a -> a + offsets[d]`` and its reverse (path repair)."""
         if not self.use_blocked:
-            self.blocked = np.zeros(self.g.size, dtype=np.uint64)
+            self.blocked = np.zeros(self.cells, dtype=np.uint64)
             self.use_blocked = True
         b = a + int(self.offsets[d])
         self.blocked[a] |= np.uint64(1) << np.uint64(d)
@@ -369,6 +382,8 @@ class AStarSearch:
                              + [1.0 / (2.0 * (float(self.pshape.sum()) + 1.0))],
                              dtype=np.float64)
         lengths = self.lengths if costs is None else np.asarray(costs, dtype=np.float64)
+        if self.g is None:
+            self._allocate()
         self.g[start] = 0.0
         self.parent[start] = START_DIR
         hsize = _push(self.hf, self.hg, self.hi, 0, 0.0, 0.0, start)

@@ -228,9 +228,7 @@ class PotentialField:
 
     def bytes_per_cell(self) -> float:
         """Memory held per inside cell by the field and its A* (measured from arrays)."""
-        s = self.search
-        held = self.blocked_mask.nbytes + s.g.nbytes + s.parent.nbytes + s.seen.nbytes
-        held += s.hf.nbytes + s.hg.nbytes + s.hi.nbytes + s.blocked.nbytes
+        held = self.blocked_mask.nbytes + self.search.held_bytes()
         if self.pot is not None:
             held += self.pot.nbytes
         w = self._wave

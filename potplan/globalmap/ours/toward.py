@@ -63,6 +63,7 @@ from .toward_ring import (
     grown_ring,
     new_ring,
     offset_of,
+    ring_capacity,
     ring_kernel,
     ring_rekey,
     ring_size,
@@ -210,7 +211,8 @@ class TowardWave(DistanceWave):
         self.ring = None
         if self.kernel is Kernel.OCTILE and int(self.grid_shape.max()) < SIDE_LIMIT:
             self.ring_shift = ring_width_shift(self.shift)
-            self.ring = new_ring(ring_size(self.class_costs[1], self.ring_shift))
+            self.ring = new_ring(ring_size(self.class_costs[1], self.ring_shift),
+                                 ring_capacity(self.pot.size))
         targets = getattr(self, "_targets", ())  # a restart keeps the targets it had
         self.toward = NO_TOWARD.copy()  # no targets yet: bound 0
         self._targets = ()

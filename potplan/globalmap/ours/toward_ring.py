@@ -120,6 +120,16 @@ def ring_size(diagonal: int, wsh: int) -> int:
 SIDE_LIMIT = 1 << 15
 
 
+def ring_capacity(cells: int) -> int:
+    """Entries per bucket of a new ring on a grid of ``cells`` cells: a sixteenth of
+    them, as a power of two from 1,024 to 4,096.  One bucket takes the lens of cells of
+    one ``f`` between goal and start, an area, so on the 200^2 maps of the scene sets a
+    ring of 1,024 grew once or twice (up to three times: the diagonal across an empty
+    room), each a copy and a new call; the pages of entries never written are never
+    touched."""
+    return 1 << min(12, max(10, (max(cells // 16, 1) - 1).bit_length()))
+
+
 def new_ring(size: int, capacity: int = 1 << 10):
     """An empty ring: (entries, tails); an entry is one int64, ``distance << 32`` and the
     cell's offset ``(a, b)`` from the target in 16 bits each (:func:`entry`)."""
