@@ -65,17 +65,36 @@ class GrownObstacles(Sequence):
 
 def convex_mask(vertices: np.ndarray, owner: np.ndarray, count: int,
                 tol: float = 1e-12) -> np.ndarray:
-    """Which of ``count`` simple polygons (ragged, not closed) turn one way only."""
-    if count == 0:
-        return np.zeros(0, dtype=bool)
-    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-    nxt = np.arange(1, len(vertices) + 1)
-    nxt[np.r_[starts[1:] - 1, len(vertices) - 1]] = starts
-    e = vertices[nxt] - vertices
-    f = e[nxt]
-    cross = e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0]
-    return (np.minimum.reduceat(cross, starts) >= -tol) | \
-        (np.maximum.reduceat(cross, starts) <= tol)
+    """Which of ``count`` simple polygons (ragged, not closed, ``owner`` sorted) turn one
+    way only: every cross product of consecutive edges is at least ``-tol``, or every one
+    at most ``tol``."""
+    out = np.zeros(count, dtype=np.bool_)
+    if count:
+        _turn_one_way(np.ascontiguousarray(vertices, dtype=float),
+                      np.ascontiguousarray(owner, dtype=np.int64), tol, out)
+    return out
+
+
+@numba.njit(cache=True, _nrt=False)
+def _turn_one_way(vertices, owner, tol, out):
+    """:func:`convex_mask` into ``out``: per run of ``owner``, the least and the largest
+    cross product ``e_k x e_{k+1}`` of the edges ``e_k = v_{k+1} - v_k`` (cyclic)."""
+    n = vertices.shape[0]
+    first = 0
+    while first < n:
+        last = first
+        while last + 1 < n and owner[last + 1] == owner[first]:
+            last += 1
+        lo, hi = np.inf, -np.inf
+        for k in range(first, last + 1):
+            k1 = k + 1 if k < last else first
+            k2 = k1 + 1 if k1 < last else first
+            ex, ey = vertices[k1, 0] - vertices[k, 0], vertices[k1, 1] - vertices[k, 1]
+            fx, fy = vertices[k2, 0] - vertices[k1, 0], vertices[k2, 1] - vertices[k1, 1]
+            cross = ex * fy - ey * fx
+            lo, hi = min(lo, cross), max(hi, cross)
+        out[owner[first]] = lo >= -tol or hi <= tol
+        first = last + 1
 
 
 def _key(polygon) -> tuple:
@@ -111,6 +130,9 @@ def modify_obstacles(geometry) -> GrownObstacles:
     robot_pieces = list(_reflected_pieces(_key(geometry.robot)))
     verts, owner = ragged(geometry.obstacles)
     convex = convex_mask(verts, owner, n)
+    if convex.all():  # each obstacle is its own piece (all of a grid's rectangles)
+        sv, so = minkowski_sums_2d(verts, owner, n, robot_pieces)
+        return GrownObstacles(sv, so, np.repeat(np.arange(n), len(robot_pieces)), n)
     keep = convex[owner]
     kept = np.flatnonzero(convex)
     rank = np.cumsum(convex) - 1  # piece index of each convex obstacle

@@ -95,16 +95,82 @@ def _cross(o, a, b):
 
 def minkowski_sums_2d(points: np.ndarray, owner: np.ndarray, count: int, robot_pieces):
     """``P (+) R`` for every convex piece ``P`` (ragged) and every convex robot piece
-    ``R`` (paper 6.2.2.2): all pairwise vertex sums in one numpy operation, hulled in
-    one GEOS call.  Returns (vertices, owner) with owner ``i * len(robot_pieces) + j``
-    for piece ``i`` and robot piece ``j``."""
-    sums, owners = [np.zeros((0, 2))], [np.zeros(0, dtype=np.int64)]
+    ``R`` (paper 6.2.2.2): all pairwise vertex sums and their hulls in one compiled pass
+    (:func:`_sum_hulls`).  Returns (vertices, owner) with owner ``i * len(robot_pieces) +
+    j`` for piece ``i`` and robot piece ``j``, as :func:`convex_hulls_2d` of the sums."""
     nr = len(robot_pieces)
-    for j, r in enumerate(robot_pieces):  # the robot's few pieces, not the obstacles
-        r = np.asarray(r, dtype=float)
-        sums.append((points[:, None, :] + r[None, :, :]).reshape(-1, 2))
-        owners.append(np.repeat(owner * nr + j, len(r)))
-    return convex_hulls_2d(np.concatenate(sums), np.concatenate(owners), count * nr)
+    if count == 0 or len(points) == 0 or nr == 0:
+        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
+    robot, robot_owner = ragged(robot_pieces)
+    owner = np.asarray(owner, dtype=np.int64)
+    order = np.argsort(owner, kind="stable")  # each piece's points, in their order
+    pts = np.ascontiguousarray(np.asarray(points, dtype=float)[order])
+    pstarts = np.searchsorted(owner[order], np.arange(count + 1))
+    rstarts = np.searchsorted(robot_owner, np.arange(nr + 1))
+    size = 2 * len(pts) * len(robot) + 1
+    out, out_owner = np.empty((size, 2)), np.empty(size, dtype=np.int64)
+    m = _sum_hulls(pts, pstarts, robot, rstarts, out, out_owner)
+    return out[:m], out_owner[:m]
+
+
+@numba.njit(cache=True)
+def _sum_hulls(pts, pstarts, robot, rstarts, out, out_owner):
+    """The hull of ``P_i (+) R_j`` for every piece ``i`` (rows ``pstarts[i]:pstarts[i+1]``
+    of ``pts``) and robot piece ``j`` (of ``robot``), group ``i * nr + j``: the sums in
+    the order ``a`` of ``P_i``, then ``b`` of ``R_j``, sorted by x then y (stable, as
+    :func:`convex_hulls_2d`'s sort), repeated points dropped, then
+    :func:`_monotone_chains`.  Returns how many hull vertices it wrote."""
+    count, nr = pstarts.shape[0] - 1, rstarts.shape[0] - 1
+    total = 0
+    for i in range(count):
+        total += (pstarts[i + 1] - pstarts[i]) * robot.shape[0]
+    sums = np.empty((total, 2))
+    starts = np.empty(count * nr + 1, dtype=np.int64)
+    w = 0
+    for i in range(count):
+        for j in range(nr):
+            starts[i * nr + j] = w
+            g0 = w
+            for a in range(pstarts[i], pstarts[i + 1]):
+                for b in range(rstarts[j], rstarts[j + 1]):
+                    sums[w, 0] = pts[a, 0] + robot[b, 0]
+                    sums[w, 1] = pts[a, 1] + robot[b, 1]
+                    w += 1
+            if w - g0 > 1:
+                _sort_xy(sums[g0:w])
+                w = _drop_repeats(sums, g0, w)
+    starts[count * nr] = w
+    return _monotone_chains(sums, starts, out, out_owner)
+
+
+@numba.njit(cache=True)
+def _drop_repeats(rows, a, b):
+    """Rows ``a:b`` (sorted) without a row equal to the one before it, moved up in
+    place; returns the end of the kept rows."""
+    w = a + 1
+    for k in range(a + 1, b):
+        if rows[k, 0] != rows[w - 1, 0] or rows[k, 1] != rows[w - 1, 1]:
+            rows[w] = rows[k]
+            w += 1
+    return w
+
+
+@numba.njit(cache=True)
+def _sort_xy(rows):
+    """Sort 2D points by x, then y, in place and stably (equal points keep their order,
+    as ``np.lexsort``'s): an insertion sort for a few, two stable argsorts else."""
+    n = rows.shape[0]
+    if n > 48:
+        by_y = rows[np.argsort(rows[:, 1], kind="mergesort")]
+        rows[:] = by_y[np.argsort(by_y[:, 0], kind="mergesort")]
+        return
+    for k in range(1, n):
+        x, y = rows[k, 0], rows[k, 1]
+        i = k - 1
+        while i >= 0 and (rows[i, 0] > x or (rows[i, 0] == x and rows[i, 1] > y)):
+            rows[i + 1, 0], rows[i + 1, 1] = rows[i, 0], rows[i, 1]
+            i -= 1
+        rows[i + 1, 0], rows[i + 1, 1] = x, y
 
 
 def halfspaces_2d(vertices: np.ndarray, owner: np.ndarray):
