@@ -47,6 +47,22 @@ def _fill_span(arr, row, xl, xr, pad, nx, value):
 
 
 @numba.njit(cache=True)
+def _sort_few(xs, m):
+    """Sort ``xs[:m]`` in place: an insertion sort for the few crossings of a scan line
+    (no array allocated per line), ``np.sort`` for many."""
+    if m > 32:
+        xs[:m] = np.sort(xs[:m])
+        return
+    for k in range(1, m):
+        x = xs[k]
+        i = k - 1
+        while i >= 0 and xs[i] > x:
+            xs[i + 1] = xs[i]
+            i -= 1
+        xs[i + 1] = x
+
+
+@numba.njit(cache=True)
 def fill_polygon_cells(arr, verts, pad, nx, ny, value):
     """Scan-line fill of one simple polygon (cell coordinates) into ``arr[x, y]``.
 
@@ -100,9 +116,9 @@ def fill_polygon_cells(arr, verts, pad, nx, ny, value):
                 xs[m + 1] = verts[last, 0]
                 m += 2
         # 2. sort left to right, 3. fill between pairs
-        s = np.sort(xs[:m])
+        _sort_few(xs, m)
         for p in range(0, m - 1, 2):
-            _fill_span(arr, j, s[p], s[p + 1], pad, nx, value)
+            _fill_span(arr, j, xs[p], xs[p + 1], pad, nx, value)
     return j1 - j0 + 1
 
 
