@@ -69,12 +69,14 @@ def warm_up() -> None:
 
 
 def _warm_direct() -> None:
-    """The direct connection's bases of every neighbour set a config can name."""
+    """The direct connection's bases of every neighbour set a config can name, and its
+    test of which obstacles are near its paths."""
     from .globalmap.grid import neighbourhood
-    from .globalmap.ours.direct import warm_bases
+    from .globalmap.ours.direct import near_obstacles, warm_bases
 
     warm_bases([neighbourhood(d, 2) for d in (4, 8, 16, 32, 48)] +
                [neighbourhood(d, 3) for d in (6, 18, 26)])
+    near_obstacles([_SQUARE + 2.0], [[np.zeros(2), np.ones(2), np.full(2, 3.0)]], 0.5)
 
 
 _STAMP = "potplan-warm-up.stamp"
