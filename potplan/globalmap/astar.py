@@ -306,8 +306,7 @@ class AStarSearch:
         self._heap(4096)
 
     def held_bytes(self) -> int:
-        """Bytes of the arrays the search holds (none before its first search but the
-        forbidden moves)."""
+        """Bytes of the arrays it holds (before its first search: the forbidden moves)."""
         arrays = (self.g, self.parent, self.seen, self.hf, self.hg, self.hi, self.blocked)
         return sum(a.nbytes for a in arrays if a is not None)
 
