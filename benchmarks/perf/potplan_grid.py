@@ -214,8 +214,8 @@ def print_table(rows, n, seed, rep, t_ast, t_ast10, t_pp, t_pp10, t_mcp, field, 
     print(f"MCP_Geometric / potplan single query:       {t_mcp / t_pp:6.1f}x   (target >= 20)")
     print(f"potplan memory: {field.bytes_per_cell():.1f} bytes per cell held after a query "
           "(target <= 16)")
-    print(f"potplan grid construction (mask + A* arrays, not timed above): "
-          f"{build_s * 1e3:.1f} ms")
+    print("potplan grid construction (the field from the occupancy mask; A*'s arrays come "
+          f"with its first search), not timed above: {build_s * 1e3:.1f} ms")
     print("note: potplan forbids corner cutting (MovingAI rule); pyastar2d's 8-connected "
           "moves may cut corners, so its paths can be shorter")
 
