@@ -383,3 +383,27 @@ def test_the_report_reads_paths_only_of_the_runs_it_draws(tmp_path, monkeypatch)
         assert first <= ids
         assert {r.run_id for r in rs if r.path} == first  # the fourth: numbers only
     assert len(ids) == DRAWN_SCENES * render.DRAWN_PER_PLANNER
+
+
+def test_a_thumbnail_draws_a_large_map_in_blocks_no_finer_than_its_pixels(tmp_path):
+    # a 600^2 MovingAI map in a report's thumbnail: drawn in 2x2 blocks (at most
+    # THUMBNAIL_CELLS a side, about a panel's pixels), a block shown blocked when any of
+    # its cells is, so the one wall cell stays visible
+    from matplotlib.figure import Figure
+
+    from benchmarks.report.thumbnails import THUMBNAIL_CELLS
+    from benchmarks.world.draw import draw_grid
+    from benchmarks.world.movingai import scenes_from_scen
+
+    n = 600
+    rows = ["." * n] * n
+    rows[10] = "." * 21 + "@" + "." * (n - 22)
+    (tmp_path / "big.map").write_text(f"type octile\nheight {n}\nwidth {n}\nmap\n"
+                                      + "\n".join(rows) + "\n")
+    (tmp_path / "big.map.scen").write_text("version 1\n0\tbig.map\t600\t600\t1\t1\t5\t1\t4\n")
+    scene = scenes_from_scen(tmp_path / "big.map.scen")[0]
+    ax = Figure().subplots()
+    draw_grid(ax, scene.grid, None, THUMBNAIL_CELLS)
+    shown = ax.get_images()[0].get_array()
+    assert shown.shape == (300, 300)
+    assert int((~shown.mask).sum()) == 1

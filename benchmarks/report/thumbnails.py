@@ -17,6 +17,11 @@ from matplotlib.figure import Figure
 from ..harness.records import RunRecord
 from .styles import panel_styles, planner_groups, png_uri
 
+#: a thumbnail's grid is drawn with at most this many cells a side: a panel is 3.3 inches
+#: at PNG_DPI 150, about 500 pixels, so a cell more a side would be under a pixel (a
+#: 1024^2 map's thumbnail 0.8 -> 0.4 s)
+THUMBNAIL_CELLS = 512
+
 
 def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
     """One scene, one panel per planner group, each planner's first path (PNG URI)."""
@@ -33,7 +38,7 @@ def scene_thumbnail(scene, records: list[RunRecord], order: list[str]) -> str:
     for ax, (title, planners) in zip(axes, groups):
         if heat is not None:
             ax.imshow(heat[0], origin="lower", cmap="viridis", alpha=0.35, extent=heat[1])
-        draw_scene(ax, scene)
+        draw_scene(ax, scene, max_cells=THUMBNAIL_CELLS)
         _paths(ax, records, planners, scene)
         ax.set_title(title, fontsize=8)
         ax.tick_params(labelsize=6)
