@@ -523,6 +523,35 @@ def test_outputs_replace_links_planted_in_the_folder_and_never_write_through_the
     assert not (out / "report.html").is_symlink() and "<html" in (out / "report.html").read_text()
 
 
+def test_the_logs_folder_is_replaced_as_a_set_never_through_a_planted_link(tmp_path):
+    # write_folder (a sweep's OMPL logs): the new set replaces the old, a link planted in
+    # the folder's place is replaced (its target untouched), and a failure while writing
+    # leaves the old folder whole, with nothing of the new one left behind
+    from benchmarks.harness.folder import write_folder
+
+    victim = tmp_path / "home"
+    victim.mkdir()
+    (victim / "keep.txt").write_text("precious\n")
+    logs = tmp_path / "out" / "ompl"
+    logs.parent.mkdir()
+    logs.symlink_to(victim)
+    paths = write_folder(logs, [("a.log", "A\n"), ("b.log", "B\n")])
+    assert paths == [logs / "a.log", logs / "b.log"]
+    assert not logs.is_symlink() and sorted(p.name for p in logs.iterdir()) == ["a.log", "b.log"]
+    assert (victim / "keep.txt").read_text() == "precious\n" and len(list(victim.iterdir())) == 1
+    write_folder(logs, [("c.log", "C\n")])
+    assert [p.name for p in logs.iterdir()] == ["c.log"]  # the old set is gone
+
+    def failing():
+        yield "d.log", "D\n"
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(OSError):
+        write_folder(logs, failing())
+    assert [p.name for p in logs.iterdir()] == ["c.log"] and (logs / "c.log").read_text() == "C\n"
+    assert sorted(p.name for p in logs.parent.iterdir()) == ["ompl"]  # nothing left behind
+
+
 @pytest.mark.parametrize("planted, says", [(".lock", "cannot take the folder's lock"),
                                            ("runs.jsonl", "a symbolic link")])
 def test_a_sweep_refuses_a_lock_or_store_that_is_a_link(tmp_path, planted, says):

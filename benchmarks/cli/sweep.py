@@ -16,7 +16,7 @@ from ..harness.execute import applicable, prepare_scene
 from ..harness.export import provenance, write_meta, write_tables
 from ..harness.folder import check_resumable, sweep_identity
 from ..harness.isolation import run_many
-from ..harness.ompl_logs import LogIndex
+from ..harness.ompl_logs import write_ompl_logs
 from ..harness.records import RunSpec, run_seed
 from ..harness.store import ResultStore
 from ..report.analysis import summary_rows
@@ -119,25 +119,23 @@ def _run_on_cluster(args, todo, scenes: dict, on_record) -> None:
 
 
 def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
-    """The sweep's tables, OMPL logs, report and summary from its stored runs, each read
-    from the store as it writes: one read without paths streams the tables and indexes
-    the logs, which then hold one scene's runs at a time, and gives the summary's rows
-    (printed last); the report reads paths only for what it draws."""
+    """The sweep's tables, OMPL logs, report and summary from its stored runs: one read
+    without paths streams the tables and keeps the records (without paths) for the
+    summary's rows (printed last) and the logs, which are written from them (not read
+    again); the report reads the store itself, with paths only for what it draws."""
     wanted = {s.run_id for s in specs}
-    logs = LogIndex()
     read: list = []
 
     def runs():
-        for place, r in store.locate(lite=True):
+        for r in store.iter_records(lite=True, only=wanted):
             if r.run_id in wanted:
-                logs.add(place, r)
                 read.append(r)
                 yield r
 
     stored = write_tables(runs(), out, meta)
     rows = summary_rows(read)
+    write_ompl_logs(read, out, meta, {src.id: scene for src, scene in sources})
     read.clear()
-    logs.write(store, out, meta, {src.id: scene for src, scene in sources})
     from ..report import write_report
     from .report import print_reading
 

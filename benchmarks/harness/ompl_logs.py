@@ -52,7 +52,7 @@ from potplan.problem import FailureCode
 
 from ..world.ompl_setup import OmplStatus
 from .anytime import TIME
-from .folder import write_atomic
+from .folder import write_folder
 from .records import RunStatus
 
 
@@ -292,7 +292,8 @@ def _planner_block(pname: str, prs) -> list[str]:
 def write_ompl_logs(records, out: Path, meta: dict, scenes: dict | None = None) -> list[Path]:
     """One OMPL benchmark log per scene (the format ``ompl_benchmark_statistics`` reads)
     of ``records``, held in memory; ``scenes`` (scene id -> loaded scene) gives the
-    experiments their properties.  A sweep's end uses :func:`write_ompl_logs_of_store`."""
+    experiments their properties.  A sweep's end passes the records it read for its
+    tables (without paths); :func:`write_ompl_logs_of_store` holds one log's at a time."""
     by_log: dict[tuple, list] = {}  # (scene, a variant's settings): its runs
     for r in records:
         if r.replayed:
@@ -318,8 +319,8 @@ def write_ompl_logs_of_store(store, out: Path, meta: dict, scenes: dict | None =
 
 class LogIndex:
     """Where each log's runs are in a store: filled by :meth:`add` during any pass over
-    :meth:`~benchmarks.harness.store.ResultStore.locate` (a sweep's end fills it while
-    it writes the tables, so the store is read once for both)."""
+    :meth:`~benchmarks.harness.store.ResultStore.locate`, so that a store too large to
+    hold is written one log's runs at a time (:func:`write_ompl_logs_of_store`)."""
 
     def __init__(self):
         self.places: dict[tuple, list[int]] = {}
@@ -346,26 +347,27 @@ def _log_key(r) -> tuple:
 
 def _write_logs(set_names: dict, runs_of, out: Path, meta: dict, scenes) -> list[Path]:
     """Write the log of each key of ``set_names`` (key -> its set), its runs from
-    ``runs_of(key)``, in key order."""
-    folder = out / "ompl"
-    folder.mkdir(exist_ok=True)
+    ``runs_of(key)``, in key order, as the folder ``out/ompl`` (:func:`write_folder`:
+    the sweep's logs replace the folder's as one set; each log's text is built as it is
+    written)."""
     order = {p: k for k, p in enumerate(meta.get("planners") or [])}
-    written = []
     keys = sorted(set_names)
     experiments = varying([_with_settings(experiment_of(scene, set_names[scene, s],
                                                         (scenes or {}).get(scene)), s)
                            for scene, s in keys])
-    for (scene, swept), exp in zip(keys, experiments):
-        recs = runs_of((scene, swept))
-        planners: dict[str, list] = {}
-        for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner,
-                                             r.index)):
-            planners.setdefault(base_of(r.planner) if swept else r.planner, []).append(r)
-        lines = _header(exp, scene, recs, meta, planners)
-        for pname, prs in planners.items():
-            lines += _planner_block(pname, prs)
-        tail = "".join(f"--{k}-{v}" for k, v in swept)
-        path = folder / f"{log_name(scene)}{re.sub(r'[^A-Za-z0-9_.=-]', '_', tail)}.log"
-        write_atomic(path, "\n".join(lines) + "\n")
-        written.append(path)
-    return written
+
+    def files():
+        for (scene, swept), exp in zip(keys, experiments):
+            recs = runs_of((scene, swept))
+            planners: dict[str, list] = {}
+            for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner,
+                                                 r.index)):
+                planners.setdefault(base_of(r.planner) if swept else r.planner, []).append(r)
+            lines = _header(exp, scene, recs, meta, planners)
+            for pname, prs in planners.items():
+                lines += _planner_block(pname, prs)
+            tail = "".join(f"--{k}-{v}" for k, v in swept)
+            yield (f"{log_name(scene)}{re.sub(r'[^A-Za-z0-9_.=-]', '_', tail)}.log",
+                   "\n".join(lines) + "\n")
+
+    return write_folder(out / "ompl", files())
