@@ -243,3 +243,21 @@ def test_tables_are_written_in_chunks_with_one_schema(tmp_path, monkeypatch):
     export.write_tables([], tmp_path, meta)
     assert list(pd.read_csv(tmp_path / "runs.csv").columns) == list(export.table_columns())
     assert len(pd.read_parquet(tmp_path / "runs.parquet")) == 0
+
+
+def test_scenes_of_one_file_name_in_two_sets_each_keep_their_own_log(tmp_path):
+    # basic/open.yaml and 3d/open.yaml: one log name, where the second log overwrote the
+    # first (its runs lost to Planner Arena); each now has its own file, set name first
+    flat, solid, again = "/s/basic/open.yaml", "/s/3d/open.yaml", "/s/3d/again/open.yaml"
+    records = [_rec("rrt", flat, 0, "solved", solved=True, certified=True),
+               _rec("rrt", solid, 0, "timeout"), _rec("rrt", solid, 1, "timeout"),
+               _rec("rrt", again, 0, "timeout"), _rec("rrt", "/s/basic/wall.yaml", 0, "timeout")]
+    for r, set_name in zip(records, ("basic", "3d", "3d", "3d", "basic")):
+        r.set_name = set_name
+    logs = write_ompl_logs(records, tmp_path, {"planners": ["rrt"]})
+    names = sorted(p.name for p in logs)
+    assert len(names) == 4 and names == sorted(p.name for p in (tmp_path / "ompl").iterdir())
+    assert "basic-open.log" in names and "wall.log" in names  # an unshared name stays
+    runs = {p.name: int(next(x for x in p.read_text().splitlines() if x.endswith(" runs"))
+                        .split()[0]) for p in logs}
+    assert runs["basic-open.log"] == 1 and sorted(runs.values()) == [1, 1, 1, 2]

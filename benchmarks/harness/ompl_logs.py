@@ -41,9 +41,11 @@ What the logs say, so that a Planner Arena database never contradicts our report
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -356,8 +358,10 @@ def _write_logs(set_names: dict, runs_of, out: Path, meta: dict, scenes) -> list
                                                         (scenes or {}).get(scene)), s)
                            for scene, s in keys])
 
+    names = _unique_names(keys, set_names)
+
     def files():
-        for (scene, swept), exp in zip(keys, experiments):
+        for (scene, swept), exp, name in zip(keys, experiments, names):
             recs = runs_of((scene, swept))
             planners: dict[str, list] = {}
             for r in sorted(recs, key=lambda r: (order.get(r.planner, len(order)), r.planner,
@@ -366,8 +370,25 @@ def _write_logs(set_names: dict, runs_of, out: Path, meta: dict, scenes) -> list
             lines = _header(exp, scene, recs, meta, planners)
             for pname, prs in planners.items():
                 lines += _planner_block(pname, prs)
-            tail = "".join(f"--{k}-{v}" for k, v in swept)
-            yield (f"{log_name(scene)}{re.sub(r'[^A-Za-z0-9_.=-]', '_', tail)}.log",
-                   "\n".join(lines) + "\n")
+            yield name, "\n".join(lines) + "\n"
 
     return write_folder(out / "ompl", files())
+
+
+def _unique_names(keys: list, set_names: dict) -> list[str]:
+    """Each log's file name: the scene's stem (:func:`log_name`) and its variant's
+    settings; a name two logs would share (one scene file name in two sets, as
+    ``basic/open.yaml`` and ``3d/open.yaml``: the second overwrote the first) takes its
+    set's name in front, and one still shared (one stem twice in a set) a digest of its
+    scene's id instead."""
+    def name(key, prefix: str = "") -> str:
+        scene, swept = key
+        tail = "".join(f"--{k}-{v}" for k, v in swept)
+        return f"{prefix}{log_name(scene)}{re.sub(r'[^A-Za-z0-9_.=-]', '_', tail)}.log"
+
+    names = [name(k) for k in keys]
+    for prefix in (lambda k: f"{set_names[k]}-",
+                   lambda k: hashlib.sha256(k[0].encode()).hexdigest()[:8] + "-"):
+        seen = Counter(names)
+        names = [n if seen[n] < 2 else name(k, prefix(k)) for n, k in zip(names, keys)]
+    return names
