@@ -96,7 +96,7 @@ def _cross(o, a, b):
 def minkowski_sums_2d(points: np.ndarray, owner: np.ndarray, count: int, robot_pieces):
     """``P (+) R`` for every convex piece ``P`` (ragged) and every convex robot piece
     ``R`` (paper 6.2.2.2): all pairwise vertex sums and their hulls in one compiled pass
-    (:func:`_sum_hulls`).  Returns (vertices, owner) with owner ``i * len(robot_pieces) +
+    (``_sum_hulls``).  Returns (vertices, owner) with owner ``i * len(robot_pieces) +
     j`` for piece ``i`` and robot piece ``j``, as :func:`convex_hulls_2d` of the sums."""
     nr = len(robot_pieces)
     if count == 0 or len(points) == 0 or nr == 0:
