@@ -5,8 +5,9 @@ Jaiswal 2013, 6.2.2.2-6.2.2.3), and the exact tests against them.
 ``O (+) (-R)``, the positions of the robot's reference point at which the robot overlaps
 the obstacle), piece by convex piece; :func:`obstacle_regions` takes the convex hull of
 each grown obstacle (the paper's step) or keeps the exact pieces.  In 2D the whole map is
-grown in a few vectorised calls (pairwise vertex sums in numpy, hulls in one GEOS call,
-see :mod:`potplan.globalmap.geometry`): the result is a :class:`GrownObstacles` of ragged arrays,
+grown in a few calls (the pairwise vertex sums and their hulls in one compiled pass, a
+non-convex obstacle's triangles in one GEOS call, see :mod:`potplan.globalmap.ragged`):
+the result is a :class:`GrownObstacles` of ragged arrays,
 with a per-obstacle view for the code that wants lists.  In 3D every obstacle is a convex
 point set whose sum is one qhull call.
 
