@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from support import REPO, assert_clean, bench, cli_env
+from support import REPO, SCENES, assert_clean, bench, cli_env
 
 
 @pytest.mark.parametrize("cmd", [[], ["check"], ["show"], ["plan"]])
@@ -108,6 +108,22 @@ def test_bad_input_is_one_line_and_exit_2(args, fragment):
     assert out.returncode == 2
     assert fragment in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert_clean(out)
+
+
+def test_a_folder_whose_scenes_are_in_sub_folders_is_refused_naming_them(tmp_path):
+    # `benchmark run CORPUS` where the scene files sit one folder down ran 0 runs, wrote
+    # an empty report and exited 0
+    (tmp_path / "corpus" / "maps").mkdir(parents=True)
+    (tmp_path / "corpus" / "maps" / "open.yaml").write_text(
+        (SCENES / "basic" / "open.yaml").read_text())
+    out = tmp_path / "out"
+    res = bench("run", str(tmp_path / "corpus"), "--planners", "rrtconnect", "--out", str(out))
+    assert res.returncode == 2, res.stdout + res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert "a folder without scene files" in res.stderr and "sub-folders with scenes: maps" \
+        in res.stderr
+    assert not (out / "runs.jsonl").exists() and not (out / "report.html").exists()
+    assert_clean(res)
 
 
 def test_malformed_scene_in_plan(tmp_path):

@@ -145,13 +145,20 @@ def sources_in_folder(folder: Path, set_name: str = "") -> list[SceneSource]:
     return out
 
 
+def _holds_scene_files(folder: Path) -> bool:
+    """Whether ``folder`` itself holds a file a sweep reads (not its sub-folders)."""
+    return any(next(folder.glob(g), None) for g in ("*.yaml", "*.cfg", "*.scen")) or \
+        bool(_pedestrian_files(folder))
+
+
 def resolve(arg: str, root: Path | None = None) -> list[SceneSource]:
     """Scene sources named by one command-line argument.
 
     Raises
     ------
     UnknownNameError
-        If the argument is no file, folder or set (with a did-you-mean).
+        If the argument is no file, folder or set (with a did-you-mean), or a folder
+        without scene files of its own.
     """
     root = root or scenes_root()
     path_part, _, line = arg.partition("#")
@@ -172,10 +179,17 @@ def resolve(arg: str, root: Path | None = None) -> list[SceneSource]:
         return pedestrian_sources(p, p.parent.name)
     if p.is_file():
         return [SceneSource(p, None, p.parent.name)]
-    if p.is_dir():
-        return sources_in_folder(p, p.name)
-    if (root / arg).is_dir():
-        return sources_in_folder(root / arg, arg)
+    if p.is_dir() or (root / arg).is_dir():
+        folder, name = (p, p.name) if p.is_dir() else (root / arg, arg)
+        found = sources_in_folder(folder, name)
+        if not found and not _holds_scene_files(folder):
+            inner = sorted(d.name for d in folder.iterdir() if d.is_dir() and
+                           _holds_scene_files(d))
+            hint = f" (its sub-folders with scenes: {', '.join(inner[:5])})" if inner else ""
+            raise UnknownNameError(f"{arg}: a folder without scene files (.yaml, .cfg, .scen "
+                                   f"or pedestrian .txt); sub-folders are not searched: "
+                                   f"name them{hint}")
+        return found
     known = set_names(root)
     close = difflib.get_close_matches(arg, known, n=1)
     hint = f" (did you mean '{close[0]}'?)" if close else ""
