@@ -265,9 +265,9 @@ class GridSpec:
     def padded_shape(self) -> tuple[int, ...]:
         return tuple(s + 2 * self.pad for s in self.shape)
 
-    @property
+    @cached_property
     def cells(self) -> int:
-        return int(np.prod(self.shape))
+        return math.prod(int(s) for s in self.shape)
 
     @cached_property
     def strides(self) -> tuple[int, ...]:
@@ -275,7 +275,7 @@ class GridSpec:
         ps = self.padded_shape
         out = []
         for k in range(self.dim):
-            out.append(int(np.prod(ps[k + 1:])) if k + 1 < self.dim else 1)
+            out.append(math.prod(ps[k + 1:]))
         return tuple(out)
 
     def centers(self, axis: int) -> np.ndarray:
