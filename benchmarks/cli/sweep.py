@@ -128,9 +128,8 @@ def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
 
     def runs():
         for r in store.iter_records(lite=True, only=wanted):
-            if r.run_id in wanted:
-                read.append(r)
-                yield r
+            read.append(r)
+            yield r
 
     stored = write_tables(runs(), out, meta)
     rows = summary_rows(read)

@@ -43,20 +43,24 @@ def robot_outline(scene: Scene, q) -> np.ndarray:
     return convex_hull_2d(pts[:, :2]) if scene.dim == 3 else pts
 
 
+#: a grid drawn with more cells than this along an axis is drawn in blocks of cells (a
+#: block blocked when any of its cells is): a figure has about that many pixels anyway
+MAX_DRAWN_CELLS = 1024
+
+
 def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0,
-               max_cells: int | None = None) -> None:
+               max_cells: int = MAX_DRAWN_CELLS) -> None:
     """Obstacles (filled), C-space obstacles (dashed; not for a rotating robot, whose
     C-space obstacles depend on its angle), robot at start and goal, moving obstacles at
     time ``t`` with their trajectories.  3D scenes are drawn from above.  A grid is
-    drawn with at most ``max_cells`` cells a side (:data:`MAX_DRAWN_CELLS` by default;
-    :func:`pooled`)."""
+    drawn with at most ``max_cells`` cells a side (:func:`pooled`)."""
     cspace = cspace and not scene.rotates
     lo, hi = scene.workspace.min, scene.workspace.max
     ax.add_patch(Rectangle(lo[:2], hi[0] - lo[0], hi[1] - lo[1], fill=False, lw=1.2,
                            ec="black"))
     if scene.grid is not None:
         draw_grid(ax, scene.grid, scene.robot.points() if cspace and scene.dim == 2 else None,
-                  max_cells or MAX_DRAWN_CELLS)
+                  max_cells)
     for shape in scene.obstacles:
         pts = shape_points(shape)
         if scene.dim == 3:
@@ -91,11 +95,6 @@ def draw_scene(ax, scene: Scene, *, cspace: bool = True, t: float = 0.0,
     ax.set_title(scene.name + (" (top view)" if scene.dim == 3 else ""), fontsize=9)
 
 
-#: a grid drawn with more cells than this along an axis is drawn in blocks of cells (a
-#: block blocked when any of its cells is): a figure has about that many pixels anyway
-MAX_DRAWN_CELLS = 1024
-
-
 def pooled(mask: np.ndarray, limit: int = MAX_DRAWN_CELLS) -> tuple[np.ndarray, int]:
     """``mask`` [x, y] in square blocks of ``k`` cells (``k`` the smallest factor that
     keeps both axes within ``limit``; 1: unchanged), a block True when any cell is."""
@@ -108,13 +107,13 @@ def pooled(mask: np.ndarray, limit: int = MAX_DRAWN_CELLS) -> tuple[np.ndarray, 
     return padded.reshape(nx, k, ny, k).any(axis=(1, 3)), k
 
 
-def draw_grid(ax, grid, robot=None, max_cells: int | None = None) -> None:
+def draw_grid(ax, grid, robot=None, max_cells: int = MAX_DRAWN_CELLS) -> None:
     """A grid layer as one image; with ``robot``, its C-space obstacle's outline as one
     contour: the cells whose centre lies in the union of the blocked cells grown by the
     robot (:func:`potplan.globalmap.ours.raster_layers.grow_layer`, exact at cell centres; the
     outline is drawn through cell centres, so it is accurate to half a cell).  A grid
-    over ``max_cells`` (default :data:`MAX_DRAWN_CELLS`) a side is drawn in blocks of
-    cells (:func:`pooled`), its outline then accurate to half a block."""
+    over ``max_cells`` a side is drawn in blocks of cells (:func:`pooled`), its outline
+    then accurate to half a block."""
     from potplan.globalmap.ours.raster_layers import footprint_kernel, grow_layer
 
     layer = grid.layer()
@@ -122,8 +121,7 @@ def draw_grid(ax, grid, robot=None, max_cells: int | None = None) -> None:
     (ox, oy), s = layer.lo, layer.cell
     nx, ny = blocked.shape
     extent = (ox, ox + nx * s, oy, oy + ny * s)
-    limit = max_cells or MAX_DRAWN_CELLS
-    shown, k = pooled(blocked, limit)
+    shown, k = pooled(blocked, max_cells)
     ax.imshow(np.ma.masked_where(~shown.T, shown.T), origin="lower",
               extent=(ox, ox + shown.shape[0] * k * s, oy, oy + shown.shape[1] * k * s),
               cmap=ListedColormap([OBSTACLE_COLOR]), interpolation="nearest", aspect="auto")
@@ -131,7 +129,7 @@ def draw_grid(ax, grid, robot=None, max_cells: int | None = None) -> None:
     ax.set_ylim(extent[2], extent[3])
     if robot is None or not blocked.any():
         return
-    grown, k = pooled(grow_layer(blocked, footprint_kernel(robot, s)), limit)
+    grown, k = pooled(grow_layer(blocked, footprint_kernel(robot, s)), max_cells)
     if grown.all():
         return
     xs = ox + (np.arange(grown.shape[0]) + 0.5) * k * s

@@ -30,6 +30,7 @@ import numpy as np
 
 from .geometry import box_bounds, box_bounds_many, convex_hull_3d
 from .potentials import OBSTACLE
+from .ragged import _sort_xy
 
 _EPS = 1e-9
 
@@ -183,14 +184,7 @@ def _section_points(v, edges, z, buf):
 @numba.njit(cache=True)
 def _hull_inplace(pts, m, out):
     """Andrew's monotone chain on pts[:m] (counter-clockwise into out); returns size."""
-    # insertion sort by (x, y): sections have few points
-    for i in range(1, m):
-        x, y = pts[i, 0], pts[i, 1]
-        j = i - 1
-        while j >= 0 and (pts[j, 0] > x or (pts[j, 0] == x and pts[j, 1] > y)):
-            pts[j + 1, 0], pts[j + 1, 1] = pts[j, 0], pts[j, 1]
-            j -= 1
-        pts[j + 1, 0], pts[j + 1, 1] = x, y
+    _sort_xy(pts[:m])  # by (x, y): sections have few points (an insertion sort)
     k = 0
     for i in range(m):  # lower hull
         while k >= 2 and ((out[k - 1, 0] - out[k - 2, 0]) * (pts[i, 1] - out[k - 2, 1]) -
