@@ -71,10 +71,13 @@ def _add_scale_options(p) -> None:
                         "a running scheduler; each run still forks its own limited child "
                         "inside its task (default: the forking runner, --jobs)")
     p.add_argument("--isolation", choices=[m.value for m in Isolation], default=Isolation.RUN.value,
-                   help="'run' (default): every run in a fresh forked child; 'worker': --jobs "
-                        "long-lived workers run one run after another, each run seeded anew "
-                        "and a worker replaced after a crash, hang, error or memory limit "
-                        "(no fork per run: for corpora of short runs; docs/sweeps.md)")
+                   help="'run' (default): every run in a fresh forked child, which first "
+                        "solves a canned problem with the run's planner (a warm solve, as in "
+                        "OMPL's Benchmark); 'cold': the fresh child runs only its run (a "
+                        "planner's first solve in a process); 'worker': --jobs long-lived "
+                        "workers run one run after another, each run seeded anew and a "
+                        "worker replaced after a crash, hang, error or memory limit (no fork "
+                        "per run: for corpora of short runs; docs/sweeps.md)")
 
 
 def _add_perception_option(p) -> None:
@@ -164,7 +167,7 @@ def run(args) -> int:
     if (args.runs is not None and args.runs < 1) or args.jobs < 1 or args.memory_limit < 64:
         raise UsageError("--runs and --jobs must be >= 1 and --memory-limit >= 64 MB")
     args.isolation = Isolation(args.isolation)
-    if args.cluster and args.isolation is not Isolation.RUN:
+    if args.cluster and args.isolation is Isolation.WORKER:
         raise UsageError("--isolation worker runs on this machine's --jobs workers; with "
                          "--cluster every run forks its own child in its task")
     if args.cluster:

@@ -33,7 +33,7 @@ from pathlib import Path
 
 from ..errors import SweepInterrupted, UsageError
 from .export import code_digest
-from .records import RunRecord, RunSpec
+from .records import Isolation, RunRecord, RunSpec
 
 #: how many times the scheduler reruns a task whose worker died (Dask's
 #: ``distributed.scheduler.allowed-failures`` is 3; a planner that kills its worker
@@ -148,9 +148,10 @@ class Cluster:
 
 def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
                    on_record: Callable[[RunRecord], None], plugins: dict[str, str] | None = None,
-                   grace_s: float = 2.0) -> int:
+                   grace_s: float = 2.0, isolation: Isolation = Isolation.RUN) -> int:
     """Run ``specs`` on ``cluster``; ``scenes`` maps each spec's scene id to its loaded
-    scene.  Calls ``on_record`` once per run id as records arrive; returns how many."""
+    scene.  Calls ``on_record`` once per run id as records arrive; returns how many.
+    ``isolation``: :attr:`~Isolation.RUN` (warm children) or :attr:`~Isolation.COLD`."""
     from distributed import as_completed
 
     client = cluster.client
@@ -171,7 +172,8 @@ def run_on_cluster(cluster: Cluster, specs: Iterable[RunSpec], scenes: dict,
 
     def submit(n):
         return [client.submit(run_task, spec, shipped[spec.scene], plugins, grace_s, digest,
-                              key=key, pure=False) for key, spec in itertools.islice(pending, n)]
+                              isolation, key=key, pure=False)
+                for key, spec in itertools.islice(pending, n)]
 
     stored: set[str] = set()
     running = as_completed(submit(window))
@@ -238,7 +240,7 @@ class OtherCode(Exception):
 
 
 def run_task(spec: RunSpec, scene, plugins: dict[str, str], grace_s: float,
-             digest: str) -> str:
+             digest: str, isolation: Isolation = Isolation.RUN) -> str:
     """One run inside a Dask worker: refuse it if this worker's code is not the client's
     (``digest``: :func:`~benchmarks.harness.export.code_digest`; a month-long sweep on
     workers updated half-way would otherwise mix two versions' records under one run
@@ -257,7 +259,7 @@ def run_task(spec: RunSpec, scene, plugins: dict[str, str], grace_s: float,
                         f"({digest}): install the same version on every worker")
     _load_plugins(plugins)
     prepare_scene(spec.scene, scene)
-    (rec,) = run_many([spec], jobs=1, grace_s=grace_s)
+    (rec,) = run_many([spec], jobs=1, grace_s=grace_s, isolation=isolation)
     return rec.to_json()
 
 

@@ -36,6 +36,21 @@ def remember_scene(scene_id: str, scene) -> None:
     _SCENES[scene_id] = scene
 
 
+def scene_of(scene_id: str):
+    """The scene a run names: remembered in this process, else loaded and remembered
+    (None if it does not load: the run records why)."""
+    from ..world.scenesets import SceneSource
+
+    scene = _SCENES.get(scene_id)
+    if scene is None:
+        try:
+            scene = SceneSource.from_id(scene_id).load()
+        except (SceneError, OSError):
+            return None
+        _SCENES[scene_id] = scene
+    return scene
+
+
 def prepare_scene(scene_id: str, scene) -> None:
     """Before forking runs of ``scene``: compute its reference and, for a 2D dynamic
     scene, its space-time oracle once (cached in this process, so every forked child

@@ -11,7 +11,9 @@ One forked child process per run, so that
 
 The parent never creates OMPL objects, so every child starts from the same clean state;
 the child sends its record back as one JSON line through a pipe.  This is
-:attr:`Isolation.RUN`, the default; :attr:`Isolation.WORKER` (our extension) runs the
+:attr:`Isolation.RUN`, the default, whose child first solves a canned problem with the
+run's planner so that the run's solve is warm (ours, :mod:`benchmarks.harness.warm_child`;
+:attr:`Isolation.COLD` skips it); :attr:`Isolation.WORKER` (our extension) runs the
 runs one after another in long-lived workers instead (:mod:`benchmarks.harness.workers`).
 """
 
@@ -30,6 +32,7 @@ from dataclasses import dataclass, field
 from .child import lost_record, record_line, write_all
 from .execute import preload, preload_planners, warm_scene
 from .records import Isolation, RunRecord, RunSpec  # noqa: F401 (Isolation re-exported)
+from .warm_child import prepare_warm_ups, warm_up_child
 
 #: where this process's runs run (a record's ``host``; the sweep's machine is in its meta,
 #: but on a cluster each run's worker may be another machine)
@@ -45,7 +48,9 @@ class _Child:
     chunks: list = field(default_factory=list)
 
 
-def _start(spec: RunSpec) -> _Child:
+def _start(spec: RunSpec, warm: bool) -> _Child:
+    """Fork the run's child (``warm``: it solves the canned problem first,
+    :mod:`benchmarks.harness.warm_child`)."""
     warm_scene(spec.scene)  # what the child would build for its map, built here once
     r, w = os.pipe()
     pid = os.fork()
@@ -56,6 +61,8 @@ def _start(spec: RunSpec) -> _Child:
         try:
             limit = spec.memory_limit_mb * 1024 * 1024
             resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+            if warm:
+                warm_up_child(spec)
             write_all(w, record_line(spec)[0])
             os.close(w)  # the parent reads its end now, not after this process's teardown
         except BaseException:
@@ -116,6 +123,8 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None,
         else:
             on_record(rec)
 
+    if isolation is Isolation.RUN:
+        prepare_warm_ups()
     gc.freeze()  # what exists now is never scanned by a child's collector (fewer copied pages)
     try:
         if isolation is Isolation.WORKER:
@@ -123,14 +132,14 @@ def run_many(specs, jobs: int = 1, grace_s: float = 2.0, on_record=None,
 
             run_in_workers(pending, max(1, jobs), grace_s, deliver)
         else:
-            _run_forked(pending, max(1, jobs), grace_s, deliver)
+            _run_forked(pending, max(1, jobs), grace_s, deliver, isolation is Isolation.RUN)
     finally:
         gc.unfreeze()
     return out
 
 
-def _run_forked(pending: list, jobs: int, grace_s: float, deliver) -> None:
-    """A fresh child per run, ``jobs`` at a time."""
+def _run_forked(pending: list, jobs: int, grace_s: float, deliver, warm: bool) -> None:
+    """A fresh child per run, ``jobs`` at a time (``warm``: each warmed up first)."""
     running: dict[int, _Child] = {}
     zombies: list[int] = []
 
@@ -143,7 +152,7 @@ def _run_forked(pending: list, jobs: int, grace_s: float, deliver) -> None:
         while pending or running or finished:
             _reap(zombies)
             while pending and len(running) < jobs:
-                c = _start(pending.pop(0))
+                c = _start(pending.pop(0), warm)
                 running[c.fd] = c
             while finished:  # stored once the next runs have started: storing overlaps them
                 deliver(_finish(*finished.pop(0), zombies))

@@ -360,8 +360,15 @@ class RunRecord:
 class Isolation(str, enum.Enum):
     """How runs are separated from each other (``benchmark run --isolation``)."""
 
-    #: a fresh child forked for every run (default): nothing of one run reaches the next
+    #: a fresh child forked for every run (default): nothing of one run reaches the next;
+    #: before its run, the child solves a canned problem with the run's planner, so that
+    #: the run's solve is a warm one, as in OMPL's ``Benchmark`` (ours:
+    #: :mod:`benchmarks.harness.warm_child`)
     RUN = "run"
+    #: a fresh child per run that runs only its run: its solve pays the fork's
+    #: first-touch costs (a planner's first solve in a process; the default before the
+    #: warm children)
+    COLD = "cold"
     #: ``--jobs`` long-lived forked workers run one run after another (ours, for corpora of
     #: short runs: no fork, teardown and copy-on-write faults per run); each run is seeded
     #: before it creates its OMPL objects, as in a fresh child, and a run that crashes,

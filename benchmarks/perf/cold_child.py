@@ -1,7 +1,8 @@
 """What a fresh child costs a solve: each planner's first solve in a child forked from a
-runner that holds every kernel and scene (as ``benchmark run --isolation run`` forks
-one per run), against its second and third solves in the same child (as in a
-long-lived worker, ``--isolation worker``), with the page faults each solve took.
+runner that holds every kernel and scene (as ``benchmark run --isolation cold`` forks
+one per run), against its second and third solves in the same child (as after the
+warm-up of ``--isolation run``, the default, or in a long-lived worker,
+``--isolation worker``), with the page faults each solve took.
 
     python benchmarks/perf/cold_child.py [SCENE ...] [--planners potplan,rrtconnect]
                                          [--children 7]

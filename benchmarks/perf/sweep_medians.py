@@ -3,14 +3,16 @@ of each scene set and their ratio, as the report's claims see them.
 
     python benchmarks/perf/sweep_medians.py [--sets basic cluttered thick] [--runs 5]
                                             [--planners potplan,rrtconnect] [--jobs 1]
-                                            [--isolation run worker]
+                                            [--isolation run cold worker]
 
 Runs ``python -m benchmarks run SETS --planners A,B --runs N --jobs J -q`` into a
 temporary folder (each run in its own child process, as a user's sweep) and prints, per
 set, each planner's median ``compute_s`` over its runs and the first planner's median
-over the second's (target of the speed issue: <= 1.0 on each set); by default once with a
-fresh child per run (``--isolation run``, the default of ``benchmark run``) and once in
-long-lived workers (``--isolation worker``), whose runs pay no cold process.
+over the second's (target of the speed issue: <= 1.0 on each set); by default once per
+isolation, side by side: a fresh child per run, warmed on a canned problem first
+(``--isolation run``, the default of ``benchmark run``), a fresh child that runs only its
+run (``cold``: a planner's first solve in a process), and long-lived workers
+(``worker``).
 """
 
 from __future__ import annotations
@@ -52,8 +54,8 @@ def main(argv=None) -> int:
     ap.add_argument("--planners", default="potplan,rrtconnect")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--jobs", type=int, default=1)
-    ap.add_argument("--isolation", nargs="+", choices=["run", "worker"],
-                    default=["run", "worker"], help="one sweep per isolation, side by side")
+    ap.add_argument("--isolation", nargs="+", choices=["run", "cold", "worker"],
+                    default=["run", "cold", "worker"], help="one sweep per isolation, side by side")
     args = ap.parse_args(argv)
     first, second = args.planners.split(",")[:2]
     for isolation in args.isolation:

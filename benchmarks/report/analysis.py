@@ -325,7 +325,14 @@ def _isolation_text(meta: dict) -> str:
     if meta.get("isolation") == "worker":
         return ("long-lived workers (--isolation worker): each run seeded anew, but a run "
                 "after a worker's first finds warm caches, so its compute time is not "
-                "comparable with that of a run in a fresh child")
+                "comparable with that of a run in a cold child")
+    if meta.get("isolation") == "cold":
+        return ("every run alone in a fresh forked child (--isolation cold): its solve "
+                "pays the fork's first-touch costs, a planner's first solve in a process")
+    if meta.get("isolation") == "run" and meta.get("warm_up"):
+        return ("every run in a fresh forked child, which first solved a canned problem "
+                "with the run's planner (the warm children): each run's solve is warm, as "
+                "in OMPL's Benchmark")
     return "every run in a fresh forked child"
 
 
