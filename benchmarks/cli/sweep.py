@@ -122,7 +122,9 @@ def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
     """The sweep's tables, OMPL logs, report and summary from its stored runs: one read
     without paths streams the tables and keeps the records (without paths) for the
     summary's rows (printed last) and the logs, which are written from them (not read
-    again); the report reads the store itself, with paths only for what it draws."""
+    again); meanwhile the report, in a forked child (:class:`_ReportChild`), reads the
+    store itself, with paths only for what it draws, and lists the data files once the
+    tables and logs are written."""
     wanted = {s.run_id for s in specs}
     read: list = []
 
@@ -131,17 +133,108 @@ def _write_outputs(store, specs, out: Path, meta: dict, sources) -> None:
             read.append(r)
             yield r
 
-    stored = write_tables(runs(), out, meta)
-    rows = summary_rows(read)
-    write_ompl_logs(read, out, meta, {src.id: scene for src, scene in sources})
+    scenes = {src.id: scene for src, scene in sources}
+    report = _ReportChild(out, scenes)
+    try:
+        stored = write_tables(runs(), out, meta)
+        rows = summary_rows(read)
+        write_ompl_logs(read, out, meta, scenes)
+    except BaseException:
+        report.stop()
+        raise
     read.clear()
-    from ..report import write_report
-    from .report import print_reading
-
-    html_path, _ = write_report(out, on_reading=print_reading)
+    html_path = report.finish()
     print_summary(rows)
     print(f"{stored} of {len(specs)} runs stored in {out}/ (runs.jsonl, runs.csv, "
           f"runs.parquet, ompl/*.log, meta.json); report: {html_path}")
+
+
+class _ReportChild:
+    """``write_report`` of a sweep's folder in a forked child, while the parent writes
+    the tables and logs (ours: the two halves of a sweep's end overlap on two cores; a
+    10,000-run sweep's end took 11.8 s, one after the other).  The child waits for
+    :meth:`finish` before it lists the data files; it reports a failure to write as the
+    error's words and any other fault as its traceback, which :meth:`finish` raises here
+    (``OSError``; ``RuntimeError``)."""
+
+    def __init__(self, out: Path, scenes: dict):
+        import os
+
+        self.out = out
+        go_r, self._go = os.pipe()
+        self._err, err_w = os.pipe()
+        self.pid = os.fork()
+        if self.pid == 0:  # the child: never returns
+            os.close(self._go)
+            os.close(self._err)
+            self._run(go_r, err_w, scenes)
+        os.close(go_r)
+        os.close(err_w)
+
+    def _run(self, go_r: int, err_w: int, scenes: dict) -> None:
+        import os
+        import traceback
+
+        from ..harness.child import write_all
+        from ..report import write_report
+        from .report import print_reading
+
+        def ready():
+            if os.read(go_r, 1) != b"1":  # the parent failed or stopped: no report
+                raise SystemExit(1)
+
+        code = 0
+        try:
+            write_report(self.out, on_reading=print_reading, scenes=scenes, files_ready=ready)
+        except OSError as e:
+            write_all(err_w, b"O" + str(e.strerror or e).encode())
+            code = 1
+        except SystemExit:
+            code = 1
+        except BaseException:  # noqa: BLE001 - a bug: its traceback goes to the parent
+            write_all(err_w, b"B" + traceback.format_exc().encode())
+            code = 1
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)
+
+    def finish(self) -> Path:
+        """Let the child list the data files, wait for its report; its path."""
+        import os
+
+        try:
+            os.write(self._go, b"1")
+        except OSError:
+            pass  # it ended already: its error is in the pipe
+        os.close(self._go)
+        chunks = []
+        while chunk := os.read(self._err, 1 << 16):
+            chunks.append(chunk)
+        os.close(self._err)
+        os.waitpid(self.pid, 0)
+        err = b"".join(chunks).decode(errors="replace")
+        if err.startswith("O"):
+            raise OSError(0, err[1:])
+        if err:
+            raise RuntimeError(f"the report's process failed:\n{err[1:]}")
+        return self.out / "report.html"
+
+    def stop(self) -> None:
+        """End the child (the parent's half failed or was interrupted)."""
+        import os
+        import signal
+
+        for fd in (self._go, self._err):
+            try:
+                os.close(fd)
+            except OSError:
+                pass
+        try:
+            os.kill(self.pid, signal.SIGKILL)
+            os.waitpid(self.pid, 0)
+        except OSError:
+            pass
 
 
 def sweep(args, out: Path, planners: list[str], plugins: list) -> int:

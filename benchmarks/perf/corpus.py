@@ -252,7 +252,7 @@ def main(argv=None) -> int:
     ap.add_argument("--planners", default="potplan,rrtconnect")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--time-limit", type=float, default=1.0)
-    ap.add_argument("--isolation", nargs="+", choices=["run", "worker"],
+    ap.add_argument("--isolation", nargs="+", choices=["run", "cold", "worker"],
                     default=["run", "worker"], help="one sweep per isolation, side by side")
     ap.add_argument("--keep", type=Path, help="write the corpus and results here")
     args = ap.parse_args(argv)

@@ -252,9 +252,10 @@ def _family_panels(top, bottom, cell, order) -> None:
         ax.tick_params(labelsize=7)
 
 
-def scenes_of(records):
+def scenes_of(records, known: dict | None = None):
     """(scene, its records) for every scene of the records that still loads, in the order
-    of the scene keys.  A scene is loaded from where the sweep read it or, when that path
+    of the scene keys.  A scene is taken from ``known`` (scene id -> scene: those a sweep
+    ran, as it loaded them) or loaded from where the sweep read it or, when that path
     is gone (results moved to another machine, a shipped example), by its key under the
     scenes folder."""
     from ..errors import SceneError
@@ -263,7 +264,11 @@ def scenes_of(records):
     by = defaultdict(list)
     for r in records:
         by[(r.scene_key or r.scene, r.scene)].append(r)
+    known = known or {}
     for (key, scene_id), rs in sorted(by.items()):
+        if scene_id in known:
+            yield known[scene_id], rs
+            continue
         if not Path(scene_id.split("#")[0]).exists() and key != scene_id:
             scene_id = str(scenes_root() / key)
         try:

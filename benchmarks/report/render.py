@@ -47,12 +47,15 @@ from .sweeps import sweep_section
 
 
 def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
-             figures: bool = True, files: list | None = None, whole=None) -> list:
+             figures: bool = True, files: list | None = None, whole=None,
+             scenes: dict | None = None) -> list:
     """The report as blocks, in reading order; per-scene drawings in ``jobs`` processes.
     Without ``figures`` no figure is drawn (the Markdown report, which has none, is the
-    same either way).  ``files``: (name, relative address) of the data files to link.
+    same either way).  ``files``: (name, relative address) of the data files to link, or
+    a callable that returns them (asked after the figures are drawn).
     ``whole(run ids) -> {run id: record}``: the records of the scenes drawn read with
-    their paths and drives (the model's may be read without them)."""
+    their paths and drives (the model's may be read without them).  ``scenes``: scene id
+    -> scene, those already loaded (a sweep's; the others are loaded here)."""
     from .figures import scenes_of, scenes_to_draw
 
     planners = list(dict.fromkeys(p for s in model.sets for p in s.order))
@@ -79,7 +82,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
                     [Table(["section", "test and rule", "setting"],
                            [[c.section, c.test, c.setting or "as each planner is registered"]
                             for c in model.claims], left={1, 2})])]
-    loaded = {s.name: list(scenes_of(s.records)) for s in model.sets}
+    loaded = {s.name: list(scenes_of(s.records, scenes)) for s in model.sets}
     drawn = {name: scenes_to_draw(items) for name, items in loaded.items()}
     if whole is not None and figures and thumbnails:
         drawn = _with_paths(drawn, whole)
@@ -99,6 +102,7 @@ def document(model: ReportModel, thumbnails: bool = True, jobs: int = 1,
     for s in model.sets:
         doc += _set_section(s, loaded, drawn, figs, thumbnails and figures)
     doc += [Heading(2, "Planners and columns"), *glossary(records, planners)]
+    files = files() if callable(files) else files  # listed once the figures are drawn
     doc += [Heading(2, "Data files and Planner Arena"), *data_section(files or [])]
     doc += [Heading(2, "Provenance"),
             Table(["what", "value"],
@@ -339,11 +343,16 @@ def _with_paths(drawn: dict, whole) -> dict:
 
 
 def write_report(folder, output=None, thumbnails: bool = True,
-                 jobs: int | None = None, on_reading=None) -> tuple[Path, Path]:
+                 jobs: int | None = None, on_reading=None,
+                 scenes: dict | None = None, files_ready=None) -> tuple[Path, Path]:
     """Write ``report.html`` and ``report.md`` for a results folder; returns both paths.
     Per-scene drawings are made in ``jobs`` processes (default: up to 2, the CPU count if
     lower); the documents do not depend on it.  ``on_reading(reading)``, if given, is
-    told what the folder held that the report does not use, before anything is drawn."""
+    told what the folder held that the report does not use, before anything is drawn.
+    ``scenes``: scene id -> scene, those the caller has loaded (a sweep's), not loaded
+    again.  ``files_ready()``, if given, returns once the folder's data files are all
+    written (a sweep writes its tables while its report is drawn): the report links
+    those that exist then."""
     jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
     folder = Path(folder)
     records, meta, reading = read_folder(folder, drawn_per_planner=0)  # numbers only
@@ -351,9 +360,14 @@ def write_report(folder, output=None, thumbnails: bool = True,
         on_reading(reading)
     html_path = Path(output) if output else folder / "report.html"
     md_path = html_path.with_suffix(".md")
-    doc = document(analyse(records, meta, reading), thumbnails, jobs,
-                   files=data_files(folder, html_path),
-                   whole=lambda ids: whole_records(folder, ids))
+
+    def files():
+        if files_ready is not None:
+            files_ready()
+        return data_files(folder, html_path)
+
+    doc = document(analyse(records, meta, reading), thumbnails, jobs, files=files,
+                   whole=lambda ids: whole_records(folder, ids), scenes=scenes)
     write_atomic(html_path, to_html(doc))  # never through a link planted in the folder
     write_atomic(md_path, to_markdown(doc))
     return html_path, md_path

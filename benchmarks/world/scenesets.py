@@ -213,10 +213,16 @@ def iter_scene_files(paths: list[str]) -> Iterator[Path]:
 def scene_key(scene_id: str, root: Path | None = None) -> str:
     """:attr:`SceneSource.key` of a scene id."""
     path, sep, line = scene_id.partition("#")
+    return _file_key(path, str(root or scenes_root())) + sep + line
+
+
+@functools.lru_cache(maxsize=1024)
+def _file_key(path: str, root: str) -> str:
+    """The key of a scene file under ``root``: worked out once per file (the thousands of
+    scenarios of one .scen file share it; resolving a path is a system call per part)."""
     p = Path(path).resolve()
-    base = (root or scenes_root()).resolve()
-    key = p.relative_to(base).as_posix() if base in p.parents else p.as_posix()
-    return key + sep + line
+    base = Path(root).resolve()
+    return p.relative_to(base).as_posix() if base in p.parents else p.as_posix()
 
 
 def select_scenarios(sources: list[SceneSource], buckets: frozenset[int] | None = None,
