@@ -129,8 +129,9 @@ class Outcome:
     simplification_s: float = math.nan
 
 
-def execute(spec: RunSpec) -> RunRecord:
-    """Run one planner on one scene in this process (the child); certify and score it."""
+def execute(spec: RunSpec, scored: bool = True) -> RunRecord:
+    """Run one planner on one scene in this process (the child); certify and score it
+    (not ``scored``: the record as the run left it, unscored: a warm-up's)."""
     from ompl import util as ou
 
     ou.RNG.setSeed(spec.seed)  # first thing: before OMPL creates any generator
@@ -170,7 +171,7 @@ def execute(spec: RunSpec) -> RunRecord:
         outcome = _produce_dynamic(spec, scene, planner_spec, config, rec)
     else:
         outcome = _produce_static(spec, scene, planner_spec, config)
-    return score(rec, outcome, scene)
+    return score(rec, outcome, scene) if scored else rec
 
 
 def applicable(planner_spec, scene) -> bool:

@@ -17,8 +17,9 @@ long-lived planning process pays it, and it is not even the same for every plann
 So a fresh child first runs :func:`warm_up_child`: the run's planner, as registered and
 with the run's seed, solves the canned problem of the run's dimension (:data:`ROOM_2D`,
 :data:`ROOM_3D`: two walls or one box, a robot of its own size) for at most
-:data:`WARM_UP_S`, through the same :func:`benchmarks.harness.execute.execute` as a run;
-its record is dropped.  Then the run itself runs exactly as in a cold child.  What the
+:data:`WARM_UP_S`, through the same :func:`benchmarks.harness.execute.execute` as a run
+but unscored (certifying the canned path would only move the certifier's pages between
+the warm-up and the run's solve); its record is dropped.  Then the run itself runs exactly as in a cold child.  What the
 isolation guarantees is kept:
 
 - **Nothing of another run reaches it.**  The canned problem is in no scene set, its map
@@ -122,7 +123,7 @@ def warm_up_child(spec) -> bool:
     try:
         canned = warm_up_spec(spec)
         if canned is not None:
-            execute(canned)
+            execute(canned, scored=False)
     except Exception:  # noqa: BLE001 - the run records its own faults
         pass
     return canned is not None

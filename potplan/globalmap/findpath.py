@@ -57,17 +57,39 @@ _BLOCK = {d: [tuple(int(x) for x in off) for off in itertools.product((-1, 0, 1)
 
 def _candidates(field_: PotentialField, q):
     """Flat cells to join a state to: its own cell, then its neighbours by distance
-    (computed only when the own cell is not taken)."""
+    (computed only when the own cell is not taken; equal distances in the block's
+    order)."""
     spec = field_.spec
     own = spec.cell_of(q)
     yield spec.flat(own)
-    cells = []
-    for off in _BLOCK[spec.dim]:
-        c = tuple(o + d for o, d in zip(own, off))
-        if c != own and all(0 <= c[k] < spec.shape[k] for k in range(spec.dim)):
-            cells.append(c)
-    cells.sort(key=lambda c: math.dist(spec.center_of(c), q))
-    yield from (spec.flat(c) for c in cells)
+    yield from _neighbours_by_distance(spec, own, q)
+
+
+def _neighbours_by_distance(spec, own: tuple, q) -> list[int]:
+    """The flat cells of ``own``'s block inside the grid, ``own`` left out, nearest to
+    ``q`` first: each centre is :meth:`GridSpec.center_of`'s, each distance
+    ``math.dist``'s, the sort stable (one pass of plain arithmetic: no tuple per
+    coordinate)."""
+    lo, res, shape, pad, strides = spec.lo, spec.resolution, spec.shape, spec.pad, spec.strides
+    keyed = []
+    if spec.dim == 2:  # the same arithmetic, unrolled
+        (i0, j0), (nx, ny), (lx, ly), (sx, sy) = own, shape, lo, strides
+        for k, (di, dj) in enumerate(_BLOCK[2]):
+            i, j = i0 + di, j0 + dj
+            if (di or dj) and 0 <= i < nx and 0 <= j < ny:
+                keyed.append((math.dist((lx + (i + 0.5) * res, ly + (j + 0.5) * res), q), k,
+                              (i + pad) * sx + (j + pad) * sy))
+        keyed.sort()
+        return [flat for _, _, flat in keyed]
+    for k, off in enumerate(_BLOCK[spec.dim]):
+        cell = [o + d for o, d in zip(own, off)]
+        if not any(off) or not all(0 <= c < n for c, n in zip(cell, shape)):
+            continue
+        centre = [lo[a] + (c + 0.5) * res for a, c in enumerate(cell)]
+        flat = sum((c + pad) * s for c, s in zip(cell, strides))
+        keyed.append((math.dist(centre, q), k, flat))
+    keyed.sort()
+    return [flat for _, _, flat in keyed]
 
 
 def _join(field_: PotentialField, q, checker, usable, candidates=None) -> int | None:

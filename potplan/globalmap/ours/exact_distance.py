@@ -300,6 +300,31 @@ def distance_scale(lengths, shape) -> int:
     return int(2 ** max(0, min(20, math.floor(math.log2(DISTANCE_LIMIT / longest)))))
 
 
+_GEOMETRY: dict[tuple, tuple] = {}  # wave_geometry by neighbourhood and grid (a handful)
+
+
+def wave_geometry(offsets, tstart, tcells, lengths, shape) -> tuple:
+    """What a wave works out from its neighbourhood and grid alone, once per pair (a
+    solve builds a wave per query, on the same few): ``(need, lengths, scale, kernel,
+    row, strides)``, with :func:`neighbour_masks`, the lengths as float64,
+    :func:`distance_scale`, :func:`unrolled_kind`, the row length and the 3D plane and row
+    strides.  The arrays are shared by every wave of the pair: never written."""
+    shape = tuple(int(v) for v in shape)
+    lengths = np.asarray(lengths, dtype=np.float64)
+    key = (np.asarray(offsets, dtype=np.int64).tobytes(),
+           np.asarray(tstart, dtype=np.int64).tobytes(),
+           np.asarray(tcells, dtype=np.int64).tobytes(), lengths.tobytes(), shape)
+    geo = _GEOMETRY.get(key)
+    if geo is None:
+        if len(_GEOMETRY) > 64:
+            _GEOMETRY.clear()
+        need = neighbour_masks(offsets, tstart, tcells)
+        strides = (shape[1] * shape[2], shape[2]) if len(shape) == 3 else ()
+        geo = _GEOMETRY[key] = (need, lengths, distance_scale(lengths, shape),
+                                unrolled_kind(offsets, need, shape), shape[-1], strides)
+    return geo
+
+
 class DistanceWave:
     """The exact shortest-path distance to the goal (our extension of 6.2.2.1), resumable.
 
@@ -345,36 +370,42 @@ class DistanceWave:
                              f"{CELL_MASK:,}")
         self.pot = pot
         self.offsets, self.tstart, self.tcells = offsets, tstart, tcells
-        self.need = neighbour_masks(offsets, tstart, tcells)
-        self.lengths = np.asarray(lengths, dtype=np.float64)
+        self.need, self.lengths, self.scale, kind, self.row, self.strides = wave_geometry(
+            offsets, tstart, tcells, lengths, shape)
         self.goals = (np.array([goal], dtype=np.int64) if isinstance(goal, (int, np.integer))
                       else np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64))))
-        self.scale = distance_scale(self.lengths, shape)
         #: the :class:`Kernel` (GENERAL whenever not ``unrolled``)
-        self.kernel = unrolled_kind(offsets, self.need, shape) if unrolled else Kernel.GENERAL
-        self.row = int(shape[-1])
-        self.strides = (int(shape[1] * shape[2]), int(shape[2])) if len(shape) == 3 else ()
+        self.kernel = kind if unrolled else Kernel.GENERAL
         self.restarts = 0
         self.grown = 0  # times the buckets were enlarged
         self.expanded = 0  # cells expanded, over restarts too (a restart redoes them)
         self._start_over()
 
     def _start_over(self) -> None:
+        self._restart_costs()
+        self._new_buckets()
+
+    def _restart_costs(self) -> None:
+        """The grid as before any wave (on a restart), the step costs at the scale, the
+        goals at 0, not done: what both orders start from."""
         if self.restarts:  # back to the untouched grid: keep OBSTACLE and OUTSIDE
             self.pot[(self.pot >= 0) & (self.pot != OUTSIDE)] = UNREACHED
         costs, self.shift, self.class_costs = move_costs(tuple(self.lengths.tolist()),
                                                          self.scale)
         self.costs = costs.copy()
+        self.pot[self.goals] = 0
+        self.done = False
+
+    def _new_buckets(self) -> None:
+        """The distance order's open list: the bucket ring with the goals at 0."""
         width = 1 << self.shift
         ring = 1 << (int(self.costs.max()) // width + 1).bit_length()
         cap = 1 << max(10, int(2 * len(self.goals) + 2 * len(self.offsets)).bit_length())
         self.buckets = np.empty((ring, cap), dtype=np.int64)
         self.tails = np.zeros(ring, dtype=np.int64)
-        self.pot[self.goals] = 0
         self.buckets[0, :len(self.goals)] = self.goals  # distance 0
         self.tails[0] = len(self.goals)
         self.state = np.zeros(2, dtype=np.int64)  # the lowest bucket, the next entry of it
-        self.done = False
 
     @property
     def width(self) -> int:

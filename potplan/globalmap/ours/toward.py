@@ -54,7 +54,7 @@ from ..potentials import (
     toward_bound,
 )
 from .bucket_ring import DISTANCE_LIMIT, EXHAUSTED, GROW, OVERFLOW, RUNNING, SETTLED, free_value
-from .exact_distance import DistanceWave, Kernel, unrolled_kind
+from .exact_distance import DistanceWave, Kernel, wave_geometry
 from .radix_heap import COUNT, LAST, entries, grown, new_heap, pop, push, room
 from .toward_ring import (
     SIDE_LIMIT,
@@ -168,6 +168,28 @@ def final_mask(pot, toward, strides, pshape, f):
 _BOUNDS = {Kernel.OCTILE: OCTILE_BOUND, Kernel.MOVES26: MOVES26_BOUND}
 
 
+_GEOMETRY: dict[tuple, tuple] = {}  # _toward_geometry by neighbourhood and grid
+
+
+def _toward_geometry(offsets, tstart, tcells, lengths, shape) -> tuple:
+    """What a toward wave works out from its neighbourhood and grid alone, once per pair:
+    the grid's shape and strides (int64 arrays), the bound's kind and the moves as
+    coordinate steps; shared by every wave of the pair, never written."""
+    need, lengths, _, kind, _, _ = wave_geometry(offsets, tstart, tcells, lengths, shape)
+    key = (need.tobytes(), np.asarray(offsets, dtype=np.int64).tobytes(), lengths.tobytes(),
+           tuple(int(v) for v in shape))
+    geo = _GEOMETRY.get(key)
+    if geo is None:
+        if len(_GEOMETRY) > 64:
+            _GEOMETRY.clear()
+        dims = key[-1]
+        grid_shape = np.asarray(dims, dtype=np.int64)
+        strides = np.array([math.prod(dims[k + 1:]) for k in range(len(dims))], dtype=np.int64)
+        geo = _GEOMETRY[key] = (grid_shape, strides, _BOUNDS.get(kind, EUCLID_BOUND),
+                                move_steps(offsets, strides, grid_shape))
+    return geo
+
+
 class TowardWave(DistanceWave):
     """:class:`DistanceWave`'s potentials, settled toward the targets of each ``run``
     (our extension: A* from the goal, see the module).  Same parameters; ``radius`` is
@@ -190,16 +212,12 @@ class TowardWave(DistanceWave):
     """
 
     def __init__(self, pot, goal, offsets, tstart, tcells, lengths, shape, **kw):
-        shape = tuple(int(s) for s in shape)
-        self.grid_shape = np.asarray(shape, dtype=np.int64)
-        self.grid_strides = np.array([math.prod(shape[k + 1:]) for k in range(len(shape))],
-                                     dtype=np.int64)
+        self.grid_shape, self.grid_strides, self.bound_kind, self.vectors = _toward_geometry(
+            offsets, tstart, tcells, lengths, shape)
         super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, **kw)
-        self.bound_kind = _BOUNDS.get(unrolled_kind(offsets, self.need, shape), EUCLID_BOUND)
-        self.vectors = move_steps(offsets, self.grid_strides, self.grid_shape)
 
     def _start_over(self) -> None:
-        super()._start_over()
+        self._restart_costs()
         self.buckets = None  # a radix heap instead of the bucket ring
         goals = self.goals
         self.heap = new_heap(1 << max(10, int(2 * len(goals) + 2 * len(self.offsets))
