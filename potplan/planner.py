@@ -16,24 +16,22 @@ Two ways to get the obstacle grid:
 Planner data: call ``planner.fill_planner_data(ob.PlannerData(si))`` from Python (see
 :meth:`PotentialAStar.fill_planner_data` for why it is not ``getPlannerData``).
 
-OMPL contract (``base/Planner.h``): a planner belongs to one ``SpaceInformation``, so to
-one map.  ``setup()`` only warms the compiled kernels; the grid (grown obstacles,
-scan-line fill, or the cells classified by ``si``) is built by the first ``solve()`` that
-the direct connection (``config.direct``, ours: :mod:`potplan.globalmap.ours.direct`)
-does not answer (its cost is part of that query's time) and kept for every later
-query: another ``solve()``, or a new ``ob.ProblemDefinition`` on the same ``si``
-(``setProblemDefinition``).  A
-query to the same goal cell reuses the potentials (the wave only resumes when the new
-start lies beyond what it settled; then A* runs); another goal recomputes the
-potentials on the same grid.  ``clear()`` (also called by ``SimpleSetup.clear()``) drops
-the grid and the potentials: call it when the map changes (another validity checker or
-geometry).  ``solve(ptc)`` polls ``ptc`` between slices of the wave, of A* and of the
-path repair, and returns TIMEOUT when it fires.  Failure statuses follow the
-paper's failure cases: INVALID_START / INVALID_GOAL for states in collision or out of
-bounds (and a goal whose potential is negative at this resolution), INFEASIBLE when the
-start's potential is infinite or negative (no path on the grid), ABORT when no path
-passed the exact checks, UNRECOGNIZED_GOAL_TYPE for a goal it cannot sample; the reason
-is in ``last_reason`` (and ``last_result``), typed in ``last_reason_code``.
+OMPL contract (``base/Planner.h``): a planner belongs to one ``SpaceInformation``, so to one
+map. ``setup()`` only warms the compiled kernels; the grid (grown obstacles, scan-line fill, or
+the cells classified by ``si``) is built by the first ``solve()`` that the direct connection
+(``config.direct``, ours: :mod:`potplan.globalmap.ours.direct`) does not answer (its cost is
+part of that query's time) and kept for every later query: another ``solve()``, or a new
+``ob.ProblemDefinition`` on the same ``si`` (``setProblemDefinition``). A query to the same goal
+cell reuses the potentials (the wave only resumes when the new start lies beyond what it
+settled; then A* runs); another goal recomputes the potentials on the same grid. ``clear()``
+(also called by ``SimpleSetup.clear()``) drops the grid and the potentials: call it when the map
+changes (another validity checker or geometry). ``solve(ptc)`` polls ``ptc`` between slices of
+the wave, of A* and of the path repair, and returns TIMEOUT when it fires. Failure statuses
+follow the paper's failure cases: INVALID_START / INVALID_GOAL for states in collision or out of
+bounds (and a goal whose potential is negative at this resolution), INFEASIBLE when the start's
+potential is infinite or negative (no path on the grid), ABORT when no path passed the exact
+checks, UNRECOGNIZED_GOAL_TYPE for a goal it cannot sample; the reason is in ``last_reason``
+(and ``last_result``), typed in ``last_reason_code``.
 
 Goals: any ``ob.GoalSampleableRegion`` (``GoalState``, ``GoalStates``, ...).  Up to
 ``config.max_goal_samples`` valid goal states are taken from it; the wavefront is seeded
@@ -126,10 +124,11 @@ class PotentialAStar(ob.Planner):
     last_result : FindPathResult or None
         Status, reason and counters (cells, expanded, repairs) of the last solve.
     timings : dict
-        Seconds of the last solve spent building the grid (``grid_s``: growth and fill),
-        on the wave (``wave_s``), on the search (``search_s``: A*, the joins, the path's
-        points) and on certifying the grid paths (``certify_s``; after a direct connection,
-        ``config.direct``, all its time: the near obstacles grown and its segments checked).
+        Seconds of the last solve: building the grid (``grid_s``: growth and fill), the
+        wave (``wave_s``), the search (``search_s``: A*, the joins, the path's points),
+        certifying the grid paths (``certify_s``; after a direct connection, all of its
+        time), a direct connection tried first that failed (``direct_s``; it grew what
+        the grid then uses).
 
     Examples
     --------
@@ -192,9 +191,10 @@ class PotentialAStar(ob.Planner):
                                   "ob.GoalSampleableRegion)")
             return self._fail("invalid_goal", "no valid goal state was given")
         goal = goals[0] if len(goals) == 1 else goals
+        direct_s = -time.perf_counter()
         if self._field is None and len(goals) == 1 and self._solve_direct(si, start, goal):
             return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
-        grid_s = 0.0
+        direct_s, grid_s = direct_s + time.perf_counter(), 0.0
         if self._field is None:
             t0 = time.perf_counter()
             try:
@@ -215,7 +215,7 @@ class PotentialAStar(ob.Planner):
         wave = self._field.wave_time_s
         certify = result.certify_s
         self.timings = {"grid_s": grid_s, "wave_s": wave, "search_s": t2 - t1 - wave - certify,
-                        "certify_s": certify}
+                        "certify_s": certify, "direct_s": direct_s}
         if not result.solved and cfg.hull == "convex" and "negative" in result.reason:
             result.reason += ("; with hull='convex' the convex hull of a grown obstacle can "
                               "cover a concave pocket (paper 6.2.2.3), hull='exact' keeps it open")

@@ -19,8 +19,8 @@ with the run's seed, solves the canned problem of the run's dimension (:data:`RO
 :data:`ROOM_3D`: two walls or one box, a robot of its own size) for at most
 :data:`WARM_UP_S`, through the same :func:`benchmarks.harness.execute.execute` as a run
 but unscored (certifying the canned path would only move the certifier's pages between
-the warm-up and the run's solve); its record is dropped.  Then the run itself runs exactly as in a cold child.  What the
-isolation guarantees is kept:
+the warm-up and the run's solve); its record is dropped.  Then the run itself runs
+exactly as in a cold child.  What the isolation guarantees is kept:
 
 - **Nothing of another run reaches it.**  The canned problem is in no scene set, its map
   is not the run's (a planner's cache of per-map work finds nothing of the run's map),
