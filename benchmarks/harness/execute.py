@@ -134,7 +134,7 @@ def execute(spec: RunSpec, scored: bool = True) -> RunRecord:
     (not ``scored``: the record as the run left it, unscored: a warm-up's)."""
     from ompl import util as ou
 
-    ou.RNG.setSeed(spec.seed)  # first thing: before OMPL creates any generator
+    ou.RNG.setSeed(spec.seed)  # first thing: before the run creates any OMPL object
     ou.setLogLevel(ou.LOG_NONE)
     from baselines import registry
 

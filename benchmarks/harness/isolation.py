@@ -2,8 +2,9 @@
 
 One forked child process per run, so that
 
-- OMPL's seed is set before OMPL creates any generator (``ou.RNG.setSeed`` only works
-  then), which makes a run reproducible from its own seed alone;
+- OMPL's seed is set first in the run, before the run creates any OMPL object
+  (``ou.RNG.setSeed`` restarts OMPL's seed generator, so a warm child's run equals a
+  cold child's: tested), which makes a run reproducible from its own seed alone;
 - a planner that hangs is killed ``grace_s`` after its time limit (its own ``ptc``
   fires first), one that exhausts memory meets ``RLIMIT_AS``, one that raises or
   segfaults or aborts ends only its own process; each is recorded with its status and
