@@ -6,6 +6,7 @@ a fault in it is not hidden."""
 from __future__ import annotations
 
 import os
+import signal
 import time
 
 import matplotlib.pyplot  # noqa: F401 - loaded before the fork, as in a sweep's runner
@@ -81,3 +82,14 @@ def test_a_report_that_cannot_be_written_is_one_line_and_keeps_the_runs(tmp_path
     (line,) = res.stderr.strip().splitlines()
     assert "cannot write the sweep's tables and report" in line and "Traceback" not in line
     assert len(records(out)) == 1 and (out / "runs.csv").exists()
+
+
+def test_a_report_process_killed_without_a_word_is_not_taken_for_a_report(tmp_path,
+                                                                          monkeypatch):
+    def killed(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    monkeypatch.setattr(report_package, "write_report", killed)
+    child = _ReportChild(stored_folder(tmp_path), {})
+    with pytest.raises(RuntimeError, match="wrote no report"):
+        child.finish()

@@ -134,3 +134,22 @@ def test_a_sweep_records_whether_its_children_were_warm_and_its_report_says_so(
     assert meta["isolation"] == isolation
     assert (meta["warm_up"] is not None) == (isolation == "run")
     assert says in (out / "report.html").read_text()
+
+
+class Exiting(ob.Planner):
+    def __init__(self, si):
+        super().__init__(si, "Exiting")
+
+    def solve(self, ptc):
+        raise SystemExit(4)  # a planner that leaves the process its own way
+
+
+def test_a_planner_that_exits_in_its_warm_up_is_recorded_as_in_a_cold_child():
+    registry.register("t-exit", lambda si, problem, config: Exiting(si), None, "t-exit")
+    try:
+        (warm,) = run_many([spec("t-exit")], jobs=1, isolation=Isolation.RUN)
+        (cold,) = run_many([spec("t-exit")], jobs=1, isolation=Isolation.COLD)
+    finally:
+        registry.unregister("t-exit")
+    assert (warm.status, warm.message) == (cold.status, cold.message)
+    assert warm.status == "error"

@@ -212,12 +212,15 @@ class _ReportChild:
         while chunk := os.read(self._err, 1 << 16):
             chunks.append(chunk)
         os.close(self._err)
-        os.waitpid(self.pid, 0)
+        _, status = os.waitpid(self.pid, 0)
         err = b"".join(chunks).decode(errors="replace")
         if err.startswith("O"):
             raise OSError(0, err[1:])
         if err:
             raise RuntimeError(f"the report's process failed:\n{err[1:]}")
+        if status:  # it died without a word (a signal): no report to point to
+            raise RuntimeError(f"the report's process ended with wait status {status} "
+                               "and wrote no report")
         return self.out / "report.html"
 
     def stop(self) -> None:

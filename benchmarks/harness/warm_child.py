@@ -124,6 +124,6 @@ def warm_up_child(spec) -> bool:
         canned = warm_up_spec(spec)
         if canned is not None:
             execute(canned, scored=False)
-    except Exception:  # noqa: BLE001 - the run records its own faults
+    except BaseException:  # noqa: BLE001 - the run records its own faults (as record_line)
         pass
     return canned is not None
