@@ -17,8 +17,9 @@ from ..harness.export import provenance, write_meta, write_tables
 from ..harness.folder import check_resumable, sweep_identity
 from ..harness.isolation import run_many
 from ..harness.ompl_logs import write_ompl_logs
-from ..harness.records import Isolation, RunSpec, run_seed
+from ..harness.records import RunSpec, run_seed
 from ..harness.store import ResultStore
+from ..harness.warm_child import warm_up_meta
 from ..report.analysis import summary_rows
 from ..world.scenesets import resolve, select_scenarios, set_names
 from .presets import (
@@ -264,15 +265,6 @@ def _done_ids(store: ResultStore) -> set[str]:
     return done
 
 
-def _warm_up_meta(args) -> dict | None:
-    """What a warm child solves before its run (``--isolation run``), for the report."""
-    if args.isolation is not Isolation.RUN:
-        return None
-    from ..harness.warm_child import ROOM_2D, ROOM_3D, WARM_UP_S
-
-    return {"scenes": [ROOM_2D["name"], ROOM_3D["name"]], "limit_s": WARM_UP_S}
-
-
 def _write_meta(args, out: Path, planners, plugins, sources, problems, identity) -> dict:
     """The sweep's provenance, written (with the scene problems) before any run: a
     resumed sweep checks its identity against it."""
@@ -282,7 +274,7 @@ def _write_meta(args, out: Path, planners, plugins, sources, problems, identity)
              "dynamic_time_limit_s": args.dynamic_time_limit,
              "sim_time_limit_s": args.sim_time_limit,
              "memory_limit_mb": args.memory_limit, "perception": args.perception,
-             "isolation": args.isolation.value, "warm_up": _warm_up_meta(args),
+             "isolation": args.isolation.value, "warm_up": warm_up_meta(args.isolation),
              "planners": planners, "plugins": [p.as_meta() for p in plugins],
              "scene_ids": [s.id for s, _ in sources], **identity}
     meta = provenance(sys.argv[1:], **sweep)

@@ -37,18 +37,17 @@ def remember_scene(scene_id: str, scene) -> None:
 
 
 def scene_of(scene_id: str):
-    """The scene a run names: remembered in this process, else loaded and remembered
-    (None if it does not load: the run records why)."""
+    """The scene a run names: remembered in this process, else loaded.
+
+    Raises
+    ------
+    SceneError
+        If it does not load (a run records it as ``invalid``).
+    """
     from ..world.scenesets import SceneSource
 
     scene = _SCENES.get(scene_id)
-    if scene is None:
-        try:
-            scene = SceneSource.from_id(scene_id).load()
-        except (SceneError, OSError):
-            return None
-        _SCENES[scene_id] = scene
-    return scene
+    return scene if scene is not None else SceneSource.from_id(scene_id).load()
 
 
 def prepare_scene(scene_id: str, scene) -> None:
@@ -138,16 +137,11 @@ def execute(spec: RunSpec, scored: bool = True) -> RunRecord:
     ou.setLogLevel(ou.LOG_NONE)
     from baselines import registry
 
-    from ..world.scenesets import SceneSource
-
-    scene = _SCENES.get(spec.scene)
-    if scene is None:
-        try:
-            scene = SceneSource.from_id(spec.scene).load()
-        except SceneError as e:
-            return RunRecord.for_spec(spec, RunStatus.INVALID,
-                                      "; ".join(str(p) for p in e.problems),
-                                      FailureCode.INVALID_INPUT.value)
+    try:
+        scene = scene_of(spec.scene)
+    except SceneError as e:
+        return RunRecord.for_spec(spec, RunStatus.INVALID, "; ".join(str(p) for p in e.problems),
+                                  FailureCode.INVALID_INPUT.value)
     planner_spec = registry.get(spec.planner)
     config = planner_spec.config
     if config is not None and hasattr(config, "seed"):

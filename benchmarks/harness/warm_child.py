@@ -94,16 +94,17 @@ def prepare_warm_ups() -> None:
 
 def warm_up_spec(spec):
     """The canned run for ``spec``'s planner, or None when the planner does not apply
-    to the canned problem of the run's dimension (the run then runs cold)."""
+    to the canned problem of the run's dimension (the run then runs cold), or the run
+    cannot run at all (its scene does not load, its planner is unknown: the run records
+    why)."""
     from baselines import registry
 
     from .execute import applicable, scene_of
 
-    scene = scene_of(spec.scene)
-    dim = scene.dim if scene is not None else 2
     try:
+        dim = scene_of(spec.scene).dim
         planner = registry.get(spec.planner)
-    except Exception:  # noqa: BLE001 - an unknown or broken planner: its run records why
+    except Exception:  # noqa: BLE001 - the run records it
         return None
     if dim not in _IDS or not applicable(planner, canned_scenes()[dim]):
         return None
@@ -113,17 +114,26 @@ def warm_up_spec(spec):
         sim_limit_s=min(spec.sim_limit_s, WARM_UP_S))
 
 
-def warm_up_child(spec) -> bool:
+def warm_up_child(spec) -> None:
     """In a fresh child, before ``spec`` runs: solve the canned problem with its planner
-    and drop the record.  Returns whether a warm-up ran; whatever it raises is dropped
-    with it (the run itself then meets the same fault, and records it)."""
+    and drop the record; whatever it raises is dropped with it (the run itself then
+    meets the same fault, and records it)."""
     from .execute import execute
 
-    canned = None
     try:
         canned = warm_up_spec(spec)
         if canned is not None:
             execute(canned, scored=False)
     except BaseException:  # noqa: BLE001 - the run records its own faults (as record_line)
         pass
-    return canned is not None
+
+
+def warm_up_meta(isolation) -> dict | None:
+    """What a sweep's ``meta.json`` says of the warm-up (None: its children are not
+    warmed, ``isolation`` is not :attr:`Isolation.RUN
+    <benchmarks.harness.records.Isolation>`)."""
+    from .records import Isolation
+
+    if isolation is not Isolation.RUN:
+        return None
+    return {"scenes": [ROOM_2D["name"], ROOM_3D["name"]], "limit_s": WARM_UP_S}

@@ -70,6 +70,7 @@ from .toward_ring import (
     ring_width_shift,
     targets_final,
 )
+from .wave_geometry import geometry_key, memo
 
 
 @numba.njit(cache=True)
@@ -175,19 +176,16 @@ def _toward_geometry(offsets, tstart, tcells, lengths, shape) -> tuple:
     """What a toward wave works out from its neighbourhood and grid alone, once per pair:
     the grid's shape and strides (int64 arrays), the bound's kind and the moves as
     coordinate steps; shared by every wave of the pair, never written."""
-    need, lengths, _, kind, _, _ = wave_geometry(offsets, tstart, tcells, lengths, shape)
-    key = (need.tobytes(), np.asarray(offsets, dtype=np.int64).tobytes(), lengths.tobytes(),
-           tuple(int(v) for v in shape))
-    geo = _GEOMETRY.get(key)
-    if geo is None:
-        if len(_GEOMETRY) > 64:
-            _GEOMETRY.clear()
-        dims = key[-1]
+
+    def compute():
+        kind = wave_geometry(offsets, tstart, tcells, lengths, shape)[3]
+        dims = tuple(int(v) for v in shape)
         grid_shape = np.asarray(dims, dtype=np.int64)
         strides = np.array([math.prod(dims[k + 1:]) for k in range(len(dims))], dtype=np.int64)
-        geo = _GEOMETRY[key] = (grid_shape, strides, _BOUNDS.get(kind, EUCLID_BOUND),
-                                move_steps(offsets, strides, grid_shape))
-    return geo
+        return (grid_shape, strides, _BOUNDS.get(kind, EUCLID_BOUND),
+                move_steps(offsets, strides, grid_shape))
+
+    return memo(_GEOMETRY, geometry_key(offsets, tstart, tcells, lengths, shape), compute)
 
 
 class TowardWave(DistanceWave):

@@ -17,14 +17,21 @@ from .unroll import MOVES, touched
 _MASKS: dict[bytes, np.ndarray] = {}  # neighbour_masks by neighbourhood (a handful)
 
 
-def _memo(table: dict, compute, *arrays):
-    """``compute(*arrays)``, kept in ``table`` by the arrays' bytes (emptied past 64)."""
-    key = b"|".join(np.asarray(a, dtype=np.int64).tobytes() for a in arrays)
-    if key not in table:
+def memo(table: dict, key, compute):
+    """``table[key]``, computed by ``compute()`` when missing (the table is emptied past
+    64 entries: a process meets a handful of neighbourhoods and grids)."""
+    value = table.get(key)
+    if value is None:
         if len(table) > 64:
             table.clear()
-        table[key] = compute(*arrays)
-    return table[key]
+        value = table[key] = compute()
+    return value
+
+
+def _memo(table: dict, compute, *arrays):
+    """``compute(*arrays)``, kept in ``table`` by the arrays' bytes."""
+    key = b"|".join(np.asarray(a, dtype=np.int64).tobytes() for a in arrays)
+    return memo(table, key, lambda: compute(*arrays))
 
 
 def neighbour_masks(offsets, tstart, tcells) -> np.ndarray:
@@ -109,17 +116,22 @@ def wave_geometry(offsets, tstart, tcells, lengths, shape) -> tuple:
     row, strides)``, with :func:`neighbour_masks`, the lengths as float64,
     :func:`distance_scale`, :func:`unrolled_kind`, the row length and the 3D plane and row
     strides.  The arrays are shared by every wave of the pair: never written."""
+    return memo(_GEOMETRY, geometry_key(offsets, tstart, tcells, lengths, shape),
+                lambda: _wave_geometry(offsets, tstart, tcells, lengths, shape))
+
+
+def geometry_key(offsets, tstart, tcells, lengths, shape) -> tuple:
+    """The key of a neighbourhood and grid in the tables kept per pair."""
+    return (np.asarray(offsets, dtype=np.int64).tobytes(),
+            np.asarray(tstart, dtype=np.int64).tobytes(),
+            np.asarray(tcells, dtype=np.int64).tobytes(),
+            np.asarray(lengths, dtype=np.float64).tobytes(), tuple(int(v) for v in shape))
+
+
+def _wave_geometry(offsets, tstart, tcells, lengths, shape) -> tuple:
     shape = tuple(int(v) for v in shape)
     lengths = np.asarray(lengths, dtype=np.float64)
-    key = (np.asarray(offsets, dtype=np.int64).tobytes(),
-           np.asarray(tstart, dtype=np.int64).tobytes(),
-           np.asarray(tcells, dtype=np.int64).tobytes(), lengths.tobytes(), shape)
-    geo = _GEOMETRY.get(key)
-    if geo is None:
-        if len(_GEOMETRY) > 64:
-            _GEOMETRY.clear()
-        need = neighbour_masks(offsets, tstart, tcells)
-        strides = (shape[1] * shape[2], shape[2]) if len(shape) == 3 else ()
-        geo = _GEOMETRY[key] = (need, lengths, distance_scale(lengths, shape),
-                                unrolled_kind(offsets, need, shape), shape[-1], strides)
-    return geo
+    need = neighbour_masks(offsets, tstart, tcells)
+    strides = (shape[1] * shape[2], shape[2]) if len(shape) == 3 else ()
+    return (need, lengths, distance_scale(lengths, shape), unrolled_kind(offsets, need, shape),
+            shape[-1], strides)
