@@ -231,15 +231,15 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
                     result.reason += f" after forbidding {result.repairs} moves that failed " \
                                      "the exact check"
                 return result
-            centres = spec.centers_of_flat(cells.cells)
+            centres = _centres(cells.cells, spec)
             t_check = time.perf_counter()
             bad = _first_bad_move(cells, centres, checker)
             result.certify_s += time.perf_counter() - t_check
             if bad is None:
                 reached = goal_of_cell[int(cells.cells[-1])]
-                points = _path_points(start, centres, reached)
-                points = shortcut([tuple(p) for p in points.tolist()], checker) if smooth \
-                    else _corner_points(points)
+                points = shortcut([tuple(p) for p in _path_points(
+                    start, centres, reached).tolist()], checker) if smooth \
+                    else _corner_points(start, centres, reached)
                 result.status, result.path, result.cells = "exact", points, len(cells)
                 return result
             search.block_edge(*bad)
@@ -292,11 +292,55 @@ def _path_points(start, centres: np.ndarray, reached) -> np.ndarray:
     return pts[keep]
 
 
-def _corner_points(points: np.ndarray) -> list:
-    """:func:`compress` of an (n, d) array of points, as a list of tuples."""
-    if len(points) > 2:
-        points = points[_corners(points)]
-    return [tuple(p) for p in points.tolist()]
+def _corner_points(start, centres: np.ndarray, reached) -> list:
+    """:func:`compress` of :func:`_path_points`, as a list of tuples (one compiled
+    call)."""
+    pts = _corner_polyline(np.asarray(start, dtype=float), centres,
+                           np.asarray(reached, dtype=float))
+    return [tuple(p) for p in pts.tolist()]
+
+
+@numba.njit(cache=True)
+def _corner_polyline(start, centres, goal):
+    """:func:`_path_points` then :func:`_corners`' points: the start, the centres and
+    the goal without repeats, then only the ends and the turns."""
+    n, dim = centres.shape[0] + 2, centres.shape[1]
+    pts = np.empty((n, dim))
+    pts[0] = start
+    pts[1:n - 1] = centres
+    pts[n - 1] = goal
+    m = 1
+    for i in range(1, n):  # drop a point equal to the one before it
+        same = True
+        for k in range(dim):
+            same = same and pts[i, k] == pts[m - 1, k]
+        if not same:
+            pts[m] = pts[i]
+            m += 1
+    if m <= 2:
+        return pts[:m].copy()
+    keep = _corners(pts[:m])
+    return pts[:m][keep]
+
+
+def _centres(cells: np.ndarray, spec) -> np.ndarray:
+    """World centres (n, dim) of padded flat cells: :meth:`GridSpec.centers_of_flat`'s
+    arithmetic in one compiled call."""
+    return _centres_of(np.asarray(cells, dtype=np.int64),
+                       np.asarray(spec.padded_shape, dtype=np.int64),
+                       np.asarray(spec.lo, dtype=float), spec.pad, float(spec.resolution))
+
+
+@numba.njit(cache=True)
+def _centres_of(cells, shape, lo, pad, res):
+    dim = shape.shape[0]
+    out = np.empty((cells.shape[0], dim))
+    for i in range(cells.shape[0]):
+        c = cells[i]
+        for k in range(dim - 1, -1, -1):
+            out[i, k] = lo[k] + ((c % shape[k] - pad) + 0.5) * res
+            c //= shape[k]
+    return out
 
 
 def _first_bad_move(cells: CellPath, centres, checker):

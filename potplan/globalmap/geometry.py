@@ -13,6 +13,8 @@ sort and one compiled pass; Minkowski sums, half-spaces, triangulation) are in
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
@@ -229,10 +231,30 @@ def is_convex(vertices, tol: float = 1e-12) -> bool:
     (True, False)
     """
     v = np.asarray(vertices, dtype=float)
-    d1 = np.roll(v, -1, axis=0) - v
-    d2 = np.roll(v, -2, axis=0) - np.roll(v, -1, axis=0)
-    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    return bool(np.all(cross >= -tol) or np.all(cross <= tol))
+    if v.ndim != 2 or v.shape[1] != 2 or len(v) > 64:
+        d1 = np.roll(v, -1, axis=0) - v
+        d2 = np.roll(v, -2, axis=0) - np.roll(v, -1, axis=0)
+        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+        return bool(np.all(cross >= -tol) or np.all(cross <= tol))
+    # a robot's or an obstacle's few vertices: the same products on Python floats
+    pts = v.tolist()
+    n = len(pts)
+    lo, hi = math.inf, -math.inf
+    for k in range(n):
+        (ax, ay), (bx, by), (cx, cy) = pts[k], pts[(k + 1) % n], pts[(k + 2) % n]
+        cross = (bx - ax) * (cy - by) - (by - ay) * (cx - bx)
+        if cross != cross:  # NaN: no way, as the array form's comparisons
+            return False
+        lo, hi = min(lo, cross), max(hi, cross)
+    return n == 0 or lo >= -tol or hi <= tol
+
+
+def _open_ring(vertices: np.ndarray) -> np.ndarray:
+    """The vertices without a closing repeat of the first (as a shapely ring's
+    ``coords[:-1]``)."""
+    if len(vertices) > 1 and np.array_equal(vertices[0], vertices[-1]):
+        return vertices[:-1]
+    return vertices
 
 
 def convex_pieces(polygon) -> list[np.ndarray]:
@@ -258,6 +280,10 @@ def convex_pieces(polygon) -> list[np.ndarray]:
     >>> 3 <= len(pieces) <= 4, round(sum(Polygon(p).area for p in pieces), 9)
     (True, 7.0)
     """
+    if not isinstance(polygon, Polygon):  # vertices: a convex one needs no GEOS object
+        ext = _open_ring(np.asarray(polygon, dtype=float))
+        if ext.ndim == 2 and ext.shape[1] == 2 and len(ext) >= 3 and is_convex(ext):
+            return [convex_hull_2d(ext)]
     poly = polygon if isinstance(polygon, Polygon) else Polygon(np.asarray(polygon, float))
     ext = np.asarray(poly.exterior.coords)[:-1]
     if is_convex(ext):

@@ -190,10 +190,24 @@ def obstacle_regions(grown: GrownObstacles, hull: str = "convex") -> list[np.nda
         return list(grown.pieces())
     if grown.vertices.shape[1] == 3:
         return [hull_3d(np.vstack(ps))[0] for ps in grown]
-    owner = grown.obstacle[grown.piece]
-    order = np.argsort(owner, kind="stable")
-    v, o = convex_hulls_2d(grown.vertices[order], owner[order], grown.count)
-    return split(v, o, grown.count)
+    v, starts = obstacle_regions_ragged(grown, hull)
+    return np.split(v, starts[1:-1]) if grown.count else []
+
+
+def obstacle_regions_ragged(grown: GrownObstacles, hull: str = "convex"):
+    """2D: :func:`obstacle_regions` as one (N, 2) array of the regions' vertices and
+    the (count + 1,) index of each region's first (no list of arrays: the fill takes
+    them as they are)."""
+    if hull not in HULLS:
+        raise ValueError(f"hull must be one of {HULLS}, got {hull!r}")
+    if hull == "exact" or len(grown.obstacle) == grown.count:
+        v, o, count = grown.vertices, grown.piece, len(grown.obstacle)
+    else:
+        owner = grown.obstacle[grown.piece]
+        order = np.argsort(owner, kind="stable")
+        count = grown.count
+        v, o = convex_hulls_2d(grown.vertices[order], owner[order], count)
+    return v, np.searchsorted(o, np.arange(count + 1)).astype(np.int64)
 
 
 class GeometryChecker:

@@ -76,7 +76,14 @@ import numpy as np
 
 from .field import PotentialField
 from .grid import GridSpec, neighbourhood
-from .grown import HULLS, GeometryChecker, GrownObstacles, modify_obstacles, obstacle_regions
+from .grown import (
+    HULLS,
+    GeometryChecker,
+    GrownObstacles,
+    modify_obstacles,
+    obstacle_regions,
+    obstacle_regions_ragged,
+)
 from .ours.raster_layers import (
     AllCheckers,
     RasterChecker,
@@ -84,7 +91,7 @@ from .ours.raster_layers import (
     mark_grown,
 )
 from .potentials import OBSTACLE, Potentials, WaveOrder, new_potential_array
-from .scanline import fill_polygons, fill_regions_3d
+from .scanline import fill_polygons, fill_ragged, fill_regions_3d
 
 __all__ = ["HULLS", "MODES", "GeometryChecker", "GrownObstacles", "PlanningGeometry",
            "PotentialField", "default_resolution", "field_from_geometry", "fill_obstacles",
@@ -148,9 +155,11 @@ class PlanningGeometry:
 
 
 # -- step 4 --
-def fill_obstacles(spec: GridSpec, regions: list[np.ndarray], should_stop=None) -> np.ndarray:
+def fill_obstacles(spec: GridSpec, regions, should_stop=None) -> np.ndarray:
     """Scan-line fill of every region (paper 6.2.2.4) into a fresh padded potential array:
     obstacle cells -1, other inside cells "infinity", padding "infinity" (6.2.2.1).
+    ``regions``: a list of vertex arrays, or in 2D the (vertices, starts) of
+    :func:`~potplan.globalmap.grown.obstacle_regions_ragged`.
 
     Raises TimeoutError when ``should_stop()`` becomes true between two slices of
     regions (2D: 4096 polygons a compiled call; 3D: before each region that is no axis-aligned box).
@@ -158,6 +167,9 @@ def fill_obstacles(spec: GridSpec, regions: list[np.ndarray], should_stop=None) 
     pot = new_potential_array(spec.padded_shape, spec.pad)
     if spec.dim == 3:
         fill_regions_3d(pot, regions, spec.lo, spec.resolution, spec.pad, should_stop)
+        return pot
+    if isinstance(regions, tuple):  # (vertices, starts): obstacle_regions_ragged's
+        fill_ragged(pot, *regions, spec.lo, spec.resolution, spec.pad, should_stop)
         return pot
     for k in range(0, len(regions), 4096):
         if should_stop is not None and should_stop():
@@ -201,7 +213,9 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     others = [lay for lay in geometry.layers if all(lay is not a for a, _ in aligned)]
     polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons()
     grown = grown if grown is not None and not geometry.layers else modify_obstacles(polygons)
-    template = fill_obstacles(spec, obstacle_regions(grown, hull), should_stop)
+    regions = obstacle_regions_ragged(grown, hull) if geometry.dim == 2 else \
+        obstacle_regions(grown, hull)
+    template = fill_obstacles(spec, regions, should_stop)
     if checker is None or geometry.layers:
         checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:

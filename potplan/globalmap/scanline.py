@@ -144,9 +144,20 @@ def fill_polygons(pot: np.ndarray, polygons, lo, resolution: float, pad: int) ->
     if not polygons:
         return
     starts = np.r_[0, np.cumsum([len(q) for q in polygons])].astype(np.int64)
-    verts = np.ascontiguousarray(to_cell_coords(np.concatenate(polygons), lo, resolution))
+    fill_ragged(pot, np.concatenate(polygons), starts, lo, resolution, pad)
+
+
+def fill_ragged(pot: np.ndarray, vertices, starts, lo, resolution: float, pad: int,
+                should_stop=None, chunk: int = 4096) -> None:
+    """:func:`fill_polygons` of polygons given as one (N, 2) array of their vertices
+    (world coordinates) and the (P + 1,) index of each one's first vertex: ``chunk``
+    polygons a compiled call, ``should_stop()`` polled before each (TimeoutError)."""
+    verts = np.ascontiguousarray(to_cell_coords(vertices[:, :2], lo, resolution))
     nx, ny = pot.shape[0] - 2 * pad, pot.shape[1] - 2 * pad
-    fill_polygons_cells(pot, verts, starts, pad, nx, ny, OBSTACLE)
+    for k in range(0, len(starts) - 1, chunk):
+        if should_stop is not None and should_stop():
+            raise TimeoutError("stopped while filling obstacles")
+        fill_polygons_cells(pot, verts, starts[k:k + chunk + 1], pad, nx, ny, OBSTACLE)
 
 
 def fill_polygon(pot: np.ndarray, polygon, lo, resolution: float, pad: int) -> None:
