@@ -162,7 +162,8 @@ class PotentialField:
             self._wave = None
             pot = self._unused if self._unused is not None else self.fresh_potentials()
             self._unused = None  # an owned template serves the first wave only
-            if np.any(pot[np.atleast_1d(goal)] != UNREACHED):
+            if (pot[goal] != UNREACHED if isinstance(goal, int) else
+                    np.any(pot[np.asarray(goal)] != UNREACHED)):
                 self.pot = None
                 raise ValueError("the goal cell is not a free cell inside the workspace")
             self.pot, self.goal_cell = pot, goal

@@ -211,7 +211,8 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     aligned = [(lay, off) for lay in geometry.layers
                if (off := lay.aligned_with(spec.lo, spec.resolution)) is not None]
     others = [lay for lay in geometry.layers if all(lay is not a for a, _ in aligned)]
-    polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons()
+    polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons() \
+        if geometry.layers else geometry  # (a copy checks every obstacle again)
     grown = grown if grown is not None and not geometry.layers else modify_obstacles(polygons)
     regions = obstacle_regions_ragged(grown, hull) if geometry.dim == 2 else \
         obstacle_regions(grown, hull)
