@@ -119,11 +119,12 @@ def _corners(p):
     legs point back)."""
     n, dim = p.shape
     keep = np.ones(n, dtype=np.bool_)
+    u, v = np.zeros(3), np.zeros(3)  # the legs, in place (no array a point)
     for i in range(1, n - 1):
         uu = vv = uv = 0.0
-        u = p[i] - p[i - 1]
-        v = p[i + 1] - p[i]
         for k in range(dim):
+            u[k] = p[i, k] - p[i - 1, k]
+            v[k] = p[i + 1, k] - p[i, k]
             uu += u[k] * u[k]
             vv += v[k] * v[k]
             uv += u[k] * v[k]
@@ -306,21 +307,32 @@ def _corner_polyline(start, centres, goal):
     the goal without repeats, then only the ends and the turns."""
     n, dim = centres.shape[0] + 2, centres.shape[1]
     pts = np.empty((n, dim))
-    pts[0] = start
-    pts[1:n - 1] = centres
-    pts[n - 1] = goal
+    for k in range(dim):
+        pts[0, k] = start[k]
+        pts[n - 1, k] = goal[k]
+    for i in range(n - 2):
+        for k in range(dim):
+            pts[i + 1, k] = centres[i, k]
     m = 1
     for i in range(1, n):  # drop a point equal to the one before it
         same = True
         for k in range(dim):
             same = same and pts[i, k] == pts[m - 1, k]
         if not same:
-            pts[m] = pts[i]
+            for k in range(dim):
+                pts[m, k] = pts[i, k]
             m += 1
     if m <= 2:
         return pts[:m].copy()
     keep = _corners(pts[:m])
-    return pts[:m][keep]
+    out = np.empty((int(keep.sum()), dim))
+    j = 0
+    for i in range(m):
+        if keep[i]:
+            for k in range(dim):
+                out[j, k] = pts[i, k]
+            j += 1
+    return out
 
 
 def _centres(cells: np.ndarray, spec) -> np.ndarray:
