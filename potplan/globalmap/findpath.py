@@ -65,6 +65,29 @@ def _candidates(field_: PotentialField, q):
     yield from _neighbours_by_distance(spec, own, q)
 
 
+class _Joins:
+    """:func:`_candidates` of a state, computed as far as they are read: the own cell
+    (``own``, a list of one), then the neighbours by distance once an iteration or
+    :meth:`all` needs them."""
+
+    def __init__(self, field_: PotentialField, q):
+        self._rest = _candidates(field_, q)
+        self.own = [next(self._rest)]
+        self._seen = list(self.own)
+
+    def __iter__(self):
+        yield from self._seen
+        for c in self._rest:
+            self._seen.append(c)
+            yield c
+
+    def all(self) -> list[int]:
+        """Every candidate, in order."""
+        for _ in self:
+            pass
+        return self._seen
+
+
 def _neighbours_by_distance(spec, own: tuple, q) -> list[int]:
     """The flat cells of ``own``'s block inside the grid, ``own`` left out, nearest to
     ``q`` first: each centre is :meth:`GridSpec.center_of`'s, each distance
@@ -189,16 +212,16 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
     goal_cell = next(iter(goal_of_cell)) if len(goal_of_cell) == 1 else -1  # -1: any goal
     # the wave stops once the cells the start may join are settled (exact potentials;
     # the descent rule reads potentials all the way, so it waits for the whole wave)
-    joins = list(_candidates(field_, start))
-    until = () if mode == "descent" else joins
+    joins = _Joins(field_, start)
+    toward = field_.order is WaveOrder.TOWARD
     # a wave ordered toward the start (ours) settles the start's own cell first and the
     # cells behind it only after a lens around the path: the others when that one fails
-    first = until[:1] if field_.order is WaveOrder.TOWARD else until
+    first = () if mode == "descent" else joins.own if toward else joins.all()
     try:
         pot = field_.potentials(tuple(goal_of_cell), should_stop, first)
         start_cell = _join(field_, start, checker, field_.settled, joins)
-        if start_cell is None and len(first) < len(until):
-            pot = field_.potentials(tuple(goal_of_cell), should_stop, until)
+        if start_cell is None and mode != "descent" and len(first) < len(joins.all()):
+            pot = field_.potentials(tuple(goal_of_cell), should_stop, joins.all())
             start_cell = _join(field_, start, checker, field_.settled, joins)
     except TimeoutError as e:
         return FindPathResult("timeout", str(e))
