@@ -51,9 +51,11 @@ def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = 
     robot = scene.robot.points()[:, :2]
     radius = scene.agents[0].radius if scene.agents else 0.3
     fig, ax = new_figure(scene)
+    ax.set_xticks([])  # no axis ticks in a replay: most of a frame's drawing time
+    ax.set_yticks([])
 
     def draw(k):
-        ax.clear()
+        _clear(ax)
         draw_scene(ax, scene, cspace=False, t=k * period_s)
         for d, pos, hit, color in zip(drives, tracks, hits, COLORS):
             j = min(k, len(pos) - 1)
@@ -67,12 +69,22 @@ def animate_runs(scene, drives: list[Drive], period_s: float, out, title: str = 
         if len(drives) > 1:
             ax.legend(loc="upper left", fontsize=6)
         ax.set_title(f"{title}  t = {k * period_s:.1f} s", fontsize=8)
-        ax.set_xticks([])  # no axis ticks in a replay: most of a frame's drawing time
-        ax.set_yticks([])
 
     anim = FuncAnimation(fig, draw, frames=frames)
     anim.save(str(out), writer=PillowWriter(fps=max(1, round(fps / stride))), dpi=dpi)
     return len(frames)
+
+
+def _clear(ax) -> None:
+    """The last frame's drawing removed (its artists and legend), the axes themselves
+    kept: ``ax.clear()`` rebuilt the axes, their ticks and spines every frame, more than
+    half of a frame's time, for the same picture (every frame draws its whole content and
+    sets the limits, aspect and title again)."""
+    for artist in list(ax.get_children()):
+        if artist in (ax.patch, ax.xaxis, ax.yaxis, ax.title, ax._left_title,
+                      ax._right_title) or artist in ax.spines.values():
+            continue
+        artist.remove()
 
 
 def _draw_plan(ax, drive: Drive, j: int, color) -> None:
