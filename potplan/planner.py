@@ -42,7 +42,6 @@ gets UNRECOGNIZED_GOAL_TYPE: the potentials need goal cells to start from.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -52,8 +51,8 @@ from ompl import geometric as og
 from .config import PotentialAStarConfig
 from .globalmap.findpath import FindPathResult, find_path
 from .globalmap.grid import GridSpec, neighbourhood
-from .globalmap.grown import GeometryChecker, modify_obstacles
-from .globalmap.ours.direct import BoxChecker, candidate_paths, first_free, near_obstacles
+from .globalmap.grown import GeometryChecker
+from .globalmap.ours.direct import BoxChecker, candidate_paths, first_free, grown_near
 from .globalmap.pipeline import (
     PlanningGeometry,
     PotentialField,
@@ -238,16 +237,12 @@ class PotentialAStar(ob.Planner):
 
     def _grown_near(self, geo, paths):
         """The grown obstacles to certify ``paths`` against: none (``[]``) when the robot
-        can touch no obstacle on them (:func:`~potplan.globalmap.ours.direct.near_obstacles`),
+        can touch no obstacle on them (:func:`~potplan.globalmap.ours.direct.grown_near`),
         else all of them, kept for the pipeline should the paths fail (growing only the
         near ones would grow those twice when the paths fail)."""
-        if self._grown is not None:
-            return self._grown
-        reach = max(math.hypot(*p) for p in geo.robot)
-        if len(near_obstacles(geo.obstacles, paths, reach)) == 0:
-            return []
-        self._grown = modify_obstacles(geo)
-        return self._grown
+        if self._grown is None:
+            self._grown = grown_near(geo, paths)
+        return self._grown if self._grown is not None else []
 
     def _solve_direct(self, si, start, goal) -> bool:
         """The direct connection (``config.direct``, our extension:

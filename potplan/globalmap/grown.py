@@ -112,7 +112,7 @@ def _reflected_pieces(robot: tuple) -> tuple:
     return tuple(pieces)
 
 
-def modify_obstacles(geometry) -> GrownObstacles:
+def modify_obstacles(geometry, arrays=None) -> GrownObstacles:
     """Grow every obstacle by the robot's shape (paper 6.2.2.2).
 
     Per obstacle, the convex pieces of ``O (+) (-R)``: the Minkowski sums of each convex
@@ -121,7 +121,9 @@ def modify_obstacles(geometry) -> GrownObstacles:
     Convex obstacles (all of a grid's rectangles) are their own single piece; the
     non-convex ones are split into their constrained Delaunay triangles
     (:func:`potplan.globalmap.ragged.triangles_2d`, one GEOS call for all of them; the robot, a
-    single polygon, by :func:`potplan.globalmap.geometry.convex_pieces`).
+    single polygon, by :func:`potplan.globalmap.geometry.convex_pieces`).  ``arrays``:
+    the 2D obstacles' :func:`~potplan.globalmap.ragged.ragged` form, when the caller has
+    it.
     """
     if geometry.dim == 3:
         return _grow_3d(geometry)
@@ -129,7 +131,7 @@ def modify_obstacles(geometry) -> GrownObstacles:
     if n == 0:
         return GrownObstacles(np.zeros((0, 2)), np.zeros(0, np.int64), np.zeros(0, np.int64), 0)
     robot_pieces = list(_reflected_pieces(_key(geometry.robot)))
-    verts, owner = ragged(geometry.obstacles)
+    verts, owner = ragged(geometry.obstacles) if arrays is None else arrays
     convex = convex_mask(verts, owner, n)
     if convex.all():  # each obstacle is its own piece (all of a grid's rectangles)
         sv, so = minkowski_sums_2d(verts, owner, n, robot_pieces)

@@ -22,11 +22,13 @@ cell centres first, so the two lengths agree to within the grid's rounding.
 from __future__ import annotations
 
 import itertools
+import math
 from functools import cache
 
 import numba
 import numpy as np
 
+from ..grown import modify_obstacles
 from ..ragged import ragged
 
 #: tolerance on a move's coefficient (in the moves' own units)
@@ -125,33 +127,58 @@ def candidate_paths(start, goal, vectors) -> list[list[np.ndarray]]:
     return paths
 
 
-def near_obstacles(obstacles, paths, reach: float) -> np.ndarray:
+def grown_near(geometry, paths):
+    """:func:`~potplan.globalmap.grown.modify_obstacles` of a point-set map when the robot
+    can touch one of its obstacles on ``paths`` (:func:`near_obstacles`, the robot's
+    reach its farthest point from its reference), else None; in 2D the obstacles are made
+    one array once, for both."""
+    reach = max(math.hypot(*p) for p in geometry.robot)
+    arrays = ragged(geometry.obstacles) if geometry.dim == 2 and geometry.obstacles else None
+    if len(near_obstacles(geometry.obstacles, paths, reach, arrays)) == 0:
+        return None
+    return modify_obstacles(geometry, arrays)
+
+
+def near_obstacles(obstacles, paths, reach: float, arrays=None) -> np.ndarray:
     """Indices of the obstacles (point sets) that the robot can touch on ``paths``: those
     whose bounding box, widened by ``reach`` (the robot's farthest point from its
     reference), a segment of the paths crosses.  The widened box holds every point within
     ``reach`` of the obstacle, so an obstacle left out stays farther than ``reach`` from
     every reference point on the paths (a slab test per segment and box, with a margin
-    of 1e-9 of the coordinates' scale against rounding)."""
+    of 1e-9 of the coordinates' scale against rounding).  ``arrays``: the obstacles'
+    :func:`~potplan.globalmap.ragged.ragged` form, when the caller has it."""
     if not len(obstacles):
         return np.zeros(0, dtype=np.int64)
-    verts, owner = ragged(obstacles)
+    verts, owner = ragged(obstacles) if arrays is None else arrays
     starts = np.searchsorted(owner, np.arange(len(obstacles) + 1))
     pts = [np.asarray(path, dtype=float) for path in paths]
     a = np.concatenate([p[:-1] for p in pts])
     b = np.concatenate([p[1:] for p in pts])
-    margin = reach + 1e-9 * (1.0 + max(np.abs(verts).max(), np.abs(a).max(), np.abs(b).max()))
     near = np.empty(len(obstacles), dtype=np.bool_)
-    _near_boxes(verts, starts, a, b, margin, near, np.empty((2, verts.shape[1])))
+    _near_boxes(verts, starts, a, b, reach, near, np.empty((2, verts.shape[1])))
     return np.flatnonzero(near)
 
 
+@numba.njit(cache=True, inline="always")
+def _largest_abs(x, m):
+    """The largest of ``m`` and every ``|x|`` (NaN once any is NaN, as ``np.abs(x).max()``)."""
+    for v in x.flat:
+        av = abs(v)
+        if av != av or m != m:
+            m = np.nan
+        elif av > m:
+            m = av
+    return m
+
+
 @numba.njit(cache=True, _nrt=False)
-def _near_boxes(verts, starts, a, b, margin, near, box):
+def _near_boxes(verts, starts, a, b, reach, near, box):
     """``near[k]``: a segment ``a[s] -> b[s]`` crosses the bounding box of the points
-    ``verts[starts[k]:starts[k + 1]]`` widened by ``margin`` (Liang-Barsky slabs: per
-    axis the segment's parameter interval inside the slab, the whole line or none on an
-    axis it does not move along; they must overlap within [0, 1]).  ``box``: (2, dim)
-    room for a box."""
+    ``verts[starts[k]:starts[k + 1]]`` widened by the margin, ``reach`` plus 1e-9 of the
+    coordinates' scale (Liang-Barsky slabs: per axis the segment's parameter interval
+    inside the slab, the whole line or none on an axis it does not move along; they must
+    overlap within [0, 1]).  ``box``: (2, dim) room for a box."""
+    margin = reach + 1e-9 * (1.0 + _largest_abs(b, _largest_abs(a, _largest_abs(verts, 0.0))))
     dim = verts.shape[1]
     lo, hi = box[0], box[1]
     for k in range(starts.shape[0] - 1):
