@@ -33,8 +33,8 @@ def new_heap(capacity: int):
     """An empty heap of ``capacity`` pool slots: (keys, cells, aux, nxt, heads, meta)."""
     heads = np.full(BUCKETS, -1, dtype=np.int64)
     meta = np.array([0, 0, -1, 0, 0], dtype=np.int64)
-    pool = tuple(np.empty(capacity, dtype=np.int64) for _ in range(4))
-    return pool + (heads, meta)
+    keys, cells, aux, nxt = np.empty((4, capacity), dtype=np.int64)  # one allocation
+    return keys, cells, aux, nxt, heads, meta
 
 
 def grown(heap):

@@ -183,7 +183,8 @@ def _toward_geometry(offsets, tstart, tcells, lengths, shape) -> tuple:
         grid_shape = np.asarray(dims, dtype=np.int64)
         strides = np.array([math.prod(dims[k + 1:]) for k in range(len(dims))], dtype=np.int64)
         return (grid_shape, strides, _BOUNDS.get(kind, EUCLID_BOUND),
-                move_steps(offsets, strides, grid_shape))
+                move_steps(offsets, strides, grid_shape),
+                tuple(zip(strides.tolist(), dims)))  # (stride, side) per axis, as ints
 
     return memo(_GEOMETRY, geometry_key(offsets, tstart, tcells, lengths, shape), compute)
 
@@ -210,8 +211,8 @@ class TowardWave(DistanceWave):
     """
 
     def __init__(self, pot, goal, offsets, tstart, tcells, lengths, shape, **kw):
-        self.grid_shape, self.grid_strides, self.bound_kind, self.vectors = _toward_geometry(
-            offsets, tstart, tcells, lengths, shape)
+        (self.grid_shape, self.grid_strides, self.bound_kind, self.vectors,
+         self._axes) = _toward_geometry(offsets, tstart, tcells, lengths, shape)
         super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, **kw)
 
     def _start_over(self) -> None:
@@ -246,7 +247,7 @@ class TowardWave(DistanceWave):
             return out
         c1, c2, c3 = self.class_costs
         t0 = int(targets[0])
-        xyz = [(t0 // int(s)) % int(p) for s, p in zip(self.grid_strides, self.grid_shape)]
+        xyz = [(t0 // s) % p for s, p in self._axes]
         out[:5] = (self.bound_kind, 0, c1, c2, c3)
         out[5:5 + len(xyz)] = xyz
         out[1] = max(int(toward_bound(int(t), out, self.grid_strides, self.grid_shape))
