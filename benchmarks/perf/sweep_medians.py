@@ -3,7 +3,7 @@ of each scene set and their ratio, as the report's claims see them.
 
     python benchmarks/perf/sweep_medians.py [--sets basic cluttered thick] [--runs 5]
                                             [--planners potplan,rrtconnect] [--jobs 1]
-                                            [--isolation run cold worker]
+                                            [--isolation run cold worker] [--repeat 1]
 
 Runs ``python -m benchmarks run SETS --planners A,B --runs N --jobs J -q`` into a
 temporary folder (each run in its own child process, as a user's sweep) and prints, per
@@ -12,7 +12,9 @@ over the second's (target of the speed issue: <= 1.0 on each set); by default on
 isolation, side by side: a fresh child per run, warmed on a canned problem first
 (``--isolation run``, the default of ``benchmark run``), a fresh child that runs only its
 run (``cold``: a planner's first solve in a process), and long-lived workers
-(``worker``).
+(``worker``).  ``--repeat N`` makes N sweeps per isolation (the isolations alternated)
+and prints each set's ratios and their median: on a shared machine one sweep's ratio
+moves by +-15% between consecutive runs.
 """
 
 from __future__ import annotations
@@ -56,21 +58,34 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--isolation", nargs="+", choices=["run", "cold", "worker"],
                     default=["run", "cold", "worker"], help="one sweep per isolation, side by side")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="sweeps per isolation (the isolations alternated); with more than "
+                         "one, each set's ratios and their median are printed at the end")
     args = ap.parse_args(argv)
     first, second = args.planners.split(",")[:2]
-    for isolation in args.isolation:
-        med = medians(args, isolation)
-        if med is None:
-            return 1
-        print(f"--isolation {isolation}")
-        print(f"{'set':10s} {first + ' ms':>14s} {second + ' ms':>16s} {'ratio':>7s}  (median "
-              f"compute_s, {args.runs} runs per scene, {args.jobs} job(s))")
-        for s in args.sets:
-            a, b = med.get((s, first)), med.get((s, second))
-            if a is None or b is None:
-                print(f"{s:10s} no runs of both planners")
-                continue
-            print(f"{s:10s} {a * 1e3:14.2f} {b * 1e3:16.2f} {a / b:6.2f}x")
+    ratios = defaultdict(list)  # (isolation, set) -> the ratio of each sweep
+    for _ in range(max(1, args.repeat)):
+        for isolation in args.isolation:
+            med = medians(args, isolation)
+            if med is None:
+                return 1
+            print(f"--isolation {isolation}")
+            print(f"{'set':10s} {first + ' ms':>14s} {second + ' ms':>16s} {'ratio':>7s}  "
+                  f"(median compute_s, {args.runs} runs per scene, {args.jobs} job(s))")
+            for s in args.sets:
+                a, b = med.get((s, first)), med.get((s, second))
+                if a is None or b is None:
+                    print(f"{s:10s} no runs of both planners")
+                    continue
+                print(f"{s:10s} {a * 1e3:14.2f} {b * 1e3:16.2f} {a / b:6.2f}x")
+                ratios[(isolation, s)].append(a / b)
+    if args.repeat > 1:
+        print(f"ratios over {args.repeat} sweeps (median; the sweeps' own, in order; how "
+              "many at most 1.0)")
+        for (isolation, s), rs in ratios.items():
+            print(f"--isolation {isolation:7s} {s:10s} {statistics.median(rs):5.2f}x  " +
+                  " ".join(f"{r:.2f}" for r in rs) + f"  ({sum(r <= 1.0 for r in rs)} of "
+                  f"{len(rs)} <= 1.0)")
     return 0
 
 
