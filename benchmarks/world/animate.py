@@ -80,11 +80,10 @@ def _clear(ax) -> None:
     kept: ``ax.clear()`` rebuilt the axes, their ticks and spines every frame, more than
     half of a frame's time, for the same picture (every frame draws its whole content and
     sets the limits, aspect and title again)."""
-    for artist in list(ax.get_children()):
-        if artist in (ax.patch, ax.xaxis, ax.yaxis, ax.title, ax._left_title,
-                      ax._right_title) or artist in ax.spines.values():
-            continue
+    for artist in [*ax.lines, *ax.patches, *ax.collections, *ax.texts, *ax.images]:
         artist.remove()
+    if ax.get_legend() is not None:
+        ax.get_legend().remove()
 
 
 def _draw_plan(ax, drive: Drive, j: int, color) -> None:

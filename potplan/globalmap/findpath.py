@@ -255,7 +255,7 @@ def find_path(field_: PotentialField, start, goal, checker, *, mode: str = "asta
                     result.reason += f" after forbidding {result.repairs} moves that failed " \
                                      "the exact check"
                 return result
-            centres = _centres(cells.cells, spec)
+            centres = spec.centers_of_flat(cells.cells)
             t_check = time.perf_counter()
             bad = _first_bad_move(cells, centres, checker)
             result.certify_s += time.perf_counter() - t_check
@@ -309,11 +309,7 @@ def _goal_cells(field_: PotentialField, goals: list[tuple], checker):
 def _path_points(start, centres: np.ndarray, reached) -> np.ndarray:
     """The start, the cells' centres and the goal reached, as one (n, d) array without
     repeated consecutive points (the start or goal at its cell's centre)."""
-    pts = np.concatenate((np.asarray(start, dtype=float)[None], centres,
-                          np.asarray(reached, dtype=float)[None]))
-    keep = np.ones(len(pts), dtype=bool)
-    keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
-    return pts[keep]
+    return _polyline(np.asarray(start, dtype=float), centres, np.asarray(reached, dtype=float))
 
 
 def _corner_points(start, centres: np.ndarray, reached) -> list:
@@ -325,9 +321,8 @@ def _corner_points(start, centres: np.ndarray, reached) -> list:
 
 
 @numba.njit(cache=True)
-def _corner_polyline(start, centres, goal):
-    """:func:`_path_points` then :func:`_corners`' points: the start, the centres and
-    the goal without repeats, then only the ends and the turns."""
+def _polyline(start, centres, goal):
+    """The start, the centres and the goal, a point equal to the one before it dropped."""
     n, dim = centres.shape[0] + 2, centres.shape[1]
     pts = np.empty((n, dim))
     for k in range(dim):
@@ -337,7 +332,7 @@ def _corner_polyline(start, centres, goal):
         for k in range(dim):
             pts[i + 1, k] = centres[i, k]
     m = 1
-    for i in range(1, n):  # drop a point equal to the one before it
+    for i in range(1, n):
         same = True
         for k in range(dim):
             same = same and pts[i, k] == pts[m - 1, k]
@@ -345,37 +340,14 @@ def _corner_polyline(start, centres, goal):
             for k in range(dim):
                 pts[m, k] = pts[i, k]
             m += 1
-    if m <= 2:
-        return pts[:m].copy()
-    keep = _corners(pts[:m])
-    out = np.empty((int(keep.sum()), dim))
-    j = 0
-    for i in range(m):
-        if keep[i]:
-            for k in range(dim):
-                out[j, k] = pts[i, k]
-            j += 1
-    return out
-
-
-def _centres(cells: np.ndarray, spec) -> np.ndarray:
-    """World centres (n, dim) of padded flat cells: :meth:`GridSpec.centers_of_flat`'s
-    arithmetic in one compiled call."""
-    return _centres_of(np.asarray(cells, dtype=np.int64),
-                       np.asarray(spec.padded_shape, dtype=np.int64),
-                       np.asarray(spec.lo, dtype=float), spec.pad, float(spec.resolution))
+    return pts[:m].copy()
 
 
 @numba.njit(cache=True)
-def _centres_of(cells, shape, lo, pad, res):
-    dim = shape.shape[0]
-    out = np.empty((cells.shape[0], dim))
-    for i in range(cells.shape[0]):
-        c = cells[i]
-        for k in range(dim - 1, -1, -1):
-            out[i, k] = lo[k] + ((c % shape[k] - pad) + 0.5) * res
-            c //= shape[k]
-    return out
+def _corner_polyline(start, centres, goal):
+    """:func:`_polyline`'s points, only the ends and the turns (:func:`_corners`)."""
+    pts = _polyline(start, centres, goal)
+    return pts if pts.shape[0] <= 2 else pts[_corners(pts)]
 
 
 def _first_bad_move(cells: CellPath, centres, checker):

@@ -21,6 +21,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache, cached_property, lru_cache
 
+import numba
 import numpy as np
 
 __all__ = ["GridSpec", "Neighbourhood", "directions_for_angle", "neighbourhood"]
@@ -295,9 +296,11 @@ class GridSpec:
         return int(sum((c + self.pad) * s for c, s in zip(cell, self.strides)))
 
     def centers_of_flat(self, indices) -> np.ndarray:
-        """World centres (n, dim) of padded flat indices (vectorised ``center_of(unflat)``)."""
-        idx = np.unravel_index(np.asarray(indices, dtype=np.int64), self.padded_shape)
-        return np.asarray(self.lo) + (np.stack(idx, axis=1) - self.pad + 0.5) * self.resolution
+        """World centres (n, dim) of padded flat indices (vectorised ``center_of(unflat)``,
+        one compiled call: a path's cells are read per query)."""
+        return _centres_of(np.asarray(indices, dtype=np.int64).reshape(-1),
+                           np.asarray(self.padded_shape, dtype=np.int64),
+                           np.asarray(self.lo, dtype=float), self.pad, float(self.resolution))
 
     def unflat(self, index: int) -> tuple[int, ...]:
         out = []
@@ -315,3 +318,17 @@ class GridSpec:
         of what is worked out once per grid and neighbour set)."""
         starts, flat = _touched_flat(self.strides, nb.touched)
         return starts.copy(), flat.copy()
+
+
+@numba.njit(cache=True)
+def _centres_of(cells, shape, lo, pad, res):
+    """:meth:`GridSpec.centers_of_flat`: per cell, per axis ``lo + (index - pad + 0.5) *
+    res`` (the index read off the flat one from the last axis)."""
+    dim = shape.shape[0]
+    out = np.empty((cells.shape[0], dim))
+    for i in range(cells.shape[0]):
+        c = cells[i]
+        for k in range(dim - 1, -1, -1):
+            out[i, k] = lo[k] + ((c % shape[k] - pad) + 0.5) * res
+            c //= shape[k]
+    return out

@@ -94,8 +94,8 @@ from .potentials import OBSTACLE, Potentials, WaveOrder, new_potential_array
 from .scanline import fill_polygons, fill_ragged, fill_regions_3d
 
 __all__ = ["HULLS", "MODES", "GeometryChecker", "GrownObstacles", "PlanningGeometry",
-           "PotentialField", "default_resolution", "field_from_geometry", "fill_obstacles",
-           "modify_obstacles", "obstacle_regions"]
+           "PotentialField", "default_resolution", "field_from_geometry", "fill_grown",
+           "fill_obstacles", "modify_obstacles", "obstacle_regions"]
 
 MODES = ("astar", "descent")
 
@@ -155,11 +155,9 @@ class PlanningGeometry:
 
 
 # -- step 4 --
-def fill_obstacles(spec: GridSpec, regions, should_stop=None) -> np.ndarray:
+def fill_obstacles(spec: GridSpec, regions: list[np.ndarray], should_stop=None) -> np.ndarray:
     """Scan-line fill of every region (paper 6.2.2.4) into a fresh padded potential array:
     obstacle cells -1, other inside cells "infinity", padding "infinity" (6.2.2.1).
-    ``regions``: a list of vertex arrays, or in 2D the (vertices, starts) of
-    :func:`~potplan.globalmap.grown.obstacle_regions_ragged`.
 
     Raises TimeoutError when ``should_stop()`` becomes true between two slices of
     regions (2D: 4096 polygons a compiled call; 3D: before each region that is no axis-aligned box).
@@ -168,13 +166,20 @@ def fill_obstacles(spec: GridSpec, regions, should_stop=None) -> np.ndarray:
     if spec.dim == 3:
         fill_regions_3d(pot, regions, spec.lo, spec.resolution, spec.pad, should_stop)
         return pot
-    if isinstance(regions, tuple):  # (vertices, starts): obstacle_regions_ragged's
-        fill_ragged(pot, *regions, spec.lo, spec.resolution, spec.pad, should_stop)
-        return pot
-    for k in range(0, len(regions), 4096):
-        if should_stop is not None and should_stop():
-            raise TimeoutError("stopped while filling obstacles")
-        fill_polygons(pot, regions[k:k + 4096], spec.lo, spec.resolution, spec.pad)
+    fill_polygons(pot, regions, spec.lo, spec.resolution, spec.pad, should_stop)
+    return pot
+
+
+def fill_grown(spec: GridSpec, grown: GrownObstacles, hull: str, should_stop=None):
+    """:func:`fill_obstacles` of :func:`obstacle_regions` of ``grown``; in 2D straight
+    from the regions' one vertex array
+    (:func:`~potplan.globalmap.grown.obstacle_regions_ragged`), no list of arrays
+    between."""
+    if spec.dim == 3:
+        return fill_obstacles(spec, obstacle_regions(grown, hull), should_stop)
+    pot = new_potential_array(spec.padded_shape, spec.pad)
+    fill_ragged(pot, *obstacle_regions_ragged(grown, hull), spec.lo, spec.resolution,
+                spec.pad, should_stop)
     return pot
 
 
@@ -214,9 +219,7 @@ def field_from_geometry(geometry: PlanningGeometry, resolution: float, direction
     polygons = dataclasses.replace(geometry, layers=tuple(others)).as_polygons() \
         if geometry.layers else geometry  # (a copy checks every obstacle again)
     grown = grown if grown is not None and not geometry.layers else modify_obstacles(polygons)
-    regions = obstacle_regions_ragged(grown, hull) if geometry.dim == 2 else \
-        obstacle_regions(grown, hull)
-    template = fill_obstacles(spec, regions, should_stop)
+    template = fill_grown(spec, grown, hull, should_stop)
     if checker is None or geometry.layers:
         checker = GeometryChecker(grown, geometry.lo, geometry.hi)
     if not aligned:

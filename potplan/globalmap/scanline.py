@@ -138,13 +138,15 @@ def fill_polygons_cells(arr, verts, starts, pad, nx, ny, value):
             fill_polygon_cells(arr, verts[starts[k]:starts[k + 1]], pad, nx, ny, value)
 
 
-def fill_polygons(pot: np.ndarray, polygons, lo, resolution: float, pad: int) -> None:
-    """Fill many simple 2D polygons (world coordinates) in one compiled call."""
+def fill_polygons(pot: np.ndarray, polygons, lo, resolution: float, pad: int,
+                  should_stop=None) -> None:
+    """Fill many simple 2D polygons (world coordinates), 4096 a compiled call
+    (:func:`fill_ragged`)."""
     polygons = [np.asarray(q, dtype=float)[:, :2] for q in polygons]
     if not polygons:
         return
     starts = np.r_[0, np.cumsum([len(q) for q in polygons])].astype(np.int64)
-    fill_ragged(pot, np.concatenate(polygons), starts, lo, resolution, pad)
+    fill_ragged(pot, np.concatenate(polygons), starts, lo, resolution, pad, should_stop)
 
 
 def fill_ragged(pot: np.ndarray, vertices, starts, lo, resolution: float, pad: int,

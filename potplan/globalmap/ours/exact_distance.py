@@ -255,14 +255,15 @@ class DistanceWave:
     """
 
     def __init__(self, pot: np.ndarray, goal, offsets, tstart, tcells, lengths, shape, *,
-                 unrolled: bool = True):
+                 unrolled: bool = True, geometry: tuple | None = None):
         if pot.size > CELL_MASK:
             raise ValueError(f"a grid of {pot.size:,} cells (padded) is beyond the wave's "
                              f"{CELL_MASK:,}")
         self.pot = pot
         self.offsets, self.tstart, self.tcells = offsets, tstart, tcells
-        self.need, self.lengths, self.scale, kind, self.row, self.strides = wave_geometry(
-            offsets, tstart, tcells, lengths, shape)
+        # (``geometry``: the pair's wave_geometry, when the caller has looked it up)
+        self.need, self.lengths, self.scale, kind, self.row, self.strides = (
+            geometry or wave_geometry(offsets, tstart, tcells, lengths, shape))
         self.goals = (np.array([goal], dtype=np.int64) if isinstance(goal, (int, np.integer))
                       else np.unique(np.atleast_1d(np.asarray(goal, dtype=np.int64))))
         #: the :class:`Kernel` (GENERAL whenever not ``unrolled``)

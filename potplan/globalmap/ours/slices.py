@@ -39,7 +39,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from ..geometry import convex_hull_2d, convex_pieces
 from ..grid import GridSpec
-from ..pipeline import PlanningGeometry, fill_obstacles, modify_obstacles, obstacle_regions
+from ..pipeline import PlanningGeometry, fill_grown, modify_obstacles
 from ..potentials import OBSTACLE
 
 #: SO(2)'s weight in OMPL's SE2StateSpace distance
@@ -87,8 +87,7 @@ def slice_masks(geometry: PlanningGeometry, k: int, resolution: float, hull: str
             raise TimeoutError("stopped while growing the orientation slices")
         geo = dataclasses.replace(polygons, robot=swept_robot(geometry.robot, theta - half,
                                                               theta + half))
-        template = fill_obstacles(spec, obstacle_regions(modify_obstacles(geo), hull),
-                                  should_stop)
+        template = fill_grown(spec, modify_obstacles(geo), hull, should_stop)
         masks.append(template[pad:-pad, pad:-pad] == OBSTACLE)
     return spec, np.stack(masks)
 

@@ -174,17 +174,19 @@ _GEOMETRY: dict[tuple, tuple] = {}  # _toward_geometry by neighbourhood and grid
 
 def _toward_geometry(offsets, tstart, tcells, lengths, shape) -> tuple:
     """What a toward wave works out from its neighbourhood and grid alone, once per pair:
-    the grid's shape and strides (int64 arrays), the bound's kind and the moves as
-    coordinate steps; shared by every wave of the pair, never written."""
+    the grid's shape and strides (int64 arrays), the bound's kind, the moves as
+    coordinate steps, (stride, side) per axis, and the pair's :func:`wave_geometry`;
+    shared by every wave of the pair, never written."""
 
     def compute():
-        kind = wave_geometry(offsets, tstart, tcells, lengths, shape)[3]
+        base = wave_geometry(offsets, tstart, tcells, lengths, shape)
         dims = tuple(int(v) for v in shape)
         grid_shape = np.asarray(dims, dtype=np.int64)
         strides = np.array([math.prod(dims[k + 1:]) for k in range(len(dims))], dtype=np.int64)
-        return (grid_shape, strides, _BOUNDS.get(kind, EUCLID_BOUND),
+        return (grid_shape, strides, _BOUNDS.get(base[3], EUCLID_BOUND),
                 move_steps(offsets, strides, grid_shape),
-                tuple(zip(strides.tolist(), dims)))  # (stride, side) per axis, as ints
+                tuple(zip(strides.tolist(), dims)),  # (stride, side) per axis, as ints
+                base)
 
     return memo(_GEOMETRY, geometry_key(offsets, tstart, tcells, lengths, shape), compute)
 
@@ -211,9 +213,10 @@ class TowardWave(DistanceWave):
     """
 
     def __init__(self, pot, goal, offsets, tstart, tcells, lengths, shape, **kw):
-        (self.grid_shape, self.grid_strides, self.bound_kind, self.vectors,
-         self._axes) = _toward_geometry(offsets, tstart, tcells, lengths, shape)
-        super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, **kw)
+        (self.grid_shape, self.grid_strides, self.bound_kind, self.vectors, self._axes,
+         base) = _toward_geometry(offsets, tstart, tcells, lengths, shape)
+        super().__init__(pot, goal, offsets, tstart, tcells, lengths, shape, geometry=base,
+                         **kw)
 
     def _start_over(self) -> None:
         self._restart_costs()
